@@ -1,0 +1,199 @@
+#include "apps/cli.h"
+
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/logging.h"
+#include "core/version.h"
+
+namespace d3p::cli {
+namespace {
+
+nlohmann::json TypedValue(const std::string& text) {
+  if (text == "true") return true;
+  if (text == "false") return false;
+  double number = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), number);
+  if (!text.empty() && r.ec == std::errc() && r.ptr == text.data() + text.size()) {
+    int64_t integer = 0;
+    const auto ri = std::from_chars(text.data(), text.data() + text.size(), integer);
+    if (ri.ec == std::errc() && ri.ptr == text.data() + text.size()) return integer;
+    return number;
+  }
+  return text;
+}
+
+void CollectItems(const YAML::Node& node, std::vector<std::string> parents,
+                  std::vector<CLI::ConfigItem>* items) {
+  for (const auto& entry : node) {
+    const std::string key = entry.first.as<std::string>();
+    if (key.rfind("d3p_", 0) == 0) continue;
+    const YAML::Node& value = entry.second;
+    if (value.IsMap()) {
+      auto child = parents;
+      child.push_back(key);
+      CollectItems(value, child, items);
+      continue;
+    }
+    CLI::ConfigItem item;
+    item.parents = parents;
+    item.name = key;
+    if (value.IsSequence()) {
+      for (const auto& element : value) item.inputs.push_back(element.as<std::string>());
+    } else if (value.IsScalar()) {
+      item.inputs.push_back(value.as<std::string>());
+    }
+    items->push_back(std::move(item));
+  }
+}
+
+class ProgressDisplay {
+ public:
+  explicit ProgressDisplay(bool terminal) : terminal_(terminal) {}
+  void operator()(const ProgressEvent& e) {
+    const auto now = std::chrono::steady_clock::now();
+    if (e.done == 0 && !e.finished) start_ = now;
+    const double fraction = e.total > 0 ? static_cast<double>(e.done) / e.total : 0.0;
+    if (terminal_) {
+      constexpr int kWidth = 30;
+      const int filled = static_cast<int>(fraction * kWidth);
+      std::string bar(filled, '=');
+      if (filled < kWidth) bar += '>' + std::string(kWidth - filled - 1, ' ');
+      std::fprintf(stderr, "\r%s [%s] %3.0f%% %lld/%lld%s", e.task.c_str(), bar.c_str(), 100 * fraction,
+                   static_cast<long long>(e.done), static_cast<long long>(e.total),
+                   e.finished ? "\n" : "");
+      std::fflush(stderr);
+      return;
+    }
+    // Plain lines: at the start, every 10% or 5 s, and at the end.
+    const int decile = static_cast<int>(fraction * 10);
+    if (e.finished || e.done == 0 || decile > last_decile_ || now - last_line_ > std::chrono::seconds(5)) {
+      std::fprintf(stderr, "%s: %lld/%lld (%.0f%%)%s\n", e.task.c_str(), static_cast<long long>(e.done),
+                   static_cast<long long>(e.total), 100 * fraction, e.finished ? " done" : "");
+      last_decile_ = decile;
+      last_line_ = now;
+    }
+  }
+
+ private:
+  bool terminal_;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_, last_line_;
+};
+
+}  // namespace
+
+nlohmann::json OptionsToJson(const CLI::App& app, bool default_also) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const CLI::Option* opt : app.get_options({})) {
+    if (!opt->get_configurable()) continue;
+    const std::string name = opt->get_single_name();
+    if (name.empty() || name == "help" || name == "config") continue;
+    const bool is_flag = opt->get_expected_min() == 0;
+    const auto results = opt->reduced_results();
+    nlohmann::json value;
+    if (is_flag) {
+      value = opt->count() > 0;
+    } else if (!results.empty()) {
+      if (results.size() == 1 && opt->get_expected_max() <= 1) {
+        value = TypedValue(results[0]);
+      } else {
+        value = nlohmann::json::array();
+        for (const auto& r : results) value.push_back(TypedValue(r));
+      }
+    } else if (default_also && !opt->get_default_str().empty()) {
+      value = TypedValue(opt->get_default_str());
+    } else {
+      continue;
+    }
+    out[name] = value;
+  }
+  return out;
+}
+
+std::string JsonYamlConfig::to_config(const CLI::App* app, bool default_also, bool,
+                                      std::string) const {
+  return OptionsToJson(*app, default_also).dump(2) + "\n";
+}
+
+std::vector<CLI::ConfigItem> JsonYamlConfig::from_config(std::istream& input) const {
+  std::vector<CLI::ConfigItem> items;
+  YAML::Node root;
+  try {
+    root = YAML::Load(input);
+  } catch (const YAML::Exception& e) {
+    throw CLI::ConversionError("config file: invalid JSON/YAML at line " + std::to_string(e.mark.line + 1) +
+                               ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  if (root.IsNull()) return items;
+  if (!root.IsMap()) throw CLI::ConversionError("config file: expected a mapping of option names to values");
+  CollectItems(root, {}, &items);
+  return items;
+}
+
+Command::Command(std::string name, std::string summary)
+    : name_(std::move(name)), app_(std::move(summary), "d3p " + name_) {
+  app_.config_formatter(std::make_shared<JsonYamlConfig>());
+  app_.set_config("--config", "", "Read options from a JSON or YAML file (keys are option names)");
+  app_.add_flag("-v,--verbose", verbose_, "Log debug messages");
+  app_.add_flag("-q,--quiet", quiet_, "Log only errors and show no progress");
+  app_.get_formatter()->column_width(34);
+}
+
+nlohmann::json Command::EffectiveConfig() const {
+  nlohmann::json config = OptionsToJson(app_, /*default_also=*/true);
+  config["d3p_command"] = name_;
+  config["d3p_version"] = kVersion;
+  return config;
+}
+
+void Command::WriteEffectiveConfig(const std::filesystem::path& path) const {
+  WriteFileAtomic(path, EffectiveConfig().dump(2) + "\n");
+}
+
+void Command::WriteEffectiveConfigBeside(const std::filesystem::path& output) const {
+  if (std::filesystem::is_directory(output)) {
+    WriteEffectiveConfig(output / "d3p-config.json");
+  } else {
+    WriteEffectiveConfig(output.string() + ".config.json");
+  }
+}
+
+ProgressCallback Command::Progress() const {
+  if (quiet_) return {};
+  auto display = std::make_shared<ProgressDisplay>(::isatty(STDERR_FILENO) == 1);
+  return [display](const ProgressEvent& e) { (*display)(e); };
+}
+
+int Command::Run(int argc, char** argv, const std::function<void()>& body) {
+  try {
+    app_.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {
+      app_.exit(e);  // --help
+      return kExitOk;
+    }
+    std::cerr << "d3p " << name_ << ": " << e.what() << "\n"
+              << "Run 'd3p " << name_ << " --help' for usage.\n";
+    return kExitUsage;
+  }
+  SetLogLevel(quiet_ ? LogLevel::kError : verbose_ ? LogLevel::kDebug : LogLevel::kInfo);
+  try {
+    body();
+    return kExitOk;
+  } catch (const Error& e) {
+    std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
+  }
+  return kExitFailure;
+}
+
+}  // namespace d3p::cli

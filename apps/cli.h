@@ -1,0 +1,65 @@
+#pragma once
+
+// Shared plumbing of the d3p commands: common options (--config, --verbose,
+// --quiet), JSON/YAML configuration files, the effective configuration
+// written beside outputs, exit codes, and the terminal progress display.
+//
+// Exit codes: 0 success, 1 the run failed (d3p::Error: names file, field,
+// value), 2 bad usage (unknown command or option, bad option value).
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/progress.h"
+
+namespace d3p::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+// A CLI11 app for the command "d3p <name>" with --config, --verbose, --quiet.
+class Command {
+ public:
+  Command(std::string name, std::string summary);
+
+  CLI::App& app() { return app_; }
+  const std::string& name() const { return name_; }
+
+  // Parses argv (argv[0] is the command name); runs `body` and maps
+  // exceptions to exit codes with messages on stderr.
+  int Run(int argc, char** argv, const std::function<void()>& body);
+
+  // The options as they took effect (defaults included), as JSON.
+  nlohmann::json EffectiveConfig() const;
+  // Writes EffectiveConfig() to `path` atomically.
+  void WriteEffectiveConfig(const std::filesystem::path& path) const;
+  // Beside an output file: "<out>.config.json"; inside an output folder: "<out>/d3p-config.json".
+  void WriteEffectiveConfigBeside(const std::filesystem::path& output) const;
+
+  // Progress display for library calls: a bar on a terminal, plain lines otherwise.
+  ProgressCallback Progress() const;
+
+ private:
+  std::string name_;
+  CLI::App app_;
+  bool verbose_ = false;
+  bool quiet_ = false;
+};
+
+// Reads JSON or YAML (a superset of JSON) into CLI11 items; keys starting with
+// "d3p_" are metadata and skipped. Writes JSON.
+class JsonYamlConfig : public CLI::Config {
+ public:
+  std::string to_config(const CLI::App* app, bool default_also, bool write_description,
+                        std::string prefix) const override;
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override;
+};
+
+// Options' values as JSON: numbers and booleans typed, repeated options as arrays.
+nlohmann::json OptionsToJson(const CLI::App& app, bool default_also);
+
+}  // namespace d3p::cli

@@ -1,0 +1,15 @@
+#pragma once
+
+// One Run<Command> per d3p command: parse options, call the library, print.
+// argv[0] is the command's own name (main strips "d3p" and groups).
+
+namespace d3p::cli {
+
+int RunVersion(int argc, char** argv);
+int RunCamerasConvert(int argc, char** argv);
+int RunCamerasShow(int argc, char** argv);
+int RunSessionInit(int argc, char** argv);
+int RunSessionInfo(int argc, char** argv);
+int RunSessionValidate(int argc, char** argv);
+
+}  // namespace d3p::cli

@@ -1,0 +1,88 @@
+// d3p: one binary, one command table. "d3p <command> [options]" or
+// "d3p <group> <command> [options]"; each entry's Run function owns its options.
+
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "apps/cli.h"
+#include "apps/commands.h"
+#include "core/version.h"
+
+namespace {
+
+struct CommandEntry {
+  const char* name;  // "version" or "cameras convert"
+  const char* summary;
+  int (*run)(int argc, char** argv);
+};
+
+constexpr CommandEntry kCommands[] = {
+    {"version", "Print the version of d3p and its libraries", d3p::cli::RunVersion},
+    {"cameras convert", "Convert a calibration between d3p, mrcal, COLMAP, OpenCV and Pose2Sim",
+     d3p::cli::RunCamerasConvert},
+    {"cameras show", "Print a readable summary of a calibration", d3p::cli::RunCamerasShow},
+    {"session init", "Create a session folder and its manifest", d3p::cli::RunSessionInit},
+    {"session info", "Print a session's manifest and command history", d3p::cli::RunSessionInfo},
+    {"session validate", "Check a session folder's manifest, layout and files",
+     d3p::cli::RunSessionValidate},
+};
+
+void PrintUsage(std::ostream& out) {
+  out << "d3p " << d3p::kVersion
+      << " - the Deep3DPose studio toolkit\n\n"
+         "Usage: d3p <command> [options]      d3p <command> --help for its options\n\n"
+         "Commands:\n";
+  for (const CommandEntry& c : kCommands) {
+    out << "  " << c.name << std::string(20 - std::strlen(c.name), ' ') << c.summary << "\n";
+  }
+  out << "\nEvery command takes --config FILE.json|yaml, --verbose and --quiet.\n"
+         "Exit codes: 0 done, 1 the run failed, 2 bad usage.\n";
+}
+
+bool IsGroup(std::string_view word) {
+  for (const CommandEntry& c : kCommands) {
+    const std::string_view name = c.name;
+    if (name.size() > word.size() && name.substr(0, word.size()) == word && name[word.size()] == ' ') {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage(std::cerr);
+    return d3p::cli::kExitUsage;
+  }
+  const std::string first = argv[1];
+  if (first == "-h" || first == "--help" || first == "help") {
+    PrintUsage(std::cout);
+    return d3p::cli::kExitOk;
+  }
+  if (first == "--version") return d3p::cli::RunVersion(argc - 1, argv + 1);
+  std::string name = first;
+  int consumed = 1;
+  if (IsGroup(first)) {
+    if (argc < 3 || argv[2][0] == '-') {
+      std::cerr << "d3p " << first << ": which one? ";
+      for (const CommandEntry& c : kCommands) {
+        if (std::string_view(c.name).rfind(first + " ", 0) == 0) std::cerr << "'d3p " << c.name << "' ";
+      }
+      std::cerr << "\n";
+      const bool help = argc >= 3 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h");
+      return help ? d3p::cli::kExitOk : d3p::cli::kExitUsage;
+    }
+    name = first + " " + argv[2];
+    consumed = 2;
+  }
+  for (const CommandEntry& c : kCommands) {
+    if (name == c.name) return c.run(argc - consumed, argv + consumed);
+  }
+  std::cerr << "d3p: unknown command '" << name << "'. Run 'd3p --help' for the list of commands.\n";
+  return d3p::cli::kExitUsage;
+}

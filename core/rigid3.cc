@@ -1,0 +1,97 @@
+#include "core/rigid3.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace d3p {
+
+Rigid3d Rigid3d::FromAngleAxis(const Eigen::Vector3d& angle_axis,
+                               const Eigen::Vector3d& translation) {
+  return Rigid3d{AngleAxisToQuaternion(angle_axis), translation};
+}
+
+Rigid3d Rigid3d::FromMatrix(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation) {
+  return Rigid3d{Eigen::Quaterniond(rotation).normalized(), translation};
+}
+
+Rigid3d Rigid3d::Inverse() const {
+  const Eigen::Quaterniond inverse_rotation = rotation.conjugate();
+  return Rigid3d{inverse_rotation, -(inverse_rotation * translation)};
+}
+
+Eigen::Vector3d Rigid3d::AngleAxis() const { return QuaternionToAngleAxis(rotation); }
+
+Rigid3d operator*(const Rigid3d& c_from_b, const Rigid3d& b_from_a) {
+  return Rigid3d{(c_from_b.rotation * b_from_a.rotation).normalized(),
+                 c_from_b.rotation * b_from_a.translation + c_from_b.translation};
+}
+
+Eigen::Quaterniond AngleAxisToQuaternion(const Eigen::Vector3d& angle_axis) {
+  const double angle = angle_axis.norm();
+  if (angle < 1e-300) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, angle_axis / angle));
+}
+
+Eigen::Vector3d QuaternionToAngleAxis(const Eigen::Quaterniond& rotation) {
+  // atan2 form: accurate for small and for near-pi angles alike.
+  Eigen::Quaterniond q = rotation.normalized();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const double sin_half = q.vec().norm();
+  if (sin_half < 1e-300) return 2.0 * q.vec();
+  const double angle = 2.0 * std::atan2(sin_half, q.w());
+  return q.vec() * (angle / sin_half);
+}
+
+Eigen::Matrix3d AngleAxisToRotationMatrix(const Eigen::Vector3d& angle_axis) {
+  return AngleAxisToQuaternion(angle_axis).toRotationMatrix();
+}
+
+Eigen::Vector3d RotationMatrixToAngleAxis(const Eigen::Matrix3d& rotation) {
+  return QuaternionToAngleAxis(Eigen::Quaterniond(rotation));
+}
+
+Eigen::Matrix3d SkewMatrix(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Eigen::Matrix3d AngleAxisRotatePointJacobian(const Eigen::Vector3d& angle_axis,
+                                             const Eigen::Vector3d& point) {
+  const double theta2 = angle_axis.squaredNorm();
+  if (theta2 < 1e-20) {
+    // Second-order series: R p ≈ p + r×p + ½ r×(r×p).
+    return -SkewMatrix(point) +
+           0.5 * (angle_axis * point.transpose() + angle_axis.dot(point) * Eigen::Matrix3d::Identity() -
+                  2.0 * point * angle_axis.transpose());
+  }
+  const Eigen::Matrix3d rotation = AngleAxisToRotationMatrix(angle_axis);
+  return -rotation * SkewMatrix(point) *
+         (angle_axis * angle_axis.transpose() +
+          (rotation.transpose() - Eigen::Matrix3d::Identity()) * SkewMatrix(angle_axis)) /
+         theta2;
+}
+
+bool IsRotationMatrix(const Eigen::Matrix3d& rotation, double tolerance, std::string* why) {
+  if (!rotation.allFinite()) {
+    if (why) *why = "has non-finite entries";
+    return false;
+  }
+  const double orthogonality =
+      (rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (orthogonality > tolerance) {
+    if (why) {
+      std::ostringstream s;
+      s << "is not orthonormal (max |RᵀR − I| = " << orthogonality << ")";
+      *why = s.str();
+    }
+    return false;
+  }
+  if (rotation.determinant() < 0) {
+    if (why) *why = "is a reflection (determinant -1), not a rotation";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace d3p
