@@ -141,6 +141,7 @@ std::vector<CLI::ConfigItem> JsonYamlConfig::from_config(std::istream& input) co
 Command::Command(std::string name, std::string summary)
     : name_(std::move(name)), app_(std::move(summary), "d3p " + name_) {
   app_.config_formatter(std::make_shared<JsonYamlConfig>());
+  app_.allow_config_extras(CLI::config_extras_mode::error);  // a typo in a config file is an error
   app_.set_config("--config", "", "Read options from a JSON or YAML file (keys are option names)");
   app_.add_flag("-v,--verbose", verbose_, "Log debug messages");
   app_.add_flag("-q,--quiet", quiet_, "Log only errors and show no progress");

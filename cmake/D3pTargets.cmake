@@ -1,6 +1,11 @@
 # Helpers shared by every module: one library per module folder, d3p::<module> alias.
 
 set(D3P_WARNING_FLAGS -Wall -Wextra -Wpedantic)
+# GCC 12 reports false -Wrestrict positives inside libstdc++'s string
+# concatenation at -O3 (GCC bug 105329); the code is fine.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND D3P_WARNING_FLAGS -Wno-restrict)
+endif()
 if(D3P_WERROR)
   list(APPEND D3P_WARNING_FLAGS -Werror)
 endif()

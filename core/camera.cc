@@ -110,32 +110,47 @@ void CheckCameraOrThrow(const Camera& camera, std::string_view source) {
   }
 }
 
+namespace {
+
+// The rational radial factor (1 + k1 r² + k2 r⁴ + k3 r⁶) / (1 + k4 r² + k5 r⁴ + k6 r⁶)
+// and its derivative with respect to r².
+double RadialFactor(const Camera& camera, double r2, double* d_dr2) {
+  const auto& d = camera.distortion;
+  const double r4 = r2 * r2;
+  const double a = 1 + d[0] * r2 + d[1] * r4 + d[4] * r4 * r2;
+  const double b = 1 + d[5] * r2 + d[6] * r4 + d[7] * r4 * r2;
+  if (d_dr2) {
+    const double da = d[0] + 2 * d[1] * r2 + 3 * d[4] * r4;
+    const double db = d[5] + 2 * d[6] * r2 + 3 * d[7] * r4;
+    *d_dr2 = (da * b - a * db) / (b * b);
+  }
+  return a / b;
+}
+
+}  // namespace
+
 Eigen::Vector2d Distort(const Camera& camera, const Eigen::Vector2d& normalized,
                         Eigen::Matrix2d* d_normalized,
                         Eigen::Matrix<double, 2, kMaxDistortionParams>* d_coefficients) {
   const double x = normalized.x(), y = normalized.y();
   const auto& d = camera.distortion;
-  const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4], k4 = d[5], k5 = d[6],
-               k6 = d[7];
+  const double p1 = d[2], p2 = d[3];
   const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-  const double a = 1 + k1 * r2 + k2 * r4 + k3 * r6;
-  const double b = 1 + k4 * r2 + k5 * r4 + k6 * r6;
-  const double inv_b = 1.0 / b;
-  const double radial = a * inv_b;
+  double dradial_dr2 = 0;
+  const double radial = RadialFactor(camera, r2, &dradial_dr2);
   const double xy = x * y;
   Eigen::Vector2d out(x * radial + 2 * p1 * xy + p2 * (r2 + 2 * x * x),
                       y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * xy);
   if (d_normalized) {
-    const double da = k1 + 2 * k2 * r2 + 3 * k3 * r4;
-    const double db = k4 + 2 * k5 * r2 + 3 * k6 * r4;
-    const double dradial_dr2 = (da * b - a * db) * inv_b * inv_b;
     (*d_normalized)(0, 0) = radial + 2 * x * x * dradial_dr2 + 2 * p1 * y + 6 * p2 * x;
     (*d_normalized)(0, 1) = 2 * xy * dradial_dr2 + 2 * p1 * x + 2 * p2 * y;
     (*d_normalized)(1, 0) = 2 * xy * dradial_dr2 + 2 * p1 * x + 2 * p2 * y;
     (*d_normalized)(1, 1) = radial + 2 * y * y * dradial_dr2 + 6 * p1 * y + 2 * p2 * x;
   }
   if (d_coefficients) {
-    const double c = a * inv_b * inv_b;
+    const double b = 1 + d[5] * r2 + d[6] * r4 + d[7] * r6;
+    const double inv_b = 1.0 / b;
+    const double c = radial * inv_b;  // a / b²
     auto& j = *d_coefficients;
     j(0, 0) = x * r2 * inv_b;  j(1, 0) = y * r2 * inv_b;    // k1
     j(0, 1) = x * r4 * inv_b;  j(1, 1) = y * r4 * inv_b;    // k2
@@ -250,7 +265,13 @@ UnprojectResult UnprojectPixel(const Camera& camera, const Eigen::Vector2d& pixe
   }
   result.normalized = x;
   result.residual_px = residual;
-  result.converged = residual <= options.tolerance_px;
+  // A root where the radial mapping r → r·radial(r²) is not increasing lies
+  // beyond the lens' fold (the distortion turns back): not the ray that made the pixel.
+  const double r2 = x.squaredNorm();
+  double dradial_dr2 = 0;
+  const double radial = RadialFactor(camera, r2, &dradial_dr2);
+  const bool monotonic = radial > 0 && radial + 2 * r2 * dradial_dr2 > 0;
+  result.converged = residual <= options.tolerance_px && monotonic;
   result.ray_cam = Eigen::Vector3d(x.x(), x.y(), 1.0).normalized();
   const Eigen::Quaterniond world_from_cam = camera.cam_from_world.rotation.conjugate();
   result.ray_world = world_from_cam * result.ray_cam;

@@ -102,8 +102,8 @@ struct UnprojectResult {
 };
 
 // Pixel → viewing ray, undoing distortion by damped Newton iteration. Where
-// the distortion is not invertible near the pixel, converged is false and the
-// best iterate is returned.
+// the distortion has no preimage for the pixel inside the lens' monotonic
+// region (beyond its fold), converged is false and the best iterate is returned.
 UnprojectResult UnprojectPixel(const Camera& camera, const Eigen::Vector2d& pixel,
                                const UnprojectOptions& options = {});
 

@@ -29,6 +29,9 @@ nlohmann::json ParseJsonText(std::string_view text, std::string_view source) {
     if (colon != std::string::npos) what = what.substr(colon + 2);
     ThrowInputError(source, "", "invalid JSON at " + DescribeTextPosition(text, e.byte > 0 ? e.byte - 1 : 0) +
                                     ": " + what);
+  } catch (const nlohmann::json::exception& e) {
+    // e.g. out_of_range for numbers beyond double's range.
+    ThrowInputError(source, "", std::string("invalid JSON: ") + e.what());
   }
 }
 

@@ -1,1 +1,30 @@
+include(GoogleTest)
 
+add_library(d3p_test_support STATIC test_support.cc)
+target_link_libraries(d3p_test_support PUBLIC d3p::core GTest::gtest)
+target_compile_definitions(d3p_test_support PUBLIC
+    D3P_DEFAULT_DATA_DIR="${D3P_DATA_DIR}"
+    D3P_BINARY="$<TARGET_FILE:d3p>"
+    D3P_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(d3p_test_support PRIVATE ${D3P_WARNING_FLAGS})
+
+# d3p_add_test(NAME SOURCES ... DEPS ...): one gtest binary, each TEST a ctest test.
+function(d3p_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE d3p_test_support GTest::gtest_main GTest::gmock ${ARG_DEPS})
+  target_compile_options(${name} PRIVATE ${D3P_WARNING_FLAGS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+d3p_add_test(core_tests
+    SOURCES core/rigid3_test.cc core/camera_test.cc core/camera_formats_test.cc
+            core/bad_input_test.cc core/keypoints_test.cc core/session_test.cc core/file_io_test.cc
+            core/logging_test.cc
+    DEPS opencv_calib3d)
+d3p_add_test(cli_tests SOURCES apps/cli_test.cc)
+add_dependencies(cli_tests d3p)
+
+if(D3P_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

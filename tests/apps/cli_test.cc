@@ -1,0 +1,157 @@
+// Drives the real d3p binary: exit codes, messages, config files, outputs.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/camera_formats.h"
+#include "core/file_io.h"
+#include "core/session.h"
+#include "tests/test_support.h"
+
+namespace d3p {
+namespace {
+namespace fs = std::filesystem;
+using test::RunD3p;
+
+bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+TEST(Cli, HelpListsEveryCommand) {
+  const auto r = RunD3p("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* c : {"version", "cameras convert", "cameras show", "session init", "session validate"}) {
+    EXPECT_TRUE(Contains(r.output, c)) << c << "\n" << r.output;
+  }
+  const auto sub = RunD3p("cameras convert --help");
+  EXPECT_EQ(sub.exit_code, 0);
+  EXPECT_TRUE(Contains(sub.output, "--from")) << sub.output;
+  EXPECT_TRUE(Contains(sub.output, "--config")) << sub.output;
+  EXPECT_EQ(RunD3p("").exit_code, 2);
+}
+
+TEST(Cli, VersionPrintsTheVersion) {
+  const auto r = RunD3p("version");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_TRUE(Contains(r.output, "d3p 0.")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "OpenCV")) << r.output;
+}
+
+TEST(Cli, BadUsageExitsTwoWithAHint) {
+  const auto unknown = RunD3p("calibrate-everything");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_TRUE(Contains(unknown.output, "unknown command 'calibrate-everything'")) << unknown.output;
+  EXPECT_TRUE(Contains(unknown.output, "d3p --help")) << unknown.output;
+  const auto option = RunD3p("cameras convert a.json b.json --bogus");
+  EXPECT_EQ(option.exit_code, 2);
+  EXPECT_TRUE(Contains(option.output, "--bogus")) << option.output;
+  EXPECT_TRUE(Contains(option.output, "d3p cameras convert --help")) << option.output;
+  const auto value = RunD3p("cameras convert a.json b.json --to klingon");
+  EXPECT_EQ(value.exit_code, 2);
+  EXPECT_TRUE(Contains(value.output, "klingon")) << value.output;
+  EXPECT_EQ(RunD3p("cameras convert a.json").exit_code, 2);  // missing OUTPUT
+  EXPECT_EQ(RunD3p("cameras").exit_code, 2);                 // group without command
+  EXPECT_EQ(RunD3p("session init x --cameras 0").exit_code, 2);
+}
+
+TEST(Cli, FailedRunExitsOneNamingFileFieldAndValue) {
+  test::ScratchDir dir;
+  std::mt19937 rng(1);
+  std::vector<Camera> cams = test::RandomRig(rng, 1);
+  cams[0].fx = 1234.5;
+  WriteCameras(dir / "good.toml", cams);
+  std::string text = ReadTextFile(dir / "good.toml");
+  text.replace(text.find("[ 1234.5"), 8, "[ -1234.5");
+  WriteFileAtomic(dir / "bad.toml", text);
+  const auto r = RunD3p("cameras convert bad.toml out.json", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.output, "bad.toml")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "cam_01.matrix")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "-1234.5")) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.json"));
+  const auto missing = RunD3p("cameras show nowhere.json", dir.path());
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_TRUE(Contains(missing.output, "nowhere.json")) << missing.output;
+}
+
+TEST(Cli, ConvertShowAndEffectiveConfig) {
+  test::ScratchDir dir;
+  std::mt19937 rng(2);
+  const auto rig = test::RandomRig(rng, 4);
+  WriteCameras(dir / "rig.json", rig);
+  auto r = RunD3p("cameras convert rig.json rig.toml", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "converted 4 cameras")) << r.output;
+  EXPECT_EQ(ReadCameras(dir / "rig.toml").size(), 4u);
+  const auto config = nlohmann::json::parse(ReadTextFile(dir / "rig.toml.config.json"));
+  EXPECT_EQ(config["input"], "rig.json");
+  EXPECT_EQ(config["output"], "rig.toml");
+  EXPECT_EQ(config["d3p_command"], "cameras convert");
+  r = RunD3p("cameras convert rig.toml colmap_model --to colmap", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "colmap_model" / "images.txt"));
+  EXPECT_TRUE(fs::exists(dir / "colmap_model" / "d3p-config.json"));
+  r = RunD3p("cameras show colmap_model", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "4 cameras")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "cam3")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "1920 x 1200")) << r.output;
+  // The effective configuration reproduces the run.
+  fs::remove(dir / "rig.toml");
+  r = RunD3p("cameras convert --config rig.toml.config.json", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(ReadCameras(dir / "rig.toml").size(), 4u);
+}
+
+TEST(Cli, OptionsFromJsonAndYamlConfigFiles) {
+  test::ScratchDir dir;
+  std::mt19937 rng(3);
+  WriteCameras(dir / "rig.json", test::RandomRig(rng, 2));
+  WriteFileAtomic(dir / "c.yaml", "input: rig.json\noutput: out.data\nto: opencv-xml\n");
+  auto r = RunD3p("cameras convert --config c.yaml", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(ReadCameras(dir / "out.data", CameraFileFormat::kOpenCvXml).size(), 2u);
+  WriteFileAtomic(dir / "c.json", "{\"input\": \"rig.json\", \"output\": \"out2.yml\"}");
+  r = RunD3p("cameras convert --config c.json", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(ReadCameras(dir / "out2.yml").size(), 2u);
+  // Command line wins over the file.
+  r = RunD3p("cameras convert --config c.json rig.json out3.toml", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "out3.toml"));
+  WriteFileAtomic(dir / "bad.yaml", "input: [unclosed\n");
+  r = RunD3p("cameras convert --config bad.yaml", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(Contains(r.output, "line")) << r.output;
+  WriteFileAtomic(dir / "typo.json", "{\"inptu\": \"rig.json\"}");
+  r = RunD3p("cameras convert --config typo.json", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(Contains(r.output, "inptu")) << r.output;
+}
+
+TEST(Cli, SessionInitInfoValidate) {
+  test::ScratchDir dir;
+  auto r = RunD3p("session init actor7 --cameras 4 --fps 60", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "4 cameras at 60 fps")) << r.output;
+  r = RunD3p("session info actor7", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "cam3")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "d3p session init actor7 --cameras 4 --fps 60")) << r.output;
+  const Session s = Session::Open(dir / "actor7");
+  ASSERT_EQ(s.history().size(), 1u);
+  EXPECT_EQ(s.history()[0].config["fps"], 60);
+  r = RunD3p("session validate actor7", dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "session is valid")) << r.output;
+  WriteFileAtomic(dir / "actor7" / "keypoints2d" / "cam2" / "000001.json", "{\"people\": 3}");
+  r = RunD3p("session validate actor7", dir.path());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, "000001.json")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "validate keypoints: 1/1")) << r.output;  // plain progress lines off a terminal
+  r = RunD3p("session init actor7", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.output, "already exists")) << r.output;
+}
+
+}  // namespace
+}  // namespace d3p

@@ -1,0 +1,98 @@
+#include "tests/test_support.h"
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+
+namespace d3p::test {
+namespace fs = std::filesystem;
+
+std::optional<fs::path> DataDir() {
+  const char* env = std::getenv("D3P_DATA_DIR");
+  const fs::path dir = env ? fs::path(env) : fs::path(D3P_DEFAULT_DATA_DIR);
+  if (fs::is_directory(dir)) return dir;
+  return std::nullopt;
+}
+
+ScratchDir::ScratchDir() {
+  static int counter = 0;
+  std::random_device device;
+  path_ = fs::temp_directory_path() /
+          ("d3p-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" +
+           std::to_string(device() % 100000));
+  fs::create_directories(path_);
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+Camera RandomCamera(std::mt19937& rng, DistortionModel model, const std::string& name) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Camera c;
+  c.name = name;
+  c.width = 1920;
+  c.height = 1200;
+  c.fx = 1400 + 200 * u(rng);
+  c.fy = c.fx * (1 + 0.01 * u(rng));
+  c.cx = c.width / 2.0 + 20 * u(rng);
+  c.cy = c.height / 2.0 + 20 * u(rng);
+  const double k[8] = {-0.25 + 0.05 * u(rng), 0.08 + 0.02 * u(rng), 1e-3 * u(rng), 1e-3 * u(rng),
+                       -0.02 + 0.01 * u(rng), 0.05 * u(rng),       0.01 * u(rng), 0.002 * u(rng)};
+  c.model = model;
+  for (int i = 0; i < NumDistortionParams(model); ++i) c.distortion[i] = k[i];
+  // Camera centre on a ring, looking at the origin, z up in the world.
+  const double azimuth = std::numbers::pi * u(rng);
+  const Eigen::Vector3d centre(3.5 * std::cos(azimuth), 3.5 * std::sin(azimuth), 1.5 + 0.5 * u(rng));
+  const Eigen::Vector3d forward = (Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng), 1.0) - centre).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d down = forward.cross(right);
+  Eigen::Matrix3d world_from_cam;
+  world_from_cam << right, down, forward;
+  c.cam_from_world = Rigid3d::FromMatrix(world_from_cam.transpose(), -world_from_cam.transpose() * centre);
+  return c;
+}
+
+std::vector<Camera> RandomRig(std::mt19937& rng, int count) {
+  constexpr DistortionModel kModels[] = {DistortionModel::kOpenCV8, DistortionModel::kOpenCV5,
+                                         DistortionModel::kOpenCV4, DistortionModel::kNone};
+  std::vector<Camera> rig;
+  for (int i = 0; i < count; ++i) rig.push_back(RandomCamera(rng, kModels[i % 4], "cam" + std::to_string(i)));
+  return rig;
+}
+
+Eigen::Vector3d RandomVisiblePoint(std::mt19937& rng, const Camera& camera) {
+  std::uniform_real_distribution<double> u(0.05, 0.95), depth(1.0, 6.0);
+  const Eigen::Vector3d ray((u(rng) * camera.width - camera.cx) / camera.fx,
+                            (u(rng) * camera.height - camera.cy) / camera.fy, 1.0);
+  return camera.cam_from_world.Inverse() * (ray * depth(rng));
+}
+
+CommandResult RunShell(const std::string& command) {
+  CommandResult result;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+CommandResult RunD3p(const std::string& arguments, const fs::path& working_dir) {
+  std::string command;
+  if (!working_dir.empty()) command = "cd '" + working_dir.string() + "' && ";
+  command += std::string("'") + D3P_BINARY + "' " + arguments + " </dev/null";
+  return RunShell(command);
+}
+
+bool HaveProgram(const std::string& name) {
+  return RunShell("command -v " + name + " >/dev/null").exit_code == 0;
+}
+
+}  // namespace d3p::test

@@ -1,0 +1,51 @@
+#pragma once
+
+// Helpers shared by the tests: seeded random cameras and rigs, the shared
+// data folder, scratch folders and running the d3p binary.
+
+#include <filesystem>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+
+namespace d3p::test {
+
+// ../shared/data, or $D3P_DATA_DIR; nullopt (tests skip) where absent.
+std::optional<std::filesystem::path> DataDir();
+
+// A fresh empty folder under the system temp dir, removed at destruction.
+class ScratchDir {
+ public:
+  ScratchDir();
+  ~ScratchDir();
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A plausible studio camera with the given distortion model (realistic
+// magnitudes), looking at the world origin from about 3-4 m.
+Camera RandomCamera(std::mt19937& rng, DistortionModel model, const std::string& name);
+// A ring of cameras around the origin, cycling through all distortion models.
+std::vector<Camera> RandomRig(std::mt19937& rng, int count);
+// A world point within the field of view of `camera`, 1-6 m in front of it.
+Eigen::Vector3d RandomVisiblePoint(std::mt19937& rng, const Camera& camera);
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+// Runs "d3p <arguments>" through the shell in `working_dir`.
+CommandResult RunD3p(const std::string& arguments, const std::filesystem::path& working_dir = {});
+// Runs an arbitrary shell command.
+CommandResult RunShell(const std::string& command);
+bool HaveProgram(const std::string& name);
+
+}  // namespace d3p::test
