@@ -1,5 +1,3 @@
-find_package(yaml-cpp REQUIRED)
-
 add_library(d3p_cli STATIC cli.cc command_cameras.cc command_session.cc command_version.cc)
 target_link_libraries(d3p_cli PUBLIC d3p::core CLI11::CLI11 yaml-cpp)
 target_compile_options(d3p_cli PRIVATE ${D3P_WARNING_FLAGS})

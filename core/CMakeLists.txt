@@ -11,13 +11,15 @@ set(D3P_CORE_SOURCES
     json_fields.cc
     keypoints.cc
     logging.cc
+    opencv_storage_tree.cc
     progress.cc
     python_literal.cc
     rigid3.cc
     session.cc)
 list(TRANSFORM D3P_CORE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(D3P_CORE_SOURCES ${D3P_CORE_SOURCES} PARENT_SCOPE)
-set(D3P_CORE_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core PkgConfig::TOMLPLUSPLUS)
+set(D3P_CORE_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core PkgConfig::TOMLPLUSPLUS
+    yaml-cpp tinyxml2::tinyxml2)
 set(D3P_CORE_DEPS ${D3P_CORE_DEPS} PARENT_SCOPE)
 
 d3p_add_module(core SOURCES ${D3P_CORE_SOURCES} DEPS ${D3P_CORE_DEPS})

@@ -1,4 +1,5 @@
-// OpenCV FileStorage (YAML or XML). Two layouts:
+// OpenCV FileStorage (YAML or XML), written with cv::FileStorage and read
+// through ParseOpenCvStorageTree. Two layouts:
 //  - one camera: camera_matrix, distortion_coefficients, image_width, image_height
 //    (+ d3p's optional camera_name, cam_from_world_R, cam_from_world_T);
 //  - a stereo pair as written by OpenCV's stereo_calib: M1 D1 M2 D2 R T, where
@@ -11,108 +12,94 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "core/error.h"
+#include "core/json_fields.h"
+#include "core/opencv_storage_tree.h"
 
 namespace d3p {
 namespace {
 
+// Field access on the parsed tree; errors name the file and the key.
 class StorageReader {
  public:
-  StorageReader(const cv::FileStorage& fs, std::string source) : fs_(fs), source_(std::move(source)) {}
+  StorageReader(nlohmann::json tree, std::string source) : tree_(std::move(tree)), root_(std::move(source)) {}
 
-  bool Has(const std::string& key) const { return !fs_[key].empty(); }
+  bool Has(const std::string& key) const { return tree_.contains(key); }
 
-  cv::Mat Matrix(const std::string& key, int rows, int cols) const {
-    const cv::FileNode node = fs_[key];
-    if (node.empty()) ThrowInputError(source_, key, "missing required field");
-    cv::Mat m;
-    try {
-      node >> m;
-    } catch (const cv::Exception&) {
-      m.release();
+  // An opencv-matrix {rows, cols, dt, data}, or a plain list read as a column.
+  Eigen::MatrixXd Matrix(const std::string& key, int rows, int cols) const {
+    const JsonField at = root_[key];
+    const nlohmann::json& node = RequireMember(tree_, key, root_);
+    Eigen::MatrixXd m;
+    if (node.is_array()) {
+      const auto values = ReadDoubleArray(node, at);
+      m = Eigen::Map<const Eigen::VectorXd>(values.data(), values.size());
+    } else {
+      if (!node.is_object()) at.Fail("expected an opencv-matrix", &node);
+      const int64_t r = ReadInteger(RequireMember(node, "rows", at), at["rows"]);
+      const int64_t c = ReadInteger(RequireMember(node, "cols", at), at["cols"]);
+      if (r < 0 || c < 0 || r * c > 1024) at.Fail("matrix size out of range", &node);
+      nlohmann::json data = RequireMember(node, "data", at);
+      if (!data.is_array()) data = nlohmann::json::array({data});
+      const auto values = ReadDoubleArray(data, at["data"], static_cast<size_t>(r * c));
+      m = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          values.data(), r, c);
     }
-    if (m.empty() || m.channels() != 1) {
-      ThrowInputError(source_, key, "expected an opencv-matrix of numbers");
+    if (m.size() == 0) at.Fail("matrix is empty");
+    if (rows > 0 && (m.rows() != rows || m.cols() != cols)) {
+      at.Fail("expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, found " +
+              std::to_string(m.rows()) + "x" + std::to_string(m.cols()));
     }
-    if (rows > 0 && (m.rows != rows || m.cols != cols)) {
-      ThrowInputError(source_, key,
-                      "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix",
-                      std::to_string(m.rows) + "x" + std::to_string(m.cols));
-    }
-    cv::Mat d;
-    m.convertTo(d, CV_64F);
-    for (int i = 0; i < d.rows; ++i) {
-      for (int j = 0; j < d.cols; ++j) {
-        if (!std::isfinite(d.at<double>(i, j))) {
-          ThrowInputError(source_, key + "[" + std::to_string(i) + "," + std::to_string(j) + "]",
-                          "must be finite", FormatDouble(d.at<double>(i, j)));
-        }
-      }
-    }
-    return d;
+    return m;
   }
 
   std::vector<double> Vector(const std::string& key) const {
-    cv::Mat m = Matrix(key, 0, 0);
-    if (m.rows != 1 && m.cols != 1) {
-      ThrowInputError(source_, key, "expected a row or column vector",
-                      std::to_string(m.rows) + "x" + std::to_string(m.cols));
+    const Eigen::MatrixXd m = Matrix(key, 0, 0);
+    if (m.rows() != 1 && m.cols() != 1) {
+      root_[key].Fail("expected a row or column vector, found " + std::to_string(m.rows()) + "x" +
+                      std::to_string(m.cols()));
     }
-    return std::vector<double>(m.begin<double>(), m.end<double>());
+    return std::vector<double>(m.data(), m.data() + m.size());
   }
 
   double Number(const std::string& key) const {
-    const cv::FileNode node = fs_[key];
-    if (node.empty()) ThrowInputError(source_, key, "missing required field");
-    if (!node.isReal() && !node.isInt()) ThrowInputError(source_, key, "expected a number");
-    return node.real();
+    return ReadFiniteDouble(RequireMember(tree_, key, root_), root_[key]);
   }
 
   std::optional<std::string> String(const std::string& key) const {
-    const cv::FileNode node = fs_[key];
-    if (node.empty()) return std::nullopt;
-    if (!node.isString()) ThrowInputError(source_, key, "expected a string");
-    return node.string();
+    if (!Has(key)) return std::nullopt;
+    return ReadString(tree_[key], root_[key]);
   }
 
   std::vector<std::string> Strings(const std::string& key) const {
     std::vector<std::string> out;
-    const cv::FileNode node = fs_[key];
-    if (node.empty()) return out;
-    if (!node.isSeq()) ThrowInputError(source_, key, "expected a sequence of names");
-    for (const cv::FileNode& item : node) {
-      if (!item.isString()) ThrowInputError(source_, key, "expected a sequence of names");
-      out.push_back(item.string());
-    }
+    if (!Has(key)) return out;
+    const nlohmann::json& list = RequireArray(tree_[key], root_[key]);
+    for (size_t i = 0; i < list.size(); ++i) out.push_back(ReadString(list[i], root_[key][i]));
     return out;
   }
 
   Camera Intrinsics(const std::string& k_key, const std::string& d_key, const std::string& w_key,
                     const std::string& h_key) const {
     Camera c;
-    Eigen::Matrix3d k;
-    cv::cv2eigen(Matrix(k_key, 3, 3), k);
-    SetFromCameraMatrix(k, source_, k_key, &c);
-    SetDistortionChecked(Vector(d_key), source_, d_key, &c);
-    c.width = CheckedImageSize(Number(w_key), source_, w_key);
-    c.height = CheckedImageSize(Number(h_key), source_, h_key);
+    SetFromCameraMatrix(Matrix(k_key, 3, 3), source(), k_key, &c);
+    SetDistortionChecked(Vector(d_key), source(), d_key, &c);
+    c.width = CheckedImageSize(Number(w_key), source(), w_key);
+    c.height = CheckedImageSize(Number(h_key), source(), h_key);
     return c;
   }
 
   Rigid3d Pose(const std::string& r_key, const std::string& t_key) const {
-    Eigen::Matrix3d r;
-    cv::cv2eigen(Matrix(r_key, 3, 3), r);
-    const cv::Mat t = Matrix(t_key, 0, 0);
-    if (t.total() != 3) {
-      ThrowInputError(source_, t_key, "expected a 3-vector",
-                      std::to_string(t.rows) + "x" + std::to_string(t.cols));
-    }
-    return Rigid3d::FromMatrix(CheckedRotation(r, source_, r_key),
-                               Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+    const Eigen::Matrix3d r = Matrix(r_key, 3, 3);
+    const std::vector<double> t = Vector(t_key);
+    if (t.size() != 3) root_[t_key].Fail("expected a 3-vector, found " + std::to_string(t.size()) + " numbers");
+    return Rigid3d::FromMatrix(CheckedRotation(r, source(), r_key), Eigen::Vector3d(t[0], t[1], t[2]));
   }
 
+  const std::string& source() const { return root_.source(); }
+
  private:
-  const cv::FileStorage& fs_;
-  std::string source_;
+  nlohmann::json tree_;
+  JsonField root_;
 };
 
 cv::Mat ToMat(const Eigen::MatrixXd& m) {
@@ -135,15 +122,9 @@ bool IsIdentity(const Rigid3d& t) {
 
 std::vector<Camera> ParseOpenCvStorage(std::string_view text, std::string_view source) {
   const std::string src(source);
-  cv::FileStorage fs;
-  try {
-    // FileStorage needs a header to detect the format from memory.
-    fs.open(std::string(text), cv::FileStorage::READ | cv::FileStorage::MEMORY);
-  } catch (const cv::Exception& e) {
-    ThrowInputError(src, "", "not a readable OpenCV FileStorage file: " + std::string(e.err));
-  }
-  if (!fs.isOpened()) ThrowInputError(src, "", "not a readable OpenCV FileStorage file");
-  const StorageReader reader(fs, src);
+  nlohmann::json tree = ParseOpenCvStorageTree(text, source);
+  if (!tree.is_object()) ThrowInputError(src, "", "expected an OpenCV FileStorage mapping of names to values");
+  const StorageReader reader(std::move(tree), src);
   std::vector<Camera> cameras;
   if (reader.Has("camera_matrix")) {
     Camera c = reader.Intrinsics("camera_matrix", "distortion_coefficients", "image_width", "image_height");

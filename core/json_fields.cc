@@ -36,6 +36,7 @@ nlohmann::json ParseJsonText(std::string_view text, std::string_view source) {
 }
 
 std::string DescribeJsonValue(const nlohmann::json& value) {
+  if (value.is_number_float() && !std::isfinite(value.get<double>())) return FormatDouble(value.get<double>());
   std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (text.size() > 60) text = text.substr(0, 57) + "...";
   return text;

@@ -109,8 +109,11 @@ Session Session::Open(const fs::path& root) {
   if (!fs::exists(manifest)) {
     ThrowInputError(manifest.string(), "", "no session manifest here; create one with 'd3p session init'");
   }
-  const std::string text = ReadTextFile(manifest);
-  return FromManifest(root, ParseJsonText(text, manifest.string()));
+  return FromManifestText(root, ReadTextFile(manifest));
+}
+
+Session Session::FromManifestText(const fs::path& root, std::string_view text) {
+  return FromManifest(root, ParseJsonText(text, (root / "session.json").string()));
 }
 
 Session Session::FromManifest(const fs::path& root, const json& doc) {

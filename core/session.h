@@ -45,6 +45,8 @@ class Session {
   static Session Create(const std::filesystem::path& root, const SessionOptions& options);
   // Opens an existing session; throws naming the field when the manifest is bad.
   static Session Open(const std::filesystem::path& root);
+  // Open() on manifest text already read (the folder is not touched).
+  static Session FromManifestText(const std::filesystem::path& root, std::string_view text);
 
   const std::filesystem::path& root() const { return root_; }
   const std::string& id() const { return id_; }
