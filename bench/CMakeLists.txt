@@ -1,1 +1,10 @@
+# Google Benchmark programs; bench/run runs them all and writes a markdown report.
+function(d3p_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark ${ARG_DEPS})
+  target_compile_options(${name} PRIVATE ${D3P_WARNING_FLAGS})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endfunction()
 
+d3p_add_benchmark(bench_projection SOURCES bench_projection.cc DEPS d3p::core opencv_calib3d)
