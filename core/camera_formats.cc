@@ -172,6 +172,10 @@ std::vector<Camera> ConvertCameraFile(const fs::path& input, const fs::path& out
 }
 
 std::string DescribeCameras(const std::vector<Camera>& cameras) {
+  // Fixed six-decimal printing: show rounding noise such as -1e-13 as 0.
+  auto clean = [](const Eigen::Vector3d& v) {
+    return v.unaryExpr([](double x) { return std::abs(x) < 5e-7 ? 0.0 : x; }).eval();
+  };
   std::ostringstream s;
   s << cameras.size() << (cameras.size() == 1 ? " camera\n" : " cameras\n");
   static constexpr const char* kNames[] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
@@ -179,9 +183,10 @@ std::string DescribeCameras(const std::vector<Camera>& cameras) {
     const double rad_to_deg = 180.0 / std::numbers::pi;
     const double hfov = 2 * std::atan2(c.width / 2.0, c.fx) * rad_to_deg;
     const double vfov = 2 * std::atan2(c.height / 2.0, c.fy) * rad_to_deg;
-    const Eigen::Vector3d centre = c.cam_from_world.InverseTranslation() + Eigen::Vector3d::Zero();  // no "-0"
-    const Eigen::Vector3d r = c.cam_from_world.AngleAxis();
-    const Eigen::Vector3d optical_axis = c.cam_from_world.rotation.conjugate() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d centre = clean(c.cam_from_world.InverseTranslation());
+    const Eigen::Vector3d r = clean(c.cam_from_world.AngleAxis());
+    const Eigen::Vector3d t = clean(c.cam_from_world.translation);
+    const Eigen::Vector3d optical_axis = clean(c.cam_from_world.rotation.conjugate() * Eigen::Vector3d::UnitZ());
     s << "\n" << c.name << "\n" << std::setprecision(6) << std::fixed;
     s << "  image       " << c.width << " x " << c.height << " px, model "
       << DistortionModelName(c.model) << "\n";
@@ -197,8 +202,7 @@ std::string DescribeCameras(const std::vector<Camera>& cameras) {
     }
     s << "  rotation    axis-angle [" << r.x() << ", " << r.y() << ", " << r.z() << "] ("
       << std::setprecision(3) << r.norm() * rad_to_deg << " deg)\n" << std::setprecision(6);
-    s << "  translation [" << c.cam_from_world.translation.x() << ", "
-      << c.cam_from_world.translation.y() << ", " << c.cam_from_world.translation.z() << "] m\n";
+    s << "  translation [" << t.x() << ", " << t.y() << ", " << t.z() << "] m\n";
     s << "  centre      [" << centre.x() << ", " << centre.y() << ", " << centre.z()
       << "] m in world, looking along [" << std::setprecision(3) << optical_axis.x() << ", "
       << optical_axis.y() << ", " << optical_axis.z() << "]\n";

@@ -138,6 +138,22 @@ TEST(CameraFormats, OpenCvSampleCalibrationSurvivesEveryFormatExactly) {
   EXPECT_NE(summary.find("k3 0.23839153"), std::string::npos);
 }
 
+TEST(CameraFormats, ReadsOpenCvsCharucoTutorialCalibration) {
+  const auto data = test::DataDir();
+  if (!data) GTEST_SKIP() << "shared data folder absent (set D3P_DATA_DIR)";
+  const fs::path file = *data / "opencv_stereo/aruco_charuco/tutorial_camera_charuco.yml";
+  if (!fs::exists(file)) GTEST_SKIP() << file << " absent";
+  const auto cameras = ReadCameras(file);
+  ASSERT_EQ(cameras.size(), 1u);
+  // Values as SOURCE.md gives them: fx 452.51, fy 456.77, cx 317.70, cy 277.75, k3 2.954.
+  EXPECT_NEAR(cameras[0].fx, 452.51, 0.01);
+  EXPECT_NEAR(cameras[0].fy, 456.77, 0.01);
+  EXPECT_NEAR(cameras[0].cx, 317.70, 0.01);
+  EXPECT_NEAR(cameras[0].cy, 277.75, 0.01);
+  EXPECT_EQ(cameras[0].model, DistortionModel::kOpenCV5);
+  EXPECT_NEAR(cameras[0].distortion[4], 2.954, 1e-3);
+}
+
 TEST(CameraFormats, StereoLayoutUsesOpenCvsRelativePose) {
   std::mt19937 rng(5);
   const std::vector<Camera> rig = test::RandomRig(rng, 2);
