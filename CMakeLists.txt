@@ -32,6 +32,7 @@ pkg_check_modules(TOMLPLUSPLUS REQUIRED IMPORTED_TARGET tomlplusplus)
 configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/core/version.h @ONLY)
 
 add_subdirectory(core)
+add_subdirectory(body)
 add_subdirectory(apps)
 
 if(D3P_BUILD_TESTS)
