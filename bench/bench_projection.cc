@@ -61,7 +61,8 @@ void BM_D3pProject(benchmark::State& state) {
   const Scene& s = GetScene();
   std::vector<Eigen::Vector2d> pixels(kNumPoints);
   for (auto _ : state) {
-    for (int i = 0; i < kNumPoints; ++i) pixels[i] = d3p::ProjectWorldPoint(s.camera, s.points[i]);
+    const d3p::CameraProjector projector(s.camera);  // per batch, as projectPoints does
+    for (int i = 0; i < kNumPoints; ++i) pixels[i] = projector.Project(s.points[i]);
     benchmark::DoNotOptimize(pixels.data());
     benchmark::ClobberMemory();
   }
@@ -73,7 +74,8 @@ void BM_D3pProjectWithJacobians(benchmark::State& state) {
   std::vector<Eigen::Vector2d> pixels(kNumPoints);
   std::vector<d3p::ProjectionJacobians> jacobians(kNumPoints);
   for (auto _ : state) {
-    for (int i = 0; i < kNumPoints; ++i) pixels[i] = d3p::ProjectWorldPoint(s.camera, s.points[i], &jacobians[i]);
+    const d3p::CameraProjector projector(s.camera);
+    for (int i = 0; i < kNumPoints; ++i) pixels[i] = projector.Project(s.points[i], &jacobians[i]);
     benchmark::DoNotOptimize(pixels.data());
     benchmark::DoNotOptimize(jacobians.data());
     benchmark::ClobberMemory();

@@ -196,20 +196,28 @@ Eigen::Vector2d ProjectCameraPoint(const Camera& camera, const Eigen::Vector3d& 
   return pixel;
 }
 
-Eigen::Vector2d ProjectWorldPoint(const Camera& camera, const Eigen::Vector3d& point_world,
-                                  ProjectionJacobians* jacobians) {
-  const Eigen::Vector3d point_cam = camera.cam_from_world * point_world;
-  if (!jacobians) return ProjectCameraPoint(camera, point_cam);
+CameraProjector::CameraProjector(const Camera& camera)
+    : camera_(camera), rotation_(camera.cam_from_world.RotationMatrix()) {
+  rotation_times_right_jacobian_ = rotation_ * AngleAxisRightJacobian(camera.cam_from_world.AngleAxis());
+}
+
+Eigen::Vector2d CameraProjector::Project(const Eigen::Vector3d& point_world,
+                                         ProjectionJacobians* jacobians) const {
+  const Eigen::Vector3d point_cam = rotation_ * point_world + camera_.cam_from_world.translation;
+  if (!jacobians) return ProjectCameraPoint(camera_, point_cam);
   Eigen::Matrix<double, 2, 3> d_point_cam;
-  const Eigen::Vector2d pixel =
-      ProjectCameraPoint(camera, point_cam, &d_point_cam, &jacobians->intrinsics);
-  const Eigen::Matrix3d rotation = camera.cam_from_world.RotationMatrix();
-  jacobians->point = d_point_cam * rotation;
-  const Eigen::Vector3d angle_axis = camera.cam_from_world.AngleAxis();
-  jacobians->pose.leftCols<3>() =
-      d_point_cam * AngleAxisRotatePointJacobian(angle_axis, point_world);
+  const Eigen::Vector2d pixel = ProjectCameraPoint(camera_, point_cam, &d_point_cam, &jacobians->intrinsics);
+  jacobians->point = d_point_cam * rotation_;
+  // d(R p)/dr = −R [p]x J_r = −(R [p]x Rᵀ) R J_r = −[R p]x (R J_r).
+  const Eigen::Vector3d rotated = rotation_ * point_world;
+  jacobians->pose.leftCols<3>() = -d_point_cam * SkewMatrix(rotated) * rotation_times_right_jacobian_;
   jacobians->pose.rightCols<3>() = d_point_cam;
   return pixel;
+}
+
+Eigen::Vector2d ProjectWorldPoint(const Camera& camera, const Eigen::Vector3d& point_world,
+                                  ProjectionJacobians* jacobians) {
+  return CameraProjector(camera).Project(point_world, jacobians);
 }
 
 bool IsInFront(const Camera& camera, const Eigen::Vector3d& point_world, double min_depth) {

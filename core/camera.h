@@ -77,7 +77,22 @@ Eigen::Vector2d ProjectCameraPoint(const Camera& camera, const Eigen::Vector3d& 
                                    Eigen::Matrix<double, 2, 3>* d_point_cam = nullptr,
                                    Eigen::Matrix<double, 2, kMaxIntrinsics>* d_intrinsics = nullptr);
 
-// World point → pixel, with all Jacobians on request. Allocation-free.
+// Projects many points through one camera: the pose's rotation matrix and its
+// axis-angle right Jacobian are computed once. Holds a reference to `camera`,
+// which must outlive it and not change. Allocation-free.
+class CameraProjector {
+ public:
+  explicit CameraProjector(const Camera& camera);
+  // World point → pixel, with all Jacobians on request.
+  Eigen::Vector2d Project(const Eigen::Vector3d& point_world, ProjectionJacobians* jacobians = nullptr) const;
+
+ private:
+  const Camera& camera_;
+  Eigen::Matrix3d rotation_;
+  Eigen::Matrix3d rotation_times_right_jacobian_;  // R(r) J_r(r)
+};
+
+// World point → pixel, with all Jacobians on request (a one-point CameraProjector).
 Eigen::Vector2d ProjectWorldPoint(const Camera& camera, const Eigen::Vector3d& point_world,
                                   ProjectionJacobians* jacobians = nullptr);
 

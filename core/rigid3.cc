@@ -56,20 +56,25 @@ Eigen::Matrix3d SkewMatrix(const Eigen::Vector3d& v) {
   return m;
 }
 
+Eigen::Matrix3d AngleAxisRightJacobian(const Eigen::Vector3d& angle_axis) {
+  const double theta2 = angle_axis.squaredNorm();
+  const Eigen::Matrix3d k = SkewMatrix(angle_axis);
+  double a, b;  // J_r = I − a [r]x + b [r]x²
+  if (theta2 < 1e-8) {
+    // Series of (1 − cos θ)/θ² and (θ − sin θ)/θ³.
+    a = 0.5 - theta2 / 24;
+    b = 1.0 / 6 - theta2 / 120;
+  } else {
+    const double theta = std::sqrt(theta2);
+    a = (1 - std::cos(theta)) / theta2;
+    b = (theta - std::sin(theta)) / (theta2 * theta);
+  }
+  return Eigen::Matrix3d::Identity() - a * k + b * k * k;
+}
+
 Eigen::Matrix3d AngleAxisRotatePointJacobian(const Eigen::Vector3d& angle_axis,
                                              const Eigen::Vector3d& point) {
-  const double theta2 = angle_axis.squaredNorm();
-  if (theta2 < 1e-20) {
-    // Second-order series: R p ≈ p + r×p + ½ r×(r×p).
-    return -SkewMatrix(point) +
-           0.5 * (angle_axis * point.transpose() + angle_axis.dot(point) * Eigen::Matrix3d::Identity() -
-                  2.0 * point * angle_axis.transpose());
-  }
-  const Eigen::Matrix3d rotation = AngleAxisToRotationMatrix(angle_axis);
-  return -rotation * SkewMatrix(point) *
-         (angle_axis * angle_axis.transpose() +
-          (rotation.transpose() - Eigen::Matrix3d::Identity()) * SkewMatrix(angle_axis)) /
-         theta2;
+  return -AngleAxisToRotationMatrix(angle_axis) * SkewMatrix(point) * AngleAxisRightJacobian(angle_axis);
 }
 
 bool IsRotationMatrix(const Eigen::Matrix3d& rotation, double tolerance, std::string* why) {

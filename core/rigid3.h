@@ -40,6 +40,10 @@ Eigen::Vector3d QuaternionToAngleAxis(const Eigen::Quaterniond& rotation);
 // [v]x, so that SkewMatrix(a) * b == a.cross(b).
 Eigen::Matrix3d SkewMatrix(const Eigen::Vector3d& v);
 
+// The right Jacobian of SO(3) at r: d(R(r) p)/dr = −R(r) [p]x J_r(r).
+// Depends on r only, so pose Jacobians of many points share it.
+Eigen::Matrix3d AngleAxisRightJacobian(const Eigen::Vector3d& angle_axis);
+
 // d(R(r) * point)/dr for the axis-angle vector r, exact (Gallego & Yezzi 2015).
 Eigen::Matrix3d AngleAxisRotatePointJacobian(const Eigen::Vector3d& angle_axis,
                                              const Eigen::Vector3d& point);
