@@ -11,5 +11,6 @@ int RunCamerasShow(int argc, char** argv);
 int RunSessionInit(int argc, char** argv);
 int RunSessionInfo(int argc, char** argv);
 int RunSessionValidate(int argc, char** argv);
+int RunBodySkeleton(int argc, char** argv);
 
 }  // namespace d3p::cli

@@ -28,6 +28,7 @@ constexpr CommandEntry kCommands[] = {
     {"session info", "Print a session's manifest and command history", d3p::cli::RunSessionInfo},
     {"session validate", "Check a session folder's manifest, layout and files",
      d3p::cli::RunSessionValidate},
+    {"body skeleton", "Print the 45-DOF skeleton with its limits", d3p::cli::RunBodySkeleton},
 };
 
 void PrintUsage(std::ostream& out) {

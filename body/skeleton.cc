@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/rigid3.h"
@@ -104,6 +105,50 @@ Eigen::Vector3d MotionAxis(DofMotion motion, const Eigen::Vector3d& d) {
 }
 
 }  // namespace
+
+std::string_view DofMotionDescription(DofMotion motion) {
+  switch (motion) {
+    case DofMotion::kFlexForward: return "distal end forward";
+    case DofMotion::kFlexBackward: return "distal end backward";
+    case DofMotion::kToLateral: return "away from the midline";
+    case DofMotion::kToMedial: return "toward the midline";
+    case DofMotion::kUp: return "distal end up";
+    case DofMotion::kTwistInward: return "front turns toward the midline";
+    case DofMotion::kInvert: return "sole turns toward the midline";
+    case DofMotion::kTwistLeft: return "front turns to the subject's left";
+    case DofMotion::kBendLeft: return "bends to the subject's left";
+  }
+  return "?";
+}
+
+std::string DescribeSkeleton(const Skeleton& skeleton, bool markdown) {
+  std::ostringstream s;
+  char line[256];
+  if (markdown) {
+    s << "| θ index | joint | DOF | positive angle | lower (°) | upper (°) |\n|---:|---|---|---|---:|---:|\n";
+    s << "| 0–2 | pelvis | root translation (world, m) | | | |\n";
+    s << "| 3–5 | pelvis | root rotation (axis-angle, world_from_body) | | | |\n";
+  } else {
+    s << skeleton.num_joints() << " joints, " << kNumPoseDofs << " DOF (0-5: root translation, rotation)\n";
+  }
+  for (const JointSpec& j : skeleton.joints()) {
+    for (size_t k = 0; k < j.dofs.size(); ++k) {
+      const DofSpec& d = j.dofs[k];
+      const int index = j.first_dof + static_cast<int>(k);
+      if (markdown) {
+        std::snprintf(line, sizeof(line), "| %d | %s | %s | %s | %.0f | %.0f |\n", index, j.name.c_str(),
+                      d.name.c_str(), std::string(DofMotionDescription(d.motion)).c_str(),
+                      d.lower / kDeg, d.upper / kDeg);
+      } else {
+        std::snprintf(line, sizeof(line), "%3d  %-18s %-32s %7.0f %7.0f  %s\n", index, j.name.c_str(),
+                      d.name.c_str(), d.lower / kDeg, d.upper / kDeg,
+                      std::string(DofMotionDescription(d.motion)).c_str());
+      }
+      s << line;
+    }
+  }
+  return s.str();
+}
 
 const Skeleton& Skeleton::Default() {
   static const Skeleton skeleton(DefaultJoints());

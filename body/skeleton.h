@@ -42,6 +42,9 @@ enum class DofMotion {
   kBendLeft,       // central joints: bends toward the subject's left: axis d × y
 };
 
+// "flex forward", "to lateral", ...: what a positive angle does, for tables.
+std::string_view DofMotionDescription(DofMotion motion);
+
 struct DofSpec {
   std::string name;     // e.g. "left_shoulder_flexion"
   DofMotion motion;
@@ -88,6 +91,10 @@ class Skeleton {
   std::array<std::string, kNumPoseDofs> dof_names_;
   PoseVector lower_, upper_;
 };
+
+// The DOF table (index, joint, DOF, motion, limits in degrees) as text, or as
+// a markdown table for docs/body_model.md.
+std::string DescribeSkeleton(const Skeleton& skeleton, bool markdown);
 
 // Rest joint positions (metres, body frame, A-pose). The body model supplies
 // its own; Proportional() places them from segment-length fractions of
