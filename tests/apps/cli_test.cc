@@ -153,5 +153,17 @@ TEST(Cli, SessionInitInfoValidate) {
   EXPECT_TRUE(Contains(r.output, "already exists")) << r.output;
 }
 
+TEST(Cli, BodySkeletonTableMatchesTheDocs) {
+  const auto r = RunD3p("body skeleton --markdown");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "left_elbow_flexion")) << r.output;
+  // docs/body_model.md carries this table verbatim: regenerate it when the skeleton changes.
+  const std::string docs = ReadTextFile(fs::path(D3P_SOURCE_DIR) / "docs" / "body_model.md");
+  EXPECT_TRUE(Contains(docs, r.output)) << "docs/body_model.md is out of date; paste 'd3p body skeleton --markdown'";
+  const auto text = RunD3p("body skeleton");
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_TRUE(Contains(text.output, "45 DOF")) << text.output;
+}
+
 }  // namespace
 }  // namespace d3p
