@@ -197,6 +197,11 @@ std::vector<Camera> ParseColmapText(std::string_view cameras_txt, std::string_vi
     c.cy = p[next++] - kColmapPixelOffset;
     std::vector<double> distortion(p.begin() + next, p.end());
     if (!distortion.empty() && distortion.size() < 4) distortion.resize(4, 0.0);
+    // COLMAP has no 5-coefficient model; the writer stores opencv5 as
+    // FULL_OPENCV with k4 = k5 = k6 = 0, so read that back as opencv5.
+    if (distortion.size() == 8 && distortion[5] == 0 && distortion[6] == 0 && distortion[7] == 0) {
+      distortion.resize(5);
+    }
     SetDistortionChecked(distortion, Where(cam_reader, line), "PARAMS", &c);
     std::string why;
     if (!c.Check(&why)) ThrowInputError(Where(cam_reader, line), "", why);

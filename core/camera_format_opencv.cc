@@ -82,7 +82,7 @@ class StorageReader {
                     const std::string& h_key) const {
     Camera c;
     SetFromCameraMatrix(Matrix(k_key, 3, 3), source(), k_key, &c);
-    SetDistortionChecked(Vector(d_key), source(), d_key, &c);
+    SetDistortionChecked(Vector(d_key), source(), d_key, &c, /*zeros_mean_pinhole=*/true);
     c.width = CheckedImageSize(Number(w_key), source(), w_key);
     c.height = CheckedImageSize(Number(h_key), source(), h_key);
     return c;

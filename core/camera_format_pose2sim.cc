@@ -124,7 +124,8 @@ std::vector<Camera> ParsePose2SimToml(std::string_view text, std::string_view so
     c.width = CheckedImageSize(size[0], src, r.Field("size[0]"));
     c.height = CheckedImageSize(size[1], src, r.Field("size[1]"));
     SetFromCameraMatrix(r.Matrix("matrix"), src, r.Field("matrix"), &c);
-    SetDistortionChecked(r.Numbers("distortions", std::nullopt), src, r.Field("distortions"), &c);
+    SetDistortionChecked(r.Numbers("distortions", std::nullopt), src, r.Field("distortions"), &c,
+                         /*zeros_mean_pinhole=*/true);
     const auto rotation = r.Numbers("rotation", 3);
     const auto translation = r.Numbers("translation", 3);
     c.cam_from_world = Rigid3d::FromAngleAxis(Eigen::Vector3d(rotation[0], rotation[1], rotation[2]),

@@ -239,7 +239,7 @@ void SetFromCameraMatrix(const Eigen::Matrix3d& k, std::string_view source, std:
 }
 
 void SetDistortionChecked(const std::vector<double>& coefficients, std::string_view source,
-                          std::string_view field, Camera* camera) {
+                          std::string_view field, Camera* camera, bool zeros_mean_pinhole) {
   std::vector<double> c = coefficients;
   for (double v : c) {
     if (!std::isfinite(v)) ThrowInputError(source, field, "distortion must be finite", FormatDouble(v));
@@ -248,6 +248,7 @@ void SetDistortionChecked(const std::vector<double>& coefficients, std::string_v
       std::all_of(c.begin() + 8, c.end(), [](double v) { return v == 0.0; })) {
     c.resize(8);  // thin-prism / tilt terms present but zero
   }
+  if (zeros_mean_pinhole && std::all_of(c.begin(), c.end(), [](double v) { return v == 0.0; })) c.clear();
   if (!DistortionModelForCount(c.size())) {
     ThrowInputError(source, field,
                     "distortion must have 0, 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]])",

@@ -86,8 +86,10 @@ Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& rotation, std::string_vie
 void SetFromCameraMatrix(const Eigen::Matrix3d& k, std::string_view source, std::string_view field,
                          Camera* camera);
 // A distortion vector of 0, 4, 5, 8 (or 12/14 with zero tail) coefficients.
+// Formats that cannot say "no distortion" (OpenCV, Pose2Sim) store four zeros;
+// their readers pass zeros_mean_pinhole so that all-zero vectors read as pinhole.
 void SetDistortionChecked(const std::vector<double>& coefficients, std::string_view source,
-                          std::string_view field, Camera* camera);
+                          std::string_view field, Camera* camera, bool zeros_mean_pinhole = false);
 // Image size given as numbers (possibly floats like 1920.0) → positive ints.
 int CheckedImageSize(double value, std::string_view source, std::string_view field);
 

@@ -22,8 +22,8 @@ namespace fs = std::filesystem;
 }
 
 // Every number of the calibration is kept: intrinsics and sizes to 1e-12
-// relative, rotations to 1e-12 rad, translations to 1e-12 of their length.
-// Models may grow (pinhole → opencv4 zeros) where a format lacks one.
+// relative, rotations to 1e-12 rad, translations to 1e-12 of their length;
+// and the distortion model.
 void ExpectSameCameras(const std::vector<Camera>& a, const std::vector<Camera>& b, const std::string& route) {
   ASSERT_EQ(a.size(), b.size()) << route;
   for (size_t i = 0; i < a.size(); ++i) {
@@ -35,7 +35,7 @@ void ExpectSameCameras(const std::vector<Camera>& a, const std::vector<Camera>& 
     EXPECT_TRUE(RelativelyClose(a[i].fy, b[i].fy, 1e-12, "fy"));
     EXPECT_TRUE(RelativelyClose(a[i].cx, b[i].cx, 1e-12, "cx"));
     EXPECT_TRUE(RelativelyClose(a[i].cy, b[i].cy, 1e-12, "cy"));
-    EXPECT_GE(NumDistortionParams(b[i].model), NumDistortionParams(a[i].model));
+    EXPECT_EQ(b[i].model, a[i].model);  // readers undo the writers' padding
     for (int k = 0; k < kMaxDistortionParams; ++k) {
       EXPECT_TRUE(RelativelyClose(a[i].distortion[k], b[i].distortion[k], 1e-12, "distortion " + std::to_string(k)));
     }
@@ -131,6 +131,7 @@ TEST(CameraFormats, OpenCvSampleCalibrationSurvivesEveryFormatExactly) {
     EXPECT_EQ(back[0].height, original[0].height);
     EXPECT_EQ(back[0].cam_from_world.translation, original[0].cam_from_world.translation);
     EXPECT_EQ(back[0].cam_from_world.rotation.coeffs(), original[0].cam_from_world.rotation.coeffs());
+    EXPECT_EQ(back[0].model, original[0].model);
   }
   const std::string summary = DescribeCameras(original);
   EXPECT_NE(summary.find("640 x 480"), std::string::npos);
