@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/logging.h"
 
 namespace d3p {
 namespace fs = std::filesystem;
@@ -132,6 +133,8 @@ std::vector<Camera> ReadCameras(const fs::path& path, std::optional<CameraFileFo
       break;
   }
   if (cameras.empty()) ThrowInputError(path.string(), "", "holds no cameras");
+  D3P_LOG(kDebug) << "read " << cameras.size() << " cameras from " << path.string() << " ("
+                  << CameraFileFormatName(f) << ")";
   return cameras;
 }
 
@@ -161,6 +164,8 @@ void WriteCameras(const fs::path& path, const std::vector<Camera>& cameras,
     case CameraFileFormat::kOpenCvXml: WriteFileAtomic(path, SerializeOpenCvStorage(cameras, true)); break;
     case CameraFileFormat::kPose2SimToml: WriteFileAtomic(path, SerializePose2SimToml(cameras)); break;
   }
+  D3P_LOG(kDebug) << "wrote " << cameras.size() << " cameras to " << path.string() << " ("
+                  << CameraFileFormatName(f) << ")";
 }
 
 std::vector<Camera> ConvertCameraFile(const fs::path& input, const fs::path& output,

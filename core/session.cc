@@ -9,6 +9,7 @@
 #include "core/file_io.h"
 #include "core/json_fields.h"
 #include "core/keypoints.h"
+#include "core/logging.h"
 #include "core/version.h"
 
 namespace d3p {
@@ -101,6 +102,7 @@ Session Session::Create(const fs::path& root, const SessionOptions& options) {
   }
   for (const std::string& camera : s.cameras_) fs::create_directories(s.RawDir(camera));
   s.WriteManifest();
+  D3P_LOG(kInfo) << "created session '" << s.id_ << "' in " << root.string();
   return s;
 }
 

@@ -81,6 +81,9 @@ TEST(Cli, ConvertShowAndEffectiveConfig) {
   auto r = RunD3p("cameras convert rig.json rig.toml", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "converted 4 cameras")) << r.output;
+  EXPECT_FALSE(Contains(r.output, "[debug]")) << r.output;
+  const auto verbose = RunD3p("cameras convert rig.json rig2.toml --verbose", dir.path());
+  EXPECT_TRUE(Contains(verbose.output, "[debug] read 4 cameras from rig.json (d3p)")) << verbose.output;
   EXPECT_EQ(ReadCameras(dir / "rig.toml").size(), 4u);
   const auto config = nlohmann::json::parse(ReadTextFile(dir / "rig.toml.config.json"));
   EXPECT_EQ(config["input"], "rig.json");
@@ -132,6 +135,8 @@ TEST(Cli, SessionInitInfoValidate) {
   test::ScratchDir dir;
   auto r = RunD3p("session init actor7 --cameras 4 --fps 60", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "[info] created session")) << r.output;
+  EXPECT_FALSE(Contains(RunD3p("session init quiet7 --quiet", dir.path()).output, "[info]"));
   EXPECT_TRUE(Contains(r.output, "4 cameras at 60 fps")) << r.output;
   r = RunD3p("session info actor7", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
