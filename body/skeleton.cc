@@ -301,38 +301,56 @@ void SkeletonKinematics::Evaluate(const PoseVector& pose, const BoneScaleVector&
   }
 }
 
-void SkeletonKinematics::JointJacobians(int joint, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
-                                        Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales) const {
-  const Eigen::Vector3d p = JointPosition(joint);
-  const double overall = 1 + bone_scales_[0];
-  if (d_pose) {
-    d_pose->setZero();
-    d_pose->leftCols<3>().setIdentity();
-    const Eigen::Vector3d q = world_from_joint_[0].linear().transpose() * (p - JointPosition(0));
-    d_pose->block<3, 3>(0, 3) = AngleAxisRotatePointJacobian(pose_.segment<3>(3), q);
+double SkeletonKinematics::SegmentScale(int joint) const {
+  const int child = skeleton_.joint(joint).child;
+  return scale_[child >= 0 ? child : joint];
+}
+
+BoneScaleVector SkeletonKinematics::OffsetScaleGradient(int joint) const {
+  const int group = skeleton_.joint(joint).bone_scale_group;
+  BoneScaleVector d = BoneScaleVector::Zero();
+  if (group == 0) {
+    d[0] = 1;
+  } else {
+    d[0] = 1 + bone_scales_[group];
+    d[group] = 1 + bone_scales_[0];
   }
-  if (d_bone_scales) d_bone_scales->setZero();
-  // Walk up from the joint: each ancestor's angles turn p about the ancestor;
-  // each offset on the path scales with its group.
+  return d;
+}
+
+BoneScaleVector SkeletonKinematics::SegmentScaleGradient(int joint) const {
+  const int child = skeleton_.joint(joint).child;
+  return OffsetScaleGradient(child >= 0 ? child : joint);
+}
+
+void SkeletonKinematics::AttachedPointPoseJacobian(int joint, const Eigen::Vector3d& x,
+                                                   Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const {
+  d_pose->setZero();
+  d_pose->leftCols<3>().setIdentity();
+  const Eigen::Vector3d q = world_from_joint_[0].linear().transpose() * (x - JointPosition(0));
+  d_pose->block<3, 3>(0, 3) = AngleAxisRotatePointJacobian(pose_.segment<3>(3), q);
+  // The joint's own angles turn x about the joint; each ancestor's about itself.
   for (int m = joint; m >= 0; m = skeleton_.joint(m).parent) {
     const JointSpec& spec = skeleton_.joint(m);
-    if (d_pose && m != joint) {
-      for (size_t k = 0; k < spec.dofs.size(); ++k) {
-        const int dof = spec.first_dof + static_cast<int>(k);
-        d_pose->col(dof) = world_axes_[dof].cross(p - JointPosition(m));
-      }
+    for (size_t k = 0; k < spec.dofs.size(); ++k) {
+      const int dof = spec.first_dof + static_cast<int>(k);
+      d_pose->col(dof) = world_axes_[dof].cross(x - JointPosition(m));
     }
-    if (d_bone_scales) {
-      const Eigen::Vector3d world_offset =
-          spec.parent < 0 ? rest_offsets_[m] : Eigen::Vector3d(world_from_joint_[spec.parent].linear() * rest_offsets_[m]);
-      const int group = spec.bone_scale_group;
-      if (group == 0) {
-        d_bone_scales->col(0) += world_offset;
-      } else {
-        d_bone_scales->col(0) += world_offset * (1 + bone_scales_[group]);
-        d_bone_scales->col(group) += world_offset * overall;
-      }
-    }
+  }
+}
+
+void SkeletonKinematics::JointJacobians(int joint, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
+                                        Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales) const {
+  // A joint is rigidly attached to its own frame (its own angles leave it in place).
+  if (d_pose) AttachedPointPoseJacobian(joint, JointPosition(joint), d_pose);
+  if (!d_bone_scales) return;
+  d_bone_scales->setZero();
+  // Each offset on the path from the root scales with its group.
+  for (int m = joint; m >= 0; m = skeleton_.joint(m).parent) {
+    const int parent = skeleton_.joint(m).parent;
+    const Eigen::Vector3d world_offset =
+        parent < 0 ? rest_offsets_[m] : Eigen::Vector3d(world_from_joint_[parent].linear() * rest_offsets_[m]);
+    *d_bone_scales += world_offset * OffsetScaleGradient(m).transpose();
   }
 }
 

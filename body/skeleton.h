@@ -127,10 +127,26 @@ class SkeletonKinematics {
   void JointJacobians(int joint, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
                       Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales) const;
 
+  // The scale of joint j's own segment (the bone to its child; its own offset
+  // scale for end joints), and its gradient with respect to α.
+  double SegmentScale(int joint) const;
+  BoneScaleVector SegmentScaleGradient(int joint) const;
+  // The joint that owns a joint-angle DOF (index ≥ 6).
+  int DofJoint(int dof) const { return dof_joint_[dof]; }
+  const Skeleton& skeleton() const { return skeleton_; }
+  const PoseVector& pose() const { return pose_; }
+  const BoneScaleVector& bone_scales() const { return bone_scales_; }
+  // d(x)/dθ for a point x rigidly attached to `joint`'s frame (3 × 45).
+  void AttachedPointPoseJacobian(int joint, const Eigen::Vector3d& x,
+                                 Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const;
+
   // The rotation axis of a DOF in its parent segment's rest frame (unit).
   const Eigen::Vector3d& DofAxis(int dof) const { return dof_axes_[dof]; }
 
  private:
+  // d(scale of joint's offset from its parent)/dα.
+  BoneScaleVector OffsetScaleGradient(int joint) const;
+
   const Skeleton& skeleton_;
   std::vector<Eigen::Vector3d> rest_offsets_;       // from the parent, body frame
   std::array<Eigen::Vector3d, kNumPoseDofs> dof_axes_;

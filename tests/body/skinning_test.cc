@@ -1,0 +1,181 @@
+#include "body/skinning.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <numbers>
+#include <random>
+
+#include "core/error.h"
+
+// Counts heap allocations so the tests can check that evaluation allocates nothing.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free pairs are deliberate here
+#endif
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace d3p {
+namespace {
+
+// A synthetic skinned body: points on capsules around every bone of the
+// proportional skeleton, blended between a bone's joint and its parent near
+// the joint, with a random smooth shape basis. Seeded.
+SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  SkinnedMesh mesh;
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const int parent = skeleton.joint(j).parent;
+    if (parent < 0) continue;
+    const Eigen::Vector3d a = rest.joint_positions[parent], b = rest.joint_positions[j];
+    if ((b - a).norm() < 1e-6) continue;
+    const Eigen::Vector3d axis = (b - a).normalized();
+    const Eigen::Vector3d side = axis.unitOrthogonal(), other = axis.cross(side);
+    for (int s = 0; s < 40; ++s) {
+      const double t = u(rng), phi = 2 * std::numbers::pi * u(rng), radius = 0.04;
+      mesh.rest_vertices.push_back(a + t * (b - a) + radius * (std::cos(phi) * side + std::sin(phi) * other));
+      // Segment parent→j belongs to `parent`; near j, blend toward j; near the
+      // parent, toward the grandparent (up to three influences).
+      std::array<int, kMaxInfluences> joints = {parent, -1, -1, -1};
+      std::array<double, kMaxInfluences> weights = {1, 0, 0, 0};
+      if (t > 0.7) {
+        joints[1] = j;
+        weights[1] = (t - 0.7) / 0.6;
+      }
+      const int grandparent = skeleton.joint(parent).parent;
+      if (t < 0.3 && grandparent >= 0) {
+        joints[2] = grandparent;
+        weights[2] = (0.3 - t) / 0.6;
+      }
+      weights[0] = 1 - weights[1] - weights[2];
+      mesh.influence_joints.push_back(joints);
+      mesh.influence_weights.push_back(weights);
+    }
+  }
+  const int n = mesh.num_vertices();
+  mesh.shape_basis = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets);
+  std::normal_distribution<double> g(0, 0.01);
+  for (int b = 0; b < kNumShapeOffsets; ++b) {
+    for (int i = 0; i < n; ++i) {
+      if (i % kNumShapeOffsets == b || u(rng) < 0.1) {
+        for (int c = 0; c < 3; ++c) mesh.shape_basis(3 * i + c, b) = g(rng);
+      }
+    }
+  }
+  return mesh;
+}
+
+class SkinningTest : public ::testing::Test {
+ protected:
+  const Skeleton& skeleton = Skeleton::Default();
+  SkeletonRest rest = SkeletonRest::Proportional(skeleton);
+  SkinnedMesh mesh = CapsuleBody(skeleton, rest, 3);
+  SkinningEvaluator evaluator{skeleton, rest, mesh};
+};
+
+TEST_F(SkinningTest, RestPoseReproducesTheRestMesh) {
+  evaluator.Evaluate(PoseVector::Zero(), BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
+  for (int i = 0; i < mesh.num_vertices(); ++i) {
+    ASSERT_LT((evaluator.vertices()[i] - mesh.rest_vertices[i]).norm(), 1e-12) << i;
+  }
+}
+
+TEST_F(SkinningTest, RigidlyBoundVerticesFollowTheirJoint) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  PoseVector pose;
+  for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = u(rng);
+  evaluator.Evaluate(skeleton.Clamp(pose), BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
+  int checked = 0;
+  for (int i = 0; i < mesh.num_vertices(); ++i) {
+    if (mesh.influence_weights[i][0] != 1.0) continue;
+    const int j = mesh.influence_joints[i][0];
+    const Eigen::Isometry3d& frame = evaluator.kinematics().world_from_joint(j);
+    EXPECT_LT((frame.inverse() * evaluator.vertices()[i] - (mesh.rest_vertices[i] - rest.joint_positions[j])).norm(), 1e-12);
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST_F(SkinningTest, JacobiansMatchFiniteDifferences) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  PoseVector pose;
+  for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = 0.5 * u(rng);
+  pose = skeleton.Clamp(pose);
+  BoneScaleVector alpha;
+  for (int k = 0; k < kNumBoneScales; ++k) alpha[k] = 0.1 * u(rng);
+  ShapeOffsetVector beta;
+  for (int k = 0; k < kNumShapeOffsets; ++k) beta[k] = u(rng);
+  evaluator.Evaluate(pose, alpha, beta);
+  std::vector<int> probe;
+  for (int i = 0; i < mesh.num_vertices(); i += 37) probe.push_back(i);
+  std::vector<Eigen::Matrix<double, 3, kNumPoseDofs>> jp(probe.size());
+  std::vector<Eigen::Matrix<double, 3, kNumBoneScales>> ja(probe.size());
+  std::vector<Eigen::Matrix<double, 3, kNumShapeOffsets>> jb(probe.size());
+  for (size_t p = 0; p < probe.size(); ++p) evaluator.VertexJacobians(probe[p], &jp[p], &ja[p], &jb[p]);
+  const double h = 1e-6;
+  auto check = [&](auto perturb, auto column, const std::string& what, int count) {
+    for (int k = 0; k < count; ++k) {
+      perturb(k, h);
+      std::vector<Eigen::Vector3d> plus;
+      for (int i : probe) plus.push_back(evaluator.vertices()[i]);
+      perturb(k, -h);
+      for (size_t p = 0; p < probe.size(); ++p) {
+        const Eigen::Vector3d numeric = (plus[p] - evaluator.vertices()[probe[p]]) / (2 * h);
+        ASSERT_LT((column(p, k) - numeric).norm(), 1e-7) << what << " " << k << " vertex " << probe[p];
+      }
+    }
+  };
+  check([&](int k, double d) { PoseVector q = pose; q[k] += d; evaluator.Evaluate(q, alpha, beta); },
+        [&](size_t p, int k) { return Eigen::Vector3d(jp[p].col(k)); }, "theta", kNumPoseDofs);
+  check([&](int k, double d) { BoneScaleVector a = alpha; a[k] += d; evaluator.Evaluate(pose, a, beta); },
+        [&](size_t p, int k) { return Eigen::Vector3d(ja[p].col(k)); }, "alpha", kNumBoneScales);
+  check([&](int k, double d) { ShapeOffsetVector b = beta; b[k] += d; evaluator.Evaluate(pose, alpha, b); },
+        [&](size_t p, int k) { return Eigen::Vector3d(jb[p].col(k)); }, "beta", kNumShapeOffsets);
+}
+
+TEST_F(SkinningTest, EvaluationAllocatesNothing) {
+  PoseVector pose = skeleton.TPose();
+  Eigen::Matrix<double, 3, kNumPoseDofs> jp;
+  Eigen::Matrix<double, 3, kNumBoneScales> ja;
+  Eigen::Matrix<double, 3, kNumShapeOffsets> jb;
+  const long before = g_allocations.load();
+  for (int r = 0; r < 3; ++r) {
+    evaluator.Evaluate(pose, BoneScaleVector::Constant(0.01), ShapeOffsetVector::Constant(0.5));
+    for (int i = 0; i < mesh.num_vertices(); i += 101) evaluator.VertexJacobians(i, &jp, &ja, &jb);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  // The counter does see allocations.
+  std::vector<double> scratch(100);
+  EXPECT_GT(g_allocations.load() - before, 0);
+}
+
+TEST_F(SkinningTest, CheckRejectsBadWeights) {
+  SkinnedMesh bad = mesh;
+  bad.influence_weights[5][0] += 0.5;
+  std::string why;
+  EXPECT_FALSE(bad.Check(skeleton.num_joints(), &why));
+  EXPECT_NE(why.find("sum to"), std::string::npos) << why;
+  EXPECT_THROW(SkinningEvaluator(skeleton, rest, bad), Error);
+  bad = mesh;
+  bad.influence_joints[2][0] = 99;
+  EXPECT_FALSE(bad.Check(skeleton.num_joints(), &why));
+  bad = mesh;
+  bad.shape_basis.conservativeResize(bad.shape_basis.rows(), 3);
+  EXPECT_FALSE(bad.Check(skeleton.num_joints(), &why));
+}
+
+}  // namespace
+}  // namespace d3p
