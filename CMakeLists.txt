@@ -35,6 +35,10 @@ add_subdirectory(core)
 add_subdirectory(body)
 add_subdirectory(apps)
 
+if(D3P_BUILD_TESTS OR D3P_BUILD_BENCHMARKS)
+  add_subdirectory(tests/synthetic)
+endif()
+
 if(D3P_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -8,3 +8,4 @@ function(d3p_add_benchmark name)
 endfunction()
 
 d3p_add_benchmark(bench_projection SOURCES bench_projection.cc DEPS d3p::core opencv_calib3d)
+d3p_add_benchmark(bench_body SOURCES bench_body.cc DEPS d3p::body d3p_synthetic)

@@ -43,17 +43,14 @@ SkinningEvaluator::SkinningEvaluator(const Skeleton& skeleton, const SkeletonRes
     : kinematics_(skeleton, rest),
       joints_(mesh.influence_joints),
       weights_(mesh.influence_weights),
-      shape_basis_(mesh.shape_basis) {
+      shape_basis_t_(mesh.shape_basis.transpose()) {
   std::string why;
   if (!mesh.Check(skeleton.num_joints(), &why)) throw Error("skinned mesh: " + why);
   const int n = mesh.num_vertices();
-  rest_local_.resize(n);
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < kMaxInfluences; ++k) {
-      const int j = joints_[i][k];
-      rest_local_[i][k] = j < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(mesh.rest_vertices[i] - rest.joint_positions[j]);
-    }
-  }
+  rest_vertices_ = mesh.rest_vertices;
+  rest_joints_ = rest.joint_positions;
+  blend_linear_.assign(skeleton.num_joints(), Eigen::Matrix3d::Identity());
+  blend_offset_.assign(skeleton.num_joints(), Eigen::Vector3d::Zero());
   shape_delta_.assign(n, Eigen::Vector3d::Zero());
   posed_.assign(n, Eigen::Vector3d::Zero());
   segment_scale_.assign(skeleton.num_joints(), 1.0);
@@ -61,26 +58,34 @@ SkinningEvaluator::SkinningEvaluator(const Skeleton& skeleton, const SkeletonRes
 }
 
 Eigen::Vector3d SkinningEvaluator::LocalOffset(int vertex, int slot) const {
-  return rest_local_[vertex][slot] + shape_delta_[vertex];
+  return rest_vertices_[vertex] + shape_delta_[vertex] - rest_joints_[joints_[vertex][slot]];
 }
 
 void SkinningEvaluator::Evaluate(const PoseVector& pose, const BoneScaleVector& bone_scales,
                                  const ShapeOffsetVector& shape_offsets) {
   kinematics_.Evaluate(pose, bone_scales);
   shape_offsets_ = shape_offsets;
-  for (int j = 0; j < kinematics_.skeleton().num_joints(); ++j) segment_scale_[j] = kinematics_.SegmentScale(j);
+  for (int j = 0; j < kinematics_.skeleton().num_joints(); ++j) {
+    segment_scale_[j] = kinematics_.SegmentScale(j);
+    const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
+    blend_linear_[j] = segment_scale_[j] * frame.linear();
+    blend_offset_[j] = frame.translation() - blend_linear_[j] * rest_joints_[j];
+  }
+  // Blend the joints' affine maps first, then apply one map per vertex.
   const int n = static_cast<int>(posed_.size());
-  const bool has_shape = shape_basis_.size() != 0;
+  const bool has_shape = shape_basis_t_.size() != 0;
   for (int i = 0; i < n; ++i) {
-    shape_delta_[i] = has_shape ? Eigen::Vector3d(shape_basis_.middleRows<3>(3 * i) * shape_offsets) : Eigen::Vector3d::Zero();
-    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    shape_delta_[i] = has_shape ? Eigen::Vector3d(shape_basis_t_.middleCols<3>(3 * i).transpose() * shape_offsets)
+                                : Eigen::Vector3d::Zero();
+    Eigen::Matrix3d linear = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
     for (int k = 0; k < kMaxInfluences; ++k) {
       const int j = joints_[i][k];
       if (j < 0) continue;
-      const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
-      v += weights_[i][k] * (frame.linear() * (segment_scale_[j] * LocalOffset(i, k)) + frame.translation());
+      linear += weights_[i][k] * blend_linear_[j];
+      offset += weights_[i][k] * blend_offset_[j];
     }
-    posed_[i] = v;
+    posed_[i] = linear * (rest_vertices_[i] + shape_delta_[i]) + offset;
   }
 }
 
@@ -108,8 +113,8 @@ void SkinningEvaluator::VertexJacobians(int vertex, Eigen::Matrix<double, 3, kNu
       kinematics_.JointJacobians(j, nullptr, &d_origin);
       *d_bone_scales += w * (d_origin + (frame.linear() * local) * kinematics_.SegmentScaleGradient(j).transpose());
     }
-    if (d_shape_offsets && shape_basis_.size() != 0) {
-      *d_shape_offsets += (w * segment_scale_[j]) * frame.linear() * shape_basis_.middleRows<3>(3 * vertex);
+    if (d_shape_offsets && shape_basis_t_.size() != 0) {
+      *d_shape_offsets += (w * segment_scale_[j]) * frame.linear() * shape_basis_t_.middleCols<3>(3 * vertex).transpose();
     }
   }
 }

@@ -58,8 +58,14 @@ class SkinningEvaluator {
   SkeletonKinematics kinematics_;
   std::vector<std::array<int, kMaxInfluences>> joints_;
   std::vector<std::array<double, kMaxInfluences>> weights_;
-  std::vector<std::array<Eigen::Vector3d, kMaxInfluences>> rest_local_;  // v̂_ij
-  Eigen::MatrixXd shape_basis_;
+  std::vector<Eigen::Vector3d> rest_vertices_;
+  std::vector<Eigen::Vector3d> rest_joints_;
+  // Per joint, for the last Evaluate(): x ↦ blend_linear_j x + blend_offset_j maps a
+  // shaped rest vertex to where joint j alone would put it (S_j R_j and o_j − S_j R_j r_j).
+  std::vector<Eigen::Matrix3d> blend_linear_;
+  std::vector<Eigen::Vector3d> blend_offset_;
+  // The basis transposed (26 × 3N): each vertex's 78 numbers lie together in memory.
+  Eigen::MatrixXd shape_basis_t_;
   ShapeOffsetVector shape_offsets_ = ShapeOffsetVector::Zero();
   std::vector<Eigen::Vector3d> shape_delta_;  // Q_i(β) for the last Evaluate()
   std::vector<Eigen::Vector3d> posed_;
