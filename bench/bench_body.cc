@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/bench_main.h"
 #include "body/skinning.h"
 #include "tests/synthetic/synthetic_body.h"
 
@@ -114,13 +115,7 @@ BENCHMARK(BM_JointJacobiansFiniteDifferenceBaseline)->Unit(benchmark::kMicroseco
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::AddCustomContext("seed", std::to_string(kSeed));
-  benchmark::AddCustomContext("points", std::to_string(GetBody().mesh.num_vertices()) + " vertices");
-  benchmark::AddCustomContext("pairs", "BM_SkinningSparse:BM_SkinningDenseBaseline,"
-                                       "BM_JointJacobiansAnalytic:BM_JointJacobiansFiniteDifferenceBaseline");
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return d3p::bench::RunBenchmarks(argc, argv, kSeed, std::to_string(GetBody().mesh.num_vertices()) + " vertices",
+                                   "BM_SkinningSparse:BM_SkinningDenseBaseline,"
+                                   "BM_JointJacobiansAnalytic:BM_JointJacobiansFiniteDifferenceBaseline");
 }

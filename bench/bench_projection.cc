@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "bench/bench_main.h"
 #include "core/camera.h"
 
 namespace {
@@ -115,13 +116,7 @@ BENCHMARK(BM_CvProjectPointsWithJacobians);
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::AddCustomContext("seed", std::to_string(kSeed));
-  benchmark::AddCustomContext("points", std::to_string(kNumPoints));
-  benchmark::AddCustomContext("pairs", "BM_D3pProject:BM_CvProjectPoints,"
-                                       "BM_D3pProjectWithJacobians:BM_CvProjectPointsWithJacobians");
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return d3p::bench::RunBenchmarks(argc, argv, kSeed, std::to_string(kNumPoints),
+                                   "BM_D3pProject:BM_CvProjectPoints,"
+                                   "BM_D3pProjectWithJacobians:BM_CvProjectPointsWithJacobians");
 }

@@ -169,33 +169,26 @@ TEST_F(SkeletonTest, JacobiansMatchFiniteDifferences) {
     std::vector<Eigen::Matrix<double, 3, kNumPoseDofs>> d_pose(skeleton.num_joints());
     std::vector<Eigen::Matrix<double, 3, kNumBoneScales>> d_alpha(skeleton.num_joints());
     for (int j = 0; j < skeleton.num_joints(); ++j) kinematics.JointJacobians(j, &d_pose[j], &d_alpha[j]);
+    // Central differences of every joint position, one parameter at a time.
     const double h = 1e-6;
-    for (int k = 0; k < kNumPoseDofs; ++k) {
-      PoseVector plus = pose, minus = pose;
-      plus[k] += h;
-      minus[k] -= h;
-      std::vector<Eigen::Vector3d> p(skeleton.num_joints());
-      kinematics.Evaluate(plus, alpha);
-      for (int j = 0; j < skeleton.num_joints(); ++j) p[j] = kinematics.JointPosition(j);
-      kinematics.Evaluate(minus, alpha);
-      for (int j = 0; j < skeleton.num_joints(); ++j) {
-        const Eigen::Vector3d numeric = (p[j] - kinematics.JointPosition(j)) / (2 * h);
-        EXPECT_LT((d_pose[j].col(k) - numeric).norm(), 1e-7) << skeleton.joint(j).name << " / " << skeleton.DofName(k);
+    auto expect_columns = [&](int count, auto evaluate_at, auto analytic, const std::string& what) {
+      for (int k = 0; k < count; ++k) {
+        std::vector<Eigen::Vector3d> plus(skeleton.num_joints());
+        evaluate_at(k, h);
+        for (int j = 0; j < skeleton.num_joints(); ++j) plus[j] = kinematics.JointPosition(j);
+        evaluate_at(k, -h);
+        for (int j = 0; j < skeleton.num_joints(); ++j) {
+          const Eigen::Vector3d numeric = (plus[j] - kinematics.JointPosition(j)) / (2 * h);
+          EXPECT_LT((analytic(j, k) - numeric).norm(), 1e-7) << skeleton.joint(j).name << " / " << what << " " << k;
+        }
       }
-    }
-    for (int g = 0; g < kNumBoneScales; ++g) {
-      BoneScaleVector plus = alpha, minus = alpha;
-      plus[g] += h;
-      minus[g] -= h;
-      std::vector<Eigen::Vector3d> p(skeleton.num_joints());
-      kinematics.Evaluate(pose, plus);
-      for (int j = 0; j < skeleton.num_joints(); ++j) p[j] = kinematics.JointPosition(j);
-      kinematics.Evaluate(pose, minus);
-      for (int j = 0; j < skeleton.num_joints(); ++j) {
-        const Eigen::Vector3d numeric = (p[j] - kinematics.JointPosition(j)) / (2 * h);
-        EXPECT_LT((d_alpha[j].col(g) - numeric).norm(), 1e-7) << skeleton.joint(j).name << " / alpha " << g;
-      }
-    }
+    };
+    expect_columns(
+        kNumPoseDofs, [&](int k, double d) { PoseVector q = pose; q[k] += d; kinematics.Evaluate(q, alpha); },
+        [&](int j, int k) { return Eigen::Vector3d(d_pose[j].col(k)); }, "theta");
+    expect_columns(
+        kNumBoneScales, [&](int k, double d) { BoneScaleVector a = alpha; a[k] += d; kinematics.Evaluate(pose, a); },
+        [&](int j, int k) { return Eigen::Vector3d(d_alpha[j].col(k)); }, "alpha");
   }
 }
 
