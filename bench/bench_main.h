@@ -13,7 +13,7 @@ namespace d3p::bench {
 inline int RunBenchmarks(int argc, char** argv, unsigned seed, const std::string& size,
                          const std::string& pairs) {
   benchmark::AddCustomContext("seed", std::to_string(seed));
-  benchmark::AddCustomContext("points", size);
+  benchmark::AddCustomContext("size", size);
   benchmark::AddCustomContext("pairs", pairs);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

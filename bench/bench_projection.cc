@@ -116,7 +116,7 @@ BENCHMARK(BM_CvProjectPointsWithJacobians);
 }  // namespace
 
 int main(int argc, char** argv) {
-  return d3p::bench::RunBenchmarks(argc, argv, kSeed, std::to_string(kNumPoints),
+  return d3p::bench::RunBenchmarks(argc, argv, kSeed, std::to_string(kNumPoints) + " points",
                                    "BM_D3pProject:BM_CvProjectPoints,"
                                    "BM_D3pProjectWithJacobians:BM_CvProjectPointsWithJacobians");
 }
