@@ -186,7 +186,7 @@ BvhMotion ParseBvh(std::string_view text, std::string_view source) {
   t.Expect("MOTION");
   t.Expect("Frames:");
   const int64_t frames = t.Integer();
-  if (frames < 0 || frames * std::max(1, motion.num_channels) > kMaxValues) {
+  if (frames < 0 || frames > kMaxValues / std::max(1, motion.num_channels)) {
     t.Fail("frame count out of range", std::to_string(frames));
   }
   t.Expect("Frame");

@@ -37,7 +37,7 @@ class StorageReader {
       if (!node.is_object()) at.Fail("expected an opencv-matrix", &node);
       const int64_t r = ReadInteger(RequireMember(node, "rows", at), at["rows"]);
       const int64_t c = ReadInteger(RequireMember(node, "cols", at), at["cols"]);
-      if (r < 0 || c < 0 || r * c > 1024) at.Fail("matrix size out of range", &node);
+      if (r < 0 || c < 0 || r > 1024 || c > 1024 || r * c > 1024) at.Fail("matrix size out of range", &node);
       nlohmann::json data = RequireMember(node, "data", at);
       if (!data.is_array()) data = nlohmann::json::array({data});
       const auto values = ReadDoubleArray(data, at["data"], static_cast<size_t>(r * c));

@@ -147,6 +147,7 @@ TEST(Bvh, BadInputNamesLineAndValue) {
       {replace("1 2 3", "1 nan 3"), "nan"},
       {good + "7\n", "more values"},
       {replace("CHANNELS 3", "CHANNELS 9"), "0 to 6 channels"},
+      {replace("Frames: 2", "Frames: 3976854140916829752"), "frame count out of range"},  // found by fuzz.bvh
       {"", "unexpected end of file"},
   };
   for (const Case& c : cases) {

@@ -138,6 +138,7 @@ TEST(BadInput, OpenCvStorage) {
     if (!xml) {
       cases.push_back({"wrong matrix size", Replace(good, "rows: 3\n   cols: 3", "rows: 1\n   cols: 9"), {"c.yml", "camera_matrix", "3x3", "1x9"}});
       cases.push_back({"wrong distortion count", Replace(good, "rows: 1\n   cols: 5", "rows: 1\n   cols: 3"), {"c.yml"}});
+      cases.push_back({"huge matrix", Replace(good, "rows: 3\n   cols: 3", "rows: 4294967296\n   cols: 4294967296"), {"c.yml", "camera_matrix", "out of range"}});
     }
     ExpectAllRejected(cases, [](const std::string& t) { ParseOpenCvStorage(t, "c.yml"); });
   }
