@@ -14,7 +14,9 @@ function(d3p_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE d3p_test_support GTest::gtest_main GTest::gmock ${ARG_DEPS})
   target_compile_options(${name} PRIVATE ${D3P_WARNING_FLAGS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # Tests that skip (e.g. without the shared data) show as skipped in ctest, not passed.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 d3p_add_test(core_tests
