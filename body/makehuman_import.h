@@ -1,0 +1,37 @@
+#pragma once
+
+// Imports the MakeHuman base mesh (hm08) as a d3p skinned body: the body
+// group's vertices in d3p's body frame (metres, x forward, y left, z up, feet
+// on z = 0), triangles with per-corner UVs, the rest positions of the 45-DOF
+// skeleton's joints taken from MakeHuman's joints, and MakeHuman's skinning
+// weights mapped onto d3p's joints, pruned to four per vertex and renormalised.
+// The rest pose is MakeHuman's own (arms about 50° down, elbows slightly bent,
+// feet apart), not yet d3p's measurement A-pose.
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "body/skeleton.h"
+#include "body/makehuman.h"
+#include "body/skinning.h"
+
+namespace d3p {
+
+struct ImportedBody {
+  SkinnedMesh mesh;  // no shape basis yet
+  SkeletonRest rest;
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<std::array<Eigen::Vector2d, 3>> triangle_uvs;
+  int pruned_influences = 0;  // vertex-bone weights dropped to keep four per vertex
+};
+
+// `makehuman_dir` is the shared data's makehuman/ folder.
+ImportedBody ImportMakeHumanBody(const std::filesystem::path& makehuman_dir, const Skeleton& skeleton);
+
+// d3p joint name for a MakeHuman bone (by the bone or its nearest listed
+// ancestor), e.g. "lowerarm02.L" → "left_forearm_twist".
+std::string D3pJointForMakeHumanBone(const MakeHumanRig& rig, int bone);
+
+}  // namespace d3p
