@@ -23,7 +23,7 @@ include(cmake/D3pTargets.cmake)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d imgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
 find_package(tinyxml2 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -33,6 +33,7 @@ configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/core/version.h @O
 
 add_subdirectory(core)
 add_subdirectory(body)
+add_subdirectory(iuv_render)
 add_subdirectory(apps)
 
 if(D3P_BUILD_TESTS OR D3P_BUILD_BENCHMARKS)
