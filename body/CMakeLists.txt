@@ -1,4 +1,4 @@
-set(D3P_BODY_SOURCES bvh.cc makehuman.cc makehuman_import.cc skeleton.cc skeleton_fit.cc skinning.cc)
+set(D3P_BODY_SOURCES bvh.cc bvh_retarget.cc makehuman.cc makehuman_import.cc skeleton.cc skeleton_fit.cc skinning.cc)
 list(TRANSFORM D3P_BODY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(D3P_BODY_SOURCES ${D3P_BODY_SOURCES} PARENT_SCOPE)
 
