@@ -12,5 +12,6 @@ int RunSessionInit(int argc, char** argv);
 int RunSessionInfo(int argc, char** argv);
 int RunSessionValidate(int argc, char** argv);
 int RunBodySkeleton(int argc, char** argv);
+int RunBodyPreview(int argc, char** argv);
 
 }  // namespace d3p::cli

@@ -29,6 +29,7 @@ constexpr CommandEntry kCommands[] = {
     {"session validate", "Check a session folder's manifest, layout and files",
      d3p::cli::RunSessionValidate},
     {"body skeleton", "Print the 45-DOF skeleton with its limits", d3p::cli::RunBodySkeleton},
+    {"body preview", "Render the body in mocap or showcase poses to a PNG", d3p::cli::RunBodyPreview},
 };
 
 void PrintUsage(std::ostream& out) {

@@ -170,5 +170,25 @@ TEST(Cli, BodySkeletonTableMatchesTheDocs) {
   EXPECT_TRUE(Contains(text.output, "45 DOF")) << text.output;
 }
 
+TEST(Cli, BodyPreviewRendersMocapToPng) {
+  const auto data = test::DataDir();
+  if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj") || !fs::exists(*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh")) {
+    GTEST_SKIP() << "shared MakeHuman assets or CMU clips absent";
+  }
+  test::ScratchDir dir;
+  const auto r = RunD3p("body preview --makehuman '" + (*data / "makehuman").string() + "' --bvh '" +
+                            (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() + "' --frames 4 -o walk.png",
+                        dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "wrote 4 poses")) << r.output;
+  const std::string png = ReadTextFile(dir / "walk.png");
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_TRUE(fs::exists(dir / "walk.png.config.json"));
+  const auto no_data = RunD3p("body preview -o x.png", dir.path());
+  EXPECT_EQ(no_data.exit_code, 1);
+  EXPECT_TRUE(Contains(no_data.output, "--makehuman")) << no_data.output;
+}
+
 }  // namespace
 }  // namespace d3p
