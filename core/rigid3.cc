@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/error.h"
+
 namespace d3p {
 
 Rigid3d Rigid3d::FromAngleAxis(const Eigen::Vector3d& angle_axis,
@@ -20,6 +22,17 @@ Rigid3d Rigid3d::Inverse() const {
 }
 
 Eigen::Vector3d Rigid3d::AngleAxis() const { return QuaternionToAngleAxis(rotation); }
+
+Rigid3d CamFromWorldLookingAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target,
+                              const Eigen::Vector3d& up) {
+  const Eigen::Vector3d forward = (target - centre).normalized();
+  const Eigen::Vector3d right = forward.cross(up);
+  D3P_CHECK(right.norm() > 1e-9) << "view direction is parallel to the up vector";
+  const Eigen::Vector3d right_unit = right.normalized();
+  Eigen::Matrix3d world_from_cam;
+  world_from_cam << right_unit, forward.cross(right_unit), forward;
+  return Rigid3d::FromMatrix(world_from_cam.transpose(), -world_from_cam.transpose() * centre);
+}
 
 Rigid3d operator*(const Rigid3d& c_from_b, const Rigid3d& b_from_a) {
   return Rigid3d{(c_from_b.rotation * b_from_a.rotation).normalized(),

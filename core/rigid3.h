@@ -29,6 +29,12 @@ struct Rigid3d {
   Eigen::Vector3d InverseTranslation() const { return -(rotation.conjugate() * translation); }
 };
 
+// cam_from_world of a camera at `centre` looking at `target` (camera x right,
+// y down, z forward), level with respect to `up`. Throws when the view
+// direction is parallel to `up`.
+Rigid3d CamFromWorldLookingAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target,
+                              const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
+
 // c_from_a = c_from_b * b_from_a.
 Rigid3d operator*(const Rigid3d& c_from_b, const Rigid3d& b_from_a);
 

@@ -43,11 +43,7 @@ cv::Mat RenderBodyContactSheet(OffscreenContext* context, const PosedBodyView& b
     const Eigen::Vector3d centre =
         target + Eigen::Vector3d(options.distance_m * std::cos(azimuth), options.distance_m * std::sin(azimuth), 0) +
         Eigen::Vector3d(0, 0, options.height_m - target.z());
-    const Eigen::Vector3d forward = (target - centre).normalized();
-    const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
-    Eigen::Matrix3d world_from_cam;
-    world_from_cam << right, forward.cross(right), forward;
-    camera.cam_from_world = Rigid3d::FromMatrix(world_from_cam.transpose(), -world_from_cam.transpose() * centre);
+    camera.cam_from_world = CamFromWorldLookingAt(centre, target);
     tiles.push_back(renderer.Render(camera, evaluator.vertices(), *body.triangles, {}, options.shading));
   }
   cv::Mat sheet;

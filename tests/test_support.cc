@@ -48,12 +48,9 @@ Camera RandomCamera(std::mt19937& rng, DistortionModel model, const std::string&
   // Camera centre on a ring, looking at the origin, z up in the world.
   const double azimuth = std::numbers::pi * u(rng);
   const Eigen::Vector3d centre(3.5 * std::cos(azimuth), 3.5 * std::sin(azimuth), 1.5 + 0.5 * u(rng));
-  const Eigen::Vector3d forward = (Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng), 1.0) - centre).normalized();
-  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d down = forward.cross(right);
-  Eigen::Matrix3d world_from_cam;
-  world_from_cam << right, down, forward;
-  c.cam_from_world = Rigid3d::FromMatrix(world_from_cam.transpose(), -world_from_cam.transpose() * centre);
+  // Draws in sequence (argument evaluation order is unspecified): same cameras with every compiler.
+  const double target_x = 0.1 * u(rng), target_y = 0.1 * u(rng);
+  c.cam_from_world = CamFromWorldLookingAt(centre, Eigen::Vector3d(target_x, target_y, 1.0));
   return c;
 }
 
@@ -67,9 +64,9 @@ std::vector<Camera> RandomRig(std::mt19937& rng, int count) {
 
 Eigen::Vector3d RandomVisiblePoint(std::mt19937& rng, const Camera& camera) {
   std::uniform_real_distribution<double> u(0.05, 0.95), depth(1.0, 6.0);
-  const Eigen::Vector3d ray((u(rng) * camera.width - camera.cx) / camera.fx,
-                            (u(rng) * camera.height - camera.cy) / camera.fy, 1.0);
-  return camera.cam_from_world.Inverse() * (ray * depth(rng));
+  const double su = u(rng), sv = u(rng), z = depth(rng);  // in sequence, for every compiler
+  const Eigen::Vector3d ray((su * camera.width - camera.cx) / camera.fx, (sv * camera.height - camera.cy) / camera.fy, 1.0);
+  return camera.cam_from_world.Inverse() * (ray * z);
 }
 
 CommandResult RunShell(const std::string& command) {

@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "core/error.h"
+
 namespace d3p {
 namespace {
 
@@ -61,6 +63,20 @@ TEST(Rigid3, RotatePointJacobianMatchesFiniteDifferences) {
       EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-8) << "r = " << r.transpose();
     }
   }
+}
+
+TEST(Rigid3, LookAtPutsTheTargetOnTheOpticalAxisAndKeepsTheHorizonLevel) {
+  const Eigen::Vector3d centre(3, -2, 1.5), target(0.2, 0.1, 1.0);
+  const Rigid3d cam_from_world = CamFromWorldLookingAt(centre, target);
+  const Eigen::Vector3d t = cam_from_world * target;
+  EXPECT_LT(t.head<2>().norm(), 1e-12);
+  EXPECT_NEAR(t.z(), (target - centre).norm(), 1e-12);
+  EXPECT_LT((cam_from_world * centre).norm(), 1e-12);
+  // Camera x (right) is horizontal; camera y (down) points below the horizon.
+  const Eigen::Matrix3d world_from_cam = cam_from_world.RotationMatrix().transpose();
+  EXPECT_NEAR(world_from_cam.col(0).z(), 0.0, 1e-12);
+  EXPECT_LT(world_from_cam.col(1).z(), 0.0);
+  EXPECT_THROW(CamFromWorldLookingAt({0, 0, 5}, {0, 0, 0}), Error);
 }
 
 TEST(Rigid3, RecognisesRotationMatrices) {

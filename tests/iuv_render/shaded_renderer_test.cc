@@ -87,10 +87,7 @@ TEST_F(ShadedRendererTest, RendersTheMakeHumanBody) {
   // A camera 4 m in front of the body (body faces +x), looking back at it: world z up → image down.
   Camera camera = FrontCamera(240, 320);
   camera.fx = camera.fy = 300;
-  const Eigen::Vector3d centre(4, 0, 0.85);
-  Eigen::Matrix3d world_from_cam;
-  world_from_cam << Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(-1, 0, 0);
-  camera.cam_from_world = Rigid3d::FromMatrix(world_from_cam.transpose(), -world_from_cam.transpose() * centre);
+  camera.cam_from_world = CamFromWorldLookingAt({4, 0, 0.85}, {0, 0, 0.85});
   const cv::Mat image = renderer.Render(camera, body.mesh.rest_vertices, body.triangles);
   // The pelvis and the head top project onto the body; a point beside the hip does not.
   for (const char* joint : {"pelvis", "neck", "left_knee"}) {
