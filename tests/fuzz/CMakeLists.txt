@@ -8,8 +8,8 @@ endif()
 set(D3P_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzzer runs in the test suite")
 set(D3P_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 
-# The core and body libraries instrumented for coverage and sanitizers.
-add_library(d3p_core_fuzz STATIC ${D3P_CORE_SOURCES} ${D3P_BODY_SOURCES})
+# The core library and the body readers instrumented for coverage and sanitizers.
+add_library(d3p_core_fuzz STATIC ${D3P_CORE_SOURCES} ${D3P_BODY_READER_SOURCES})
 target_include_directories(d3p_core_fuzz PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(d3p_core_fuzz PUBLIC ${D3P_CORE_DEPS})
 target_compile_options(d3p_core_fuzz PUBLIC ${D3P_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
