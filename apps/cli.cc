@@ -59,7 +59,6 @@ class ProgressDisplay {
   explicit ProgressDisplay(bool terminal) : terminal_(terminal) {}
   void operator()(const ProgressEvent& e) {
     const auto now = std::chrono::steady_clock::now();
-    if (e.done == 0 && !e.finished) start_ = now;
     const double fraction = e.total > 0 ? static_cast<double>(e.done) / e.total : 0.0;
     if (terminal_) {
       constexpr int kWidth = 30;
@@ -85,7 +84,7 @@ class ProgressDisplay {
  private:
   bool terminal_;
   int last_decile_ = -1;
-  std::chrono::steady_clock::time_point start_, last_line_;
+  std::chrono::steady_clock::time_point last_line_;
 };
 
 }  // namespace

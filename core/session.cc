@@ -102,7 +102,8 @@ Session Session::Create(const fs::path& root, const SessionOptions& options) {
   }
   for (const std::string& camera : s.cameras_) fs::create_directories(s.RawDir(camera));
   s.WriteManifest();
-  D3P_LOG(kInfo) << "created session '" << s.id_ << "' in " << root.string();
+  D3P_LOG(kDebug) << "created session '" << s.id_ << "' in " << root.string() << " with "
+                  << s.cameras_.size() << " cameras";
   return s;
 }
 

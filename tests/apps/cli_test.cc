@@ -135,8 +135,8 @@ TEST(Cli, SessionInitInfoValidate) {
   test::ScratchDir dir;
   auto r = RunD3p("session init actor7 --cameras 4 --fps 60", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(Contains(r.output, "[info] created session")) << r.output;
-  EXPECT_FALSE(Contains(RunD3p("session init quiet7 --quiet", dir.path()).output, "[info]"));
+  EXPECT_FALSE(Contains(r.output, "[debug]")) << r.output;
+  EXPECT_TRUE(Contains(RunD3p("session init verbose7 --verbose", dir.path()).output, "[debug] created session"));
   EXPECT_TRUE(Contains(r.output, "4 cameras at 60 fps")) << r.output;
   r = RunD3p("session info actor7", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
