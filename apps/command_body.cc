@@ -7,6 +7,7 @@
 #include "apps/commands.h"
 #include "body/bvh_retarget.h"
 #include "body/makehuman_import.h"
+#include "body/rest_pose.h"
 #include "body/skeleton.h"
 #include "core/error.h"
 #include "core/file_io.h"
@@ -66,7 +67,9 @@ int RunBodyPreview(int argc, char** argv) {
   return command.Run(argc, argv, [&] {
     if (makehuman.empty()) throw Error("--makehuman: no folder given and D3P_DATA_DIR is not set");
     const Skeleton& skeleton = Skeleton::Default();
-    const ImportedBody body = ImportMakeHumanBody(makehuman, skeleton);
+    const ImportedBody imported = ImportMakeHumanBody(makehuman, skeleton);
+    // MakeHuman's own rest turned into d3p's measurement A-pose.
+    const RebasedBody body = RebaseRestPose(skeleton, imported.rest, imported.mesh, MeasurementAPoseDirections());
     std::vector<PoseVector> poses;
     if (bvh.empty()) {
       poses = ShowcasePoses(skeleton);
@@ -88,7 +91,7 @@ int RunBodyPreview(int argc, char** argv) {
                      << worst * 1000 << " mm)";
     }
     auto context = OffscreenContext::Create(options.tile_width, options.tile_height);
-    const cv::Mat sheet = RenderBodyContactSheet(context.get(), {&skeleton, &body.rest, &body.mesh, &body.triangles},
+    const cv::Mat sheet = RenderBodyContactSheet(context.get(), {&skeleton, &body.rest, &body.mesh, &imported.triangles},
                                                  poses, options);
     std::vector<unsigned char> png;
     if (!cv::imencode(".png", sheet, png)) throw Error(output + ": PNG encoding failed");

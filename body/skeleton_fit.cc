@@ -58,7 +58,8 @@ SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics, const
   D3P_CHECK(static_cast<int>(targets.size()) == skeleton.num_joints() &&
             static_cast<int>(weights.size()) == skeleton.num_joints())
       << "need one target and weight per joint (" << skeleton.num_joints() << ")";
-  const PoseVector start = skeleton.Clamp(*pose);
+  auto project = [&](const PoseVector& p) { return options.respect_limits ? skeleton.Clamp(p) : p; };
+  const PoseVector start = project(*pose);
   PoseVector current = start;
   kinematics->Evaluate(current, bone_scales);
   SkeletonFitSummary summary;
@@ -83,12 +84,19 @@ SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics, const
       jtj(k, k) += options.prior_weight;
       jtr[k] += options.prior_weight * (current[k] - start[k]);
     }
+    if (options.fix_root) {
+      // Decouple the root's rows and columns and ask for no change.
+      jtj.topRows<kNumRootDofs>().setZero();
+      jtj.leftCols<kNumRootDofs>().setZero();
+      jtj.topLeftCorner<kNumRootDofs, kNumRootDofs>().setIdentity();
+      jtr.head<kNumRootDofs>().setZero();
+    }
     bool improved = false;
     for (int attempt = 0; attempt < 20 && !improved; ++attempt) {
       Matrix45 damped = jtj;
       damped.diagonal() += lambda * (jtj.diagonal().array() + 1e-12).matrix();
       const PoseVector step = damped.ldlt().solve(-jtr);
-      const PoseVector candidate = skeleton.Clamp(current + step);
+      const PoseVector candidate = project(current + step);
       kinematics->Evaluate(candidate, bone_scales);
       const double candidate_cost =
           Cost(*kinematics, targets, weights, candidate, start, options.prior_weight, &squared_error, &weight_sum);

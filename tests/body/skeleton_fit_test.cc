@@ -67,6 +67,20 @@ TEST_F(SkeletonFitTest, StopsAtTheLimits) {
                                                BoneScaleVector::Zero(), &pose);
   EXPECT_NEAR(pose[knee], 0.0, 1e-9) << summary.BriefReport();
   EXPECT_GT(summary.rms_error_m, 1e-3);
+  // Without limits the fit reaches the hyperextended knee; with the root fixed it stays put.
+  SkeletonFitOptions free;
+  free.respect_limits = false;
+  free.fix_root = true;
+  pose = PoseVector::Zero();
+  pose[0] = 0.01;  // a given root offset that must not change
+  bent[0] = 0.01;
+  kinematics.Evaluate(bent, BoneScaleVector::Zero());
+  for (int j = 0; j < skeleton.num_joints(); ++j) targets[j] = kinematics.JointPosition(j);
+  const auto unlimited = FitPoseToJointPositions(&kinematics, targets, std::vector<double>(skeleton.num_joints(), 1.0),
+                                                 BoneScaleVector::Zero(), &pose, free);
+  EXPECT_NEAR(pose[knee], -0.5, 1e-4) << unlimited.BriefReport();
+  EXPECT_EQ(pose[0], 0.01);
+  EXPECT_TRUE(pose.segment<5>(1).isZero(0));
 }
 
 TEST_F(SkeletonFitTest, ZeroWeightsIgnoreJointsAndOptionsAreChecked) {
