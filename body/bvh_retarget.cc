@@ -94,29 +94,43 @@ RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_m
   std::vector<double> weights(n, 0.0);
   PoseVector pose = PoseVector::Zero();
   bool first = true;
-  for (int f = options.first_frame; f < motion.num_frames(); f += options.frame_step) {
+  // Fits start from the previous frame's pose, so frames far apart in time
+  // could land in another local minimum: the fit tracks the clip at up to
+  // 30 frames per second and keeps every frame_step-th frame.
+  const int track_limit = std::max(1, static_cast<int>(std::floor(1.0 / (30 * motion.frame_time))));
+  int track = 1;
+  for (int t = std::min(track_limit, options.frame_step); t >= 1; --t) {
+    if (options.frame_step % t == 0) {
+      track = t;
+      break;
+    }
+  }
+  for (int f = options.first_frame; f < motion.num_frames(); f += track) {
     if (options.max_frames >= 0 && static_cast<int>(out.frames.size()) >= options.max_frames) break;
     motion.ForwardKinematics(f, &world);
-    // Direction targets along our bone lengths, from the pelvis outwards.
+    // Direction targets along our bone lengths, from the pelvis outwards. A
+    // mapped joint is placed from its nearest placed ancestor (skipping joints
+    // that are unmapped or sit on their ancestor in the BVH, like CMU's
+    // LeftShoulder on Spine1), at d3p's rest distance, along the BVH direction.
     std::fill(weights.begin(), weights.end(), 0.0);
     targets[pelvis] = bvh_position(pelvis) * out.scale;
     weights[pelvis] = 1;
     for (int j = 0; j < n; ++j) {
       const int parent = skeleton.joint(j).parent;
       if (parent < 0) continue;
-      const double length = (rest.joint_positions[j] - rest.joint_positions[parent]).norm();
-      if (bvh_joint[j] < 0 || bvh_joint[parent] < 0 || weights[parent] == 0) {
-        // Not mapped: follow the parent rigidly, without a target of its own.
-        targets[j] = targets[parent] + (rest.joint_positions[j] - rest.joint_positions[parent]);
-        continue;
+      int anchor = parent;
+      while (anchor >= 0 && weights[anchor] == 0) anchor = skeleton.joint(anchor).parent;
+      if (bvh_joint[j] >= 0 && anchor >= 0) {
+        const Eigen::Vector3d d = bvh_position(j) - bvh_position(anchor);
+        const double length = (rest.joint_positions[j] - rest.joint_positions[anchor]).norm();
+        if (d.norm() > 1e-9 && length > 1e-9) {
+          targets[j] = targets[anchor] + length * d.normalized();
+          weights[j] = 1;
+          continue;
+        }
       }
-      const Eigen::Vector3d d = bvh_position(j) - bvh_position(parent);
-      if (length < 1e-9 || d.norm() < 1e-9) {
-        targets[j] = targets[parent];
-        continue;
-      }
-      targets[j] = targets[parent] + length * d.normalized();
-      weights[j] = 1;
+      // Unmapped or coincident: a placeholder without weight.
+      targets[j] = targets[parent] + (rest.joint_positions[j] - rest.joint_positions[parent]);
     }
     if (first) {
       // Root orientation from the hips (left) and the spine (up).
@@ -131,6 +145,7 @@ RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_m
     }
     const SkeletonFitSummary summary =
         FitPoseToJointPositions(&kinematics, targets, weights, BoneScaleVector::Zero(), &pose, options.fit);
+    if ((f - options.first_frame) % options.frame_step != 0) continue;
     out.frames.push_back(f);
     out.poses.push_back(pose);
     out.rms_error_m.push_back(summary.rms_error_m);

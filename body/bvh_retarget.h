@@ -27,7 +27,7 @@ BvhJointMap CcBaseJointMap();
 
 struct BvhRetargetOptions {
   int first_frame = 0;
-  int frame_step = 1;   // take every n-th frame
+  int frame_step = 1;   // keep every n-th frame (the fit still tracks the frames between at ≥ 30 fps)
   int max_frames = -1;  // −1: to the end
   SkeletonFitOptions fit;
 

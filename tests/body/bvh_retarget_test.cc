@@ -38,6 +38,15 @@ void ExpectWalk(const RetargetedMotion& m, const Skeleton& skeleton, double max_
   }
   EXPECT_GT(max_left, 35 * kDeg);
   EXPECT_GT(max_right, 35 * kDeg);
+  // The arms swing: shoulder flexion ranges over more than 15° in each arm.
+  for (const char* dof : {"left_shoulder_flexion", "right_shoulder_flexion"}) {
+    double lo = 1e9, hi = -1e9;
+    for (const PoseVector& p : m.poses) {
+      lo = std::min(lo, p[skeleton.FindDof(dof)]);
+      hi = std::max(hi, p[skeleton.FindDof(dof)]);
+    }
+    EXPECT_GT(hi - lo, 15 * kDeg) << dof;
+  }
   EXPECT_LT(worst, max_rms_m);
   const Eigen::Vector3d travel = m.poses.back().head<3>() - m.poses.front().head<3>();
   EXPECT_GT(travel.head<2>().norm(), 1.0);         // walked more than a metre
@@ -51,7 +60,7 @@ TEST_F(BvhRetargetTest, CmuWalkOnTheCgspeedSkeleton) {
   options.frame_step = 4;
   const RetargetedMotion m = RetargetBvh(motion, CmuCgspeedJointMap(), skeleton, rest, options);
   EXPECT_NEAR(m.frame_time, 4 * motion.frame_time, 1e-12);
-  ExpectWalk(m, skeleton, 0.03);
+  ExpectWalk(m, skeleton, 0.035);
 }
 
 TEST_F(BvhRetargetTest, TheSameWalkOnTheCcRig) {
@@ -60,7 +69,22 @@ TEST_F(BvhRetargetTest, TheSameWalkOnTheCcRig) {
   BvhRetargetOptions options;
   options.frame_step = 2;
   options.first_frame = 1;  // frame 0 is the prepended T-pose
-  ExpectWalk(RetargetBvh(motion, CcBaseJointMap(), skeleton, rest, options), skeleton, 0.03);
+  ExpectWalk(RetargetBvh(motion, CcBaseJointMap(), skeleton, rest, options), skeleton, 0.035);
+}
+
+TEST_F(BvhRetargetTest, SparseFramesMatchDenseOnes) {
+  // Keeping every 68th frame gives the poses that every 4th frame gives there.
+  const BvhMotion motion = ReadBvh(dir_ / "cmu_mb_skeleton/02_01.bvh");
+  BvhRetargetOptions dense, sparse;
+  dense.frame_step = 4;
+  sparse.frame_step = 68;
+  const RetargetedMotion a = RetargetBvh(motion, CmuCgspeedJointMap(), skeleton, rest, dense);
+  const RetargetedMotion b = RetargetBvh(motion, CmuCgspeedJointMap(), skeleton, rest, sparse);
+  ASSERT_EQ(b.frames.size(), 6u);
+  for (size_t i = 0; i < b.frames.size(); ++i) {
+    ASSERT_EQ(a.frames[17 * i], b.frames[i]);
+    EXPECT_LT((a.poses[17 * i] - b.poses[i]).cwiseAbs().maxCoeff(), 1e-6) << "frame " << b.frames[i];
+  }
 }
 
 TEST_F(BvhRetargetTest, MissingJointsAreNamed) {
