@@ -241,7 +241,6 @@ SkeletonKinematics::SkeletonKinematics(const Skeleton& skeleton, const SkeletonR
   D3P_CHECK(static_cast<int>(rest.joint_positions.size()) == n)
       << "rest pose has " << rest.joint_positions.size() << " joints, skeleton " << n;
   rest_offsets_.resize(n);
-  dof_joint_.assign(kNumPoseDofs, 0);
   world_from_joint_.resize(n);
   scale_.resize(n);
   const Eigen::Matrix3d mirror = Eigen::Vector3d(1, -1, 1).asDiagonal();
@@ -256,7 +255,6 @@ SkeletonKinematics::SkeletonKinematics(const Skeleton& skeleton, const SkeletonR
     d.normalize();
     for (size_t k = 0; k < spec.dofs.size(); ++k) {
       const int dof = spec.first_dof + static_cast<int>(k);
-      dof_joint_[dof] = j;
       Eigen::Vector3d axis;
       if (spec.side == Side::kRight) {
         // Mirror: define on the reflected (left) segment, reflect the axis back

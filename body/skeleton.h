@@ -106,11 +106,6 @@ struct SkeletonRest {
   static SkeletonRest Proportional(const Skeleton& skeleton, double stature_m = 1.70);
 };
 
-// World-space joint frames and their derivatives for one (θ, α).
-struct KinematicsResult {
-  std::vector<Eigen::Isometry3d> world_from_joint;  // sized once, reused
-};
-
 // Evaluates the skeleton. Allocation-free after the first call with a given
 // skeleton (all buffers are members).
 class SkeletonKinematics {
@@ -131,8 +126,6 @@ class SkeletonKinematics {
   // scale for end joints), and its gradient with respect to α.
   double SegmentScale(int joint) const;
   BoneScaleVector SegmentScaleGradient(int joint) const;
-  // The joint that owns a joint-angle DOF (index ≥ 6).
-  int DofJoint(int dof) const { return dof_joint_[dof]; }
   const Skeleton& skeleton() const { return skeleton_; }
   const PoseVector& pose() const { return pose_; }
   const BoneScaleVector& bone_scales() const { return bone_scales_; }
@@ -150,7 +143,6 @@ class SkeletonKinematics {
   const Skeleton& skeleton_;
   std::vector<Eigen::Vector3d> rest_offsets_;       // from the parent, body frame
   std::array<Eigen::Vector3d, kNumPoseDofs> dof_axes_;
-  std::vector<int> dof_joint_;                      // joint owning each DOF
   // Per evaluation:
   std::vector<Eigen::Isometry3d> world_from_joint_;
   std::array<Eigen::Vector3d, kNumPoseDofs> world_axes_;  // each joint-angle axis in world

@@ -33,18 +33,15 @@ namespace {
 double Cost(const SkeletonKinematics& k, const std::vector<Eigen::Vector3d>& targets, const std::vector<double>& weights,
             const PoseVector& pose, const PoseVector& start, double prior_weight, double* squared_error,
             double* weight_sum) {
-  double cost = 0, error = 0, total = 0;
+  double error = 0, total = 0;
   for (size_t j = 0; j < targets.size(); ++j) {
     if (weights[j] <= 0) continue;
-    const double d2 = (k.JointPosition(static_cast<int>(j)) - targets[j]).squaredNorm();
-    cost += weights[j] * d2;
-    error += weights[j] * d2;
+    error += weights[j] * (k.JointPosition(static_cast<int>(j)) - targets[j]).squaredNorm();
     total += weights[j];
   }
-  cost += prior_weight * (pose - start).tail<kNumPoseDofs - kNumRootDofs>().squaredNorm();
   if (squared_error) *squared_error = error;
   if (weight_sum) *weight_sum = total;
-  return cost;
+  return error + prior_weight * (pose - start).tail<kNumPoseDofs - kNumRootDofs>().squaredNorm();
 }
 
 }  // namespace

@@ -249,7 +249,7 @@ UnprojectResult UnprojectPixel(const Camera& camera, const Eigen::Vector2d& pixe
   };
   Eigen::Vector2d x = target;
   Eigen::Matrix2d jacobian;
-  double residual = residual_px(Distort(camera, x, &jacobian));
+  double residual = residual_px(Distort(camera, x));
   while (result.iterations < options.max_iterations && residual > options.tolerance_px) {
     ++result.iterations;
     const Eigen::Vector2d error = Distort(camera, x, &jacobian) - target;
