@@ -62,6 +62,10 @@ RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_m
                              const SkeletonRest& rest, const BvhRetargetOptions& options) {
   std::string why;
   D3P_CHECK(options.Check(&why)) << why;
+  if (options.first_frame >= motion.num_frames()) {
+    ThrowInputError("BVH", "first_frame", "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
+                    std::to_string(options.first_frame));
+  }
   const int n = skeleton.num_joints();
   std::vector<int> bvh_joint(n, -1);
   for (int j = 0; j < n; ++j) {

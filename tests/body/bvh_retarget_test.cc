@@ -89,6 +89,9 @@ TEST_F(BvhRetargetTest, SparseFramesMatchDenseOnes) {
 
 TEST_F(BvhRetargetTest, MissingJointsAreNamed) {
   const BvhMotion motion = ReadBvh(dir_ / "cmu_mb_skeleton/02_01.bvh");
+  BvhRetargetOptions late;
+  late.first_frame = motion.num_frames();
+  EXPECT_THROW(RetargetBvh(motion, CmuCgspeedJointMap(), skeleton, rest, late), Error);
   try {
     RetargetBvh(motion, CcBaseJointMap(), skeleton, rest);
     FAIL();
