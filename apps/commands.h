@@ -13,5 +13,8 @@ int RunSessionInfo(int argc, char** argv);
 int RunSessionValidate(int argc, char** argv);
 int RunBodySkeleton(int argc, char** argv);
 int RunBodyPreview(int argc, char** argv);
+int RunBodyBuildDefault(int argc, char** argv);
+int RunBodyInfo(int argc, char** argv);
+int RunBodyExport(int argc, char** argv);
 
 }  // namespace d3p::cli

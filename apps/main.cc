@@ -30,6 +30,9 @@ constexpr CommandEntry kCommands[] = {
      d3p::cli::RunSessionValidate},
     {"body skeleton", "Print the 45-DOF skeleton with its limits", d3p::cli::RunBodySkeleton},
     {"body preview", "Render the body in mocap or showcase poses to a PNG", d3p::cli::RunBodyPreview},
+    {"body build-default", "Build the default body model from the shared data", d3p::cli::RunBodyBuildDefault},
+    {"body info", "Describe a body model: mesh checks, charts, shape space, landmarks", d3p::cli::RunBodyInfo},
+    {"body export", "Write a body as OBJ, PLY or glTF binary", d3p::cli::RunBodyExport},
 };
 
 void PrintUsage(std::ostream& out) {

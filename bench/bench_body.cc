@@ -48,7 +48,7 @@ void BM_SkinningDenseBaseline(benchmark::State& state) {
       if (b.mesh.influence_joints[i][k] >= 0) weights(i, b.mesh.influence_joints[i][k]) = b.mesh.influence_weights[i][k];
     }
   }
-  const Eigen::MatrixXd basis_t = b.mesh.shape_basis.transpose();  // same layout as the evaluator's
+  const Eigen::MatrixXd basis_t = b.mesh.shape_basis.ToDense(n).transpose();  // a dense basis
   d3p::SkeletonKinematics kinematics(b.skeleton, b.rest);
   std::vector<Eigen::Vector3d> out(n);
   for (auto _ : state) {

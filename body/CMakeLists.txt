@@ -1,6 +1,10 @@
-set(D3P_BODY_SOURCES bvh.cc bvh_retarget.cc makehuman.cc makehuman_import.cc rest_pose.cc skeleton.cc skeleton_fit.cc skinning.cc)
+set(D3P_BODY_SOURCES anthropometry.cc body_evaluator.cc body_files.cc body_model.cc bvh.cc bvh_retarget.cc charts.cc default_model.cc
+    makehuman.cc makehuman_import.cc mesh_export.cc mesh_topology.cc rest_pose.cc shape_space.cc skeleton.cc skeleton_fit.cc skinning.cc)
 list(TRANSFORM D3P_BODY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 # The file readers alone (they need only core): what the fuzzers instrument.
 set(D3P_BODY_READER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bvh.cc ${CMAKE_CURRENT_SOURCE_DIR}/makehuman.cc PARENT_SCOPE)
 
-d3p_add_module(body SOURCES ${D3P_BODY_SOURCES} DEPS d3p::core)
+find_package(OpenMesh REQUIRED)
+d3p_add_module(body SOURCES ${D3P_BODY_SOURCES} DEPS d3p::core OpenMeshCore nlohmann_json::nlohmann_json)
+# Where LoadDefaultBodyModel() builds the default model from when no model file exists.
+target_compile_definitions(d3p_body PRIVATE D3P_CONFIGURED_DATA_DIR="${D3P_DATA_DIR}")

@@ -79,14 +79,32 @@ std::string D3pJointForMakeHumanBone(const MakeHumanRig& rig, int bone) {
   ThrowInputError("default.mhskel", rig.bones[bone].name, "bone has no d3p segment among its ancestors");
 }
 
-ImportedBody ImportMakeHumanBody(const std::filesystem::path& dir, const Skeleton& skeleton) {
-  const PolygonMesh obj = ReadObj(dir / "3dobjs/base.obj");
-  const int n_all = static_cast<int>(obj.positions.size());
+MakeHumanAssets LoadMakeHumanAssets(const std::filesystem::path& dir) {
+  MakeHumanAssets a;
+  a.dir = dir;
+  a.base = ReadObj(dir / "3dobjs/base.obj");
+  const int n_all = static_cast<int>(a.base.positions.size());
   if (n_all < kBodyVertices) ThrowInputError((dir / "3dobjs/base.obj").string(), "", "fewer vertices than hm08's body");
-  const MakeHumanRig rig = ParseMakeHumanSkeleton(ReadTextFile(dir / "rigs/default.mhskel"),
-                                                  (dir / "rigs/default.mhskel").string(), n_all);
-  const MakeHumanWeights weights = ParseMakeHumanWeights(ReadTextFile(dir / "rigs/default_weights.mhw"),
-                                                         (dir / "rigs/default_weights.mhw").string(), n_all);
+  a.rig = ParseMakeHumanSkeleton(ReadTextFile(dir / "rigs/default.mhskel"), (dir / "rigs/default.mhskel").string(), n_all);
+  a.weights = ParseMakeHumanWeights(ReadTextFile(dir / "rigs/default_weights.mhw"),
+                                    (dir / "rigs/default_weights.mhw").string(), n_all);
+  return a;
+}
+
+ImportedBody ImportMakeHumanBody(const std::filesystem::path& dir, const Skeleton& skeleton) {
+  return ImportMakeHumanBody(LoadMakeHumanAssets(dir), skeleton);
+}
+
+ImportedBody ImportMakeHumanBody(const MakeHumanAssets& assets, const Skeleton& skeleton,
+                                 const std::vector<Eigen::Vector3d>& base_offsets) {
+  const std::filesystem::path& dir = assets.dir;
+  const MakeHumanRig& rig = assets.rig;
+  const MakeHumanWeights& weights = assets.weights;
+  PolygonMesh obj = assets.base;
+  if (!base_offsets.empty()) {
+    D3P_CHECK(base_offsets.size() == obj.positions.size()) << base_offsets.size() << " offsets";
+    for (size_t i = 0; i < base_offsets.size(); ++i) obj.positions[i] += base_offsets[i];
+  }
   ImportedBody body;
   // Vertices, with the feet put on the floor.
   double floor = 1e300;
@@ -98,6 +116,7 @@ ImportedBody ImportMakeHumanBody(const std::filesystem::path& dir, const Skeleto
   if (group < 0) ThrowInputError((dir / "3dobjs/base.obj").string(), "g body", "missing");
   for (const PolygonMesh::Face& f : obj.faces) {
     if (f.group != group) continue;
+    if (f.num_corners == 4) body.quads.push_back({f.positions[0], f.positions[1], f.positions[2], f.positions[3]});
     for (int t = 0; t + 2 < f.num_corners; ++t) {
       const int corners[3] = {0, t + 1, t + 2};
       std::array<int, 3> tri;

@@ -24,10 +24,25 @@ struct ImportedBody {
   SkeletonRest rest;
   std::vector<std::array<int, 3>> triangles;
   std::vector<std::array<Eigen::Vector2d, 3>> triangle_uvs;
+  std::vector<std::array<int, 4>> quads;  // the body's faces as MakeHuman has them (all quads)
   int pruned_influences = 0;  // vertex-bone weights dropped to keep four per vertex
 };
 
+// The parsed MakeHuman files the import needs.
+struct MakeHumanAssets {
+  std::filesystem::path dir;
+  PolygonMesh base;
+  MakeHumanRig rig;
+  MakeHumanWeights weights;
+};
 // `makehuman_dir` is the shared data's makehuman/ folder.
+MakeHumanAssets LoadMakeHumanAssets(const std::filesystem::path& makehuman_dir);
+
+// `base_offsets` (empty, or one per base-mesh vertex, in MakeHuman's units and
+// frame) are added to the base mesh first: applied targets, which move the
+// joints too, as in MakeHuman.
+ImportedBody ImportMakeHumanBody(const MakeHumanAssets& assets, const Skeleton& skeleton,
+                                 const std::vector<Eigen::Vector3d>& base_offsets = {});
 ImportedBody ImportMakeHumanBody(const std::filesystem::path& makehuman_dir, const Skeleton& skeleton);
 
 // d3p joint name for a MakeHuman bone (by the bone or its nearest listed

@@ -60,7 +60,11 @@ RebasedBody RebaseRestPose(const Skeleton& skeleton, const SkeletonRest& rest, c
       blended += w * rotation[j];
     }
     out.mesh.rest_vertices[i] = v;
-    if (mesh.shape_basis.size() != 0) out.mesh.shape_basis.middleRows<3>(3 * i) = blended * mesh.shape_basis.middleRows<3>(3 * i);
+    if (!mesh.shape_basis.empty()) {
+      for (int e = mesh.shape_basis.vertex_start[i]; e < mesh.shape_basis.vertex_start[i + 1]; ++e) {
+        out.mesh.shape_basis.offset[e] = blended * mesh.shape_basis.offset[e];
+      }
+    }
   }
   return out;
 }

@@ -6,6 +6,33 @@
 
 namespace d3p {
 
+ShapeBasis ShapeBasis::FromDense(const Eigen::MatrixXd& dense, double drop_below) {
+  D3P_CHECK(dense.cols() == kNumShapeOffsets && dense.rows() % 3 == 0) << "dense basis " << dense.rows() << "x" << dense.cols();
+  ShapeBasis b;
+  const int n = static_cast<int>(dense.rows() / 3);
+  b.vertex_start.push_back(0);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < kNumShapeOffsets; ++k) {
+      const Eigen::Vector3d o = dense.block<3, 1>(3 * i, k);
+      if (o.norm() > drop_below) {
+        b.component.push_back(k);
+        b.offset.push_back(o);
+      }
+    }
+    b.vertex_start.push_back(static_cast<int>(b.component.size()));
+  }
+  return b;
+}
+
+Eigen::MatrixXd ShapeBasis::ToDense(int num_vertices) const {
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * num_vertices, kNumShapeOffsets);
+  if (empty()) return dense;
+  for (int i = 0; i < num_vertices; ++i) {
+    for (int e = vertex_start[i]; e < vertex_start[i + 1]; ++e) dense.block<3, 1>(3 * i, component[e]) += offset[e];
+  }
+  return dense;
+}
+
 bool SkinnedMesh::Check(int num_joints, std::string* why) const {
   auto fail = [&](const std::string& text) {
     if (why) *why = text;
@@ -16,10 +43,22 @@ bool SkinnedMesh::Check(int num_joints, std::string* why) const {
     return fail("influences for " + std::to_string(influence_joints.size()) + " vertices, mesh has " +
                 std::to_string(n));
   }
-  if (shape_basis.size() != 0 &&
-      (shape_basis.rows() != static_cast<Eigen::Index>(3 * n) || shape_basis.cols() != kNumShapeOffsets)) {
-    return fail("shape basis is " + std::to_string(shape_basis.rows()) + "x" + std::to_string(shape_basis.cols()) +
-                ", expected " + std::to_string(3 * n) + "x26");
+  if (!shape_basis.empty()) {
+    const ShapeBasis& b = shape_basis;
+    if (b.vertex_start.size() != n + 1 || b.vertex_start.front() != 0 ||
+        b.vertex_start.back() != static_cast<int>(b.component.size()) || b.component.size() != b.offset.size()) {
+      return fail("shape basis has " + std::to_string(b.vertex_start.size()) + " row starts and " +
+                  std::to_string(b.component.size()) + " entries for " + std::to_string(n) + " vertices");
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (b.vertex_start[i + 1] < b.vertex_start[i]) return fail("shape basis row starts decrease at vertex " + std::to_string(i));
+    }
+    for (size_t e = 0; e < b.component.size(); ++e) {
+      if (b.component[e] < 0 || b.component[e] >= kNumShapeOffsets) {
+        return fail("shape basis entry " + std::to_string(e) + ": component " + std::to_string(b.component[e]));
+      }
+      if (!b.offset[e].allFinite()) return fail("shape basis entry " + std::to_string(e) + " is not finite");
+    }
   }
   for (size_t i = 0; i < n; ++i) {
     if (!rest_vertices[i].allFinite()) return fail("vertex " + std::to_string(i) + " is not finite");
@@ -43,7 +82,7 @@ SkinningEvaluator::SkinningEvaluator(const Skeleton& skeleton, const SkeletonRes
     : kinematics_(skeleton, rest),
       joints_(mesh.influence_joints),
       weights_(mesh.influence_weights),
-      shape_basis_t_(mesh.shape_basis.transpose()) {
+      shape_basis_(mesh.shape_basis) {
   std::string why;
   if (!mesh.Check(skeleton.num_joints(), &why)) throw Error("skinned mesh: " + why);
   const int n = mesh.num_vertices();
@@ -51,18 +90,37 @@ SkinningEvaluator::SkinningEvaluator(const Skeleton& skeleton, const SkeletonRes
   rest_joints_ = rest.joint_positions;
   blend_linear_.assign(skeleton.num_joints(), Eigen::Matrix3d::Identity());
   blend_offset_.assign(skeleton.num_joints(), Eigen::Vector3d::Zero());
-  shape_delta_.assign(n, Eigen::Vector3d::Zero());
   posed_.assign(n, Eigen::Vector3d::Zero());
   segment_scale_.assign(skeleton.num_joints(), 1.0);
   Evaluate(PoseVector::Zero(), BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
 }
 
 Eigen::Vector3d SkinningEvaluator::LocalOffset(int vertex, int slot) const {
-  return rest_vertices_[vertex] + shape_delta_[vertex] - rest_joints_[joints_[vertex][slot]];
+  return rest_vertices_[vertex] + shape_basis_.Delta(vertex, shape_offsets_) - rest_joints_[joints_[vertex][slot]];
+}
+
+Eigen::Vector3d SkinningEvaluator::Vertex(int i) const {
+  Eigen::Matrix3d linear = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  for (int k = 0; k < kMaxInfluences; ++k) {
+    const int j = joints_[i][k];
+    if (j < 0) continue;
+    linear += weights_[i][k] * blend_linear_[j];
+    offset += weights_[i][k] * blend_offset_[j];
+  }
+  return linear * (rest_vertices_[i] + shape_basis_.Delta(i, shape_offsets_)) + offset;
 }
 
 void SkinningEvaluator::Evaluate(const PoseVector& pose, const BoneScaleVector& bone_scales,
                                  const ShapeOffsetVector& shape_offsets) {
+  EvaluateSkeleton(pose, bone_scales, shape_offsets);
+  // Blend the joints' affine maps first, then apply one map per vertex.
+  const int n = static_cast<int>(posed_.size());
+  for (int i = 0; i < n; ++i) posed_[i] = Vertex(i);
+}
+
+void SkinningEvaluator::EvaluateSkeleton(const PoseVector& pose, const BoneScaleVector& bone_scales,
+                                         const ShapeOffsetVector& shape_offsets) {
   kinematics_.Evaluate(pose, bone_scales);
   shape_offsets_ = shape_offsets;
   for (int j = 0; j < kinematics_.skeleton().num_joints(); ++j) {
@@ -70,22 +128,6 @@ void SkinningEvaluator::Evaluate(const PoseVector& pose, const BoneScaleVector& 
     const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
     blend_linear_[j] = segment_scale_[j] * frame.linear();
     blend_offset_[j] = frame.translation() - blend_linear_[j] * rest_joints_[j];
-  }
-  // Blend the joints' affine maps first, then apply one map per vertex.
-  const int n = static_cast<int>(posed_.size());
-  const bool has_shape = shape_basis_t_.size() != 0;
-  for (int i = 0; i < n; ++i) {
-    shape_delta_[i] = has_shape ? Eigen::Vector3d(shape_basis_t_.middleCols<3>(3 * i).transpose() * shape_offsets)
-                                : Eigen::Vector3d::Zero();
-    Eigen::Matrix3d linear = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-    for (int k = 0; k < kMaxInfluences; ++k) {
-      const int j = joints_[i][k];
-      if (j < 0) continue;
-      linear += weights_[i][k] * blend_linear_[j];
-      offset += weights_[i][k] * blend_offset_[j];
-    }
-    posed_[i] = linear * (rest_vertices_[i] + shape_delta_[i]) + offset;
   }
 }
 
@@ -113,8 +155,11 @@ void SkinningEvaluator::VertexJacobians(int vertex, Eigen::Matrix<double, 3, kNu
       kinematics_.JointJacobians(j, nullptr, &d_origin);
       *d_bone_scales += w * (d_origin + (frame.linear() * local) * kinematics_.SegmentScaleGradient(j).transpose());
     }
-    if (d_shape_offsets && shape_basis_t_.size() != 0) {
-      *d_shape_offsets += (w * segment_scale_[j]) * frame.linear() * shape_basis_t_.middleCols<3>(3 * vertex).transpose();
+    if (d_shape_offsets && !shape_basis_.empty()) {
+      const Eigen::Matrix3d m = (w * segment_scale_[j]) * frame.linear();
+      for (int e = shape_basis_.vertex_start[vertex]; e < shape_basis_.vertex_start[vertex + 1]; ++e) {
+        d_shape_offsets->col(shape_basis_.component[e]) += m * shape_basis_.offset[e];
+      }
     }
   }
 }

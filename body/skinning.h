@@ -19,14 +19,34 @@ inline constexpr int kMaxInfluences = 4;
 inline constexpr int kNumShapeOffsets = 26;
 using ShapeOffsetVector = Eigen::Matrix<double, kNumShapeOffsets, 1>;
 
+// The β offsets Q(β), sparse by vertex (compressed rows): vertex i's entries
+// are [vertex_start[i], vertex_start[i + 1]). The directions are local, so most
+// vertices have few entries; an empty basis means no shape offsets.
+struct ShapeBasis {
+  std::vector<int> vertex_start;        // num_vertices + 1 entries, or none
+  std::vector<int> component;           // β index of each entry
+  std::vector<Eigen::Vector3d> offset;  // metres per unit β, rest frame
+
+  bool empty() const { return vertex_start.empty(); }
+  // Q_i(β) = Σ_k β_k Q_ik.
+  Eigen::Vector3d Delta(int vertex, const ShapeOffsetVector& beta) const {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    if (empty()) return d;
+    for (int e = vertex_start[vertex]; e < vertex_start[vertex + 1]; ++e) d += beta[component[e]] * offset[e];
+    return d;
+  }
+  // From a dense 3N × 26 matrix (rows 3i..3i+2 are vertex i); entries whose
+  // offset norm is at most `drop_below` are left out.
+  static ShapeBasis FromDense(const Eigen::MatrixXd& dense, double drop_below = 0);
+  Eigen::MatrixXd ToDense(int num_vertices) const;
+};
+
 struct SkinnedMesh {
   std::vector<Eigen::Vector3d> rest_vertices;  // body frame, metres, A-pose, α = β = 0
   // Per vertex, up to four (joint, weight); unused slots have joint −1 and weight 0.
   std::vector<std::array<int, kMaxInfluences>> influence_joints;
   std::vector<std::array<double, kMaxInfluences>> influence_weights;
-  // Vertex offsets per unit β in the rest frame (metres): rows 3i..3i+2 are
-  // vertex i's x, y, z; 26 columns. Empty means no shape offsets.
-  Eigen::MatrixXd shape_basis;
+  ShapeBasis shape_basis;
 
   int num_vertices() const { return static_cast<int>(rest_vertices.size()); }
   // Weights non-negative, summing to 1 (within 1e-6), joints valid, sizes consistent.
@@ -40,8 +60,15 @@ class SkinningEvaluator {
   // Copies what it needs; throws d3p::Error when !mesh.Check().
   SkinningEvaluator(const Skeleton& skeleton, const SkeletonRest& rest, const SkinnedMesh& mesh);
 
+  // Poses the skeleton and every vertex.
   void Evaluate(const PoseVector& pose, const BoneScaleVector& bone_scales,
                 const ShapeOffsetVector& shape_offsets);
+  // Poses the skeleton only; Vertex() and VertexJacobians() then work for any
+  // vertex, vertices() keeps the last full evaluation.
+  void EvaluateSkeleton(const PoseVector& pose, const BoneScaleVector& bone_scales,
+                        const ShapeOffsetVector& shape_offsets);
+  // One posed vertex at the last evaluation (either kind).
+  Eigen::Vector3d Vertex(int vertex) const;
 
   const std::vector<Eigen::Vector3d>& vertices() const { return posed_; }
   const SkeletonKinematics& kinematics() const { return kinematics_; }
@@ -64,10 +91,8 @@ class SkinningEvaluator {
   // shaped rest vertex to where joint j alone would put it (S_j R_j and o_j − S_j R_j r_j).
   std::vector<Eigen::Matrix3d> blend_linear_;
   std::vector<Eigen::Vector3d> blend_offset_;
-  // The basis transposed (26 × 3N): each vertex's 78 numbers lie together in memory.
-  Eigen::MatrixXd shape_basis_t_;
+  ShapeBasis shape_basis_;
   ShapeOffsetVector shape_offsets_ = ShapeOffsetVector::Zero();
-  std::vector<Eigen::Vector3d> shape_delta_;  // Q_i(β) for the last Evaluate()
   std::vector<Eigen::Vector3d> posed_;
   std::vector<double> segment_scale_;          // S_j(α) per joint
 };

@@ -126,8 +126,12 @@ TEST_F(SkinningTest, CheckRejectsBadWeights) {
   bad.influence_joints[2][0] = 99;
   EXPECT_FALSE(bad.Check(skeleton.num_joints(), &why));
   bad = mesh;
-  bad.shape_basis.conservativeResize(bad.shape_basis.rows(), 3);
+  bad.shape_basis.vertex_start.pop_back();
   EXPECT_FALSE(bad.Check(skeleton.num_joints(), &why));
+  bad = mesh;
+  bad.shape_basis.component[3] = kNumShapeOffsets;
+  EXPECT_FALSE(bad.Check(skeleton.num_joints(), &why));
+  EXPECT_NE(why.find("component 26"), std::string::npos) << why;
 }
 
 }  // namespace

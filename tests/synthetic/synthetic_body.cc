@@ -39,15 +39,16 @@ SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int 
     }
   }
   const int n = mesh.num_vertices();
-  mesh.shape_basis = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets);
+  Eigen::MatrixXd basis = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets);
   std::normal_distribution<double> g(0, 0.01);
   for (int b = 0; b < kNumShapeOffsets; ++b) {
     for (int i = 0; i < n; ++i) {
       if (i % kNumShapeOffsets == b || u(rng) < 0.1) {
-        for (int c = 0; c < 3; ++c) mesh.shape_basis(3 * i + c, b) = g(rng);
+        for (int c = 0; c < 3; ++c) basis(3 * i + c, b) = g(rng);
       }
     }
   }
+  mesh.shape_basis = ShapeBasis::FromDense(basis);
   return mesh;
 }
 

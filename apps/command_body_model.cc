@@ -1,0 +1,87 @@
+// d3p body build-default | info | export: the body model's own commands.
+
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+
+#include "apps/cli.h"
+#include "apps/commands.h"
+#include "body/body_model.h"
+#include "body/charts.h"
+#include "body/default_model.h"
+#include "body/body_files.h"
+#include "body/mesh_export.h"
+#include "body/mesh_topology.h"
+#include "core/error.h"
+#include "core/logging.h"
+
+#ifndef D3P_CONFIGURED_DATA_DIR
+#define D3P_CONFIGURED_DATA_DIR ""
+#endif
+
+namespace d3p::cli {
+namespace {
+
+std::string DefaultDataDir() {
+  if (const char* env = std::getenv("D3P_DATA_DIR"); env && *env) return env;
+  return D3P_CONFIGURED_DATA_DIR;
+}
+
+}  // namespace
+
+int RunBodyBuildDefault(int argc, char** argv) {
+  Command command("body build-default", "Build the default body model from the shared data (MakeHuman, ANSUR II)");
+  std::string data = DefaultDataDir(), output;
+  command.app().add_option("--data", data, "Shared data folder with makehuman/ and ansur2/ (default: $D3P_DATA_DIR)")->capture_default_str();
+  command.app().add_option("-o,--output", output, "Model file to write (.d3pbody)")->required();
+  return command.Run(argc, argv, [&] {
+    DefaultModelOptions options;
+    options.data_dir = data;
+    options.progress = command.Progress();
+    DefaultModelReport report;
+    const BodyModel model = BuildDefaultBodyModel(options, &report);
+    WriteBodyModel(model, output);
+    command.WriteEffectiveConfigBeside(output);
+    std::cout << "wrote " << output << ": " << model.num_vertices() << " vertices, " << model.num_triangles() << " triangles\n";
+    std::cout << "measurement                 ANSUR II mean (mm)   model (mm)   difference\n";
+    for (const auto& [name, target] : report.targets_mm) {
+      const double got = report.model_mm.at(name);
+      std::cout << std::left << std::setw(28) << name << std::right << std::setw(10) << std::fixed << std::setprecision(1) << target
+                << std::setw(16) << got << std::setw(11) << std::setprecision(2) << 100 * (got / target - 1) << " %\n";
+    }
+  });
+}
+
+int RunBodyInfo(int argc, char** argv) {
+  Command command("body info", "Describe a body model: mesh checks, charts, DOF and shape tables, landmarks");
+  std::string model_path;
+  bool intersections = false;
+  command.app().add_option("--model", model_path, "Model file (default: the built-in default model)");
+  command.app().add_flag("--self-intersections", intersections, "Also search the rest mesh for self-intersections");
+  return command.Run(argc, argv, [&] {
+    const BodyModel model = LoadBodyModel(model_path);
+    std::cout << DescribeBodyModel(model, intersections);
+  });
+}
+
+int RunBodyExport(int argc, char** argv) {
+  Command command("body export", "Write a body (shape, pose) as OBJ, PLY or glTF binary (.glb)");
+  std::string model_path, shape_path, pose_path, output;
+  command.app().add_option("--model", model_path, "Model file (default: the built-in default model)");
+  command.app().add_option("--shape", shape_path, "Shape JSON: {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
+  command.app().add_option("--pose", pose_path, "Pose JSON: {\"pose\": [45]} or a bare array of 45 (default: rest A-pose)");
+  command.app().add_option("-o,--output", output, "Output file: .obj, .ply or .glb")->required();
+  return command.Run(argc, argv, [&] {
+    const BodyModel model = LoadBodyModel(model_path);
+    BodyParameters parameters;
+    if (!shape_path.empty()) ReadShapeFile(shape_path, &parameters);
+    if (!pose_path.empty()) parameters.pose = ReadPoseFile(pose_path);
+    ExportBody(model, parameters, output);
+    command.WriteEffectiveConfigBeside(output);
+    std::cout << "wrote " << output << "\n";
+  });
+}
+
+}  // namespace d3p::cli

@@ -1,0 +1,182 @@
+#include "body/anthropometry.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/file_io.h"
+
+namespace d3p {
+
+std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d>& v,
+                                               const std::vector<std::array<int, 3>>& triangles,
+                                               const std::vector<bool>& include, double z) {
+  std::vector<Eigen::Vector2d> points;
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    if (!include[t]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& a = v[triangles[t][k]];
+      const Eigen::Vector3d& b = v[triangles[t][(k + 1) % 3]];
+      if ((a.z() < z) == (b.z() < z)) continue;
+      const double s = (z - a.z()) / (b.z() - a.z());
+      points.push_back((a + s * (b - a)).head<2>());
+    }
+  }
+  return points;
+}
+
+double ConvexPerimeter(std::vector<Eigen::Vector2d> p) {
+  if (p.size() < 2) return 0;
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> hull(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {  // Andrew's monotone chain
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], p[i - 1]) <= 0) --k;
+    hull[k++] = p[i - 1];
+  }
+  double perimeter = 0;
+  for (size_t i = 0; i + 1 < k; ++i) perimeter += (hull[i + 1] - hull[i]).norm();
+  return perimeter;
+}
+
+std::vector<bool> TrunkAndLegTriangles(const BodyModel& model) {
+  std::vector<bool> include(model.triangles.size());
+  for (size_t t = 0; t < include.size(); ++t) {
+    const int c = model.triangle_charts[t];
+    include[t] = !(c == 3 || c == 4 || (c >= 15 && c <= 22));
+  }
+  return include;
+}
+
+std::map<std::string, double> ProportionMeasurements(const BodyModel& model, const std::vector<Eigen::Vector3d>& v) {
+  double floor = 1e300, top = -1e300;
+  for (const auto& p : v) {
+    floor = std::min(floor, p.z());
+    top = std::max(top, p.z());
+  }
+  auto at = [&](const char* landmark) { return v[model.LandmarkVertex(landmark)]; };
+  const std::vector<bool> trunk = TrunkAndLegTriangles(model);
+  auto girth = [&](const char* landmark) { return ConvexPerimeter(HorizontalSection(v, model.triangles, trunk, at(landmark).z())); };
+  std::map<std::string, double> m;
+  m["stature"] = top - floor;
+  m["crotchheight"] = at("crotch").z() - floor;
+  m["acromialheight"] = at("left_acromion").z() - floor;
+  m["biacromialbreadth"] = (at("left_acromion") - at("right_acromion")).norm();
+  m["sleeveoutseam"] = (at("left_acromion") - at("left_radiale")).norm() + (at("left_radiale") - at("left_stylion")).norm();
+  m["chestcircumference"] = girth("bust_point");
+  m["waistcircumference"] = girth("omphalion");
+  m["buttockcircumference"] = girth("buttock_point");
+  for (auto& [name, value] : m) value *= 1000;
+  return m;
+}
+
+namespace {
+
+struct AnsurTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string_view>> rows;
+  std::string text;
+};
+
+std::vector<std::string_view> SplitCsvLine(std::string_view line) {
+  std::vector<std::string_view> cells;
+  size_t start = 0;
+  for (size_t i = 0; i <= line.size(); ++i) {
+    if (i == line.size() || line[i] == ',') {
+      cells.push_back(line.substr(start, i - start));
+      start = i + 1;
+    }
+  }
+  return cells;
+}
+
+// Column values of `file` as numbers, by name (case-insensitive).
+std::vector<std::vector<double>> ReadAnsurColumns(const std::filesystem::path& file, const std::vector<std::string>& columns) {
+  const std::string text = ReadTextFile(file);
+  std::vector<std::string_view> lines;
+  size_t start = 0;
+  for (size_t i = 0; i <= text.size(); ++i) {
+    if (i == text.size() || text[i] == '\n') {
+      std::string_view line(text.data() + start, i - start);
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      if (!line.empty()) lines.push_back(line);
+      start = i + 1;
+    }
+  }
+  if (lines.empty()) ThrowInputError(file.string(), "header", "empty file");
+  const auto header = SplitCsvLine(lines[0]);
+  std::vector<int> index;
+  for (const std::string& c : columns) {
+    int found = -1;
+    for (size_t k = 0; k < header.size(); ++k) {
+      std::string h(header[k]);
+      std::transform(h.begin(), h.end(), h.begin(), [](unsigned char ch) { return std::tolower(ch); });
+      if (h == c) found = static_cast<int>(k);
+    }
+    if (found < 0) ThrowInputError(file.string(), c, "no such column in the header");
+    index.push_back(found);
+  }
+  std::vector<std::vector<double>> values(columns.size());
+  for (size_t r = 1; r < lines.size(); ++r) {
+    const auto cells = SplitCsvLine(lines[r]);
+    for (size_t c = 0; c < columns.size(); ++c) {
+      if (index[c] >= static_cast<int>(cells.size())) {
+        ThrowInputError(file.string(), "line " + std::to_string(r + 1), "too few cells for column " + columns[c]);
+      }
+      const std::string_view cell = cells[index[c]];
+      double x = 0;
+      const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), x);
+      if (ec != std::errc() || ptr != cell.data() + cell.size() || !std::isfinite(x)) {
+        ThrowInputError(file.string(), "line " + std::to_string(r + 1) + ", column " + columns[c], "not a number", cell);
+      }
+      values[c].push_back(x);
+    }
+  }
+  return values;
+}
+
+}  // namespace
+
+std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem::path>& files,
+                                               const std::vector<std::string>& columns, int* subjects) {
+  std::vector<double> sum(columns.size(), 0.0);
+  size_t count = 0;
+  for (const auto& f : files) {
+    const auto values = ReadAnsurColumns(f, columns);
+    for (size_t c = 0; c < columns.size(); ++c) {
+      for (double x : values[c]) sum[c] += x;
+    }
+    count += values.empty() ? 0 : values[0].size();
+  }
+  if (count == 0) throw Error("ANSUR II: no subjects in the given files");
+  std::map<std::string, double> means;
+  for (size_t c = 0; c < columns.size(); ++c) means[columns[c]] = sum[c] / static_cast<double>(count);
+  if (subjects) *subjects = static_cast<int>(count);
+  return means;
+}
+
+std::map<std::string, double> AnsurPercentiles(const std::filesystem::path& file, const std::vector<std::string>& columns,
+                                               double percentile) {
+  auto values = ReadAnsurColumns(file, columns);
+  std::map<std::string, double> out;
+  for (size_t c = 0; c < columns.size(); ++c) {
+    auto& v = values[c];
+    if (v.empty()) ThrowInputError(file.string(), columns[c], "no subjects");
+    std::sort(v.begin(), v.end());
+    const double pos = percentile / 100.0 * static_cast<double>(v.size() - 1);
+    const size_t i = static_cast<size_t>(std::floor(pos));
+    const double f = pos - static_cast<double>(i);
+    out[columns[c]] = i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+  }
+  return out;
+}
+
+}  // namespace d3p

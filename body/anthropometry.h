@@ -1,0 +1,46 @@
+#pragma once
+
+// Tape and caliper primitives on a body mesh, and the measurements the
+// default model is proportioned on (the ANSUR II columns of issue 3; the
+// shape-from-measurements module defines all 44 on the same primitives).
+// Heights are from the floor (the lowest vertex), girths are convex
+// perimeters of a horizontal cross-section (a tape bridges concavities).
+
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "body/body_model.h"
+
+namespace d3p {
+
+// The horizontal section of the triangles with `include[t]` at height z, as
+// points; the perimeter of their 2D convex hull.
+std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d>& vertices,
+                                               const std::vector<std::array<int, 3>>& triangles,
+                                               const std::vector<bool>& include, double z);
+double ConvexPerimeter(std::vector<Eigen::Vector2d> points);
+
+// Charts of the torso, legs and head (everything but arms and hands), per triangle.
+std::vector<bool> TrunkAndLegTriangles(const BodyModel& model);
+
+// The proportioning measurements (millimetres, ANSUR II column names) of
+// posed vertices of `model` (rest pose): stature, crotchheight,
+// acromialheight, biacromialbreadth, sleeveoutseam, chestcircumference,
+// waistcircumference, buttockcircumference. Uses the landmarks
+// crotch, left/right_acromion, left_radiale, left_stylion, bust_point,
+// omphalion, buttock_point.
+std::map<std::string, double> ProportionMeasurements(const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices);
+
+// Column means (mm) over every subject of the ANSUR II CSV files (both sexes
+// pooled); throws d3p::Error naming the file, column or row on bad input.
+std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem::path>& csv_files,
+                                               const std::vector<std::string>& columns, int* subjects = nullptr);
+// Per column, the given percentile (0..100) over the subjects of one file.
+std::map<std::string, double> AnsurPercentiles(const std::filesystem::path& csv_file,
+                                               const std::vector<std::string>& columns, double percentile);
+
+}  // namespace d3p

@@ -1,0 +1,84 @@
+#pragma once
+
+// The parametric body model H(α, β, θ) of DESIGN.md §4 and docs/body_model.md:
+// a skinned triangle mesh on the 45-DOF skeleton, with 8 bone-scale groups α,
+// 26 local vertex-offset directions β, 24 DensePose charts with per-corner
+// UVs, named surface landmarks, and the 18 COCO keypoints defined on joints and
+// landmarks. Loaded from and saved to the `.d3pbody` file (docs/formats.md).
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "body/skeleton.h"
+#include "body/skinning.h"
+#include "core/keypoints.h"  // kNumKeypoints, KeypointNames()
+
+namespace d3p {
+
+inline constexpr int kNumLimbs = 17;
+inline constexpr int kNumCharts = 24;
+// The 17 limbs as (from, to) keypoint indices; a limb's direction is the unit
+// vector from its first keypoint to its second.
+const std::array<std::array<int, 2>, kNumLimbs>& LimbKeypoints();
+// "torso back", ..., "head left" for charts 1..24 (index 0: "background").
+std::string_view ChartName(int chart);
+// The chart seen in a horizontally flipped image (DESIGN.md §4), 0..24.
+int FlippedChart(int chart);
+
+// A named parameter of the shape space with its documented 1σ.
+struct ShapeParameter {
+  std::string name;
+  std::string description;
+  double sigma = 0;  // α: relative scale; β: units of the direction (1 = its offsets)
+};
+
+// A point of the skin, fixed to a rest vertex.
+struct Landmark {
+  std::string name;
+  int vertex = -1;
+};
+
+// A keypoint is a weighted sum of skeleton joints and landmark vertices
+// (weights sum to 1): e.g. the left wrist is the joint, the nose a vertex.
+struct KeypointDefinition {
+  std::vector<std::pair<int, double>> joints;    // (joint, weight)
+  std::vector<std::pair<int, double>> vertices;  // (vertex, weight)
+};
+
+struct BodyModel {
+  std::string name;        // e.g. "d3p-default"
+  std::string provenance;  // how the model was made (command, data, seed)
+  SkeletonRest rest;       // Skeleton::Default()'s joints at rest, α = β = 0
+  SkinnedMesh mesh;        // rest vertices, weights, β basis
+  std::vector<std::array<int, 3>> triangles;           // counter-clockwise seen from outside
+  std::vector<std::array<Eigen::Vector2f, 3>> corner_uvs;  // per triangle corner, in [0,1]²
+  std::vector<std::uint8_t> triangle_charts;           // 1..24
+  std::array<ShapeParameter, kNumBoneScales> alpha;
+  std::array<ShapeParameter, kNumShapeOffsets> beta;
+  std::vector<Landmark> landmarks;
+  std::array<KeypointDefinition, kNumKeypoints> keypoints;
+
+  int num_vertices() const { return mesh.num_vertices(); }
+  int num_triangles() const { return static_cast<int>(triangles.size()); }
+  int FindLandmark(std::string_view name) const;  // −1 when absent
+  // The landmark's vertex; throws d3p::Error naming the landmark when absent.
+  int LandmarkVertex(std::string_view name) const;
+  // Consistent sizes and indices, finite numbers, charts in 1..24, UVs in
+  // [0,1], keypoint weights summing to 1. `why` gets the first problem.
+  bool Check(std::string* why) const;
+};
+
+// The file format (docs/formats.md). Writing is atomic; reading checks the
+// magic, version, section table, checksum and then BodyModel::Check(), and
+// throws d3p::Error naming the file and what is wrong.
+void WriteBodyModel(const BodyModel& model, const std::filesystem::path& path);
+std::string SerializeBodyModel(const BodyModel& model);
+BodyModel ReadBodyModel(const std::filesystem::path& path);
+BodyModel ParseBodyModel(std::string_view bytes, std::string_view source);
+
+}  // namespace d3p

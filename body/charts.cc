@@ -1,0 +1,433 @@
+#include "body/charts.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SparseLU>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numbers>
+#include <unordered_map>
+
+#include "body/body_model.h"
+#include "core/error.h"
+
+namespace d3p {
+namespace {
+
+enum Part { kTorso, kHead, kUpperArm, kLowerArm, kHand, kUpperLeg, kLowerLeg, kFoot, kNumParts };
+
+Part PartOfJoint(const std::string& name) {
+  auto ends = [&](const char* s) { return name.size() >= std::strlen(s) && name.compare(name.size() - std::strlen(s), std::string::npos, s) == 0; };
+  if (name == "neck" || name == "head_top") return kHead;
+  if (ends("shoulder")) return kUpperArm;
+  if (ends("elbow") || ends("forearm_twist")) return kLowerArm;
+  if (ends("wrist") || ends("hand_end")) return kHand;
+  if (ends("hip")) return kUpperLeg;
+  if (ends("knee")) return kLowerLeg;
+  if (ends("ankle") || ends("toe")) return kFoot;
+  return kTorso;  // pelvis, spine, clavicles
+}
+
+// The chart of a part on the subject's left (y > 0) or centre, front or back.
+int LeftChart(Part part, bool front) {
+  switch (part) {
+    case kTorso: return front ? 2 : 1;
+    case kHead: return 24;
+    case kUpperArm: return front ? 15 : 17;
+    case kLowerArm: return front ? 19 : 21;
+    case kHand: return 4;
+    case kUpperLeg: return front ? 10 : 8;
+    case kLowerLeg: return front ? 14 : 12;
+    case kFoot: return 5;
+    default: return 0;
+  }
+}
+
+Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3d>& v, const std::array<int, 3>& t) {
+  return (v[t[0]] + v[t[1]] + v[t[2]]) / 3.0;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonRest& rest, const SkinnedMesh& mesh,
+                                       const Triangles& triangles, const std::vector<int>& triangle_mirror) {
+  const auto& v = mesh.rest_vertices;
+  const int f = static_cast<int>(triangles.size());
+  std::vector<Part> joint_part(skeleton.num_joints());
+  for (int j = 0; j < skeleton.num_joints(); ++j) joint_part[j] = PartOfJoint(skeleton.joint(j).name);
+  // The part of each triangle: the largest summed weight over its corners.
+  std::vector<Part> part(f);
+  for (int t = 0; t < f; ++t) {
+    std::array<double, kNumParts> score{};
+    for (int c : triangles[t]) {
+      for (int k = 0; k < kMaxInfluences; ++k) {
+        if (mesh.influence_joints[c][k] >= 0) score[joint_part[mesh.influence_joints[c][k]]] += mesh.influence_weights[c][k];
+      }
+    }
+    part[t] = static_cast<Part>(std::max_element(score.begin(), score.end()) - score.begin());
+  }
+  // The torso's front/back divide: the centre of its section, per 1 cm slab.
+  std::map<int, std::pair<double, int>> slab;  // z cm → (sum x, count)
+  for (int t = 0; t < f; ++t) {
+    if (part[t] != kTorso) continue;
+    const Eigen::Vector3d c = Centroid(v, triangles[t]);
+    auto& s = slab[static_cast<int>(std::floor(c.z() * 100))];
+    s.first += c.x();
+    s.second += 1;
+  }
+  auto torso_centre_x = [&](double z) {
+    const int key = static_cast<int>(std::floor(z * 100));
+    double sum = 0;
+    int count = 0;
+    for (int k = key - 2; k <= key + 2; ++k) {  // 5 cm window
+      const auto it = slab.find(k);
+      if (it != slab.end()) {
+        sum += it->second.first;
+        count += it->second.second;
+      }
+    }
+    return count ? sum / count : 0.0;
+  };
+  // A limb part's bone, on the left side: joint → child.
+  auto bone = [&](Part p) -> std::pair<int, int> {
+    const char* name = p == kUpperArm ? "left_shoulder" : p == kLowerArm ? "left_elbow" : p == kUpperLeg ? "left_hip" : "left_knee";
+    const int j = skeleton.FindJoint(name);
+    const int child = p == kLowerArm ? skeleton.FindJoint("left_wrist") : skeleton.joint(j).child;
+    return {j, child};
+  };
+  std::vector<std::uint8_t> chart(f, 0);
+  for (int t = 0; t < f; ++t) {
+    Eigen::Vector3d c = Centroid(v, triangles[t]);
+    c.y() = std::abs(c.y());  // label as if on the left; the right mirrors below
+    bool front = false;
+    switch (part[t]) {
+      case kTorso: front = c.x() > torso_centre_x(c.z()); break;
+      case kUpperArm:
+      case kLowerArm:
+      case kUpperLeg:
+      case kLowerLeg: {
+        const auto [a, b] = bone(part[t]);
+        const Eigen::Vector3d pa = rest.joint_positions[a], d = (rest.joint_positions[b] - pa).normalized();
+        front = c.x() > (pa + d * d.dot(c - pa)).x();
+        break;
+      }
+      default: break;
+    }
+    chart[t] = static_cast<std::uint8_t>(LeftChart(part[t], front));
+  }
+  const auto neighbours = TriangleNeighbours(mesh.num_vertices(), triangles);
+  auto mirror_right = [&] {
+    for (int t = 0; t < f; ++t) {
+      if (Centroid(v, triangles[t]).y() < 0) {
+        const int m = triangle_mirror[t];
+        if (m >= 0 && Centroid(v, triangles[m]).y() > 0) chart[t] = static_cast<std::uint8_t>(FlippedChart(chart[m]));
+        else if (chart[t] == 24) chart[t] = 23;
+        else chart[t] = static_cast<std::uint8_t>(FlippedChart(chart[t]));
+      } else if (chart[t] == 23) {
+        chart[t] = 24;
+      }
+    }
+  };
+  mirror_right();
+  // Merge islands: every connected piece of a chart but its largest joins the
+  // neighbouring chart it shares most edges with. Repeat until none is left.
+  for (int round = 0; round < 20; ++round) {
+    std::vector<int> component(f, -1);
+    std::vector<int> size;
+    for (int t = 0; t < f; ++t) {
+      if (component[t] >= 0) continue;
+      const int id = static_cast<int>(size.size());
+      size.push_back(0);
+      std::vector<int> stack = {t};
+      component[t] = id;
+      while (!stack.empty()) {
+        const int s = stack.back();
+        stack.pop_back();
+        ++size[id];
+        for (int n : neighbours[s]) {
+          if (n >= 0 && component[n] < 0 && chart[n] == chart[s]) {
+            component[n] = id;
+            stack.push_back(n);
+          }
+        }
+      }
+    }
+    std::array<int, kNumCharts + 1> largest{};
+    largest.fill(-1);
+    for (int t = 0; t < f; ++t) {
+      const int c = chart[t];
+      if (largest[c] < 0 || size[component[t]] > size[largest[c]]) largest[c] = component[t];
+    }
+    bool changed = false;
+    std::map<int, std::map<int, int>> votes;  // island → neighbour chart → shared edges
+    for (int t = 0; t < f; ++t) {
+      if (component[t] == largest[chart[t]]) continue;
+      for (int n : neighbours[t]) {
+        if (n >= 0 && chart[n] != chart[t]) ++votes[component[t]][chart[n]];
+      }
+    }
+    std::map<int, int> relabel;
+    for (const auto& [island, counts] : votes) {
+      relabel[island] = std::max_element(counts.begin(), counts.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+    }
+    for (int t = 0; t < f; ++t) {
+      if (Centroid(v, triangles[t]).y() < 0) continue;  // the right side follows by mirroring
+      const auto it = relabel.find(component[t]);
+      if (it != relabel.end()) {
+        chart[t] = static_cast<std::uint8_t>(it->second);
+        changed = true;
+      }
+    }
+    mirror_right();
+    if (!changed) break;
+  }
+  return chart;
+}
+
+namespace {
+
+struct ChartMesh {
+  std::vector<int> triangles;             // global triangle ids
+  std::vector<int> local_of;              // global vertex → local, −1
+  std::vector<int> global;                // local → global vertex
+  std::vector<std::vector<int>> loops;    // boundary loops, local vertex ids, in boundary-halfedge order
+};
+
+ChartMesh ExtractChart(int num_vertices, const Triangles& triangles, const std::vector<std::uint8_t>& charts, int chart) {
+  ChartMesh m;
+  m.local_of.assign(num_vertices, -1);
+  std::unordered_map<std::uint64_t, int> edge_count;
+  auto key = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    if (charts[t] != chart) continue;
+    m.triangles.push_back(static_cast<int>(t));
+    for (int k = 0; k < 3; ++k) {
+      const int g = triangles[t][k];
+      if (m.local_of[g] < 0) {
+        m.local_of[g] = static_cast<int>(m.global.size());
+        m.global.push_back(g);
+      }
+      ++edge_count[key(triangles[t][k], triangles[t][(k + 1) % 3])];
+    }
+  }
+  // Boundary halfedges: a→b whose twin b→a is not in the chart.
+  std::unordered_map<int, int> next;
+  for (int t : m.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = triangles[t][k], b = triangles[t][(k + 1) % 3];
+      if (!edge_count.count(key(b, a))) next[m.local_of[a]] = m.local_of[b];
+    }
+  }
+  std::vector<int> starts;
+  for (const auto& [a, b] : next) starts.push_back(a);
+  std::sort(starts.begin(), starts.end());
+  std::vector<bool> used(m.global.size(), false);
+  for (int s : starts) {
+    if (used[s]) continue;
+    std::vector<int> loop;
+    for (int x = s; !used[x]; x = next.count(x) ? next[x] : s) {
+      used[x] = true;
+      loop.push_back(x);
+      if (!next.count(x)) break;
+    }
+    m.loops.push_back(loop);
+  }
+  std::sort(m.loops.begin(), m.loops.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return m;
+}
+
+double Angle(const Eigen::Vector3d& at, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d u = (a - at).normalized(), w = (b - at).normalized();
+  return std::atan2(u.cross(w).norm(), u.dot(w));
+}
+
+double SignedUvArea(const std::array<Eigen::Vector2f, 3>& uv) {
+  const Eigen::Vector2f a = uv[1] - uv[0], b = uv[2] - uv[0];
+  return 0.5 * (static_cast<double>(a.x()) * b.y() - static_cast<double>(a.y()) * b.x());
+}
+
+// Tutte / mean-value flattening of one disk-like chart; UVs per local vertex.
+std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v, const Triangles& triangles, const ChartMesh& m) {
+  const int n = static_cast<int>(m.global.size());
+  std::vector<Eigen::Vector2d> uv(n, Eigen::Vector2d::Zero());
+  if (m.loops.empty()) return uv;
+  const std::vector<int>& loop = m.loops[0];
+  // Ellipse axes from the chart's area A and boundary length P as a rectangle a × b.
+  double area = 0, perimeter = 0;
+  for (int t : m.triangles) area += 0.5 * (v[triangles[t][1]] - v[triangles[t][0]]).cross(v[triangles[t][2]] - v[triangles[t][0]]).norm();
+  for (size_t i = 0; i < loop.size(); ++i) perimeter += (v[m.global[loop[(i + 1) % loop.size()]]] - v[m.global[loop[i]]]).norm();
+  const double half = perimeter / 2, disc = half * half - 4 * area;
+  const double a = disc > 0 ? (half + std::sqrt(disc)) / 2 : half / 2, b = std::max(disc > 0 ? (half - std::sqrt(disc)) / 2 : half / 2, 0.2 * a);
+  // Start at the boundary vertex farthest along the chart's principal axis.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int g : m.global) mean += v[g];
+  mean /= n;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int g : m.global) cov += (v[g] - mean) * (v[g] - mean).transpose();
+  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+  size_t start = 0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    if (axis.dot(v[m.global[loop[i]]]) > axis.dot(v[m.global[loop[start]]])) start = i;
+  }
+  // Arc-length parameterisation of the ellipse, by a fine polyline.
+  constexpr int kSamples = 4096;
+  std::vector<double> arc(kSamples + 1, 0.0);
+  auto point = [&](double phi) { return Eigen::Vector2d(a * std::cos(phi), b * std::sin(phi)); };
+  for (int s = 1; s <= kSamples; ++s) arc[s] = arc[s - 1] + (point(2 * std::numbers::pi * s / kSamples) - point(2 * std::numbers::pi * (s - 1) / kSamples)).norm();
+  std::vector<bool> on_boundary(n, false);
+  double walked = 0;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const int local = loop[(start + i) % loop.size()];
+    const double target = walked / perimeter * arc[kSamples];
+    const int s = static_cast<int>(std::lower_bound(arc.begin(), arc.end(), target) - arc.begin());
+    const int s0 = std::max(s - 1, 0);
+    const double f = arc[s] > arc[s0] ? (target - arc[s0]) / (arc[s] - arc[s0]) : 0;
+    uv[local] = point(2 * std::numbers::pi * (s0 + f) / kSamples);
+    on_boundary[local] = true;
+    walked += (v[m.global[loop[(start + i + 1) % loop.size()]]] - v[m.global[local]]).norm();
+  }
+  // Mean-value weights for the interior: w_ij = (tan(γ/2) + tan(δ/2)) / |v_i − v_j|.
+  std::vector<Eigen::Triplet<double>> entries;
+  Eigen::VectorXd bu = Eigen::VectorXd::Zero(n), bv = Eigen::VectorXd::Zero(n);
+  std::vector<double> diagonal(n, 0.0);
+  for (int t : m.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int gi = triangles[t][k], gj = triangles[t][(k + 1) % 3], gk = triangles[t][(k + 2) % 3];
+      const int i = m.local_of[gi];
+      if (on_boundary[i]) continue;
+      const double angle = Angle(v[gi], v[gj], v[gk]);
+      const double w = std::tan(angle / 2);
+      for (const int gn : {gj, gk}) {
+        const double weight = w / (v[gn] - v[gi]).norm();
+        const int jn = m.local_of[gn];
+        diagonal[i] += weight;
+        if (on_boundary[jn]) {
+          bu[i] += weight * uv[jn].x();
+          bv[i] += weight * uv[jn].y();
+        } else {
+          entries.emplace_back(i, jn, -weight);
+        }
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) entries.emplace_back(i, i, on_boundary[i] ? 1.0 : diagonal[i]);
+  for (int i = 0; i < n; ++i) {
+    if (on_boundary[i]) {
+      bu[i] = uv[i].x();
+      bv[i] = uv[i].y();
+    }
+  }
+  Eigen::SparseMatrix<double> system(n, n);
+  system.setFromTriplets(entries.begin(), entries.end());
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
+  solver.compute(system);
+  D3P_CHECK(solver.info() == Eigen::Success) << "chart flattening: factorisation failed";
+  const Eigen::VectorXd u = solver.solve(bu), w = solver.solve(bv);
+  for (int i = 0; i < n; ++i) uv[i] = Eigen::Vector2d(0.5 + 0.49 * u[i] / a, 0.5 + 0.49 * w[i] / b);
+  return uv;
+}
+
+}  // namespace
+
+std::vector<ChartUvStats> MeasureCharts(const std::vector<Eigen::Vector3d>& v, const Triangles& triangles,
+                                        const std::vector<std::uint8_t>& charts,
+                                        const std::vector<std::array<Eigen::Vector2f, 3>>& uvs) {
+  std::vector<ChartUvStats> stats;
+  const auto neighbours = TriangleNeighbours(static_cast<int>(v.size()), triangles);
+  for (int c = 1; c <= kNumCharts; ++c) {
+    ChartUvStats s;
+    s.chart = c;
+    const ChartMesh m = ExtractChart(static_cast<int>(v.size()), triangles, charts, c);
+    s.triangles = static_cast<int>(m.triangles.size());
+    s.boundary_loops = static_cast<int>(m.loops.size());
+    // Connected pieces over shared edges.
+    std::unordered_map<int, int> seen;
+    for (int t : m.triangles) {
+      if (seen.count(t)) continue;
+      ++s.components;
+      std::vector<int> stack = {t};
+      seen[t] = 1;
+      while (!stack.empty()) {
+        const int x = stack.back();
+        stack.pop_back();
+        for (int nb : neighbours[x]) {
+          if (nb >= 0 && charts[nb] == c && !seen.count(nb)) {
+            seen[nb] = 1;
+            stack.push_back(nb);
+          }
+        }
+      }
+    }
+    double uv_total = 0, area_total = 0, signed_total = 0;
+    std::vector<double> uv_area, area;
+    for (int t : m.triangles) {
+      const double su = SignedUvArea(uvs[t]);
+      signed_total += su;
+      uv_area.push_back(std::abs(su));
+      area.push_back(0.5 * (v[triangles[t][1]] - v[triangles[t][0]]).cross(v[triangles[t][2]] - v[triangles[t][0]]).norm());
+      uv_total += uv_area.back();
+      area_total += area.back();
+    }
+    std::vector<double> ratio;
+    for (size_t i = 0; i < m.triangles.size(); ++i) {
+      const double su = SignedUvArea(uvs[m.triangles[i]]);
+      if (su == 0 || (su > 0) != (signed_total > 0)) ++s.flipped;
+      ratio.push_back((uv_area[i] / uv_total) / (area[i] / area_total));
+    }
+    if (!ratio.empty()) {
+      std::sort(ratio.begin(), ratio.end());
+      s.area_ratio_p01 = ratio[ratio.size() / 100];
+      s.area_ratio_p99 = ratio[ratio.size() - 1 - ratio.size() / 100];
+    }
+    stats.push_back(s);
+  }
+  return stats;
+}
+
+std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(const std::vector<Eigen::Vector3d>& v, const Triangles& triangles,
+                                                               const std::vector<std::uint8_t>& charts,
+                                                               const std::vector<int>& vertex_mirror,
+                                                               const std::vector<int>& triangle_mirror,
+                                                               std::vector<ChartUvStats>* stats) {
+  const int nv = static_cast<int>(v.size());
+  std::vector<std::array<Eigen::Vector2f, 3>> uvs(triangles.size());
+  std::vector<bool> done(triangles.size(), false);
+  for (int c = 1; c <= kNumCharts; ++c) {
+    const int twin = FlippedChart(c);
+    // Right charts (the twin is a left chart with a smaller... any order): flatten left and central charts.
+    const bool right = c != twin && (c == 3 || c == 6 || c == 7 || c == 9 || c == 11 || c == 13 || c == 16 || c == 18 ||
+                                     c == 20 || c == 22 || c == 23);
+    if (right) continue;
+    const ChartMesh m = ExtractChart(nv, triangles, charts, c);
+    if (m.triangles.empty()) continue;
+    const std::vector<Eigen::Vector2d> local = FlattenChart(v, triangles, m);
+    double signed_area = 0;
+    for (int t : m.triangles) {
+      for (int k = 0; k < 3; ++k) uvs[t][k] = local[m.local_of[triangles[t][k]]].cast<float>();
+      signed_area += SignedUvArea(uvs[t]);
+    }
+    for (int t : m.triangles) {
+      if (signed_area < 0) {
+        for (auto& p : uvs[t]) p.y() = 1.0f - p.y();  // counter-clockwise in UV, as on the surface
+      }
+      done[t] = true;
+    }
+  }
+  // Right charts: the mirrored triangle's UV at the mirrored corner.
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    if (done[t]) continue;
+    const int m = triangle_mirror[t];
+    D3P_CHECK(m >= 0 && done[m]) << "triangle " << t << " (chart " << int(charts[t]) << ") has no flattened mirror image";
+    for (int k = 0; k < 3; ++k) {
+      const int mv = vertex_mirror[triangles[t][k]];
+      for (int q = 0; q < 3; ++q) {
+        if (triangles[m][q] == mv) uvs[t][k] = uvs[m][q];
+      }
+    }
+  }
+  if (stats) *stats = MeasureCharts(v, triangles, charts, uvs);
+  return uvs;
+}
+
+}  // namespace d3p

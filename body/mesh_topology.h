@@ -1,0 +1,46 @@
+#pragma once
+
+// Checks and maps on triangle meshes: manifoldness and closedness (through
+// OpenMesh's half-edge structure, which refuses non-manifold faces), face
+// adjacency, mirror maps of left/right-symmetric meshes, and a search for
+// self-intersections between non-adjacent triangles.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <string>
+#include <vector>
+
+namespace d3p {
+
+using Triangles = std::vector<std::array<int, 3>>;
+
+struct MeshTopologyReport {
+  int vertices = 0, triangles = 0, edges = 0;
+  int unused_vertices = 0;
+  int rejected_faces = 0;   // faces OpenMesh refused: non-manifold edge or vertex, or flipped orientation
+  int boundary_edges = 0;
+  int components = 0;
+  int euler_characteristic = 0;  // V − E + F
+  bool closed() const { return boundary_edges == 0; }
+  bool manifold() const { return rejected_faces == 0 && unused_vertices == 0; }
+  // Genus of a closed, connected, manifold mesh: (2 − χ) / 2.
+  int genus() const { return (2 - euler_characteristic) / 2; }
+  std::string Summary() const;
+};
+MeshTopologyReport AnalyzeTopology(int num_vertices, const Triangles& triangles);
+
+// For each triangle, the three triangles across its edges (k: edge k → k+1), −1 on a boundary.
+std::vector<std::array<int, 3>> TriangleNeighbours(int num_vertices, const Triangles& triangles);
+
+// mirror[i]: the vertex at vertex i's position mirrored in y = 0 (within
+// `tolerance`), −1 where there is none.
+std::vector<int> MirrorVertexMap(const std::vector<Eigen::Vector3d>& vertices, double tolerance);
+// mirror[t]: the triangle whose vertices mirror t's, −1 where there is none.
+std::vector<int> MirrorTriangleMap(const Triangles& triangles, const std::vector<int>& vertex_mirror);
+
+// Pairs of triangles sharing no vertex that intersect (up to `max_pairs`).
+std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::Vector3d>& vertices,
+                                                       const Triangles& triangles, size_t max_pairs = 100);
+
+}  // namespace d3p

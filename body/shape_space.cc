@@ -1,0 +1,214 @@
+#include "body/shape_space.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "core/error.h"
+
+namespace d3p {
+namespace {
+
+enum Offset { kRadial, kLateral, kSagittal, kUniform, kBumpForward, kBumpBackward, kBumpUp, kFloorUniform };
+
+struct Direction {
+  const char* name;
+  const char* description;
+  Offset offset;
+};
+
+// The 26 directions, in β order.
+constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
+    {"chest_breadth", "breadth of the chest at bust height (lateral scaling)", kLateral},
+    {"chest_depth", "depth of the chest at bust height (sagittal scaling)", kSagittal},
+    {"bust", "forward bump at both bust points", kBumpForward},
+    {"underbust_girth", "girth below the bust (radial scaling)", kRadial},
+    {"waist_breadth", "breadth at the navel (lateral scaling)", kLateral},
+    {"waist_depth", "depth at the navel (sagittal scaling)", kSagittal},
+    {"belly", "forward bump of the lower abdomen", kBumpForward},
+    {"hip_breadth", "breadth at the hip joints (lateral scaling)", kLateral},
+    {"hip_depth", "depth at the hip joints (sagittal scaling)", kSagittal},
+    {"buttocks", "backward bump at both buttocks", kBumpBackward},
+    {"upper_back", "backward bump over the shoulder blades", kBumpBackward},
+    {"shoulder_slope", "raises the tops of the shoulders", kBumpUp},
+    {"neck_girth", "girth of the neck (radial)", kRadial},
+    {"neck_base_girth", "girth at the base of the neck (radial)", kRadial},
+    {"deltoid", "girth over the deltoids (radial about the upper arm)", kRadial},
+    {"upper_arm_girth", "girth of the upper arm at mid-length", kRadial},
+    {"forearm_girth", "girth of the forearm below the elbow", kRadial},
+    {"wrist_girth", "girth at the wrist", kRadial},
+    {"thigh_girth", "girth of the upper thigh", kRadial},
+    {"lower_thigh_girth", "girth of the thigh above the knee", kRadial},
+    {"knee_girth", "girth at the knee", kRadial},
+    {"calf_girth", "girth of the calf", kRadial},
+    {"ankle_girth", "girth above the ankle", kRadial},
+    {"head_size", "size of the head (uniform scaling about its centre)", kUniform},
+    {"hand_size", "size of the hands (uniform scaling about the wrist)", kUniform},
+    {"foot_size", "size of the feet (uniform scaling about the heel on the floor)", kFloorUniform},
+}};
+
+constexpr double kRelative = 0.10;  // β = 1: 10% of the local radius at the peak
+constexpr double kBump = 0.02;      // β = 1: a 2 cm bump at the peak
+
+// Raised cosine: 1 at 0, 0 beyond ±half_width.
+double Window(double s, double half_width) {
+  if (std::abs(s) >= half_width) return 0;
+  return 0.5 * (1 + std::cos(std::numbers::pi * s / half_width));
+}
+
+}  // namespace
+
+std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable() {
+  return {{{"overall", "scales every bone (stature)", 0},
+           {"torso", "spine, neck base and hip offsets (trunk length)", 0},
+           {"neck_head", "neck and head length", 0},
+           {"shoulder_width", "clavicles and shoulder offsets", 0},
+           {"upper_arm", "shoulder to elbow", 0},
+           {"forearm", "elbow to wrist and the hand", 0},
+           {"thigh", "hip to knee", 0},
+           {"shin", "knee to ankle and the foot", 0}}};
+}
+
+std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable() {
+  std::array<ShapeParameter, kNumShapeOffsets> t;
+  for (int k = 0; k < kNumShapeOffsets; ++k) t[k] = {kDirections[k].name, kDirections[k].description, 0};
+  return t;
+}
+
+ShapeBasis BuildShapeBasis(const BodyModel& model) {
+  const Skeleton& skeleton = Skeleton::Default();
+  const auto& v = model.mesh.rest_vertices;
+  const int n = model.num_vertices();
+  auto joint = [&](const std::string& name) {
+    const int j = skeleton.FindJoint(name);
+    D3P_CHECK(j >= 0) << name;
+    return model.rest.joint_positions[j];
+  };
+  auto landmark = [&](const char* name) { return v[model.LandmarkVertex(name)]; };
+  // Skinning weight of vertex i on joints whose names contain any of `parts`.
+  auto weight_on = [&](int i, std::initializer_list<const char*> parts) {
+    double w = 0;
+    for (int k = 0; k < kMaxInfluences; ++k) {
+      const int j = model.mesh.influence_joints[i][k];
+      if (j < 0) continue;
+      for (const char* p : parts) {
+        if (skeleton.joint(j).name.find(p) != std::string::npos) {
+          w += model.mesh.influence_weights[i][k];
+          break;
+        }
+      }
+    }
+    return w;
+  };
+  const double stature = [&] {
+    double top = -1e300;
+    for (const auto& p : v) top = std::max(top, p.z());
+    return top;
+  }();
+  // The trunk's vertical axis: x of the torso section centre ≈ between the hip joints and shoulders.
+  const double trunk_x = 0.5 * (joint("pelvis").x() + joint("spine_upper").x());
+  const double z_bust = landmark("bust_point").z(), z_navel = landmark("omphalion").z();
+  const double z_hip = joint("left_hip").z(), z_buttock = landmark("buttock_point").z();
+  const double h = stature;
+
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets);
+  auto add = [&](int k, int i, const Eigen::Vector3d& d) { dense.block<3, 1>(3 * i, k) += d; };
+
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = v[i];
+    const double not_arm = 1 - weight_on(i, {"shoulder", "elbow", "forearm", "wrist", "hand"});
+    const double trunk = not_arm * (1 - weight_on(i, {"neck", "head"}));
+    const Eigen::Vector3d trunk_radial(p.x() - trunk_x, p.y(), 0);
+    // Trunk scalings at a height, about the trunk axis.
+    auto trunk_scale = [&](int k, double z0, double half, Offset o) {
+      const double w = trunk * Window(p.z() - z0, half) * kRelative;
+      if (w == 0) return;
+      if (o == kLateral) add(k, i, w * Eigen::Vector3d(0, trunk_radial.y(), 0));
+      if (o == kSagittal) add(k, i, w * Eigen::Vector3d(trunk_radial.x(), 0, 0));
+      if (o == kRadial) add(k, i, w * trunk_radial);
+    };
+    trunk_scale(0, z_bust, 0.10 * h, kLateral);
+    trunk_scale(1, z_bust, 0.10 * h, kSagittal);
+    trunk_scale(3, z_bust - 0.05 * h, 0.06 * h, kRadial);
+    trunk_scale(4, z_navel, 0.09 * h, kLateral);
+    trunk_scale(5, z_navel, 0.09 * h, kSagittal);
+    trunk_scale(7, z_hip, 0.08 * h, kLateral);
+    trunk_scale(8, z_hip, 0.08 * h, kSagittal);
+    // Bumps: Gaussian around points, on the front or back half only.
+    auto bump = [&](int k, const Eigen::Vector3d& centre, double sigma, const Eigen::Vector3d& dir, double side_weight) {
+      const double r2 = (p - centre).squaredNorm();
+      const double w = side_weight * std::exp(-0.5 * r2 / (sigma * sigma));
+      if (w > 1e-4) add(k, i, kBump * w * dir);
+    };
+    const double front = trunk * std::clamp((p.x() - trunk_x) / 0.04, 0.0, 1.0);
+    const double back = trunk * std::clamp((trunk_x - p.x()) / 0.04, 0.0, 1.0);
+    Eigen::Vector3d bust_l = landmark("bust_point");
+    bust_l.y() = std::abs(bust_l.y());
+    const Eigen::Vector3d bust_r(bust_l.x(), -bust_l.y(), bust_l.z());
+    bump(2, bust_l, 0.045, Eigen::Vector3d::UnitX(), front);
+    bump(2, bust_r, 0.045, Eigen::Vector3d::UnitX(), front);
+    bump(6, landmark("omphalion") - Eigen::Vector3d(0, 0, 0.04), 0.08, Eigen::Vector3d::UnitX(), front);
+    Eigen::Vector3d butt_l = landmark("buttock_point");
+    butt_l.y() = std::abs(butt_l.y());
+    const Eigen::Vector3d butt_r(butt_l.x(), -butt_l.y(), butt_l.z());
+    bump(9, butt_l, 0.06, -Eigen::Vector3d::UnitX(), back);
+    bump(9, butt_r, 0.06, -Eigen::Vector3d::UnitX(), back);
+    const Eigen::Vector3d blade_l(trunk_x - 0.08, 0.08, joint("spine_upper").z() + 0.06), blade_r(blade_l.x(), -blade_l.y(), blade_l.z());
+    bump(10, blade_l, 0.07, -Eigen::Vector3d::UnitX(), back);
+    bump(10, blade_r, 0.07, -Eigen::Vector3d::UnitX(), back);
+    // Shoulder tops: up, strongest over the acromion, fading toward the neck.
+    for (const char* side : {"left_acromion", "right_acromion"}) {
+      const Eigen::Vector3d a = landmark(side);
+      const double w = std::exp(-0.5 * (p - a).squaredNorm() / (0.06 * 0.06)) * (1 - weight_on(i, {"elbow", "forearm", "wrist", "hand"}));
+      if (w > 1e-4) add(11, i, kBump * w * Eigen::Vector3d::UnitZ());
+    }
+    // Limb girths: radial about a bone, windowed along it (t = 0 at the
+    // joint, 1 at the child), on the limb's vertices only.
+    auto limb = [&](int k, const char* from, const char* to, double t0, double half, std::initializer_list<const char*> parts) {
+      const double region = weight_on(i, parts);
+      if (region == 0) return;
+      for (const char* side : {"left_", "right_"}) {
+        const Eigen::Vector3d a = joint(std::string(side) + from), b = joint(std::string(side) + to);
+        const Eigen::Vector3d d = b - a;
+        const double t = d.dot(p - a) / d.squaredNorm();
+        const Eigen::Vector3d radial = p - (a + t * d);
+        if ((side[0] == 'l') != (p.y() > 0)) continue;
+        const double w = region * Window(t - t0, half) * kRelative;
+        if (w > 0) add(k, i, w * radial);
+      }
+    };
+    limb(14, "shoulder", "elbow", 0.1, 0.35, {"shoulder", "clavicle"});
+    limb(15, "shoulder", "elbow", 0.5, 0.45, {"shoulder", "elbow"});
+    limb(16, "elbow", "wrist", 0.3, 0.4, {"elbow", "forearm"});
+    limb(17, "elbow", "wrist", 0.95, 0.25, {"forearm", "wrist", "elbow"});
+    limb(18, "hip", "knee", 0.15, 0.4, {"hip", "pelvis"});
+    limb(19, "hip", "knee", 0.75, 0.3, {"hip", "knee"});
+    limb(20, "knee", "ankle", 0.0, 0.2, {"hip", "knee"});
+    limb(21, "knee", "ankle", 0.35, 0.35, {"knee"});
+    limb(22, "knee", "ankle", 0.9, 0.2, {"knee", "ankle"});
+    // Neck: radial about the neck axis (neck joint → head top), at two heights.
+    {
+      const Eigen::Vector3d a = joint("neck"), b = joint("head_top");
+      const Eigen::Vector3d d = b - a;
+      const double t = d.dot(p - a) / d.squaredNorm();
+      const Eigen::Vector3d radial = p - (a + t * d);
+      const double neck = not_arm * (1 - weight_on(i, {"clavicle"}));
+      add(12, i, neck * Window(t - 0.2, 0.2) * kRelative * radial);
+      add(13, i, not_arm * Window(t - 0.0, 0.15) * kRelative * radial);
+      // Head: uniform about a centre 60% up the neck-to-top axis, above the chin.
+      const Eigen::Vector3d centre = a + 0.62 * d;
+      const double head = weight_on(i, {"neck"}) * std::clamp((t - 0.25) / 0.15, 0.0, 1.0);
+      add(23, i, head * kRelative * (p - centre));
+    }
+    for (const char* side : {"left_", "right_"}) {
+      if ((side[0] == 'l') != (p.y() > 0)) continue;
+      const Eigen::Vector3d wrist = joint(std::string(side) + "wrist");
+      add(24, i, weight_on(i, {"wrist", "hand"}) * kRelative * (p - wrist));
+      const Eigen::Vector3d ankle = joint(std::string(side) + "ankle");
+      const Eigen::Vector3d heel(ankle.x(), ankle.y(), 0);
+      add(25, i, weight_on(i, {"ankle", "toe"}) * kRelative * (p - heel));
+    }
+  }
+  return ShapeBasis::FromDense(dense, 1e-7);
+}
+
+}  // namespace d3p

@@ -1,0 +1,28 @@
+#pragma once
+
+// The default model's shape space (docs/body_model.md, "Shape space"):
+// α = the skeleton's 8 bone-scale groups, β = 26 smooth, local vertex-offset
+// directions built from the rest mesh, its joints and landmarks. Each β
+// direction is a windowed scaling or bump: a smooth window (raised cosine
+// along a bone or the body's height, times the skinning weight of the region
+// it shapes) multiplies a radial, lateral (y), sagittal (x) or uniform
+// offset about an axis or centre, or a fixed-direction bump. β = 1 is 10% of
+// the local radius at the window's peak (bumps: 2 cm), so the directions are
+// comparable; each has a 1σ from ANSUR II where a survey measurement matches.
+
+#include <array>
+#include <string>
+
+#include "body/body_model.h"
+
+namespace d3p {
+
+// Names and descriptions of α and β (sigmas left 0 for the caller to set).
+std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable();
+std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable();
+
+// The β basis for `model`'s rest mesh (uses rest joints, skinning weights and
+// the landmarks bust_point, omphalion, buttock_point, left/right_acromion).
+ShapeBasis BuildShapeBasis(const BodyModel& model);
+
+}  // namespace d3p
