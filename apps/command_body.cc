@@ -6,8 +6,8 @@
 #include "apps/cli.h"
 #include "apps/commands.h"
 #include "body/bvh_retarget.h"
-#include "body/makehuman_import.h"
-#include "body/rest_pose.h"
+#include "body/body_files.h"
+#include "body/default_model.h"
 #include "body/skeleton.h"
 #include "core/error.h"
 #include "core/file_io.h"
@@ -50,54 +50,99 @@ std::vector<PoseVector> ShowcasePoses(const Skeleton& skeleton) {
 }  // namespace
 
 int RunBodyPreview(int argc, char** argv) {
-  Command command("body preview",
-                  "Render the MakeHuman-based body in poses (mocap from a BVH file, or showcase poses) to a PNG");
-  std::string makehuman, bvh, output;
+  Command command("body preview", "Render the body model in poses, views and shapes to a PNG contact sheet");
+  std::string model_path, shape_path, bvh, output;
   int frames = 6, first_frame = 1;
+  std::vector<double> views = {45};
+  std::vector<std::string> sigma_grid;
+  double sigmas = 3;
   BodyPreviewOptions options;
   CLI::App& app = command.app();
-  if (const char* data = std::getenv("D3P_DATA_DIR")) makehuman = std::string(data) + "/makehuman";
-  app.add_option("--makehuman", makehuman, "MakeHuman assets folder (default: $D3P_DATA_DIR/makehuman)")
-      ->capture_default_str();
-  app.add_option("--bvh", bvh, "BVH clip to retarget (CMU cgspeed or CC_Base skeleton)");
+  app.add_option("--model", model_path, "Model file (default: the built-in default model)");
+  app.add_option("--shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
+  app.add_option("--bvh", bvh, "BVH clip to retarget (CMU cgspeed or CC_Base skeleton); default: showcase poses");
   app.add_option("--frames", frames, "Number of poses to show, spread over the clip")->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("--first-frame", first_frame, "First BVH frame (frame 0 is often a T-pose)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  app.add_option("--azimuth", options.azimuth_deg, "Camera heading in degrees, 0 = in front")->capture_default_str();
+  app.add_option("--views", views, "Camera headings in degrees (0 = in front, 90 = from the subject's left), one row each")
+      ->capture_default_str();
+  app.add_option("--sigma-grid", sigma_grid, "Shape grid instead of poses: one row per named alpha/beta parameter at -s, 0, +s sigma");
+  app.add_option("--sigmas", sigmas, "s for --sigma-grid")->capture_default_str();
+  app.add_flag("--charts", options.chart_colors, "Colour triangles by DensePose chart");
+  app.add_option("--tile", options.tile_width, "Tile width in pixels (height is 1.54x)")->capture_default_str()->check(CLI::Range(64, 2048));
   app.add_option("-o,--output", output, "PNG file to write")->required();
   return command.Run(argc, argv, [&] {
-    if (makehuman.empty()) throw Error("--makehuman: no folder given and D3P_DATA_DIR is not set");
     const Skeleton& skeleton = Skeleton::Default();
-    const ImportedBody imported = ImportMakeHumanBody(makehuman, skeleton);
-    // MakeHuman's own rest turned into d3p's measurement A-pose.
-    const RebasedBody body = RebaseRestPose(skeleton, imported.rest, imported.mesh, MeasurementAPoseDirections());
-    std::vector<PoseVector> poses;
-    if (bvh.empty()) {
-      poses = ShowcasePoses(skeleton);
-    } else {
-      const BvhMotion motion = ReadBvh(bvh);
-      if (first_frame >= motion.num_frames()) {
-        ThrowInputError(bvh, "--first-frame", "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
-                        std::to_string(first_frame));
+    const BodyModel model = LoadBodyModel(model_path);
+    BodyParameters shape;
+    if (!shape_path.empty()) ReadShapeFile(shape_path, &shape);
+    options.tile_height = static_cast<int>(std::lround(options.tile_width * 1.54));
+    options.focal_px = 380.0 * options.tile_width / 260.0;
+    std::vector<PreviewFrame> sheet_frames;
+    if (!sigma_grid.empty()) {
+      for (size_t r = 0; r < sigma_grid.size(); ++r) {
+        for (double s : {-sigmas, 0.0, sigmas}) {
+          PreviewFrame f;
+          f.parameters = shape;
+          bool found = false;
+          for (int k = 0; k < kNumBoneScales; ++k) {
+            if (model.alpha[k].name == sigma_grid[r]) {
+              f.parameters.alpha[k] += s * model.alpha[k].sigma;
+              found = true;
+            }
+          }
+          for (int k = 0; k < kNumShapeOffsets; ++k) {
+            if (model.beta[k].name == sigma_grid[r]) {
+              f.parameters.beta[k] += s * model.beta[k].sigma;
+              found = true;
+            }
+          }
+          if (!found) ThrowInputError("--sigma-grid", sigma_grid[r], "not an alpha or beta name of model " + model.name);
+          char label[96];
+          std::snprintf(label, sizeof(label), "%s %+.0f sigma", sigma_grid[r].c_str(), s);
+          f.label = label;
+          f.row = static_cast<int>(r);
+          f.azimuth_deg = views.front();
+          sheet_frames.push_back(f);
+        }
       }
-      BvhRetargetOptions retarget;
-      retarget.first_frame = first_frame;
-      retarget.frame_step = std::max(1, (motion.num_frames() - 1 - first_frame) / std::max(1, frames - 1));
-      retarget.max_frames = frames;
-      const RetargetedMotion motion_d3p = RetargetBvh(motion, JointMapFor(motion, bvh), skeleton, body.rest, retarget);
-      poses = motion_d3p.poses;
-      double worst = 0;
-      for (double e : motion_d3p.rms_error_m) worst = std::max(worst, e);
-      D3P_LOG(kInfo) << "retargeted " << poses.size() << " frames of " << bvh << " (worst RMS joint error "
-                     << worst * 1000 << " mm)";
+    } else {
+      std::vector<PoseVector> poses;
+      if (bvh.empty()) {
+        poses = ShowcasePoses(skeleton);
+      } else {
+        const BvhMotion motion = ReadBvh(bvh);
+        if (first_frame >= motion.num_frames()) {
+          ThrowInputError(bvh, "--first-frame", "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
+                          std::to_string(first_frame));
+        }
+        BvhRetargetOptions retarget;
+        retarget.first_frame = first_frame;
+        retarget.frame_step = std::max(1, (motion.num_frames() - 1 - first_frame) / std::max(1, frames - 1));
+        retarget.max_frames = frames;
+        const RetargetedMotion motion_d3p = RetargetBvh(motion, JointMapFor(motion, bvh), skeleton, model.rest, retarget);
+        poses = motion_d3p.poses;
+        double worst = 0;
+        for (double e : motion_d3p.rms_error_m) worst = std::max(worst, e);
+        D3P_LOG(kInfo) << "retargeted " << poses.size() << " frames of " << bvh << " (worst RMS joint error " << worst * 1000 << " mm)";
+      }
+      for (size_t v = 0; v < views.size(); ++v) {
+        for (const PoseVector& pose : poses) {
+          PreviewFrame f;
+          f.parameters = shape;
+          f.parameters.pose = skeleton.Clamp(pose);
+          f.azimuth_deg = views[v];
+          f.row = static_cast<int>(v);
+          sheet_frames.push_back(f);
+        }
+      }
     }
     auto context = OffscreenContext::Create(options.tile_width, options.tile_height);
-    const cv::Mat sheet = RenderBodyContactSheet(context.get(), {&skeleton, &body.rest, &body.mesh, &imported.triangles},
-                                                 poses, options);
+    const cv::Mat sheet = RenderBodyContactSheet(context.get(), model, sheet_frames, options);
     std::vector<unsigned char> png;
     if (!cv::imencode(".png", sheet, png)) throw Error(output + ": PNG encoding failed");
     WriteFileAtomic(output, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
     command.WriteEffectiveConfigBeside(output);
-    std::cout << "wrote " << poses.size() << " poses to " << output << " (" << sheet.cols << "x" << sheet.rows << ")\n";
+    std::cout << "wrote " << sheet_frames.size() << " tiles to " << output << " (" << sheet.cols << "x" << sheet.rows << ")\n";
   });
 }
 

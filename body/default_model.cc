@@ -178,10 +178,11 @@ std::vector<Landmark> FindLandmarks(const BodyModel& m, const std::map<std::stri
                                 p.z() > neck.z() + 0.08;
                        });
   add_pair("ear", ear);
-  // Acromion: the skin point straight above the shoulder joint.
+  // Acromion: the top outer edge of the shoulder (furthest along up and a little out,
+  // the arm hanging 45° down), within 8 cm of the shoulder joint.
   const Eigen::Vector3d sh = joint("left_shoulder");
-  add_pair("acromion", best([](const Eigen::Vector3d& p) { return p.z(); },
-                            [&](const Eigen::Vector3d& p) { return std::abs(p.x() - sh.x()) < 0.02 && std::abs(p.y() - sh.y()) < 0.015; }));
+  add_pair("acromion", best([](const Eigen::Vector3d& p) { return 0.5 * p.y() + p.z(); },
+                            [&](const Eigen::Vector3d& p) { return std::abs(p.x() - sh.x()) < 0.03 && (p - sh).norm() < 0.08; }));
   // Radiale: the outer point of the elbow (away from the body in the frontal plane).
   const Eigen::Vector3d el = joint("left_elbow"), wr = joint("left_wrist");
   const Eigen::Vector3d arm = (wr - el).normalized(), out_dir = Eigen::Vector3d(0, -arm.z(), arm.y()).normalized();
@@ -202,11 +203,14 @@ std::vector<Landmark> FindLandmarks(const BodyModel& m, const std::map<std::stri
   // Trunk landmarks from MakeHuman's own tape loops.
   out.push_back({"bust_point", from_ruler("bust-circ", [](const Eigen::Vector3d& p) { return p.x(); })});
   out.push_back({"omphalion", [&] {
+                   // The front-most midline vertex of MakeHuman's waist loop.
                    const auto& loop = rulers.at("waist-circ");
-                   int pick = loop[0];
+                   int pick = -1;
                    for (int i : loop) {
-                     if (v[i].x() > v[pick].x()) pick = i;
+                     if (v[i].x() > 0 && (pick < 0 || std::abs(v[i].y()) < std::abs(v[pick].y()) ||
+                                          (std::abs(v[i].y()) == std::abs(v[pick].y()) && v[i].x() > v[pick].x()))) pick = i;
                    }
+                   D3P_CHECK(pick >= 0) << "waist-circ";
                    return pick;
                  }()});
   out.push_back({"buttock_point", from_ruler("hips-circ", [](const Eigen::Vector3d& p) { return -p.x(); })});
@@ -307,7 +311,7 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   for (const auto& p : {mh / "3dobjs/base.obj", male_csv, female_csv}) {
     if (!std::filesystem::exists(p)) throw Error("build-default: missing " + p.string() + " (the shared data folder is " + options.data_dir.string() + ")");
   }
-  ProgressReporter progress(options.progress, "build default body model", 8);
+  ProgressReporter progress(options.progress, "build default body model", 6);
   auto step = [&](const std::string& line) {
     r.log.push_back(line);
     D3P_LOG(kDebug) << line;
@@ -407,8 +411,9 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   auto unpack = [&](const Eigen::VectorXd& x, BoneScaleVector* a, ShapeOffsetVector* b) {
     a->setZero();
     b->setZero();
-    (*a)[0] = x[0];
-    (*a)[1] = x[1];
+    // No overall scale: it would trade off against the groups.
+    (*a)[1] = x[0];
+    (*a)[2] = x[1];
     (*a)[3] = x[2];
     (*a)[4] = (*a)[5] = x[3];
     (*a)[6] = (*a)[7] = x[4];

@@ -1,6 +1,7 @@
 #include "body/rest_pose.h"
 
 #include <cmath>
+#include <numbers>
 
 #include "core/error.h"
 
@@ -13,8 +14,10 @@ std::map<std::string, Eigen::Vector3d> MeasurementAPoseDirections() {
     for (const char* joint : {"shoulder", "elbow", "forearm_twist", "wrist"}) {
       d[side + joint] = Eigen::Vector3d(0, y * s45, -s45);
     }
-    d[side + "hip"] = Eigen::Vector3d(0, 0, -1);
-    d[side + "knee"] = Eigen::Vector3d(0, 0, -1);
+    // Legs 4° out from vertical: the thighs of heavier bodies would otherwise touch.
+    const double a = 4 * std::numbers::pi / 180;
+    d[side + "hip"] = Eigen::Vector3d(0, y * std::sin(a), -std::cos(a));
+    d[side + "knee"] = Eigen::Vector3d(0, y * std::sin(a), -std::cos(a));
   }
   return d;
 }

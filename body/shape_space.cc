@@ -126,8 +126,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       if (o == kSagittal) add(k, i, w * Eigen::Vector3d(trunk_radial.x(), 0, 0));
       if (o == kRadial) add(k, i, w * trunk_radial);
     };
-    trunk_scale(0, z_bust, 0.10 * h, kLateral);
-    trunk_scale(1, z_bust, 0.10 * h, kSagittal);
+    trunk_scale(0, z_bust, 0.07 * h, kLateral);
+    trunk_scale(1, z_bust, 0.07 * h, kSagittal);
     trunk_scale(3, z_bust - 0.05 * h, 0.06 * h, kRadial);
     trunk_scale(4, z_navel, 0.09 * h, kLateral);
     trunk_scale(5, z_navel, 0.09 * h, kSagittal);

@@ -1,7 +1,9 @@
 #include "iuv_render/body_preview.h"
 
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 
@@ -19,13 +21,30 @@ bool BodyPreviewOptions::Check(std::string* why) const {
   return shading.Check(why);
 }
 
-cv::Mat RenderBodyContactSheet(OffscreenContext* context, const PosedBodyView& body,
-                               const std::vector<PoseVector>& poses, const BodyPreviewOptions& options) {
+Eigen::Vector3f ChartColor(int chart) {
+  if (chart <= 0) return Eigen::Vector3f(1, 1, 1);
+  // Hues spread by the golden angle, left/right twins in related shades.
+  const float hue = std::fmod(0.618034f * static_cast<float>(chart), 1.0f) * 6.0f;
+  const float s = 0.65f, v = chart % 2 ? 0.95f : 0.75f;
+  const float c = v * s, x = c * (1 - std::abs(std::fmod(hue, 2.0f) - 1)), m = v - c;
+  Eigen::Vector3f rgb;
+  switch (static_cast<int>(hue)) {
+    case 0: rgb = {c, x, 0}; break;
+    case 1: rgb = {x, c, 0}; break;
+    case 2: rgb = {0, c, x}; break;
+    case 3: rgb = {0, x, c}; break;
+    case 4: rgb = {x, 0, c}; break;
+    default: rgb = {c, 0, x}; break;
+  }
+  return rgb + Eigen::Vector3f::Constant(m);
+}
+
+cv::Mat RenderBodyContactSheet(OffscreenContext* context, const BodyModel& model, const std::vector<PreviewFrame>& frames,
+                               const BodyPreviewOptions& options) {
   std::string why;
   D3P_CHECK(options.Check(&why)) << why;
-  D3P_CHECK(body.skeleton && body.rest && body.mesh && body.triangles) << "incomplete body view";
-  D3P_CHECK(!poses.empty()) << "no poses to preview";
-  SkinningEvaluator evaluator(*body.skeleton, *body.rest, *body.mesh);
+  D3P_CHECK(!frames.empty()) << "no frames to preview";
+  BodyEvaluator evaluator(model);
   ShadedRenderer renderer(context);
   Camera camera;
   camera.name = "preview";
@@ -34,20 +53,34 @@ cv::Mat RenderBodyContactSheet(OffscreenContext* context, const PosedBodyView& b
   camera.fx = camera.fy = options.focal_px;
   camera.cx = (camera.width - 1) / 2.0;
   camera.cy = (camera.height - 1) / 2.0;
-  const double azimuth = options.azimuth_deg * std::numbers::pi / 180;
-  std::vector<cv::Mat> tiles;
-  for (const PoseVector& pose : poses) {
-    evaluator.Evaluate(pose, BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
-    Eigen::Vector3d target = evaluator.kinematics().JointPosition(0);
+  std::vector<Eigen::Vector3f> colors;
+  if (options.chart_colors) {
+    for (std::uint8_t c : model.triangle_charts) colors.push_back(ChartColor(c));
+  }
+  std::map<int, std::vector<cv::Mat>> rows;
+  for (const PreviewFrame& f : frames) {
+    evaluator.Evaluate(f.parameters);
+    const double azimuth = f.azimuth_deg * std::numbers::pi / 180;
+    Eigen::Vector3d target = evaluator.Joint(0);
     target.z() = 0.85;
-    const Eigen::Vector3d centre =
-        target + Eigen::Vector3d(options.distance_m * std::cos(azimuth), options.distance_m * std::sin(azimuth), 0) +
-        Eigen::Vector3d(0, 0, options.height_m - target.z());
+    const Eigen::Vector3d centre = target + Eigen::Vector3d(options.distance_m * std::cos(azimuth), options.distance_m * std::sin(azimuth), 0) +
+                                   Eigen::Vector3d(0, 0, options.height_m - target.z());
     camera.cam_from_world = CamFromWorldLookingAt(centre, target);
-    tiles.push_back(renderer.Render(camera, evaluator.vertices(), *body.triangles, {}, options.shading));
+    cv::Mat tile = renderer.Render(camera, evaluator.vertices(), model.triangles, colors, options.shading);
+    if (!f.label.empty()) cv::putText(tile, f.label, {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {40, 40, 40}, 1, cv::LINE_AA);
+    rows[f.row].push_back(tile);
+  }
+  size_t widest = 0;
+  for (const auto& [r, tiles] : rows) widest = std::max(widest, tiles.size());
+  std::vector<cv::Mat> lines;
+  for (auto& [r, tiles] : rows) {
+    while (tiles.size() < widest) tiles.push_back(cv::Mat(options.tile_height, options.tile_width, CV_8UC3, cv::Scalar(255, 255, 255)));
+    cv::Mat line;
+    cv::hconcat(tiles, line);
+    lines.push_back(line);
   }
   cv::Mat sheet;
-  cv::hconcat(tiles, sheet);
+  cv::vconcat(lines, sheet);
   return sheet;
 }
 
