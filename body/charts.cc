@@ -248,7 +248,11 @@ double SignedUvArea(const std::array<Eigen::Vector2f, 3>& uv) {
 }
 
 // Tutte / mean-value flattening of one disk-like chart; UVs per local vertex.
-std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v, const Triangles& triangles, const ChartMesh& m) {
+// For a chart that is its own mirror image (`vertex_mirror` non-null), the
+// boundary starts on the midline, which makes the solution mirror-symmetric:
+// mirrored points get (u, 1 − v).
+std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v, const Triangles& triangles, const ChartMesh& m,
+                                          const std::vector<int>* vertex_mirror) {
   const int n = static_cast<int>(m.global.size());
   std::vector<Eigen::Vector2d> uv(n, Eigen::Vector2d::Zero());
   if (m.loops.empty()) return uv;
@@ -266,10 +270,13 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (int g : m.global) cov += (v[g] - mean) * (v[g] - mean).transpose();
   const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
-  size_t start = 0;
+  size_t start = loop.size();
   for (size_t i = 0; i < loop.size(); ++i) {
-    if (axis.dot(v[m.global[loop[i]]]) > axis.dot(v[m.global[loop[start]]])) start = i;
+    const int g = m.global[loop[i]];
+    if (vertex_mirror && (*vertex_mirror)[g] != g) continue;
+    if (start == loop.size() || axis.dot(v[g]) > axis.dot(v[m.global[loop[start]]])) start = i;
   }
+  D3P_CHECK(start < loop.size()) << "a symmetric chart's boundary has no vertex on the midline";
   // Arc-length parameterisation of the ellipse, by a fine polyline.
   constexpr int kSamples = 4096;
   std::vector<double> arc(kSamples + 1, 0.0);
@@ -401,7 +408,7 @@ std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(const std::vector
     if (right) continue;
     const ChartMesh m = ExtractChart(nv, triangles, charts, c);
     if (m.triangles.empty()) continue;
-    const std::vector<Eigen::Vector2d> local = FlattenChart(v, triangles, m);
+    const std::vector<Eigen::Vector2d> local = FlattenChart(v, triangles, m, c == twin ? &vertex_mirror : nullptr);
     double signed_area = 0;
     for (int t : m.triangles) {
       for (int k = 0; k < 3; ++k) uvs[t][k] = local[m.local_of[triangles[t][k]]].cast<float>();

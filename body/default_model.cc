@@ -332,10 +332,20 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   const auto sex_m = ReadTarget(macro / "caucasian-male-young.target", nb), sex_f = ReadTarget(macro / "caucasian-female-young.target", nb);
   const auto heavy_m = ReadTarget(macro / "universal-male-young-averagemuscle-maxweight.target", nb);
   const auto heavy_f = ReadTarget(macro / "universal-female-young-averagemuscle-maxweight.target", nb);
+  // The weight targets swell the toes into each other; feet keep their shape.
+  std::vector<double> foot(nb, 0.0);
+  for (const auto& [bone_name, list] : assets.weights) {
+    const int bone = assets.rig.FindBone(bone_name);
+    if (bone < 0) continue;
+    const std::string joint = D3pJointForMakeHumanBone(assets.rig, bone);
+    if (!joint.ends_with("ankle") && !joint.ends_with("toe")) continue;
+    for (const auto& [vertex, w] : list) foot[vertex] += w;
+  }
   auto offsets_for = [&](double weight) {
     std::vector<Eigen::Vector3d> o(nb);
     for (int i = 0; i < nb; ++i) {
-      o[i] = r.male_share * (sex_m[i] + weight * heavy_m[i]) + (1 - r.male_share) * (sex_f[i] + weight * heavy_f[i]);
+      const double w = weight * (1 - std::min(foot[i], 1.0));
+      o[i] = r.male_share * (sex_m[i] + w * heavy_m[i]) + (1 - r.male_share) * (sex_f[i] + w * heavy_f[i]);
     }
     return o;
   };

@@ -24,7 +24,7 @@ d3p_add_test(core_tests
             core/bad_input_test.cc core/keypoints_test.cc core/session_test.cc core/file_io_test.cc
             core/logging_test.cc
     DEPS opencv_calib3d)
-d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/makehuman_import_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/rest_pose_test.cc DEPS d3p::body d3p_synthetic)
+d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/makehuman_import_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/rest_pose_test.cc body/body_model_test.cc DEPS d3p::body d3p_synthetic)
 d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc DEPS d3p::iuv_render d3p::body opencv_imgcodecs)
 d3p_add_test(cli_tests SOURCES apps/cli_test.cc)
 add_dependencies(cli_tests d3p)

@@ -1,0 +1,294 @@
+// The default body model: mesh checks, charts and UVs, proportions against
+// ANSUR II, Jacobians against finite differences, file round trips and bad
+// files, determinism. Built once from the shared data (skipped without it).
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+
+#include "body/anthropometry.h"
+#include "body/body_evaluator.h"
+#include "body/body_model.h"
+#include "body/charts.h"
+#include "body/default_model.h"
+#include "body/mesh_export.h"
+#include "body/mesh_topology.h"
+#include "core/error.h"
+#include "tests/test_support.h"
+
+namespace d3p {
+namespace {
+
+const BodyModel* DefaultModel() {
+  static const std::unique_ptr<BodyModel> model = []() -> std::unique_ptr<BodyModel> {
+    const auto data = test::DataDir();
+    if (!data || !std::filesystem::exists(*data / "makehuman") || !std::filesystem::exists(*data / "ansur2")) return nullptr;
+    DefaultModelOptions options;
+    options.data_dir = *data;
+    return std::make_unique<BodyModel>(BuildDefaultBodyModel(options));
+  }();
+  return model.get();
+}
+
+class DefaultModelTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    model_ = DefaultModel();
+    if (!model_) GTEST_SKIP() << "shared MakeHuman / ANSUR II data absent";
+  }
+  const BodyModel* model_ = nullptr;
+};
+
+TEST_F(DefaultModelTest, IsAClosedManifoldOfTheRightSize) {
+  EXPECT_GE(model_->num_vertices(), 20000);
+  EXPECT_LE(model_->num_vertices(), 30000);
+  const MeshTopologyReport t = AnalyzeTopology(model_->num_vertices(), model_->triangles);
+  EXPECT_TRUE(t.closed()) << t.Summary();
+  EXPECT_TRUE(t.manifold()) << t.Summary();
+  EXPECT_EQ(t.components, 1) << t.Summary();
+  EXPECT_EQ(t.genus(), 0) << t.Summary();
+}
+
+TEST_F(DefaultModelTest, SelfIntersectionsAtRestAreOnlyBetweenToes) {
+  // Known and open (issue 3): the subdivided toes of each foot touch. Nothing else may.
+  const auto hits = FindSelfIntersections(model_->mesh.rest_vertices, model_->triangles, 100000);
+  for (const auto& [a, b] : hits) {
+    const int ca = model_->triangle_charts[a], cb = model_->triangle_charts[b];
+    EXPECT_TRUE((ca == 5 || ca == 6) && ca == cb) << "charts " << ca << " and " << cb << " intersect at "
+                                                  << model_->mesh.rest_vertices[model_->triangles[a][0]].transpose();
+  }
+  EXPECT_LE(hits.size(), 80u);
+}
+
+TEST_F(DefaultModelTest, FindSelfIntersectionsFindsAPlantedOne) {
+  // Independent check of the search itself: push one arm vertex through the torso.
+  BodyModel m = *model_;
+  const int wrist = m.LandmarkVertex("left_stylion");
+  m.mesh.rest_vertices[wrist] = Eigen::Vector3d(0.0, 0.0, 1.1);
+  EXPECT_FALSE(FindSelfIntersections(m.mesh.rest_vertices, m.triangles).empty());
+}
+
+TEST_F(DefaultModelTest, ChartsAreSingleDisksWithFoldFreeUvs) {
+  std::set<int> seen(model_->triangle_charts.begin(), model_->triangle_charts.end());
+  EXPECT_EQ(seen.size(), 24u);
+  for (const ChartUvStats& s : MeasureCharts(model_->mesh.rest_vertices, model_->triangles, model_->triangle_charts, model_->corner_uvs)) {
+    SCOPED_TRACE(std::string(ChartName(s.chart)));
+    EXPECT_GT(s.triangles, 100);
+    EXPECT_EQ(s.components, 1);
+    EXPECT_EQ(s.boundary_loops, 1);
+    EXPECT_EQ(s.flipped, 0);
+    // Area distortion: 98% of triangles within a factor of 40 of the chart's mean density.
+    EXPECT_GT(s.area_ratio_p01, 0.0);
+    EXPECT_LT(s.area_ratio_p99, 40.0);
+  }
+}
+
+TEST_F(DefaultModelTest, ChartAdjacencyFollowsTheBody) {
+  const auto neighbours = TriangleNeighbours(model_->num_vertices(), model_->triangles);
+  std::map<int, std::set<int>> touches;
+  for (int t = 0; t < model_->num_triangles(); ++t) {
+    for (int n : neighbours[t]) touches[model_->triangle_charts[t]].insert(model_->triangle_charts[n]);
+  }
+  // Hands touch only their own forearm charts; feet only their lower legs.
+  EXPECT_EQ(touches[4], (std::set<int>{4, 19, 21}));
+  EXPECT_EQ(touches[3], (std::set<int>{3, 20, 22}));
+  EXPECT_EQ(touches[5], (std::set<int>{5, 12, 14}));
+  EXPECT_EQ(touches[6], (std::set<int>{6, 11, 13}));
+  // Left and right never touch except through the torso and head.
+  for (int c : {4, 5, 8, 10, 12, 14, 15, 17, 19, 21}) {
+    for (int d : touches[c]) EXPECT_NE(d, FlippedChart(c)) << ChartName(c) << " touches " << ChartName(d);
+  }
+}
+
+TEST_F(DefaultModelTest, LeftIsTheSubjectsLeftAndTheFlipMapHolds) {
+  BodyEvaluator e(*model_);
+  e.EvaluateKeypoints({});
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    const std::string name(KeypointNames()[k]);
+    if (name.starts_with("left_")) EXPECT_GT(e.keypoints()[k].y(), 0.01) << name;
+    if (name.starts_with("right_")) EXPECT_LT(e.keypoints()[k].y(), -0.01) << name;
+  }
+  // Mirrored triangles carry flipped charts and equal UVs.
+  const auto mirror = MirrorVertexMap(model_->mesh.rest_vertices, 1e-7);
+  const auto tri_mirror = MirrorTriangleMap(model_->triangles, mirror);
+  int checked = 0;
+  for (int t = 0; t < model_->num_triangles(); t += 7) {
+    const int m = tri_mirror[t];
+    ASSERT_GE(m, 0);
+    EXPECT_EQ(model_->triangle_charts[m], FlippedChart(model_->triangle_charts[t]));
+    for (int k = 0; k < 3; ++k) {
+      for (int q = 0; q < 3; ++q) {
+        if (model_->triangles[m][q] == mirror[model_->triangles[t][k]]) {
+          const int c = model_->triangle_charts[t];
+          Eigen::Vector2f want = model_->corner_uvs[m][q];
+          if (c == FlippedChart(c)) want.y() = 1 - want.y();  // torso: symmetric about its midline
+          EXPECT_NEAR((model_->corner_uvs[t][k] - want).norm(), 0.0, 1e-5) << "triangle " << t << " chart " << int(model_->triangle_charts[t]) << " mirror " << m;
+        }
+      }
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 7000);
+}
+
+TEST_F(DefaultModelTest, MeanShapeMatchesAnsurPooledMeansWithinTwoPercent) {
+  const std::filesystem::path ansur = *test::DataDir() / "ansur2";
+  const std::vector<std::string> columns = {"stature", "crotchheight", "acromialheight", "biacromialbreadth",
+                                            "sleeveoutseam", "chestcircumference", "waistcircumference", "buttockcircumference"};
+  const auto target = AnsurPooledMeans({ansur / "ANSUR_II_MALE_Public.shared.csv", ansur / "ANSUR_II_FEMALE_Public.shared.csv"}, columns);
+  BodyEvaluator e(*model_);
+  e.Evaluate({});
+  const auto got = ProportionMeasurements(*model_, e.vertices());
+  for (const auto& c : columns) EXPECT_NEAR(got.at(c) / target.at(c), 1.0, 0.02) << c << ": " << got.at(c) << " vs " << target.at(c);
+}
+
+TEST_F(DefaultModelTest, RestPoseReproducesTheRestMesh) {
+  BodyEvaluator e(*model_);
+  e.Evaluate({});
+  double worst = 0;
+  for (int i = 0; i < model_->num_vertices(); ++i) worst = std::max(worst, (e.vertices()[i] - model_->mesh.rest_vertices[i]).norm());
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST_F(DefaultModelTest, JacobiansMatchFiniteDifferences) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Skeleton& skeleton = Skeleton::Default();
+  BodyParameters p;
+  for (int i = 0; i < kNumPoseDofs; ++i) p.pose[i] = 0.4 * u(rng);
+  p.pose = skeleton.Clamp(p.pose);
+  for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = 0.05 * u(rng);
+  for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng);
+  BodyEvaluator e(*model_), f(*model_);
+  e.Evaluate(p);
+  const double h = 1e-6;
+  auto check = [&](auto value, auto analytic, int n, auto perturb, const char* what) {
+    for (int i = 0; i < n; ++i) {
+      BodyParameters plus = p, minus = p;
+      perturb(&plus, i, h);
+      perturb(&minus, i, -h);
+      f.Evaluate(plus);
+      const Eigen::Vector3d vp = value(f);
+      f.Evaluate(minus);
+      const Eigen::Vector3d vm = value(f);
+      const Eigen::Vector3d numeric = (vp - vm) / (2 * h);
+      EXPECT_LT((numeric - analytic.col(i)).norm(), 1e-6 * (1 + numeric.norm())) << what << " column " << i;
+    }
+  };
+  auto d_pose = [](BodyParameters* q, int i, double d) { q->pose[i] += d; };
+  auto d_alpha = [](BodyParameters* q, int i, double d) { q->alpha[i] += d; };
+  auto d_beta = [](BodyParameters* q, int i, double d) { q->beta[i] += d; };
+  for (int k : {0, 1, 4, 7, 10, 15, 17}) {
+    PoseJacobian jp;
+    AlphaJacobian ja;
+    BetaJacobian jb;
+    e.KeypointJacobians(k, &jp, &ja, &jb);
+    auto value = [k](const BodyEvaluator& x) { return x.keypoints()[k]; };
+    check(value, jp, kNumPoseDofs, d_pose, "keypoint/pose");
+    check(value, ja, kNumBoneScales, d_alpha, "keypoint/alpha");
+    check(value, jb, kNumShapeOffsets, d_beta, "keypoint/beta");
+  }
+  for (int l : {2, 8, 12, 16}) {
+    PoseJacobian jp;
+    AlphaJacobian ja;
+    BetaJacobian jb;
+    e.LimbJacobians(l, &jp, &ja, &jb);
+    auto value = [l](const BodyEvaluator& x) { return x.limb_directions()[l]; };
+    check(value, jp, kNumPoseDofs, d_pose, "limb/pose");
+    check(value, ja, kNumBoneScales, d_alpha, "limb/alpha");
+    check(value, jb, kNumShapeOffsets, d_beta, "limb/beta");
+  }
+  for (const char* landmark : {"bust_point", "left_radiale", "crotch", "left_mid_patella"}) {
+    const int v = model_->LandmarkVertex(landmark);
+    PoseJacobian jp;
+    AlphaJacobian ja;
+    BetaJacobian jb;
+    e.VertexJacobians(v, &jp, &ja, &jb);
+    auto value = [v](const BodyEvaluator& x) { return x.Vertex(v); };
+    check(value, jp, kNumPoseDofs, d_pose, landmark);
+    check(value, ja, kNumBoneScales, d_alpha, landmark);
+    check(value, jb, kNumShapeOffsets, d_beta, landmark);
+  }
+}
+
+TEST_F(DefaultModelTest, KeypointEvaluationAgreesWithFullEvaluation) {
+  BodyParameters p;
+  p.pose = Skeleton::Default().TPose();
+  p.beta[2] = 1.5;
+  BodyEvaluator full(*model_), fast(*model_);
+  full.Evaluate(p);
+  fast.EvaluateKeypoints(p);
+  for (int k = 0; k < kNumKeypoints; ++k) EXPECT_LT((full.keypoints()[k] - fast.keypoints()[k]).norm(), 1e-12);
+  for (int v : {0, 5000, 20000}) EXPECT_LT((full.vertices()[v] - fast.Vertex(v)).norm(), 1e-12);
+}
+
+TEST_F(DefaultModelTest, FileRoundTripKeepsEveryByte) {
+  const std::string bytes = SerializeBodyModel(*model_);
+  const BodyModel back = ParseBodyModel(bytes, "memory");
+  EXPECT_EQ(SerializeBodyModel(back), bytes);
+  EXPECT_EQ(back.num_vertices(), model_->num_vertices());
+  EXPECT_EQ(back.landmarks.size(), model_->landmarks.size());
+  test::ScratchDir dir;
+  WriteBodyModel(*model_, dir / "m.d3pbody");
+  EXPECT_EQ(SerializeBodyModel(ReadBodyModel(dir / "m.d3pbody")), bytes);
+}
+
+TEST_F(DefaultModelTest, BuildingTwiceGivesIdenticalBytes) {
+  DefaultModelOptions options;
+  options.data_dir = *test::DataDir();
+  EXPECT_EQ(SerializeBodyModel(BuildDefaultBodyModel(options)), SerializeBodyModel(*model_));
+}
+
+TEST_F(DefaultModelTest, CorruptOrTruncatedFilesGiveClearErrors) {
+  const std::string bytes = SerializeBodyModel(*model_);
+  auto error_of = [](const std::string& b) {
+    try {
+      ParseBodyModel(b, "bad.d3pbody");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of(bytes.substr(0, bytes.size() - 100)).find("truncated"), std::string::npos);
+  EXPECT_NE(error_of(bytes.substr(0, 30)).find("bad.d3pbody"), std::string::npos);
+  EXPECT_NE(error_of("hello").find("not a d3p body model"), std::string::npos);
+  std::string flipped = bytes;
+  flipped[flipped.size() - 1000] ^= 0x5a;
+  EXPECT_NE(error_of(flipped).find("checksum"), std::string::npos);
+  std::string header = bytes;
+  const size_t at = header.find("\"rest_vertices\"");
+  ASSERT_NE(at, std::string::npos);
+  header.replace(at, 15, "\"rest_verticex\"");
+  EXPECT_NE(error_of(header).find("rest_vertices"), std::string::npos) << error_of(header);
+}
+
+TEST_F(DefaultModelTest, ExportsCarryChartsUvsAndSkin) {
+  BodyParameters p;
+  p.pose = Skeleton::Default().TPose();
+  BodyEvaluator e(*model_);
+  e.Evaluate(p);
+  const std::string obj = BodyToObj(*model_, e.vertices());
+  for (int c = 1; c <= kNumCharts; ++c) EXPECT_NE(obj.find("\ng chart_" + std::to_string(c) + "\n"), std::string::npos) << c;
+  size_t vt = 0;
+  for (size_t at = obj.find("\nvt "); at != std::string::npos; at = obj.find("\nvt ", at + 1)) ++vt;
+  EXPECT_EQ(vt, 3u * model_->num_triangles());
+  const std::string ply = BodyToPly(*model_, e.vertices());
+  EXPECT_NE(ply.find("element face " + std::to_string(model_->num_triangles())), std::string::npos);
+  EXPECT_NE(ply.find("property uchar chart"), std::string::npos);
+  const std::string glb = BodyToGlb(*model_, p);
+  ASSERT_GT(glb.size(), 20u);
+  EXPECT_EQ(glb.substr(0, 4), "glTF");
+  std::uint32_t length, json_length;
+  std::memcpy(&length, glb.data() + 8, 4);
+  std::memcpy(&json_length, glb.data() + 12, 4);
+  EXPECT_EQ(length, glb.size());
+  const auto gltf = nlohmann::json::parse(glb.substr(20, json_length));
+  EXPECT_EQ(gltf["skins"][0]["joints"].size(), 25u);
+  EXPECT_EQ(gltf["nodes"].size(), 26u);
+}
+
+}  // namespace
+}  // namespace d3p
