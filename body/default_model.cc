@@ -51,23 +51,50 @@ struct RawBody {
   std::vector<std::array<int, 4>> quads;
 };
 
-// Makes positions and joints exactly mirror-symmetric (y → −y) by averaging each with its mirror image.
+// Makes positions, joints and skinning weights exactly mirror-symmetric
+// (y → −y) by averaging each with its mirror image (MakeHuman's targets and
+// weights are nearly, not exactly, symmetric).
 void Symmetrize(BodyModel* m, const std::vector<int>& mirror) {
+  const Skeleton& skeleton = Skeleton::Default();
+  std::vector<int> twin(skeleton.num_joints());
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const std::string& name = skeleton.joint(j).name;
+    twin[j] = j;
+    if (name.starts_with("left_")) twin[j] = skeleton.FindJoint("right_" + name.substr(5));
+    if (name.starts_with("right_")) twin[j] = skeleton.FindJoint("left_" + name.substr(6));
+  }
   auto& v = m->mesh.rest_vertices;
   const std::vector<Eigen::Vector3d> old = v;
   for (size_t i = 0; i < v.size(); ++i) {
     const Eigen::Vector3d& o = old[mirror[i]];
     v[i] = 0.5 * (old[i] + Eigen::Vector3d(o.x(), -o.y(), o.z()));
   }
-  const Skeleton& skeleton = Skeleton::Default();
   const std::vector<Eigen::Vector3d> joints = m->rest.joint_positions;
   for (int j = 0; j < skeleton.num_joints(); ++j) {
-    std::string name = skeleton.joint(j).name;
-    int twin = j;
-    if (name.starts_with("left_")) twin = skeleton.FindJoint("right_" + name.substr(5));
-    if (name.starts_with("right_")) twin = skeleton.FindJoint("left_" + name.substr(6));
-    const Eigen::Vector3d& o = joints[twin];
+    const Eigen::Vector3d& o = joints[twin[j]];
     m->rest.joint_positions[j] = 0.5 * (joints[j] + Eigen::Vector3d(o.x(), -o.y(), o.z()));
+  }
+  const auto old_joints = m->mesh.influence_joints;
+  const auto old_weights = m->mesh.influence_weights;
+  for (size_t i = 0; i < v.size(); ++i) {
+    std::map<int, double> w;
+    for (int k = 0; k < kMaxInfluences; ++k) {
+      if (old_joints[i][k] >= 0) w[old_joints[i][k]] += 0.5 * old_weights[i][k];
+      if (old_joints[mirror[i]][k] >= 0) w[twin[old_joints[mirror[i]][k]]] += 0.5 * old_weights[mirror[i]][k];
+    }
+    // Largest four; ties broken by the joint's side-free rank so that twins pick alike.
+    std::vector<std::tuple<double, int, int>> sorted;
+    for (const auto& [j, x] : w) sorted.emplace_back(x, -std::min(j, twin[j]), j);
+    std::sort(sorted.begin(), sorted.end(), std::greater<>());
+    sorted.resize(std::min<size_t>(sorted.size(), kMaxInfluences));
+    double sum = 0;
+    for (const auto& e : sorted) sum += std::get<0>(e);
+    m->mesh.influence_joints[i].fill(-1);
+    m->mesh.influence_weights[i].fill(0);
+    for (size_t k = 0; k < sorted.size(); ++k) {
+      m->mesh.influence_joints[i][k] = std::get<2>(sorted[k]);
+      m->mesh.influence_weights[i][k] = std::get<0>(sorted[k]) / sum;
+    }
   }
 }
 
@@ -460,6 +487,7 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     ShapeOffsetVector b;
     unpack(x, &a, &b);
     Bake(&m, a, b);
+    Symmetrize(&m, vertex_mirror);  // removes rounding differences between the sides
     std::ostringstream s;
     s << "proportioned: alpha " << a.transpose() << ", beta chest/waist/hips " << x[5] << " " << x[6] << " " << x[7];
     step(s.str());
