@@ -488,6 +488,10 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     unpack(x, &a, &b);
     Bake(&m, a, b);
     Symmetrize(&m, vertex_mirror);  // removes rounding differences between the sides
+    // MakeHuman's mixed sex targets press some toes into each other; smooth them apart.
+    const auto left = RelaxSelfIntersections(&m.mesh.rest_vertices, m.triangles);
+    if (!left.empty()) throw Error("build-default: " + std::to_string(left.size()) + " self-intersections remain at rest");
+    Symmetrize(&m, vertex_mirror);
     std::ostringstream s;
     s << "proportioned: alpha " << a.transpose() << ", beta chest/waist/hips " << x[5] << " " << x[6] << " " << x[7];
     step(s.str());

@@ -233,4 +233,44 @@ std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::
   return hits;
 }
 
+std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices, const Triangles& triangles,
+                                                        int max_rounds) {
+  std::vector<std::vector<int>> ring(vertices->size());
+  for (const auto& t : triangles) {
+    for (int k = 0; k < 3; ++k) {
+      ring[t[k]].push_back(t[(k + 1) % 3]);
+      ring[t[k]].push_back(t[(k + 2) % 3]);
+    }
+  }
+  for (auto& r : ring) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
+  auto hits = FindSelfIntersections(*vertices, triangles, 100000);
+  for (int round = 0; round < max_rounds && !hits.empty(); ++round) {
+    std::vector<int> region;
+    for (const auto& [a, b] : hits) {
+      for (int t : {a, b}) {
+        for (int v : triangles[t]) {
+          region.push_back(v);
+          region.insert(region.end(), ring[v].begin(), ring[v].end());
+        }
+      }
+    }
+    std::sort(region.begin(), region.end());
+    region.erase(std::unique(region.begin(), region.end()), region.end());
+    for (int step = 0; step < 3; ++step) {
+      std::vector<Eigen::Vector3d> moved;
+      for (int v : region) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (int w : ring[v]) mean += (*vertices)[w];
+        moved.push_back(0.5 * (*vertices)[v] + 0.5 * mean / static_cast<double>(ring[v].size()));
+      }
+      for (size_t i = 0; i < region.size(); ++i) (*vertices)[region[i]] = moved[i];
+    }
+    hits = FindSelfIntersections(*vertices, triangles, 100000);
+  }
+  return hits;
+}
+
 }  // namespace d3p

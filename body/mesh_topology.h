@@ -43,4 +43,11 @@ std::vector<int> MirrorTriangleMap(const Triangles& triangles, const std::vector
 std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::Vector3d>& vertices,
                                                        const Triangles& triangles, size_t max_pairs = 100);
 
+// Removes self-intersections by local smoothing: the vertices of intersecting
+// triangles and their rings are moved toward their neighbours' mean (uniform
+// Laplacian, λ = 0.5, three steps), then the search is repeated, up to
+// `max_rounds` times. Returns the pairs that remain (empty on success).
+std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices, const Triangles& triangles,
+                                                        int max_rounds = 20);
+
 }  // namespace d3p

@@ -52,15 +52,12 @@ TEST_F(DefaultModelTest, IsAClosedManifoldOfTheRightSize) {
   EXPECT_EQ(t.genus(), 0) << t.Summary();
 }
 
-TEST_F(DefaultModelTest, SelfIntersectionsAtRestAreOnlyBetweenToes) {
-  // Known and open (issue 3): the subdivided toes of each foot touch. Nothing else may.
-  const auto hits = FindSelfIntersections(model_->mesh.rest_vertices, model_->triangles, 100000);
+TEST_F(DefaultModelTest, HasNoSelfIntersectionsAtRest) {
+  const auto hits = FindSelfIntersections(model_->mesh.rest_vertices, model_->triangles, 10);
   for (const auto& [a, b] : hits) {
-    const int ca = model_->triangle_charts[a], cb = model_->triangle_charts[b];
-    EXPECT_TRUE((ca == 5 || ca == 6) && ca == cb) << "charts " << ca << " and " << cb << " intersect at "
-                                                  << model_->mesh.rest_vertices[model_->triangles[a][0]].transpose();
+    ADD_FAILURE() << "charts " << int(model_->triangle_charts[a]) << " and " << int(model_->triangle_charts[b]) << " intersect at "
+                  << model_->mesh.rest_vertices[model_->triangles[a][0]].transpose();
   }
-  EXPECT_LE(hits.size(), 80u);
 }
 
 TEST_F(DefaultModelTest, FindSelfIntersectionsFindsAPlantedOne) {
