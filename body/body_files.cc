@@ -77,10 +77,11 @@ std::string DescribeBodyModel(const BodyModel& m, bool search_self_intersections
     << " non-zero vertex offsets (" << FormatDouble(static_cast<double>(m.mesh.shape_basis.offset.size()) / m.num_vertices())
     << " per vertex)\n\n";
   s << "charts (UV area ratio: a triangle's share of the chart's UV area over its share of the 3D area)\n";
-  s << " #  name                    triangles  pieces  loops  flipped  area ratio p1..p99\n";
+  s << " #  name                    triangles  pieces  loops  flipped  area ratio p1..p99  in [1/4, 4]\n";
   for (const ChartUvStats& c : MeasureCharts(m.mesh.rest_vertices, m.triangles, m.triangle_charts, m.corner_uvs)) {
-    std::snprintf(line, sizeof(line), "%2d  %-22s %10d %7d %6d %8d  %.2f..%.2f\n", c.chart, std::string(ChartName(c.chart)).c_str(),
-                  c.triangles, c.components, c.boundary_loops, c.flipped, c.area_ratio_p01, c.area_ratio_p99);
+    std::snprintf(line, sizeof(line), "%2d  %-22s %10d %7d %6d %8d  %5.2f..%-7.2f %9.1f%%\n", c.chart,
+                  std::string(ChartName(c.chart)).c_str(), c.triangles, c.components, c.boundary_loops, c.flipped, c.area_ratio_p01,
+                  c.area_ratio_p99, 100 * c.within_factor_4);
     s << line;
   }
   s << "\n" << DescribeSkeleton(Skeleton::Default(), false) << "\n";

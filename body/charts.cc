@@ -242,6 +242,8 @@ double Angle(const Eigen::Vector3d& at, const Eigen::Vector3d& a, const Eigen::V
   return std::atan2(u.cross(w).norm(), u.dot(w));
 }
 
+constexpr int kStretchIterations = 10;
+
 double SignedUvArea(const std::array<Eigen::Vector2f, 3>& uv) {
   const Eigen::Vector2f a = uv[1] - uv[0], b = uv[2] - uv[0];
   return 0.5 * (static_cast<double>(a.x()) * b.y() - static_cast<double>(a.y()) * b.x());
@@ -277,9 +279,11 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
     if (start == loop.size() || axis.dot(v[g]) > axis.dot(v[m.global[loop[start]]])) start = i;
   }
   D3P_CHECK(start < loop.size()) << "a symmetric chart's boundary has no vertex on the midline";
-  // Arc-length parameterisation of the ellipse, by a fine polyline.
+  // Arc-length parameterisation of the boundary curve, by a fine polyline.
   constexpr int kSamples = 4096;
   std::vector<double> arc(kSamples + 1, 0.0);
+  // An ellipse: strictly convex, as Tutte's theorem needs. (A superellipse
+  // closer to a rectangle distorted more: the jagged chart ends crowd its corners.)
   auto point = [&](double phi) { return Eigen::Vector2d(a * std::cos(phi), b * std::sin(phi)); };
   for (int s = 1; s <= kSamples; ++s) arc[s] = arc[s - 1] + (point(2 * std::numbers::pi * s / kSamples) - point(2 * std::numbers::pi * (s - 1) / kSamples)).norm();
   std::vector<bool> on_boundary(n, false);
@@ -294,43 +298,107 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
     on_boundary[local] = true;
     walked += (v[m.global[loop[(start + i + 1) % loop.size()]]] - v[m.global[local]]).norm();
   }
-  // Mean-value weights for the interior: w_ij = (tan(γ/2) + tan(δ/2)) / |v_i − v_j|.
-  std::vector<Eigen::Triplet<double>> entries;
-  Eigen::VectorXd bu = Eigen::VectorXd::Zero(n), bv = Eigen::VectorXd::Zero(n);
-  std::vector<double> diagonal(n, 0.0);
+  // Mean-value weights for the interior: w_ij = (tan(γ/2) + tan(δ/2)) / |v_i − v_j|,
+  // as (interior vertex, neighbour, weight) half-edge terms.
+  struct Term {
+    int i, j;
+    double w;
+  };
+  std::vector<Term> terms;
   for (int t : m.triangles) {
     for (int k = 0; k < 3; ++k) {
       const int gi = triangles[t][k], gj = triangles[t][(k + 1) % 3], gk = triangles[t][(k + 2) % 3];
       const int i = m.local_of[gi];
       if (on_boundary[i]) continue;
-      const double angle = Angle(v[gi], v[gj], v[gk]);
-      const double w = std::tan(angle / 2);
-      for (const int gn : {gj, gk}) {
-        const double weight = w / (v[gn] - v[gi]).norm();
-        const int jn = m.local_of[gn];
-        diagonal[i] += weight;
-        if (on_boundary[jn]) {
-          bu[i] += weight * uv[jn].x();
-          bv[i] += weight * uv[jn].y();
-        } else {
-          entries.emplace_back(i, jn, -weight);
-        }
+      const double half_tan = std::tan(Angle(v[gi], v[gj], v[gk]) / 2);
+      for (const int gn : {gj, gk}) terms.push_back({i, m.local_of[gn], half_tan / (v[gn] - v[gi]).norm()});
+    }
+  }
+  // Solves the convex-combination system for the current weights.
+  const std::vector<Eigen::Vector2d> boundary_uv = uv;
+  auto solve = [&](const std::vector<double>& scale) {
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::VectorXd bu = Eigen::VectorXd::Zero(n), bv = Eigen::VectorXd::Zero(n);
+    std::vector<double> diagonal(n, 0.0);
+    for (const Term& term : terms) {
+      const double weight = term.w / scale[term.j];
+      diagonal[term.i] += weight;
+      if (on_boundary[term.j]) {
+        bu[term.i] += weight * boundary_uv[term.j].x();
+        bv[term.i] += weight * boundary_uv[term.j].y();
+      } else {
+        entries.emplace_back(term.i, term.j, -weight);
       }
     }
-  }
-  for (int i = 0; i < n; ++i) entries.emplace_back(i, i, on_boundary[i] ? 1.0 : diagonal[i]);
-  for (int i = 0; i < n; ++i) {
-    if (on_boundary[i]) {
-      bu[i] = uv[i].x();
-      bv[i] = uv[i].y();
+    for (int i = 0; i < n; ++i) {
+      entries.emplace_back(i, i, on_boundary[i] ? 1.0 : diagonal[i]);
+      if (on_boundary[i]) {
+        bu[i] = boundary_uv[i].x();
+        bv[i] = boundary_uv[i].y();
+      }
     }
+    Eigen::SparseMatrix<double> system(n, n);
+    system.setFromTriplets(entries.begin(), entries.end());
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
+    solver.compute(system);
+    D3P_CHECK(solver.info() == Eigen::Success) << "chart flattening: factorisation failed";
+    const Eigen::VectorXd su = solver.solve(bu), sv = solver.solve(bv);
+    std::vector<Eigen::Vector2d> out(n);
+    for (int i = 0; i < n; ++i) out[i] = Eigen::Vector2d(su[i], sv[i]);
+    return out;
+  };
+  // Stretch-minimising reweighting (Yoshizawa, Belyaev & Seidel 2004): divide
+  // each neighbour's weight by its L2 stretch (Sander et al. 2001) and solve
+  // again. The weights stay positive, so every iterate is fold-free.
+  auto vertex_stretch = [&](const std::vector<Eigen::Vector2d>& p, double* total) {
+    std::vector<double> num(n, 0.0), den(n, 0.0);
+    double uv_area = 0, area = 0, sum = 0;
+    for (int t : m.triangles) {
+      const int i0 = m.local_of[triangles[t][0]], i1 = m.local_of[triangles[t][1]], i2 = m.local_of[triangles[t][2]];
+      const Eigen::Vector2d &p0 = p[i0], &p1 = p[i1], &p2 = p[i2];
+      const double a2 = (p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x();
+      const Eigen::Vector3d &q0 = v[triangles[t][0]], &q1 = v[triangles[t][1]], &q2 = v[triangles[t][2]];
+      const double area3 = 0.5 * (q1 - q0).cross(q2 - q0).norm();
+      if (std::abs(a2) < 1e-300) continue;
+      const Eigen::Vector3d ss = (q0 * (p1.y() - p2.y()) + q1 * (p2.y() - p0.y()) + q2 * (p0.y() - p1.y())) / a2;
+      const Eigen::Vector3d st = (q0 * (p2.x() - p1.x()) + q1 * (p0.x() - p2.x()) + q2 * (p1.x() - p0.x())) / a2;
+      const double l2 = 0.5 * (ss.squaredNorm() + st.squaredNorm());
+      for (int i : {i0, i1, i2}) {
+        num[i] += area3 * l2;
+        den[i] += area3;
+      }
+      sum += area3 * l2;
+      area += area3;
+      uv_area += 0.5 * std::abs(a2);
+    }
+    *total = std::sqrt(sum / area) * std::sqrt(uv_area / area);
+    std::vector<double> sigma(n, 1.0);
+    for (int i = 0; i < n; ++i) {
+      if (den[i] > 0) sigma[i] = std::sqrt(num[i] / den[i]);
+    }
+    return sigma;
+  };
+  std::vector<double> scale(n, 1.0);
+  std::vector<Eigen::Vector2d> best = solve(scale);
+  double best_stretch = 0;
+  std::vector<double> sigma = vertex_stretch(best, &best_stretch);
+  for (int it = 0; it < kStretchIterations; ++it) {
+    for (int i = 0; i < n; ++i) scale[i] *= sigma[i];
+    const std::vector<Eigen::Vector2d> next = solve(scale);
+    double stretch = 0;
+    sigma = vertex_stretch(next, &stretch);
+    if (!(stretch < best_stretch)) break;
+    best = next;
+    best_stretch = stretch;
   }
-  Eigen::SparseMatrix<double> system(n, n);
-  system.setFromTriplets(entries.begin(), entries.end());
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
-  solver.compute(system);
-  D3P_CHECK(solver.info() == Eigen::Success) << "chart flattening: factorisation failed";
-  const Eigen::VectorXd u = solver.solve(bu), w = solver.solve(bv);
+  const std::vector<double>& u = [&] {
+    static thread_local std::vector<double> x;
+    x.clear();
+    for (const auto& p : best) x.push_back(p.x());
+    return x;
+  }();
+  std::vector<double> w;
+  for (const auto& p : best) w.push_back(p.y());
   for (int i = 0; i < n; ++i) uv[i] = Eigen::Vector2d(0.5 + 0.49 * u[i] / a, 0.5 + 0.49 * w[i] / b);
   return uv;
 }
@@ -386,6 +454,8 @@ std::vector<ChartUvStats> MeasureCharts(const std::vector<Eigen::Vector3d>& v, c
       std::sort(ratio.begin(), ratio.end());
       s.area_ratio_p01 = ratio[ratio.size() / 100];
       s.area_ratio_p99 = ratio[ratio.size() - 1 - ratio.size() / 100];
+      s.within_factor_4 = static_cast<double>(std::count_if(ratio.begin(), ratio.end(), [](double r) { return r >= 0.25 && r <= 4; })) /
+                          static_cast<double>(ratio.size());
     }
     stats.push_back(s);
   }

@@ -40,6 +40,7 @@ struct ChartUvStats {
   // Area distortion: per triangle (UV area share) / (3D area share); the 1st
   // and 99th percentiles.
   double area_ratio_p01 = 0, area_ratio_p99 = 0;
+  double within_factor_4 = 0;  // share of triangles with a ratio in [1/4, 4]
 };
 
 // Per-corner UVs in [0,1]² (one triple per triangle). `stats` (optional) gets one entry per chart 1..24.

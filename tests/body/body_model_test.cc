@@ -77,9 +77,13 @@ TEST_F(DefaultModelTest, ChartsAreSingleDisksWithFoldFreeUvs) {
     EXPECT_EQ(s.components, 1);
     EXPECT_EQ(s.boundary_loops, 1);
     EXPECT_EQ(s.flipped, 0);
-    // Area distortion: 98% of triangles within a factor of 40 of the chart's mean density.
+    // Area distortion: no degenerate triangle; most within a factor of 4 of the
+    // chart's mean density. Hands are the exception: five fingers on one disk
+    // (docs/body_model.md reports the numbers).
     EXPECT_GT(s.area_ratio_p01, 0.0);
-    EXPECT_LT(s.area_ratio_p99, 40.0);
+    EXPECT_LT(s.area_ratio_p99, 10.0);
+    const bool hand = s.chart == 3 || s.chart == 4;
+    EXPECT_GE(s.within_factor_4, hand ? 0.25 : 0.75);
   }
 }
 
