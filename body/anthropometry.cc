@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "core/error.h"
@@ -21,6 +22,25 @@ std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d
       if ((a.z() < z) == (b.z() < z)) continue;
       const double s = (z - a.z()) / (b.z() - a.z());
       points.push_back((a + s * (b - a)).head<2>());
+    }
+  }
+  return points;
+}
+
+std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& v,
+                                          const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include,
+                                          const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {
+  const Eigen::Vector3d e1 = normal.unitOrthogonal(), e2 = normal.cross(e1);
+  std::vector<Eigen::Vector2d> points;
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    if (!include[t]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& a = v[triangles[t][k]];
+      const Eigen::Vector3d& b = v[triangles[t][(k + 1) % 3]];
+      const double da = normal.dot(a - point), db = normal.dot(b - point);
+      if ((da < 0) == (db < 0)) continue;
+      const Eigen::Vector3d x = a + da / (da - db) * (b - a) - point;
+      points.emplace_back(e1.dot(x), e2.dot(x));
     }
   }
   return points;

@@ -22,6 +22,11 @@ namespace d3p {
 std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d>& vertices,
                                                const std::vector<std::array<int, 3>>& triangles,
                                                const std::vector<bool>& include, double z);
+// The section by any plane (through `point`, unit `normal`), as 2D points in
+// an orthonormal basis of the plane.
+std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& vertices,
+                                          const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include,
+                                          const Eigen::Vector3d& point, const Eigen::Vector3d& normal);
 double ConvexPerimeter(std::vector<Eigen::Vector2d> points);
 
 // Charts of the torso, legs and head (everything but arms and hands), per triangle.

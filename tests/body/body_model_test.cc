@@ -146,6 +146,71 @@ TEST_F(DefaultModelTest, MeanShapeMatchesAnsurPooledMeansWithinTwoPercent) {
   for (const auto& c : columns) EXPECT_NEAR(got.at(c) / target.at(c), 1.0, 0.02) << c << ": " << got.at(c) << " vs " << target.at(c);
 }
 
+double Volume(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& triangles) {
+  double s = 0;
+  for (const auto& t : triangles) s += v[t[0]].dot(v[t[1]].cross(v[t[2]]));
+  return s / 6;
+}
+
+TEST_F(DefaultModelTest, SkinningHasNoSpikesOrCollapseInsideTheLimits) {
+  // Twelve random poses with every joint angle uniform within its limits (seed 5).
+  const Skeleton& skeleton = Skeleton::Default();
+  BodyEvaluator e(*model_);
+  const double rest_volume = Volume(model_->mesh.rest_vertices, model_->triangles);
+  double rest_longest = 0;
+  for (const auto& t : model_->triangles) {
+    for (int k = 0; k < 3; ++k) rest_longest = std::max(rest_longest, (model_->mesh.rest_vertices[t[k]] - model_->mesh.rest_vertices[t[(k + 1) % 3]]).norm());
+  }
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 12; ++trial) {
+    BodyParameters p;
+    for (int i = kNumRootDofs; i < kNumPoseDofs; ++i) p.pose[i] = std::uniform_real_distribution<double>(skeleton.lower()[i], skeleton.upper()[i])(rng);
+    e.Evaluate(p);
+    double longest = 0;
+    std::vector<double> ratio;
+    for (const auto& t : model_->triangles) {
+      for (int k = 0; k < 3; ++k) {
+        const double posed = (e.vertices()[t[k]] - e.vertices()[t[(k + 1) % 3]]).norm();
+        longest = std::max(longest, posed);
+        ratio.push_back(posed / (model_->mesh.rest_vertices[t[k]] - model_->mesh.rest_vertices[t[(k + 1) % 3]]).norm());
+      }
+    }
+    std::sort(ratio.begin(), ratio.end());
+    SCOPED_TRACE("pose " + std::to_string(trial));
+    EXPECT_LT(longest, 1.5 * rest_longest);                    // no spikes
+    EXPECT_GT(ratio[ratio.size() / 1000], 0.25);               // no collapse (99.9% of edges)
+    EXPECT_LT(ratio[ratio.size() - 1 - ratio.size() / 1000], 4.0);
+    const double volume = Volume(e.vertices(), model_->triangles) / rest_volume;
+    EXPECT_GT(volume, 0.85);
+    EXPECT_LT(volume, 1.05);
+  }
+}
+
+TEST_F(DefaultModelTest, ForearmTwistKeepsTheForearmRound) {
+  // Candy-wrapper check: full pronation keeps the mid-forearm girth.
+  const Skeleton& skeleton = Skeleton::Default();
+  std::vector<bool> forearm(model_->triangles.size());
+  for (size_t t = 0; t < forearm.size(); ++t) forearm[t] = model_->triangle_charts[t] == 19 || model_->triangle_charts[t] == 21;
+  auto girth = [&](const PoseVector& pose) {
+    BodyParameters p;
+    p.pose = pose;
+    BodyEvaluator e(*model_);
+    e.Evaluate(p);
+    const Eigen::Vector3d elbow = e.Joint(skeleton.FindJoint("left_elbow")), wrist = e.Joint(skeleton.FindJoint("left_wrist"));
+    return ConvexPerimeter(PlaneSection(e.vertices(), model_->triangles, forearm, 0.5 * (elbow + wrist), (wrist - elbow).normalized()));
+  };
+  const double rest = girth(PoseVector::Zero());
+  for (const double limit : {skeleton.lower()[skeleton.FindDof("left_forearm_pronation")], skeleton.upper()[skeleton.FindDof("left_forearm_pronation")]}) {
+    PoseVector pose = PoseVector::Zero();
+    pose[skeleton.FindDof("left_forearm_pronation")] = limit;
+    // Linear blending loses cos(θ/2) of the radius where two bones share a vertex
+    // equally (0.77 at 80°); the default model keeps 0.85 (docs/body_model.md).
+    EXPECT_GT(girth(pose) / rest, 0.8) << "pronation " << limit;
+  }
+  EXPECT_GT(rest, 0.15);
+  EXPECT_LT(rest, 0.35);
+}
+
 TEST_F(DefaultModelTest, RestPoseReproducesTheRestMesh) {
   BodyEvaluator e(*model_);
   e.Evaluate({});
