@@ -211,6 +211,40 @@ TEST_F(DefaultModelTest, ForearmTwistKeepsTheForearmRound) {
   EXPECT_LT(rest, 0.35);
 }
 
+TEST_F(DefaultModelTest, ShapeSpaceSpansBothSexesFirstToNinetyNinthPercentile) {
+  // Within ±3σ of the parameters that set them, stature and the three trunk
+  // girths reach from the women's 1st to the men's 99th percentile (and the
+  // men's 1st / women's 99th).
+  const std::filesystem::path ansur = *test::DataDir() / "ansur2";
+  const std::vector<std::string> columns = {"stature", "chestcircumference", "waistcircumference", "buttockcircumference"};
+  std::map<std::string, double> low, high;
+  for (const char* file : {"ANSUR_II_MALE_Public.shared.csv", "ANSUR_II_FEMALE_Public.shared.csv"}) {
+    const auto p1 = AnsurPercentiles(ansur / file, columns, 1), p99 = AnsurPercentiles(ansur / file, columns, 99);
+    for (const auto& c : columns) {
+      low[c] = low.count(c) ? std::min(low[c], p1.at(c)) : p1.at(c);
+      high[c] = std::max(high[c], p99.at(c));
+    }
+  }
+  const std::map<std::string, std::pair<std::vector<int>, std::vector<int>>> drivers = {
+      {"stature", {{0, 1, 2, 6, 7}, {}}},
+      {"chestcircumference", {{}, {0, 1, 2}}},
+      {"waistcircumference", {{}, {4, 5, 6}}},
+      {"buttockcircumference", {{}, {7, 8, 9}}}};
+  BodyEvaluator e(*model_);
+  for (const auto& [column, params] : drivers) {
+    std::map<double, double> reached;
+    for (const double s : {-3.0, 3.0}) {
+      BodyParameters p;
+      for (int k : params.first) p.alpha[k] = s * model_->alpha[k].sigma;
+      for (int k : params.second) p.beta[k] = s * model_->beta[k].sigma;
+      e.Evaluate(p);
+      reached[s] = ProportionMeasurements(*model_, e.vertices()).at(column);
+    }
+    EXPECT_LT(reached[-3.0], low[column]) << column;
+    EXPECT_GT(reached[3.0], high[column]) << column;
+  }
+}
+
 TEST_F(DefaultModelTest, RestPoseReproducesTheRestMesh) {
   BodyEvaluator e(*model_);
   e.Evaluate({});
