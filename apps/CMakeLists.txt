@@ -7,3 +7,17 @@ add_executable(d3p main.cc)
 target_link_libraries(d3p PRIVATE d3p_cli)
 target_compile_options(d3p PRIVATE ${D3P_WARNING_FLAGS})
 set_target_properties(d3p PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The default body model beside the binary (bin/../share/d3p/), built from the
+# shared data when it is there; without it d3p asks for --model or builds the
+# model on first use from $D3P_DATA_DIR.
+if(EXISTS "${D3P_DATA_DIR}/makehuman/3dobjs/base.obj" AND EXISTS "${D3P_DATA_DIR}/ansur2")
+  set(D3P_DEFAULT_MODEL ${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody)
+  add_custom_command(OUTPUT ${D3P_DEFAULT_MODEL}
+      COMMAND d3p body build-default --quiet --data ${D3P_DATA_DIR} -o ${D3P_DEFAULT_MODEL}
+      DEPENDS d3p
+      COMMENT "Building the default body model")
+  add_custom_target(default_body_model ALL DEPENDS ${D3P_DEFAULT_MODEL})
+else()
+  message(STATUS "d3p: no shared data at ${D3P_DATA_DIR}; the default body model is not built")
+endif()

@@ -67,6 +67,9 @@ int RunBodyPreview(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--sigma-grid", sigma_grid, "Shape grid instead of poses: one row per named alpha/beta parameter at -s, 0, +s sigma");
   app.add_option("--sigmas", sigmas, "s for --sigma-grid")->capture_default_str();
+  std::string pose_set = "showcase";
+  app.add_option("--poses", pose_set, "Without --bvh: rest (A-pose), tpose or showcase (rest, T-pose, a step)")
+      ->capture_default_str()->check(CLI::IsMember({"rest", "tpose", "showcase"}));
   app.add_flag("--charts", options.chart_colors, "Colour triangles by DensePose chart");
   app.add_option("--tile", options.tile_width, "Tile width in pixels (height is 1.54x)")->capture_default_str()->check(CLI::Range(64, 2048));
   app.add_option("-o,--output", output, "PNG file to write")->required();
@@ -108,7 +111,9 @@ int RunBodyPreview(int argc, char** argv) {
     } else {
       std::vector<PoseVector> poses;
       if (bvh.empty()) {
-        poses = ShowcasePoses(skeleton);
+        if (pose_set == "rest") poses = {Skeleton::RestPose()};
+        else if (pose_set == "tpose") poses = {skeleton.TPose()};
+        else poses = ShowcasePoses(skeleton);
       } else {
         const BvhMotion motion = ReadBvh(bvh);
         if (first_frame >= motion.num_frames()) {
@@ -131,7 +136,7 @@ int RunBodyPreview(int argc, char** argv) {
           f.parameters = shape;
           f.parameters.pose = skeleton.Clamp(pose);
           f.azimuth_deg = views[v];
-          f.row = static_cast<int>(v);
+          f.row = poses.size() == 1 ? 0 : static_cast<int>(v);  // one pose: its views side by side
           sheet_frames.push_back(f);
         }
       }

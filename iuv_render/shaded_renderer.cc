@@ -14,26 +14,32 @@ namespace {
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position_world;
 layout(location = 1) in vec3 color;
+layout(location = 2) in vec3 normal_world;
 uniform mat4 cam_from_world;
 uniform mat4 projection;
 out vec3 position_cam;
 out vec3 vertex_color;
+out vec3 normal_cam;
 void main() {
   vec4 p = cam_from_world * vec4(position_world, 1.0);
   position_cam = p.xyz;
   vertex_color = color;
+  normal_cam = mat3(cam_from_world) * normal_world;
   gl_Position = projection * p;
 }
 )";
 
-// Flat shading from screen-space derivatives: no normals needed, faceted look.
+// Smooth shading from interpolated vertex normals, or flat shading from
+// screen-space derivatives (faceted; the normal attribute is then zero).
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 position_cam;
 in vec3 vertex_color;
+in vec3 normal_cam;
 uniform float ambient;
+uniform int smooth_shading;
 out vec4 fragment;
 void main() {
-  vec3 n = normalize(cross(dFdx(position_cam), dFdy(position_cam)));
+  vec3 n = smooth_shading != 0 ? normalize(normal_cam) : normalize(cross(dFdx(position_cam), dFdy(position_cam)));
   float lambert = abs(dot(n, normalize(-position_cam)));
   fragment = vec4(vertex_color * (ambient + (1.0 - ambient) * lambert), 1.0);
 }
@@ -103,10 +109,12 @@ ShadedRenderer::ShadedRenderer(OffscreenContext* context) : context_(context) {
   glGenBuffers(1, &vbo_);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float), nullptr);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float), reinterpret_cast<void*>(6 * sizeof(float)));
   glEnableVertexAttribArray(0);
   glEnableVertexAttribArray(1);
+  glEnableVertexAttribArray(2);
 }
 
 ShadedRenderer::~ShadedRenderer() {
@@ -125,15 +133,30 @@ cv::Mat ShadedRenderer::Render(const Camera& camera, const std::vector<Eigen::Ve
       << triangle_colors.size() << " colours for " << triangles.size() << " triangles";
   CheckCameraOrThrow(camera, "shaded renderer");
   context_->MakeCurrent(camera.width, camera.height);
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const int v = triangles[t][k];
+      D3P_CHECK(v >= 0 && v < static_cast<int>(vertices.size())) << "triangle " << t << " names vertex " << v;
+    }
+  }
+  // Area-weighted vertex normals (for smooth shading).
+  normals_.assign(vertices.size(), Eigen::Vector3f::Zero());
+  if (options.smooth) {
+    for (const auto& t : triangles) {
+      const Eigen::Vector3d n = (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
+      for (int v : t) normals_[v] += n.cast<float>();
+    }
+    for (auto& n : normals_) n.normalize();
+  }
   interleaved_.clear();
-  interleaved_.reserve(triangles.size() * 18);
+  interleaved_.reserve(triangles.size() * 27);
   for (size_t t = 0; t < triangles.size(); ++t) {
     const Eigen::Vector3f color = triangle_colors.empty() ? options.color : triangle_colors[t];
     for (int k = 0; k < 3; ++k) {
       const int v = triangles[t][k];
-      D3P_CHECK(v >= 0 && v < static_cast<int>(vertices.size())) << "triangle " << t << " names vertex " << v;
       const Eigen::Vector3f p = vertices[v].cast<float>();
-      interleaved_.insert(interleaved_.end(), {p.x(), p.y(), p.z(), color.x(), color.y(), color.z()});
+      const Eigen::Vector3f& n = normals_[v];
+      interleaved_.insert(interleaved_.end(), {p.x(), p.y(), p.z(), color.x(), color.y(), color.z(), n.x(), n.y(), n.z()});
     }
   }
   glViewport(0, 0, camera.width, camera.height);
@@ -149,6 +172,7 @@ cv::Mat ShadedRenderer::Render(const Camera& camera, const std::vector<Eigen::Ve
   glUniformMatrix4fv(glGetUniformLocation(program_, "cam_from_world"), 1, GL_FALSE, cam_from_world.data());
   glUniformMatrix4fv(glGetUniformLocation(program_, "projection"), 1, GL_FALSE, projection.data());
   glUniform1f(glGetUniformLocation(program_, "ambient"), options.ambient);
+  glUniform1i(glGetUniformLocation(program_, "smooth_shading"), options.smooth ? 1 : 0);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved_.size() * sizeof(float)), interleaved_.data(),

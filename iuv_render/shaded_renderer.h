@@ -3,7 +3,7 @@
 // A minimal shaded mesh renderer on OSMesa, for previews and documentation
 // pictures: one mesh, a pinhole camera (distortion ignored; the label renderer
 // of issue 4 handles real lenses), Lambert shading with a light at the camera,
-// optional per-triangle colours. Pixels follow d3p's convention: the centre of
+// optional per-triangle colours, smooth (vertex normals) or flat shading. Pixels follow d3p's convention: the centre of
 // the top-left pixel is (0, 0), so a vertex projecting to (u, v) lands in
 // pixel (round(u), round(v)).
 
@@ -23,6 +23,7 @@ struct ShadedRenderOptions {
   Eigen::Vector3f color{0.80f, 0.68f, 0.60f};       // RGB in [0, 1] where no per-triangle colour
   Eigen::Vector3f background{1.0f, 1.0f, 1.0f};
   float ambient = 0.25f;                            // share of light that does not depend on the normal
+  bool smooth = true;                               // interpolated vertex normals; false: flat, faceted
   double near_m = 0.05, far_m = 100.0;              // depth range (metres)
 
   bool Check(std::string* why) const;
@@ -46,7 +47,8 @@ class ShadedRenderer {
  private:
   OffscreenContext* context_;
   unsigned program_ = 0, vao_ = 0, vbo_ = 0;
-  std::vector<float> interleaved_;  // per corner: position (3), colour (3)
+  std::vector<float> interleaved_;  // per corner: position (3), colour (3), normal (3)
+  std::vector<Eigen::Vector3f> normals_;
 };
 
 // The 4×4 OpenGL projection matching a pinhole camera's fx, fy, cx, cy and
