@@ -25,8 +25,14 @@ d3p_add_test(core_tests
             core/logging_test.cc
     DEPS opencv_calib3d)
 d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/makehuman_import_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/rest_pose_test.cc body/body_model_test.cc DEPS d3p::body d3p_synthetic)
+# The body tests read the default model built beside the binary (and check in
+# one test that a fresh build gives the same bytes).
+target_compile_definitions(body_tests PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody")
+if(TARGET default_body_model)
+  add_dependencies(body_tests default_body_model)
+endif()
 d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc DEPS d3p::iuv_render d3p::body opencv_imgcodecs)
-d3p_add_test(cli_tests SOURCES apps/cli_test.cc)
+d3p_add_test(cli_tests SOURCES apps/cli_test.cc DEPS opencv_imgcodecs)
 add_dependencies(cli_tests d3p)
 
 if(D3P_BUILD_FUZZERS)

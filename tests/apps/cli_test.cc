@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include "core/camera_formats.h"
@@ -176,18 +177,51 @@ TEST(Cli, BodyPreviewRendersMocapToPng) {
     GTEST_SKIP() << "shared MakeHuman assets or CMU clips absent";
   }
   test::ScratchDir dir;
-  const auto r = RunD3p("body preview --makehuman '" + (*data / "makehuman").string() + "' --bvh '" +
-                            (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() + "' --frames 4 -o walk.png",
+  const auto r = RunD3p("body preview --bvh '" + (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() +
+                            "' --frames 4 --views 0 90 -o walk.png",
                         dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(Contains(r.output, "wrote 4 poses")) << r.output;
-  const std::string png = ReadTextFile(dir / "walk.png");
-  ASSERT_GT(png.size(), 1000u);
-  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_TRUE(Contains(r.output, "wrote 8 tiles")) << r.output;
+  const cv::Mat image = cv::imread((dir / "walk.png").string());
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, 4 * 260);  // four poses across, two views down
+  EXPECT_EQ(image.rows, 2 * 400);
   EXPECT_TRUE(fs::exists(dir / "walk.png.config.json"));
-  const auto no_data = RunD3p("body preview -o x.png", dir.path());
-  EXPECT_EQ(no_data.exit_code, 1);
-  EXPECT_TRUE(Contains(no_data.output, "--makehuman")) << no_data.output;
+  const auto unknown = RunD3p("body preview --sigma-grid no_such_shape -o x.png", dir.path());
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_TRUE(Contains(unknown.output, "no_such_shape")) << unknown.output;
+}
+
+TEST(Cli, BodyBuildDefaultInfoExport) {
+  const auto data = test::DataDir();
+  if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj") || !fs::exists(*data / "ansur2")) {
+    GTEST_SKIP() << "shared MakeHuman / ANSUR II data absent";
+  }
+  test::ScratchDir dir;
+  const auto built = RunD3p("body build-default --data '" + data->string() + "' -o model.d3pbody", dir.path());
+  ASSERT_EQ(built.exit_code, 0) << built.output;
+  EXPECT_TRUE(Contains(built.output, "stature")) << built.output;
+  const auto info = RunD3p("body info --model model.d3pbody", dir.path());
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_TRUE(Contains(info.output, "closed, 2-manifold, genus 0")) << info.output;
+  EXPECT_TRUE(Contains(info.output, "head left")) << info.output;
+  EXPECT_TRUE(Contains(info.output, "shoulder_slope")) << info.output;
+  WriteFileAtomic(dir / "shape.json", R"({"alpha": [0.05, 0, 0, 0, 0, 0, 0, 0]})");
+  std::string pose = "{\"pose\": [0";
+  for (int i = 1; i < 45; ++i) pose += i == 20 ? ", 1.2" : ", 0";
+  WriteFileAtomic(dir / "pose.json", pose + "]}");
+  for (const char* ext : {"obj", "ply", "glb"}) {
+    const auto r = RunD3p(std::string("body export --model model.d3pbody --shape shape.json --pose pose.json -o body.") + ext, dir.path());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_GT(fs::file_size(dir / (std::string("body.") + ext)), 100000u) << ext;
+  }
+  const auto bad = RunD3p("body export --model model.d3pbody -o body.stl", dir.path());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_TRUE(Contains(bad.output, ".stl")) << bad.output;
+  WriteFileAtomic(dir / "short.json", R"({"pose": [1, 2, 3]})");
+  const auto short_pose = RunD3p("body export --model model.d3pbody --pose short.json -o x.obj", dir.path());
+  EXPECT_EQ(short_pose.exit_code, 1);
+  EXPECT_TRUE(Contains(short_pose.output, "short.json") && Contains(short_pose.output, "45")) << short_pose.output;
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The default body model: mesh checks, charts and UVs, proportions against
 // ANSUR II, Jacobians against finite differences, file round trips and bad
-// files, determinism. Built once from the shared data (skipped without it).
+// files, determinism. Read from the model the build made from the shared data
+// (built here where that file is missing; skipped without the data).
 
 #include <gtest/gtest.h>
 
@@ -26,6 +27,9 @@ const BodyModel* DefaultModel() {
   static const std::unique_ptr<BodyModel> model = []() -> std::unique_ptr<BodyModel> {
     const auto data = test::DataDir();
     if (!data || !std::filesystem::exists(*data / "makehuman") || !std::filesystem::exists(*data / "ansur2")) return nullptr;
+#ifdef D3P_BUILT_DEFAULT_MODEL
+    if (std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) return std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
+#endif
     DefaultModelOptions options;
     options.data_dir = *data;
     return std::make_unique<BodyModel>(BuildDefaultBodyModel(options));

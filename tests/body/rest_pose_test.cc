@@ -28,8 +28,13 @@ TEST(RestPose, MakeHumanToTheMeasurementAPose) {
     EXPECT_NEAR(std::atan2(-upper.z(), std::abs(upper.y())) * kRadToDeg, 45, 1e-6);  // 45° below horizontal
     EXPECT_LT(std::acos(std::min(1.0, upper.normalized().dot(lower.normalized()))) * kRadToDeg, 1e-4);  // straight elbow
     EXPECT_LT(std::abs(upper.x()), 1e-9);                                                 // in the frontal plane
-    EXPECT_LT((joint(side + "knee") - joint(side + "hip")).head<2>().norm(), 1e-9);       // knee under the hip
-    EXPECT_LT((joint(side + "ankle") - joint(side + "hip")).head<2>().norm(), 1e-9);      // ankle under the hip
+    // Straight legs in the frontal plane, 4° out from vertical (feet a little wider than the hips).
+    const double sign = side == "left_" ? 1 : -1;
+    for (const char* end : {"knee", "ankle"}) {
+      const Eigen::Vector3d leg = joint(side + end) - joint(side + "hip");
+      EXPECT_LT(std::abs(leg.x()), 1e-9) << end;
+      EXPECT_NEAR(std::atan2(sign * leg.y(), -leg.z()) * kRadToDeg, 4, 1e-6) << end;
+    }
     // Bone lengths are kept.
     const int elbow = skeleton.FindJoint(side + "elbow"), shoulder = skeleton.FindJoint(side + "shoulder");
     EXPECT_NEAR(upper.norm(), (body.rest.joint_positions[elbow] - body.rest.joint_positions[shoulder]).norm(), 1e-12);
