@@ -394,5 +394,79 @@ TEST_F(DefaultModelTest, ExportsCarryChartsUvsAndSkin) {
   EXPECT_EQ(gltf["nodes"].size(), 26u);
 }
 
+TEST_F(DefaultModelTest, GltfSkinningReproducesThePosedBody) {
+  // Skin the exported .glb as a viewer would (node TRS → world, × inverse
+  // bind, blended by JOINTS_0/WEIGHTS_0) and compare with d3p's own posing.
+  BodyParameters p;
+  p.pose = Skeleton::Default().TPose();
+  p.pose[Skeleton::Default().FindDof("left_elbow_flexion")] = 1.2;
+  p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.8;
+  p.pose[3] = 0.3;  // root rotation
+  p.pose[0] = 0.5;  // root translation
+  const std::string glb = BodyToGlb(*model_, p);
+  std::uint32_t json_length;
+  std::memcpy(&json_length, glb.data() + 12, 4);
+  const auto gltf = nlohmann::json::parse(glb.substr(20, json_length));
+  const char* bin = glb.data() + 20 + json_length + 8;
+  auto accessor = [&](int index) {
+    const auto& a = gltf["accessors"][index];
+    const auto& view = gltf["bufferViews"][a["bufferView"].get<int>()];
+    return std::make_pair(bin + view["byteOffset"].get<size_t>(), a["count"].get<size_t>());
+  };
+  const int nj = Skeleton::Default().num_joints();
+  std::vector<Eigen::Matrix4d> local(nj), world(nj);
+  std::vector<int> parent(nj, -1);
+  for (int j = 0; j < nj; ++j) {
+    const auto& node = gltf["nodes"][j];
+    const Eigen::Quaterniond q(node["rotation"][3].get<double>(), node["rotation"][0].get<double>(), node["rotation"][1].get<double>(),
+                               node["rotation"][2].get<double>());
+    local[j] = Eigen::Matrix4d::Identity();
+    local[j].topLeftCorner<3, 3>() = q.toRotationMatrix();
+    for (int k = 0; k < 3; ++k) local[j](k, 3) = node["translation"][k].get<double>();
+    if (node.contains("children")) {
+      for (const auto& c : node["children"]) parent[c.get<int>()] = j;
+    }
+  }
+  for (int j = 0; j < nj; ++j) world[j] = parent[j] < 0 ? local[j] : Eigen::Matrix4d(world[parent[j]] * local[j]);  // parents first
+  const auto [pos, n] = accessor(0);
+  const auto [joints, nj_count] = accessor(2);
+  const auto [weights, nw] = accessor(3);
+  const auto [ibm, ni] = accessor(5);
+  ASSERT_EQ(nj_count, n);
+  ASSERT_EQ(ni, static_cast<size_t>(nj));
+  // d3p's posed body, and its bind (shaped rest) positions to find each glTF vertex's source.
+  BodyEvaluator posed(*model_), rest(*model_);
+  posed.Evaluate(p);
+  BodyParameters shaped = p;
+  shaped.pose.setZero();
+  rest.Evaluate(shaped);
+  Eigen::Matrix3d to_gl;
+  to_gl << 0, 1, 0, 0, 0, 1, 1, 0, 0;
+  std::map<std::array<float, 3>, int> source;
+  for (int i = 0; i < model_->num_vertices(); ++i) {
+    const Eigen::Vector3f q = (to_gl * rest.vertices()[i]).cast<float>();
+    source.emplace(std::array<float, 3>{q.x(), q.y(), q.z()}, i);
+  }
+  double worst = 0;
+  for (size_t i = 0; i < n; i += 13) {
+    float xyz[3], w[4];
+    std::uint16_t jj[4];
+    std::memcpy(xyz, pos + 12 * i, 12);
+    std::memcpy(jj, joints + 8 * i, 8);
+    std::memcpy(w, weights + 16 * i, 16);
+    const auto it = source.find({xyz[0], xyz[1], xyz[2]});
+    ASSERT_NE(it, source.end());
+    Eigen::Vector4d v(xyz[0], xyz[1], xyz[2], 1), out = Eigen::Vector4d::Zero();
+    for (int k = 0; k < 4; ++k) {
+      float m[16];
+      std::memcpy(m, ibm + 64 * jj[k], 64);
+      const Eigen::Matrix4d inverse_bind = Eigen::Map<const Eigen::Matrix4f>(m).cast<double>();
+      out += w[k] * (world[jj[k]] * inverse_bind * v);
+    }
+    worst = std::max(worst, (out.head<3>() - to_gl * posed.vertices()[it->second]).norm());
+  }
+  EXPECT_LT(worst, 1e-5);  // float storage
+}
+
 }  // namespace
 }  // namespace d3p
