@@ -2,7 +2,9 @@ set(D3P_BODY_SOURCES anthropometry.cc body_evaluator.cc body_files.cc body_model
     makehuman.cc makehuman_import.cc mesh_export.cc mesh_topology.cc rest_pose.cc shape_space.cc skeleton.cc skeleton_fit.cc skinning.cc)
 list(TRANSFORM D3P_BODY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 # The file readers alone (they need only core): what the fuzzers instrument.
-set(D3P_BODY_READER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bvh.cc ${CMAKE_CURRENT_SOURCE_DIR}/makehuman.cc PARENT_SCOPE)
+set(D3P_BODY_READER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bvh.cc ${CMAKE_CURRENT_SOURCE_DIR}/makehuman.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/body_model.cc ${CMAKE_CURRENT_SOURCE_DIR}/skeleton.cc ${CMAKE_CURRENT_SOURCE_DIR}/skinning.cc
+    PARENT_SCOPE)
 
 find_package(OpenMesh REQUIRED)
 d3p_add_module(body SOURCES ${D3P_BODY_SOURCES} DEPS d3p::core OpenMeshCore nlohmann_json::nlohmann_json)

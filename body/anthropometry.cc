@@ -10,23 +10,6 @@
 
 namespace d3p {
 
-std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d>& v,
-                                               const std::vector<std::array<int, 3>>& triangles,
-                                               const std::vector<bool>& include, double z) {
-  std::vector<Eigen::Vector2d> points;
-  for (size_t t = 0; t < triangles.size(); ++t) {
-    if (!include[t]) continue;
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d& a = v[triangles[t][k]];
-      const Eigen::Vector3d& b = v[triangles[t][(k + 1) % 3]];
-      if ((a.z() < z) == (b.z() < z)) continue;
-      const double s = (z - a.z()) / (b.z() - a.z());
-      points.push_back((a + s * (b - a)).head<2>());
-    }
-  }
-  return points;
-}
-
 std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& v,
                                           const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include,
                                           const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {
@@ -44,6 +27,11 @@ std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& v,
     }
   }
   return points;
+}
+
+std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d>& v,
+                                               const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include, double z) {
+  return PlaneSection(v, triangles, include, Eigen::Vector3d(0, 0, z), Eigen::Vector3d::UnitZ());
 }
 
 double ConvexPerimeter(std::vector<Eigen::Vector2d> p) {

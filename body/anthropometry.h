@@ -18,7 +18,7 @@
 namespace d3p {
 
 // The horizontal section of the triangles with `include[t]` at height z, as
-// points; the perimeter of their 2D convex hull.
+// 2D points in the plane; the perimeter of their 2D convex hull.
 std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d>& vertices,
                                                const std::vector<std::array<int, 3>>& triangles,
                                                const std::vector<bool>& include, double z);

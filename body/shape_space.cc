@@ -107,7 +107,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
   // The trunk's vertical axis: x of the torso section centre ≈ between the hip joints and shoulders.
   const double trunk_x = 0.5 * (joint("pelvis").x() + joint("spine_upper").x());
   const double z_bust = landmark("bust_point").z(), z_navel = landmark("omphalion").z();
-  const double z_hip = joint("left_hip").z(), z_buttock = landmark("buttock_point").z();
+  const double z_hip = joint("left_hip").z();
   const double h = stature;
 
   Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets);

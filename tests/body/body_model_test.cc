@@ -285,36 +285,28 @@ TEST_F(DefaultModelTest, JacobiansMatchFiniteDifferences) {
   auto d_pose = [](BodyParameters* q, int i, double d) { q->pose[i] += d; };
   auto d_alpha = [](BodyParameters* q, int i, double d) { q->alpha[i] += d; };
   auto d_beta = [](BodyParameters* q, int i, double d) { q->beta[i] += d; };
-  for (int k : {0, 1, 4, 7, 10, 15, 17}) {
+  // One quantity's three Jacobians, given how to get them and its value.
+  auto check_all = [&](const std::string& what, auto&& jacobians, auto&& value) {
     PoseJacobian jp;
     AlphaJacobian ja;
     BetaJacobian jb;
-    e.KeypointJacobians(k, &jp, &ja, &jb);
-    auto value = [k](const BodyEvaluator& x) { return x.keypoints()[k]; };
-    check(value, jp, kNumPoseDofs, d_pose, "keypoint/pose");
-    check(value, ja, kNumBoneScales, d_alpha, "keypoint/alpha");
-    check(value, jb, kNumShapeOffsets, d_beta, "keypoint/beta");
+    jacobians(&jp, &ja, &jb);
+    check(value, jp, kNumPoseDofs, d_pose, (what + "/pose").c_str());
+    check(value, ja, kNumBoneScales, d_alpha, (what + "/alpha").c_str());
+    check(value, jb, kNumShapeOffsets, d_beta, (what + "/beta").c_str());
+  };
+  for (int k : {0, 1, 4, 7, 10, 15, 17}) {
+    check_all("keypoint " + std::to_string(k), [&](auto* p, auto* a, auto* b) { e.KeypointJacobians(k, p, a, b); },
+              [k](const BodyEvaluator& x) { return x.keypoints()[k]; });
   }
   for (int l : {2, 8, 12, 16}) {
-    PoseJacobian jp;
-    AlphaJacobian ja;
-    BetaJacobian jb;
-    e.LimbJacobians(l, &jp, &ja, &jb);
-    auto value = [l](const BodyEvaluator& x) { return x.limb_directions()[l]; };
-    check(value, jp, kNumPoseDofs, d_pose, "limb/pose");
-    check(value, ja, kNumBoneScales, d_alpha, "limb/alpha");
-    check(value, jb, kNumShapeOffsets, d_beta, "limb/beta");
+    check_all("limb " + std::to_string(l), [&](auto* p, auto* a, auto* b) { e.LimbJacobians(l, p, a, b); },
+              [l](const BodyEvaluator& x) { return x.limb_directions()[l]; });
   }
   for (const char* landmark : {"bust_point", "left_radiale", "crotch", "left_mid_patella"}) {
     const int v = model_->LandmarkVertex(landmark);
-    PoseJacobian jp;
-    AlphaJacobian ja;
-    BetaJacobian jb;
-    e.VertexJacobians(v, &jp, &ja, &jb);
-    auto value = [v](const BodyEvaluator& x) { return x.Vertex(v); };
-    check(value, jp, kNumPoseDofs, d_pose, landmark);
-    check(value, ja, kNumBoneScales, d_alpha, landmark);
-    check(value, jb, kNumShapeOffsets, d_beta, landmark);
+    check_all(landmark, [&](auto* p, auto* a, auto* b) { e.VertexJacobians(v, p, a, b); },
+              [v](const BodyEvaluator& x) { return x.Vertex(v); });
   }
 }
 

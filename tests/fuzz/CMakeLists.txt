@@ -15,7 +15,7 @@ target_link_libraries(d3p_core_fuzz PUBLIC ${D3P_CORE_DEPS})
 target_compile_options(d3p_core_fuzz PUBLIC ${D3P_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_options(d3p_core_fuzz PUBLIC -fsanitize=address,undefined)
 
-set(D3P_FUZZERS cameras_json mrcal colmap opencv_storage pose2sim openpose coco session bvh obj)
+set(D3P_FUZZERS cameras_json mrcal colmap opencv_storage pose2sim openpose coco session bvh obj body_model)
 foreach(name IN LISTS D3P_FUZZERS)
   add_executable(fuzz_${name} fuzz_${name}.cc)
   target_link_libraries(fuzz_${name} PRIVATE d3p_core_fuzz)
