@@ -253,6 +253,15 @@ void WriteBodyModel(const BodyModel& model, const std::filesystem::path& path) {
 
 namespace {
 
+// The member `key` of `j`, or null where `j` is not an object or lacks it
+// (const operator[] on a missing key is undefined behaviour in nlohmann::json).
+const nlohmann::json& Member(const nlohmann::json& j, const char* key) {
+  static const nlohmann::json null;
+  if (!j.is_object()) return null;
+  const auto it = j.find(key);
+  return it == j.end() ? null : *it;
+}
+
 class SectionReader {
  public:
   SectionReader(std::string_view source, const nlohmann::json& sections, std::string_view blob)
@@ -269,10 +278,10 @@ class SectionReader {
     const nlohmann::json* s = Find(name);
     if (!s) ThrowInputError(source_, "sections", "missing section", name);
     const std::string field = "sections." + name;
-    if (!(*s)["dtype"].is_string() || (*s)["dtype"].get<std::string>() != dtype) {
-      ThrowInputError(source_, field + ".dtype", std::string("expected ") + dtype, (*s)["dtype"].dump());
+    if (!Member(*s, "dtype").is_string() || Member(*s, "dtype").get<std::string>() != dtype) {
+      ThrowInputError(source_, field + ".dtype", std::string("expected ") + dtype, Member(*s, "dtype").dump());
     }
-    const nlohmann::json& got_shape = (*s)["shape"];
+    const nlohmann::json& got_shape = Member(*s, "shape");
     if (!got_shape.is_array() || got_shape.size() != shape.size()) ThrowInputError(source_, field + ".shape", "wrong rank", got_shape.dump());
     size_t count = 1;
     for (size_t k = 0; k < shape.size(); ++k) {
@@ -285,10 +294,10 @@ class SectionReader {
       if (dim > (1ull << 31)) ThrowInputError(source_, field + ".shape", "too large", got_shape.dump());
       count *= dim;
     }
-    if (!(*s)["offset"].is_number_unsigned() || !(*s)["bytes"].is_number_unsigned()) {
+    if (!Member(*s, "offset").is_number_unsigned() || !Member(*s, "bytes").is_number_unsigned()) {
       ThrowInputError(source_, field, "offset and bytes must be sizes");
     }
-    const auto offset = (*s)["offset"].get<std::uint64_t>(), bytes = (*s)["bytes"].get<std::uint64_t>();
+    const auto offset = Member(*s, "offset").get<std::uint64_t>(), bytes = Member(*s, "bytes").get<std::uint64_t>();
     if (bytes != count * sizeof(T)) ThrowInputError(source_, field + ".bytes", "does not match the shape", std::to_string(bytes));
     if (offset > blob_.size() || bytes > blob_.size() - offset) {
       ThrowInputError(source_, field, "extends past the end of the file (truncated?)",
@@ -300,16 +309,16 @@ class SectionReader {
   }
   long long Dim(const std::string& name, int k) const {
     const nlohmann::json* s = Find(name);
-    if (!s || !(*s)["shape"].is_array() || (*s)["shape"].size() <= static_cast<size_t>(k) || !(*s)["shape"][k].is_number_unsigned()) {
+    if (!s || !Member(*s, "shape").is_array() || Member(*s, "shape").size() <= static_cast<size_t>(k) || !Member(*s, "shape")[k].is_number_unsigned()) {
       ThrowInputError(source_, "sections." + name + ".shape", "missing or malformed");
     }
-    return static_cast<long long>((*s)["shape"][k].get<std::uint64_t>());
+    return static_cast<long long>(Member(*s, "shape")[k].get<std::uint64_t>());
   }
 
  private:
   const nlohmann::json* Find(const std::string& name) const {
     for (const auto& s : sections_) {
-      if (s.is_object() && s.contains("name") && s["name"] == name) return &s;
+      if (Member(s, "name") == name) return &s;
     }
     return nullptr;
   }

@@ -75,6 +75,17 @@ TEST_F(DefaultModelTest, FindSelfIntersectionsFindsAPlantedOne) {
 TEST_F(DefaultModelTest, ChartsAreSingleDisksWithFoldFreeUvs) {
   std::set<int> seen(model_->triangle_charts.begin(), model_->triangle_charts.end());
   EXPECT_EQ(seen.size(), 24u);
+  // Continuous inside a chart: a vertex has one UV per chart (seams only between charts).
+  std::map<std::pair<int, int>, Eigen::Vector2f> uv_of;
+  int seams_inside = 0;
+  for (int t = 0; t < model_->num_triangles(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const auto key = std::make_pair(int(model_->triangle_charts[t]), model_->triangles[t][k]);
+      const auto [it, fresh] = uv_of.emplace(key, model_->corner_uvs[t][k]);
+      if (!fresh && (it->second - model_->corner_uvs[t][k]).norm() > 0) ++seams_inside;
+    }
+  }
+  EXPECT_EQ(seams_inside, 0);
   for (const ChartUvStats& s : MeasureCharts(model_->mesh.rest_vertices, model_->triangles, model_->triangle_charts, model_->corner_uvs)) {
     SCOPED_TRACE(std::string(ChartName(s.chart)));
     EXPECT_GT(s.triangles, 100);

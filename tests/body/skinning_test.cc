@@ -1,5 +1,7 @@
 #include "body/skinning.h"
 
+#include "body/body_evaluator.h"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -113,6 +115,34 @@ TEST_F(SkinningTest, EvaluationAllocatesNothing) {
   // The counter does see allocations.
   std::vector<double> scratch(100);
   EXPECT_GT(g_allocations.load() - before, 0);
+}
+
+TEST_F(SkinningTest, BodyEvaluatorAllocatesNothing) {
+  // Keypoints on joints and on vertices, limbs and every Jacobian.
+  BodyModel model;
+  model.rest = rest;
+  model.mesh = mesh;
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    if (k % 3 == 0) model.keypoints[k].vertices = {{(37 * k) % mesh.num_vertices(), 0.5}, {(91 * k + 5) % mesh.num_vertices(), 0.5}};
+    else model.keypoints[k].joints = {{k % skeleton.num_joints(), 1.0}};
+  }
+  BodyEvaluator body(model);
+  BodyParameters p;
+  p.pose = skeleton.TPose();
+  p.alpha.setConstant(0.01);
+  p.beta.setConstant(0.5);
+  PoseJacobian jp;
+  AlphaJacobian ja;
+  BetaJacobian jb;
+  const long before = g_allocations.load();
+  for (int r = 0; r < 3; ++r) {
+    body.Evaluate(p);
+    body.EvaluateKeypoints(p);
+    for (int k = 0; k < kNumKeypoints; ++k) body.KeypointJacobians(k, &jp, &ja, &jb);
+    for (int l = 0; l < kNumLimbs; ++l) body.LimbJacobians(l, &jp, &ja, &jb);
+    for (int j = 0; j < skeleton.num_joints(); ++j) body.JointJacobians(j, &jp, &ja);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
 TEST_F(SkinningTest, CheckRejectsBadWeights) {
