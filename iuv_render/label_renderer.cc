@@ -1,0 +1,336 @@
+#include "iuv_render/label_renderer.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.h"
+#include "iuv_render/shaded_renderer.h"  // GlProjection
+
+namespace d3p {
+namespace {
+
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position_world;
+layout(location = 1) in vec2 uv_in;
+layout(location = 2) in vec3 barycentric_in;
+uniform mat4 cam_from_world;
+uniform mat4 projection;
+out vec2 uv;
+out vec3 barycentric;
+out float depth_cam;
+void main() {
+  vec4 p = cam_from_world * vec4(position_world, 1.0);
+  uv = uv_in;
+  barycentric = barycentric_in;
+  depth_cam = p.z;
+  gl_Position = projection * p;
+}
+)";
+
+// Face ids from gl_PrimitiveID (triangles are drawn in model order).
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec2 uv;
+in vec3 barycentric;
+in float depth_cam;
+layout(location = 0) out int face;
+layout(location = 1) out vec4 uv_depth;
+layout(location = 2) out vec4 weights;
+void main() {
+  face = gl_PrimitiveID + 1;
+  uv_depth = vec4(uv, depth_cam, 1.0);  // u, v (unused: recomputed from the weights), depth
+  weights = vec4(barycentric, 1.0);
+}
+)";
+
+GLuint CompileShader(GLenum type, const char* source) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
+    throw Error(std::string("label renderer: shader does not compile: ") + log);
+  }
+  return shader;
+}
+
+}  // namespace
+
+bool LabelRenderOptions::Check(std::string* why) const {
+  if (!(near_m > 0 && far_m > near_m)) {
+    if (why) *why = "need 0 < near_m < far_m";
+    return false;
+  }
+  if (oversample < 1 || oversample > 8) {
+    if (why) *why = "oversample must be 1..8";
+    return false;
+  }
+  return true;
+}
+
+// The framebuffer: face (R32I), uv + depth (RGBA32F), barycentric (RGBA32F), depth buffer.
+struct LabelRenderer::Targets {
+  GLuint fbo = 0;
+  GLuint color[3] = {0, 0, 0};
+  GLuint depth = 0;
+  int width = 0, height = 0;
+
+  void Resize(int w, int h) {
+    if (w == width && h == height) return;
+    Release();
+    width = w;
+    height = h;
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenRenderbuffers(3, color);
+    const GLenum formats[3] = {GL_R32I, GL_RGBA32F, GL_RGBA32F};
+    for (int i = 0; i < 3; ++i) {
+      glBindRenderbuffer(GL_RENDERBUFFER, color[i]);
+      glRenderbufferStorage(GL_RENDERBUFFER, formats[i], w, h);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + i, GL_RENDERBUFFER, color[i]);
+    }
+    glGenRenderbuffers(1, &depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      throw Error("label renderer: framebuffer " + std::to_string(w) + "x" + std::to_string(h) + " is incomplete (status " +
+                  std::to_string(status) + ")");
+    }
+  }
+  void Release() {
+    if (fbo) glDeleteFramebuffers(1, &fbo);
+    if (color[0]) glDeleteRenderbuffers(3, color);
+    if (depth) glDeleteRenderbuffers(1, &depth);
+    fbo = depth = 0;
+    color[0] = color[1] = color[2] = 0;
+    width = height = 0;
+  }
+};
+
+// For a distorted camera: the pinhole camera rendered instead, and for each
+// output pixel the index of the pinhole pixel on its ray (−1: none).
+struct LabelRenderer::Remap {
+  Camera pinhole;
+  std::vector<int> source;
+};
+
+LabelRenderer::LabelRenderer(OffscreenContext* context) : context_(context), targets_(std::make_unique<Targets>()) {
+  D3P_CHECK(context_ != nullptr) << "label renderer needs a context";
+  context_->MakeCurrent(context_->width(), context_->height());
+  const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader);
+  const GLuint fs = CompileShader(GL_FRAGMENT_SHADER, kFragmentShader);
+  program_ = glCreateProgram();
+  glAttachShader(program_, vs);
+  glAttachShader(program_, fs);
+  glLinkProgram(program_);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint ok = 0;
+  glGetProgramiv(program_, GL_LINK_STATUS, &ok);
+  if (!ok) throw Error("label renderer: shader program does not link");
+  glGenVertexArrays(1, &vao_);
+  glGenBuffers(1, &vbo_);
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  constexpr GLsizei kStride = 8 * sizeof(float);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, kStride, nullptr);
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, kStride, reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, kStride, reinterpret_cast<void*>(5 * sizeof(float)));
+  for (GLuint i = 0; i < 3; ++i) glEnableVertexAttribArray(i);
+}
+
+LabelRenderer::~LabelRenderer() {
+  targets_->Release();
+  if (vbo_) glDeleteBuffers(1, &vbo_);
+  if (vao_) glDeleteVertexArrays(1, &vao_);
+  if (program_) glDeleteProgram(program_);
+}
+
+LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                                         const LabelRenderOptions& options) {
+  D3P_CHECK(static_cast<int>(vertices.size()) == model.num_vertices())
+      << vertices.size() << " vertices for a model of " << model.num_vertices();
+  context_->MakeCurrent(context_->width(), context_->height());
+  targets_->Resize(camera.width, camera.height);
+  interleaved_.clear();
+  interleaved_.reserve(model.triangles.size() * 24);
+  static constexpr float kCorner[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (size_t t = 0; t < model.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3f p = vertices[model.triangles[t][k]].cast<float>();
+      const Eigen::Vector2f& uv = model.corner_uvs[t][k];
+      interleaved_.insert(interleaved_.end(), {p.x(), p.y(), p.z(), uv.x(), uv.y(), kCorner[k][0], kCorner[k][1], kCorner[k][2]});
+    }
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, targets_->fbo);
+  const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+  glDrawBuffers(3, buffers);
+  glViewport(0, 0, camera.width, camera.height);
+  glDisable(GL_BLEND);
+  glDisable(GL_DITHER);
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  const GLint zero_int[4] = {0, 0, 0, 0};
+  const GLfloat zero_float[4] = {0, 0, 0, 0};
+  const GLfloat far_depth = 1.0f;
+  glClearBufferiv(GL_COLOR, 0, zero_int);
+  glClearBufferfv(GL_COLOR, 1, zero_float);
+  glClearBufferfv(GL_COLOR, 2, zero_float);
+  glClearBufferfv(GL_DEPTH, 0, &far_depth);
+  glUseProgram(program_);
+  Eigen::Matrix4f cam_from_world = Eigen::Matrix4f::Identity();
+  cam_from_world.topLeftCorner<3, 3>() = camera.cam_from_world.RotationMatrix().cast<float>();
+  cam_from_world.topRightCorner<3, 1>() = camera.cam_from_world.translation.cast<float>();
+  const Eigen::Matrix4f projection = GlProjection(camera, options.near_m, options.far_m);
+  glUniformMatrix4fv(glGetUniformLocation(program_, "cam_from_world"), 1, GL_FALSE, cam_from_world.data());
+  glUniformMatrix4fv(glGetUniformLocation(program_, "projection"), 1, GL_FALSE, projection.data());
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved_.size() * sizeof(float)), interleaved_.data(), GL_STREAM_DRAW);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(model.triangles.size() * 3));
+  // Read back; OpenGL's first row is the bottom one.
+  const int w = camera.width, h = camera.height;
+  cv::Mat face(h, w, CV_32S), uv_depth(h, w, CV_32FC4), weights(h, w, CV_32FC4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_INT, face.data);
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, uv_depth.data);
+  glReadBuffer(GL_COLOR_ATTACHMENT2);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, weights.data);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  const GLenum error = glGetError();
+  if (error != GL_NO_ERROR) throw Error("label renderer: OpenGL error " + std::to_string(error));
+  LabelImages out;
+  cv::flip(face, out.face, 0);
+  cv::Mat uvd, bary;
+  cv::flip(uv_depth, uvd, 0);
+  cv::flip(weights, bary, 0);
+  out.uv.create(h, w, CV_32FC2);
+  out.depth.create(h, w, CV_32F);
+  out.barycentric.create(h, w, CV_32FC3);
+  out.chart.create(h, w, CV_8U);
+  out.mask.create(h, w, CV_8U);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int f = out.face.at<int>(y, x);
+      const cv::Vec4f& a = uvd.at<cv::Vec4f>(y, x);
+      const cv::Vec4f& b = bary.at<cv::Vec4f>(y, x);
+      if (f) {
+        // Interpolated weights sum to 1 only within float precision (4e-4 seen on llvmpipe).
+        const float sum = b[0] + b[1] + b[2];
+        const cv::Vec3f w(b[0] / sum, b[1] / sum, b[2] / sum);
+        const auto& c = model.corner_uvs[f - 1];
+        const Eigen::Vector2f uv = w[0] * c[0] + w[1] * c[1] + w[2] * c[2];
+        out.uv.at<cv::Vec2f>(y, x) = cv::Vec2f(uv.x(), uv.y());
+        out.barycentric.at<cv::Vec3f>(y, x) = w;
+      } else {
+        out.uv.at<cv::Vec2f>(y, x) = cv::Vec2f(0, 0);
+        out.barycentric.at<cv::Vec3f>(y, x) = cv::Vec3f(0, 0, 0);
+      }
+      out.depth.at<float>(y, x) = f ? a[2] : 0.0f;
+      out.chart.at<std::uint8_t>(y, x) = f ? model.triangle_charts[f - 1] : 0;
+      out.mask.at<std::uint8_t>(y, x) = f ? 255 : 0;
+    }
+  }
+  return out;
+}
+
+const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera, const LabelRenderOptions& options) {
+  char key[512];
+  std::snprintf(key, sizeof(key), "%d %d %.17g %.17g %.17g %.17g %d", camera.width, camera.height, camera.fx, camera.fy, camera.cx,
+                camera.cy, options.oversample);
+  std::string k = key;
+  for (double d : camera.distortion) k += " " + std::to_string(d);
+  k += " " + std::to_string(static_cast<int>(camera.model));
+  auto it = remaps_.find(k);
+  if (it != remaps_.end()) return *it->second;
+  auto remap = std::make_unique<Remap>();
+  // The undistorted extent of the image: the rays of every border pixel.
+  Camera centred = camera;
+  centred.cam_from_world = Rigid3d();
+  std::vector<Eigen::Vector2d> rays(static_cast<size_t>(camera.width) * camera.height, Eigen::Vector2d::Constant(NAN));
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const UnprojectResult r = UnprojectPixel(centred, Eigen::Vector2d(x, y));
+      if (!r.converged) continue;
+      rays[static_cast<size_t>(y) * camera.width + x] = r.normalized;
+      x0 = std::min(x0, r.normalized.x());
+      x1 = std::max(x1, r.normalized.x());
+      y0 = std::min(y0, r.normalized.y());
+      y1 = std::max(y1, r.normalized.y());
+    }
+  }
+  D3P_CHECK(x1 > x0 && y1 > y0) << "camera " << camera.name << ": no pixel unprojects";
+  Camera& p = remap->pinhole;
+  p = camera;
+  p.model = DistortionModel::kNone;
+  p.distortion.fill(0.0);
+  p.fx = camera.fx * options.oversample;
+  p.fy = camera.fy * options.oversample;
+  p.cx = -x0 * p.fx + 1;
+  p.cy = -y0 * p.fy + 1;
+  p.width = static_cast<int>(std::ceil((x1 - x0) * p.fx)) + 3;
+  p.height = static_cast<int>(std::ceil((y1 - y0) * p.fy)) + 3;
+  if (p.width > 8192 || p.height > 8192) {
+    throw Error("camera " + camera.name + ": the undistorted view needs a " + std::to_string(p.width) + "x" +
+                std::to_string(p.height) + " image; lower --oversample");
+  }
+  remap->source.assign(rays.size(), -1);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    if (!std::isfinite(rays[i].x())) continue;
+    const long u = std::lround(p.fx * rays[i].x() + p.cx), v = std::lround(p.fy * rays[i].y() + p.cy);
+    if (u >= 0 && v >= 0 && u < p.width && v < p.height) remap->source[i] = static_cast<int>(v * p.width + u);
+  }
+  return *remaps_.emplace(k, std::move(remap)).first->second;
+}
+
+LabelImages LabelRenderer::Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                                  const LabelRenderOptions& options) {
+  std::string why;
+  D3P_CHECK(options.Check(&why)) << why;
+  CheckCameraOrThrow(camera, "label renderer");
+  if (camera.model == DistortionModel::kNone) return RenderPinhole(camera, model, vertices, options);
+  const Remap& remap = RemapFor(camera, options);
+  const LabelImages fine = RenderPinhole(remap.pinhole, model, vertices, options);
+  LabelImages out;
+  const int w = camera.width, h = camera.height;
+  out.face = cv::Mat::zeros(h, w, CV_32S);
+  out.chart = cv::Mat::zeros(h, w, CV_8U);
+  out.mask = cv::Mat::zeros(h, w, CV_8U);
+  out.uv = cv::Mat::zeros(h, w, CV_32FC2);
+  out.depth = cv::Mat::zeros(h, w, CV_32F);
+  out.barycentric = cv::Mat::zeros(h, w, CV_32FC3);
+  for (int i = 0; i < w * h; ++i) {
+    const int s = remap.source[i];
+    if (s < 0) continue;
+    out.face.at<int>(i) = fine.face.at<int>(s);
+    out.chart.at<std::uint8_t>(i) = fine.chart.at<std::uint8_t>(s);
+    out.mask.at<std::uint8_t>(i) = fine.mask.at<std::uint8_t>(s);
+    out.uv.at<cv::Vec2f>(i) = fine.uv.at<cv::Vec2f>(s);
+    out.depth.at<float>(i) = fine.depth.at<float>(s);
+    out.barycentric.at<cv::Vec3f>(i) = fine.barycentric.at<cv::Vec3f>(s);
+  }
+  return out;
+}
+
+Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                                  int x, int y) {
+  const int f = labels.face.at<int>(y, x);
+  D3P_CHECK(f > 0) << "pixel (" << x << ", " << y << ") is background";
+  const cv::Vec3f b = labels.barycentric.at<cv::Vec3f>(y, x);
+  const auto& t = model.triangles[f - 1];
+  return b[0] * vertices[t[0]] + b[1] * vertices[t[1]] + b[2] * vertices[t[2]];
+}
+
+}  // namespace d3p

@@ -1,0 +1,78 @@
+#pragma once
+
+// Exact per-pixel labels of a body for a calibrated camera, rendered headless
+// with OSMesa in one pass into several targets (no antialiasing, no blending;
+// integer targets are never interpolated): face id, perspective-correct
+// barycentric coordinates, the corner UVs interpolated inside the face, and
+// camera depth. Chart index and mask follow from the face id on the CPU, so
+// they are exact by construction.
+//
+// Real lenses: a camera with distortion is rendered as a pinhole camera with
+// the same pose whose image covers the undistorted view, `oversample` times
+// finer, and every output pixel takes the label of the nearest pinhole pixel
+// along its own viewing ray (UnprojectPixel), which never mixes two faces or
+// charts. Pixels follow d3p's convention (centre of the top-left pixel at 0, 0).
+
+#include <Eigen/Core>
+#include <array>
+#include <map>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "body/body_model.h"
+#include "core/camera.h"
+#include "iuv_render/offscreen_context.h"
+
+namespace d3p {
+
+struct LabelRenderOptions {
+  double near_m = 0.05, far_m = 50.0;  // depth range (metres)
+  int oversample = 2;                  // distorted cameras: pinhole pixels per output pixel, per axis
+
+  bool Check(std::string* why) const;
+};
+
+struct LabelImages {
+  cv::Mat face;         // CV_32S: triangle index + 1, 0 = background
+  cv::Mat chart;        // CV_8U: DensePose chart 1..24, 0 = background
+  cv::Mat uv;           // CV_32FC2: (u, v) in [0, 1] within the chart, 0 on the background
+  cv::Mat depth;        // CV_32F: camera z in metres, 0 on the background
+  cv::Mat barycentric;  // CV_32FC3: weights of the face's three corners
+  cv::Mat mask;         // CV_8U: 255 on the body, 0 elsewhere
+};
+
+class LabelRenderer {
+ public:
+  // Uses (does not own) `context`, which must outlive the renderer.
+  explicit LabelRenderer(OffscreenContext* context);
+  ~LabelRenderer();
+  LabelRenderer(const LabelRenderer&) = delete;
+  LabelRenderer& operator=(const LabelRenderer&) = delete;
+
+  // Labels of `model`'s mesh with posed world `vertices` seen by `camera`.
+  LabelImages Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                     const LabelRenderOptions& options = {});
+
+ private:
+  struct Targets;
+  struct Remap;
+  // Renders a pinhole camera into the targets and reads them back.
+  LabelImages RenderPinhole(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                            const LabelRenderOptions& options);
+  const Remap& RemapFor(const Camera& camera, const LabelRenderOptions& options);
+
+  OffscreenContext* context_;
+  unsigned program_ = 0, vao_ = 0, vbo_ = 0;
+  std::unique_ptr<Targets> targets_;
+  std::vector<float> interleaved_;  // per corner: position (3), uv (2), barycentric (3)
+  std::map<std::string, std::unique_ptr<Remap>> remaps_;  // by camera parameters
+};
+
+// The surface point (world) under a labelled pixel: the face's corners
+// blended by the pixel's barycentric coordinates. For tests and consumers.
+Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                                  int x, int y);
+
+}  // namespace d3p

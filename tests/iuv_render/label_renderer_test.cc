@@ -1,0 +1,215 @@
+// The label renderer against independent truth: a CPU rasterisation with a
+// z-buffer (cv::fillPoly per projected triangle) for the mask, brute-force
+// ray–mesh intersection for depth, and the camera model's own projection of
+// the labelled surface point for IUV and real lenses.
+
+#include "iuv_render/label_renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "body/body_evaluator.h"
+#include "body/default_model.h"
+#include "core/camera.h"
+#include "core/rigid3.h"
+#include "tests/test_support.h"
+
+namespace d3p {
+namespace {
+
+const BodyModel* Model() {
+  static const std::unique_ptr<BodyModel> model = []() -> std::unique_ptr<BodyModel> {
+#ifdef D3P_BUILT_DEFAULT_MODEL
+    if (std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) return std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
+#endif
+    const auto data = test::DataDir();
+    if (!data || !std::filesystem::exists(*data / "makehuman") || !std::filesystem::exists(*data / "ansur2")) return nullptr;
+    DefaultModelOptions options;
+    options.data_dir = *data;
+    return std::make_unique<BodyModel>(BuildDefaultBodyModel(options));
+  }();
+  return model.get();
+}
+
+Camera StudioCamera(int size, double azimuth_deg, DistortionModel model = DistortionModel::kNone) {
+  Camera c;
+  c.name = "cam";
+  c.width = c.height = size;
+  c.fx = c.fy = 1.6 * size;
+  c.cx = (size - 1) / 2.0 + 3.2;
+  c.cy = (size - 1) / 2.0 - 2.7;
+  const double a = azimuth_deg * 3.14159265358979 / 180;
+  c.cam_from_world = CamFromWorldLookingAt(Eigen::Vector3d(3.2 * std::cos(a), 3.2 * std::sin(a), 1.2), Eigen::Vector3d(0, 0, 0.95));
+  if (model != DistortionModel::kNone) {
+    Eigen::VectorXd d(NumDistortionParams(model));
+    d.setZero();
+    d[0] = -0.18;
+    d[1] = 0.05;
+    d[2] = 4e-4;
+    d[3] = -3e-4;
+    c.SetDistortion(d);
+  }
+  return c;
+}
+
+class LabelRendererTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    model_ = Model();
+    if (!model_) GTEST_SKIP() << "shared MakeHuman / ANSUR II data absent";
+    BodyEvaluator e(*model_);
+    BodyParameters p;
+    p.pose[Skeleton::Default().FindDof("left_elbow_flexion")] = 1.4;  // the left hand in front of the chest
+    p.pose[Skeleton::Default().FindDof("left_shoulder_flexion")] = 0.6;
+    p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.9;
+    e.Evaluate(p);
+    vertices_ = e.vertices();
+    context_ = OffscreenContext::Create(64, 64);
+  }
+  const BodyModel* model_ = nullptr;
+  std::vector<Eigen::Vector3d> vertices_;
+  std::unique_ptr<OffscreenContext> context_;
+};
+
+TEST_F(LabelRendererTest, MaskMatchesCpuRasterisation) {
+  const Camera camera = StudioCamera(512, 20);
+  LabelRenderer renderer(context_.get());
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  // CPU: every pixel centre inside a projected triangle (edge functions), the
+  // union over all triangles (the mask needs no z-buffer).
+  cv::Mat cpu = cv::Mat::zeros(camera.height, camera.width, CV_8U);
+  for (const auto& t : model_->triangles) {
+    Eigen::Vector2d p[3];
+    for (int k = 0; k < 3; ++k) p[k] = ProjectWorldPoint(camera, vertices_[t[k]]);
+    const double area = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
+    if (area == 0) continue;
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()})))),
+              x1 = std::min(camera.width - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()})))),
+              y0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()})))),
+              y1 = std::min(camera.height - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}))));
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        bool inside = true;
+        for (int k = 0; k < 3 && inside; ++k) {
+          const Eigen::Vector2d& a = p[k];
+          const Eigen::Vector2d& b = p[(k + 1) % 3];
+          const double edge = (b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x());
+          inside = area > 0 ? edge >= 0 : edge <= 0;
+        }
+        if (inside) cpu.at<std::uint8_t>(y, x) = 255;
+      }
+    }
+  }
+  const double inter = cv::countNonZero(cpu & labels.mask), uni = cv::countNonZero(cpu | labels.mask);
+  EXPECT_GT(inter / uni, 0.995) << "IoU " << inter / uni;
+  RecordProperty("iou", std::to_string(inter / uni));
+  EXPECT_GT(uni, 20000);
+}
+
+TEST_F(LabelRendererTest, DepthAndSurfacePointsMatchRayCasting) {
+  const Camera camera = StudioCamera(256, -35);
+  LabelRenderer renderer(context_.get());
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  std::mt19937 rng(3);
+  std::vector<cv::Point> body;
+  cv::findNonZero(labels.mask, body);
+  ASSERT_GT(body.size(), 1000u);
+  const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
+  int checked = 0;
+  for (int s = 0; s < 60; ++s) {
+    const cv::Point px = body[std::uniform_int_distribution<size_t>(0, body.size() - 1)(rng)];
+    // Nearest hit of the pixel's ray with every triangle (Möller–Trumbore).
+    const UnprojectResult ray = UnprojectPixel(camera, Eigen::Vector2d(px.x, px.y));
+    double best = 1e300;
+    int best_face = -1;
+    for (size_t f = 0; f < model_->triangles.size(); ++f) {
+      const auto& t = model_->triangles[f];
+      const Eigen::Vector3d e1 = vertices_[t[1]] - vertices_[t[0]], e2 = vertices_[t[2]] - vertices_[t[0]];
+      const Eigen::Vector3d h = ray.ray_world.cross(e2);
+      const double det = e1.dot(h);
+      if (std::abs(det) < 1e-15) continue;
+      const Eigen::Vector3d q = ray.origin_world - vertices_[t[0]];
+      const double u = q.dot(h) / det;
+      const Eigen::Vector3d qq = q.cross(e1);
+      const double v = ray.ray_world.dot(qq) / det;
+      const double d = e2.dot(qq) / det;
+      if (u < 0 || v < 0 || u + v > 1 || d <= 0) continue;
+      if (d < best) {
+        best = d;
+        best_face = static_cast<int>(f);
+      }
+    }
+    ASSERT_GE(best_face, 0) << "pixel " << px;
+    const double z_true = (r * (ray.origin_world + best * ray.ray_world) + camera.cam_from_world.translation).z();
+    EXPECT_NEAR(labels.depth.at<float>(px), z_true, 2e-3) << "pixel " << px;
+    // The labelled surface point projects back onto its pixel.
+    const Eigen::Vector2d back = ProjectWorldPoint(camera, LabelSurfacePoint(labels, *model_, vertices_, px.x, px.y));
+    EXPECT_LT((back - Eigen::Vector2d(px.x, px.y)).norm(), 0.01);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 60);
+}
+
+TEST_F(LabelRendererTest, IuvRoundTripFindsThePixelAgain) {
+  // From (chart, u, v) alone: the chart triangle whose UV triangle holds (u, v),
+  // its surface point, projected through the camera, lands on the pixel.
+  const Camera camera = StudioCamera(256, 180);
+  LabelRenderer renderer(context_.get());
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  std::vector<cv::Point> body;
+  cv::findNonZero(labels.mask, body);
+  ASSERT_GT(body.size(), 5000u);
+  std::mt19937 rng(8);
+  double worst = 0;
+  for (int s = 0; s < 80; ++s) {
+    const cv::Point px = body[std::uniform_int_distribution<size_t>(0, body.size() - 1)(rng)];
+    const int chart = labels.chart.at<std::uint8_t>(px);
+    ASSERT_GE(chart, 1);
+    const cv::Vec2f uv = labels.uv.at<cv::Vec2f>(px);
+    double best_outside = 1e300;
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();
+    for (int t = 0; t < model_->num_triangles(); ++t) {
+      if (model_->triangle_charts[t] != chart) continue;
+      const auto& c = model_->corner_uvs[t];
+      Eigen::Matrix2d m;
+      m << c[1].x() - c[0].x(), c[2].x() - c[0].x(), c[1].y() - c[0].y(), c[2].y() - c[0].y();
+      if (std::abs(m.determinant()) < 1e-14) continue;
+      const Eigen::Vector2d w = m.inverse() * Eigen::Vector2d(uv[0] - c[0].x(), uv[1] - c[0].y());
+      const double outside = std::max({0.0, -w.x(), -w.y(), w.x() + w.y() - 1});
+      if (outside < best_outside) {
+        best_outside = outside;
+        const auto& tri = model_->triangles[t];
+        point = (1 - w.x() - w.y()) * vertices_[tri[0]] + w.x() * vertices_[tri[1]] + w.y() * vertices_[tri[2]];
+      }
+    }
+    EXPECT_LT(best_outside, 1e-4);
+    worst = std::max(worst, (ProjectWorldPoint(camera, point) - Eigen::Vector2d(px.x, px.y)).norm());
+  }
+  EXPECT_LE(worst, 0.5);
+  // Seen from behind, the torso's back chart dominates its front.
+  EXPECT_GT(cv::countNonZero(labels.chart == 1), 10 * std::max(1, cv::countNonZero(labels.chart == 2)));
+}
+
+TEST_F(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
+  for (const DistortionModel m : {DistortionModel::kOpenCV5, DistortionModel::kOpenCV8}) {
+    const Camera camera = StudioCamera(384, 60, m);
+    LabelRenderer renderer(context_.get());
+    const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+    std::vector<cv::Point> body;
+    cv::findNonZero(labels.mask, body);
+    ASSERT_GT(body.size(), 2000u);
+    double worst = 0;
+    for (size_t i = 0; i < body.size(); i += 17) {
+      const cv::Point px = body[i];
+      const Eigen::Vector2d back = ProjectWorldPoint(camera, LabelSurfacePoint(labels, *model_, vertices_, px.x, px.y));
+      worst = std::max(worst, (back - Eigen::Vector2d(px.x, px.y)).norm());
+    }
+    EXPECT_LE(worst, 0.5) << DistortionModelName(m);
+    RecordProperty(std::string("worst_px_") + std::string(DistortionModelName(m)), std::to_string(worst));
+  }
+}
+
+}  // namespace
+}  // namespace d3p
