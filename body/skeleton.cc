@@ -201,6 +201,20 @@ PoseVector Skeleton::TPose() const {
   return pose;
 }
 
+PoseVector Skeleton::MirrorPose(const PoseVector& pose) const {
+  PoseVector out = pose;
+  out[1] = -pose[1];
+  out[3] = -pose[3];
+  out[5] = -pose[5];
+  for (int d = kNumRootDofs; d < kNumPoseDofs; ++d) {
+    const std::string& name = dof_names_[d];
+    if (name.starts_with("left_")) out[FindDof("right_" + name.substr(5))] = pose[d];
+    else if (name.starts_with("right_")) out[FindDof("left_" + name.substr(6))] = pose[d];
+    else if (name.ends_with("_bend_left") || name.ends_with("_twist_left")) out[d] = -pose[d];
+  }
+  return out;
+}
+
 SkeletonRest SkeletonRest::Proportional(const Skeleton& skeleton, double stature_m) {
   const double h = stature_m;
   SkeletonRest rest;

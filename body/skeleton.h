@@ -84,6 +84,11 @@ class Skeleton {
   static PoseVector RestPose() { return PoseVector::Zero(); }
   // T-pose: shoulders abducted to horizontal, in joint coordinates.
   PoseVector TPose() const;
+  // The mirror image of a pose in the body's sagittal plane (y → −y): left and
+  // right DOFs swap (their axes are mirrored, so the angles carry over), the
+  // central bend and twist angles and the root's y translation change sign,
+  // and the root rotation r becomes (−r_x, r_y, −r_z). For flip augmentation.
+  PoseVector MirrorPose(const PoseVector& pose) const;
 
  private:
   explicit Skeleton(std::vector<JointSpec> joints);

@@ -194,3 +194,30 @@ TEST_F(SkeletonTest, JacobiansMatchFiniteDifferences) {
 
 }  // namespace
 }  // namespace d3p
+
+namespace d3p {
+namespace {
+
+TEST(SkeletonMirror, MirroredPosePlacesMirroredJoints) {
+  const Skeleton& s = Skeleton::Default();
+  const SkeletonRest rest = SkeletonRest::Proportional(s);
+  std::mt19937 rng(4);
+  PoseVector pose;
+  for (int i = 0; i < kNumPoseDofs; ++i) pose[i] = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
+  pose = s.Clamp(pose);
+  const PoseVector mirrored = s.MirrorPose(pose);
+  EXPECT_LT((s.MirrorPose(mirrored) - pose).norm(), 1e-15);
+  SkeletonKinematics a(s, rest), b(s, rest);
+  a.Evaluate(pose, BoneScaleVector::Zero());
+  b.Evaluate(mirrored, BoneScaleVector::Zero());
+  for (int j = 0; j < s.num_joints(); ++j) {
+    std::string name = s.joint(j).name;
+    if (name.starts_with("left_")) name = "right_" + name.substr(5);
+    else if (name.starts_with("right_")) name = "left_" + name.substr(6);
+    const Eigen::Vector3d p = a.JointPosition(j), q = b.JointPosition(s.FindJoint(name));
+    EXPECT_LT((Eigen::Vector3d(p.x(), -p.y(), p.z()) - q).norm(), 1e-12) << s.joint(j).name;
+  }
+}
+
+}  // namespace
+}  // namespace d3p

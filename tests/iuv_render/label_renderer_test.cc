@@ -4,6 +4,7 @@
 // the labelled surface point for IUV and real lenses.
 
 #include "iuv_render/label_renderer.h"
+#include "iuv_render/label_fields.h"
 
 #include <gtest/gtest.h>
 
@@ -209,6 +210,154 @@ TEST_F(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
     EXPECT_LE(worst, 0.5) << DistortionModelName(m);
     RecordProperty(std::string("worst_px_") + std::string(DistortionModelName(m)), std::to_string(worst));
   }
+}
+
+}  // namespace
+}  // namespace d3p
+
+namespace d3p {
+namespace {
+
+TEST_F(LabelRendererTest, PofHoldsEachLimbsCameraDirection) {
+  const Camera camera = StudioCamera(256, 30);
+  LabelRenderer renderer(context_.get());
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  BodyEvaluator e(*model_);
+  BodyParameters p;
+  p.pose[Skeleton::Default().FindDof("left_elbow_flexion")] = 1.4;
+  p.pose[Skeleton::Default().FindDof("left_shoulder_flexion")] = 0.6;
+  p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.9;
+  e.Evaluate(p);
+  for (const PofRegion region : {PofRegion::kCharts, PofRegion::kRadius}) {
+    PofOptions options;
+    options.region = region;
+    const cv::Mat index = PofLimbIndex(labels, *model_, vertices_, e.keypoints(), options);
+    const cv::Mat field = PofField(index, camera, e.limb_directions());
+    const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
+    std::array<int, kNumLimbs> count{};
+    for (int y = 0; y < field.rows; ++y) {
+      for (int x = 0; x < field.cols; ++x) {
+        const int l = index.at<std::int8_t>(y, x);
+        const float* v = field.ptr<float>(y) + 3 * kNumLimbs * x;
+        for (int m = 0; m < kNumLimbs; ++m) {
+          const Eigen::Vector3d got(v[3 * m], v[3 * m + 1], v[3 * m + 2]);
+          if (m != l) {
+            ASSERT_EQ(got.norm(), 0.0);
+            continue;
+          }
+          ASSERT_NEAR(got.norm(), 1.0, 1e-6);
+          ASSERT_LT((got - r * e.limb_directions()[l]).norm(), 1e-6);
+          ++count[l];
+        }
+        if (region == PofRegion::kCharts && l < 0 && labels.face.at<int>(y, x)) {
+          const int c = labels.chart.at<std::uint8_t>(y, x);
+          ASSERT_TRUE(c >= 3 && c <= 6) << "only hands and feet carry no limb, chart " << c;
+        }
+      }
+    }
+    // The bent left forearm and the right shin are in view with their own limbs.
+    EXPECT_GT(count[5], 100);
+    EXPECT_GT(count[8], 100);
+  }
+}
+
+TEST_F(LabelRendererTest, HeatmapPeaksSitOnTheProjectedKeypoints) {
+  const Camera camera = StudioCamera(320, -20, DistortionModel::kOpenCV5);
+  LabelRenderer renderer(context_.get());
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  BodyEvaluator e(*model_);
+  BodyParameters p;
+  p.pose[Skeleton::Default().FindDof("left_elbow_flexion")] = 1.4;
+  p.pose[Skeleton::Default().FindDof("left_shoulder_flexion")] = 0.6;
+  p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.9;
+  e.EvaluateKeypoints(p);
+  const KeypointLabels kp = LabelKeypoints(camera, labels, *model_, e.keypoints());
+  const cv::Mat maps = KeypointHeatmaps(kp, camera.width, camera.height, 2.5);
+  std::vector<cv::Mat> channels;
+  cv::split(maps, channels);
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    ASSERT_TRUE(kp.in_image[k]) << KeypointNames()[k];
+    // Independent of the heatmap code: the camera model's projection.
+    const Eigen::Vector2d truth = ProjectWorldPoint(camera, e.keypoints()[k]);
+    cv::Point peak;
+    cv::minMaxLoc(channels[k], nullptr, nullptr, nullptr, &peak);
+    EXPECT_LE(std::abs(peak.x - truth.x()), 0.5 + 1e-9) << KeypointNames()[k];
+    EXPECT_LE(std::abs(peak.y - truth.y()), 0.5 + 1e-9) << KeypointNames()[k];
+    // Sub-pixel: the weighted centroid within ±4σ of the peak.
+    double sw = 0, sx = 0, sy = 0;
+    for (int y = peak.y - 10; y <= peak.y + 10; ++y) {
+      for (int x = peak.x - 10; x <= peak.x + 10; ++x) {
+        const double w = channels[k].at<float>(y, x);
+        sw += w;
+        sx += w * x;
+        sy += w * y;
+      }
+    }
+    EXPECT_LT((Eigen::Vector2d(sx / sw, sy / sw) - truth).norm(), 0.05) << KeypointNames()[k];
+  }
+}
+
+TEST_F(LabelRendererTest, AWristBehindTheBodyIsOccluded) {
+  // At rest, seen from the subject's right, the left wrist hangs behind the
+  // hips; from the left it is in plain view. The nose hides from behind.
+  BodyEvaluator e(*model_);
+  e.Evaluate({});
+  LabelRenderer renderer(context_.get());
+  const int left_wrist = 7, right_wrist = 4, nose = 0;
+  auto labels_from = [&](double azimuth) {
+    const Camera c = StudioCamera(256, azimuth);
+    return LabelKeypoints(c, renderer.Render(c, *model_, e.vertices()), *model_, e.keypoints());
+  };
+  const KeypointLabels right_side = labels_from(-90), left_side = labels_from(90), front = labels_from(0), back = labels_from(180);
+  EXPECT_TRUE(right_side.in_image[left_wrist]);
+  EXPECT_FALSE(right_side.visible[left_wrist]);
+  EXPECT_TRUE(right_side.visible[right_wrist]);
+  EXPECT_TRUE(left_side.visible[left_wrist]);
+  EXPECT_FALSE(left_side.visible[right_wrist]);
+  EXPECT_TRUE(front.visible[nose]);
+  EXPECT_FALSE(back.visible[nose]);
+}
+
+TEST_F(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
+  const Skeleton& s = Skeleton::Default();
+  BodyParameters p;
+  p.pose[s.FindDof("left_elbow_flexion")] = 1.4;
+  p.pose[s.FindDof("left_shoulder_flexion")] = 0.6;
+  p.pose[s.FindDof("right_knee_flexion")] = 0.9;
+  p.pose[s.FindDof("spine_upper_twist_left")] = 0.3;
+  p.pose[3] = 0.1;
+  p.pose[5] = 0.4;
+  BodyParameters q = p;
+  q.pose = s.MirrorPose(p.pose);
+  BodyEvaluator e(*model_), f(*model_);
+  e.Evaluate(p);
+  f.Evaluate(q);
+  const Camera camera = StudioCamera(256, 35);
+  // The mirrored camera: world mirrored in y = 0, image flipped left-right.
+  Camera mirrored = camera;
+  const Eigen::Matrix3d flip_x = Eigen::Vector3d(-1, 1, 1).asDiagonal(), mirror_y = Eigen::Vector3d(1, -1, 1).asDiagonal();
+  mirrored.cam_from_world = Rigid3d(Eigen::Quaterniond(flip_x * camera.cam_from_world.RotationMatrix() * mirror_y),
+                                    flip_x * camera.cam_from_world.translation);
+  mirrored.cx = camera.width - 1 - camera.cx;
+  LabelRenderer renderer(context_.get());
+  const LabelImages a = renderer.Render(camera, *model_, e.vertices());
+  const LabelImages b = renderer.Render(mirrored, *model_, f.vertices());
+  int body = 0, same_chart = 0, uv_close = 0;
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const int ca = a.chart.at<std::uint8_t>(y, x), cb = b.chart.at<std::uint8_t>(y, camera.width - 1 - x);
+      if (!ca && !cb) continue;
+      ++body;
+      if (FlippedChart(ca) != cb) continue;
+      ++same_chart;
+      cv::Vec2f ua = a.uv.at<cv::Vec2f>(y, x), ub = b.uv.at<cv::Vec2f>(y, camera.width - 1 - x);
+      if (ca == 1 || ca == 2) ub[1] = 1 - ub[1];  // the torso charts are symmetric in v
+      if (std::abs(ua[0] - ub[0]) < 1e-3 && std::abs(ua[1] - ub[1]) < 1e-3) ++uv_close;
+    }
+  }
+  EXPECT_GT(body, 5000);
+  EXPECT_GT(static_cast<double>(same_chart) / body, 0.995);
+  EXPECT_GT(static_cast<double>(uv_close) / same_chart, 0.99);
 }
 
 }  // namespace

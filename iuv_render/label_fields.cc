@@ -1,0 +1,135 @@
+#include "iuv_render/label_fields.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace d3p {
+namespace {
+
+double SegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0 ? std::clamp(d.dot(p - a) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+// Limbs of each chart under kCharts (DESIGN.md §4 limb order).
+const std::vector<int>& ChartLimbs(int chart) {
+  static const std::array<std::vector<int>, kNumCharts + 1> table = [] {
+    std::array<std::vector<int>, kNumCharts + 1> t;
+    t[1] = t[2] = {0, 3, 6, 9};                  // torso
+    t[23] = t[24] = {12, 13, 14, 15, 16};        // head
+    t[16] = t[18] = {1};                         // right upper arm
+    t[20] = t[22] = {2};                         // right lower arm
+    t[15] = t[17] = {4};                         // left upper arm
+    t[19] = t[21] = {5};                         // left lower arm
+    t[7] = t[9] = {7};                           // right upper leg
+    t[11] = t[13] = {8};                         // right lower leg
+    t[8] = t[10] = {10};                         // left upper leg
+    t[12] = t[14] = {11};                        // left lower leg
+    return t;                                    // hands and feet: no limb
+  }();
+  return table[chart];
+}
+
+}  // namespace
+
+bool PofOptions::Check(std::string* why) const {
+  for (double r : radius_m) {
+    if (!(r > 0) || !std::isfinite(r)) {
+      if (why) *why = "POF radii must be positive";
+      return false;
+    }
+  }
+  return true;
+}
+
+cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                     const std::array<Eigen::Vector3d, kNumKeypoints>& kp, const PofOptions& options) {
+  std::string why;
+  D3P_CHECK(options.Check(&why)) << why;
+  cv::Mat index(labels.face.size(), CV_8S, cv::Scalar(-1));
+  static std::vector<int> all_limbs = [] {
+    std::vector<int> a(kNumLimbs);
+    for (int l = 0; l < kNumLimbs; ++l) a[l] = l;
+    return a;
+  }();
+  for (int y = 0; y < index.rows; ++y) {
+    for (int x = 0; x < index.cols; ++x) {
+      if (!labels.face.at<int>(y, x)) continue;
+      const Eigen::Vector3d p = LabelSurfacePoint(labels, model, vertices, x, y);
+      const std::vector<int>& candidates =
+          options.region == PofRegion::kCharts ? ChartLimbs(labels.chart.at<std::uint8_t>(y, x)) : all_limbs;
+      int best = -1;
+      double best_d = 1e300;
+      for (int l : candidates) {
+        const double d = SegmentDistance(p, kp[LimbKeypoints()[l][0]], kp[LimbKeypoints()[l][1]]);
+        if (options.region == PofRegion::kRadius && d > options.radius_m[l]) continue;
+        if (d < best_d) {
+          best_d = d;
+          best = l;
+        }
+      }
+      index.at<std::int8_t>(y, x) = static_cast<std::int8_t>(best);
+    }
+  }
+  return index;
+}
+
+cv::Mat PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world) {
+  const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
+  std::array<Eigen::Vector3f, kNumLimbs> cam;
+  for (int l = 0; l < kNumLimbs; ++l) cam[l] = (r * directions_world[l]).cast<float>();
+  cv::Mat field(limb_index.size(), CV_32FC(3 * kNumLimbs), cv::Scalar::all(0));
+  for (int y = 0; y < field.rows; ++y) {
+    float* row = field.ptr<float>(y);
+    for (int x = 0; x < field.cols; ++x) {
+      const int l = limb_index.at<std::int8_t>(y, x);
+      if (l < 0) continue;
+      for (int c = 0; c < 3; ++c) row[3 * kNumLimbs * x + 3 * l + c] = cam[l][c];
+    }
+  }
+  return field;
+}
+
+KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, const BodyModel& model,
+                              const std::array<Eigen::Vector3d, kNumKeypoints>& kp, const VisibilityOptions& options) {
+  KeypointLabels out;
+  const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    const Eigen::Vector3d c = r * kp[k] + camera.cam_from_world.translation;
+    out.depth_m[k] = c.z();
+    out.pixel[k] = c.z() > 0 ? ProjectCameraPoint(camera, c) : Eigen::Vector2d::Constant(NAN);
+    const long x = std::lround(out.pixel[k].x()), y = std::lround(out.pixel[k].y());
+    out.in_image[k] = c.z() > 0 && x >= 0 && y >= 0 && x < camera.width && y < camera.height;
+    out.visible[k] = false;
+    if (!out.in_image[k]) continue;
+    const float surface = labels.depth.at<float>(static_cast<int>(y), static_cast<int>(x));
+    const double tolerance = model.keypoints[k].vertices.empty() ? options.joint_tolerance_m : options.surface_tolerance_m;
+    out.visible[k] = surface == 0 || surface >= c.z() - tolerance;
+  }
+  return out;
+}
+
+cv::Mat KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double sigma_px) {
+  D3P_CHECK(sigma_px > 0) << "heatmap sigma " << sigma_px;
+  cv::Mat maps(height, width, CV_32FC(kNumKeypoints), cv::Scalar::all(0));
+  const double cutoff = 4 * sigma_px;
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    if (!(kp.depth_m[k] > 0) || !kp.pixel[k].allFinite()) continue;
+    const Eigen::Vector2d& c = kp.pixel[k];
+    const int x0 = std::max(0, static_cast<int>(std::floor(c.x() - cutoff))), x1 = std::min(width - 1, static_cast<int>(std::ceil(c.x() + cutoff)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(c.y() - cutoff))), y1 = std::min(height - 1, static_cast<int>(std::ceil(c.y() + cutoff)));
+    for (int y = y0; y <= y1; ++y) {
+      float* row = maps.ptr<float>(y);
+      for (int x = x0; x <= x1; ++x) {
+        const double d2 = (x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y());
+        row[kNumKeypoints * x + k] = static_cast<float>(std::exp(-0.5 * d2 / (sigma_px * sigma_px)));
+      }
+    }
+  }
+  return maps;
+}
+
+}  // namespace d3p
