@@ -151,4 +151,51 @@ int RunBodyPreview(int argc, char** argv) {
   });
 }
 
+int RunBodyRetarget(int argc, char** argv) {
+  Command command("body retarget", "Retarget a BVH clip to the 45 DOF and write poses.jsonl");
+  std::string model_path, bvh, output;
+  BvhRetargetOptions options;
+  options.first_frame = 1;
+  options.max_frames = -1;
+  CLI::App& app = command.app();
+  app.add_option("bvh", bvh, "BVH clip (CMU cgspeed or CC_Base skeleton)")->required();
+  app.add_option("--model", model_path, "Body model whose skeleton to fit (default: the built-in default model)");
+  app.add_option("--first-frame", options.first_frame, "First BVH frame (frame 0 is often a T-pose)")->capture_default_str();
+  app.add_option("--step", options.frame_step, "Keep every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--max-frames", options.max_frames, "At most this many frames (-1: all)")->capture_default_str();
+  bool keep_position = false;
+  app.add_flag("--keep-position", keep_position, "Keep the clip's own floor position (default: centre the motion on the origin)");
+  app.add_option("-o,--output", output, "poses.jsonl to write")->required();
+  return command.Run(argc, argv, [&] {
+    const BodyModel model = LoadBodyModel(model_path);
+    const BvhMotion motion = ReadBvh(bvh);
+    if (options.first_frame >= motion.num_frames()) {
+      ThrowInputError(bvh, "--first-frame", "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
+                      std::to_string(options.first_frame));
+    }
+    RetargetedMotion retargeted = RetargetBvh(motion, JointMapFor(motion, bvh), Skeleton::Default(), model.rest, options);
+    if (!keep_position && !retargeted.poses.empty()) {
+      // The middle of the root's floor track goes to the origin (the studio court's centre).
+      Eigen::Vector2d lo = retargeted.poses[0].head<2>(), hi = lo;
+      for (const PoseVector& p : retargeted.poses) {
+        lo = lo.cwiseMin(p.head<2>());
+        hi = hi.cwiseMax(p.head<2>());
+      }
+      const Eigen::Vector2d centre = 0.5 * (lo + hi) + model.rest.joint_positions[0].head<2>();
+      for (PoseVector& p : retargeted.poses) p.head<2>() -= centre;
+    }
+    std::string text;
+    for (size_t i = 0; i < retargeted.poses.size(); ++i) {
+      char id[16];
+      std::snprintf(id, sizeof(id), "%06d", options.first_frame + static_cast<int>(i) * options.frame_step);
+      text += SerializePoseFrame({id, retargeted.poses[i]}) + "\n";
+    }
+    WriteFileAtomic(output, text);
+    command.WriteEffectiveConfigBeside(output);
+    double worst = 0;
+    for (double e : retargeted.rms_error_m) worst = std::max(worst, e);
+    std::cout << "wrote " << retargeted.poses.size() << " poses to " << output << " (worst RMS joint error " << worst * 1000 << " mm)\n";
+  });
+}
+
 }  // namespace d3p::cli

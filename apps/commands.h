@@ -16,5 +16,7 @@ int RunBodyPreview(int argc, char** argv);
 int RunBodyBuildDefault(int argc, char** argv);
 int RunBodyInfo(int argc, char** argv);
 int RunBodyExport(int argc, char** argv);
+int RunRender(int argc, char** argv);
+int RunBodyRetarget(int argc, char** argv);
 
 }  // namespace d3p::cli

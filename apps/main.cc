@@ -33,6 +33,8 @@ constexpr CommandEntry kCommands[] = {
     {"body build-default", "Build the default body model from the shared data", d3p::cli::RunBodyBuildDefault},
     {"body info", "Describe a body model: mesh checks, charts, shape space, landmarks", d3p::cli::RunBodyInfo},
     {"body export", "Write a body as OBJ, PLY or glTF binary", d3p::cli::RunBodyExport},
+    {"body retarget", "Retarget a BVH clip to the 45 DOF, as poses.jsonl", d3p::cli::RunBodyRetarget},
+    {"render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB) for cameras and poses", d3p::cli::RunRender},
 };
 
 void PrintUsage(std::ostream& out) {

@@ -57,6 +57,50 @@ PoseVector ReadPoseFile(const std::filesystem::path& path) {
   return NumberArray<kNumPoseDofs>(j["pose"], path.string(), "pose");
 }
 
+std::vector<PoseFrame> ReadPosesJsonl(const std::filesystem::path& path) {
+  const std::string text = ReadTextFile(path);
+  std::vector<PoseFrame> frames;
+  std::istringstream lines(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = path.string() + ":" + std::to_string(number);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception& e) {
+      ThrowInputError(where, "", std::string("malformed JSON: ") + e.what());
+    }
+    PoseFrame f;
+    char id[16];
+    std::snprintf(id, sizeof(id), "%06d", static_cast<int>(frames.size()));
+    f.frame = id;
+    if (j.is_array()) {
+      f.pose = NumberArray<kNumPoseDofs>(j, where, "pose");
+    } else if (j.is_object() && j.contains("pose")) {
+      f.pose = NumberArray<kNumPoseDofs>(j["pose"], where, "pose");
+      if (j.contains("frame")) {
+        if (j["frame"].is_string()) f.frame = j["frame"].get<std::string>();
+        else if (j["frame"].is_number_integer()) f.frame = std::to_string(j["frame"].get<long long>());
+        else ThrowInputError(where, "frame", "must be a string or an integer", j["frame"].dump());
+        if (f.frame.empty() || f.frame.find_first_of("/\\") != std::string::npos) ThrowInputError(where, "frame", "not usable in a file name", f.frame);
+      }
+    } else {
+      ThrowInputError(where, "", "expected [45 numbers] or {\"frame\": ..., \"pose\": [45 numbers]}");
+    }
+    frames.push_back(f);
+  }
+  if (frames.empty()) ThrowInputError(path.string(), "", "no poses");
+  return frames;
+}
+
+std::string SerializePoseFrame(const PoseFrame& f) {
+  nlohmann::json j = {{"frame", f.frame}, {"pose", std::vector<double>(f.pose.data(), f.pose.data() + kNumPoseDofs)}};
+  return j.dump();
+}
+
 std::string DescribeBodyModel(const BodyModel& m, bool search_self_intersections) {
   std::ostringstream s;
   char line[512];

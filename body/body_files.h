@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "body/body_evaluator.h"
 #include "body/body_model.h"
@@ -17,6 +18,16 @@ void ReadShapeFile(const std::filesystem::path& path, BodyParameters* parameters
 void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& parameters);
 // {"pose": [45 numbers]} or a bare array of 45 (radians, metres; docs/body_model.md).
 PoseVector ReadPoseFile(const std::filesystem::path& path);
+
+// poses.jsonl: one frame per non-empty line, either a bare array of 45 or
+// {"frame": id (string or integer), "pose": [45]}; frames without an id are
+// numbered by line ("000000", ...). Errors name the file and line.
+struct PoseFrame {
+  std::string frame;
+  PoseVector pose = PoseVector::Zero();
+};
+std::vector<PoseFrame> ReadPosesJsonl(const std::filesystem::path& path);
+std::string SerializePoseFrame(const PoseFrame& frame);
 
 // Vertex/face counts, topology checks, charts with UV statistics, the DOF
 // table, the α/β tables with 1σ, landmarks and keypoints.

@@ -1,0 +1,118 @@
+// d3p render: labels of the body for every camera and frame.
+
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "apps/cli.h"
+#include "apps/commands.h"
+#include "body/body_files.h"
+#include "body/default_model.h"
+#include "core/camera_formats.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/logging.h"
+#include "iuv_render/label_set.h"
+
+namespace d3p::cli {
+
+int RunRender(int argc, char** argv) {
+  Command command("render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB, face ids) for every camera and pose");
+  std::string cameras_path, poses_path, model_path, shape_path, out, size, labels = "all", pof_region = "charts", iuv_order = "rgb";
+  std::string background;
+  bool preview = false, chart_colors = false;
+  LabelSetOptions options;
+  CLI::App& app = command.app();
+  app.add_option("--cameras", cameras_path, "Calibration (any format d3p reads)")->required();
+  app.add_option("--poses", poses_path, "poses.jsonl: one θ (45 numbers) per line, optionally {\"frame\": id, \"pose\": [...]}")->required();
+  app.add_option("--model", model_path, "Body model (default: the built-in default model)");
+  app.add_option("--shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]}");
+  app.add_option("--out", out, "Output folder: one subfolder per camera")->required();
+  app.add_option("--size", size, "Image size WxH (intrinsics scaled from the calibration's size)");
+  app.add_option("--labels", labels, "Comma-separated: iuv, mask, pof, heatmaps, depth, rgb, faceid, all")->capture_default_str();
+  app.add_option("--sigma", options.heatmap_sigma_px, "Heatmap Gaussian sigma in pixels")->capture_default_str();
+  app.add_option("--pof-region", pof_region, "POF pixels: charts or radius (docs/labels.md)")
+      ->capture_default_str()->check(CLI::IsMember({"charts", "radius"}));
+  app.add_option("--iuv-order", iuv_order, "IUV PNG channels: rgb (R=I, G=U, B=V) or detectron (legacy _IUV.png: B=I, G=U, R=V)")
+      ->capture_default_str()->check(CLI::IsMember({"rgb", "detectron"}));
+  app.add_option("--oversample", options.render.oversample, "Distorted cameras: pinhole pixels per output pixel")->capture_default_str();
+  app.add_flag("--chart-colors", chart_colors, "RGB: colour by chart instead of skin");
+  app.add_option("--background", background, "RGB: composite over this image (background replacement)");
+  app.add_flag("--preview", preview, "Also write <out>/preview_<camera>.png for the first frame");
+  return command.Run(argc, argv, [&] {
+    options.kinds = ParseLabelKinds(labels);
+    options.pof.region = pof_region == "radius" ? PofRegion::kRadius : PofRegion::kCharts;
+    options.iuv_order = iuv_order == "detectron" ? IuvChannelOrder::kDetectron : IuvChannelOrder::kRgb;
+    options.shading.chart_colors = chart_colors;
+    if (preview) options.kinds |= kLabelPof | kLabelHeatmaps | kLabelRgb;
+    std::string why;
+    if (!options.Check(&why)) throw Error("render: " + why);
+    std::vector<Camera> cameras = ReadCameras(cameras_path);
+    if (!size.empty()) {
+      int w = 0, h = 0;
+      if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) {
+        ThrowInputError("--size", size, "expected WxH, 16..8192 each");
+      }
+      for (Camera& c : cameras) {
+        const double sx = static_cast<double>(w) / c.width, sy = static_cast<double>(h) / c.height;
+        c.fx *= sx;
+        c.fy *= sy;
+        c.cx = (c.cx + 0.5) * sx - 0.5;  // pixel centres at integers
+        c.cy = (c.cy + 0.5) * sy - 0.5;
+        c.width = w;
+        c.height = h;
+      }
+    }
+    cv::Mat background_image;
+    if (!background.empty()) {
+      background_image = cv::imread(background, cv::IMREAD_COLOR);
+      if (background_image.empty()) ThrowInputError(background, "", "not an image OpenCV can read");
+    }
+    const BodyModel model = LoadBodyModel(model_path);
+    BodyParameters parameters;
+    if (!shape_path.empty()) ReadShapeFile(shape_path, &parameters);
+    const std::vector<PoseFrame> frames = ReadPosesJsonl(poses_path);
+    const Skeleton& skeleton = Skeleton::Default();
+    auto context = OffscreenContext::Create(64, 64);
+    LabelRenderer renderer(context.get());
+    BodyEvaluator evaluator(model);
+    ProgressReporter progress(command.Progress(), "render", static_cast<int64_t>(frames.size() * cameras.size()));
+    int written = 0, skipped = 0, clamped = 0;
+    for (size_t f = 0; f < frames.size(); ++f) {
+      BodyParameters p = parameters;
+      p.pose = skeleton.Clamp(frames[f].pose);
+      if (p.pose != frames[f].pose) ++clamped;
+      bool evaluated = false;
+      for (const Camera& camera : cameras) {
+        const std::filesystem::path dir = std::filesystem::path(out) / camera.name;
+        const bool want_preview = preview && f == 0;
+        if (LabelSetComplete(dir, frames[f].frame) && !want_preview) {
+          ++skipped;
+          progress.Advance();
+          continue;
+        }
+        if (!evaluated) {
+          evaluator.Evaluate(p);
+          evaluated = true;
+        }
+        LabelSet set = ComputeLabelSet(&renderer, camera, model, evaluator, options);
+        if (!background_image.empty() && !set.rgb.empty()) set.rgb = CompositeOverBackground(set.rgb, set.images.mask, background_image);
+        WriteLabelSet(dir, frames[f].frame, set, camera, p, frames[f].frame, options);
+        ++written;
+        if (want_preview) {
+          std::vector<unsigned char> png;
+          cv::imencode(".png", LabelPreview(set), png);
+          WriteFileAtomic(std::filesystem::path(out) / ("preview_" + camera.name + ".png"),
+                          std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+        }
+        progress.Advance();
+      }
+    }
+    progress.Finish();
+    command.WriteEffectiveConfigBeside(out);
+    if (clamped) D3P_LOG(kWarning) << clamped << " poses had joint angles outside the limits; they were clamped";
+    std::cout << "rendered " << written << " label sets (" << frames.size() << " frames x " << cameras.size() << " cameras), "
+              << skipped << " already complete, into " << out << "\n";
+  });
+}
+
+}  // namespace d3p::cli

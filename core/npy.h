@@ -1,0 +1,20 @@
+#pragma once
+
+// NumPy .npy files (format version 1.0, little-endian, C order), for label
+// arrays that Python reads with numpy.load. An OpenCV matrix of H × W with C
+// channels becomes shape (H, W) or (H, W, C).
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace d3p {
+
+// Depths CV_8U, CV_32S, CV_16F, CV_32F, CV_64F; throws d3p::Error otherwise.
+std::string NpyBytes(const cv::Mat& array);
+// Writes atomically.
+void WriteNpy(const std::filesystem::path& path, const cv::Mat& array);
+// Reads what NpyBytes writes (the same dtypes, C order); for tests and tools.
+cv::Mat ParseNpy(std::string_view bytes, std::string_view source);
+
+}  // namespace d3p

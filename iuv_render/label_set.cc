@@ -1,0 +1,246 @@
+#include "iuv_render/label_set.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/npy.h"
+#include "iuv_render/body_preview.h"  // ChartColor
+
+namespace d3p {
+namespace {
+
+void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", image, png)) throw Error(path.string() + ": PNG encoding failed");
+  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+cv::Mat ToHalf(const cv::Mat& m) {
+  cv::Mat h;
+  m.convertTo(h, CV_16F);
+  return h;
+}
+
+}  // namespace
+
+unsigned ParseLabelKinds(const std::string& list) {
+  static const std::map<std::string, unsigned> names = {{"iuv", kLabelIuv},     {"mask", kLabelMask}, {"pof", kLabelPof},
+                                                        {"heatmaps", kLabelHeatmaps}, {"depth", kLabelDepth}, {"rgb", kLabelRgb},
+                                                        {"faceid", kLabelFaceId}, {"all", kAllLabels}};
+  unsigned kinds = 0;
+  std::stringstream s(list);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    const auto it = names.find(item);
+    if (it == names.end()) ThrowInputError("--labels", item, "unknown label kind (iuv, mask, pof, heatmaps, depth, rgb, faceid, all)");
+    kinds |= it->second;
+  }
+  if (!kinds) ThrowInputError("--labels", list, "no label kind given");
+  return kinds;
+}
+
+bool LabelSetOptions::Check(std::string* why) const {
+  if (!render.Check(why) || !pof.Check(why)) return false;
+  if (!(heatmap_sigma_px > 0 && heatmap_sigma_px < 100)) {
+    if (why) *why = "heatmap sigma must be in (0, 100) pixels";
+    return false;
+  }
+  return true;
+}
+
+cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                        const Camera& camera, const ShadingOptions& options) {
+  // Vertex normals (area-weighted) in camera coordinates.
+  const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
+  std::vector<Eigen::Vector3d> normals(vertices.size(), Eigen::Vector3d::Zero());
+  for (const auto& t : model.triangles) {
+    const Eigen::Vector3d n = (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
+    for (int v : t) normals[v] += n;
+  }
+  const Eigen::Vector3d light = options.light_cam.normalized();
+  cv::Mat out(images.face.size(), CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      const int f = images.face.at<int>(y, x);
+      if (!f) continue;
+      const cv::Vec3f b = images.barycentric.at<cv::Vec3f>(y, x);
+      const auto& t = model.triangles[f - 1];
+      const Eigen::Vector3d n = (r * (b[0] * normals[t[0]] + b[1] * normals[t[1]] + b[2] * normals[t[2]])).normalized();
+      const float lambert = static_cast<float>(std::abs(n.dot(-light)));
+      const Eigen::Vector3f c = (options.chart_colors ? ChartColor(model.triangle_charts[f - 1]) : options.color) *
+                                (options.ambient + (1 - options.ambient) * lambert);
+      out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * c.z()), cv::saturate_cast<uchar>(255 * c.y()),
+                                          cv::saturate_cast<uchar>(255 * c.x()));
+    }
+  }
+  return out;
+}
+
+cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask, const cv::Mat& background) {
+  cv::Mat out;
+  cv::resize(background, out, rgb.size(), 0, 0, cv::INTER_AREA);
+  if (out.channels() == 1) cv::cvtColor(out, out, cv::COLOR_GRAY2BGR);
+  rgb.copyTo(out, mask);
+  return out;
+}
+
+LabelSet ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model, const BodyEvaluator& evaluator,
+                         const LabelSetOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw Error("label options: " + why);
+  LabelSet set;
+  set.images = renderer->Render(camera, model, evaluator.vertices(), options.render);
+  set.keypoints_world = evaluator.keypoints();
+  set.keypoints = LabelKeypoints(camera, set.images, model, set.keypoints_world, options.visibility);
+  if (options.kinds & kLabelPof) {
+    set.pof_limb = PofLimbIndex(set.images, model, evaluator.vertices(), set.keypoints_world, options.pof);
+    set.pof = PofField(set.pof_limb, camera, evaluator.limb_directions());
+  }
+  if (options.kinds & kLabelHeatmaps) set.heatmaps = KeypointHeatmaps(set.keypoints, camera.width, camera.height, options.heatmap_sigma_px);
+  if (options.kinds & kLabelRgb) set.rgb = ShadeFromLabels(set.images, model, evaluator.vertices(), camera, options.shading);
+  return set;
+}
+
+cv::Mat EncodeIuv(const LabelImages& images, IuvChannelOrder order) {
+  cv::Mat out(images.face.size(), CV_8UC3);
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      const uchar i = images.chart.at<std::uint8_t>(y, x);
+      const cv::Vec2f uv = images.uv.at<cv::Vec2f>(y, x);
+      const uchar u = i ? cv::saturate_cast<uchar>(uv[0] * 255) : 0, v = i ? cv::saturate_cast<uchar>(uv[1] * 255) : 0;
+      // OpenCV stores B, G, R.
+      out.at<cv::Vec3b>(y, x) = order == IuvChannelOrder::kRgb ? cv::Vec3b(v, u, i) : cv::Vec3b(i, u, v);
+    }
+  }
+  return out;
+}
+
+cv::Mat IuvColorView(const LabelImages& images) {
+  cv::Mat out(images.face.size(), CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      const int i = images.chart.at<std::uint8_t>(y, x);
+      if (!i) continue;
+      const cv::Vec2f uv = images.uv.at<cv::Vec2f>(y, x);
+      // Chart colour, striped by U and V so the parameterisation shows.
+      const float stripes = 0.65f + 0.35f * static_cast<float>((static_cast<int>(uv[0] * 10) + static_cast<int>(uv[1] * 10)) % 2);
+      const Eigen::Vector3f c = ChartColor(i) * stripes;
+      out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * c.z()), cv::saturate_cast<uchar>(255 * c.y()),
+                                          cv::saturate_cast<uchar>(255 * c.x()));
+    }
+  }
+  return out;
+}
+
+cv::Mat PofColorView(const cv::Mat& pof_limb, const cv::Mat& pof) {
+  cv::Mat out(pof_limb.size(), CV_8UC3, cv::Scalar(255, 255, 255));
+  if (pof.empty()) return out;
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      const int l = pof_limb.at<std::int8_t>(y, x);
+      if (l < 0) continue;
+      const float* d = pof.ptr<float>(y) + 3 * kNumLimbs * x + 3 * l;
+      // Direction (x, y, z) ∈ [−1, 1]³ → (R, G, B).
+      out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(127.5f * (d[2] + 1)), cv::saturate_cast<uchar>(127.5f * (d[1] + 1)),
+                                          cv::saturate_cast<uchar>(127.5f * (d[0] + 1)));
+    }
+  }
+  return out;
+}
+
+cv::Mat HeatmapOverlay(const cv::Mat& heatmaps, const cv::Mat& image) {
+  cv::Mat out = image.clone();
+  if (heatmaps.empty()) return out;
+  std::vector<cv::Mat> channels;
+  cv::split(heatmaps, channels);
+  cv::Mat peak = cv::Mat::zeros(heatmaps.size(), CV_32F);
+  for (const cv::Mat& c : channels) peak = cv::max(peak, c);
+  cv::Mat peak8, colour;
+  peak.convertTo(peak8, CV_8U, 255);
+  cv::applyColorMap(peak8, colour, cv::COLORMAP_JET);
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      const float a = 0.8f * peak.at<float>(y, x);
+      cv::Vec3b& o = out.at<cv::Vec3b>(y, x);
+      const cv::Vec3b& c = colour.at<cv::Vec3b>(y, x);
+      for (int k = 0; k < 3; ++k) o[k] = cv::saturate_cast<uchar>((1 - a) * o[k] + a * c[k]);
+    }
+  }
+  return out;
+}
+
+nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const BodyParameters& p, const std::string& frame) {
+  nlohmann::json j;
+  j["frame"] = frame;
+  j["camera"] = camera.name;
+  j["image_size"] = {camera.width, camera.height};
+  j["shape"] = {{"alpha", std::vector<double>(p.alpha.data(), p.alpha.data() + kNumBoneScales)},
+                {"beta", std::vector<double>(p.beta.data(), p.beta.data() + kNumShapeOffsets)}};
+  j["pose"] = std::vector<double>(p.pose.data(), p.pose.data() + kNumPoseDofs);
+  const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
+  nlohmann::json kps = nlohmann::json::array();
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    const Eigen::Vector3d& w = set.keypoints_world[k];
+    const Eigen::Vector3d c = r * w + camera.cam_from_world.translation;
+    const Eigen::Vector2d& px = set.keypoints.pixel[k];
+    kps.push_back({{"name", KeypointNames()[k]},
+                   {"pixel", px.allFinite() ? nlohmann::json({px.x(), px.y()}) : nlohmann::json()},
+                   {"world", {w.x(), w.y(), w.z()}},
+                   {"camera", {c.x(), c.y(), c.z()}},
+                   {"in_image", set.keypoints.in_image[k]},
+                   {"visible", set.keypoints.visible[k]}});
+  }
+  j["keypoints"] = kps;
+  const cv::Rect box = cv::boundingRect(set.images.mask);
+  j["bbox_xywh"] = box.area() > 0 ? nlohmann::json({box.x, box.y, box.width, box.height}) : nlohmann::json();
+  j["foreground_pixels"] = cv::countNonZero(set.images.mask);
+  return j;
+}
+
+void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set, const Camera& camera,
+                   const BodyParameters& parameters, const std::string& frame, const LabelSetOptions& options) {
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path base = dir / stem;
+  nlohmann::json record = LabelRecord(set, camera, parameters, frame);
+  nlohmann::json files = nlohmann::json::object();
+  auto file = [&](const char* kind, const char* suffix) {
+    const std::string name = stem + suffix;
+    files[kind] = name;
+    return dir / name;
+  };
+  if (options.kinds & kLabelIuv) WritePng(file("iuv", "_iuv.png"), EncodeIuv(set.images, options.iuv_order));
+  if (options.kinds & kLabelMask) WritePng(file("mask", "_mask.png"), set.images.mask);
+  if (options.kinds & kLabelPof) WriteNpy(file("pof", "_pof.npy"), ToHalf(set.pof));
+  if (options.kinds & kLabelHeatmaps) WriteNpy(file("heatmaps", "_heatmaps.npy"), ToHalf(set.heatmaps));
+  if (options.kinds & kLabelDepth) WriteNpy(file("depth", "_depth.npy"), set.images.depth);
+  if (options.kinds & kLabelRgb) WritePng(file("rgb", "_rgb.png"), set.rgb);
+  if (options.kinds & kLabelFaceId) {
+    WriteNpy(file("faceid", "_faceid.npy"), set.images.face);
+    WriteNpy(file("barycentric", "_bary.npy"), ToHalf(set.images.barycentric));
+  }
+  record["files"] = files;
+  record["iuv_channel_order"] = options.iuv_order == IuvChannelOrder::kRgb ? "rgb: R=I, G=U*255, B=V*255" : "detectron: B=I, G=U, R=V";
+  WriteFileAtomic(base.string() + "_labels.json", record.dump(1) + "\n");
+  (void)base;
+}
+
+bool LabelSetComplete(const std::filesystem::path& dir, const std::string& stem) {
+  return std::filesystem::exists(dir / (stem + "_labels.json"));
+}
+
+cv::Mat LabelPreview(const LabelSet& set) {
+  ShadingOptions shading;
+  const cv::Mat shaded = set.rgb.empty() ? IuvColorView(set.images) : set.rgb;
+  cv::Mat mask;
+  cv::cvtColor(255 - set.images.mask, mask, cv::COLOR_GRAY2BGR);
+  cv::Mat sheet;
+  cv::hconcat(std::vector<cv::Mat>{shaded, IuvColorView(set.images), mask, PofColorView(set.pof_limb, set.pof),
+                                   HeatmapOverlay(set.heatmaps, shaded)},
+              sheet);
+  return sheet;
+}
+
+}  // namespace d3p

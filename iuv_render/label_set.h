@@ -1,0 +1,94 @@
+#pragma once
+
+// One camera's complete label set for one frame (docs/labels.md): the
+// rendered labels, POF, heatmaps, keypoints with visibility, and a shaded
+// synthetic image; the image encodings (IUV PNG, POF/heatmap colour views),
+// the writer and the preview contact sheet.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "body/body_evaluator.h"
+#include "iuv_render/label_fields.h"
+#include "iuv_render/label_renderer.h"
+
+namespace d3p {
+
+enum LabelKind : unsigned {
+  kLabelIuv = 1u << 0,       // <stem>_iuv.png
+  kLabelMask = 1u << 1,      // <stem>_mask.png
+  kLabelPof = 1u << 2,       // <stem>_pof.npy, float16 H×W×51
+  kLabelHeatmaps = 1u << 3,  // <stem>_heatmaps.npy, float16 H×W×18
+  kLabelDepth = 1u << 4,     // <stem>_depth.npy, float32 H×W (metres, 0 = background)
+  kLabelRgb = 1u << 5,       // <stem>_rgb.png, shaded synthetic image
+  kLabelFaceId = 1u << 6,    // <stem>_faceid.npy, int32 H×W (triangle + 1) and <stem>_bary.npy, float16 H×W×3
+  kAllLabels = (1u << 7) - 1,
+};
+// "iuv,mask,pof,heatmaps,depth,rgb,faceid" ↔ bits; throws d3p::Error naming an unknown kind.
+unsigned ParseLabelKinds(const std::string& list);
+
+// IUV PNG channel order. kRgb: red = I, green = U·255, blue = V·255 (d3p's
+// default). kDetectron: the legacy Detectron `_IUV.png` layout written by
+// cv2.imwrite of an (I, U, V) array, i.e. blue = I, green = U, red = V.
+enum class IuvChannelOrder { kRgb, kDetectron };
+
+struct ShadingOptions {
+  bool chart_colors = false;                 // per-chart colours instead of one skin colour
+  Eigen::Vector3f color{0.80f, 0.68f, 0.60f};  // RGB
+  Eigen::Vector3d light_cam{0, 0, -1};       // direction the light comes from (camera frame; toward the camera)
+  float ambient = 0.3f;
+};
+
+struct LabelSetOptions {
+  unsigned kinds = kAllLabels;
+  LabelRenderOptions render;
+  PofOptions pof;
+  VisibilityOptions visibility;
+  double heatmap_sigma_px = 3.0;
+  IuvChannelOrder iuv_order = IuvChannelOrder::kRgb;
+  ShadingOptions shading;
+
+  bool Check(std::string* why) const;
+};
+
+struct LabelSet {
+  LabelImages images;
+  cv::Mat pof_limb;   // CV_8S limb index per pixel, −1 none
+  cv::Mat pof;        // CV_32FC(51), empty unless POF was asked for
+  cv::Mat heatmaps;   // CV_32FC(18), empty unless heatmaps were asked for
+  cv::Mat rgb;        // CV_8UC3 BGR, empty unless rgb was asked for
+  KeypointLabels keypoints;
+  std::array<Eigen::Vector3d, kNumKeypoints> keypoints_world;
+};
+
+// Labels for `evaluator`'s last full Evaluate() of `model`, seen by `camera`.
+LabelSet ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model, const BodyEvaluator& evaluator,
+                         const LabelSetOptions& options);
+
+// Flat-or-smooth Lambert shading computed from the labels (exact under any lens).
+cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                        const Camera& camera, const ShadingOptions& options);
+// The shaded body over `background` (resized to fit) by the mask: background replacement.
+cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask, const cv::Mat& background);
+
+cv::Mat EncodeIuv(const LabelImages& images, IuvChannelOrder order);  // CV_8UC3, as written to PNG
+// Colour views for people: chart colours shaded by U; POF direction as RGB.
+cv::Mat IuvColorView(const LabelImages& images);
+cv::Mat PofColorView(const cv::Mat& pof_limb, const cv::Mat& pof);
+cv::Mat HeatmapOverlay(const cv::Mat& heatmaps, const cv::Mat& image);
+
+// The per-frame record (camera, shape, pose, keypoints 2D/3D, visibility, box).
+nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const BodyParameters& parameters, const std::string& frame);
+
+// Writes the asked-for files as <dir>/<stem>_<kind>.<ext>, each atomically,
+// and <stem>_labels.json last (so its presence means the frame is complete).
+void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set, const Camera& camera,
+                   const BodyParameters& parameters, const std::string& frame, const LabelSetOptions& options);
+bool LabelSetComplete(const std::filesystem::path& dir, const std::string& stem);
+
+// shaded | IUV | mask | POF | heatmaps over the shaded image, side by side.
+cv::Mat LabelPreview(const LabelSet& set);
+
+}  // namespace d3p
