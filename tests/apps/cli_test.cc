@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
@@ -222,6 +223,56 @@ TEST(Cli, BodyBuildDefaultInfoExport) {
   const auto short_pose = RunD3p("body export --model model.d3pbody --pose short.json -o x.obj", dir.path());
   EXPECT_EQ(short_pose.exit_code, 1);
   EXPECT_TRUE(Contains(short_pose.output, "short.json") && Contains(short_pose.output, "45")) << short_pose.output;
+}
+
+TEST(Cli, RenderWritesEveryLabelAndResumes) {
+  const auto data = test::DataDir();
+  if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj") || !fs::exists(*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh")) {
+    GTEST_SKIP() << "shared MakeHuman / CMU data absent";
+  }
+  test::ScratchDir dir;
+  const std::string cameras = (fs::path(D3P_SOURCE_DIR) / "data/demo/studio_cameras.json").string();
+  const auto poses = RunD3p("body retarget '" + (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() +
+                                "' --step 40 --max-frames 2 -o poses.jsonl", dir.path());
+  ASSERT_EQ(poses.exit_code, 0) << poses.output;
+  const auto r = RunD3p("render --cameras '" + cameras + "' --poses poses.jsonl --out out --size 160x120 --preview", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "rendered 8 label sets")) << r.output;
+  const fs::path cam0 = dir / "out" / "cam0";
+  for (const char* suffix : {"_iuv.png", "_mask.png", "_pof.npy", "_heatmaps.npy", "_depth.npy", "_rgb.png", "_faceid.npy", "_bary.npy",
+                             "_labels.json"}) {
+    EXPECT_TRUE(fs::exists(cam0 / (std::string("000001") + suffix))) << suffix;
+  }
+  EXPECT_TRUE(fs::exists(dir / "out" / "preview_cam0.png"));
+  const auto record = nlohmann::json::parse(ReadTextFile(cam0 / "000001_labels.json"));
+  EXPECT_EQ(record["camera"], "cam0");
+  EXPECT_EQ(record["keypoints"].size(), 18u);
+  EXPECT_EQ(record["pose"].size(), 45u);
+  EXPECT_EQ(record["image_size"][0], 160);
+  // IUV PNG, rgb order: red = chart, on exactly the mask's pixels.
+  const cv::Mat iuv = cv::imread((cam0 / "000001_iuv.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat mask = cv::imread((cam0 / "000001_mask.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(iuv.size(), cv::Size(160, 120));
+  std::vector<cv::Mat> bgr;
+  cv::split(iuv, bgr);
+  double lo, hi;
+  cv::minMaxLoc(bgr[2], &lo, &hi);
+  EXPECT_LE(hi, 24);
+  EXPECT_EQ(cv::countNonZero((bgr[2] > 0) != (mask > 0)), 0);
+  EXPECT_GT(cv::countNonZero(mask), 200);
+  // A rerun skips finished frames; removing one frame's record redoes just it.
+  fs::remove(dir / "out" / "cam2" / "000041_labels.json");
+  const auto again = RunD3p("render --cameras '" + cameras + "' --poses poses.jsonl --out out --size 160x120", dir.path());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_TRUE(Contains(again.output, "rendered 1 label sets")) << again.output;
+  EXPECT_TRUE(Contains(again.output, "7 already complete")) << again.output;
+  WriteFileAtomic(dir / "bad.jsonl", "[1, 2]\n");
+  const auto bad = RunD3p("render --cameras '" + cameras + "' --poses bad.jsonl --out out2", dir.path());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_TRUE(Contains(bad.output, "bad.jsonl:1")) << bad.output;
+  const auto kinds = RunD3p("render --cameras '" + cameras + "' --poses poses.jsonl --out out3 --labels iuv,normals", dir.path());
+  EXPECT_EQ(kinds.exit_code, 1);
+  EXPECT_TRUE(Contains(kinds.output, "normals")) << kinds.output;
 }
 
 }  // namespace
