@@ -77,6 +77,7 @@ int RunRender(int argc, char** argv) {
     BodyEvaluator evaluator(model);
     ProgressReporter progress(command.Progress(), "render", static_cast<int64_t>(frames.size() * cameras.size()));
     int written = 0, skipped = 0, clamped = 0;
+    LabelSet set;
     for (size_t f = 0; f < frames.size(); ++f) {
       BodyParameters p = parameters;
       p.pose = skeleton.Clamp(frames[f].pose);
@@ -94,7 +95,7 @@ int RunRender(int argc, char** argv) {
           evaluator.Evaluate(p);
           evaluated = true;
         }
-        LabelSet set = ComputeLabelSet(&renderer, camera, model, evaluator, options);
+        ComputeLabelSet(&renderer, camera, model, evaluator, options, &set);
         if (!background_image.empty() && !set.rgb.empty()) set.rgb = CompositeOverBackground(set.rgb, set.images.mask, background_image);
         WriteLabelSet(dir, frames[f].frame, set, camera, p, frames[f].frame, options);
         ++written;

@@ -1,6 +1,7 @@
 #include "iuv_render/label_fields.h"
 
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
 
@@ -77,11 +78,14 @@ cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const st
   return index;
 }
 
-cv::Mat PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world) {
+void PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world,
+              cv::Mat* out) {
   const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
   std::array<Eigen::Vector3f, kNumLimbs> cam;
   for (int l = 0; l < kNumLimbs; ++l) cam[l] = (r * directions_world[l]).cast<float>();
-  cv::Mat field(limb_index.size(), CV_32FC(3 * kNumLimbs), cv::Scalar::all(0));
+  out->create(limb_index.size(), CV_32FC(3 * kNumLimbs));
+  cv::Mat& field = *out;
+  std::memset(field.data, 0, field.total() * field.elemSize());
   for (int y = 0; y < field.rows; ++y) {
     float* row = field.ptr<float>(y);
     for (int x = 0; x < field.cols; ++x) {
@@ -90,7 +94,6 @@ cv::Mat PofField(const cv::Mat& limb_index, const Camera& camera, const std::arr
       for (int c = 0; c < 3; ++c) row[3 * kNumLimbs * x + 3 * l + c] = cam[l][c];
     }
   }
-  return field;
 }
 
 KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, const BodyModel& model,
@@ -112,9 +115,11 @@ KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, c
   return out;
 }
 
-cv::Mat KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double sigma_px) {
+void KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double sigma_px, cv::Mat* out) {
   D3P_CHECK(sigma_px > 0) << "heatmap sigma " << sigma_px;
-  cv::Mat maps(height, width, CV_32FC(kNumKeypoints), cv::Scalar::all(0));
+  out->create(height, width, CV_32FC(kNumKeypoints));
+  cv::Mat& maps = *out;
+  std::memset(maps.data, 0, maps.total() * maps.elemSize());
   const double cutoff = 4 * sigma_px;
   for (int k = 0; k < kNumKeypoints; ++k) {
     if (!(kp.depth_m[k] > 0) || !kp.pixel[k].allFinite()) continue;
@@ -129,7 +134,6 @@ cv::Mat KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double
       }
     }
   }
-  return maps;
 }
 
 }  // namespace d3p

@@ -38,8 +38,11 @@ struct PofOptions {
 cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
                      const std::array<Eigen::Vector3d, kNumKeypoints>& keypoints_world, const PofOptions& options = {});
 // The 51-channel field (CV_32FC(51)): channels 3l..3l+2 hold limb l's unit
-// direction in camera coordinates on its pixels, zero elsewhere.
-cv::Mat PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world);
+// direction in camera coordinates on its pixels, zero elsewhere. `field` is
+// reused when it already has the size (big buffers: page faults cost more
+// than the work on a virtual machine).
+void PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world,
+              cv::Mat* field);
 
 struct KeypointLabels {
   std::array<Eigen::Vector2d, kNumKeypoints> pixel;  // through the camera model (distortion included)
@@ -61,6 +64,7 @@ KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, c
 
 // 18 Gaussian confidence maps (CV_32FC(18)), exp(−d²/2σ²) around each
 // keypoint's pixel, for keypoints in front of the camera (CPM-style).
-cv::Mat KeypointHeatmaps(const KeypointLabels& keypoints, int width, int height, double sigma_px);
+// `maps` is reused when it already has the size.
+void KeypointHeatmaps(const KeypointLabels& keypoints, int width, int height, double sigma_px, cv::Mat* maps);
 
 }  // namespace d3p

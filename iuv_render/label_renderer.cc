@@ -15,16 +15,13 @@ namespace {
 
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position_world;
-layout(location = 1) in vec2 uv_in;
-layout(location = 2) in vec3 barycentric_in;
+layout(location = 1) in vec3 barycentric_in;
 uniform mat4 cam_from_world;
 uniform mat4 projection;
-out vec2 uv;
 out vec3 barycentric;
 out float depth_cam;
 void main() {
   vec4 p = cam_from_world * vec4(position_world, 1.0);
-  uv = uv_in;
   barycentric = barycentric_in;
   depth_cam = p.z;
   gl_Position = projection * p;
@@ -33,16 +30,15 @@ void main() {
 
 // Face ids from gl_PrimitiveID (triangles are drawn in model order).
 constexpr const char* kFragmentShader = R"(#version 330 core
-in vec2 uv;
 in vec3 barycentric;
 in float depth_cam;
 layout(location = 0) out int face;
-layout(location = 1) out vec4 uv_depth;
-layout(location = 2) out vec4 weights;
+layout(location = 1) out float depth;
+layout(location = 2) out vec2 weights;
 void main() {
   face = gl_PrimitiveID + 1;
-  uv_depth = vec4(uv, depth_cam, 1.0);  // u, v (unused: recomputed from the weights), depth
-  weights = vec4(barycentric, 1.0);
+  depth = depth_cam;
+  weights = barycentric.xy;  // the third is 1 − the others
 }
 )";
 
@@ -74,7 +70,7 @@ bool LabelRenderOptions::Check(std::string* why) const {
   return true;
 }
 
-// The framebuffer: face (R32I), uv + depth (RGBA32F), barycentric (RGBA32F), depth buffer.
+// The framebuffer: face (R32I), camera depth (R32F), two barycentric weights (RG32F), depth buffer.
 struct LabelRenderer::Targets {
   GLuint fbo = 0;
   GLuint color[3] = {0, 0, 0};
@@ -89,7 +85,7 @@ struct LabelRenderer::Targets {
     glGenFramebuffers(1, &fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glGenRenderbuffers(3, color);
-    const GLenum formats[3] = {GL_R32I, GL_RGBA32F, GL_RGBA32F};
+    const GLenum formats[3] = {GL_R32I, GL_R32F, GL_RG32F};
     for (int i = 0; i < 3; ++i) {
       glBindRenderbuffer(GL_RENDERBUFFER, color[i]);
       glRenderbufferStorage(GL_RENDERBUFFER, formats[i], w, h);
@@ -140,11 +136,10 @@ LabelRenderer::LabelRenderer(OffscreenContext* context) : context_(context), tar
   glGenBuffers(1, &vbo_);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  constexpr GLsizei kStride = 8 * sizeof(float);
+  constexpr GLsizei kStride = 6 * sizeof(float);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, kStride, nullptr);
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, kStride, reinterpret_cast<void*>(3 * sizeof(float)));
-  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, kStride, reinterpret_cast<void*>(5 * sizeof(float)));
-  for (GLuint i = 0; i < 3; ++i) glEnableVertexAttribArray(i);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, kStride, reinterpret_cast<void*>(3 * sizeof(float)));
+  for (GLuint i = 0; i < 2; ++i) glEnableVertexAttribArray(i);
 }
 
 LabelRenderer::~LabelRenderer() {
@@ -161,13 +156,18 @@ LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& 
   context_->MakeCurrent(context_->width(), context_->height());
   targets_->Resize(camera.width, camera.height);
   interleaved_.clear();
-  interleaved_.reserve(model.triangles.size() * 24);
+  interleaved_.resize(model.triangles.size() * 18);
   static constexpr float kCorner[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  float* out_corner = interleaved_.data();
   for (size_t t = 0; t < model.triangles.size(); ++t) {
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3f p = vertices[model.triangles[t][k]].cast<float>();
-      const Eigen::Vector2f& uv = model.corner_uvs[t][k];
-      interleaved_.insert(interleaved_.end(), {p.x(), p.y(), p.z(), uv.x(), uv.y(), kCorner[k][0], kCorner[k][1], kCorner[k][2]});
+    for (int k = 0; k < 3; ++k, out_corner += 6) {
+      const Eigen::Vector3d& p = vertices[model.triangles[t][k]];
+      out_corner[0] = static_cast<float>(p.x());
+      out_corner[1] = static_cast<float>(p.y());
+      out_corner[2] = static_cast<float>(p.z());
+      out_corner[3] = kCorner[k][0];
+      out_corner[4] = kCorner[k][1];
+      out_corner[5] = kCorner[k][2];
     }
   }
   glBindFramebuffer(GL_FRAMEBUFFER, targets_->fbo);
@@ -199,47 +199,55 @@ LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& 
   glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(model.triangles.size() * 3));
   // Read back; OpenGL's first row is the bottom one.
   const int w = camera.width, h = camera.height;
-  cv::Mat face(h, w, CV_32S), uv_depth(h, w, CV_32FC4), weights(h, w, CV_32FC4);
+  face_.create(h, w, CV_32S);
+  depth_.create(h, w, CV_32F);
+  weights_.create(h, w, CV_32FC2);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_INT, face.data);
+  glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_INT, face_.data);
   glReadBuffer(GL_COLOR_ATTACHMENT1);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, uv_depth.data);
+  glReadPixels(0, 0, w, h, GL_RED, GL_FLOAT, depth_.data);
   glReadBuffer(GL_COLOR_ATTACHMENT2);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, weights.data);
+  glReadPixels(0, 0, w, h, GL_RG, GL_FLOAT, weights_.data);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   const GLenum error = glGetError();
   if (error != GL_NO_ERROR) throw Error("label renderer: OpenGL error " + std::to_string(error));
   LabelImages out;
-  cv::flip(face, out.face, 0);
-  cv::Mat uvd, bary;
-  cv::flip(uv_depth, uvd, 0);
-  cv::flip(weights, bary, 0);
+  out.face.create(h, w, CV_32S);
   out.uv.create(h, w, CV_32FC2);
   out.depth.create(h, w, CV_32F);
   out.barycentric.create(h, w, CV_32FC3);
   out.chart.create(h, w, CV_8U);
   out.mask.create(h, w, CV_8U);
   for (int y = 0; y < h; ++y) {
+    const int gl_row = h - 1 - y;
+    const int* face_in = face_.ptr<int>(gl_row);
+    const float* depth_in = depth_.ptr<float>(gl_row);
+    const cv::Vec2f* weights_in = weights_.ptr<cv::Vec2f>(gl_row);
+    int* face_out = out.face.ptr<int>(y);
+    cv::Vec2f* uv_out = out.uv.ptr<cv::Vec2f>(y);
+    float* depth_out = out.depth.ptr<float>(y);
+    cv::Vec3f* bary_out = out.barycentric.ptr<cv::Vec3f>(y);
+    std::uint8_t* chart_out = out.chart.ptr<std::uint8_t>(y);
+    std::uint8_t* mask_out = out.mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < w; ++x) {
-      const int f = out.face.at<int>(y, x);
-      const cv::Vec4f& a = uvd.at<cv::Vec4f>(y, x);
-      const cv::Vec4f& b = bary.at<cv::Vec4f>(y, x);
-      if (f) {
-        // Interpolated weights sum to 1 only within float precision (4e-4 seen on llvmpipe).
-        const float sum = b[0] + b[1] + b[2];
-        const cv::Vec3f w(b[0] / sum, b[1] / sum, b[2] / sum);
-        const auto& c = model.corner_uvs[f - 1];
-        const Eigen::Vector2f uv = w[0] * c[0] + w[1] * c[1] + w[2] * c[2];
-        out.uv.at<cv::Vec2f>(y, x) = cv::Vec2f(uv.x(), uv.y());
-        out.barycentric.at<cv::Vec3f>(y, x) = w;
-      } else {
-        out.uv.at<cv::Vec2f>(y, x) = cv::Vec2f(0, 0);
-        out.barycentric.at<cv::Vec3f>(y, x) = cv::Vec3f(0, 0, 0);
+      const int f = face_in[x];
+      face_out[x] = f;
+      if (!f) {
+        uv_out[x] = cv::Vec2f(0, 0);
+        depth_out[x] = 0;
+        bary_out[x] = cv::Vec3f(0, 0, 0);
+        chart_out[x] = mask_out[x] = 0;
+        continue;
       }
-      out.depth.at<float>(y, x) = f ? a[2] : 0.0f;
-      out.chart.at<std::uint8_t>(y, x) = f ? model.triangle_charts[f - 1] : 0;
-      out.mask.at<std::uint8_t>(y, x) = f ? 255 : 0;
+      const float b0 = weights_in[x][0], b1 = weights_in[x][1];
+      const cv::Vec3f b(b0, b1, 1 - b0 - b1);
+      const auto& c = model.corner_uvs[f - 1];
+      uv_out[x] = cv::Vec2f(b[0] * c[0].x() + b[1] * c[1].x() + b[2] * c[2].x(), b[0] * c[0].y() + b[1] * c[1].y() + b[2] * c[2].y());
+      depth_out[x] = depth_in[x];
+      bary_out[x] = b;
+      chart_out[x] = model.triangle_charts[f - 1];
+      mask_out[x] = 255;
     }
   }
   return out;

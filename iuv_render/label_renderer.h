@@ -66,7 +66,8 @@ class LabelRenderer {
   OffscreenContext* context_;
   unsigned program_ = 0, vao_ = 0, vbo_ = 0;
   std::unique_ptr<Targets> targets_;
-  std::vector<float> interleaved_;  // per corner: position (3), uv (2), barycentric (3)
+  std::vector<float> interleaved_;  // per corner: position (3), barycentric (3)
+  cv::Mat face_, depth_, weights_;  // read-back buffers, bottom row first
   std::map<std::string, std::unique_ptr<Remap>> remaps_;  // by camera parameters
 };
 

@@ -87,21 +87,24 @@ cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask, const c
   return out;
 }
 
-LabelSet ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model, const BodyEvaluator& evaluator,
-                         const LabelSetOptions& options) {
+void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model, const BodyEvaluator& evaluator,
+                     const LabelSetOptions& options, LabelSet* out) {
   std::string why;
   if (!options.Check(&why)) throw Error("label options: " + why);
-  LabelSet set;
+  LabelSet& set = *out;
   set.images = renderer->Render(camera, model, evaluator.vertices(), options.render);
   set.keypoints_world = evaluator.keypoints();
   set.keypoints = LabelKeypoints(camera, set.images, model, set.keypoints_world, options.visibility);
   if (options.kinds & kLabelPof) {
     set.pof_limb = PofLimbIndex(set.images, model, evaluator.vertices(), set.keypoints_world, options.pof);
-    set.pof = PofField(set.pof_limb, camera, evaluator.limb_directions());
+    PofField(set.pof_limb, camera, evaluator.limb_directions(), &set.pof);
+  } else {
+    set.pof.release();
   }
-  if (options.kinds & kLabelHeatmaps) set.heatmaps = KeypointHeatmaps(set.keypoints, camera.width, camera.height, options.heatmap_sigma_px);
+  if (options.kinds & kLabelHeatmaps) KeypointHeatmaps(set.keypoints, camera.width, camera.height, options.heatmap_sigma_px, &set.heatmaps);
+  else set.heatmaps.release();
   if (options.kinds & kLabelRgb) set.rgb = ShadeFromLabels(set.images, model, evaluator.vertices(), camera, options.shading);
-  return set;
+  else set.rgb.release();
 }
 
 cv::Mat EncodeIuv(const LabelImages& images, IuvChannelOrder order) {

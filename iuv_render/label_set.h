@@ -63,9 +63,10 @@ struct LabelSet {
   std::array<Eigen::Vector3d, kNumKeypoints> keypoints_world;
 };
 
-// Labels for `evaluator`'s last full Evaluate() of `model`, seen by `camera`.
-LabelSet ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model, const BodyEvaluator& evaluator,
-                         const LabelSetOptions& options);
+// Labels for `evaluator`'s last full Evaluate() of `model`, seen by `camera`,
+// into `set` (its big buffers are reused frame to frame).
+void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model, const BodyEvaluator& evaluator,
+                     const LabelSetOptions& options, LabelSet* set);
 
 // Flat-or-smooth Lambert shading computed from the labels (exact under any lens).
 cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,

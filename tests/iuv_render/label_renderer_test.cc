@@ -15,6 +15,7 @@
 #include "body/default_model.h"
 #include "core/camera.h"
 #include "core/rigid3.h"
+#include "tests/synthetic/cpu_raster.h"
 #include "tests/test_support.h"
 
 namespace d3p {
@@ -78,34 +79,15 @@ TEST_F(LabelRendererTest, MaskMatchesCpuRasterisation) {
   const Camera camera = StudioCamera(512, 20);
   LabelRenderer renderer(context_.get());
   const LabelImages labels = renderer.Render(camera, *model_, vertices_);
-  // CPU: every pixel centre inside a projected triangle (edge functions), the
-  // union over all triangles (the mask needs no z-buffer).
-  cv::Mat cpu = cv::Mat::zeros(camera.height, camera.width, CV_8U);
-  for (const auto& t : model_->triangles) {
-    Eigen::Vector2d p[3];
-    for (int k = 0; k < 3; ++k) p[k] = ProjectWorldPoint(camera, vertices_[t[k]]);
-    const double area = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
-    if (area == 0) continue;
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()})))),
-              x1 = std::min(camera.width - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()})))),
-              y0 = std::max(0, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()})))),
-              y1 = std::min(camera.height - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}))));
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        bool inside = true;
-        for (int k = 0; k < 3 && inside; ++k) {
-          const Eigen::Vector2d& a = p[k];
-          const Eigen::Vector2d& b = p[(k + 1) % 3];
-          const double edge = (b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x());
-          inside = area > 0 ? edge >= 0 : edge <= 0;
-        }
-        if (inside) cpu.at<std::uint8_t>(y, x) = 255;
-      }
-    }
-  }
+  // CPU: every pixel centre inside a projected triangle, with a z-buffer.
+  const test::CpuRaster raster = test::RasterizeOnCpu(camera, vertices_, model_->triangles);
+  const cv::Mat cpu = raster.face > 0;
+  // Where both see the body, mostly the same face (ties at shared edges aside).
+  const double same_face = cv::countNonZero((raster.face == labels.face) & cpu);
   const double inter = cv::countNonZero(cpu & labels.mask), uni = cv::countNonZero(cpu | labels.mask);
   EXPECT_GT(inter / uni, 0.995) << "IoU " << inter / uni;
   RecordProperty("iou", std::to_string(inter / uni));
+  EXPECT_GT(same_face / inter, 0.99);
   EXPECT_GT(uni, 20000);
 }
 
@@ -232,7 +214,8 @@ TEST_F(LabelRendererTest, PofHoldsEachLimbsCameraDirection) {
     PofOptions options;
     options.region = region;
     const cv::Mat index = PofLimbIndex(labels, *model_, vertices_, e.keypoints(), options);
-    const cv::Mat field = PofField(index, camera, e.limb_directions());
+    cv::Mat field;
+    PofField(index, camera, e.limb_directions(), &field);
     const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
     std::array<int, kNumLimbs> count{};
     for (int y = 0; y < field.rows; ++y) {
@@ -272,7 +255,8 @@ TEST_F(LabelRendererTest, HeatmapPeaksSitOnTheProjectedKeypoints) {
   p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.9;
   e.EvaluateKeypoints(p);
   const KeypointLabels kp = LabelKeypoints(camera, labels, *model_, e.keypoints());
-  const cv::Mat maps = KeypointHeatmaps(kp, camera.width, camera.height, 2.5);
+  cv::Mat maps;
+  KeypointHeatmaps(kp, camera.width, camera.height, 2.5, &maps);
   std::vector<cv::Mat> channels;
   cv::split(maps, channels);
   for (int k = 0; k < kNumKeypoints; ++k) {
