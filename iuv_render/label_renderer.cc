@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "iuv_render/gl_program.h"
 #include "iuv_render/shaded_renderer.h"  // GlProjection
 
 namespace d3p {
@@ -42,19 +43,6 @@ void main() {
 }
 )";
 
-GLuint CompileShader(GLenum type, const char* source) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
-    throw Error(std::string("label renderer: shader does not compile: ") + log);
-  }
-  return shader;
-}
 
 }  // namespace
 
@@ -121,17 +109,7 @@ struct LabelRenderer::Remap {
 LabelRenderer::LabelRenderer(OffscreenContext* context) : context_(context), targets_(std::make_unique<Targets>()) {
   D3P_CHECK(context_ != nullptr) << "label renderer needs a context";
   context_->MakeCurrent(context_->width(), context_->height());
-  const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader);
-  const GLuint fs = CompileShader(GL_FRAGMENT_SHADER, kFragmentShader);
-  program_ = glCreateProgram();
-  glAttachShader(program_, vs);
-  glAttachShader(program_, fs);
-  glLinkProgram(program_);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-  if (!ok) throw Error("label renderer: shader program does not link");
+  program_ = LinkShaderProgram(kVertexShader, kFragmentShader, "label renderer");
   glGenVertexArrays(1, &vao_);
   glGenBuffers(1, &vbo_);
   glBindVertexArray(vao_);

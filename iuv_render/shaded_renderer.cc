@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "iuv_render/gl_program.h"
 
 namespace d3p {
 namespace {
@@ -45,19 +46,6 @@ void main() {
 }
 )";
 
-unsigned Compile(GLenum type, const char* source) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
-    throw Error(std::string("shaded renderer: shader does not compile: ") + log);
-  }
-  return shader;
-}
 
 }  // namespace
 
@@ -94,17 +82,7 @@ Eigen::Matrix4f GlProjection(const Camera& camera, double near_m, double far_m) 
 ShadedRenderer::ShadedRenderer(OffscreenContext* context) : context_(context) {
   D3P_CHECK(context_ != nullptr) << "shaded renderer needs a context";
   context_->MakeCurrent(context_->width(), context_->height());
-  const GLuint vs = Compile(GL_VERTEX_SHADER, kVertexShader);
-  const GLuint fs = Compile(GL_FRAGMENT_SHADER, kFragmentShader);
-  program_ = glCreateProgram();
-  glAttachShader(program_, vs);
-  glAttachShader(program_, fs);
-  glLinkProgram(program_);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-  if (!ok) throw Error("shaded renderer: shader program does not link");
+  program_ = LinkShaderProgram(kVertexShader, kFragmentShader, "shaded renderer");
   glGenVertexArrays(1, &vao_);
   glGenBuffers(1, &vbo_);
   glBindVertexArray(vao_);

@@ -56,17 +56,22 @@ Camera StudioCamera(int size, double azimuth_deg, DistortionModel model = Distor
   return c;
 }
 
+// The left hand in front of the chest, the right knee bent.
+BodyParameters TestPose() {
+  BodyParameters p;
+  p.pose[Skeleton::Default().FindDof("left_elbow_flexion")] = 1.4;
+  p.pose[Skeleton::Default().FindDof("left_shoulder_flexion")] = 0.6;
+  p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.9;
+  return p;
+}
+
 class LabelRendererTest : public ::testing::Test {
  protected:
   void SetUp() override {
     model_ = Model();
     if (!model_) GTEST_SKIP() << "shared MakeHuman / ANSUR II data absent";
     BodyEvaluator e(*model_);
-    BodyParameters p;
-    p.pose[Skeleton::Default().FindDof("left_elbow_flexion")] = 1.4;  // the left hand in front of the chest
-    p.pose[Skeleton::Default().FindDof("left_shoulder_flexion")] = 0.6;
-    p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.9;
-    e.Evaluate(p);
+    e.Evaluate(TestPose());
     vertices_ = e.vertices();
     context_ = OffscreenContext::Create(64, 64);
   }
@@ -205,10 +210,7 @@ TEST_F(LabelRendererTest, PofHoldsEachLimbsCameraDirection) {
   LabelRenderer renderer(context_.get());
   const LabelImages labels = renderer.Render(camera, *model_, vertices_);
   BodyEvaluator e(*model_);
-  BodyParameters p;
-  p.pose[Skeleton::Default().FindDof("left_elbow_flexion")] = 1.4;
-  p.pose[Skeleton::Default().FindDof("left_shoulder_flexion")] = 0.6;
-  p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.9;
+  const BodyParameters p = TestPose();
   e.Evaluate(p);
   for (const PofRegion region : {PofRegion::kCharts, PofRegion::kRadius}) {
     PofOptions options;
@@ -249,10 +251,7 @@ TEST_F(LabelRendererTest, HeatmapPeaksSitOnTheProjectedKeypoints) {
   LabelRenderer renderer(context_.get());
   const LabelImages labels = renderer.Render(camera, *model_, vertices_);
   BodyEvaluator e(*model_);
-  BodyParameters p;
-  p.pose[Skeleton::Default().FindDof("left_elbow_flexion")] = 1.4;
-  p.pose[Skeleton::Default().FindDof("left_shoulder_flexion")] = 0.6;
-  p.pose[Skeleton::Default().FindDof("right_knee_flexion")] = 0.9;
+  const BodyParameters p = TestPose();
   e.EvaluateKeypoints(p);
   const KeypointLabels kp = LabelKeypoints(camera, labels, *model_, e.keypoints());
   cv::Mat maps;
@@ -304,10 +303,7 @@ TEST_F(LabelRendererTest, AWristBehindTheBodyIsOccluded) {
 
 TEST_F(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
   const Skeleton& s = Skeleton::Default();
-  BodyParameters p;
-  p.pose[s.FindDof("left_elbow_flexion")] = 1.4;
-  p.pose[s.FindDof("left_shoulder_flexion")] = 0.6;
-  p.pose[s.FindDof("right_knee_flexion")] = 0.9;
+  BodyParameters p = TestPose();
   p.pose[s.FindDof("spine_upper_twist_left")] = 0.3;
   p.pose[3] = 0.1;
   p.pose[5] = 0.4;
