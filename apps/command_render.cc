@@ -110,7 +110,9 @@ int RunRender(int argc, char** argv) {
     }
     progress.Finish();
     command.WriteEffectiveConfigBeside(out);
-    if (clamped) D3P_LOG(kWarning) << clamped << " poses had joint angles outside the limits; they were clamped";
+    if (clamped) {
+      D3P_LOG(kWarning) << clamped << " poses had joint angles outside the limits; they were clamped";
+    }
     std::cout << "rendered " << written << " label sets (" << frames.size() << " frames x " << cameras.size() << " cameras), "
               << skipped << " already complete, into " << out << "\n";
   });

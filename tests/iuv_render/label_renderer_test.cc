@@ -316,8 +316,8 @@ TEST_F(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
   // The mirrored camera: world mirrored in y = 0, image flipped left-right.
   Camera mirrored = camera;
   const Eigen::Matrix3d flip_x = Eigen::Vector3d(-1, 1, 1).asDiagonal(), mirror_y = Eigen::Vector3d(1, -1, 1).asDiagonal();
-  mirrored.cam_from_world = Rigid3d(Eigen::Quaterniond(flip_x * camera.cam_from_world.RotationMatrix() * mirror_y),
-                                    flip_x * camera.cam_from_world.translation);
+  mirrored.cam_from_world =
+      Rigid3d::FromMatrix(flip_x * camera.cam_from_world.RotationMatrix() * mirror_y, flip_x * camera.cam_from_world.translation);
   mirrored.cx = camera.width - 1 - camera.cx;
   LabelRenderer renderer(context_.get());
   const LabelImages a = renderer.Render(camera, *model_, e.vertices());
