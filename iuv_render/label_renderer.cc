@@ -15,34 +15,49 @@ namespace d3p {
 namespace {
 
 constexpr const char* kVertexShader = R"(#version 330 core
-layout(location = 0) in vec3 position_world;
-layout(location = 1) in vec3 barycentric_in;
+layout(location = 0) in vec4 position_world;
 uniform mat4 cam_from_world;
 uniform mat4 projection;
-out vec3 barycentric;
-out float depth_cam;
 void main() {
-  vec4 p = cam_from_world * vec4(position_world, 1.0);
-  barycentric = barycentric_in;
-  depth_cam = p.z;
-  gl_Position = projection * p;
+  gl_Position = projection * (cam_from_world * vec4(position_world.xyz, 1.0));
 }
 )";
 
-// Face ids from gl_PrimitiveID (triangles are drawn in model order).
+// Indexed drawing shades each vertex once; the fragment finds its face from
+// gl_PrimitiveID (triangles are drawn in model order), fetches the corners
+// and intersects its own pixel's ray with the face (Möller–Trumbore in camera
+// coordinates): exact, perspective-correct weights and depth, and nothing is
+// interpolated across vertices.
 constexpr const char* kFragmentShader = R"(#version 330 core
-in vec3 barycentric;
-in float depth_cam;
+uniform samplerBuffer positions;  // world xyz(w) per vertex
+uniform isamplerBuffer corners;   // three vertex indices per face
+uniform mat4 cam_from_world;
+uniform vec4 intrinsics;          // fx, fy, cx, cy
+uniform float image_height;
 layout(location = 0) out int face;
 layout(location = 1) out float depth;
 layout(location = 2) out vec2 weights;
+vec3 Corner(int k) {
+  int v = texelFetch(corners, 3 * gl_PrimitiveID + k).r;
+  return (cam_from_world * vec4(texelFetch(positions, v).xyz, 1.0)).xyz;
+}
 void main() {
+  vec3 p0 = Corner(0), p1 = Corner(1), p2 = Corner(2);
+  // d3p pixel centres are integers with y down; window coordinates are +0.5 with y up.
+  vec2 pixel = vec2(gl_FragCoord.x - 0.5, image_height - gl_FragCoord.y - 0.5);
+  vec3 d = vec3((pixel.x - intrinsics.z) / intrinsics.x, (pixel.y - intrinsics.w) / intrinsics.y, 1.0);
+  vec3 e1 = p1 - p0, e2 = p2 - p0;
+  vec3 h = cross(d, e2);
+  float inv = 1.0 / dot(e1, h);
+  vec3 s = -p0;
+  float u = dot(s, h) * inv;
+  vec3 q = cross(s, e1);
+  float v = dot(d, q) * inv;
   face = gl_PrimitiveID + 1;
-  depth = depth_cam;
-  weights = barycentric.xy;  // the third is 1 − the others
+  depth = dot(e2, q) * inv;  // the ray's z is 1, so its parameter is camera z
+  weights = vec2(1.0 - u - v, u);  // the third weight is v
 }
 )";
-
 
 }  // namespace
 
@@ -112,16 +127,24 @@ LabelRenderer::LabelRenderer(OffscreenContext* context) : context_(context), tar
   program_ = LinkShaderProgram(kVertexShader, kFragmentShader, "label renderer");
   glGenVertexArrays(1, &vao_);
   glGenBuffers(1, &vbo_);
+  glGenBuffers(1, &ibo_);
+  glGenTextures(2, textures_);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  constexpr GLsizei kStride = 6 * sizeof(float);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, kStride, nullptr);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, kStride, reinterpret_cast<void*>(3 * sizeof(float)));
-  for (GLuint i = 0; i < 2; ++i) glEnableVertexAttribArray(i);
+  glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(0);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_);
+  // The same buffers, read by the fragment shader as buffer textures.
+  glBindTexture(GL_TEXTURE_BUFFER, textures_[0]);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, vbo_);
+  glBindTexture(GL_TEXTURE_BUFFER, textures_[1]);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_R32I, ibo_);
 }
 
 LabelRenderer::~LabelRenderer() {
   targets_->Release();
+  glDeleteTextures(2, textures_);
+  if (ibo_) glDeleteBuffers(1, &ibo_);
   if (vbo_) glDeleteBuffers(1, &vbo_);
   if (vao_) glDeleteVertexArrays(1, &vao_);
   if (program_) glDeleteProgram(program_);
@@ -133,20 +156,12 @@ LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& 
       << vertices.size() << " vertices for a model of " << model.num_vertices();
   context_->MakeCurrent(context_->width(), context_->height());
   targets_->Resize(camera.width, camera.height);
-  interleaved_.clear();
-  interleaved_.resize(model.triangles.size() * 18);
-  static constexpr float kCorner[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  float* out_corner = interleaved_.data();
-  for (size_t t = 0; t < model.triangles.size(); ++t) {
-    for (int k = 0; k < 3; ++k, out_corner += 6) {
-      const Eigen::Vector3d& p = vertices[model.triangles[t][k]];
-      out_corner[0] = static_cast<float>(p.x());
-      out_corner[1] = static_cast<float>(p.y());
-      out_corner[2] = static_cast<float>(p.z());
-      out_corner[3] = kCorner[k][0];
-      out_corner[4] = kCorner[k][1];
-      out_corner[5] = kCorner[k][2];
-    }
+  positions_.resize(4 * vertices.size());
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    positions_[4 * i] = static_cast<float>(vertices[i].x());
+    positions_[4 * i + 1] = static_cast<float>(vertices[i].y());
+    positions_[4 * i + 2] = static_cast<float>(vertices[i].z());
+    positions_[4 * i + 3] = 1.0f;
   }
   glBindFramebuffer(GL_FRAMEBUFFER, targets_->fbo);
   const GLenum buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
@@ -154,7 +169,16 @@ LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& 
   glViewport(0, 0, camera.width, camera.height);
   glDisable(GL_BLEND);
   glDisable(GL_DITHER);
-  glDisable(GL_CULL_FACE);
+  // A closed, consistently oriented mesh seen from outside shows only front
+  // faces; culling the back ones halves llvmpipe's per-triangle setup, its main
+  // cost. (The projection flips both y and the depth sense, so the winding seen by GL is the model's own.)
+  if (options.cull_back_faces) {
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CCW);
+  } else {
+    glDisable(GL_CULL_FACE);
+  }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   const GLint zero_int[4] = {0, 0, 0, 0};
@@ -171,10 +195,30 @@ LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& 
   const Eigen::Matrix4f projection = GlProjection(camera, options.near_m, options.far_m);
   glUniformMatrix4fv(glGetUniformLocation(program_, "cam_from_world"), 1, GL_FALSE, cam_from_world.data());
   glUniformMatrix4fv(glGetUniformLocation(program_, "projection"), 1, GL_FALSE, projection.data());
+  glUniform4f(glGetUniformLocation(program_, "intrinsics"), static_cast<float>(camera.fx), static_cast<float>(camera.fy),
+              static_cast<float>(camera.cx), static_cast<float>(camera.cy));
+  glUniform1f(glGetUniformLocation(program_, "image_height"), static_cast<float>(camera.height));
+  glUniform1i(glGetUniformLocation(program_, "positions"), 0);
+  glUniform1i(glGetUniformLocation(program_, "corners"), 1);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved_.size() * sizeof(float)), interleaved_.data(), GL_STREAM_DRAW);
-  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(model.triangles.size() * 3));
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions_.size() * sizeof(float)), positions_.data(), GL_STREAM_DRAW);
+  if (indexed_triangles_ != &model.triangles || indexed_count_ != model.triangles.size()) {
+    // The model's triangles change rarely: upload them once per model.
+    std::vector<std::uint32_t> indices;
+    indices.reserve(3 * model.triangles.size());
+    for (const auto& t : model.triangles) indices.insert(indices.end(), {std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(std::uint32_t)), indices.data(), GL_STATIC_DRAW);
+    indexed_triangles_ = &model.triangles;
+    indexed_count_ = model.triangles.size();
+  }
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_BUFFER, textures_[0]);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_BUFFER, textures_[1]);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * model.triangles.size()), GL_UNSIGNED_INT, nullptr);
+  glActiveTexture(GL_TEXTURE0);
   // Read back; OpenGL's first row is the bottom one.
   const int w = camera.width, h = camera.height;
   face_.create(h, w, CV_32S);

@@ -30,6 +30,7 @@ namespace d3p {
 struct LabelRenderOptions {
   double near_m = 0.05, far_m = 50.0;  // depth range (metres)
   int oversample = 2;                  // distorted cameras: pinhole pixels per output pixel, per axis
+  bool cull_back_faces = true;         // for closed meshes with outward (counter-clockwise) faces, as body models are
 
   bool Check(std::string* why) const;
 };
@@ -64,9 +65,12 @@ class LabelRenderer {
   const Remap& RemapFor(const Camera& camera, const LabelRenderOptions& options);
 
   OffscreenContext* context_;
-  unsigned program_ = 0, vao_ = 0, vbo_ = 0;
+  unsigned program_ = 0, vao_ = 0, vbo_ = 0, ibo_ = 0;
+  unsigned textures_[2] = {0, 0};  // buffer textures over vbo_ (positions) and ibo_ (corners)
   std::unique_ptr<Targets> targets_;
-  std::vector<float> interleaved_;  // per corner: position (3), barycentric (3)
+  std::vector<float> positions_;   // xyz1 per vertex
+  const void* indexed_triangles_ = nullptr;  // the triangles now in ibo_
+  size_t indexed_count_ = 0;
   cv::Mat face_, depth_, weights_;  // read-back buffers, bottom row first
   std::map<std::string, std::unique_ptr<Remap>> remaps_;  // by camera parameters
 };
