@@ -1,6 +1,8 @@
 // d3p render: labels of the body for every camera and frame.
 
+#include <cmath>
 #include <iostream>
+#include <random>
 #include <opencv2/imgcodecs.hpp>
 
 #include "apps/cli.h"
@@ -37,6 +39,13 @@ int RunRender(int argc, char** argv) {
   app.add_option("--oversample", options.render.oversample, "Distorted cameras: pinhole pixels per output pixel")->capture_default_str();
   app.add_flag("--chart-colors", chart_colors, "RGB: colour by chart instead of skin");
   app.add_option("--background", background, "RGB: composite over this image (background replacement)");
+  std::string texture;
+  double light_jitter_deg = 0;
+  unsigned seed = 1;
+  app.add_option("--texture", texture, "RGB: texture in the DensePose atlas layout (6 x 4 tiles, e.g. 1200x800)");
+  app.add_option("--light-jitter", light_jitter_deg, "RGB: random light direction per label set, up to this many degrees off the camera axis")
+      ->capture_default_str()->check(CLI::Range(0.0, 89.0));
+  app.add_option("--seed", seed, "Seed of the light jitter (recorded in the effective configuration)")->capture_default_str();
   app.add_flag("--preview", preview, "Also write <out>/preview_<camera>.png for the first frame");
   return command.Run(argc, argv, [&] {
     options.kinds = ParseLabelKinds(labels);
@@ -62,6 +71,12 @@ int RunRender(int argc, char** argv) {
         c.height = h;
       }
     }
+    if (!texture.empty()) {
+      options.shading.atlas = cv::imread(texture, cv::IMREAD_COLOR);
+      if (options.shading.atlas.empty()) ThrowInputError(texture, "", "not an image OpenCV can read");
+      if (!options.Check(&why)) ThrowInputError(texture, "", why);
+    }
+    std::mt19937 rng(seed);
     cv::Mat background_image;
     if (!background.empty()) {
       background_image = cv::imread(background, cv::IMREAD_COLOR);
@@ -94,6 +109,14 @@ int RunRender(int argc, char** argv) {
         if (!evaluated) {
           evaluator.Evaluate(p);
           evaluated = true;
+        }
+        if (light_jitter_deg > 0) {
+          // Uniform over the cap of directions within the angle of the camera axis (toward the camera).
+          std::uniform_real_distribution<double> unit(0, 1);
+          const double cos_max = std::cos(light_jitter_deg * 3.14159265358979 / 180);
+          const double z = cos_max + (1 - cos_max) * unit(rng), phi = 2 * 3.14159265358979 * unit(rng);
+          const double r = std::sqrt(1 - z * z);
+          options.shading.light_cam = Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), -z);
         }
         ComputeLabelSet(&renderer, camera, model, evaluator, options, &set);
         if (!background_image.empty() && !set.rgb.empty()) set.rgb = CompositeOverBackground(set.rgb, set.images.mask, background_image);

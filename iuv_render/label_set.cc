@@ -2,6 +2,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <algorithm>
 #include <sstream>
 
 #include "core/error.h"
@@ -44,11 +45,28 @@ unsigned ParseLabelKinds(const std::string& list) {
 
 bool LabelSetOptions::Check(std::string* why) const {
   if (!render.Check(why) || !pof.Check(why)) return false;
+  if (!shading.atlas.empty() && (shading.atlas.type() != CV_8UC3 || shading.atlas.cols < 6 || shading.atlas.rows < 4)) {
+    if (why) *why = "the texture atlas must be an 8-bit colour image of 6 x 4 tiles";
+    return false;
+  }
+  if (!(shading.ambient >= 0 && shading.ambient <= 1)) {
+    if (why) *why = "ambient must lie in [0, 1]";
+    return false;
+  }
   if (!(heatmap_sigma_px > 0 && heatmap_sigma_px < 100)) {
     if (why) *why = "heatmap sigma must be in (0, 100) pixels";
     return false;
   }
   return true;
+}
+
+Eigen::Vector3f SampleAtlas(const cv::Mat& atlas, int chart, float u, float v) {
+  const int tile_w = atlas.cols / 6, tile_h = atlas.rows / 4;
+  const int row = (chart - 1) / 6, col = (chart - 1) % 6;
+  const int x = col * tile_w + static_cast<int>(std::lround(std::clamp(u, 0.0f, 1.0f) * static_cast<float>(tile_w - 1)));
+  const int y = row * tile_h + static_cast<int>(std::lround((1 - std::clamp(v, 0.0f, 1.0f)) * static_cast<float>(tile_h - 1)));
+  const cv::Vec3b& c = atlas.at<cv::Vec3b>(y, x);
+  return Eigen::Vector3f(c[2], c[1], c[0]) / 255.0f;  // RGB
 }
 
 cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
@@ -70,8 +88,13 @@ cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const
       const auto& t = model.triangles[f - 1];
       const Eigen::Vector3d n = (r * (b[0] * normals[t[0]] + b[1] * normals[t[1]] + b[2] * normals[t[2]])).normalized();
       const float lambert = static_cast<float>(std::abs(n.dot(-light)));
-      const Eigen::Vector3f c = (options.chart_colors ? ChartColor(model.triangle_charts[f - 1]) : options.color) *
-                                (options.ambient + (1 - options.ambient) * lambert);
+      const int chart = model.triangle_charts[f - 1];
+      Eigen::Vector3f albedo = options.chart_colors ? ChartColor(chart) : options.color;
+      if (!options.atlas.empty()) {
+        const cv::Vec2f uv = images.uv.at<cv::Vec2f>(y, x);
+        albedo = SampleAtlas(options.atlas, chart, uv[0], uv[1]);
+      }
+      const Eigen::Vector3f c = albedo * (options.ambient + (1 - options.ambient) * lambert);
       out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * c.z()), cv::saturate_cast<uchar>(255 * c.y()),
                                           cv::saturate_cast<uchar>(255 * c.x()));
     }

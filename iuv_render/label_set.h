@@ -34,8 +34,14 @@ unsigned ParseLabelKinds(const std::string& list);
 // cv2.imwrite of an (I, U, V) array, i.e. blue = I, green = U, red = V.
 enum class IuvChannelOrder { kRgb, kDetectron };
 
+// A texture in the DensePose atlas layout: 1200 × 800 (or any 6 × 4 tiles),
+// chart I in tile row (I − 1) / 6, column (I − 1) % 6; inside a tile, column
+// U·(tile − 1) and row (1 − V)·(tile − 1), as DensePose's texture transfer reads it.
+Eigen::Vector3f SampleAtlas(const cv::Mat& atlas_bgr, int chart, float u, float v);
+
 struct ShadingOptions {
   bool chart_colors = false;                 // per-chart colours instead of one skin colour
+  cv::Mat atlas;                             // BGR texture in the DensePose atlas layout; wins over both colours
   Eigen::Vector3f color{0.80f, 0.68f, 0.60f};  // RGB
   Eigen::Vector3d light_cam{0, 0, -1};       // direction the light comes from (camera frame; toward the camera)
   float ambient = 0.3f;

@@ -5,6 +5,7 @@
 
 #include "iuv_render/label_renderer.h"
 #include "iuv_render/label_fields.h"
+#include "iuv_render/label_set.h"
 
 #include <gtest/gtest.h>
 
@@ -338,6 +339,44 @@ TEST_F(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
   EXPECT_GT(body, 5000);
   EXPECT_GT(static_cast<double>(same_chart) / body, 0.995);
   EXPECT_GT(static_cast<double>(uv_close) / same_chart, 0.99);
+}
+
+}  // namespace
+}  // namespace d3p
+
+namespace d3p {
+namespace {
+
+TEST_F(LabelRendererTest, AtlasTextureFollowsTheDensePoseLayout) {
+  // Each tile: blue = its chart, red = the column inside the tile, green = the row.
+  cv::Mat atlas(800, 1200, CV_8UC3);
+  for (int y = 0; y < atlas.rows; ++y) {
+    for (int x = 0; x < atlas.cols; ++x) atlas.at<cv::Vec3b>(y, x) = cv::Vec3b(1 + (y / 200) * 6 + x / 200, y % 200, x % 200);
+  }
+  BodyEvaluator e(*model_);
+  e.Evaluate(TestPose());
+  LabelRenderer renderer(context_.get());
+  const Camera camera = StudioCamera(200, 120);
+  LabelSetOptions options;
+  options.kinds = kLabelRgb;
+  options.shading.atlas = atlas;
+  options.shading.ambient = 1;  // no shading: the texel itself
+  LabelSet set;
+  ComputeLabelSet(&renderer, camera, *model_, e, options, &set);
+  int body = 0;
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const int chart = set.images.chart.at<std::uint8_t>(y, x);
+      if (!chart) continue;
+      ++body;
+      const cv::Vec3b c = set.rgb.at<cv::Vec3b>(y, x);
+      const cv::Vec2f uv = set.images.uv.at<cv::Vec2f>(y, x);
+      ASSERT_EQ(c[0], chart);
+      ASSERT_EQ(c[2], std::lround(uv[0] * 199));
+      ASSERT_EQ(c[1], std::lround((1 - uv[1]) * 199));
+    }
+  }
+  EXPECT_GT(body, 1000);
 }
 
 }  // namespace
