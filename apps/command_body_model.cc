@@ -17,23 +17,11 @@
 #include "core/error.h"
 #include "core/logging.h"
 
-#ifndef D3P_CONFIGURED_DATA_DIR
-#define D3P_CONFIGURED_DATA_DIR ""
-#endif
-
 namespace d3p::cli {
-namespace {
-
-std::string DefaultDataDir() {
-  if (const char* env = std::getenv("D3P_DATA_DIR"); env && *env) return env;
-  return D3P_CONFIGURED_DATA_DIR;
-}
-
-}  // namespace
 
 int RunBodyBuildDefault(int argc, char** argv) {
   Command command("body build-default", "Build the default body model from the shared data (MakeHuman, ANSUR II)");
-  std::string data = DefaultDataDir(), output;
+  std::string data = ConfiguredDataDir().string(), output;
   command.app().add_option("--data", data, "Shared data folder with makehuman/ and ansur2/ (default: $D3P_DATA_DIR)")->capture_default_str();
   command.app().add_option("-o,--output", output, "Model file to write (.d3pbody)")->required();
   return command.Run(argc, argv, [&] {

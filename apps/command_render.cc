@@ -52,7 +52,9 @@ int RunRender(int argc, char** argv) {
     options.pof.region = pof_region == "radius" ? PofRegion::kRadius : PofRegion::kCharts;
     options.iuv_order = iuv_order == "detectron" ? IuvChannelOrder::kDetectron : IuvChannelOrder::kRgb;
     options.shading.chart_colors = chart_colors;
-    if (preview) options.kinds |= kLabelPof | kLabelHeatmaps | kLabelRgb;
+    // The preview shows POF, heatmaps and RGB: computed for its frame, written only when asked for.
+    LabelSetOptions preview_options = options;
+    preview_options.kinds |= kLabelPof | kLabelHeatmaps | kLabelRgb;
     std::string why;
     if (!options.Check(&why)) throw Error("render: " + why);
     std::vector<Camera> cameras = ReadCameras(cameras_path);
@@ -118,7 +120,7 @@ int RunRender(int argc, char** argv) {
           const double r = std::sqrt(1 - z * z);
           options.shading.light_cam = Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), -z);
         }
-        ComputeLabelSet(&renderer, camera, model, evaluator, options, &set);
+        ComputeLabelSet(&renderer, camera, model, evaluator, want_preview ? preview_options : options, &set);
         if (!background_image.empty() && !set.rgb.empty()) set.rgb = CompositeOverBackground(set.rgb, set.images.mask, background_image);
         WriteLabelSet(dir, frames[f].frame, set, camera, p, frames[f].frame, options);
         ++written;

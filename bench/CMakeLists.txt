@@ -9,6 +9,4 @@ endfunction()
 
 d3p_add_benchmark(bench_projection SOURCES bench_projection.cc DEPS d3p::core opencv_calib3d)
 d3p_add_benchmark(bench_body SOURCES bench_body.cc DEPS d3p::body d3p_synthetic)
-target_compile_definitions(bench_body PRIVATE D3P_BENCH_DATA_DIR="${D3P_DATA_DIR}")
 d3p_add_benchmark(bench_labels SOURCES bench_labels.cc DEPS d3p::iuv_render d3p::body d3p_synthetic)
-target_compile_definitions(bench_labels PRIVATE D3P_BENCH_DATA_DIR="${D3P_DATA_DIR}")

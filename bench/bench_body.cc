@@ -17,10 +17,6 @@
 #include "body/default_model.h"
 #include "tests/synthetic/synthetic_body.h"
 
-#ifndef D3P_BENCH_DATA_DIR
-#define D3P_BENCH_DATA_DIR ""
-#endif
-
 namespace {
 
 constexpr unsigned kSeed = 7;
@@ -34,8 +30,7 @@ struct Body {
 const Body& GetBody() {
   static const Body body = [] {
     Body b;
-    std::filesystem::path data = D3P_BENCH_DATA_DIR;
-    if (const char* env = std::getenv("D3P_DATA_DIR"); env && *env) data = env;
+    const std::filesystem::path data = d3p::ConfiguredDataDir();
     const d3p::Skeleton& skeleton = d3p::Skeleton::Default();
     if (std::filesystem::exists(data / "makehuman") && std::filesystem::exists(data / "ansur2")) {
       d3p::DefaultModelOptions options;

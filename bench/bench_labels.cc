@@ -19,10 +19,6 @@
 #include "tests/synthetic/cpu_raster.h"
 #include "tests/synthetic/synthetic_body.h"
 
-#ifndef D3P_BENCH_DATA_DIR
-#define D3P_BENCH_DATA_DIR ""
-#endif
-
 namespace {
 
 constexpr unsigned kSeed = 7;
@@ -38,8 +34,7 @@ struct Scene {
 Scene& GetScene() {
   static Scene s = [] {
     Scene scene;
-    std::filesystem::path data = D3P_BENCH_DATA_DIR;
-    if (const char* env = std::getenv("D3P_DATA_DIR"); env && *env) data = env;
+    const std::filesystem::path data = d3p::ConfiguredDataDir();
     if (std::filesystem::exists(data / "makehuman") && std::filesystem::exists(data / "ansur2")) {
       d3p::DefaultModelOptions options;
       options.data_dir = data;

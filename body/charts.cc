@@ -472,10 +472,8 @@ std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(const std::vector
   std::vector<bool> done(triangles.size(), false);
   for (int c = 1; c <= kNumCharts; ++c) {
     const int twin = FlippedChart(c);
-    // Right charts (the twin is a left chart with a smaller... any order): flatten left and central charts.
-    const bool right = c != twin && (c == 3 || c == 6 || c == 7 || c == 9 || c == 11 || c == 13 || c == 16 || c == 18 ||
-                                     c == 20 || c == 22 || c == 23);
-    if (right) continue;
+    // Left and central charts are flattened; right ones copy their twin below.
+    if (ChartName(c).find("right") != std::string_view::npos) continue;
     const ChartMesh m = ExtractChart(nv, triangles, charts, c);
     if (m.triangles.empty()) continue;
     const std::vector<Eigen::Vector2d> local = FlattenChart(v, triangles, m, c == twin ? &vertex_mirror : nullptr);

@@ -1,7 +1,5 @@
 #include "body/default_model.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -82,19 +80,9 @@ void Symmetrize(BodyModel* m, const std::vector<int>& mirror) {
       if (old_joints[i][k] >= 0) w[old_joints[i][k]] += 0.5 * old_weights[i][k];
       if (old_joints[mirror[i]][k] >= 0) w[twin[old_joints[mirror[i]][k]]] += 0.5 * old_weights[mirror[i]][k];
     }
-    // Largest four; ties broken by the joint's side-free rank so that twins pick alike.
-    std::vector<std::tuple<double, int, int>> sorted;
-    for (const auto& [j, x] : w) sorted.emplace_back(x, -std::min(j, twin[j]), j);
-    std::sort(sorted.begin(), sorted.end(), std::greater<>());
-    sorted.resize(std::min<size_t>(sorted.size(), kMaxInfluences));
-    double sum = 0;
-    for (const auto& e : sorted) sum += std::get<0>(e);
-    m->mesh.influence_joints[i].fill(-1);
-    m->mesh.influence_weights[i].fill(0);
-    for (size_t k = 0; k < sorted.size(); ++k) {
-      m->mesh.influence_joints[i][k] = std::get<2>(sorted[k]);
-      m->mesh.influence_weights[i][k] = std::get<0>(sorted[k]) / sum;
-    }
+    // Ties broken by the joint's side-free rank so that twins pick alike.
+    KeepLargestInfluences(w, &m->mesh.influence_joints[i], &m->mesh.influence_weights[i],
+                          [&](int j) { return -std::min(j, twin[j]); });
   }
 }
 
@@ -118,20 +106,9 @@ RawBody BuildRawBody(const MakeHumanAssets& assets, const std::vector<Eigen::Vec
         if (m.mesh.influence_joints[c][k] >= 0) w[m.mesh.influence_joints[c][k]] += 0.25 * m.mesh.influence_weights[c][k];
       }
     }
-    std::vector<std::pair<double, int>> sorted;
-    for (const auto& [j, x] : w) sorted.emplace_back(x, j);
-    std::sort(sorted.begin(), sorted.end(), std::greater<>());
-    sorted.resize(std::min<size_t>(sorted.size(), kMaxInfluences));
-    double sum = 0;
-    for (const auto& [x, j] : sorted) sum += x;
     std::array<int, kMaxInfluences> joints;
     std::array<double, kMaxInfluences> weights;
-    joints.fill(-1);
-    weights.fill(0);
-    for (size_t k = 0; k < sorted.size(); ++k) {
-      joints[k] = sorted[k].second;
-      weights[k] = sorted[k].first / sum;
-    }
+    KeepLargestInfluences(w, &joints, &weights);
     m.mesh.rest_vertices.push_back(p);
     m.mesh.influence_joints.push_back(joints);
     m.mesh.influence_weights.push_back(weights);
@@ -290,11 +267,12 @@ void SetShapeSigmas(BodyModel* m, const std::filesystem::path& male, const std::
                                             "lowerthighcircumference", "calfcircumference", "anklecircumference", "headcircumference",
                                             "handlength", "footlength", "shouldercircumference", "buttockcircumference"};
   const auto mean = AnsurPooledMeans({male, female}, columns);
+  // Each file read once per percentile, for every column at once.
+  const auto p16m = AnsurPercentiles(male, columns, 15.87), p84m = AnsurPercentiles(male, columns, 84.13);
+  const auto p16f = AnsurPercentiles(female, columns, 15.87), p84f = AnsurPercentiles(female, columns, 84.13);
   auto cv = [&](const std::string& c) {
-    const auto p16m = AnsurPercentiles(male, {c}, 15.87).at(c), p84m = AnsurPercentiles(male, {c}, 84.13).at(c);
-    const auto p16f = AnsurPercentiles(female, {c}, 15.87).at(c), p84f = AnsurPercentiles(female, {c}, 84.13).at(c);
     // Half the 16–84 range of each sex, averaged: the within-sex spread, relative to the pooled mean.
-    return 0.25 * ((p84m - p16m) + (p84f - p16f)) / mean.at(c);
+    return 0.25 * ((p84m.at(c) - p16m.at(c)) + (p84f.at(c) - p16f.at(c))) / mean.at(c);
   };
   const double overall = cv("stature");
   auto part = [&](double c) { return std::sqrt(std::max(c * c - overall * overall, 0.0004)); };
@@ -426,10 +404,23 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   };
   double lo = 0, hi = 1;
   const double g = (std::sqrt(5.0) - 1) / 2;
+  // Each step keeps one interior point and its value: one new evaluation per step.
+  double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
+  double fa = girth_error(a), fb = girth_error(b);
   for (int it = 0; it < 14; ++it) {
-    const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
-    if (girth_error(a) < girth_error(b)) hi = b;
-    else lo = a;
+    if (fa < fb) {
+      hi = b;
+      b = a;
+      fb = fa;
+      a = hi - g * (hi - lo);
+      fa = girth_error(a);
+    } else {
+      lo = a;
+      a = b;
+      fa = fb;
+      b = lo + g * (hi - lo);
+      fb = girth_error(b);
+    }
   }
   r.weight_target = 0.5 * (lo + hi);
   {
@@ -516,6 +507,11 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   return m;
 }
 
+std::filesystem::path ConfiguredDataDir() {
+  if (const char* env = std::getenv("D3P_DATA_DIR"); env && *env) return env;
+  return D3P_CONFIGURED_DATA_DIR;
+}
+
 std::filesystem::path DefaultBodyModelPath() {
   if (const char* env = std::getenv("D3P_BODY_MODEL"); env && *env) return env;
   std::error_code ec;
@@ -527,8 +523,7 @@ std::filesystem::path DefaultBodyModelPath() {
 BodyModel LoadDefaultBodyModel() {
   const std::filesystem::path path = DefaultBodyModelPath();
   if (std::filesystem::exists(path)) return ReadBodyModel(path);
-  std::filesystem::path data = D3P_CONFIGURED_DATA_DIR;
-  if (const char* env = std::getenv("D3P_DATA_DIR"); env && *env) data = env;
+  const std::filesystem::path data = ConfiguredDataDir();
   if (data.empty() || !std::filesystem::exists(data / "makehuman")) {
     throw Error("no body model: " + path.string() + " does not exist and no shared data folder to build it from; pass --model, "
                 "set D3P_BODY_MODEL, or run 'd3p body build-default -o " + path.string() + "'");

@@ -31,6 +31,10 @@ struct DefaultModelReport {
   std::vector<std::string> log;               // one line per step
 };
 
+// The shared data folder: $D3P_DATA_DIR, else the one the build was configured
+// with (CMake's D3P_DATA_DIR); may not exist.
+std::filesystem::path ConfiguredDataDir();
+
 BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModelReport* report = nullptr);
 
 // Where d3p looks for the default model when none is given: $D3P_BODY_MODEL,

@@ -153,22 +153,9 @@ ImportedBody ImportMakeHumanBody(const MakeHumanAssets& assets, const Skeleton& 
   body.mesh.influence_joints.resize(kBodyVertices);
   body.mesh.influence_weights.resize(kBodyVertices);
   for (int i = 0; i < kBodyVertices; ++i) {
-    std::vector<std::pair<double, int>> sorted;
-    for (const auto& [joint, w] : per_vertex[i]) sorted.emplace_back(w, joint);
-    if (sorted.empty()) ThrowInputError("default_weights.mhw", "vertex " + std::to_string(i), "has no weights");
-    std::sort(sorted.begin(), sorted.end(), std::greater<>());
-    body.pruned_influences += std::max(0, static_cast<int>(sorted.size()) - kMaxInfluences);
-    sorted.resize(std::min<size_t>(sorted.size(), kMaxInfluences));
-    double sum = 0;
-    for (const auto& [w, joint] : sorted) sum += w;
-    auto& joints = body.mesh.influence_joints[i];
-    auto& ws = body.mesh.influence_weights[i];
-    joints.fill(-1);
-    ws.fill(0.0);
-    for (size_t k = 0; k < sorted.size(); ++k) {
-      joints[k] = sorted[k].second;
-      ws[k] = sorted[k].first / sum;
-    }
+    if (per_vertex[i].empty()) ThrowInputError("default_weights.mhw", "vertex " + std::to_string(i), "has no weights");
+    body.pruned_influences +=
+        KeepLargestInfluences(per_vertex[i], &body.mesh.influence_joints[i], &body.mesh.influence_weights[i]);
   }
   return body;
 }

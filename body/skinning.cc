@@ -1,6 +1,8 @@
 #include "body/skinning.h"
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "core/error.h"
 
@@ -31,6 +33,25 @@ Eigen::MatrixXd ShapeBasis::ToDense(int num_vertices) const {
     for (int e = vertex_start[i]; e < vertex_start[i + 1]; ++e) dense.block<3, 1>(3 * i, component[e]) += offset[e];
   }
   return dense;
+}
+
+int KeepLargestInfluences(const std::map<int, double>& weights, std::array<int, kMaxInfluences>* joints,
+                          std::array<double, kMaxInfluences>* values, const std::function<int(int)>& tie_rank) {
+  D3P_CHECK(!weights.empty()) << "no influences to keep";
+  std::vector<std::tuple<double, int, int>> sorted;  // (weight, rank, joint), largest first
+  for (const auto& [joint, w] : weights) sorted.emplace_back(w, tie_rank ? tie_rank(joint) : joint, joint);
+  std::sort(sorted.begin(), sorted.end(), std::greater<>());
+  const int dropped = std::max(0, static_cast<int>(sorted.size()) - kMaxInfluences);
+  sorted.resize(std::min<size_t>(sorted.size(), kMaxInfluences));
+  double sum = 0;
+  for (const auto& e : sorted) sum += std::get<0>(e);
+  joints->fill(-1);
+  values->fill(0.0);
+  for (size_t k = 0; k < sorted.size(); ++k) {
+    (*joints)[k] = std::get<2>(sorted[k]);
+    (*values)[k] = std::get<0>(sorted[k]) / sum;
+  }
+  return dropped;
 }
 
 bool SkinnedMesh::Check(int num_joints, std::string* why) const {

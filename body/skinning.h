@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -40,6 +42,13 @@ struct ShapeBasis {
   static ShapeBasis FromDense(const Eigen::MatrixXd& dense, double drop_below = 0);
   Eigen::MatrixXd ToDense(int num_vertices) const;
 };
+
+// The four largest of `weights` (joint → weight > 0, not empty), renormalised
+// to sum to 1, into one vertex's influence slots (unused: joint −1, weight 0).
+// Ties go to the larger `tie_rank(joint)` (default: the joint index), then the
+// larger joint. Returns how many influences were dropped.
+int KeepLargestInfluences(const std::map<int, double>& weights, std::array<int, kMaxInfluences>* joints,
+                          std::array<double, kMaxInfluences>* values, const std::function<int(int)>& tie_rank = {});
 
 struct SkinnedMesh {
   std::vector<Eigen::Vector3d> rest_vertices;  // body frame, metres, A-pose, α = β = 0

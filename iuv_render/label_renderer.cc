@@ -9,7 +9,7 @@
 
 #include "core/error.h"
 #include "iuv_render/gl_program.h"
-#include "iuv_render/shaded_renderer.h"  // GlProjection
+#include "iuv_render/shaded_renderer.h"  // SetCameraUniforms
 
 namespace d3p {
 namespace {
@@ -189,12 +189,7 @@ LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& 
   glClearBufferfv(GL_COLOR, 2, zero_float);
   glClearBufferfv(GL_DEPTH, 0, &far_depth);
   glUseProgram(program_);
-  Eigen::Matrix4f cam_from_world = Eigen::Matrix4f::Identity();
-  cam_from_world.topLeftCorner<3, 3>() = camera.cam_from_world.RotationMatrix().cast<float>();
-  cam_from_world.topRightCorner<3, 1>() = camera.cam_from_world.translation.cast<float>();
-  const Eigen::Matrix4f projection = GlProjection(camera, options.near_m, options.far_m);
-  glUniformMatrix4fv(glGetUniformLocation(program_, "cam_from_world"), 1, GL_FALSE, cam_from_world.data());
-  glUniformMatrix4fv(glGetUniformLocation(program_, "projection"), 1, GL_FALSE, projection.data());
+  SetCameraUniforms(program_, camera, options.near_m, options.far_m);
   glUniform4f(glGetUniformLocation(program_, "intrinsics"), static_cast<float>(camera.fx), static_cast<float>(camera.fy),
               static_cast<float>(camera.cx), static_cast<float>(camera.cy));
   glUniform1f(glGetUniformLocation(program_, "image_height"), static_cast<float>(camera.height));
@@ -280,7 +275,10 @@ const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera, const 
   std::snprintf(key, sizeof(key), "%d %d %.17g %.17g %.17g %.17g %d", camera.width, camera.height, camera.fx, camera.fy, camera.cx,
                 camera.cy, options.oversample);
   std::string k = key;
-  for (double d : camera.distortion) k += " " + std::to_string(d);
+  for (double d : camera.distortion) {  // full precision: cameras differing in the 7th digit need their own map
+    std::snprintf(key, sizeof(key), " %.17g", d);
+    k += key;
+  }
   k += " " + std::to_string(static_cast<int>(camera.model));
   auto it = remaps_.find(k);
   if (it != remaps_.end()) return *it->second;

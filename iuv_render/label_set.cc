@@ -19,6 +19,11 @@ void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
   WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
+// Written last: its presence means the frame is complete.
+std::filesystem::path LabelRecordPath(const std::filesystem::path& dir, const std::string& stem) {
+  return dir / (stem + "_labels.json");
+}
+
 cv::Mat ToHalf(const cv::Mat& m) {
   cv::Mat h;
   m.convertTo(h, CV_16F);
@@ -229,7 +234,6 @@ nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const Body
 void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set, const Camera& camera,
                    const BodyParameters& parameters, const std::string& frame, const LabelSetOptions& options) {
   std::filesystem::create_directories(dir);
-  const std::filesystem::path base = dir / stem;
   nlohmann::json record = LabelRecord(set, camera, parameters, frame);
   nlohmann::json files = nlohmann::json::object();
   auto file = [&](const char* kind, const char* suffix) {
@@ -249,16 +253,14 @@ void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, co
   }
   record["files"] = files;
   record["iuv_channel_order"] = options.iuv_order == IuvChannelOrder::kRgb ? "rgb: R=I, G=U*255, B=V*255" : "detectron: B=I, G=U, R=V";
-  WriteFileAtomic(base.string() + "_labels.json", record.dump(1) + "\n");
-  (void)base;
+  WriteFileAtomic(LabelRecordPath(dir, stem), record.dump(1) + "\n");
 }
 
 bool LabelSetComplete(const std::filesystem::path& dir, const std::string& stem) {
-  return std::filesystem::exists(dir / (stem + "_labels.json"));
+  return std::filesystem::exists(LabelRecordPath(dir, stem));
 }
 
 cv::Mat LabelPreview(const LabelSet& set) {
-  ShadingOptions shading;
   const cv::Mat shaded = set.rgb.empty() ? IuvColorView(set.images) : set.rgb;
   cv::Mat mask;
   cv::cvtColor(255 - set.images.mask, mask, cv::COLOR_GRAY2BGR);

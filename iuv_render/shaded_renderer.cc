@@ -79,6 +79,15 @@ Eigen::Matrix4f GlProjection(const Camera& camera, double near_m, double far_m) 
   return p.cast<float>();
 }
 
+void SetCameraUniforms(unsigned program, const Camera& camera, double near_m, double far_m) {
+  Eigen::Matrix4f cam_from_world = Eigen::Matrix4f::Identity();
+  cam_from_world.topLeftCorner<3, 3>() = camera.cam_from_world.RotationMatrix().cast<float>();
+  cam_from_world.topRightCorner<3, 1>() = camera.cam_from_world.translation.cast<float>();
+  const Eigen::Matrix4f projection = GlProjection(camera, near_m, far_m);
+  glUniformMatrix4fv(glGetUniformLocation(program, "cam_from_world"), 1, GL_FALSE, cam_from_world.data());
+  glUniformMatrix4fv(glGetUniformLocation(program, "projection"), 1, GL_FALSE, projection.data());
+}
+
 ShadedRenderer::ShadedRenderer(OffscreenContext* context) : context_(context) {
   D3P_CHECK(context_ != nullptr) << "shaded renderer needs a context";
   context_->MakeCurrent(context_->width(), context_->height());
@@ -143,12 +152,7 @@ cv::Mat ShadedRenderer::Render(const Camera& camera, const std::vector<Eigen::Ve
   glClearColor(options.background.x(), options.background.y(), options.background.z(), 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glUseProgram(program_);
-  Eigen::Matrix4f cam_from_world = Eigen::Matrix4f::Identity();
-  cam_from_world.topLeftCorner<3, 3>() = camera.cam_from_world.RotationMatrix().cast<float>();
-  cam_from_world.topRightCorner<3, 1>() = camera.cam_from_world.translation.cast<float>();
-  const Eigen::Matrix4f projection = GlProjection(camera, options.near_m, options.far_m);
-  glUniformMatrix4fv(glGetUniformLocation(program_, "cam_from_world"), 1, GL_FALSE, cam_from_world.data());
-  glUniformMatrix4fv(glGetUniformLocation(program_, "projection"), 1, GL_FALSE, projection.data());
+  SetCameraUniforms(program_, camera, options.near_m, options.far_m);
   glUniform1f(glGetUniformLocation(program_, "ambient"), options.ambient);
   glUniform1i(glGetUniformLocation(program_, "smooth_shading"), options.smooth ? 1 : 0);
   glBindVertexArray(vao_);

@@ -55,4 +55,8 @@ class ShadedRenderer {
 // d3p's pixel convention, for camera-frame points (x right, y down, z forward).
 Eigen::Matrix4f GlProjection(const Camera& camera, double near_m, double far_m);
 
+// Sets the current `program`'s mat4 uniforms `cam_from_world` and
+// `projection` (GlProjection) for the camera.
+void SetCameraUniforms(unsigned program, const Camera& camera, double near_m, double far_m);
+
 }  // namespace d3p
