@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <thread>
 #include <opencv2/imgcodecs.hpp>
 
 #include "apps/cli.h"
@@ -14,6 +15,7 @@
 #include "core/file_io.h"
 #include "core/logging.h"
 #include "iuv_render/label_set.h"
+#include "iuv_render/label_writer.h"
 
 namespace d3p::cli {
 
@@ -47,11 +49,18 @@ int RunRender(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(0.0, 89.0));
   app.add_option("--seed", seed, "Seed of the light jitter (recorded in the effective configuration)")->capture_default_str();
   app.add_flag("--preview", preview, "Also write <out>/preview_<camera>.png for the first frame");
+  std::string backend = "cpu";
+  app.add_option("--backend", backend, "Rasteriser: cpu (fast) or osmesa (OpenGL via llvmpipe); the same labels (docs/labels.md)")
+      ->capture_default_str()->check(CLI::IsMember({"cpu", "osmesa"}));
+  int writers = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  app.add_option("--writers", writers, "Threads encoding and writing files while the next labels render (0: write in line)")
+      ->capture_default_str()->check(CLI::Range(0, 64));
   return command.Run(argc, argv, [&] {
     options.kinds = ParseLabelKinds(labels);
     options.pof.region = pof_region == "radius" ? PofRegion::kRadius : PofRegion::kCharts;
     options.iuv_order = iuv_order == "detectron" ? IuvChannelOrder::kDetectron : IuvChannelOrder::kRgb;
     options.shading.chart_colors = chart_colors;
+    options.render.backend = backend == "osmesa" ? LabelBackend::kOsMesa : LabelBackend::kCpu;
     // The preview shows POF, heatmaps and RGB: computed for its frame, written only when asked for.
     LabelSetOptions preview_options = options;
     preview_options.kinds |= kLabelPof | kLabelHeatmaps | kLabelRgb;
@@ -89,12 +98,13 @@ int RunRender(int argc, char** argv) {
     if (!shape_path.empty()) ReadShapeFile(shape_path, &parameters);
     const std::vector<PoseFrame> frames = ReadPosesJsonl(poses_path);
     const Skeleton& skeleton = Skeleton::Default();
-    auto context = OffscreenContext::Create(64, 64);
+    // The OpenGL context only where OSMesa renders (the preview's shading is computed from the labels).
+    auto context = options.render.backend == LabelBackend::kOsMesa ? OffscreenContext::Create(64, 64) : nullptr;
     LabelRenderer renderer(context.get());
+    AsyncLabelWriter writer(writers);
     BodyEvaluator evaluator(model);
     ProgressReporter progress(command.Progress(), "render", static_cast<int64_t>(frames.size() * cameras.size()));
     int written = 0, skipped = 0, clamped = 0;
-    LabelSet set;
     for (size_t f = 0; f < frames.size(); ++f) {
       BodyParameters p = parameters;
       p.pose = skeleton.Clamp(frames[f].pose);
@@ -112,27 +122,33 @@ int RunRender(int argc, char** argv) {
           evaluator.Evaluate(p);
           evaluated = true;
         }
+        LabelSetOptions frame_options = want_preview ? preview_options : options;
         if (light_jitter_deg > 0) {
           // Uniform over the cap of directions within the angle of the camera axis (toward the camera).
           std::uniform_real_distribution<double> unit(0, 1);
           const double cos_max = std::cos(light_jitter_deg * 3.14159265358979 / 180);
           const double z = cos_max + (1 - cos_max) * unit(rng), phi = 2 * 3.14159265358979 * unit(rng);
           const double r = std::sqrt(1 - z * z);
-          options.shading.light_cam = Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), -z);
+          frame_options.shading.light_cam = Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), -z);
         }
-        ComputeLabelSet(&renderer, camera, model, evaluator, want_preview ? preview_options : options, &set);
-        if (!background_image.empty() && !set.rgb.empty()) set.rgb = CompositeOverBackground(set.rgb, set.images.mask, background_image);
-        WriteLabelSet(dir, frames[f].frame, set, camera, p, frames[f].frame, options);
-        ++written;
+        std::unique_ptr<LabelSet> set = writer.FreeSet();
+        ComputeLabelSet(&renderer, camera, model, evaluator, frame_options, set.get());
+        if (!background_image.empty() && !set->rgb.empty()) set->rgb = CompositeOverBackground(set->rgb, set->images.mask, background_image);
         if (want_preview) {
           std::vector<unsigned char> png;
-          cv::imencode(".png", LabelPreview(set), png);
+          cv::imencode(".png", LabelPreview(*set), png);
           WriteFileAtomic(std::filesystem::path(out) / ("preview_" + camera.name + ".png"),
                           std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
         }
+        // Files of the asked-for kinds only (the preview's extra kinds are not written).
+        LabelSetOptions write_options = options;
+        write_options.shading = frame_options.shading;
+        writer.Write(std::move(set), {dir, frames[f].frame, frames[f].frame, camera, p, write_options});
+        ++written;
         progress.Advance();
       }
     }
+    writer.Finish();
     progress.Finish();
     command.WriteEffectiveConfigBeside(out);
     if (clamped) {

@@ -1,15 +1,20 @@
-// Label sets per second for the default model (or the synthetic capsule body
-// where the shared data is absent), one camera, at 256², 512² and 1024², with
-// readback, beside a CPU rasteriser with a z-buffer (face id and depth only,
-// tests/synthetic/cpu_raster.h) in the same run:
-//   - BM_LabelImages: face, barycentric, chart, UV, depth, mask (GPU pass + readback);
-//   - BM_FullLabelSet: the same plus POF, heatmaps, visibility and shaded RGB, before file encoding;
-//   - BM_CpuRasterBaseline: face and depth on the CPU.
+// Label sets per second for the default model, one camera, at 256², 512² and
+// 1024², for each backend (second argument: 0 = CPU raster, 1 = OSMesa with
+// readback), beside the simple CPU rasteriser of the tests (face id and depth
+// only, tests/synthetic/cpu_raster.h) in the same run:
+//   - BM_LabelImages: face, barycentric, chart, UV, depth, mask;
+//   - BM_FullLabelSet: the same plus POF limb map, keypoints with visibility and
+//     shaded RGB, before file encoding;
+//   - BM_EncodeLabelSet: the writer's work for one full set (IUV/mask/RGB PNG,
+//     POF and heatmaps expanded to float16 .npy, depth, face ids, labels.json)
+//     into a temporary folder;
+//   - BM_CpuRasterBaseline: face and depth on the CPU, per-pixel tests.
 
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <unistd.h>
 
 #include "bench/bench_main.h"
 #include "body/body_evaluator.h"
@@ -55,6 +60,10 @@ Scene& GetScene() {
   return s;
 }
 
+d3p::LabelBackend BackendOf(const benchmark::State& state) {
+  return state.range(1) == 0 ? d3p::LabelBackend::kCpu : d3p::LabelBackend::kOsMesa;
+}
+
 d3p::Camera CameraOfSize(int size) {
   d3p::Camera c;
   c.name = "bench";
@@ -68,8 +77,10 @@ d3p::Camera CameraOfSize(int size) {
 void BM_LabelImages(benchmark::State& state) {
   Scene& s = GetScene();
   const d3p::Camera camera = CameraOfSize(static_cast<int>(state.range(0)));
+  d3p::LabelRenderOptions options;
+  options.backend = BackendOf(state);
   for (auto _ : state) {
-    const d3p::LabelImages labels = s.renderer->Render(camera, s.model, s.evaluator->vertices());
+    const d3p::LabelImages labels = s.renderer->Render(camera, s.model, s.evaluator->vertices(), options);
     benchmark::DoNotOptimize(labels.face.data);
   }
   state.SetItemsProcessed(state.iterations());
@@ -79,11 +90,29 @@ void BM_FullLabelSet(benchmark::State& state) {
   Scene& s = GetScene();
   const d3p::Camera camera = CameraOfSize(static_cast<int>(state.range(0)));
   d3p::LabelSetOptions options;
+  options.render.backend = BackendOf(state);
   d3p::LabelSet set;
   for (auto _ : state) {
     d3p::ComputeLabelSet(s.renderer.get(), camera, s.model, *s.evaluator, options, &set);
-    benchmark::DoNotOptimize(set.pof.data);
+    benchmark::DoNotOptimize(set.pof_limb.data);
   }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_EncodeLabelSet(benchmark::State& state) {
+  Scene& s = GetScene();
+  const d3p::Camera camera = CameraOfSize(static_cast<int>(state.range(0)));
+  d3p::LabelSetOptions options;
+  d3p::LabelSet set;
+  d3p::ComputeLabelSet(s.renderer.get(), camera, s.model, *s.evaluator, options, &set);
+  // Second argument: one label kind's bit (0 iuv … 6 faceid), or 7 for all of them.
+  if (state.range(1) < 7) options.kinds = 1u << state.range(1);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("d3p_bench_labels_" + std::to_string(::getpid()));
+  d3p::BodyParameters parameters;
+  for (auto _ : state) {
+    d3p::WriteLabelSet(dir, "frame", set, camera, parameters, "0", options);
+  }
+  std::filesystem::remove_all(dir);
   state.SetItemsProcessed(state.iterations());
 }
 
@@ -97,16 +126,19 @@ void BM_CpuRasterBaseline(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
-BENCHMARK(BM_LabelImages)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond)->MinTime(1.0);
-BENCHMARK(BM_FullLabelSet)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond)->MinTime(2.0);  // the first 1024² frame pays ~1 s of page faults
+BENCHMARK(BM_LabelImages)->ArgsProduct({{256, 512, 1024}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_FullLabelSet)->ArgsProduct({{256, 512, 1024}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_EncodeLabelSet)->ArgsProduct({{256, 512}, {7}})->ArgsProduct({{512}, {0, 1, 2, 3, 4, 5, 6}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CpuRasterBaseline)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
 int main(int argc, char** argv) {
   return d3p::bench::RunBenchmarks(argc, argv, kSeed, GetScene().description,
-                                   "BM_LabelImages/256/min_time:1.000:BM_CpuRasterBaseline/256,"
-                                   "BM_LabelImages/512/min_time:1.000:BM_CpuRasterBaseline/512,"
-                                   "BM_LabelImages/1024/min_time:1.000:BM_CpuRasterBaseline/1024,"
-                                   "BM_FullLabelSet/512/min_time:2.000:BM_CpuRasterBaseline/512");
+                                   "BM_LabelImages/256/0/min_time:1.000:BM_CpuRasterBaseline/256,"
+                                   "BM_LabelImages/512/0/min_time:1.000:BM_CpuRasterBaseline/512,"
+                                   "BM_LabelImages/1024/0/min_time:1.000:BM_CpuRasterBaseline/1024,"
+                                   "BM_LabelImages/512/0/min_time:1.000:BM_LabelImages/512/1/min_time:1.000,"
+                                   "BM_FullLabelSet/512/0/min_time:1.000:BM_CpuRasterBaseline/512,"
+                                   "BM_FullLabelSet/512/0/min_time:1.000:BM_FullLabelSet/512/1/min_time:1.000");
 }

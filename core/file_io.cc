@@ -25,44 +25,59 @@ std::string ReadTextFile(const fs::path& path) {
   return buffer.str();
 }
 
-void WriteFileAtomic(const fs::path& path, std::string_view contents) {
+AtomicFileWriter::AtomicFileWriter(fs::path path) : path_(std::move(path)) {
   static std::atomic<int> counter{0};
-  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const fs::path parent = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) ThrowInputError(parent.string(), "", "cannot create folder: " + ec.message());
   // Hidden name beside the target (same file system, so rename is atomic).
-  std::string name = ".";
-  name += path.filename().string();
-  name += ".tmp.";
-  name += std::to_string(::getpid());
-  name += ".";
-  name += std::to_string(counter++);
-  const fs::path temporary = parent / name;
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) ThrowInputError(temporary.string(), "", std::string("cannot create: ") + std::strerror(errno));
+  temporary_ = parent / ("." + path_.filename().string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++));
+  fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) ThrowInputError(temporary_.string(), "", std::string("cannot create: ") + std::strerror(errno));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  std::error_code ec;
+  fs::remove(temporary_, ec);
+}
+
+void AtomicFileWriter::Write(std::string_view bytes) {
+  D3P_CHECK(fd_ >= 0) << path_ << ": write after commit";
   size_t written = 0;
-  while (written < contents.size()) {
-    const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + written, bytes.size() - written);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const std::string reason = std::strerror(errno);
-      ::close(fd);
-      fs::remove(temporary, ec);
-      ThrowInputError(path.string(), "", "write failed: " + reason);
+      ThrowInputError(path_.string(), "", std::string("write failed: ") + std::strerror(errno));
     }
     written += static_cast<size_t>(n);
   }
+}
+
+void AtomicFileWriter::Commit() {
+  D3P_CHECK(fd_ >= 0) << path_ << ": committed twice";
+  const int fd = fd_;
+  fd_ = -1;
+  std::error_code ec;
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     const std::string reason = std::strerror(errno);
-    fs::remove(temporary, ec);
-    ThrowInputError(path.string(), "", "flush failed: " + reason);
+    fs::remove(temporary_, ec);
+    ThrowInputError(path_.string(), "", "flush failed: " + reason);
   }
-  fs::rename(temporary, path, ec);
+  fs::rename(temporary_, path_, ec);
   if (ec) {
-    fs::remove(temporary, ec);
-    ThrowInputError(path.string(), "", "cannot replace: " + ec.message());
+    fs::remove(temporary_, ec);
+    ThrowInputError(path_.string(), "", "cannot replace: " + ec.message());
   }
+}
+
+void WriteFileAtomic(const fs::path& path, std::string_view contents) {
+  AtomicFileWriter writer(path);
+  writer.Write(contents);
+  writer.Commit();
 }
 
 std::string DescribeTextPosition(std::string_view text, size_t offset) {

@@ -16,6 +16,24 @@ std::string ReadTextFile(const std::filesystem::path& path);
 // Writes `contents` to `path` atomically, creating missing parent folders.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
 
+// The same in pieces, for files too big to hold in memory at once: Write()
+// appends to the hidden temporary file, Commit() flushes it to disk and
+// renames it over `path`. Destroyed uncommitted, it removes the temporary and
+// leaves any old file as it was. Errors name `path`.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(std::filesystem::path path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  void Write(std::string_view bytes);
+  void Commit();
+
+ private:
+  std::filesystem::path path_, temporary_;
+  int fd_ = -1;
+};
+
 // Line and column (1-based) of byte `offset` in `text`, as "line L, column C".
 std::string DescribeTextPosition(std::string_view text, size_t offset);
 

@@ -1,5 +1,6 @@
 #include "core/npy.h"
 
+#include <algorithm>
 #include <cstring>
 #include <regex>
 
@@ -20,13 +21,11 @@ const char* Descr(int depth) {
   }
 }
 
-}  // namespace
-
-std::string NpyBytes(const cv::Mat& array) {
-  const char* descr = Descr(array.depth());
-  if (!descr) throw Error("npy: unsupported matrix depth " + std::to_string(array.depth()));
-  const cv::Mat a = array.isContinuous() ? array : array.clone();
-  std::string shape = "(" + std::to_string(a.rows) + ", " + std::to_string(a.cols) + (a.channels() > 1 ? ", " + std::to_string(a.channels()) : "") + ")";
+// Magic, version, header length and header of a C-order array.
+std::string NpyHeader(int depth, int rows, int cols, int channels) {
+  const char* descr = Descr(depth);
+  if (!descr) throw Error("npy: unsupported matrix depth " + std::to_string(depth));
+  std::string shape = "(" + std::to_string(rows) + ", " + std::to_string(cols) + (channels > 1 ? ", " + std::to_string(channels) : "") + ")";
   std::string header = "{'descr': '" + std::string(descr) + "', 'fortran_order': False, 'shape': " + shape + ", }";
   // Magic (6) + version (2) + length (2) + header + '\n', padded to 64 bytes.
   while ((10 + header.size() + 1) % 64 != 0) header.push_back(' ');
@@ -35,11 +34,36 @@ std::string NpyBytes(const cv::Mat& array) {
   const std::uint16_t length = static_cast<std::uint16_t>(header.size());
   out.append(reinterpret_cast<const char*>(&length), 2);
   out += header;
+  return out;
+}
+
+}  // namespace
+
+std::string NpyBytes(const cv::Mat& array) {
+  const cv::Mat a = array.isContinuous() ? array : array.clone();
+  std::string out = NpyHeader(a.depth(), a.rows, a.cols, a.channels());
   out.append(reinterpret_cast<const char*>(a.data), a.total() * a.elemSize());
   return out;
 }
 
 void WriteNpy(const std::filesystem::path& path, const cv::Mat& array) { WriteFileAtomic(path, NpyBytes(array)); }
+
+void WriteNpyByRows(const std::filesystem::path& path, int depth, int rows, int cols, int channels,
+                    const std::function<void(int y, void* row)>& fill_row) {
+  AtomicFileWriter writer(path);
+  writer.Write(NpyHeader(depth, rows, cols, channels));
+  const size_t row_bytes = static_cast<size_t>(cols) * channels * CV_ELEM_SIZE1(depth);
+  // A few rows per write call keep the system calls few and the buffer small.
+  const int rows_per_write = std::max<int>(1, static_cast<int>((1u << 20) / std::max<size_t>(row_bytes, 1)));
+  std::string buffer;
+  for (int y0 = 0; y0 < rows; y0 += rows_per_write) {
+    const int n = std::min(rows_per_write, rows - y0);
+    buffer.assign(row_bytes * n, '\0');
+    for (int i = 0; i < n; ++i) fill_row(y0 + i, buffer.data() + row_bytes * i);
+    writer.Write(buffer);
+  }
+  writer.Commit();
+}
 
 cv::Mat ParseNpy(std::string_view bytes, std::string_view source) {
   if (bytes.size() < 10 || bytes.substr(0, 6) != "\x93NUMPY") ThrowInputError(source, "magic", "not a .npy file");

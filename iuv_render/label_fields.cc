@@ -78,22 +78,32 @@ cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const st
   return index;
 }
 
-void PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world,
-              cv::Mat* out) {
+std::array<Eigen::Vector3f, kNumLimbs> LimbDirectionsInCamera(const Camera& camera,
+                                                             const std::array<Eigen::Vector3d, kNumLimbs>& directions_world) {
   const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
   std::array<Eigen::Vector3f, kNumLimbs> cam;
   for (int l = 0; l < kNumLimbs; ++l) cam[l] = (r * directions_world[l]).cast<float>();
-  out->create(limb_index.size(), CV_32FC(3 * kNumLimbs));
-  cv::Mat& field = *out;
-  std::memset(field.data, 0, field.total() * field.elemSize());
-  for (int y = 0; y < field.rows; ++y) {
-    float* row = field.ptr<float>(y);
-    for (int x = 0; x < field.cols; ++x) {
-      const int l = limb_index.at<std::int8_t>(y, x);
-      if (l < 0) continue;
-      for (int c = 0; c < 3; ++c) row[3 * kNumLimbs * x + 3 * l + c] = cam[l][c];
-    }
+  return cam;
+}
+
+template <typename T>
+void PofFieldRow(const cv::Mat& limb_index, int y, const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam, T* row) {
+  const std::int8_t* limbs = limb_index.ptr<std::int8_t>(y);
+  for (int x = 0; x < limb_index.cols; ++x) {
+    const int l = limbs[x];
+    if (l < 0) continue;
+    for (int c = 0; c < 3; ++c) row[3 * kNumLimbs * x + 3 * l + c] = T(directions_cam[l][c]);
   }
+}
+template void PofFieldRow<float>(const cv::Mat&, int, const std::array<Eigen::Vector3f, kNumLimbs>&, float*);
+template void PofFieldRow<cv::float16_t>(const cv::Mat&, int, const std::array<Eigen::Vector3f, kNumLimbs>&, cv::float16_t*);
+
+void PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world,
+              cv::Mat* out) {
+  const std::array<Eigen::Vector3f, kNumLimbs> cam = LimbDirectionsInCamera(camera, directions_world);
+  out->create(limb_index.size(), CV_32FC(3 * kNumLimbs));
+  std::memset(out->data, 0, out->total() * out->elemSize());
+  for (int y = 0; y < out->rows; ++y) PofFieldRow(limb_index, y, cam, out->ptr<float>(y));
 }
 
 KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, const BodyModel& model,
@@ -115,25 +125,29 @@ KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, c
   return out;
 }
 
-void KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double sigma_px, cv::Mat* out) {
-  D3P_CHECK(sigma_px > 0) << "heatmap sigma " << sigma_px;
-  out->create(height, width, CV_32FC(kNumKeypoints));
-  cv::Mat& maps = *out;
-  std::memset(maps.data, 0, maps.total() * maps.elemSize());
+template <typename T>
+void HeatmapRow(const KeypointLabels& kp, int width, int y, double sigma_px, T* row) {
   const double cutoff = 4 * sigma_px;
   for (int k = 0; k < kNumKeypoints; ++k) {
     if (!(kp.depth_m[k] > 0) || !kp.pixel[k].allFinite()) continue;
     const Eigen::Vector2d& c = kp.pixel[k];
+    // The square window of ±4σ around the keypoint.
+    if (y < std::floor(c.y() - cutoff) || y > std::ceil(c.y() + cutoff)) continue;
     const int x0 = std::max(0, static_cast<int>(std::floor(c.x() - cutoff))), x1 = std::min(width - 1, static_cast<int>(std::ceil(c.x() + cutoff)));
-    const int y0 = std::max(0, static_cast<int>(std::floor(c.y() - cutoff))), y1 = std::min(height - 1, static_cast<int>(std::ceil(c.y() + cutoff)));
-    for (int y = y0; y <= y1; ++y) {
-      float* row = maps.ptr<float>(y);
-      for (int x = x0; x <= x1; ++x) {
-        const double d2 = (x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y());
-        row[kNumKeypoints * x + k] = static_cast<float>(std::exp(-0.5 * d2 / (sigma_px * sigma_px)));
-      }
+    for (int x = x0; x <= x1; ++x) {
+      const double d2 = (x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y());
+      row[kNumKeypoints * x + k] = T(static_cast<float>(std::exp(-0.5 * d2 / (sigma_px * sigma_px))));
     }
   }
+}
+template void HeatmapRow<float>(const KeypointLabels&, int, int, double, float*);
+template void HeatmapRow<cv::float16_t>(const KeypointLabels&, int, int, double, cv::float16_t*);
+
+void KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double sigma_px, cv::Mat* out) {
+  D3P_CHECK(sigma_px > 0) << "heatmap sigma " << sigma_px;
+  out->create(height, width, CV_32FC(kNumKeypoints));
+  std::memset(out->data, 0, out->total() * out->elemSize());
+  for (int y = 0; y < height; ++y) HeatmapRow(kp, width, y, sigma_px, out->ptr<float>(y));
 }
 
 }  // namespace d3p

@@ -122,7 +122,7 @@ struct LabelRenderer::Remap {
 };
 
 LabelRenderer::LabelRenderer(OffscreenContext* context) : context_(context), targets_(std::make_unique<Targets>()) {
-  D3P_CHECK(context_ != nullptr) << "label renderer needs a context";
+  if (!context_) return;  // CPU backend only
   context_->MakeCurrent(context_->width(), context_->height());
   program_ = LinkShaderProgram(kVertexShader, kFragmentShader, "label renderer");
   glGenVertexArrays(1, &vao_);
@@ -142,6 +142,7 @@ LabelRenderer::LabelRenderer(OffscreenContext* context) : context_(context), tar
 }
 
 LabelRenderer::~LabelRenderer() {
+  if (!context_) return;
   targets_->Release();
   glDeleteTextures(2, textures_);
   if (ibo_) glDeleteBuffers(1, &ibo_);
@@ -150,10 +151,9 @@ LabelRenderer::~LabelRenderer() {
   if (program_) glDeleteProgram(program_);
 }
 
-LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                                         const LabelRenderOptions& options) {
-  D3P_CHECK(static_cast<int>(vertices.size()) == model.num_vertices())
-      << vertices.size() << " vertices for a model of " << model.num_vertices();
+void LabelRenderer::DrawWithOpenGl(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                                   const LabelRenderOptions& options) {
+  if (!context_) throw Error("label renderer: the osmesa backend needs an OpenGL context");
   context_->MakeCurrent(context_->width(), context_->height());
   targets_->Resize(camera.width, camera.height);
   positions_.resize(4 * vertices.size());
@@ -229,18 +229,41 @@ LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& 
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   const GLenum error = glGetError();
   if (error != GL_NO_ERROR) throw Error("label renderer: OpenGL error " + std::to_string(error));
-  LabelImages out;
-  out.face.create(h, w, CV_32S);
-  out.uv.create(h, w, CV_32FC2);
-  out.depth.create(h, w, CV_32F);
-  out.barycentric.create(h, w, CV_32FC3);
-  out.chart.create(h, w, CV_8U);
-  out.mask.create(h, w, CV_8U);
+}
+
+namespace {
+
+void CreateLabelImages(int w, int h, LabelImages* out) {
+  out->face.create(h, w, CV_32S);
+  out->uv.create(h, w, CV_32FC2);
+  out->depth.create(h, w, CV_32F);
+  out->barycentric.create(h, w, CV_32FC3);
+  out->chart.create(h, w, CV_8U);
+  out->mask.create(h, w, CV_8U);
+}
+
+}  // namespace
+
+void LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                                  const LabelRenderOptions& options, LabelImages* labels) {
+  D3P_CHECK(static_cast<int>(vertices.size()) == model.num_vertices())
+      << vertices.size() << " vertices for a model of " << model.num_vertices();
+  // OpenGL's first row is the bottom one; the CPU raster's the top one.
+  const bool bottom_up = options.backend == LabelBackend::kOsMesa;
+  if (bottom_up) {
+    DrawWithOpenGl(camera, model, vertices, options);
+  } else {
+    cpu_raster_.Rasterize(camera, vertices, model.triangles, options.near_m, options.far_m, options.cull_back_faces, &face_, &depth_,
+                          &weights_);
+  }
+  const int w = camera.width, h = camera.height;
+  CreateLabelImages(w, h, labels);
+  LabelImages& out = *labels;
   for (int y = 0; y < h; ++y) {
-    const int gl_row = h - 1 - y;
-    const int* face_in = face_.ptr<int>(gl_row);
-    const float* depth_in = depth_.ptr<float>(gl_row);
-    const cv::Vec2f* weights_in = weights_.ptr<cv::Vec2f>(gl_row);
+    const int row = bottom_up ? h - 1 - y : y;
+    const int* face_in = face_.ptr<int>(row);
+    const float* depth_in = depth_.ptr<float>(row);
+    const cv::Vec2f* weights_in = weights_.ptr<cv::Vec2f>(row);
     int* face_out = out.face.ptr<int>(y);
     cv::Vec2f* uv_out = out.uv.ptr<cv::Vec2f>(y);
     float* depth_out = out.depth.ptr<float>(y);
@@ -267,7 +290,6 @@ LabelImages LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& 
       mask_out[x] = 255;
     }
   }
-  return out;
 }
 
 const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera, const LabelRenderOptions& options) {
@@ -325,31 +347,32 @@ const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera, const 
 
 LabelImages LabelRenderer::Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
                                   const LabelRenderOptions& options) {
+  LabelImages out;
+  Render(camera, model, vertices, options, &out);
+  return out;
+}
+
+void LabelRenderer::Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                           const LabelRenderOptions& options, LabelImages* labels) {
   std::string why;
   D3P_CHECK(options.Check(&why)) << why;
   CheckCameraOrThrow(camera, "label renderer");
-  if (camera.model == DistortionModel::kNone) return RenderPinhole(camera, model, vertices, options);
+  if (camera.model == DistortionModel::kNone) return RenderPinhole(camera, model, vertices, options, labels);
   const Remap& remap = RemapFor(camera, options);
-  const LabelImages fine = RenderPinhole(remap.pinhole, model, vertices, options);
-  LabelImages out;
+  RenderPinhole(remap.pinhole, model, vertices, options, &fine_);
   const int w = camera.width, h = camera.height;
-  out.face = cv::Mat::zeros(h, w, CV_32S);
-  out.chart = cv::Mat::zeros(h, w, CV_8U);
-  out.mask = cv::Mat::zeros(h, w, CV_8U);
-  out.uv = cv::Mat::zeros(h, w, CV_32FC2);
-  out.depth = cv::Mat::zeros(h, w, CV_32F);
-  out.barycentric = cv::Mat::zeros(h, w, CV_32FC3);
+  CreateLabelImages(w, h, labels);
+  LabelImages& out = *labels;
   for (int i = 0; i < w * h; ++i) {
     const int s = remap.source[i];
-    if (s < 0) continue;
-    out.face.at<int>(i) = fine.face.at<int>(s);
-    out.chart.at<std::uint8_t>(i) = fine.chart.at<std::uint8_t>(s);
-    out.mask.at<std::uint8_t>(i) = fine.mask.at<std::uint8_t>(s);
-    out.uv.at<cv::Vec2f>(i) = fine.uv.at<cv::Vec2f>(s);
-    out.depth.at<float>(i) = fine.depth.at<float>(s);
-    out.barycentric.at<cv::Vec3f>(i) = fine.barycentric.at<cv::Vec3f>(s);
+    const bool hit = s >= 0;
+    out.face.at<int>(i) = hit ? fine_.face.at<int>(s) : 0;
+    out.chart.at<std::uint8_t>(i) = hit ? fine_.chart.at<std::uint8_t>(s) : 0;
+    out.mask.at<std::uint8_t>(i) = hit ? fine_.mask.at<std::uint8_t>(s) : 0;
+    out.uv.at<cv::Vec2f>(i) = hit ? fine_.uv.at<cv::Vec2f>(s) : cv::Vec2f(0, 0);
+    out.depth.at<float>(i) = hit ? fine_.depth.at<float>(s) : 0.0f;
+    out.barycentric.at<cv::Vec3f>(i) = hit ? fine_.barycentric.at<cv::Vec3f>(s) : cv::Vec3f(0, 0, 0);
   }
-  return out;
 }
 
 Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,

@@ -23,11 +23,18 @@
 
 #include "body/body_model.h"
 #include "core/camera.h"
+#include "iuv_render/cpu_label_raster.h"
 #include "iuv_render/offscreen_context.h"
 
 namespace d3p {
 
+// Who rasterises. Both give the same labels (tests hold each to the same
+// independent truth); the CPU raster is several times faster for a dense body
+// mesh because llvmpipe's cost is per triangle (docs/labels.md, bench_labels).
+enum class LabelBackend { kCpu, kOsMesa };
+
 struct LabelRenderOptions {
+  LabelBackend backend = LabelBackend::kCpu;
   double near_m = 0.05, far_m = 50.0;  // depth range (metres)
   int oversample = 2;                  // distorted cameras: pinhole pixels per output pixel, per axis
   bool cull_back_faces = true;         // for closed meshes with outward (counter-clockwise) faces, as body models are
@@ -46,7 +53,8 @@ struct LabelImages {
 
 class LabelRenderer {
  public:
-  // Uses (does not own) `context`, which must outlive the renderer.
+  // Uses (does not own) `context`, which must outlive the renderer; it may be
+  // null when only the CPU backend is used.
   explicit LabelRenderer(OffscreenContext* context);
   ~LabelRenderer();
   LabelRenderer(const LabelRenderer&) = delete;
@@ -55,13 +63,20 @@ class LabelRenderer {
   // Labels of `model`'s mesh with posed world `vertices` seen by `camera`.
   LabelImages Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
                      const LabelRenderOptions& options = {});
+  // The same into `out`, reusing its buffers when they have the size (frame
+  // after frame this saves the page faults of fresh images).
+  void Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+              const LabelRenderOptions& options, LabelImages* out);
 
  private:
   struct Targets;
   struct Remap;
-  // Renders a pinhole camera into the targets and reads them back.
-  LabelImages RenderPinhole(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                            const LabelRenderOptions& options);
+  // Renders a pinhole camera with the chosen backend.
+  void RenderPinhole(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                     const LabelRenderOptions& options, LabelImages* out);
+  // The OpenGL pass into the targets, read back into face_, depth_, weights_ (bottom row first).
+  void DrawWithOpenGl(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                      const LabelRenderOptions& options);
   const Remap& RemapFor(const Camera& camera, const LabelRenderOptions& options);
 
   OffscreenContext* context_;
@@ -71,7 +86,9 @@ class LabelRenderer {
   std::vector<float> positions_;   // xyz1 per vertex
   const void* indexed_triangles_ = nullptr;  // the triangles now in ibo_
   size_t indexed_count_ = 0;
-  cv::Mat face_, depth_, weights_;  // read-back buffers, bottom row first
+  CpuLabelRaster cpu_raster_;
+  cv::Mat face_, depth_, weights_;  // raster output before labels are derived
+  LabelImages fine_;                // distorted cameras: the pinhole view
   std::map<std::string, std::unique_ptr<Remap>> remaps_;  // by camera parameters
 };
 

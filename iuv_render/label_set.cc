@@ -120,17 +120,16 @@ void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyMo
   std::string why;
   if (!options.Check(&why)) throw Error("label options: " + why);
   LabelSet& set = *out;
-  set.images = renderer->Render(camera, model, evaluator.vertices(), options.render);
+  renderer->Render(camera, model, evaluator.vertices(), options.render, &set.images);
   set.keypoints_world = evaluator.keypoints();
   set.keypoints = LabelKeypoints(camera, set.images, model, set.keypoints_world, options.visibility);
   if (options.kinds & kLabelPof) {
     set.pof_limb = PofLimbIndex(set.images, model, evaluator.vertices(), set.keypoints_world, options.pof);
-    PofField(set.pof_limb, camera, evaluator.limb_directions(), &set.pof);
   } else {
-    set.pof.release();
+    set.pof_limb.release();
   }
-  if (options.kinds & kLabelHeatmaps) KeypointHeatmaps(set.keypoints, camera.width, camera.height, options.heatmap_sigma_px, &set.heatmaps);
-  else set.heatmaps.release();
+  set.pof_directions_cam = LimbDirectionsInCamera(camera, evaluator.limb_directions());
+  set.heatmap_sigma_px = (options.kinds & kLabelHeatmaps) ? options.heatmap_sigma_px : 0;
   if (options.kinds & kLabelRgb) set.rgb = ShadeFromLabels(set.images, model, evaluator.vertices(), camera, options.shading);
   else set.rgb.release();
 }
@@ -166,14 +165,13 @@ cv::Mat IuvColorView(const LabelImages& images) {
   return out;
 }
 
-cv::Mat PofColorView(const cv::Mat& pof_limb, const cv::Mat& pof) {
+cv::Mat PofColorView(const cv::Mat& pof_limb, const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam) {
   cv::Mat out(pof_limb.size(), CV_8UC3, cv::Scalar(255, 255, 255));
-  if (pof.empty()) return out;
   for (int y = 0; y < out.rows; ++y) {
     for (int x = 0; x < out.cols; ++x) {
       const int l = pof_limb.at<std::int8_t>(y, x);
       if (l < 0) continue;
-      const float* d = pof.ptr<float>(y) + 3 * kNumLimbs * x + 3 * l;
+      const Eigen::Vector3f& d = directions_cam[l];
       // Direction (x, y, z) ∈ [−1, 1]³ → (R, G, B).
       out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(127.5f * (d[2] + 1)), cv::saturate_cast<uchar>(127.5f * (d[1] + 1)),
                                           cv::saturate_cast<uchar>(127.5f * (d[0] + 1)));
@@ -182,13 +180,18 @@ cv::Mat PofColorView(const cv::Mat& pof_limb, const cv::Mat& pof) {
   return out;
 }
 
-cv::Mat HeatmapOverlay(const cv::Mat& heatmaps, const cv::Mat& image) {
+cv::Mat HeatmapOverlay(const KeypointLabels& keypoints, double sigma_px, const cv::Mat& image) {
   cv::Mat out = image.clone();
-  if (heatmaps.empty()) return out;
-  std::vector<cv::Mat> channels;
-  cv::split(heatmaps, channels);
-  cv::Mat peak = cv::Mat::zeros(heatmaps.size(), CV_32F);
-  for (const cv::Mat& c : channels) peak = cv::max(peak, c);
+  if (!(sigma_px > 0)) return out;
+  cv::Mat peak(image.size(), CV_32F);
+  std::vector<float> row(static_cast<size_t>(image.cols) * kNumKeypoints);
+  for (int y = 0; y < out.rows; ++y) {
+    std::fill(row.begin(), row.end(), 0.0f);
+    HeatmapRow(keypoints, image.cols, y, sigma_px, row.data());
+    for (int x = 0; x < out.cols; ++x) {
+      peak.at<float>(y, x) = *std::max_element(row.begin() + kNumKeypoints * x, row.begin() + kNumKeypoints * (x + 1));
+    }
+  }
   cv::Mat peak8, colour;
   peak.convertTo(peak8, CV_8U, 255);
   cv::applyColorMap(peak8, colour, cv::COLORMAP_JET);
@@ -233,7 +236,9 @@ nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const Body
 
 void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set, const Camera& camera,
                    const BodyParameters& parameters, const std::string& frame, const LabelSetOptions& options) {
-  std::filesystem::create_directories(dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) ThrowInputError(dir.string(), "", "cannot create the label folder: " + ec.message());
   nlohmann::json record = LabelRecord(set, camera, parameters, frame);
   nlohmann::json files = nlohmann::json::object();
   auto file = [&](const char* kind, const char* suffix) {
@@ -243,8 +248,19 @@ void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, co
   };
   if (options.kinds & kLabelIuv) WritePng(file("iuv", "_iuv.png"), EncodeIuv(set.images, options.iuv_order));
   if (options.kinds & kLabelMask) WritePng(file("mask", "_mask.png"), set.images.mask);
-  if (options.kinds & kLabelPof) WriteNpy(file("pof", "_pof.npy"), ToHalf(set.pof));
-  if (options.kinds & kLabelHeatmaps) WriteNpy(file("heatmaps", "_heatmaps.npy"), ToHalf(set.heatmaps));
+  const int w = camera.width, h = camera.height;
+  if (options.kinds & kLabelPof) {
+    D3P_CHECK(!set.pof_limb.empty()) << "the label set was computed without POF";
+    WriteNpyByRows(file("pof", "_pof.npy"), CV_16F, h, w, 3 * kNumLimbs, [&](int y, void* row) {
+      PofFieldRow(set.pof_limb, y, set.pof_directions_cam, static_cast<cv::float16_t*>(row));
+    });
+  }
+  if (options.kinds & kLabelHeatmaps) {
+    D3P_CHECK(set.heatmap_sigma_px > 0) << "the label set was computed without heatmaps";
+    WriteNpyByRows(file("heatmaps", "_heatmaps.npy"), CV_16F, h, w, kNumKeypoints, [&](int y, void* row) {
+      HeatmapRow(set.keypoints, w, y, set.heatmap_sigma_px, static_cast<cv::float16_t*>(row));
+    });
+  }
   if (options.kinds & kLabelDepth) WriteNpy(file("depth", "_depth.npy"), set.images.depth);
   if (options.kinds & kLabelRgb) WritePng(file("rgb", "_rgb.png"), set.rgb);
   if (options.kinds & kLabelFaceId) {
@@ -265,8 +281,9 @@ cv::Mat LabelPreview(const LabelSet& set) {
   cv::Mat mask;
   cv::cvtColor(255 - set.images.mask, mask, cv::COLOR_GRAY2BGR);
   cv::Mat sheet;
-  cv::hconcat(std::vector<cv::Mat>{shaded, IuvColorView(set.images), mask, PofColorView(set.pof_limb, set.pof),
-                                   HeatmapOverlay(set.heatmaps, shaded)},
+  const cv::Mat pof = set.pof_limb.empty() ? cv::Mat(shaded.size(), CV_8UC3, cv::Scalar(255, 255, 255))
+                                            : PofColorView(set.pof_limb, set.pof_directions_cam);
+  cv::hconcat(std::vector<cv::Mat>{shaded, IuvColorView(set.images), mask, pof, HeatmapOverlay(set.keypoints, set.heatmap_sigma_px, shaded)},
               sheet);
   return sheet;
 }

@@ -59,11 +59,15 @@ struct LabelSetOptions {
   bool Check(std::string* why) const;
 };
 
+// The dense POF (H×W×51) and heatmap (H×W×18) arrays are kept compact, as
+// the limb map with the 17 directions and as the keypoints with σ: they are
+// expanded row by row when written (PofFieldRow, HeatmapRow), or whole by
+// PofField and KeypointHeatmaps for consumers that want them in memory.
 struct LabelSet {
   LabelImages images;
-  cv::Mat pof_limb;   // CV_8S limb index per pixel, −1 none
-  cv::Mat pof;        // CV_32FC(51), empty unless POF was asked for
-  cv::Mat heatmaps;   // CV_32FC(18), empty unless heatmaps were asked for
+  cv::Mat pof_limb;   // CV_8S limb index per pixel, −1 none; empty unless POF was asked for
+  std::array<Eigen::Vector3f, kNumLimbs> pof_directions_cam;  // unit limb directions, camera frame
+  double heatmap_sigma_px = 0;  // 0 unless heatmaps were asked for
   cv::Mat rgb;        // CV_8UC3 BGR, empty unless rgb was asked for
   KeypointLabels keypoints;
   std::array<Eigen::Vector3d, kNumKeypoints> keypoints_world;
@@ -83,8 +87,9 @@ cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask, const c
 cv::Mat EncodeIuv(const LabelImages& images, IuvChannelOrder order);  // CV_8UC3, as written to PNG
 // Colour views for people: chart colours shaded by U; POF direction as RGB.
 cv::Mat IuvColorView(const LabelImages& images);
-cv::Mat PofColorView(const cv::Mat& pof_limb, const cv::Mat& pof);
-cv::Mat HeatmapOverlay(const cv::Mat& heatmaps, const cv::Mat& image);
+cv::Mat PofColorView(const cv::Mat& pof_limb, const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam);
+// The strongest of the 18 heatmaps over `image` (nothing when sigma_px is 0).
+cv::Mat HeatmapOverlay(const KeypointLabels& keypoints, double sigma_px, const cv::Mat& image);
 
 // The per-frame record (camera, shape, pose, keypoints 2D/3D, visibility, box).
 nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const BodyParameters& parameters, const std::string& frame);

@@ -31,7 +31,7 @@ target_compile_definitions(body_tests PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT
 if(TARGET default_body_model)
   add_dependencies(body_tests default_body_model)
 endif()
-d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc iuv_render/label_renderer_test.cc
+d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc iuv_render/label_renderer_test.cc iuv_render/label_writer_test.cc
              DEPS d3p::iuv_render d3p::body d3p_synthetic opencv_imgcodecs)
 target_compile_definitions(iuv_render_tests PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody")
 if(TARGET default_body_model)

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "core/error.h"
 #include "core/file_io.h"
 #include "tests/test_support.h"
@@ -25,6 +27,27 @@ TEST(Npy, HeaderFollowsTheFormatAndDataRoundTrips) {
   const cv::Mat ints = (cv::Mat_<int>(2, 2) << 1, -2, 3, 4);
   EXPECT_NE(NpyBytes(ints).find("'<i4', 'fortran_order': False, 'shape': (2, 2)"), std::string::npos);
   EXPECT_THROW(ParseNpy(bytes.substr(0, bytes.size() - 3), "cut.npy"), Error);
+}
+
+TEST(Npy, RowByRowWritingGivesTheSameFile) {
+  // 1.4 MB: more than one write chunk.
+  cv::Mat a(300, 300, CV_32FC(4));
+  cv::randu(a, -1, 1);
+  test::ScratchDir dir;
+  WriteNpyByRows(dir / "rows.npy", CV_32F, a.rows, a.cols, 4, [&](int y, void* row) {
+    std::memcpy(row, a.ptr(y), a.cols * a.elemSize());
+  });
+  EXPECT_EQ(ReadTextFile(dir / "rows.npy"), NpyBytes(a));
+  // A failing row leaves the old file and no temporary behind.
+  EXPECT_THROW(WriteNpyByRows(dir / "rows.npy", CV_32F, a.rows, a.cols, 4,
+                              [&](int y, void*) {
+                                if (y == 200) throw Error("row 200");
+                              }),
+               Error);
+  EXPECT_EQ(ReadTextFile(dir / "rows.npy"), NpyBytes(a));
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++files;
+  EXPECT_EQ(files, 1);
 }
 
 TEST(Npy, NumpyReadsWhatWeWrite) {

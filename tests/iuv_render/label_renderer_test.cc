@@ -15,6 +15,8 @@
 #include "body/body_evaluator.h"
 #include "body/default_model.h"
 #include "core/camera.h"
+#include "core/file_io.h"
+#include "core/npy.h"
 #include "core/rigid3.h"
 #include "tests/synthetic/cpu_raster.h"
 #include "tests/test_support.h"
@@ -66,7 +68,7 @@ BodyParameters TestPose() {
   return p;
 }
 
-class LabelRendererTest : public ::testing::Test {
+class LabelRendererTest : public ::testing::TestWithParam<LabelBackend> {
  protected:
   void SetUp() override {
     model_ = Model();
@@ -75,16 +77,18 @@ class LabelRendererTest : public ::testing::Test {
     e.Evaluate(TestPose());
     vertices_ = e.vertices();
     context_ = OffscreenContext::Create(64, 64);
+    options_.backend = GetParam();
   }
   const BodyModel* model_ = nullptr;
   std::vector<Eigen::Vector3d> vertices_;
   std::unique_ptr<OffscreenContext> context_;
+  LabelRenderOptions options_;  // the backend under test
 };
 
-TEST_F(LabelRendererTest, MaskMatchesCpuRasterisation) {
+TEST_P(LabelRendererTest, MaskMatchesCpuRasterisation) {
   const Camera camera = StudioCamera(512, 20);
   LabelRenderer renderer(context_.get());
-  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
   // CPU: every pixel centre inside a projected triangle, with a z-buffer.
   const test::CpuRaster raster = test::RasterizeOnCpu(camera, vertices_, model_->triangles);
   const cv::Mat cpu = raster.face > 0;
@@ -97,10 +101,10 @@ TEST_F(LabelRendererTest, MaskMatchesCpuRasterisation) {
   EXPECT_GT(uni, 20000);
 }
 
-TEST_F(LabelRendererTest, DepthAndSurfacePointsMatchRayCasting) {
+TEST_P(LabelRendererTest, DepthAndSurfacePointsMatchRayCasting) {
   const Camera camera = StudioCamera(256, -35);
   LabelRenderer renderer(context_.get());
-  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
   std::mt19937 rng(3);
   std::vector<cv::Point> body;
   cv::findNonZero(labels.mask, body);
@@ -141,12 +145,12 @@ TEST_F(LabelRendererTest, DepthAndSurfacePointsMatchRayCasting) {
   EXPECT_EQ(checked, 60);
 }
 
-TEST_F(LabelRendererTest, IuvRoundTripFindsThePixelAgain) {
+TEST_P(LabelRendererTest, IuvRoundTripFindsThePixelAgain) {
   // From (chart, u, v) alone: the chart triangle whose UV triangle holds (u, v),
   // its surface point, projected through the camera, lands on the pixel.
   const Camera camera = StudioCamera(256, 180);
   LabelRenderer renderer(context_.get());
-  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
   std::vector<cv::Point> body;
   cv::findNonZero(labels.mask, body);
   ASSERT_GT(body.size(), 5000u);
@@ -181,11 +185,11 @@ TEST_F(LabelRendererTest, IuvRoundTripFindsThePixelAgain) {
   EXPECT_GT(cv::countNonZero(labels.chart == 1), 10 * std::max(1, cv::countNonZero(labels.chart == 2)));
 }
 
-TEST_F(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
+TEST_P(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
   for (const DistortionModel m : {DistortionModel::kOpenCV5, DistortionModel::kOpenCV8}) {
     const Camera camera = StudioCamera(384, 60, m);
     LabelRenderer renderer(context_.get());
-    const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+    const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
     std::vector<cv::Point> body;
     cv::findNonZero(labels.mask, body);
     ASSERT_GT(body.size(), 2000u);
@@ -206,10 +210,10 @@ TEST_F(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
 namespace d3p {
 namespace {
 
-TEST_F(LabelRendererTest, PofHoldsEachLimbsCameraDirection) {
+TEST_P(LabelRendererTest, PofHoldsEachLimbsCameraDirection) {
   const Camera camera = StudioCamera(256, 30);
   LabelRenderer renderer(context_.get());
-  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
   BodyEvaluator e(*model_);
   const BodyParameters p = TestPose();
   e.Evaluate(p);
@@ -247,10 +251,10 @@ TEST_F(LabelRendererTest, PofHoldsEachLimbsCameraDirection) {
   }
 }
 
-TEST_F(LabelRendererTest, HeatmapPeaksSitOnTheProjectedKeypoints) {
+TEST_P(LabelRendererTest, HeatmapPeaksSitOnTheProjectedKeypoints) {
   const Camera camera = StudioCamera(320, -20, DistortionModel::kOpenCV5);
   LabelRenderer renderer(context_.get());
-  const LabelImages labels = renderer.Render(camera, *model_, vertices_);
+  const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
   BodyEvaluator e(*model_);
   const BodyParameters p = TestPose();
   e.EvaluateKeypoints(p);
@@ -281,7 +285,7 @@ TEST_F(LabelRendererTest, HeatmapPeaksSitOnTheProjectedKeypoints) {
   }
 }
 
-TEST_F(LabelRendererTest, AWristBehindTheBodyIsOccluded) {
+TEST_P(LabelRendererTest, AWristBehindTheBodyIsOccluded) {
   // At rest, seen from the subject's right, the left wrist hangs behind the
   // hips; from the left it is in plain view. The nose hides from behind.
   BodyEvaluator e(*model_);
@@ -290,7 +294,7 @@ TEST_F(LabelRendererTest, AWristBehindTheBodyIsOccluded) {
   const int left_wrist = 7, right_wrist = 4, nose = 0;
   auto labels_from = [&](double azimuth) {
     const Camera c = StudioCamera(256, azimuth);
-    return LabelKeypoints(c, renderer.Render(c, *model_, e.vertices()), *model_, e.keypoints());
+    return LabelKeypoints(c, renderer.Render(c, *model_, e.vertices(), options_), *model_, e.keypoints());
   };
   const KeypointLabels right_side = labels_from(-90), left_side = labels_from(90), front = labels_from(0), back = labels_from(180);
   EXPECT_TRUE(right_side.in_image[left_wrist]);
@@ -302,7 +306,7 @@ TEST_F(LabelRendererTest, AWristBehindTheBodyIsOccluded) {
   EXPECT_FALSE(back.visible[nose]);
 }
 
-TEST_F(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
+TEST_P(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
   const Skeleton& s = Skeleton::Default();
   BodyParameters p = TestPose();
   p.pose[s.FindDof("spine_upper_twist_left")] = 0.3;
@@ -321,8 +325,8 @@ TEST_F(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
       Rigid3d::FromMatrix(flip_x * camera.cam_from_world.RotationMatrix() * mirror_y, flip_x * camera.cam_from_world.translation);
   mirrored.cx = camera.width - 1 - camera.cx;
   LabelRenderer renderer(context_.get());
-  const LabelImages a = renderer.Render(camera, *model_, e.vertices());
-  const LabelImages b = renderer.Render(mirrored, *model_, f.vertices());
+  const LabelImages a = renderer.Render(camera, *model_, e.vertices(), options_);
+  const LabelImages b = renderer.Render(mirrored, *model_, f.vertices(), options_);
   int body = 0, same_chart = 0, uv_close = 0;
   for (int y = 0; y < camera.height; ++y) {
     for (int x = 0; x < camera.width; ++x) {
@@ -347,7 +351,7 @@ TEST_F(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
 namespace d3p {
 namespace {
 
-TEST_F(LabelRendererTest, AtlasTextureFollowsTheDensePoseLayout) {
+TEST_P(LabelRendererTest, AtlasTextureFollowsTheDensePoseLayout) {
   // Each tile: blue = its chart, red = the column inside the tile, green = the row.
   cv::Mat atlas(800, 1200, CV_8UC3);
   for (int y = 0; y < atlas.rows; ++y) {
@@ -361,6 +365,7 @@ TEST_F(LabelRendererTest, AtlasTextureFollowsTheDensePoseLayout) {
   options.kinds = kLabelRgb;
   options.shading.atlas = atlas;
   options.shading.ambient = 1;  // no shading: the texel itself
+  options.render = options_;
   LabelSet set;
   ComputeLabelSet(&renderer, camera, *model_, e, options, &set);
   int body = 0;
@@ -378,6 +383,59 @@ TEST_F(LabelRendererTest, AtlasTextureFollowsTheDensePoseLayout) {
   }
   EXPECT_GT(body, 1000);
 }
+
+TEST_P(LabelRendererTest, WrittenPofAndHeatmapsAreTheDenseFields) {
+  // The writer streams POF and heatmaps row by row from the compact set; the
+  // files must hold exactly the dense fields in float16.
+  BodyEvaluator e(*model_);
+  e.Evaluate(TestPose());
+  LabelRenderer renderer(context_.get());
+  const Camera camera = StudioCamera(160, 10);
+  LabelSetOptions options;
+  options.kinds = kLabelPof | kLabelHeatmaps;
+  options.render = options_;
+  LabelSet set;
+  ComputeLabelSet(&renderer, camera, *model_, e, options, &set);
+  test::ScratchDir dir;
+  WriteLabelSet(dir.path(), "f", set, camera, TestPose(), "f", options);
+  cv::Mat pof, maps, pof_half, maps_half;
+  PofField(set.pof_limb, camera, e.limb_directions(), &pof);
+  KeypointHeatmaps(set.keypoints, camera.width, camera.height, options.heatmap_sigma_px, &maps);
+  pof.convertTo(pof_half, CV_16F);
+  maps.convertTo(maps_half, CV_16F);
+  EXPECT_EQ(ReadTextFile(dir / "f_pof.npy"), NpyBytes(pof_half));
+  EXPECT_EQ(ReadTextFile(dir / "f_heatmaps.npy"), NpyBytes(maps_half));
+  EXPECT_GT(cv::countNonZero(set.pof_limb >= 0), 1000);
+}
+
+TEST_P(LabelRendererTest, BackendsAgree) {
+  // Not independent truth (that is above, for each backend): the CPU raster and
+  // OSMesa label the same pixels with the same faces and weights.
+  const Camera camera = StudioCamera(384, 75);
+  LabelRenderer renderer(context_.get());
+  LabelRenderOptions other = options_;
+  other.backend = options_.backend == LabelBackend::kCpu ? LabelBackend::kOsMesa : LabelBackend::kCpu;
+  const LabelImages a = renderer.Render(camera, *model_, vertices_, options_), b = renderer.Render(camera, *model_, vertices_, other);
+  const cv::Mat both = a.mask & b.mask, either = a.mask | b.mask;
+  EXPECT_GT(static_cast<double>(cv::countNonZero(both)) / cv::countNonZero(either), 0.998);
+  const double same_face = cv::countNonZero((a.face == b.face) & both);
+  EXPECT_GT(same_face / cv::countNonZero(both), 0.995);
+  double worst_weight = 0, worst_depth = 0;
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      if (!a.face.at<int>(y, x) || a.face.at<int>(y, x) != b.face.at<int>(y, x)) continue;
+      worst_weight = std::max(worst_weight, cv::norm(a.barycentric.at<cv::Vec3f>(y, x) - b.barycentric.at<cv::Vec3f>(y, x), cv::NORM_INF));
+      worst_depth = std::max(worst_depth, double(std::abs(a.depth.at<float>(y, x) - b.depth.at<float>(y, x))));
+    }
+  }
+  EXPECT_LT(worst_weight, 1e-3);
+  EXPECT_LT(worst_depth, 1e-4);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, LabelRendererTest, ::testing::Values(LabelBackend::kCpu, LabelBackend::kOsMesa),
+                         [](const ::testing::TestParamInfo<LabelBackend>& info) {
+                           return std::string(info.param == LabelBackend::kCpu ? "Cpu" : "OsMesa");
+                         });
 
 }  // namespace
 }  // namespace d3p
