@@ -32,7 +32,7 @@ int RunRender(int argc, char** argv) {
   app.add_option("--shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]}");
   app.add_option("--out", out, "Output folder: one subfolder per camera")->required();
   app.add_option("--size", size, "Image size WxH (intrinsics scaled from the calibration's size)");
-  app.add_option("--labels", labels, "Comma-separated: iuv, mask, pof, heatmaps, depth, rgb, faceid, all")->capture_default_str();
+  app.add_option("--labels", labels, "Comma-separated: iuv, mask, pof, poflimbs, heatmaps, depth, rgb, faceid, all")->capture_default_str();
   app.add_option("--sigma", options.heatmap_sigma_px, "Heatmap Gaussian sigma in pixels")->capture_default_str();
   app.add_option("--pof-region", pof_region, "POF pixels: charts or radius (docs/labels.md)")
       ->capture_default_str()->check(CLI::IsMember({"charts", "radius"}));

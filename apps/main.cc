@@ -9,6 +9,7 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "core/memory_tuning.h"
 #include "core/version.h"
 
 namespace {
@@ -62,6 +63,7 @@ bool IsGroup(std::string_view word) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  d3p::RetainFreedMemory();
   if (argc < 2) {
     PrintUsage(std::cerr);
     return d3p::cli::kExitUsage;

@@ -105,8 +105,8 @@ void BM_EncodeLabelSet(benchmark::State& state) {
   d3p::LabelSetOptions options;
   d3p::LabelSet set;
   d3p::ComputeLabelSet(s.renderer.get(), camera, s.model, *s.evaluator, options, &set);
-  // Second argument: one label kind's bit (0 iuv … 6 faceid), or 7 for all of them.
-  if (state.range(1) < 7) options.kinds = 1u << state.range(1);
+  // Second argument: one label kind's bit (0 iuv … 7 poflimbs), or 8 for all of them.
+  if (state.range(1) < 8) options.kinds = 1u << state.range(1);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("d3p_bench_labels_" + std::to_string(::getpid()));
   d3p::BodyParameters parameters;
   for (auto _ : state) {
@@ -128,7 +128,7 @@ void BM_CpuRasterBaseline(benchmark::State& state) {
 
 BENCHMARK(BM_LabelImages)->ArgsProduct({{256, 512, 1024}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_FullLabelSet)->ArgsProduct({{256, 512, 1024}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(1.0);
-BENCHMARK(BM_EncodeLabelSet)->ArgsProduct({{256, 512}, {7}})->ArgsProduct({{512}, {0, 1, 2, 3, 4, 5, 6}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EncodeLabelSet)->ArgsProduct({{256, 512}, {8}})->ArgsProduct({{512}, {0, 1, 2, 3, 4, 5, 6, 7}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CpuRasterBaseline)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 }  // namespace

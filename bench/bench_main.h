@@ -8,10 +8,13 @@
 
 #include <string>
 
+#include "core/memory_tuning.h"
+
 namespace d3p::bench {
 
 inline int RunBenchmarks(int argc, char** argv, unsigned seed, const std::string& size,
                          const std::string& pairs) {
+  RetainFreedMemory();  // as the d3p binary does
   benchmark::AddCustomContext("seed", std::to_string(seed));
   benchmark::AddCustomContext("size", size);
   benchmark::AddCustomContext("pairs", pairs);

@@ -5,6 +5,7 @@ set(D3P_CORE_SOURCES
     camera_format_d3p.cc
     camera_format_mrcal.cc
     camera_format_opencv.cc
+    memory_tuning.cc
     npy.cc
     camera_format_pose2sim.cc
     error.cc

@@ -244,26 +244,28 @@ void CreateLabelImages(int w, int h, LabelImages* out) {
 
 }  // namespace
 
-void LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                                  const LabelRenderOptions& options, LabelImages* labels) {
+void LabelRenderer::Rasterize(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                              const LabelRenderOptions& options) {
   D3P_CHECK(static_cast<int>(vertices.size()) == model.num_vertices())
       << vertices.size() << " vertices for a model of " << model.num_vertices();
   // OpenGL's first row is the bottom one; the CPU raster's the top one.
-  const bool bottom_up = options.backend == LabelBackend::kOsMesa;
-  if (bottom_up) {
+  raster_bottom_up_ = options.backend == LabelBackend::kOsMesa;
+  if (raster_bottom_up_) {
     DrawWithOpenGl(camera, model, vertices, options);
   } else {
     cpu_raster_.Rasterize(camera, vertices, model.triangles, options.near_m, options.far_m, options.cull_back_faces, &face_, &depth_,
                           &weights_);
   }
-  const int w = camera.width, h = camera.height;
+}
+
+void LabelRenderer::DeriveLabels(const BodyModel& model, const std::vector<int>* source, int w, int h, LabelImages* labels) const {
   CreateLabelImages(w, h, labels);
   LabelImages& out = *labels;
+  const int raster_w = face_.cols, raster_h = face_.rows;
+  const int* face_in = face_.ptr<int>();
+  const float* depth_in = depth_.ptr<float>();
+  const cv::Vec2f* weights_in = weights_.ptr<cv::Vec2f>();
   for (int y = 0; y < h; ++y) {
-    const int row = bottom_up ? h - 1 - y : y;
-    const int* face_in = face_.ptr<int>(row);
-    const float* depth_in = depth_.ptr<float>(row);
-    const cv::Vec2f* weights_in = weights_.ptr<cv::Vec2f>(row);
     int* face_out = out.face.ptr<int>(y);
     cv::Vec2f* uv_out = out.uv.ptr<cv::Vec2f>(y);
     float* depth_out = out.depth.ptr<float>(y);
@@ -271,7 +273,10 @@ void LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& model, 
     std::uint8_t* chart_out = out.chart.ptr<std::uint8_t>(y);
     std::uint8_t* mask_out = out.mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < w; ++x) {
-      const int f = face_in[x];
+      // The raster pixel this output pixel takes its label from (top row first).
+      int s = source ? (*source)[static_cast<size_t>(y) * w + x] : y * w + x;
+      if (s >= 0 && raster_bottom_up_) s = (raster_h - 1 - s / raster_w) * raster_w + s % raster_w;
+      const int f = s >= 0 ? face_in[s] : 0;
       face_out[x] = f;
       if (!f) {
         uv_out[x] = cv::Vec2f(0, 0);
@@ -280,11 +285,11 @@ void LabelRenderer::RenderPinhole(const Camera& camera, const BodyModel& model, 
         chart_out[x] = mask_out[x] = 0;
         continue;
       }
-      const float b0 = weights_in[x][0], b1 = weights_in[x][1];
+      const float b0 = weights_in[s][0], b1 = weights_in[s][1];
       const cv::Vec3f b(b0, b1, 1 - b0 - b1);
       const auto& c = model.corner_uvs[f - 1];
       uv_out[x] = cv::Vec2f(b[0] * c[0].x() + b[1] * c[1].x() + b[2] * c[2].x(), b[0] * c[0].y() + b[1] * c[1].y() + b[2] * c[2].y());
-      depth_out[x] = depth_in[x];
+      depth_out[x] = depth_in[s];
       bary_out[x] = b;
       chart_out[x] = model.triangle_charts[f - 1];
       mask_out[x] = 255;
@@ -357,22 +362,14 @@ void LabelRenderer::Render(const Camera& camera, const BodyModel& model, const s
   std::string why;
   D3P_CHECK(options.Check(&why)) << why;
   CheckCameraOrThrow(camera, "label renderer");
-  if (camera.model == DistortionModel::kNone) return RenderPinhole(camera, model, vertices, options, labels);
-  const Remap& remap = RemapFor(camera, options);
-  RenderPinhole(remap.pinhole, model, vertices, options, &fine_);
-  const int w = camera.width, h = camera.height;
-  CreateLabelImages(w, h, labels);
-  LabelImages& out = *labels;
-  for (int i = 0; i < w * h; ++i) {
-    const int s = remap.source[i];
-    const bool hit = s >= 0;
-    out.face.at<int>(i) = hit ? fine_.face.at<int>(s) : 0;
-    out.chart.at<std::uint8_t>(i) = hit ? fine_.chart.at<std::uint8_t>(s) : 0;
-    out.mask.at<std::uint8_t>(i) = hit ? fine_.mask.at<std::uint8_t>(s) : 0;
-    out.uv.at<cv::Vec2f>(i) = hit ? fine_.uv.at<cv::Vec2f>(s) : cv::Vec2f(0, 0);
-    out.depth.at<float>(i) = hit ? fine_.depth.at<float>(s) : 0.0f;
-    out.barycentric.at<cv::Vec3f>(i) = hit ? fine_.barycentric.at<cv::Vec3f>(s) : cv::Vec3f(0, 0, 0);
+  if (camera.model == DistortionModel::kNone) {
+    Rasterize(camera, model, vertices, options);
+    DeriveLabels(model, nullptr, camera.width, camera.height, labels);
+    return;
   }
+  const Remap& remap = RemapFor(camera, options);
+  Rasterize(remap.pinhole, model, vertices, options);
+  DeriveLabels(model, &remap.source, camera.width, camera.height, labels);
 }
 
 Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,

@@ -71,9 +71,12 @@ class LabelRenderer {
  private:
   struct Targets;
   struct Remap;
-  // Renders a pinhole camera with the chosen backend.
-  void RenderPinhole(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                     const LabelRenderOptions& options, LabelImages* out);
+  // Rasterises a pinhole camera with the chosen backend into face_, depth_, weights_.
+  void Rasterize(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+                 const LabelRenderOptions& options);
+  // The w × h labels from the raster: output pixel i takes raster pixel
+  // (*source)[i] (−1: background), or pixel i itself when source is null.
+  void DeriveLabels(const BodyModel& model, const std::vector<int>* source, int w, int h, LabelImages* out) const;
   // The OpenGL pass into the targets, read back into face_, depth_, weights_ (bottom row first).
   void DrawWithOpenGl(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
                       const LabelRenderOptions& options);
@@ -88,7 +91,7 @@ class LabelRenderer {
   size_t indexed_count_ = 0;
   CpuLabelRaster cpu_raster_;
   cv::Mat face_, depth_, weights_;  // raster output before labels are derived
-  LabelImages fine_;                // distorted cameras: the pinhole view
+  bool raster_bottom_up_ = false;   // OpenGL's rows: bottom first
   std::map<std::string, std::unique_ptr<Remap>> remaps_;  // by camera parameters
 };
 

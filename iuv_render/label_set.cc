@@ -35,13 +35,14 @@ cv::Mat ToHalf(const cv::Mat& m) {
 unsigned ParseLabelKinds(const std::string& list) {
   static const std::map<std::string, unsigned> names = {{"iuv", kLabelIuv},     {"mask", kLabelMask}, {"pof", kLabelPof},
                                                         {"heatmaps", kLabelHeatmaps}, {"depth", kLabelDepth}, {"rgb", kLabelRgb},
-                                                        {"faceid", kLabelFaceId}, {"all", kAllLabels}};
+                                                        {"faceid", kLabelFaceId}, {"poflimbs", kLabelPofLimbs},
+                                                        {"all", kAllLabels}};
   unsigned kinds = 0;
   std::stringstream s(list);
   std::string item;
   while (std::getline(s, item, ',')) {
     const auto it = names.find(item);
-    if (it == names.end()) ThrowInputError("--labels", item, "unknown label kind (iuv, mask, pof, heatmaps, depth, rgb, faceid, all)");
+    if (it == names.end()) ThrowInputError("--labels", item, "unknown label kind (iuv, mask, pof, poflimbs, heatmaps, depth, rgb, faceid, all)");
     kinds |= it->second;
   }
   if (!kinds) ThrowInputError("--labels", list, "no label kind given");
@@ -123,7 +124,7 @@ void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyMo
   renderer->Render(camera, model, evaluator.vertices(), options.render, &set.images);
   set.keypoints_world = evaluator.keypoints();
   set.keypoints = LabelKeypoints(camera, set.images, model, set.keypoints_world, options.visibility);
-  if (options.kinds & kLabelPof) {
+  if (options.kinds & (kLabelPof | kLabelPofLimbs)) {
     set.pof_limb = PofLimbIndex(set.images, model, evaluator.vertices(), set.keypoints_world, options.pof);
   } else {
     set.pof_limb.release();
@@ -228,6 +229,10 @@ nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const Body
                    {"visible", set.keypoints.visible[k]}});
   }
   j["keypoints"] = kps;
+  // What the POF carries on limb l's pixels (DESIGN.md §4 limb order).
+  nlohmann::json limbs = nlohmann::json::array();
+  for (const Eigen::Vector3f& d : set.pof_directions_cam) limbs.push_back({d.x(), d.y(), d.z()});
+  j["limb_directions_camera"] = limbs;
   const cv::Rect box = cv::boundingRect(set.images.mask);
   j["bbox_xywh"] = box.area() > 0 ? nlohmann::json({box.x, box.y, box.width, box.height}) : nlohmann::json();
   j["foreground_pixels"] = cv::countNonZero(set.images.mask);
@@ -254,6 +259,12 @@ void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, co
     WriteNpyByRows(file("pof", "_pof.npy"), CV_16F, h, w, 3 * kNumLimbs, [&](int y, void* row) {
       PofFieldRow(set.pof_limb, y, set.pof_directions_cam, static_cast<cv::float16_t*>(row));
     });
+  }
+  if (options.kinds & kLabelPofLimbs) {
+    D3P_CHECK(!set.pof_limb.empty()) << "the label set was computed without POF";
+    cv::Mat limbs;
+    set.pof_limb.convertTo(limbs, CV_8U, 1, 1);
+    WritePng(file("poflimbs", "_poflimbs.png"), limbs);
   }
   if (options.kinds & kLabelHeatmaps) {
     D3P_CHECK(set.heatmap_sigma_px > 0) << "the label set was computed without heatmaps";

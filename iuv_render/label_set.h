@@ -24,9 +24,12 @@ enum LabelKind : unsigned {
   kLabelDepth = 1u << 4,     // <stem>_depth.npy, float32 H×W (metres, 0 = background)
   kLabelRgb = 1u << 5,       // <stem>_rgb.png, shaded synthetic image
   kLabelFaceId = 1u << 6,    // <stem>_faceid.npy, int32 H×W (triangle + 1) and <stem>_bary.npy, float16 H×W×3
-  kAllLabels = (1u << 7) - 1,
+  // <stem>_poflimbs.png, 8-bit H×W: limb + 1 (0 = none); with the directions in
+  // labels.json it holds the whole POF in about 1/500 of the .npy's bytes.
+  kLabelPofLimbs = 1u << 7,
+  kAllLabels = (1u << 8) - 1,
 };
-// "iuv,mask,pof,heatmaps,depth,rgb,faceid" ↔ bits; throws d3p::Error naming an unknown kind.
+// "iuv,mask,pof,poflimbs,heatmaps,depth,rgb,faceid" ↔ bits; throws d3p::Error naming an unknown kind.
 unsigned ParseLabelKinds(const std::string& list);
 
 // IUV PNG channel order. kRgb: red = I, green = U·255, blue = V·255 (d3p's

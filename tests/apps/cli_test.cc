@@ -239,7 +239,7 @@ TEST(Cli, RenderWritesEveryLabelAndResumes) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "rendered 8 label sets")) << r.output;
   const fs::path cam0 = dir / "out" / "cam0";
-  for (const char* suffix : {"_iuv.png", "_mask.png", "_pof.npy", "_heatmaps.npy", "_depth.npy", "_rgb.png", "_faceid.npy", "_bary.npy",
+  for (const char* suffix : {"_iuv.png", "_mask.png", "_pof.npy", "_poflimbs.png", "_heatmaps.npy", "_depth.npy", "_rgb.png", "_faceid.npy", "_bary.npy",
                              "_labels.json"}) {
     EXPECT_TRUE(fs::exists(cam0 / (std::string("000001") + suffix))) << suffix;
   }

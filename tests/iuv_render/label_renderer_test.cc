@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -392,7 +393,7 @@ TEST_P(LabelRendererTest, WrittenPofAndHeatmapsAreTheDenseFields) {
   LabelRenderer renderer(context_.get());
   const Camera camera = StudioCamera(160, 10);
   LabelSetOptions options;
-  options.kinds = kLabelPof | kLabelHeatmaps;
+  options.kinds = kLabelPof | kLabelPofLimbs | kLabelHeatmaps;
   options.render = options_;
   LabelSet set;
   ComputeLabelSet(&renderer, camera, *model_, e, options, &set);
@@ -406,6 +407,18 @@ TEST_P(LabelRendererTest, WrittenPofAndHeatmapsAreTheDenseFields) {
   EXPECT_EQ(ReadTextFile(dir / "f_pof.npy"), NpyBytes(pof_half));
   EXPECT_EQ(ReadTextFile(dir / "f_heatmaps.npy"), NpyBytes(maps_half));
   EXPECT_GT(cv::countNonZero(set.pof_limb >= 0), 1000);
+  // The compact form: limb + 1 per pixel, and the directions in labels.json.
+  const cv::Mat limbs = cv::imread((dir / "f_poflimbs.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(limbs.type(), CV_8U);
+  cv::Mat expected;
+  set.pof_limb.convertTo(expected, CV_8U, 1, 1);
+  EXPECT_EQ(cv::countNonZero(limbs != expected), 0);
+  const auto record = nlohmann::json::parse(ReadTextFile(dir / "f_labels.json"));
+  const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
+  for (int l = 0; l < kNumLimbs; ++l) {
+    const Eigen::Vector3d d(record["limb_directions_camera"][l][0], record["limb_directions_camera"][l][1], record["limb_directions_camera"][l][2]);
+    EXPECT_LT((d - r * e.limb_directions()[l]).norm(), 1e-6);
+  }
 }
 
 TEST_P(LabelRendererTest, BackendsAgree) {
