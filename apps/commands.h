@@ -15,6 +15,7 @@ int RunBodySkeleton(int argc, char** argv);
 int RunBodyPreview(int argc, char** argv);
 int RunBodyBuildDefault(int argc, char** argv);
 int RunBodyInfo(int argc, char** argv);
+int RunShapeMeasure(int argc, char** argv);
 int RunBodyExport(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunBodyRetarget(int argc, char** argv);

@@ -34,24 +34,32 @@ std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d
   return PlaneSection(v, triangles, include, Eigen::Vector3d(0, 0, z), Eigen::Vector3d::UnitZ());
 }
 
-double ConvexPerimeter(std::vector<Eigen::Vector2d> p) {
-  if (p.size() < 2) return 0;
+std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
+  if (p.size() < 3) return p;
   std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
   };
   std::vector<Eigen::Vector2d> hull(2 * p.size());
   size_t k = 0;
-  for (size_t i = 0; i < p.size(); ++i) {  // Andrew's monotone chain
+  for (size_t i = 0; i < p.size(); ++i) {  // lower chain
     while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
     hull[k++] = p[i];
   }
-  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {  // upper chain
     while (k >= t && cross(hull[k - 2], hull[k - 1], p[i - 1]) <= 0) --k;
     hull[k++] = p[i - 1];
   }
+  hull.resize(k - 1);  // the last point repeats the first
+  return hull;
+}
+
+double ConvexPerimeter(std::vector<Eigen::Vector2d> p) {
+  if (p.size() < 2) return 0;
+  const std::vector<Eigen::Vector2d> hull = ConvexHull(std::move(p));
+  if (hull.size() == 2) return 2 * (hull[1] - hull[0]).norm();
   double perimeter = 0;
-  for (size_t i = 0; i + 1 < k; ++i) perimeter += (hull[i + 1] - hull[i]).norm();
+  for (size_t i = 0; i < hull.size(); ++i) perimeter += (hull[(i + 1) % hull.size()] - hull[i]).norm();
   return perimeter;
 }
 

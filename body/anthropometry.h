@@ -28,6 +28,8 @@ std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& ve
                                           const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include,
                                           const Eigen::Vector3d& point, const Eigen::Vector3d& normal);
 double ConvexPerimeter(std::vector<Eigen::Vector2d> points);
+// The convex hull (counter-clockwise, not closed) by Andrew's monotone chain.
+std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> points);
 
 // Charts of the torso, legs and head (everything but arms and hands), per triangle.
 std::vector<bool> TrunkAndLegTriangles(const BodyModel& model);

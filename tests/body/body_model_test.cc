@@ -124,8 +124,12 @@ TEST_F(DefaultModelTest, LeftIsTheSubjectsLeftAndTheFlipMapHolds) {
   e.EvaluateKeypoints({});
   for (int k = 0; k < kNumKeypoints; ++k) {
     const std::string name(KeypointNames()[k]);
-    if (name.starts_with("left_")) EXPECT_GT(e.keypoints()[k].y(), 0.01) << name;
-    if (name.starts_with("right_")) EXPECT_LT(e.keypoints()[k].y(), -0.01) << name;
+    if (name.starts_with("left_")) {
+      EXPECT_GT(e.keypoints()[k].y(), 0.01) << name;
+    }
+    if (name.starts_with("right_")) {
+      EXPECT_LT(e.keypoints()[k].y(), -0.01) << name;
+    }
   }
   // Mirrored triangles carry flipped charts and equal UVs.
   const auto mirror = MirrorVertexMap(model_->mesh.rest_vertices, 1e-7);

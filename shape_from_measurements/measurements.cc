@@ -1,0 +1,542 @@
+#include "shape_from_measurements/measurements.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <queue>
+
+#include "body/anthropometry.h"
+#include "body/skeleton.h"
+#include "core/error.h"
+
+namespace d3p {
+namespace {
+
+using MT = MeasurementType;
+
+const std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
+    {"stature", MT::kHeight, "top of the head (vertex) above the floor"},
+    {"acromialheight", MT::kHeight, "acromion (top outer edge of the shoulder)"},
+    {"axillaheight", MT::kHeight, "axilla: lowest point of the seam between trunk and upper arm"},
+    {"cervicaleheight", MT::kHeight, "cervicale (back midline at the neck joint, C7)"},
+    {"chestheight", MT::kHeight, "bust point"},
+    {"crotchheight", MT::kHeight, "crotch (lowest midline point of the trunk)"},
+    {"iliocristaleheight", MT::kHeight, "iliocristale: the flank's most lateral point 8 mm above the omphalion level at rest"},
+    {"kneeheightmidpatella", MT::kHeight, "mid-patella (front of the knee at the knee joint)"},
+    {"lateralmalleolusheight", MT::kHeight, "lateral malleolus (outer ankle bone at the ankle joint)"},
+    {"suprasternaleheight", MT::kHeight, "suprasternale (front midline at the neck base)"},
+    {"tenthribheight", MT::kHeight, "tenth rib (flank, midway between the spine joints)"},
+    {"trochanterionheight", MT::kHeight, "trochanterion (outer hip, 2 cm below the hip joint)"},
+    {"waistheightomphalion", MT::kHeight, "omphalion (navel)"},
+    {"wristheight", MT::kHeight, "stylion with the arm hanging straight down from the shoulder joint"},
+    {"headcircumference", MT::kGirth, "head, horizontal, 2 cm above the eyes"},
+    {"neckcircumference", MT::kGirth, "neck, perpendicular to its axis, 35% of the way from suprasternale to nose height"},
+    {"neckcircumferencebase", MT::kGirth, "neck base, through cervicale and suprasternale"},
+    {"shouldercircumference", MT::kGirth, "trunk and upper arms, horizontal, 5 cm below the acromion"},
+    {"chestcircumference", MT::kGirth, "trunk, horizontal, at the bust point"},
+    {"waistcircumference", MT::kGirth, "trunk, horizontal, at the omphalion"},
+    {"buttockcircumference", MT::kGirth, "trunk and thighs, horizontal, at the buttock point"},
+    {"thighcircumference", MT::kGirth, "left thigh, horizontal, 2 cm below the crotch"},
+    {"lowerthighcircumference", MT::kGirth, "left thigh, horizontal, 8 cm above mid-patella"},
+    {"calfcircumference", MT::kGirth, "left calf, horizontal, at the level of its largest girth at rest"},
+    {"anklecircumference", MT::kGirth, "left ankle, horizontal, at the level of its smallest girth above the malleolus at rest"},
+    {"wristcircumference", MT::kGirth, "left wrist, perpendicular to the forearm, at the stylion"},
+    {"verticaltrunkcircumferenceusa", MT::kGirth, "trunk, in the plane through mid-shoulder and crotch that holds the front-back axis"},
+    {"acromionradialelength", MT::kLength, "acromion to radiale, straight"},
+    {"radialestylionlength", MT::kLength, "radiale to stylion, straight"},
+    {"shoulderelbowlength", MT::kLength, "acromion to olecranon, along the upper arm"},
+    {"shoulderlength", MT::kLength, "side of the neck base to acromion, over the skin"},
+    {"sleevelengthspinewrist", MT::kLength, "cervicale to acromion over the skin, then acromion-radiale-stylion"},
+    {"sleeveoutseam", MT::kLength, "acromion to radiale to stylion, straight segments"},
+    {"waistbacklength", MT::kLength, "cervicale down the back midline to the omphalion level, over the skin"},
+    {"crotchlengthomphalion", MT::kLength, "omphalion through the crotch to the back at omphalion level, over the skin"},
+    {"crotchlengthposterioromphalion", MT::kLength, "crotch to the back at omphalion level, over the skin"},
+    {"biacromialbreadth", MT::kBreadth, "acromion to acromion, straight"},
+    {"bideltoidbreadth", MT::kBreadth, "side-to-side extent of the shoulder girth's section"},
+    {"chestbreadth", MT::kBreadth, "side-to-side extent of the chest section"},
+    {"chestdepth", MT::kBreadth, "front-to-back extent of the chest section"},
+    {"hipbreadth", MT::kBreadth, "side-to-side extent of the trunk and thighs at the trochanterion"},
+    {"waistbreadth", MT::kBreadth, "side-to-side extent of the waist section"},
+    {"waistdepth", MT::kBreadth, "front-to-back extent of the waist section"},
+    {"buttockdepth", MT::kBreadth, "front-to-back extent of the buttock section"},
+}};
+
+// Internal landmark slots.
+enum Landmark {
+  kHeadVertex, kAcromion, kRightAcromion, kAxilla, kCervicale, kBust, kCrotch, kIliocristale, kPatella, kMalleolus,
+  kSuprasternale, kTenthRib, kTrochanterion, kOmphalion, kStylion, kRadiale, kButtock, kNeckSide, kBackWaist, kOlecranon,
+  kEye, kNose, kNumLandmarkSlots
+};
+// Measuring planes.
+enum PlaneId {
+  kHeadPlane, kNeckPlane, kNeckBasePlane, kShoulderPlane, kChestPlane, kWaistPlane, kButtockPlane, kThighPlane,
+  kLowerThighPlane, kCalfPlane, kAnklePlane, kWristPlane, kVerticalTrunkPlane, kHipPlane, kNumPlanes
+};
+enum Chain { kNeckToAcromion, kCervicaleToAcromion, kCervicaleToBackWaist, kOmphalionToCrotch, kCrotchToBackWaist, kNumChains };
+enum JointSlot { kShoulderJoint, kElbowJoint, kWristJoint, kNeckJoint, kHeadTopJoint, kNumJointSlots };
+
+bool IsTorso(int c) { return c == 1 || c == 2; }
+bool IsHead(int c) { return c == 23 || c == 24; }
+bool IsLeftUpperArm(int c) { return c == 15 || c == 17; }
+bool IsLeftLowerArm(int c) { return c == 19 || c == 21; }
+bool IsLeftUpperLeg(int c) { return c == 8 || c == 10; }
+bool IsLeftLowerLeg(int c) { return c == 12 || c == 14; }
+bool IsArmOrHand(int c) { return c == 3 || c == 4 || (c >= 15 && c <= 22); }
+
+// Charts each plane's section may use.
+bool PlaneChart(int plane, int c) {
+  switch (plane) {
+    case kHeadPlane: return IsHead(c);
+    case kNeckPlane:
+    case kNeckBasePlane: return IsTorso(c) || IsHead(c);
+    case kShoulderPlane: return IsTorso(c) || (c >= 15 && c <= 18);
+    case kChestPlane:
+    case kWaistPlane:
+    case kVerticalTrunkPlane: return IsTorso(c);
+    case kButtockPlane:
+    case kHipPlane: return !IsArmOrHand(c);
+    case kThighPlane: return IsLeftUpperLeg(c);
+    case kLowerThighPlane: return IsLeftUpperLeg(c) || IsLeftLowerLeg(c);
+    case kCalfPlane: return IsLeftLowerLeg(c);
+    case kAnklePlane: return IsLeftLowerLeg(c) || c == 5;
+    case kWristPlane: return IsLeftLowerArm(c) || c == 4;
+    default: return false;
+  }
+}
+
+// Half-width of each plane's band of rest triangles (metres): wide enough for
+// the plane to move with any shape inside the model's range.
+constexpr double kBand[kNumPlanes] = {0.04, 0.05, 0.05, 0.06, 0.06, 0.06, 0.06, 0.06, 0.06, 0.08, 0.06, 0.04, 0.12, 0.06};
+
+// Where a plane cuts the band's triangles, in 3D.
+std::vector<Eigen::Vector3d> SectionPoints(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& triangles,
+                                           const std::vector<int>& band, const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {
+  std::vector<Eigen::Vector3d> out;
+  for (int t : band) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& a = v[triangles[t][k]];
+      const Eigen::Vector3d& b = v[triangles[t][(k + 1) % 3]];
+      const double da = normal.dot(a - point), db = normal.dot(b - point);
+      if ((da < 0) == (db < 0)) continue;
+      out.push_back(a + da / (da - db) * (b - a));
+    }
+  }
+  return out;
+}
+
+// Shortest edge path between two vertices over the rest mesh (Dijkstra).
+std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const std::vector<std::vector<int>>& neighbours, int from, int to) {
+  std::vector<double> distance(v.size(), 1e300);
+  std::vector<int> previous(v.size(), -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  distance[from] = 0;
+  queue.push({0, from});
+  while (!queue.empty()) {
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > distance[i]) continue;
+    if (i == to) break;
+    for (int j : neighbours[i]) {
+      const double nd = d + (v[j] - v[i]).norm();
+      if (nd < distance[j]) {
+        distance[j] = nd;
+        previous[j] = i;
+        queue.push({nd, j});
+      }
+    }
+  }
+  D3P_CHECK(previous[to] >= 0 || from == to) << "no skin path between vertices " << from << " and " << to;
+  std::vector<int> path;
+  for (int i = to; i >= 0; i = previous[i]) path.push_back(i);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+}  // namespace
+
+const std::array<MeasurementInfo, kNumMeasurements>& Measurements() { return kMeasurements; }
+
+int FindMeasurement(std::string_view name) {
+  for (int i = 0; i < kNumMeasurements; ++i) {
+    if (name == kMeasurements[i].name) return i;
+  }
+  return -1;
+}
+
+std::string MeasurementNameList() {
+  std::string s;
+  for (const auto& m : kMeasurements) s += (s.empty() ? "" : ", ") + std::string(m.name);
+  return s;
+}
+
+BodyMeasurer::BodyMeasurer(const BodyModel& model) : model_(model), triangles_(model.triangles) {
+  const std::vector<Eigen::Vector3d>& v = model.mesh.rest_vertices;
+  const Skeleton& skeleton = Skeleton::Default();
+  joints_.resize(kNumJointSlots);
+  joints_[kShoulderJoint] = skeleton.FindJoint("left_shoulder");
+  joints_[kElbowJoint] = skeleton.FindJoint("left_elbow");
+  joints_[kWristJoint] = skeleton.FindJoint("left_wrist");
+  joints_[kNeckJoint] = skeleton.FindJoint("neck");
+  joints_[kHeadTopJoint] = skeleton.FindJoint("head_top");
+  for (int j : joints_) D3P_CHECK(j >= 0) << "skeleton joint missing";
+  std::vector<Eigen::Vector3d> rest_joints(model.rest.joint_positions.begin(), model.rest.joint_positions.end());
+
+  // Per vertex: the charts of its triangles, and its neighbours.
+  std::vector<std::uint32_t> vertex_charts(v.size(), 0);
+  std::vector<std::vector<int>> neighbours(v.size());
+  for (size_t t = 0; t < triangles_.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = triangles_[t][k], b = triangles_[t][(k + 1) % 3];
+      vertex_charts[a] |= 1u << model.triangle_charts[t];
+      neighbours[a].push_back(b);
+      neighbours[b].push_back(a);
+    }
+  }
+  auto has_chart = [&](int i, auto&& predicate) {
+    for (int c = 1; c <= kNumCharts; ++c) {
+      if ((vertex_charts[i] >> c & 1) && predicate(c)) return true;
+    }
+    return false;
+  };
+  auto best = [&](auto&& score, auto&& allowed, const char* what) {
+    int pick = -1;
+    double top = -1e300;
+    for (int i = 0; i < static_cast<int>(v.size()); ++i) {
+      if (!allowed(i)) continue;
+      const double s = score(i);
+      if (s > top) {
+        top = s;
+        pick = i;
+      }
+    }
+    D3P_CHECK(pick >= 0) << "measurement landmark rule found no vertex: " << what;
+    return pick;
+  };
+
+  landmarks_.assign(kNumLandmarkSlots, -1);
+  landmarks_[kHeadVertex] = model.LandmarkVertex("head_vertex");
+  landmarks_[kAcromion] = model.LandmarkVertex("left_acromion");
+  landmarks_[kRightAcromion] = model.LandmarkVertex("right_acromion");
+  landmarks_[kCervicale] = model.LandmarkVertex("cervicale");
+  landmarks_[kBust] = model.LandmarkVertex("bust_point");
+  landmarks_[kCrotch] = model.LandmarkVertex("crotch");
+  landmarks_[kPatella] = model.LandmarkVertex("left_mid_patella");
+  landmarks_[kMalleolus] = model.LandmarkVertex("left_lateral_malleolus");
+  landmarks_[kSuprasternale] = model.LandmarkVertex("suprasternale");
+  landmarks_[kTenthRib] = model.LandmarkVertex("left_tenth_rib");
+  landmarks_[kTrochanterion] = model.LandmarkVertex("left_trochanterion");
+  landmarks_[kOmphalion] = model.LandmarkVertex("omphalion");
+  landmarks_[kStylion] = model.LandmarkVertex("left_stylion");
+  landmarks_[kRadiale] = model.LandmarkVertex("left_radiale");
+  landmarks_[kButtock] = model.LandmarkVertex("buttock_point");
+  landmarks_[kEye] = model.LandmarkVertex("left_eye");
+  landmarks_[kNose] = model.LandmarkVertex("nose_tip");
+  // Landmarks the model file does not name, by rules on the rest mesh (left side: +y).
+  const Eigen::Vector3d omphalion = v[landmarks_[kOmphalion]];
+  landmarks_[kAxilla] = best([&](int i) { return -v[i].z(); },
+                             [&](int i) { return v[i].y() > 0 && has_chart(i, IsTorso) && has_chart(i, IsLeftUpperArm); }, "axilla");
+  landmarks_[kIliocristale] = best([&](int i) { return v[i].y(); },
+                                   [&](int i) { return std::abs(v[i].z() - (omphalion.z() + 0.008)) < 0.006 && has_chart(i, IsTorso); },
+                                   "iliocristale");
+  landmarks_[kBackWaist] = best([&](int i) { return -v[i].x(); },
+                                [&](int i) { return std::abs(v[i].y()) < 0.003 && std::abs(v[i].z() - omphalion.z()) < 0.008 && has_chart(i, IsTorso); },
+                                "back waist");
+  {
+    const Eigen::Vector3d el = rest_joints[joints_[kElbowJoint]], wr = rest_joints[joints_[kWristJoint]];
+    const Eigen::Vector3d arm = (wr - el).normalized();
+    landmarks_[kOlecranon] = best([&](int i) { return -v[i].x(); },
+                                  [&](int i) { return std::abs(arm.dot(v[i] - el)) < 0.008 && (v[i] - el).norm() < 0.08; }, "olecranon");
+  }
+  // Side of the neck base: the most lateral trunk/head point on the neck-base plane.
+  std::vector<Plane> rest_planes;
+  {
+    landmarks_[kNeckSide] = landmarks_[kSuprasternale];  // provisional: Planes() reads it only for the vertical trunk plane
+    rest_planes = Planes(v, rest_joints);
+    const Plane& base = rest_planes[kNeckBasePlane];
+    landmarks_[kNeckSide] = best([&](int i) { return v[i].y(); },
+                                 [&](int i) {
+                                   return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 && (v[i] - base.point).norm() < 0.12 &&
+                                          (has_chart(i, IsTorso) || has_chart(i, IsHead));
+                                 },
+                                 "neck side");
+    rest_planes = Planes(v, rest_joints);
+  }
+  // Bands of triangles near each measuring plane at rest.
+  bands_.resize(kNumPlanes);
+  for (int p = 0; p < kNumPlanes; ++p) {
+    for (size_t t = 0; t < triangles_.size(); ++t) {
+      if (!PlaneChart(p, model.triangle_charts[t])) continue;
+      bool near = false;
+      for (int k = 0; k < 3; ++k) near |= std::abs(rest_planes[p].normal.dot(v[triangles_[t][k]] - rest_planes[p].point)) < kBand[p];
+      // Planes of the head and neck also stay close to their point (the head charts reach the shoulders' height nowhere, but the trunk does).
+      if (near && (p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane)) near = (v[triangles_[t][0]] - rest_planes[p].point).norm() < 0.15;
+      if (near) bands_[p].triangles.push_back(static_cast<int>(t));
+    }
+    D3P_CHECK(!bands_[p].triangles.empty()) << "measuring plane " << p << " cuts no triangle of the rest mesh";
+  }
+  // Calf and ankle levels: the largest and the smallest girth at rest between malleolus and knee.
+  {
+    const double z0 = v[landmarks_[kMalleolus]].z(), z1 = v[landmarks_[kPatella]].z();
+    std::vector<int> shin;
+    for (size_t t = 0; t < triangles_.size(); ++t) {
+      if (IsLeftLowerLeg(model.triangle_charts[t])) shin.push_back(static_cast<int>(t));
+    }
+    double largest = -1, smallest = 1e300;
+    for (double f = 0.05; f <= 0.8; f += 0.01) {
+      const Eigen::Vector3d point(0, 0, z0 + f * (z1 - z0));
+      std::vector<Eigen::Vector2d> xy;
+      for (const auto& q : SectionPoints(v, triangles_, shin, point, Eigen::Vector3d::UnitZ())) xy.emplace_back(q.x(), q.y());
+      const double g = ConvexPerimeter(xy);
+      if (f >= 0.3 && g > largest) {
+        largest = g;
+        calf_level_ = f;
+      }
+      if (f <= 0.4 && g > 0 && g < smallest) {
+        smallest = g;
+        ankle_level_ = f;
+      }
+    }
+  }
+  // Skin paths.
+  chains_.resize(kNumChains);
+  chains_[kNeckToAcromion] = ShortestEdgePath(v, neighbours, landmarks_[kNeckSide], landmarks_[kAcromion]);
+  chains_[kCervicaleToAcromion] = ShortestEdgePath(v, neighbours, landmarks_[kCervicale], landmarks_[kAcromion]);
+  chains_[kCervicaleToBackWaist] = ShortestEdgePath(v, neighbours, landmarks_[kCervicale], landmarks_[kBackWaist]);
+  chains_[kOmphalionToCrotch] = ShortestEdgePath(v, neighbours, landmarks_[kOmphalion], landmarks_[kCrotch]);
+  chains_[kCrotchToBackWaist] = ShortestEdgePath(v, neighbours, landmarks_[kCrotch], landmarks_[kBackWaist]);
+  // The floor: any vertex within 2 cm of the lowest one at rest can be the lowest.
+  double lowest = 1e300;
+  for (const auto& p : v) lowest = std::min(lowest, p.z());
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) {
+    if (v[i].z() < lowest + 0.02) sole_.push_back(i);
+  }
+  // Every vertex Measure() reads.
+  std::vector<bool> needed(v.size(), false);
+  for (int i : landmarks_) needed[i] = true;
+  for (int i : sole_) needed[i] = true;
+  for (const auto& c : chains_) {
+    for (int i : c) needed[i] = true;
+  }
+  for (const Band& b : bands_) {
+    for (int t : b.triangles) {
+      for (int i : triangles_[t]) needed[i] = true;
+    }
+  }
+  for (int i = 0; i < static_cast<int>(v.size()); ++i) {
+    if (needed[i]) required_.push_back(i);
+  }
+}
+
+std::vector<BodyMeasurer::Plane> BodyMeasurer::Planes(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const {
+  auto at = [&](int slot) { return v[landmarks_[slot]]; };
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  auto horizontal = [&](double z) { return Plane{Eigen::Vector3d(0, 0, z), up}; };
+  std::vector<Plane> p(kNumPlanes);
+  p[kHeadPlane] = horizontal(at(kEye).z() + 0.02);
+  {
+    const Eigen::Vector3d axis = (joints[joints_[kHeadTopJoint]] - joints[joints_[kNeckJoint]]).normalized();
+    const double z = at(kSuprasternale).z() + 0.35 * (at(kNose).z() - at(kSuprasternale).z());
+    const Eigen::Vector3d n = joints[joints_[kNeckJoint]];
+    p[kNeckPlane] = {n + (z - n.z()) / axis.z() * axis, axis};
+  }
+  {
+    const Eigen::Vector3d c = at(kCervicale), s = at(kSuprasternale);
+    p[kNeckBasePlane] = {0.5 * (c + s), (s - c).cross(Eigen::Vector3d::UnitY()).normalized()};
+    if (p[kNeckBasePlane].normal.z() < 0) p[kNeckBasePlane].normal = -p[kNeckBasePlane].normal;
+  }
+  p[kShoulderPlane] = horizontal(at(kAcromion).z() - 0.05);
+  p[kChestPlane] = horizontal(at(kBust).z());
+  p[kWaistPlane] = horizontal(at(kOmphalion).z());
+  p[kButtockPlane] = horizontal(at(kButtock).z());
+  p[kThighPlane] = horizontal(at(kCrotch).z() - 0.02);
+  p[kLowerThighPlane] = horizontal(at(kPatella).z() + 0.08);
+  const double z0 = at(kMalleolus).z(), z1 = at(kPatella).z();
+  p[kCalfPlane] = horizontal(z0 + calf_level_ * (z1 - z0));
+  p[kAnklePlane] = horizontal(z0 + ankle_level_ * (z1 - z0));
+  p[kWristPlane] = {at(kStylion), (joints[joints_[kWristJoint]] - joints[joints_[kElbowJoint]]).normalized()};
+  {
+    const Eigen::Vector3d mid_shoulder = 0.5 * (at(kNeckSide) + at(kAcromion));
+    const Eigen::Vector3d normal = Eigen::Vector3d::UnitX().cross(mid_shoulder - at(kCrotch)).normalized();
+    p[kVerticalTrunkPlane] = {at(kCrotch), normal};
+  }
+  p[kHipPlane] = horizontal(at(kTrochanterion).z());
+  return p;
+}
+
+double BodyMeasurer::PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v,
+                                std::vector<Eigen::Vector3d>* points) const {
+  // Every 4th vertex of the edge chain: chords of a smooth skin curve, which
+  // cut the edge path's zig-zag (about 1 cm edges) and stay on the skin.
+  double length = 0;
+  size_t last = 0;
+  if (points) points->push_back(v[chain[0]]);
+  for (size_t i = 4; i < chain.size() + 3; i += 4) {
+    const size_t k = std::min(i, chain.size() - 1);
+    length += (v[chain[k]] - v[chain[last]]).norm();
+    if (points) points->push_back(v[chain[k]]);
+    last = k;
+    if (k == chain.size() - 1) break;
+  }
+  return length;
+}
+
+MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const {
+  return Measure(v, joints, nullptr);
+}
+
+MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
+                                        std::array<MeasurementGeometry, kNumMeasurements>* geometry) const {
+  D3P_CHECK(v.size() == model_.mesh.rest_vertices.size()) << v.size() << " vertices for a model of " << model_.mesh.rest_vertices.size();
+  MeasurementVector m{};
+  auto at = [&](int slot) { return v[landmarks_[slot]]; };
+  double floor = 1e300;
+  int floor_vertex = sole_[0];
+  for (int i : sole_) {
+    if (v[i].z() < floor) {
+      floor = v[i].z();
+      floor_vertex = i;
+    }
+  }
+  auto record = [&](int index, MeasurementGeometry::Kind kind, std::vector<Eigen::Vector3d> points) {
+    if (geometry) (*geometry)[index] = {kind, std::move(points)};
+  };
+  auto height = [&](const char* name, const Eigen::Vector3d& p) {
+    const int i = FindMeasurement(name);
+    m[i] = p.z() - floor;
+    record(i, MeasurementGeometry::kCaliper, {p, Eigen::Vector3d(p.x(), p.y(), floor)});
+  };
+  height("stature", at(kHeadVertex));
+  height("acromialheight", at(kAcromion));
+  height("axillaheight", at(kAxilla));
+  height("cervicaleheight", at(kCervicale));
+  height("chestheight", at(kBust));
+  height("crotchheight", at(kCrotch));
+  height("iliocristaleheight", at(kIliocristale));
+  height("kneeheightmidpatella", at(kPatella));
+  height("lateralmalleolusheight", at(kMalleolus));
+  height("suprasternaleheight", at(kSuprasternale));
+  height("tenthribheight", at(kTenthRib));
+  height("trochanterionheight", at(kTrochanterion));
+  height("waistheightomphalion", at(kOmphalion));
+  {
+    // ANSUR measures the wrist with the arm hanging: the stylion swung straight down about the shoulder joint.
+    const Eigen::Vector3d shoulder = joints[joints_[kShoulderJoint]];
+    const Eigen::Vector3d hanging = shoulder - Eigen::Vector3d(0, 0, (at(kStylion) - shoulder).norm());
+    height("wristheight", hanging);
+  }
+  (void)floor_vertex;
+
+  // Sections: the convex hull in the plane, its perimeter and its world x/y extents.
+  const std::vector<Plane> planes = Planes(v, joints);
+  struct SectionResult {
+    double perimeter = 0, extent_x = 0, extent_y = 0;
+    std::vector<Eigen::Vector3d> loop;
+  };
+  std::array<SectionResult, kNumPlanes> sections;
+  for (int p = 0; p < kNumPlanes; ++p) {
+    const Plane& plane = planes[p];
+    const std::vector<Eigen::Vector3d> points = SectionPoints(v, triangles_, bands_[p].triangles, plane.point, plane.normal);
+    const Eigen::Vector3d e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
+    std::vector<Eigen::Vector2d> flat;
+    flat.reserve(points.size());
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const auto& q : points) {
+      flat.emplace_back(e1.dot(q - plane.point), e2.dot(q - plane.point));
+      x0 = std::min(x0, q.x());
+      x1 = std::max(x1, q.x());
+      y0 = std::min(y0, q.y());
+      y1 = std::max(y1, q.y());
+    }
+    SectionResult& r = sections[p];
+    if (points.empty()) continue;
+    r.extent_x = x1 - x0;
+    r.extent_y = y1 - y0;
+    const std::vector<Eigen::Vector2d> hull = ConvexHull(flat);
+    for (size_t i = 0; i < hull.size(); ++i) {
+      r.perimeter += (hull[(i + 1) % hull.size()] - hull[i]).norm();
+      if (geometry) r.loop.push_back(plane.point + hull[i].x() * e1 + hull[i].y() * e2);
+    }
+  }
+  auto girth = [&](const char* name, int plane) {
+    const int i = FindMeasurement(name);
+    m[i] = sections[plane].perimeter;
+    record(i, MeasurementGeometry::kLoop, sections[plane].loop);
+  };
+  girth("headcircumference", kHeadPlane);
+  girth("neckcircumference", kNeckPlane);
+  girth("neckcircumferencebase", kNeckBasePlane);
+  girth("shouldercircumference", kShoulderPlane);
+  girth("chestcircumference", kChestPlane);
+  girth("waistcircumference", kWaistPlane);
+  girth("buttockcircumference", kButtockPlane);
+  girth("thighcircumference", kThighPlane);
+  girth("lowerthighcircumference", kLowerThighPlane);
+  girth("calfcircumference", kCalfPlane);
+  girth("anklecircumference", kAnklePlane);
+  girth("wristcircumference", kWristPlane);
+  girth("verticaltrunkcircumferenceusa", kVerticalTrunkPlane);
+
+  auto straight = [&](const char* name, std::vector<Eigen::Vector3d> points) {
+    const int i = FindMeasurement(name);
+    double length = 0;
+    for (size_t k = 1; k < points.size(); ++k) length += (points[k] - points[k - 1]).norm();
+    m[i] = length;
+    record(i, points.size() == 2 ? MeasurementGeometry::kCaliper : MeasurementGeometry::kPath, std::move(points));
+  };
+  auto skin = [&](const char* name, std::initializer_list<int> chains, std::vector<Eigen::Vector3d> tail = {}) {
+    const int i = FindMeasurement(name);
+    std::vector<Eigen::Vector3d> points;
+    double length = 0;
+    for (int c : chains) length += PathLength(chains_[c], v, &points);
+    for (const auto& q : tail) {
+      length += (q - points.back()).norm();
+      points.push_back(q);
+    }
+    m[i] = length;
+    record(i, MeasurementGeometry::kPath, std::move(points));
+  };
+  straight("acromionradialelength", {at(kAcromion), at(kRadiale)});
+  straight("radialestylionlength", {at(kRadiale), at(kStylion)});
+  {
+    const Eigen::Vector3d axis = (joints[joints_[kElbowJoint]] - joints[joints_[kShoulderJoint]]).normalized();
+    const Eigen::Vector3d end = at(kAcromion) + axis.dot(at(kOlecranon) - at(kAcromion)) * axis;
+    straight("shoulderelbowlength", {at(kAcromion), end});
+  }
+  skin("shoulderlength", {kNeckToAcromion});
+  skin("sleevelengthspinewrist", {kCervicaleToAcromion}, {at(kRadiale), at(kStylion)});
+  straight("sleeveoutseam", {at(kAcromion), at(kRadiale), at(kStylion)});
+  skin("waistbacklength", {kCervicaleToBackWaist});
+  skin("crotchlengthomphalion", {kOmphalionToCrotch, kCrotchToBackWaist});
+  skin("crotchlengthposterioromphalion", {kCrotchToBackWaist});
+
+  straight("biacromialbreadth", {at(kAcromion), at(kRightAcromion)});
+  auto extent = [&](const char* name, int plane, bool along_y) {
+    const int i = FindMeasurement(name);
+    m[i] = along_y ? sections[plane].extent_y : sections[plane].extent_x;
+    const Eigen::Vector3d c = planes[plane].point.z() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d half = 0.5 * m[i] * (along_y ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX());
+    record(i, MeasurementGeometry::kCaliper, {c - half, c + half});
+  };
+  extent("bideltoidbreadth", kShoulderPlane, true);
+  extent("chestbreadth", kChestPlane, true);
+  extent("chestdepth", kChestPlane, false);
+  extent("hipbreadth", kHipPlane, true);
+  extent("waistbreadth", kWaistPlane, true);
+  extent("waistdepth", kWaistPlane, false);
+  extent("buttockdepth", kButtockPlane, false);
+  for (double& x : m) x *= 1000;  // metres → millimetres
+  return m;
+}
+
+MeasurementVector MeasureShape(const BodyMeasurer& measurer, BodyEvaluator* evaluator, const BodyParameters& shape,
+                               std::array<MeasurementGeometry, kNumMeasurements>* geometry) {
+  BodyParameters rest = shape;
+  rest.pose.setZero();
+  evaluator->Evaluate(rest);
+  std::vector<Eigen::Vector3d> joints(Skeleton::Default().num_joints());
+  for (int j = 0; j < static_cast<int>(joints.size()); ++j) joints[j] = evaluator->Joint(j);
+  return measurer.Measure(evaluator->vertices(), joints, geometry);
+}
+
+}  // namespace d3p

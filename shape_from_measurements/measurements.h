@@ -1,0 +1,94 @@
+#pragma once
+
+// The 44 tape and caliper measurements of DESIGN.md §5 on a body model in
+// its rest A-pose, named after the ANSUR II columns, in millimetres. Each
+// is defined in docs/measurements.md: heights are vertical distances of a
+// landmark from the floor (the lowest sole vertex); girths are convex
+// perimeters of the body's section by a measuring plane (a tape bridges
+// concavities); lengths are distances between landmarks or polylines over the
+// skin; breadths and depths are caliper extents of a section.
+//
+// A BodyMeasurer fixes everything that depends only on the mesh's topology
+// once (landmark vertices, the triangles near each measuring plane, skin
+// paths as vertex chains), so measuring a shape reads only a few thousand
+// vertices (required_vertices()).
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "body/body_evaluator.h"
+#include "body/body_model.h"
+
+namespace d3p {
+
+inline constexpr int kNumMeasurements = 44;
+using MeasurementVector = std::array<double, kNumMeasurements>;  // millimetres
+
+enum class MeasurementType { kHeight, kGirth, kLength, kBreadth };
+
+struct MeasurementInfo {
+  const char* name;  // ANSUR II column
+  MeasurementType type;
+  const char* definition;  // on the model, one line (docs/measurements.md has the long form)
+};
+
+// In DESIGN.md §5 order: 14 heights, 13 girths, 9 lengths, 8 breadths and depths.
+const std::array<MeasurementInfo, kNumMeasurements>& Measurements();
+int FindMeasurement(std::string_view name);  // −1 when unknown
+std::string MeasurementNameList();           // "stature, acromialheight, …"
+
+// What a measurement draws on the body, for pictures: a closed tape loop, an
+// open tape path, or the two points of a caliper or height rod.
+struct MeasurementGeometry {
+  enum Kind { kLoop, kPath, kCaliper } kind = kPath;
+  std::vector<Eigen::Vector3d> points;
+};
+
+class BodyMeasurer {
+ public:
+  // Precomputes on `model`'s rest mesh; `model` must outlive the measurer.
+  explicit BodyMeasurer(const BodyModel& model);
+
+  // All 44 of a rest-pose body: `vertices` and `joints` (skeleton joint
+  // positions) as BodyEvaluator gives them for θ = 0; only
+  // required_vertices() of `vertices` are read.
+  MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3d>& joints) const;
+  // The same, with each measurement's geometry.
+  MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3d>& joints,
+                            std::array<MeasurementGeometry, kNumMeasurements>* geometry) const;
+
+  const std::vector<int>& required_vertices() const { return required_; }
+
+ private:
+  // A measuring plane's triangles: those of the allowed charts with a corner
+  // within the band of the plane on the rest mesh.
+  struct Band {
+    std::vector<int> triangles;
+  };
+  struct Plane {
+    Eigen::Vector3d point, normal;
+  };
+  // The planes of the girth-like measurements, from landmarks and joints.
+  std::vector<Plane> Planes(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const;
+  double PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>* points) const;
+
+  const BodyModel& model_;
+  std::vector<std::array<int, 3>> triangles_;
+  std::vector<Band> bands_;                 // by plane index
+  std::vector<int> sole_;                   // vertices that can be the lowest
+  std::vector<int> landmarks_;              // by the Landmark enum in the .cc
+  std::vector<std::vector<int>> chains_;    // skin paths, by the Chain enum in the .cc
+  std::vector<int> joints_;                 // skeleton joint ids used
+  double calf_level_ = 0.5, ankle_level_ = 0.2;  // between malleolus and knee, found at rest
+  std::vector<int> required_;
+};
+
+// Poses `evaluator` (of the measurer's model) at rest with `shape`'s α and β
+// (its pose is ignored) and measures it.
+MeasurementVector MeasureShape(const BodyMeasurer& measurer, BodyEvaluator* evaluator, const BodyParameters& shape,
+                               std::array<MeasurementGeometry, kNumMeasurements>* geometry = nullptr);
+
+}  // namespace d3p
