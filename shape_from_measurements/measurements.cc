@@ -106,7 +106,7 @@ bool PlaneChart(int plane, int c) {
 
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range.
-constexpr double kBand[kNumPlanes] = {0.04, 0.05, 0.05, 0.06, 0.06, 0.06, 0.06, 0.06, 0.06, 0.08, 0.06, 0.04, 0.12, 0.06};
+constexpr double kBand[kNumPlanes] = {0.025, 0.025, 0.025, 0.03, 0.025, 0.025, 0.025, 0.025, 0.025, 0.03, 0.03, 0.025, 0.02, 0.025};
 
 // Where a plane cuts the band's triangles, in 3D.
 std::vector<Eigen::Vector3d> SectionPoints(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& triangles,
@@ -248,6 +248,29 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model) : model_(model), triangles_(m
     landmarks_[kOlecranon] = best([&](int i) { return -v[i].x(); },
                                   [&](int i) { return std::abs(arm.dot(v[i] - el)) < 0.008 && (v[i] - el).norm() < 0.08; }, "olecranon");
   }
+  // Calf and ankle levels: the largest and the smallest girth at rest between malleolus and knee.
+  {
+    const double z0 = v[landmarks_[kMalleolus]].z(), z1 = v[landmarks_[kPatella]].z();
+    std::vector<int> shin;
+    for (size_t t = 0; t < triangles_.size(); ++t) {
+      if (IsLeftLowerLeg(model.triangle_charts[t])) shin.push_back(static_cast<int>(t));
+    }
+    double largest = -1, smallest = 1e300;
+    for (double f = 0.05; f <= 0.8; f += 0.01) {
+      const Eigen::Vector3d point(0, 0, z0 + f * (z1 - z0));
+      std::vector<Eigen::Vector2d> xy;
+      for (const auto& q : SectionPoints(v, triangles_, shin, point, Eigen::Vector3d::UnitZ())) xy.emplace_back(q.x(), q.y());
+      const double g = ConvexPerimeter(xy);
+      if (f >= 0.3 && g > largest) {
+        largest = g;
+        calf_level_ = f;
+      }
+      if (f <= 0.4 && g > 0 && g < smallest) {
+        smallest = g;
+        ankle_level_ = f;
+      }
+    }
+  }
   // Side of the neck base: the most lateral trunk/head point on the neck-base plane.
   std::vector<Plane> rest_planes;
   {
@@ -274,29 +297,6 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model) : model_(model), triangles_(m
       if (near) bands_[p].triangles.push_back(static_cast<int>(t));
     }
     D3P_CHECK(!bands_[p].triangles.empty()) << "measuring plane " << p << " cuts no triangle of the rest mesh";
-  }
-  // Calf and ankle levels: the largest and the smallest girth at rest between malleolus and knee.
-  {
-    const double z0 = v[landmarks_[kMalleolus]].z(), z1 = v[landmarks_[kPatella]].z();
-    std::vector<int> shin;
-    for (size_t t = 0; t < triangles_.size(); ++t) {
-      if (IsLeftLowerLeg(model.triangle_charts[t])) shin.push_back(static_cast<int>(t));
-    }
-    double largest = -1, smallest = 1e300;
-    for (double f = 0.05; f <= 0.8; f += 0.01) {
-      const Eigen::Vector3d point(0, 0, z0 + f * (z1 - z0));
-      std::vector<Eigen::Vector2d> xy;
-      for (const auto& q : SectionPoints(v, triangles_, shin, point, Eigen::Vector3d::UnitZ())) xy.emplace_back(q.x(), q.y());
-      const double g = ConvexPerimeter(xy);
-      if (f >= 0.3 && g > largest) {
-        largest = g;
-        calf_level_ = f;
-      }
-      if (f <= 0.4 && g > 0 && g < smallest) {
-        smallest = g;
-        ankle_level_ = f;
-      }
-    }
   }
   // Skin paths.
   chains_.resize(kNumChains);
