@@ -32,6 +32,9 @@ enum class MeasurementType { kHeight, kGirth, kLength, kBreadth };
 struct MeasurementInfo {
   const char* name;  // ANSUR II column
   MeasurementType type;
+  // The smallest and largest value among the 4,045 subjects of the shared
+  // ANSUR II split (mm): input outside [0.75·min, 1.25·max] is rejected.
+  double ansur_min, ansur_max;
   const char* definition;  // on the model, one line (docs/measurements.md has the long form)
 };
 

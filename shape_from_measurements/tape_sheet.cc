@@ -1,0 +1,207 @@
+#include "shape_from_measurements/tape_sheet.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/file_io.h"
+
+namespace d3p {
+namespace {
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string Trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return std::string(s);
+}
+
+std::vector<std::string_view> SplitLines(std::string_view text) {
+  std::vector<std::string_view> lines;
+  size_t start = 0;
+  for (size_t i = 0; i <= text.size(); ++i) {
+    if (i == text.size() || text[i] == '\n') {
+      std::string_view line = text.substr(start, i - start);
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      lines.push_back(line);
+      start = i + 1;
+    }
+  }
+  return lines;
+}
+
+std::vector<std::string> SplitCells(std::string_view line) {
+  std::vector<std::string> cells;
+  size_t start = 0;
+  for (size_t i = 0; i <= line.size(); ++i) {
+    if (i == line.size() || line[i] == ',') {
+      cells.push_back(Trim(line.substr(start, i - start)));
+      start = i + 1;
+    }
+  }
+  return cells;
+}
+
+double ParseNumber(const std::string& cell, std::string_view source, std::string_view field) {
+  double x = 0;
+  const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), x);
+  if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size()) ThrowInputError(source, field, "not a number", cell);
+  return x;
+}
+
+// Checks and stores one measurement given in `unit`.
+void Store(TapeSheet* sheet, const std::string& name, double value, double mm_per_unit, std::string_view field) {
+  const int i = FindMeasurement(Lower(name));
+  if (i < 0) ThrowInputError(sheet->source, field, "unknown measurement (valid: " + MeasurementNameList() + ")", name);
+  if (sheet->mm[i]) ThrowInputError(sheet->source, field, "given twice", name);
+  const MeasurementInfo& info = Measurements()[i];
+  const double mm = value * mm_per_unit;
+  if (!std::isfinite(mm)) ThrowInputError(sheet->source, field, "not a finite number", FormatDouble(value));
+  if (mm <= 0) ThrowInputError(sheet->source, field, "must be positive", FormatDouble(value));
+  const double lo = 0.75 * info.ansur_min, hi = 1.25 * info.ansur_max;
+  if (mm < lo || mm > hi) {
+    std::ostringstream why;
+    why << "outside the humanly possible range " << lo << "-" << hi << " mm (ANSUR II extremes widened by 25%)";
+    ThrowInputError(sheet->source, field, why.str(), FormatDouble(mm) + " mm");
+  }
+  sheet->mm[i] = mm;
+}
+
+}  // namespace
+
+int TapeSheet::count() const {
+  return static_cast<int>(std::count_if(mm.begin(), mm.end(), [](const auto& v) { return v.has_value(); }));
+}
+
+std::vector<std::string> TapeSheet::MissingNames() const {
+  std::vector<std::string> out;
+  for (int i = 0; i < kNumMeasurements; ++i) {
+    if (!mm[i]) out.push_back(Measurements()[i].name);
+  }
+  return out;
+}
+
+double MillimetresPer(const std::string& unit, std::string_view source, std::string_view field) {
+  const std::string u = Lower(unit);
+  if (u == "mm") return 1;
+  if (u == "cm") return 10;
+  if (u == "in" || u == "inch" || u == "inches") return 25.4;
+  ThrowInputError(source, field, "unknown unit (mm, cm, in)", unit);
+}
+
+TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    ThrowInputError(source, "", std::string("not JSON: ") + e.what());
+  }
+  TapeSheet sheet;
+  sheet.source = source;
+  if (!j.is_object() || !j.contains("measurements") || !j["measurements"].is_object()) {
+    ThrowInputError(source, "measurements", "expected an object {\"units\": ..., \"measurements\": {name: value}}");
+  }
+  std::optional<double> sheet_unit;
+  if (j.contains("units")) {
+    if (!j["units"].is_string()) ThrowInputError(source, "units", "expected a string (mm, cm, in)");
+    sheet_unit = MillimetresPer(j["units"].get<std::string>(), source, "units");
+  }
+  for (const auto& [name, entry] : j["measurements"].items()) {
+    const std::string field = "measurements." + name;
+    double value = 0, per = 0;
+    if (entry.is_number()) {
+      if (!sheet_unit) ThrowInputError(source, field, "no units: give \"units\" for the sheet or {\"value\": v, \"units\": u}");
+      value = entry.get<double>();
+      per = *sheet_unit;
+    } else if (entry.is_object() && entry.contains("value") && entry["value"].is_number()) {
+      value = entry["value"].get<double>();
+      if (entry.contains("units") && entry["units"].is_string()) {
+        per = MillimetresPer(entry["units"].get<std::string>(), source, field + ".units");
+      } else if (sheet_unit) {
+        per = *sheet_unit;
+      } else {
+        ThrowInputError(source, field, "no units");
+      }
+    } else {
+      ThrowInputError(source, field, "expected a number or {\"value\": v, \"units\": u}", entry.dump());
+    }
+    Store(&sheet, name, value, per, field);
+  }
+  return sheet;
+}
+
+TapeSheet ParseTapeSheetCsv(std::string_view text, const std::string& source) {
+  TapeSheet sheet;
+  sheet.source = source;
+  const auto lines = SplitLines(text);
+  if (lines.empty() || Trim(lines[0]).empty()) ThrowInputError(source, "line 1", "empty file; expected the header measurement,value,units");
+  const auto header = SplitCells(lines[0]);
+  if (header.size() != 3 || Lower(header[0]) != "measurement" || Lower(header[1]) != "value" || Lower(header[2]) != "units") {
+    ThrowInputError(source, "line 1", "expected the header measurement,value,units", std::string(lines[0]));
+  }
+  for (size_t r = 1; r < lines.size(); ++r) {
+    if (Trim(lines[r]).empty()) continue;
+    const std::string field = "line " + std::to_string(r + 1);
+    const auto cells = SplitCells(lines[r]);
+    if (cells.size() != 3) ThrowInputError(source, field, "expected 3 cells: measurement,value,units", std::string(lines[r]));
+    const double per = MillimetresPer(cells[2], source, field + ", units");
+    const double value = Lower(cells[1]) == "nan" ? NAN : ParseNumber(cells[1], source, field + ", " + cells[0]);
+    Store(&sheet, cells[0], value, per, field + ", " + cells[0]);
+  }
+  return sheet;
+}
+
+TapeSheet ReadTapeSheet(const std::filesystem::path& path) {
+  const std::string ext = Lower(path.extension().string());
+  if (ext == ".json") return ParseTapeSheetJson(ReadTextFile(path), path.string());
+  if (ext == ".csv") return ParseTapeSheetCsv(ReadTextFile(path), path.string());
+  ThrowInputError(path.string(), "", "tape sheets are .json or .csv files");
+}
+
+std::vector<std::pair<std::string, TapeSheet>> ReadAnsurSubjects(const std::filesystem::path& csv) {
+  const std::string text = ReadTextFile(csv);
+  const auto lines = SplitLines(text);
+  if (lines.empty()) ThrowInputError(csv.string(), "header", "empty file");
+  const auto header = SplitCells(lines[0]);
+  int id_column = -1;
+  std::vector<std::pair<int, int>> columns;  // (cell, measurement)
+  for (size_t k = 0; k < header.size(); ++k) {
+    const std::string h = Lower(header[k]);
+    if (h == "subjectid") id_column = static_cast<int>(k);
+    const int m = FindMeasurement(h);
+    if (m >= 0) columns.emplace_back(static_cast<int>(k), m);
+  }
+  if (id_column < 0) ThrowInputError(csv.string(), "header", "no subjectid column");
+  std::vector<std::pair<std::string, TapeSheet>> out;
+  for (size_t r = 1; r < lines.size(); ++r) {
+    if (Trim(lines[r]).empty()) continue;
+    const auto cells = SplitCells(lines[r]);
+    if (static_cast<int>(cells.size()) <= id_column) ThrowInputError(csv.string(), "line " + std::to_string(r + 1), "too few cells");
+    TapeSheet sheet;
+    sheet.source = csv.string() + ", subject " + cells[id_column];
+    for (const auto& [cell, m] : columns) {
+      const std::string field = "line " + std::to_string(r + 1) + ", " + Measurements()[m].name;
+      if (cell >= static_cast<int>(cells.size())) ThrowInputError(csv.string(), field, "missing cell");
+      if (cells[cell].empty()) continue;
+      Store(&sheet, Measurements()[m].name, ParseNumber(cells[cell], csv.string(), field), 1.0, field);
+    }
+    out.emplace_back(cells[id_column], std::move(sheet));
+  }
+  return out;
+}
+
+TapeSheet ReadAnsurSubject(const std::filesystem::path& csv, const std::string& subject_id) {
+  for (auto& [id, sheet] : ReadAnsurSubjects(csv)) {
+    if (id == subject_id) return std::move(sheet);
+  }
+  ThrowInputError(csv.string(), "subjectid", "no such subject", subject_id);
+}
+
+}  // namespace d3p

@@ -1,0 +1,43 @@
+#pragma once
+
+// A subject's tape measurements as input to the shape fit: a JSON or CSV tape
+// sheet with explicit units, or one subject's row of an ANSUR II CSV file.
+// Any subset of the 44 may be given. Errors name the file, the measurement and
+// the value: unknown names (with the list of valid ones), missing or unknown
+// units, and values that are not finite, not positive, or outside the humanly
+// possible range (MeasurementInfo::ansur_min/max widened by 25%).
+//
+// JSON:  {"units": "cm", "measurements": {"stature": 175.2, "waistcircumference": 88}}
+//        (a value may also be {"value": 88, "units": "in"})
+// CSV:   a header "measurement,value,units" and one row per measurement.
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shape_from_measurements/measurements.h"
+
+namespace d3p {
+
+struct TapeSheet {
+  std::string source;  // the file (and subject) it came from
+  std::array<std::optional<double>, kNumMeasurements> mm;  // by Measurements() index
+  int count() const;
+  std::vector<std::string> MissingNames() const;
+};
+
+// By extension: .json or .csv.
+TapeSheet ReadTapeSheet(const std::filesystem::path& path);
+TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source);
+TapeSheet ParseTapeSheetCsv(std::string_view text, const std::string& source);
+// The row of `subject_id` (the subjectid column) of an ANSUR II CSV file (mm).
+TapeSheet ReadAnsurSubject(const std::filesystem::path& csv, const std::string& subject_id);
+// Every subject of an ANSUR II CSV file, in file order, with their ids.
+std::vector<std::pair<std::string, TapeSheet>> ReadAnsurSubjects(const std::filesystem::path& csv);
+
+// Millimetres per unit: "mm", "cm", "in" (throws naming `source` and `field` otherwise).
+double MillimetresPer(const std::string& unit, std::string_view source, std::string_view field);
+
+}  // namespace d3p
