@@ -8,6 +8,7 @@
 #include "body/anthropometry.h"
 #include "body/default_model.h"
 #include "shape_from_measurements/measurements.h"
+#include "shape_from_measurements/shape_function.h"
 
 namespace {
 
@@ -47,11 +48,36 @@ void BM_ProportionMeasurementsBaseline(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(d3p::ProportionMeasurements(s.model, s.vertices));
 }
 
+// The fit's function: skeleton and the measured vertices posed, then measured.
+void BM_ShapeFunction(benchmark::State& state) {
+  Scene& s = GetScene();
+  d3p::ShapeMeasurementFunction f(s.model, *s.measurer);
+  d3p::BodyParameters p;
+  for (auto _ : state) {
+    p.alpha[0] += 1e-6;
+    benchmark::DoNotOptimize(f(p));
+  }
+  state.counters["vertices_read"] = static_cast<double>(s.measurer->required_vertices().size());
+}
+
+// Baseline for it: the whole body evaluated, then measured.
+void BM_FullEvaluationThenMeasure(benchmark::State& state) {
+  Scene& s = GetScene();
+  d3p::BodyEvaluator e(s.model);
+  d3p::BodyParameters p;
+  for (auto _ : state) {
+    p.alpha[0] += 1e-6;
+    benchmark::DoNotOptimize(d3p::MeasureShape(*s.measurer, &e, p));
+  }
+}
+
+BENCHMARK(BM_ShapeFunction)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FullEvaluationThenMeasure)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Measure44)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProportionMeasurementsBaseline)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "default model, 26,758 vertices", "BM_Measure44:BM_ProportionMeasurementsBaseline");
+  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "default model, 26,758 vertices", "BM_Measure44:BM_ProportionMeasurementsBaseline,BM_ShapeFunction:BM_FullEvaluationThenMeasure");
 }

@@ -106,7 +106,7 @@ bool PlaneChart(int plane, int c) {
 
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range.
-constexpr double kBand[kNumPlanes] = {0.025, 0.025, 0.025, 0.03, 0.025, 0.025, 0.025, 0.025, 0.025, 0.03, 0.03, 0.025, 0.02, 0.025};
+constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.05, 0.1, 0.015, 0.015, 0.015, 0.015, 0.025, 0.02, 0.02, 0.015, 0.04, 0.015};
 
 // Where a plane cuts the band's triangles, in 3D.
 std::vector<Eigen::Vector3d> SectionPoints(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& triangles,
@@ -170,7 +170,8 @@ std::string MeasurementNameList() {
   return s;
 }
 
-BodyMeasurer::BodyMeasurer(const BodyModel& model) : model_(model), triangles_(model.triangles) {
+BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(model), triangles_(model.triangles) {
+  D3P_CHECK(band_scale > 0) << "band scale " << band_scale;
   const std::vector<Eigen::Vector3d>& v = model.mesh.rest_vertices;
   const Skeleton& skeleton = Skeleton::Default();
   joints_.resize(kNumJointSlots);
@@ -291,7 +292,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model) : model_(model), triangles_(m
     for (size_t t = 0; t < triangles_.size(); ++t) {
       if (!PlaneChart(p, model.triangle_charts[t])) continue;
       bool near = false;
-      for (int k = 0; k < 3; ++k) near |= std::abs(rest_planes[p].normal.dot(v[triangles_[t][k]] - rest_planes[p].point)) < kBand[p];
+      for (int k = 0; k < 3; ++k) near |= std::abs(rest_planes[p].normal.dot(v[triangles_[t][k]] - rest_planes[p].point)) < band_scale * kBand[p];
       // Planes of the head and neck also stay close to their point (the head charts reach the shoulders' height nowhere, but the trunk does).
       if (near && (p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane)) near = (v[triangles_[t][0]] - rest_planes[p].point).norm() < 0.15;
       if (near) bands_[p].triangles.push_back(static_cast<int>(t));

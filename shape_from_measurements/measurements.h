@@ -53,7 +53,10 @@ struct MeasurementGeometry {
 class BodyMeasurer {
  public:
   // Precomputes on `model`'s rest mesh; `model` must outlive the measurer.
-  explicit BodyMeasurer(const BodyModel& model);
+  // A plane cuts only the triangles within about 1.5 cm of it at rest (times
+  // `band_scale`): the plane moves with its landmarks, so the triangles it
+  // cuts change little with the shape (a test holds this over ±3σ shapes).
+  explicit BodyMeasurer(const BodyModel& model, double band_scale = 1.0);
 
   // All 44 of a rest-pose body: `vertices` and `joints` (skeleton joint
   // positions) as BodyEvaluator gives them for θ = 0; only

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "body/anthropometry.h"
 #include "body/default_model.h"
@@ -107,6 +108,22 @@ TEST_F(DefaultModelMeasurements, AGirthIgnoresUnrelatedShapeDirections) {
   // (The radiale sits where elbow and forearm blend, so acromion-radiale moves too.)
   for (const char* name : {"stature", "crotchheight", "chestcircumference", "shoulderlength", "calfcircumference"}) {
     EXPECT_NEAR(longer[FindMeasurement(name)], rest[FindMeasurement(name)], 1e-9) << name;
+  }
+}
+
+TEST_F(DefaultModelMeasurements, NarrowBandsMeasureWhatTheWholeMeshMeasures) {
+  // Random shapes up to ±3σ in every direction: the default bands against
+  // bands 20 times wider (most of the body).
+  const BodyMeasurer wide(*model_, 20.0);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-3, 3);
+  BodyEvaluator e(*model_);
+  for (int trial = 0; trial < 12; ++trial) {
+    BodyParameters p;
+    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = u(rng) * model_->alpha[i].sigma;
+    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng) * model_->beta[i].sigma;
+    const MeasurementVector a = MeasureShape(*measurer_, &e, p), b = MeasureShape(wide, &e, p);
+    for (int i = 0; i < kNumMeasurements; ++i) EXPECT_NEAR(a[i], b[i], 1e-9 * b[i]) << Measurements()[i].name << ", trial " << trial;
   }
 }
 

@@ -1,0 +1,23 @@
+#include "shape_from_measurements/shape_function.h"
+
+#include "body/skeleton.h"
+
+namespace d3p {
+
+ShapeMeasurementFunction::ShapeMeasurementFunction(const BodyModel& model, const BodyMeasurer& measurer)
+    : measurer_(measurer),
+      evaluator_(model),
+      vertices_(model.mesh.rest_vertices),
+      joints_(Skeleton::Default().num_joints()) {}
+
+MeasurementVector ShapeMeasurementFunction::operator()(const BodyParameters& shape) {
+  BodyParameters rest = shape;
+  rest.pose.setZero();
+  evaluator_.EvaluateKeypoints(rest);
+  for (int i : measurer_.required_vertices()) vertices_[i] = evaluator_.Vertex(i);
+  for (int j = 0; j < static_cast<int>(joints_.size()); ++j) joints_[j] = evaluator_.Joint(j);
+  ++evaluations_;
+  return measurer_.Measure(vertices_, joints_);
+}
+
+}  // namespace d3p

@@ -1,0 +1,29 @@
+#pragma once
+
+// f(α, β): the 44 measurements of a shape, evaluated for the shape fit. Poses
+// only the skeleton and the vertices the measurer reads (not the whole mesh),
+// and allocates nothing per call. Not thread-safe: one per thread.
+
+#include <vector>
+
+#include "body/body_evaluator.h"
+#include "shape_from_measurements/measurements.h"
+
+namespace d3p {
+
+class ShapeMeasurementFunction {
+ public:
+  // Uses (does not own) `model` and `measurer`, which must outlive it.
+  ShapeMeasurementFunction(const BodyModel& model, const BodyMeasurer& measurer);
+  // `shape`'s pose is ignored (measured at rest).
+  MeasurementVector operator()(const BodyParameters& shape);
+  int evaluations() const { return evaluations_; }
+
+ private:
+  const BodyMeasurer& measurer_;
+  BodyEvaluator evaluator_;
+  std::vector<Eigen::Vector3d> vertices_, joints_;  // only the required vertices are kept current
+  int evaluations_ = 0;
+};
+
+}  // namespace d3p
