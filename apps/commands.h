@@ -16,6 +16,7 @@ int RunBodyPreview(int argc, char** argv);
 int RunBodyBuildDefault(int argc, char** argv);
 int RunBodyInfo(int argc, char** argv);
 int RunShapeMeasure(int argc, char** argv);
+int RunShapeFit(int argc, char** argv);
 int RunBodyExport(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunBodyRetarget(int argc, char** argv);

@@ -35,6 +35,7 @@ constexpr CommandEntry kCommands[] = {
     {"body info", "Describe a body model: mesh checks, charts, shape space, landmarks", d3p::cli::RunBodyInfo},
     {"body export", "Write a body as OBJ, PLY or glTF binary", d3p::cli::RunBodyExport},
     {"body retarget", "Retarget a BVH clip to the 45 DOF, as poses.jsonl", d3p::cli::RunBodyRetarget},
+    {"shape fit", "Fit the body shape to tape measurements (a sheet or an ANSUR II row): PSO or NLopt, then BOBYQA", d3p::cli::RunShapeFit},
     {"shape measure", "Print the 44 tape measurements of a body shape (mm, ANSUR II names)", d3p::cli::RunShapeMeasure},
     {"render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB) for cameras and poses", d3p::cli::RunRender},
 };

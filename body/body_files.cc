@@ -43,10 +43,13 @@ void ReadShapeFile(const std::filesystem::path& path, BodyParameters* p) {
   p->beta = j.contains("beta") ? NumberArray<kNumShapeOffsets>(j["beta"], path.string(), "beta") : ShapeOffsetVector::Zero();
 }
 
-void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p) {
+void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p) { WriteShapeFile(path, p, nlohmann::json()); }
+
+void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p, const nlohmann::json& report) {
   nlohmann::json j;
   j["alpha"] = std::vector<double>(p.alpha.data(), p.alpha.data() + kNumBoneScales);
   j["beta"] = std::vector<double>(p.beta.data(), p.beta.data() + kNumShapeOffsets);
+  if (!report.is_null()) j["report"] = report;
   WriteFileAtomic(path, j.dump(1) + "\n");
 }
 

@@ -1,0 +1,181 @@
+#include "shape_from_measurements/shape_fit.h"
+
+#include <chrono>
+#include <cmath>
+#include <nlopt.hpp>
+
+#include "core/error.h"
+#include "shape_from_measurements/shape_function.h"
+
+namespace d3p {
+namespace {
+
+constexpr int kDims = kNumBoneScales + kNumShapeOffsets;
+
+struct Objective {
+  ShapeMeasurementFunction* f;
+  const BodyModel* model;
+  const TapeSheet* targets;
+  const ShapePrior* prior;
+  const ShapeFitOptions* options;
+  int evaluations = 0;
+  double best = INFINITY;
+  Eigen::VectorXd best_z;
+
+  double operator()(const Eigen::VectorXd& z) {
+    const MeasurementVector m = (*f)(ShapeFromStandardised(*model, z));
+    double sum = 0;
+    for (int i = 0; i < kNumMeasurements; ++i) {
+      if (targets->mm[i]) sum += std::abs(m[i] - *targets->mm[i]);
+    }
+    const double e = options->measurement_weight * sum + options->prior_weight * prior->Energy(z);
+    ++evaluations;
+    if (e < best) {
+      best = e;
+      best_z = z;
+    }
+    return e;
+  }
+};
+
+double NloptObjective(unsigned n, const double* x, double* gradient, void* data) {
+  D3P_CHECK(gradient == nullptr) << "derivative-free methods only";
+  return (*static_cast<Objective*>(data))(Eigen::Map<const Eigen::VectorXd>(x, n));
+}
+
+// Runs an NLopt algorithm from `start`; the objective keeps the best point
+// seen, so a method that stops on round-off or its budget still counts.
+std::string RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eigen::VectorXd& start, double bound, int max_evaluations,
+                     double relative_tolerance, unsigned seed) {
+  nlopt::srand(seed);
+  nlopt::opt opt(algorithm, kDims);
+  opt.set_lower_bounds(std::vector<double>(kDims, -bound));
+  opt.set_upper_bounds(std::vector<double>(kDims, bound));
+  opt.set_min_objective(NloptObjective, objective);
+  opt.set_maxeval(max_evaluations);
+  if (relative_tolerance > 0) opt.set_ftol_rel(relative_tolerance);
+  if (algorithm == nlopt::GN_MLSL_LDS) {
+    nlopt::opt local(nlopt::LN_BOBYQA, kDims);
+    local.set_ftol_rel(1e-5);
+    local.set_maxeval(std::max(50, max_evaluations / 20));
+    opt.set_local_optimizer(local);
+  }
+  if (algorithm == nlopt::LN_BOBYQA) opt.set_initial_step(std::vector<double>(kDims, 0.25));
+  std::vector<double> x(start.data(), start.data() + kDims);
+  for (double& v : x) v = std::clamp(v, -bound, bound);
+  double value = 0;
+  try {
+    const nlopt::result r = opt.optimize(x, value);
+    switch (r) {
+      case nlopt::MAXEVAL_REACHED: return "evaluation limit";
+      case nlopt::FTOL_REACHED: return "relative change of E below tolerance";
+      case nlopt::XTOL_REACHED: return "step below tolerance";
+      default: return "nlopt result " + std::to_string(static_cast<int>(r));
+    }
+  } catch (const nlopt::roundoff_limited&) {
+    return "round-off limited (best point kept)";
+  } catch (const std::runtime_error& e) {
+    return std::string("nlopt stopped: ") + e.what();
+  }
+}
+
+}  // namespace
+
+const char* ShapeFitMethodName(ShapeFitMethod m) {
+  switch (m) {
+    case ShapeFitMethod::kPso: return "pso";
+    case ShapeFitMethod::kCrs2: return "crs2";
+    case ShapeFitMethod::kEsch: return "esch";
+    case ShapeFitMethod::kIsres: return "isres";
+    case ShapeFitMethod::kMlsl: return "mlsl";
+  }
+  return "?";
+}
+
+ShapeFitMethod ParseShapeFitMethod(const std::string& name) {
+  for (ShapeFitMethod m : {ShapeFitMethod::kPso, ShapeFitMethod::kCrs2, ShapeFitMethod::kEsch, ShapeFitMethod::kIsres, ShapeFitMethod::kMlsl}) {
+    if (name == ShapeFitMethodName(m)) return m;
+  }
+  ThrowInputError("--method", "", "unknown method (pso, crs2, esch, isres, mlsl)", name);
+}
+
+bool ShapeFitOptions::Check(std::string* why) const {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(measurement_weight > 0) || !(prior_weight >= 0)) return fail("weights: w1 > 0, w2 >= 0");
+  if (!(bound > 0 && bound <= 10)) return fail("bound must be in (0, 10] standard deviations");
+  if (global_evaluations < 10 || local_evaluations < 10) return fail("evaluation budgets must be at least 10");
+  return pso.Check(why);
+}
+
+BodyParameters ShapeFromStandardised(const BodyModel& model, const Eigen::VectorXd& z) {
+  BodyParameters p;
+  for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = z[i] * model.alpha[i].sigma;
+  for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = z[kNumBoneScales + i] * model.beta[i].sigma;
+  return p;
+}
+
+Eigen::VectorXd StandardisedFromShape(const BodyModel& model, const BodyParameters& shape) {
+  Eigen::VectorXd z(kDims);
+  for (int i = 0; i < kNumBoneScales; ++i) z[i] = shape.alpha[i] / model.alpha[i].sigma;
+  for (int i = 0; i < kNumShapeOffsets; ++i) z[kNumBoneScales + i] = shape.beta[i] / model.beta[i].sigma;
+  return z;
+}
+
+ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, const TapeSheet& targets, const ShapePrior& prior,
+                        const ShapeFitOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw Error("shape fit options: " + why);
+  if (targets.count() == 0) ThrowInputError(targets.source, "measurements", "no measurement given");
+  D3P_CHECK(prior.dimensions() == kDims) << "shape prior of " << prior.dimensions() << " dimensions; the model has " << kDims;
+  for (const auto& a : model.alpha) D3P_CHECK(a.sigma > 0) << "model parameter " << a.name << " has no sigma";
+  for (const auto& b : model.beta) D3P_CHECK(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
+  const auto start = std::chrono::steady_clock::now();
+  ShapeMeasurementFunction f(model, measurer);
+  Objective objective{&f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims)};
+  ShapeFitReport report;
+  report.targets = targets;
+  report.method = ShapeFitMethodName(options.method);
+  report.seed = options.seed;
+  const Eigen::VectorXd mean = Eigen::VectorXd::Zero(kDims);
+  if (options.method == ShapeFitMethod::kPso) {
+    PsoOptions pso = options.pso;
+    pso.seed = options.seed;
+    // The prior's component means start the swarm, the rest is uniform in the box.
+    const PsoSummary s = MinimizeWithPso([&](const Eigen::VectorXd& z) { return objective(z); }, Eigen::VectorXd::Constant(kDims, -options.bound),
+                                         Eigen::VectorXd::Constant(kDims, options.bound), pso, prior.means());
+    report.stop_reason = "PSO: " + s.stop_reason + " after " + std::to_string(s.iterations) + " iterations";
+  } else {
+    const nlopt::algorithm a = options.method == ShapeFitMethod::kCrs2   ? nlopt::GN_CRS2_LM
+                               : options.method == ShapeFitMethod::kEsch ? nlopt::GN_ESCH
+                               : options.method == ShapeFitMethod::kIsres ? nlopt::GN_ISRES
+                                                                           : nlopt::GN_MLSL_LDS;
+    report.stop_reason = std::string(report.method) + ": " +
+                         RunNlopt(a, &objective, mean, options.bound, options.global_evaluations, 0.0, options.seed);
+  }
+  report.global_evaluations = objective.evaluations;
+  if (options.refine) {
+    report.stop_reason += "; BOBYQA: " + RunNlopt(nlopt::LN_BOBYQA, &objective, objective.best_z, options.bound, options.local_evaluations,
+                                                   options.local_relative_tolerance, options.seed);
+  }
+  report.local_evaluations = objective.evaluations - report.global_evaluations;
+  report.shape = ShapeFromStandardised(model, objective.best_z);
+  report.fitted = f(report.shape);
+  report.energy = objective.best;
+  report.prior_energy = prior.Energy(objective.best_z);
+  int n = 0;
+  for (int i = 0; i < kNumMeasurements; ++i) {
+    if (!targets.mm[i]) continue;
+    const double r = std::abs(report.fitted[i] - *targets.mm[i]);
+    report.mean_abs_residual_mm += r;
+    report.max_abs_residual_mm = std::max(report.max_abs_residual_mm, r);
+    ++n;
+  }
+  report.mean_abs_residual_mm /= n;
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace d3p

@@ -1,0 +1,62 @@
+#pragma once
+
+// Body shape (α, β) from tape measurements, as the paper does it: minimise
+//   E(z) = w₁ Σᵢ |fᵢ(z) − Mᵢ| + w₂ E_prior(z)
+// over the measurements Mᵢ given (mm), with fᵢ the model's measurement
+// functions and z the standardised shape coordinates (α/σ_α, β/σ_β) in a box
+// of ±bound. The paper's weights are the defaults: w₁ = 8.0 per millimetre of
+// absolute residual, w₂ = 0.8 per unit of E_prior (−log density, see
+// shape_prior.h), so one millimetre weighs as much as 10 units of prior energy,
+// about a 4.5σ step from the mean in one direction.
+// A global search (seeded PSO, or one of NLopt's global methods) is followed
+// by a local NLopt refinement (LN_BOBYQA) from its best point.
+
+#include <string>
+
+#include "body/body_evaluator.h"
+#include "shape_from_measurements/pso.h"
+#include "shape_from_measurements/shape_prior.h"
+#include "shape_from_measurements/tape_sheet.h"
+
+namespace d3p {
+
+enum class ShapeFitMethod { kPso, kCrs2, kEsch, kIsres, kMlsl };
+const char* ShapeFitMethodName(ShapeFitMethod method);                 // "pso", "crs2", …
+ShapeFitMethod ParseShapeFitMethod(const std::string& name);           // throws naming the valid ones
+
+struct ShapeFitOptions {
+  ShapeFitMethod method = ShapeFitMethod::kPso;
+  double measurement_weight = 8.0;  // w₁, per mm
+  double prior_weight = 0.8;        // w₂
+  double bound = 4.0;               // |zᵢ| ≤ bound
+  PsoOptions pso;                   // its seed is replaced by `seed`
+  int global_evaluations = 4000;    // budget of the NLopt global methods
+  bool refine = true;               // LN_BOBYQA from the global best
+  int local_evaluations = 2000;
+  double local_relative_tolerance = 1e-7;  // on E
+  unsigned seed = 1;
+  bool Check(std::string* why) const;
+};
+
+struct ShapeFitReport {
+  BodyParameters shape;
+  MeasurementVector fitted{};  // all 44 of the fitted shape
+  TapeSheet targets;
+  double energy = 0, prior_energy = 0;
+  double mean_abs_residual_mm = 0, max_abs_residual_mm = 0;
+  int global_evaluations = 0, local_evaluations = 0;
+  double seconds = 0;
+  std::string method, stop_reason;
+  unsigned seed = 0;
+};
+
+// `model` and `measurer` as for ShapeMeasurementFunction; at least one
+// measurement must be given.
+ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, const TapeSheet& targets, const ShapePrior& prior,
+                        const ShapeFitOptions& options);
+
+// z ↔ (α, β) with the model's parameter sigmas.
+BodyParameters ShapeFromStandardised(const BodyModel& model, const Eigen::VectorXd& z);
+Eigen::VectorXd StandardisedFromShape(const BodyModel& model, const BodyParameters& shape);
+
+}  // namespace d3p
