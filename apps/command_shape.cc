@@ -50,6 +50,9 @@ int RunShapeFit(int argc, char** argv) {
   app.add_option("--seed", options.seed, "Seed of the global search (written to the report)")->capture_default_str();
   app.add_option("--w1", options.measurement_weight, "Weight per mm of absolute residual")->capture_default_str();
   app.add_option("--w2", options.prior_weight, "Weight of the prior energy")->capture_default_str();
+  app.add_option("--swarm", options.pso.swarm_size, "PSO particles")->capture_default_str();
+  app.add_option("--iterations", options.pso.max_iterations, "PSO iteration limit")->capture_default_str();
+  app.add_option("--local-evaluations", options.local_evaluations, "BOBYQA evaluation limit")->capture_default_str();
   app.add_flag("!--no-pictures", pictures, "Do not render <output>.png (front and side views)");
   return command.Run(argc, argv, [&] {
     options.method = ParseShapeFitMethod(method);

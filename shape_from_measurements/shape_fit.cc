@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ceres/ceres.h>
 #include <nlopt.hpp>
 
 #include "core/error.h"
@@ -21,20 +22,31 @@ struct Objective {
   int evaluations = 0;
   double best = INFINITY;
   Eigen::VectorXd best_z;
+  // > 0: minimise the smooth surrogate √(r² + ε²) − ε of |r| (ε in mm)
+  // instead; the best point is still judged by E itself.
+  double smoothing_mm = 0;
+
+  MeasurementVector last{};  // the measurements of the last evaluation
 
   double operator()(const Eigen::VectorXd& z) {
     const MeasurementVector m = (*f)(ShapeFromStandardised(*model, z));
-    double sum = 0;
+    last = m;
+    double sum = 0, smooth = 0;
+    const double eps = smoothing_mm;
     for (int i = 0; i < kNumMeasurements; ++i) {
-      if (targets->mm[i]) sum += std::abs(m[i] - *targets->mm[i]);
+      if (!targets->mm[i]) continue;
+      const double r = m[i] - *targets->mm[i];
+      sum += std::abs(r);
+      if (eps > 0) smooth += std::sqrt(r * r + eps * eps) - eps;
     }
-    const double e = options->measurement_weight * sum + options->prior_weight * prior->Energy(z);
+    const double prior_term = options->prior_weight * prior->Energy(z);
+    const double e = options->measurement_weight * sum + prior_term;
     ++evaluations;
     if (e < best) {
       best = e;
       best_z = z;
     }
-    return e;
+    return eps > 0 ? options->measurement_weight * smooth + prior_term : e;
   }
 };
 
@@ -77,6 +89,82 @@ std::string RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eig
   } catch (const std::runtime_error& e) {
     return std::string("nlopt stopped: ") + e.what();
   }
+}
+
+// Levenberg–Marquardt (Ceres) on the same energy made smooth: each residual
+// through a soft-L1 loss (≈ |r| beyond 1 mm, quadratic inside), the prior as
+// the Mahalanobis residual of the mixture component most responsible for the
+// start. Numeric derivatives (the measurement functions have no analytic
+// Jacobian yet). Returns Ceres's one-line report.
+std::string RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& options, int max_iterations) {
+  const ShapePrior& prior = *objective->prior;
+  const Eigen::VectorXd start = objective->best_z;
+  int component = 0;
+  double best_log = -INFINITY;
+  for (int k = 0; k < prior.components(); ++k) {
+    const double l = -0.5 * (prior.covariances()[k].llt().matrixL().solve(start - prior.means()[k])).squaredNorm() +
+                     std::log(prior.weights()[k]) - prior.covariances()[k].llt().matrixL().toDenseMatrix().diagonal().array().log().sum();
+    if (l > best_log) {
+      best_log = l;
+      component = k;
+    }
+  }
+  const Eigen::MatrixXd inverse_factor =
+      prior.covariances()[component].llt().matrixL().solve(Eigen::MatrixXd::Identity(kDims, kDims));
+  const Eigen::VectorXd prior_mean = prior.means()[component];
+  std::vector<int> given;
+  for (int i = 0; i < kNumMeasurements; ++i) {
+    if (objective->targets->mm[i]) given.push_back(i);
+  }
+  struct Residuals {
+    Objective* objective;
+    const std::vector<int>* given;
+    bool operator()(double const* const* parameters, double* residuals) const {
+      const Eigen::Map<const Eigen::VectorXd> z(parameters[0], kDims);
+      (*objective)(z);  // keeps the best point by E
+      const MeasurementVector m = objective->last;
+      for (size_t k = 0; k < given->size(); ++k) residuals[k] = m[(*given)[k]] - *objective->targets->mm[(*given)[k]];
+      return true;
+    }
+  };
+  struct PriorResidual {
+    Eigen::MatrixXd inverse_factor;
+    Eigen::VectorXd mean;
+    double weight;
+    bool operator()(double const* const* parameters, double* residuals) const {
+      const Eigen::Map<const Eigen::VectorXd> z(parameters[0], kDims);
+      Eigen::Map<Eigen::VectorXd>(residuals, kDims) = std::sqrt(weight) * inverse_factor * (z - mean);
+      return true;
+    }
+  };
+  std::vector<double> z(start.data(), start.data() + kDims);
+  ceres::Problem problem;
+  ceres::NumericDiffOptions diff;
+  diff.relative_step_size = 1e-4;
+  auto* measurements = new ceres::DynamicNumericDiffCostFunction<Residuals, ceres::FORWARD>(new Residuals{objective, &given}, ceres::TAKE_OWNERSHIP, diff);
+  measurements->AddParameterBlock(kDims);
+  measurements->SetNumResiduals(static_cast<int>(given.size()));
+  problem.AddResidualBlock(measurements, new ceres::ScaledLoss(new ceres::SoftLOneLoss(1.0), options.measurement_weight, ceres::TAKE_OWNERSHIP),
+                           z.data());
+  auto* prior_cost = new ceres::DynamicNumericDiffCostFunction<PriorResidual, ceres::FORWARD>(
+      new PriorResidual{inverse_factor, prior_mean, options.prior_weight}, ceres::TAKE_OWNERSHIP, diff);
+  prior_cost->AddParameterBlock(kDims);
+  prior_cost->SetNumResiduals(kDims);
+  problem.AddResidualBlock(prior_cost, nullptr, z.data());
+  for (int i = 0; i < kDims; ++i) {
+    problem.SetParameterLowerBound(z.data(), i, -options.bound);
+    problem.SetParameterUpperBound(z.data(), i, options.bound);
+  }
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = max_iterations;
+  solver.function_tolerance = 1e-9;
+  solver.num_threads = 1;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  return std::string(ceres::TerminationTypeToString(summary.termination_type)) + " after " +
+         std::to_string(summary.iterations.size()) + " iterations";
 }
 
 }  // namespace
@@ -134,7 +222,7 @@ ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, co
   for (const auto& b : model.beta) D3P_CHECK(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
   const auto start = std::chrono::steady_clock::now();
   ShapeMeasurementFunction f(model, measurer);
-  Objective objective{&f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims)};
+  Objective objective{&f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims), 0.0, {}};
   ShapeFitReport report;
   report.targets = targets;
   report.method = ShapeFitMethodName(options.method);
@@ -157,6 +245,12 @@ ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, co
   }
   report.global_evaluations = objective.evaluations;
   if (options.refine) {
+    // Derivative-free quadratic models stall on the kinks of Σ|r| in 34
+    // dimensions: Levenberg–Marquardt on the smoothed energy first, then
+    // BOBYQA polishes E itself from the best point.
+    if (options.levenberg_marquardt_iterations > 0) {
+      report.stop_reason += "; LM: " + RunLevenbergMarquardt(&objective, options, options.levenberg_marquardt_iterations);
+    }
     report.stop_reason += "; BOBYQA: " + RunNlopt(nlopt::LN_BOBYQA, &objective, objective.best_z, options.bound, options.local_evaluations,
                                                    options.local_relative_tolerance, options.seed);
   }

@@ -9,7 +9,8 @@
 // shape_prior.h), so one millimetre weighs as much as 10 units of prior energy,
 // about a 4.5σ step from the mean in one direction.
 // A global search (seeded PSO, or one of NLopt's global methods) is followed
-// by a local NLopt refinement (LN_BOBYQA) from its best point.
+// by a local refinement from its best point: Levenberg–Marquardt (Ceres) on
+// the energy with each |r| smoothed below 1 mm, then NLopt's LN_BOBYQA on E.
 
 #include <string>
 
@@ -24,15 +25,26 @@ enum class ShapeFitMethod { kPso, kCrs2, kEsch, kIsres, kMlsl };
 const char* ShapeFitMethodName(ShapeFitMethod method);                 // "pso", "crs2", …
 ShapeFitMethod ParseShapeFitMethod(const std::string& name);           // throws naming the valid ones
 
+// The fit's swarm: 24 particles, at most 40 iterations (the local stages do
+// the rest; more buys nothing on the ANSUR II subjects, docs/measurements.md).
+inline PsoOptions DefaultShapePso() {
+  PsoOptions o;
+  o.swarm_size = 24;
+  o.max_iterations = 40;
+  o.stall_iterations = 10;
+  return o;
+}
+
 struct ShapeFitOptions {
   ShapeFitMethod method = ShapeFitMethod::kPso;
   double measurement_weight = 8.0;  // w₁, per mm
   double prior_weight = 0.8;        // w₂
   double bound = 4.0;               // |zᵢ| ≤ bound
-  PsoOptions pso;                   // its seed is replaced by `seed`
+  PsoOptions pso = DefaultShapePso();  // its seed is replaced by `seed`
   int global_evaluations = 4000;    // budget of the NLopt global methods
-  bool refine = true;               // LN_BOBYQA from the global best
-  int local_evaluations = 2000;
+  bool refine = true;               // LM, then LN_BOBYQA, from the global best
+  int levenberg_marquardt_iterations = 15;  // 0: BOBYQA only
+  int local_evaluations = 1000;
   double local_relative_tolerance = 1e-7;  // on E
   unsigned seed = 1;
   bool Check(std::string* why) const;

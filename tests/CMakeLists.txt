@@ -37,7 +37,7 @@ target_compile_definitions(iuv_render_tests PRIVATE D3P_BUILT_DEFAULT_MODEL="${P
 if(TARGET default_body_model)
   add_dependencies(iuv_render_tests default_body_model)
 endif()
-d3p_add_test(shape_from_measurements_tests SOURCES shape_from_measurements/measurements_test.cc shape_from_measurements/tape_sheet_test.cc
+d3p_add_test(shape_from_measurements_tests SOURCES shape_from_measurements/measurements_test.cc shape_from_measurements/tape_sheet_test.cc shape_from_measurements/shape_fit_test.cc
              DEPS d3p::shape_from_measurements d3p::body)
 target_compile_definitions(shape_from_measurements_tests PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody")
 if(TARGET default_body_model)

@@ -1,0 +1,144 @@
+// The fit machinery: PSO on functions with known minima and its determinism,
+// EM on a known mixture, the prior file, and recovery of synthetic shapes
+// from their own measurements.
+
+#include "shape_from_measurements/shape_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "body/default_model.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "tests/test_support.h"
+
+namespace d3p {
+namespace {
+
+TEST(Pso, FindsTheMinimumOfAShiftedSphereAndRosenbrock) {
+  PsoOptions o;
+  o.seed = 3;
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(6, -5), hi = Eigen::VectorXd::Constant(6, 5);
+  const Eigen::VectorXd c = (Eigen::VectorXd(6) << 1, -2, 0.5, 3, -1, 2).finished();
+  const PsoSummary s = MinimizeWithPso([&](const Eigen::VectorXd& x) { return (x - c).squaredNorm(); }, lo, hi, o);
+  EXPECT_LT((s.best - c).norm(), 1e-2);
+  EXPECT_EQ(s.evaluations, o.swarm_size * (s.iterations + 1));
+  o.max_iterations = 400;
+  o.stall_iterations = 60;
+  const auto rosenbrock = [](const Eigen::VectorXd& x) { return 100 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1 - x[0], 2); };
+  const PsoSummary r = MinimizeWithPso(rosenbrock, Eigen::Vector2d(-2, -2), Eigen::Vector2d(2, 2), o);
+  EXPECT_LT((r.best - Eigen::Vector2d(1, 1)).norm(), 0.05);
+}
+
+TEST(Pso, TheSameSeedGivesTheSameSwarmAndOthersDiffer) {
+  const auto f = [](const Eigen::VectorXd& x) { return std::sin(3 * x[0]) * std::cos(2 * x[1]) + 0.1 * x.squaredNorm(); };
+  PsoOptions o;
+  o.max_iterations = 30;
+  o.seed = 11;
+  const PsoSummary a = MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
+  const PsoSummary b = MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
+  EXPECT_EQ(a.best, b.best);
+  EXPECT_EQ(a.best_value, b.best_value);
+  o.seed = 12;
+  const PsoSummary c = MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
+  EXPECT_NE(a.best, c.best);
+  // The box holds.
+  EXPECT_TRUE((a.best.array().abs() <= 3).all());
+}
+
+TEST(ShapePrior, EmRecoversAKnownMixtureAndTheFileRoundTrips) {
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n(0, 1);
+  std::vector<Eigen::VectorXd> samples;
+  for (int i = 0; i < 3000; ++i) {
+    const bool first = i % 3 != 0;  // weights 2/3 and 1/3
+    Eigen::VectorXd x(2);
+    x << (first ? -3 : 4) + (first ? 0.5 : 1.0) * n(rng), (first ? 1 : -2) + 0.7 * n(rng);
+    samples.push_back(x);
+  }
+  const ShapePrior p = ShapePrior::Fit(samples, 2, 9);
+  ASSERT_EQ(p.components(), 2);
+  const int a = p.means()[0][0] < 0 ? 0 : 1, b = 1 - a;
+  EXPECT_NEAR(p.weights()[a], 2.0 / 3, 0.02);
+  EXPECT_LT((p.means()[a] - Eigen::Vector2d(-3, 1)).norm(), 0.06);
+  EXPECT_LT((p.means()[b] - Eigen::Vector2d(4, -2)).norm(), 0.1);
+  EXPECT_NEAR(std::sqrt(p.covariances()[a](0, 0)), 0.5, 0.03);
+  EXPECT_NEAR(std::sqrt(p.covariances()[b](1, 1)), 0.7, 0.04);
+  // E_prior: about 0 at the likeliest mean, larger away from the data.
+  EXPECT_NEAR(p.Energy(p.means()[a]), 0, 0.05);
+  EXPECT_GT(p.Energy(Eigen::Vector2d(0.5, -0.5)), 5);
+  test::ScratchDir dir;
+  p.Write(dir / "prior.json");
+  const ShapePrior q = ShapePrior::Read(dir / "prior.json");
+  EXPECT_NEAR(q.Energy(Eigen::Vector2d(1, 1)), p.Energy(Eigen::Vector2d(1, 1)), 1e-9);
+  WriteFileAtomic(dir / "bad.json", R"({"format": "d3p.shape_prior", "components": [{"weight": 1, "mean": [0, 0], "covariance": [[1, 2], [2, 1]]}]})");
+  try {
+    ShapePrior::Read(dir / "bad.json");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("components[0].covariance"), std::string::npos) << e.what();
+  }
+}
+
+class SyntheticShapeFit : public ::testing::Test {
+ protected:
+  void SetUp() override {
+#ifdef D3P_BUILT_DEFAULT_MODEL
+    if (std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) model_ = std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
+#endif
+    if (!model_) GTEST_SKIP() << "default body model not built (shared data absent)";
+  }
+  std::unique_ptr<BodyModel> model_;
+};
+
+TEST_F(SyntheticShapeFit, ShapesDrawnFromThePriorAreRecoveredFromTheirMeasurements) {
+  const BodyMeasurer measurer(*model_);
+  const ShapePrior prior = ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets);
+  BodyEvaluator evaluator(*model_), truth_evaluator(*model_);
+  std::mt19937 rng(21);
+  std::normal_distribution<double> n(0, 1);
+  double residual_sum = 0, vertex_error_sum = 0;
+  const int trials = 3;
+  for (int trial = 0; trial < trials; ++trial) {
+    Eigen::VectorXd z(kNumBoneScales + kNumShapeOffsets);
+    for (int i = 0; i < z.size(); ++i) z[i] = std::clamp(n(rng), -2.5, 2.5);
+    // No measurement sees the hands or feet: those stay at the mean.
+    for (const char* unmeasured : {"hand_size", "foot_size"}) {
+      for (int b = 0; b < kNumShapeOffsets; ++b) {
+        if (model_->beta[b].name == unmeasured) z[kNumBoneScales + b] = 0;
+      }
+    }
+    const BodyParameters truth = ShapeFromStandardised(*model_, z);
+    const MeasurementVector m = MeasureShape(measurer, &truth_evaluator, truth);
+    TapeSheet sheet;
+    sheet.source = "synthetic " + std::to_string(trial);
+    for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = m[i];
+    ShapeFitOptions options;
+    options.seed = 100 + trial;
+    const ShapeFitReport r = FitShape(*model_, measurer, sheet, prior, options);
+    residual_sum += r.mean_abs_residual_mm;
+    // Vertices compared standing on the same floor (measurements are taken from the floor).
+    auto standing = [&](const BodyParameters& p) {
+      evaluator.Evaluate(p);
+      std::vector<Eigen::Vector3d> v = evaluator.vertices();
+      double floor = 1e300;
+      for (const auto& q : v) floor = std::min(floor, q.z());
+      for (auto& q : v) q.z() -= floor;
+      return v;
+    };
+    const std::vector<Eigen::Vector3d> fitted = standing(r.shape), expected = standing(truth);
+    double vertex_error = 0;
+    for (size_t i = 0; i < fitted.size(); ++i) vertex_error += (fitted[i] - expected[i]).norm();
+    vertex_error_sum += 1000 * vertex_error / fitted.size();
+    RecordProperty("trial_" + std::to_string(trial), std::to_string(r.mean_abs_residual_mm) + " mm residual, " +
+                                                          std::to_string(1000 * vertex_error / fitted.size()) + " mm vertices");
+    std::cout << "trial " << trial << ": residual " << r.mean_abs_residual_mm << " mm, vertex error " << 1000 * vertex_error / fitted.size()
+              << " mm, " << r.seconds << " s\n";
+  }
+  EXPECT_LE(residual_sum / trials, 1.0);
+  EXPECT_LE(vertex_error_sum / trials, 2.0);
+}
+
+}  // namespace
+}  // namespace d3p
