@@ -1,8 +1,10 @@
 add_library(d3p_cli STATIC cli.cc command_body.cc command_body_model.cc command_cameras.cc command_render.cc command_session.cc command_shape.cc command_version.cc)
 target_link_libraries(d3p_cli PUBLIC d3p::core d3p::body d3p::shape_from_measurements d3p::iuv_render CLI11::CLI11 yaml-cpp opencv_imgcodecs)
 target_compile_options(d3p_cli PRIVATE ${D3P_WARNING_FLAGS})
-# The committed shape prior lives in the source tree (data/shape_prior.json).
-target_compile_definitions(d3p_cli PRIVATE D3P_SOURCE_DIR_FOR_DATA="${PROJECT_SOURCE_DIR}")
+# The committed shape prior (data/shape_prior.json, made by d3p shape learn-prior) beside the binary.
+if(EXISTS ${PROJECT_SOURCE_DIR}/data/shape_prior.json)
+  configure_file(${PROJECT_SOURCE_DIR}/data/shape_prior.json ${PROJECT_BINARY_DIR}/share/d3p/shape_prior.json COPYONLY)
+endif()
 
 add_executable(d3p main.cc)
 target_link_libraries(d3p PRIVATE d3p_cli)

@@ -16,15 +16,35 @@
 #include "core/file_io.h"
 #include "iuv_render/body_preview.h"
 #include "shape_from_measurements/measurements.h"
+#include "shape_from_measurements/batch_fit.h"
 #include "shape_from_measurements/shape_fit.h"
+#include "core/progress.h"
+
+#include <sstream>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
 namespace d3p::cli {
 
 std::filesystem::path DefaultShapePriorPath() {
-  if (const char* env = std::getenv("D3P_SHAPE_PRIOR")) return env;
-  return std::filesystem::path(D3P_SOURCE_DIR_FOR_DATA) / "data" / "shape_prior.json";
+  if (const char* env = std::getenv("D3P_SHAPE_PRIOR"); env && *env) return env;
+  return InstalledSharePath("shape_prior.json");
+}
+
+// The shared split's two files, men first.
+std::array<std::filesystem::path, 2> AnsurFiles(const std::string& dir) {
+  const std::filesystem::path d = dir.empty() ? ConfiguredDataDir() / "ansur2" : std::filesystem::path(dir);
+  return {d / "ANSUR_II_MALE_Public.shared.csv", d / "ANSUR_II_FEMALE_Public.shared.csv"};
+}
+
+// Every `step`-th subject, at most `limit` (0: all).
+std::vector<std::pair<std::string, TapeSheet>> Subsample(std::vector<std::pair<std::string, TapeSheet>> all, int limit) {
+  if (limit <= 0 || limit >= static_cast<int>(all.size())) return all;
+  std::vector<std::pair<std::string, TapeSheet>> out;
+  const double step = static_cast<double>(all.size()) / limit;
+  for (int i = 0; i < limit; ++i) out.push_back(std::move(all[static_cast<size_t>(i * step)]));
+  return out;
 }
 
 ShapePrior LoadShapePrior(const std::string& path) {
@@ -105,6 +125,84 @@ int RunShapeFit(int argc, char** argv) {
       std::cout << "wrote " << picture << "\n";
     }
     command.WriteEffectiveConfigBeside(output);
+  });
+}
+
+int RunShapeLearnPrior(int argc, char** argv) {
+  Command command("shape learn-prior", "Fit every subject of the shared ANSUR II split, then a Gaussian mixture over their shapes (EM)");
+  std::string ansur_dir, output = "data/shape_prior.json", model_path;
+  int components = 6, threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency())), limit = 0;
+  ShapeFitOptions options;
+  CLI::App& app = command.app();
+  app.add_option("--ansur-dir", ansur_dir, "Folder of the ANSUR II split (default: $D3P_DATA_DIR/ansur2)");
+  app.add_option("-o,--output", output, "Prior file to write")->capture_default_str();
+  app.add_option("--model", model_path, "Body model (default: the built-in default model)");
+  app.add_option("--components", components, "Mixture components")->capture_default_str()->check(CLI::Range(1, 32));
+  app.add_option("--seed", options.seed, "Seed of the fits (subject i: seed + i) and of EM")->capture_default_str();
+  app.add_option("--threads", threads, "Fitting threads")->capture_default_str()->check(CLI::Range(1, 64));
+  app.add_option("--max-subjects", limit, "Per file, at most this many subjects, evenly spaced (0: all)")->capture_default_str();
+  return command.Run(argc, argv, [&] {
+    const BodyModel model = LoadBodyModel(model_path);
+    const BodyMeasurer measurer(model);
+    std::vector<std::pair<std::string, TapeSheet>> subjects;
+    for (const auto& file : AnsurFiles(ansur_dir)) {
+      for (auto& s : Subsample(ReadAnsurSubjects(file), limit)) subjects.push_back(std::move(s));
+    }
+    ProgressReporter progress(command.Progress(), "fitting", static_cast<int64_t>(subjects.size()));
+    // The fits that teach the prior use none but a weak standard normal.
+    const std::vector<SubjectFit> fits = FitSubjects(model, measurer, subjects, ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets),
+                                                     options, threads, [&] { progress.Advance(); });
+    progress.Finish();
+    std::vector<Eigen::VectorXd> samples;
+    double residual = 0;
+    for (const auto& f : fits) {
+      samples.push_back(StandardisedFromShape(model, f.report.shape));
+      residual += f.report.mean_abs_residual_mm / fits.size();
+    }
+    ShapePrior prior = ShapePrior::Fit(samples, components, options.seed);
+    std::ostringstream how;
+    how << "d3p shape learn-prior --components " << components << " --seed " << options.seed
+        << (limit ? " --max-subjects " + std::to_string(limit) : std::string()) << ": " << fits.size()
+        << " ANSUR II subjects (shared split, both sexes) fitted with a standard normal prior (mean |residual| " << std::fixed
+        << std::setprecision(2) << residual << " mm), then EM";
+    prior.provenance = how.str();
+    prior.Write(output);
+    std::cout << how.str() << "\nwrote " << output << " (" << components << " components, mean log-likelihood " << prior.log_likelihood()
+              << ")\n";
+  });
+}
+
+int RunShapeEvaluate(int argc, char** argv) {
+  Command command("shape evaluate", "Fit ANSUR II subjects of each sex and write the accuracy tables (markdown)");
+  std::string ansur_dir, output = "docs/shape_accuracy.md", model_path, prior_path;
+  int per_sex = 500, threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  ShapeFitOptions options;
+  CLI::App& app = command.app();
+  app.add_option("--ansur-dir", ansur_dir, "Folder of the ANSUR II split (default: $D3P_DATA_DIR/ansur2)");
+  app.add_option("-o,--output", output, "Markdown file to write")->capture_default_str();
+  app.add_option("--model", model_path, "Body model (default: the built-in default model)");
+  app.add_option("--prior", prior_path, "Shape prior (default: the installed one)");
+  app.add_option("--per-sex", per_sex, "Subjects of each sex, evenly spaced through the file")->capture_default_str();
+  app.add_option("--seed", options.seed, "Seed of the fits (subject i: seed + i)")->capture_default_str();
+  app.add_option("--threads", threads, "Fitting threads")->capture_default_str()->check(CLI::Range(1, 64));
+  return command.Run(argc, argv, [&] {
+    const BodyModel model = LoadBodyModel(model_path);
+    const BodyMeasurer measurer(model);
+    const ShapePrior prior = LoadShapePrior(prior_path);
+    const auto files = AnsurFiles(ansur_dir);
+    const auto men = Subsample(ReadAnsurSubjects(files[0]), per_sex), women = Subsample(ReadAnsurSubjects(files[1]), per_sex);
+    ProgressReporter progress(command.Progress(), "fitting", static_cast<int64_t>(men.size() + women.size()));
+    const auto tick = [&] { progress.Advance(); };
+    const std::vector<SubjectFit> fit_men = FitSubjects(model, measurer, men, prior, options, threads, tick);
+    const std::vector<SubjectFit> fit_women = FitSubjects(model, measurer, women, prior, options, threads, tick);
+    progress.Finish();
+    std::ostringstream how;
+    how << "Made by `d3p shape evaluate --per-sex " << per_sex << " --seed " << options.seed << "` with the prior: " << prior.provenance
+        << ". Method " << ShapeFitMethodName(options.method) << " + LM + BOBYQA, w1 = " << options.measurement_weight
+        << ", w2 = " << options.prior_weight << "; all 44 measurements of each subject given; absolute residuals in mm.";
+    const std::string report = "# Shape from measurements: accuracy on ANSUR II\n\n" + AccuracyReport(fit_men, fit_women, how.str());
+    WriteFileAtomic(output, report);
+    std::cout << report << "wrote " << output << "\n";
   });
 }
 

@@ -17,6 +17,8 @@ int RunBodyBuildDefault(int argc, char** argv);
 int RunBodyInfo(int argc, char** argv);
 int RunShapeMeasure(int argc, char** argv);
 int RunShapeFit(int argc, char** argv);
+int RunShapeLearnPrior(int argc, char** argv);
+int RunShapeEvaluate(int argc, char** argv);
 int RunBodyExport(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunBodyRetarget(int argc, char** argv);

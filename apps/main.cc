@@ -36,6 +36,8 @@ constexpr CommandEntry kCommands[] = {
     {"body export", "Write a body as OBJ, PLY or glTF binary", d3p::cli::RunBodyExport},
     {"body retarget", "Retarget a BVH clip to the 45 DOF, as poses.jsonl", d3p::cli::RunBodyRetarget},
     {"shape fit", "Fit the body shape to tape measurements (a sheet or an ANSUR II row): PSO or NLopt, then BOBYQA", d3p::cli::RunShapeFit},
+    {"shape learn-prior", "Learn the shape prior: fit every ANSUR II subject, then a Gaussian mixture (EM)", d3p::cli::RunShapeLearnPrior},
+    {"shape evaluate", "Fit ANSUR II subjects of each sex and write the accuracy tables", d3p::cli::RunShapeEvaluate},
     {"shape measure", "Print the 44 tape measurements of a body shape (mm, ANSUR II names)", d3p::cli::RunShapeMeasure},
     {"render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB) for cameras and poses", d3p::cli::RunRender},
 };

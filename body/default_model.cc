@@ -512,12 +512,16 @@ std::filesystem::path ConfiguredDataDir() {
   return D3P_CONFIGURED_DATA_DIR;
 }
 
-std::filesystem::path DefaultBodyModelPath() {
-  if (const char* env = std::getenv("D3P_BODY_MODEL"); env && *env) return env;
+std::filesystem::path InstalledSharePath(std::string_view file) {
   std::error_code ec;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) return "share/d3p/default_body.d3pbody";
-  return exe.parent_path().parent_path() / "share/d3p/default_body.d3pbody";
+  if (ec) return std::filesystem::path("share/d3p") / file;
+  return exe.parent_path().parent_path() / "share/d3p" / file;
+}
+
+std::filesystem::path DefaultBodyModelPath() {
+  if (const char* env = std::getenv("D3P_BODY_MODEL"); env && *env) return env;
+  return InstalledSharePath("default_body.d3pbody");
 }
 
 BodyModel LoadDefaultBodyModel() {

@@ -39,6 +39,9 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
 
 // Where d3p looks for the default model when none is given: $D3P_BODY_MODEL,
 // else share/d3p/default_body.d3pbody beside the running executable's bin/.
+// bin/../share/d3p/<file> beside the running binary (where the build puts
+// the default model and the shape prior).
+std::filesystem::path InstalledSharePath(std::string_view file);
 std::filesystem::path DefaultBodyModelPath();
 // Reads the default model from DefaultBodyModelPath(); where that file does
 // not exist, builds it from $D3P_DATA_DIR (or the configured data folder)

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <iomanip>
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -273,6 +276,41 @@ TEST(Cli, RenderWritesEveryLabelAndResumes) {
   const auto kinds = RunD3p("render --cameras '" + cameras + "' --poses poses.jsonl --out out3 --labels iuv,normals", dir.path());
   EXPECT_EQ(kinds.exit_code, 1);
   EXPECT_TRUE(Contains(kinds.output, "normals")) << kinds.output;
+}
+
+TEST(Cli, ShapeFitFromAnAnsurRowAndASheet) {
+  const auto data = test::DataDir();
+  const auto csv = data ? *data / "ansur2/ANSUR_II_FEMALE_Public.shared.csv" : fs::path();
+  if (!data || !fs::exists(csv) || !fs::exists(*data / "makehuman")) GTEST_SKIP() << "shared ANSUR II / MakeHuman data absent";
+  test::ScratchDir dir;
+  const std::string text = ReadTextFile(csv);
+  const size_t line2 = text.find('\n') + 1;
+  const std::string id = text.substr(line2, text.find(',', line2) - line2);
+  const auto r = RunD3p("shape fit --ansur '" + csv.string() + "' --subject " + id + " -o fit/shape.json --seed 4", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "waistcircumference")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "mean |residual|")) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "fit" / "shape.png"));
+  const auto shape = nlohmann::json::parse(ReadTextFile(dir / "fit" / "shape.json"));
+  EXPECT_EQ(shape["alpha"].size(), 8u);
+  EXPECT_EQ(shape["report"]["seed"], 4);
+  EXPECT_EQ(shape["report"]["measurements"].size(), 44u);
+  // The fitted shape measures what the report says.
+  const auto m = RunD3p("shape measure fit/shape.json", dir.path());
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  std::ostringstream stature;
+  stature << std::fixed << std::setprecision(1) << shape["report"]["measurements"][0]["fitted_mm"].get<double>();
+  EXPECT_TRUE(Contains(m.output, stature.str())) << m.output << " vs " << stature.str();
+  // A sheet with a subset, in centimetres; an unknown name is an error listing the valid ones.
+  WriteFileAtomic(dir / "sheet.json", R"({"units": "cm", "measurements": {"stature": 168, "chestcircumference": 92, "waistcircumference": 78}})");
+  const auto sheet = RunD3p("shape fit sheet.json -o s.json --no-pictures", dir.path());
+  ASSERT_EQ(sheet.exit_code, 0) << sheet.output;
+  EXPECT_TRUE(Contains(sheet.output, "41 of 44 measurements not given")) << sheet.output;
+  WriteFileAtomic(dir / "bad.json", R"({"units": "cm", "measurements": {"inseam": 80}})");
+  const auto bad = RunD3p("shape fit bad.json -o b.json", dir.path());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_TRUE(Contains(bad.output, "inseam") && Contains(bad.output, "stature, acromialheight")) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "b.json"));
 }
 
 }  // namespace
