@@ -24,6 +24,7 @@
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace d3p::cli {
 
@@ -203,6 +204,52 @@ int RunShapeEvaluate(int argc, char** argv) {
     const std::string report = "# Shape from measurements: accuracy on ANSUR II\n\n" + AccuracyReport(fit_men, fit_women, how.str());
     WriteFileAtomic(output, report);
     std::cout << report << "wrote " << output << "\n";
+  });
+}
+
+int RunShapePictures(int argc, char** argv) {
+  Command command("shape pictures", "Draw each measurement's tape path or caliper points on a body: <dir>/measure_<name>.png");
+  std::string shape_path, model_path, out = "docs/images";
+  command.app().add_option("shape", shape_path, "Shape JSON (default: the mean shape)");
+  command.app().add_option("--model", model_path, "Body model (default: the built-in default model)");
+  command.app().add_option("-o,--output", out, "Folder")->capture_default_str();
+  return command.Run(argc, argv, [&] {
+    const BodyModel model = LoadBodyModel(model_path);
+    BodyParameters shape;
+    if (!shape_path.empty()) ReadShapeFile(shape_path, &shape);
+    const BodyMeasurer measurer(model);
+    BodyEvaluator evaluator(model);
+    std::array<MeasurementGeometry, kNumMeasurements> geometry;
+    const MeasurementVector m = MeasureShape(measurer, &evaluator, shape, &geometry);
+    auto context = OffscreenContext::Create(64, 64);
+    BodyPreviewOptions options;
+    options.tile_width = 220;
+    options.tile_height = 340;
+    options.focal_px = 320;
+    for (int i = 0; i < kNumMeasurements; ++i) {
+      const MeasurementGeometry& g = geometry[i];
+      auto draw = [&](cv::Mat& tile, const Camera& camera) {
+        std::vector<cv::Point> points;
+        for (const auto& p : g.points) {
+          const Eigen::Vector2d px = ProjectWorldPoint(camera, p);
+          points.emplace_back(static_cast<int>(std::lround(px.x() * 16)), static_cast<int>(std::lround(px.y() * 16)));
+        }
+        const cv::Scalar red(30, 30, 220);
+        cv::polylines(tile, points, g.kind == MeasurementGeometry::kLoop, red, 2, cv::LINE_AA, 4);
+        if (g.kind == MeasurementGeometry::kCaliper) {
+          for (const auto& p : points) cv::circle(tile, p, 4 * 16, red, 2, cv::LINE_AA, 4);
+        }
+      };
+      std::ostringstream label;
+      label << std::fixed << std::setprecision(0) << m[i] << " mm";
+      std::vector<PreviewFrame> frames = {{shape, 0, 0, Measurements()[i].name, draw}, {shape, 90, 0, label.str(), draw}};
+      const cv::Mat sheet = RenderBodyContactSheet(context.get(), model, frames, options);
+      std::vector<unsigned char> png;
+      cv::imencode(".png", sheet, png);
+      WriteFileAtomic(std::filesystem::path(out) / ("measure_" + std::string(Measurements()[i].name) + ".png"),
+                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    }
+    std::cout << "wrote " << kNumMeasurements << " pictures to " << out << "\n";
   });
 }
 

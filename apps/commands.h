@@ -17,6 +17,7 @@ int RunBodyBuildDefault(int argc, char** argv);
 int RunBodyInfo(int argc, char** argv);
 int RunShapeMeasure(int argc, char** argv);
 int RunShapeFit(int argc, char** argv);
+int RunShapePictures(int argc, char** argv);
 int RunShapeLearnPrior(int argc, char** argv);
 int RunShapeEvaluate(int argc, char** argv);
 int RunBodyExport(int argc, char** argv);

@@ -38,6 +38,7 @@ constexpr CommandEntry kCommands[] = {
     {"shape fit", "Fit the body shape to tape measurements (a sheet or an ANSUR II row): PSO or NLopt, then BOBYQA", d3p::cli::RunShapeFit},
     {"shape learn-prior", "Learn the shape prior: fit every ANSUR II subject, then a Gaussian mixture (EM)", d3p::cli::RunShapeLearnPrior},
     {"shape evaluate", "Fit ANSUR II subjects of each sex and write the accuracy tables", d3p::cli::RunShapeEvaluate},
+    {"shape pictures", "Draw each measurement's tape path or caliper points on the body (docs/images/measure_*.png)", d3p::cli::RunShapePictures},
     {"shape measure", "Print the 44 tape measurements of a body shape (mm, ANSUR II names)", d3p::cli::RunShapeMeasure},
     {"render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB) for cameras and poses", d3p::cli::RunRender},
 };

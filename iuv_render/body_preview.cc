@@ -67,6 +67,7 @@ cv::Mat RenderBodyContactSheet(OffscreenContext* context, const BodyModel& model
                                    Eigen::Vector3d(0, 0, options.height_m - target.z());
     camera.cam_from_world = CamFromWorldLookingAt(centre, target);
     cv::Mat tile = renderer.Render(camera, evaluator.vertices(), model.triangles, colors, options.shading);
+    if (f.overlay) f.overlay(tile, camera);
     if (!f.label.empty()) cv::putText(tile, f.label, {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {40, 40, 40}, 1, cv::LINE_AA);
     rows[f.row].push_back(tile);
   }

@@ -6,6 +6,7 @@
 // motion and charts, and for the pictures in docs/images.
 
 #include <opencv2/core.hpp>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,8 @@ struct PreviewFrame {
   double azimuth_deg = 45;  // camera heading around the body, 0 = in front (+x), 90 = from the subject's left
   int row = 0;              // frames with the same row sit side by side, rows top to bottom
   std::string label;        // written in the tile's corner when not empty
+  // Draws on the rendered tile (e.g. a tape path projected by the tile's camera).
+  std::function<void(cv::Mat& tile, const Camera& camera)> overlay;
 };
 
 // A distinct colour per chart (index 0..24), RGB in [0, 1].
