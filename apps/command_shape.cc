@@ -39,12 +39,16 @@ std::array<std::filesystem::path, 2> AnsurFiles(const std::string& dir) {
   return {d / "ANSUR_II_MALE_Public.shared.csv", d / "ANSUR_II_FEMALE_Public.shared.csv"};
 }
 
-// Every `step`-th subject, at most `limit` (0: all).
-std::vector<std::pair<std::string, TapeSheet>> Subsample(std::vector<std::pair<std::string, TapeSheet>> all, int limit) {
+// `limit` subjects evenly spaced through the file (0: all): subject
+// ⌊i·N/limit⌋, or with `midpoints` ⌊(i + ½)·N/limit⌋ — never the same ones
+// while N/limit ≥ 2, so `shape evaluate` tests on subjects a subsampled
+// `learn-prior` did not learn from.
+std::vector<std::pair<std::string, TapeSheet>> Subsample(std::vector<std::pair<std::string, TapeSheet>> all, int limit,
+                                                         bool midpoints = false) {
   if (limit <= 0 || limit >= static_cast<int>(all.size())) return all;
   std::vector<std::pair<std::string, TapeSheet>> out;
   const double step = static_cast<double>(all.size()) / limit;
-  for (int i = 0; i < limit; ++i) out.push_back(std::move(all[static_cast<size_t>(i * step)]));
+  for (int i = 0; i < limit; ++i) out.push_back(std::move(all[static_cast<size_t>((i + (midpoints ? 0.5 : 0.0)) * step)]));
   return out;
 }
 
@@ -183,7 +187,7 @@ int RunShapeEvaluate(int argc, char** argv) {
   app.add_option("-o,--output", output, "Markdown file to write")->capture_default_str();
   app.add_option("--model", model_path, "Body model (default: the built-in default model)");
   app.add_option("--prior", prior_path, "Shape prior (default: the installed one)");
-  app.add_option("--per-sex", per_sex, "Subjects of each sex, evenly spaced through the file")->capture_default_str();
+  app.add_option("--per-sex", per_sex, "Subjects of each sex, evenly spaced through the file (between learn-prior's)")->capture_default_str();
   app.add_option("--seed", options.seed, "Seed of the fits (subject i: seed + i)")->capture_default_str();
   app.add_option("--threads", threads, "Fitting threads")->capture_default_str()->check(CLI::Range(1, 64));
   return command.Run(argc, argv, [&] {
@@ -191,7 +195,7 @@ int RunShapeEvaluate(int argc, char** argv) {
     const BodyMeasurer measurer(model);
     const ShapePrior prior = LoadShapePrior(prior_path);
     const auto files = AnsurFiles(ansur_dir);
-    const auto men = Subsample(ReadAnsurSubjects(files[0]), per_sex), women = Subsample(ReadAnsurSubjects(files[1]), per_sex);
+    const auto men = Subsample(ReadAnsurSubjects(files[0]), per_sex, true), women = Subsample(ReadAnsurSubjects(files[1]), per_sex, true);
     ProgressReporter progress(command.Progress(), "fitting", static_cast<int64_t>(men.size() + women.size()));
     const auto tick = [&] { progress.Advance(); };
     const std::vector<SubjectFit> fit_men = FitSubjects(model, measurer, men, prior, options, threads, tick);
