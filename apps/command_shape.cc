@@ -59,8 +59,20 @@ ShapePrior LoadShapePrior(const std::string& path) {
   return ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets);
 }
 
+// The fit's options, shared by fit, learn-prior and evaluate; `method` is parsed after CLI11 has run.
+void AddShapeFitOptions(CLI::App& app, ShapeFitOptions* options, std::string* method) {
+  app.add_option("--method", *method, "Global search: pso, crs2, esch, isres, mlsl")->capture_default_str();
+  app.add_option("--seed", options->seed, "Seed of the global search (subject i of a batch: seed + i; written to the report)")
+      ->capture_default_str();
+  app.add_option("--w1", options->measurement_weight, "Weight per mm of absolute residual")->capture_default_str();
+  app.add_option("--w2", options->prior_weight, "Weight of the prior energy")->capture_default_str();
+  app.add_option("--swarm", options->pso.swarm_size, "PSO particles")->capture_default_str();
+  app.add_option("--iterations", options->pso.max_iterations, "PSO iteration limit")->capture_default_str();
+  app.add_option("--local-evaluations", options->local_evaluations, "BOBYQA evaluation limit")->capture_default_str();
+}
+
 int RunShapeFit(int argc, char** argv) {
-  Command command("shape fit", "Fit the body shape (alpha, beta) to tape measurements: global search, then NLopt BOBYQA");
+  Command command("shape fit", "Fit the body shape (alpha, beta) to tape measurements: global search, then Levenberg-Marquardt and NLopt BOBYQA");
   std::string sheet_path, ansur_path, subject, output, model_path, prior_path, method = "pso";
   ShapeFitOptions options;
   bool pictures = true;
@@ -70,14 +82,8 @@ int RunShapeFit(int argc, char** argv) {
   app.add_option("--subject", subject, "The subjectid of the --ansur row to fit");
   app.add_option("-o,--output", output, "Shape JSON to write (with the fit report)")->required();
   app.add_option("--model", model_path, "Body model (default: the built-in default model)");
-  app.add_option("--prior", prior_path, "Shape prior (default: data/shape_prior.json, or $D3P_SHAPE_PRIOR)");
-  app.add_option("--method", method, "Global search: pso, crs2, esch, isres, mlsl")->capture_default_str();
-  app.add_option("--seed", options.seed, "Seed of the global search (written to the report)")->capture_default_str();
-  app.add_option("--w1", options.measurement_weight, "Weight per mm of absolute residual")->capture_default_str();
-  app.add_option("--w2", options.prior_weight, "Weight of the prior energy")->capture_default_str();
-  app.add_option("--swarm", options.pso.swarm_size, "PSO particles")->capture_default_str();
-  app.add_option("--iterations", options.pso.max_iterations, "PSO iteration limit")->capture_default_str();
-  app.add_option("--local-evaluations", options.local_evaluations, "BOBYQA evaluation limit")->capture_default_str();
+  app.add_option("--prior", prior_path, "Shape prior (default: $D3P_SHAPE_PRIOR, else share/d3p/shape_prior.json beside the binary)");
+  AddShapeFitOptions(app, &options, &method);
   app.add_flag("!--no-pictures", pictures, "Do not render <output>.png (front and side views)");
   return command.Run(argc, argv, [&] {
     options.method = ParseShapeFitMethod(method);
@@ -121,7 +127,7 @@ int RunShapeFit(int argc, char** argv) {
     if (pictures) {
       auto context = OffscreenContext::Create(64, 64);
       BodyParameters shape = r.shape;
-      const std::vector<PreviewFrame> frames = {{shape, 0, 0, "front"}, {shape, 90, 0, "side"}};
+      const std::vector<PreviewFrame> frames = {{shape, 0, 0, "front", {}}, {shape, 90, 0, "side", {}}};
       const cv::Mat sheet_image = RenderBodyContactSheet(context.get(), model, frames);
       std::vector<unsigned char> png;
       cv::imencode(".png", sheet_image, png);
@@ -143,10 +149,12 @@ int RunShapeLearnPrior(int argc, char** argv) {
   app.add_option("-o,--output", output, "Prior file to write")->capture_default_str();
   app.add_option("--model", model_path, "Body model (default: the built-in default model)");
   app.add_option("--components", components, "Mixture components")->capture_default_str()->check(CLI::Range(1, 32));
-  app.add_option("--seed", options.seed, "Seed of the fits (subject i: seed + i) and of EM")->capture_default_str();
+  std::string method = "pso";
+  AddShapeFitOptions(app, &options, &method);
   app.add_option("--threads", threads, "Fitting threads")->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("--max-subjects", limit, "Per file, at most this many subjects, evenly spaced (0: all)")->capture_default_str();
   return command.Run(argc, argv, [&] {
+    options.method = ParseShapeFitMethod(method);
     const BodyModel model = LoadBodyModel(model_path);
     const BodyMeasurer measurer(model);
     std::vector<std::pair<std::string, TapeSheet>> subjects;
@@ -188,9 +196,11 @@ int RunShapeEvaluate(int argc, char** argv) {
   app.add_option("--model", model_path, "Body model (default: the built-in default model)");
   app.add_option("--prior", prior_path, "Shape prior (default: the installed one)");
   app.add_option("--per-sex", per_sex, "Subjects of each sex, evenly spaced through the file (between learn-prior's)")->capture_default_str();
-  app.add_option("--seed", options.seed, "Seed of the fits (subject i: seed + i)")->capture_default_str();
+  std::string method = "pso";
+  AddShapeFitOptions(app, &options, &method);
   app.add_option("--threads", threads, "Fitting threads")->capture_default_str()->check(CLI::Range(1, 64));
   return command.Run(argc, argv, [&] {
+    options.method = ParseShapeFitMethod(method);
     const BodyModel model = LoadBodyModel(model_path);
     const BodyMeasurer measurer(model);
     const ShapePrior prior = LoadShapePrior(prior_path);

@@ -1,6 +1,8 @@
 // The 44 tape measurements of one rest-pose shape (BodyMeasurer::Measure,
 // from posed vertices), beside the proportioning measurements of issue 3
-// (8 measurements, sections over every triangle of the mesh) in the same run.
+// (8 measurements, sections over every triangle of the mesh) in the same run;
+// the fit's function beside evaluating the whole body; and one shape fit per
+// global method (PSO, CRS2, ESCH, ISRES, MLSL) with the residual reached.
 
 #include <benchmark/benchmark.h>
 
@@ -8,7 +10,9 @@
 #include "body/anthropometry.h"
 #include "body/default_model.h"
 #include "shape_from_measurements/measurements.h"
+#include "shape_from_measurements/shape_fit.h"
 #include "shape_from_measurements/shape_function.h"
+#include "shape_from_measurements/tape_sheet.h"
 
 namespace {
 
@@ -71,6 +75,31 @@ void BM_FullEvaluationThenMeasure(benchmark::State& state) {
   }
 }
 
+// One fit of the first male subject of the shared ANSUR II split (all 44
+// measurements) by each global method, each followed by LM and BOBYQA; the
+// counters give the residual reached and the evaluations spent.
+void BM_FitShape(benchmark::State& state) {
+  Scene& s = GetScene();
+  static const auto subjects = d3p::ReadAnsurSubjects(d3p::ConfiguredDataDir() / "ansur2/ANSUR_II_MALE_Public.shared.csv");
+  const auto methods = {d3p::ShapeFitMethod::kPso, d3p::ShapeFitMethod::kCrs2, d3p::ShapeFitMethod::kEsch, d3p::ShapeFitMethod::kIsres,
+                        d3p::ShapeFitMethod::kMlsl};
+  d3p::ShapeFitOptions options;
+  options.method = *(methods.begin() + state.range(0));
+  options.seed = kSeed + 1;
+  const d3p::ShapePrior prior = d3p::ShapePrior::StandardNormal(d3p::kNumBoneScales + d3p::kNumShapeOffsets);
+  d3p::ShapeFitReport r;
+  for (auto _ : state) r = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
+  state.SetLabel(d3p::ShapeFitMethodName(options.method));
+  state.counters["residual_mm"] = r.mean_abs_residual_mm;
+  state.counters["global_evals"] = r.global_evaluations;
+  state.counters["local_evals"] = r.local_evaluations;
+  // The global search alone, for the residual it reaches by itself.
+  options.refine = false;
+  const d3p::ShapeFitReport g = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
+  state.counters["global_only_residual_mm"] = g.mean_abs_residual_mm;
+}
+
+BENCHMARK(BM_FitShape)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_ShapeFunction)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FullEvaluationThenMeasure)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Measure44)->Unit(benchmark::kMicrosecond);
@@ -79,5 +108,5 @@ BENCHMARK(BM_ProportionMeasurementsBaseline)->Unit(benchmark::kMicrosecond);
 }  // namespace
 
 int main(int argc, char** argv) {
-  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "default model, 26,758 vertices", "BM_Measure44:BM_ProportionMeasurementsBaseline,BM_ShapeFunction:BM_FullEvaluationThenMeasure");
+  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "default model, 26,758 vertices", "BM_Measure44:BM_ProportionMeasurementsBaseline,BM_ShapeFunction:BM_FullEvaluationThenMeasure,BM_FitShape/1/iterations:1:BM_FitShape/0/iterations:1");
 }
