@@ -8,6 +8,12 @@ target_compile_definitions(d3p_test_support PUBLIC
     D3P_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(d3p_test_support PRIVATE ${D3P_WARNING_FLAGS})
 
+# The default body model for tests (built beside the binary, else from the shared data).
+add_library(d3p_test_body STATIC default_model_for_tests.cc)
+target_link_libraries(d3p_test_body PUBLIC d3p_test_support d3p::body)
+target_compile_definitions(d3p_test_body PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody")
+target_compile_options(d3p_test_body PRIVATE ${D3P_WARNING_FLAGS})
+
 # d3p_add_test(NAME SOURCES ... DEPS ...): one gtest binary, each TEST a ctest test.
 function(d3p_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
@@ -24,22 +30,19 @@ d3p_add_test(core_tests
             core/bad_input_test.cc core/keypoints_test.cc core/session_test.cc core/file_io_test.cc
             core/logging_test.cc core/npy_test.cc
     DEPS opencv_calib3d)
-d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/makehuman_import_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/rest_pose_test.cc body/body_model_test.cc DEPS d3p::body d3p_synthetic)
+d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/makehuman_import_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/rest_pose_test.cc body/body_model_test.cc DEPS d3p::body d3p_synthetic d3p_test_body)
 # The body tests read the default model built beside the binary (and check in
 # one test that a fresh build gives the same bytes).
-target_compile_definitions(body_tests PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody")
 if(TARGET default_body_model)
   add_dependencies(body_tests default_body_model)
 endif()
 d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc iuv_render/label_renderer_test.cc iuv_render/label_writer_test.cc
-             DEPS d3p::iuv_render d3p::body d3p_synthetic opencv_imgcodecs)
-target_compile_definitions(iuv_render_tests PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody")
+             DEPS d3p::iuv_render d3p::body d3p_synthetic d3p_test_body opencv_imgcodecs)
 if(TARGET default_body_model)
   add_dependencies(iuv_render_tests default_body_model)
 endif()
 d3p_add_test(shape_from_measurements_tests SOURCES shape_from_measurements/measurements_test.cc shape_from_measurements/tape_sheet_test.cc shape_from_measurements/shape_fit_test.cc
-             DEPS d3p::shape_from_measurements d3p::body)
-target_compile_definitions(shape_from_measurements_tests PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody")
+             DEPS d3p::shape_from_measurements d3p::body d3p_test_body)
 if(TARGET default_body_model)
   add_dependencies(shape_from_measurements_tests default_body_model)
 endif()

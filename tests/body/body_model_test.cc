@@ -18,24 +18,13 @@
 #include "body/mesh_export.h"
 #include "body/mesh_topology.h"
 #include "core/error.h"
+#include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
 namespace d3p {
 namespace {
 
-const BodyModel* DefaultModel() {
-  static const std::unique_ptr<BodyModel> model = []() -> std::unique_ptr<BodyModel> {
-    const auto data = test::DataDir();
-    if (!data || !std::filesystem::exists(*data / "makehuman") || !std::filesystem::exists(*data / "ansur2")) return nullptr;
-#ifdef D3P_BUILT_DEFAULT_MODEL
-    if (std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) return std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
-#endif
-    DefaultModelOptions options;
-    options.data_dir = *data;
-    return std::make_unique<BodyModel>(BuildDefaultBodyModel(options));
-  }();
-  return model.get();
-}
+const BodyModel* DefaultModel() { return test::DefaultBodyModelForTests(); }
 
 class DefaultModelTest : public ::testing::Test {
  protected:

@@ -20,24 +20,13 @@
 #include "core/npy.h"
 #include "core/rigid3.h"
 #include "tests/synthetic/cpu_raster.h"
+#include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
 namespace d3p {
 namespace {
 
-const BodyModel* Model() {
-  static const std::unique_ptr<BodyModel> model = []() -> std::unique_ptr<BodyModel> {
-#ifdef D3P_BUILT_DEFAULT_MODEL
-    if (std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) return std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
-#endif
-    const auto data = test::DataDir();
-    if (!data || !std::filesystem::exists(*data / "makehuman") || !std::filesystem::exists(*data / "ansur2")) return nullptr;
-    DefaultModelOptions options;
-    options.data_dir = *data;
-    return std::make_unique<BodyModel>(BuildDefaultBodyModel(options));
-  }();
-  return model.get();
-}
+const BodyModel* Model() { return test::DefaultBodyModelForTests(); }
 
 Camera StudioCamera(int size, double azimuth_deg, DistortionModel model = DistortionModel::kNone) {
   Camera c;

@@ -12,6 +12,7 @@
 #include "body/anthropometry.h"
 #include "body/default_model.h"
 #include "body/shape_space.h"
+#include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
 namespace d3p {
@@ -55,15 +56,7 @@ TEST(Measurements, NamesFollowTheDesignOrder) {
 class DefaultModelMeasurements : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-#ifdef D3P_BUILT_DEFAULT_MODEL
-    if (std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) model_ = new BodyModel(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
-#endif
-    const auto data = test::DataDir();
-    if (!model_ && data && std::filesystem::exists(*data / "makehuman") && std::filesystem::exists(*data / "ansur2")) {
-      DefaultModelOptions options;
-      options.data_dir = *data;
-      model_ = new BodyModel(BuildDefaultBodyModel(options));
-    }
+    model_ = test::DefaultBodyModelForTests();
     if (model_) measurer_ = new BodyMeasurer(*model_);
   }
   void SetUp() override {
@@ -73,7 +66,7 @@ class DefaultModelMeasurements : public ::testing::Test {
     BodyEvaluator e(*model_);
     return MeasureShape(*measurer_, &e, p, g);
   }
-  static inline BodyModel* model_ = nullptr;
+  static inline const BodyModel* model_ = nullptr;
   static inline BodyMeasurer* measurer_ = nullptr;
 };
 

@@ -11,6 +11,7 @@
 #include "body/default_model.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
 namespace d3p {
@@ -84,12 +85,10 @@ TEST(ShapePrior, EmRecoversAKnownMixtureAndTheFileRoundTrips) {
 class SyntheticShapeFit : public ::testing::Test {
  protected:
   void SetUp() override {
-#ifdef D3P_BUILT_DEFAULT_MODEL
-    if (std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) model_ = std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
-#endif
-    if (!model_) GTEST_SKIP() << "default body model not built (shared data absent)";
+    model_ = test::DefaultBodyModelForTests();
+    if (!model_) GTEST_SKIP() << "shared MakeHuman / ANSUR II data absent";
   }
-  std::unique_ptr<BodyModel> model_;
+  const BodyModel* model_ = nullptr;
 };
 
 TEST_F(SyntheticShapeFit, ShapesDrawnFromThePriorAreRecoveredFromTheirMeasurements) {
