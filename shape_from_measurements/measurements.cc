@@ -4,6 +4,8 @@
 #include <cmath>
 #include <functional>
 #include <queue>
+#include <set>
+#include <unordered_map>
 
 #include "body/anthropometry.h"
 #include "body/skeleton.h"
@@ -298,6 +300,19 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
       if (near) bands_[p].triangles.push_back(static_cast<int>(t));
     }
     D3P_CHECK(!bands_[p].triangles.empty()) << "measuring plane " << p << " cuts no triangle of the rest mesh";
+    // Shared corners and edges once: each is then tested once per measurement.
+    Band& band = bands_[p];
+    std::unordered_map<int, int> slot;
+    std::set<std::pair<int, int>> seen;
+    for (int t : band.triangles) {
+      for (int k = 0; k < 3; ++k) {
+        for (int i : {triangles_[t][k], triangles_[t][(k + 1) % 3]}) {
+          if (slot.emplace(i, static_cast<int>(band.vertices.size())).second) band.vertices.push_back(i);
+        }
+        const int a = slot.at(triangles_[t][k]), b = slot.at(triangles_[t][(k + 1) % 3]);
+        if (seen.insert({std::min(a, b), std::max(a, b)}).second) band.edges.emplace_back(a, b);
+      }
+    }
   }
   // Skin paths.
   chains_.resize(kNumChains);
@@ -435,9 +450,20 @@ MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, c
     std::vector<Eigen::Vector3d> loop;
   };
   std::array<SectionResult, kNumPlanes> sections;
+  std::vector<double> distance;
+  std::vector<Eigen::Vector3d> points;
   for (int p = 0; p < kNumPlanes; ++p) {
     const Plane& plane = planes[p];
-    const std::vector<Eigen::Vector3d> points = SectionPoints(v, triangles_, bands_[p].triangles, plane.point, plane.normal);
+    const Band& band = bands_[p];
+    distance.resize(band.vertices.size());
+    for (size_t k = 0; k < band.vertices.size(); ++k) distance[k] = plane.normal.dot(v[band.vertices[k]] - plane.point);
+    points.clear();
+    for (const auto& [a, b] : band.edges) {
+      const double da = distance[a], db = distance[b];
+      if ((da < 0) == (db < 0)) continue;
+      const Eigen::Vector3d& pa = v[band.vertices[a]];
+      points.push_back(pa + da / (da - db) * (v[band.vertices[b]] - pa));
+    }
     const Eigen::Vector3d e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
     std::vector<Eigen::Vector2d> flat;
     flat.reserve(points.size());

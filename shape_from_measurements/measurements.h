@@ -73,6 +73,8 @@ class BodyMeasurer {
   // within the band of the plane on the rest mesh.
   struct Band {
     std::vector<int> triangles;
+    std::vector<int> vertices;                 // the triangles' corners, each once
+    std::vector<std::pair<int, int>> edges;    // their edges, each once, as indices into `vertices`
   };
   struct Plane {
     Eigen::Vector3d point, normal;
