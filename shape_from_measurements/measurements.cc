@@ -110,22 +110,6 @@ bool PlaneChart(int plane, int c) {
 // the plane to move with any shape inside the model's range.
 constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.05, 0.1, 0.015, 0.015, 0.015, 0.015, 0.025, 0.02, 0.02, 0.015, 0.04, 0.015};
 
-// Where a plane cuts the band's triangles, in 3D.
-std::vector<Eigen::Vector3d> SectionPoints(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& triangles,
-                                           const std::vector<int>& band, const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {
-  std::vector<Eigen::Vector3d> out;
-  for (int t : band) {
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d& a = v[triangles[t][k]];
-      const Eigen::Vector3d& b = v[triangles[t][(k + 1) % 3]];
-      const double da = normal.dot(a - point), db = normal.dot(b - point);
-      if ((da < 0) == (db < 0)) continue;
-      out.push_back(a + da / (da - db) * (b - a));
-    }
-  }
-  return out;
-}
-
 // Shortest edge path between two vertices over the rest mesh (Dijkstra).
 std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const std::vector<std::vector<int>>& neighbours, int from, int to) {
   std::vector<double> distance(v.size(), 1e300);
@@ -254,15 +238,18 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   // Calf and ankle levels: the largest and the smallest girth at rest between malleolus and knee.
   {
     const double z0 = v[landmarks_[kMalleolus]].z(), z1 = v[landmarks_[kPatella]].z();
-    std::vector<int> shin;
+    std::vector<int> shin_triangles;
     for (size_t t = 0; t < triangles_.size(); ++t) {
-      if (IsLeftLowerLeg(model.triangle_charts[t])) shin.push_back(static_cast<int>(t));
+      if (IsLeftLowerLeg(model.triangle_charts[t])) shin_triangles.push_back(static_cast<int>(t));
     }
+    const Band shin = MakeBand(std::move(shin_triangles));
     double largest = -1, smallest = 1e300;
+    std::vector<double> distance;
+    std::vector<Eigen::Vector3d> points;
     for (double f = 0.05; f <= 0.8; f += 0.01) {
-      const Eigen::Vector3d point(0, 0, z0 + f * (z1 - z0));
+      CutBand(shin, v, {Eigen::Vector3d(0, 0, z0 + f * (z1 - z0)), Eigen::Vector3d::UnitZ()}, &distance, &points);
       std::vector<Eigen::Vector2d> xy;
-      for (const auto& q : SectionPoints(v, triangles_, shin, point, Eigen::Vector3d::UnitZ())) xy.emplace_back(q.x(), q.y());
+      for (const auto& q : points) xy.emplace_back(q.x(), q.y());
       const double g = ConvexPerimeter(xy);
       if (f >= 0.3 && g > largest) {
         largest = g;
@@ -291,28 +278,17 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   // Bands of triangles near each measuring plane at rest.
   bands_.resize(kNumPlanes);
   for (int p = 0; p < kNumPlanes; ++p) {
+    std::vector<int> band_triangles;
     for (size_t t = 0; t < triangles_.size(); ++t) {
       if (!PlaneChart(p, model.triangle_charts[t])) continue;
       bool near = false;
       for (int k = 0; k < 3; ++k) near |= std::abs(rest_planes[p].normal.dot(v[triangles_[t][k]] - rest_planes[p].point)) < band_scale * kBand[p];
       // Planes of the head and neck also stay close to their point (the head charts reach the shoulders' height nowhere, but the trunk does).
       if (near && (p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane)) near = (v[triangles_[t][0]] - rest_planes[p].point).norm() < 0.15;
-      if (near) bands_[p].triangles.push_back(static_cast<int>(t));
+      if (near) band_triangles.push_back(static_cast<int>(t));
     }
-    D3P_CHECK(!bands_[p].triangles.empty()) << "measuring plane " << p << " cuts no triangle of the rest mesh";
-    // Shared corners and edges once: each is then tested once per measurement.
-    Band& band = bands_[p];
-    std::unordered_map<int, int> slot;
-    std::set<std::pair<int, int>> seen;
-    for (int t : band.triangles) {
-      for (int k = 0; k < 3; ++k) {
-        for (int i : {triangles_[t][k], triangles_[t][(k + 1) % 3]}) {
-          if (slot.emplace(i, static_cast<int>(band.vertices.size())).second) band.vertices.push_back(i);
-        }
-        const int a = slot.at(triangles_[t][k]), b = slot.at(triangles_[t][(k + 1) % 3]);
-        if (seen.insert({std::min(a, b), std::max(a, b)}).second) band.edges.emplace_back(a, b);
-      }
-    }
+    D3P_CHECK(!band_triangles.empty()) << "measuring plane " << p << " cuts no triangle of the rest mesh";
+    bands_[p] = MakeBand(std::move(band_triangles));
   }
   // Skin paths.
   chains_.resize(kNumChains);
@@ -341,6 +317,37 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   }
   for (int i = 0; i < static_cast<int>(v.size()); ++i) {
     if (needed[i]) required_.push_back(i);
+  }
+}
+
+BodyMeasurer::Band BodyMeasurer::MakeBand(std::vector<int> triangles) const {
+  // Shared corners and edges once: each is then tested once per cut.
+  Band band;
+  band.triangles = std::move(triangles);
+  std::unordered_map<int, int> slot;
+  std::set<std::pair<int, int>> seen;
+  for (int t : band.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      for (int i : {triangles_[t][k], triangles_[t][(k + 1) % 3]}) {
+        if (slot.emplace(i, static_cast<int>(band.vertices.size())).second) band.vertices.push_back(i);
+      }
+      const int a = slot.at(triangles_[t][k]), b = slot.at(triangles_[t][(k + 1) % 3]);
+      if (seen.insert({std::min(a, b), std::max(a, b)}).second) band.edges.emplace_back(a, b);
+    }
+  }
+  return band;
+}
+
+void BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, std::vector<double>* distance,
+                           std::vector<Eigen::Vector3d>* points) {
+  distance->resize(band.vertices.size());
+  for (size_t k = 0; k < band.vertices.size(); ++k) (*distance)[k] = plane.normal.dot(v[band.vertices[k]] - plane.point);
+  points->clear();
+  for (const auto& [a, b] : band.edges) {
+    const double da = (*distance)[a], db = (*distance)[b];
+    if ((da < 0) == (db < 0)) continue;
+    const Eigen::Vector3d& pa = v[band.vertices[a]];
+    points->push_back(pa + da / (da - db) * (v[band.vertices[b]] - pa));
   }
 }
 
@@ -454,16 +461,7 @@ MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, c
   std::vector<Eigen::Vector3d> points;
   for (int p = 0; p < kNumPlanes; ++p) {
     const Plane& plane = planes[p];
-    const Band& band = bands_[p];
-    distance.resize(band.vertices.size());
-    for (size_t k = 0; k < band.vertices.size(); ++k) distance[k] = plane.normal.dot(v[band.vertices[k]] - plane.point);
-    points.clear();
-    for (const auto& [a, b] : band.edges) {
-      const double da = distance[a], db = distance[b];
-      if ((da < 0) == (db < 0)) continue;
-      const Eigen::Vector3d& pa = v[band.vertices[a]];
-      points.push_back(pa + da / (da - db) * (v[band.vertices[b]] - pa));
-    }
+    CutBand(bands_[p], v, plane, &distance, &points);
     const Eigen::Vector3d e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
     std::vector<Eigen::Vector2d> flat;
     flat.reserve(points.size());

@@ -79,6 +79,11 @@ class BodyMeasurer {
   struct Plane {
     Eigen::Vector3d point, normal;
   };
+  // The band of `triangles` (indices into the mesh) with its corners and edges.
+  Band MakeBand(std::vector<int> triangles) const;
+  // Where `plane` cuts the band's edges, in 3D (`distance` is scratch).
+  static void CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, std::vector<double>* distance,
+                      std::vector<Eigen::Vector3d>* points);
   // The planes of the girth-like measurements, from landmarks and joints.
   std::vector<Plane> Planes(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const;
   double PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>* points) const;

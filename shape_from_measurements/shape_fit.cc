@@ -22,31 +22,22 @@ struct Objective {
   int evaluations = 0;
   double best = INFINITY;
   Eigen::VectorXd best_z;
-  // > 0: minimise the smooth surrogate √(r² + ε²) − ε of |r| (ε in mm)
-  // instead; the best point is still judged by E itself.
-  double smoothing_mm = 0;
-
   MeasurementVector last{};  // the measurements of the last evaluation
 
   double operator()(const Eigen::VectorXd& z) {
     const MeasurementVector m = (*f)(ShapeFromStandardised(*model, z));
     last = m;
-    double sum = 0, smooth = 0;
-    const double eps = smoothing_mm;
+    double sum = 0;
     for (int i = 0; i < kNumMeasurements; ++i) {
-      if (!targets->mm[i]) continue;
-      const double r = m[i] - *targets->mm[i];
-      sum += std::abs(r);
-      if (eps > 0) smooth += std::sqrt(r * r + eps * eps) - eps;
+      if (targets->mm[i]) sum += std::abs(m[i] - *targets->mm[i]);
     }
-    const double prior_term = options->prior_weight * prior->Energy(z);
-    const double e = options->measurement_weight * sum + prior_term;
+    const double e = options->measurement_weight * sum + options->prior_weight * prior->Energy(z);
     ++evaluations;
     if (e < best) {
       best = e;
       best_z = z;
     }
-    return eps > 0 ? options->measurement_weight * smooth + prior_term : e;
+    return e;
   }
 };
 
@@ -99,19 +90,9 @@ std::string RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eig
 std::string RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& options, int max_iterations) {
   const ShapePrior& prior = *objective->prior;
   const Eigen::VectorXd start = objective->best_z;
-  int component = 0;
-  double best_log = -INFINITY;
-  for (int k = 0; k < prior.components(); ++k) {
-    const double l = -0.5 * (prior.covariances()[k].llt().matrixL().solve(start - prior.means()[k])).squaredNorm() +
-                     std::log(prior.weights()[k]) - prior.covariances()[k].llt().matrixL().toDenseMatrix().diagonal().array().log().sum();
-    if (l > best_log) {
-      best_log = l;
-      component = k;
-    }
-  }
-  const Eigen::MatrixXd inverse_factor =
-      prior.covariances()[component].llt().matrixL().solve(Eigen::MatrixXd::Identity(kDims, kDims));
-  const Eigen::VectorXd prior_mean = prior.means()[component];
+  const int component = prior.MostResponsibleComponent(start);
+  const Eigen::MatrixXd& inverse_factor = prior.inverse_factor(component);
+  const Eigen::VectorXd& prior_mean = prior.means()[component];
   std::vector<int> given;
   for (int i = 0; i < kNumMeasurements; ++i) {
     if (objective->targets->mm[i]) given.push_back(i);
@@ -222,7 +203,7 @@ ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, co
   for (const auto& b : model.beta) D3P_CHECK(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
   const auto start = std::chrono::steady_clock::now();
   ShapeMeasurementFunction f(model, measurer);
-  Objective objective{&f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims), 0.0, {}};
+  Objective objective{&f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims), {}};
   ShapeFitReport report;
   report.targets = targets;
   report.method = ShapeFitMethodName(options.method);

@@ -52,6 +52,14 @@ double ShapePrior::LogComponent(int k, const Eigen::VectorXd& z) const {
   return log_normalisers_[k] - 0.5 * y.squaredNorm();
 }
 
+int ShapePrior::MostResponsibleComponent(const Eigen::VectorXd& z) const {
+  int best = 0;
+  for (int k = 1; k < components(); ++k) {
+    if (LogComponent(k, z) > LogComponent(best, z)) best = k;
+  }
+  return best;
+}
+
 double ShapePrior::Energy(const Eigen::VectorXd& z) const {
   std::vector<double> terms(weights_.size());
   for (int k = 0; k < components(); ++k) terms[k] = LogComponent(k, z);

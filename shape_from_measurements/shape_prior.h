@@ -28,7 +28,11 @@ class ShapePrior {
   const std::vector<double>& weights() const { return weights_; }
   const std::vector<Eigen::VectorXd>& means() const { return means_; }
   const std::vector<Eigen::MatrixXd>& covariances() const { return covariances_; }
-  double log_likelihood() const { return log_likelihood_; }  // of the samples it was fitted to (mean per sample)
+  double log_likelihood() const { return log_likelihood_; }
+  // The component with the largest weighted density at z.
+  int MostResponsibleComponent(const Eigen::VectorXd& z) const;
+  // L⁻¹ with Σ_k = L Lᵀ: component k's Mahalanobis residual is L⁻¹(z − μ_k).
+  const Eigen::MatrixXd& inverse_factor(int k) const { return inverse_factors_[k]; }  // of the samples it was fitted to (mean per sample)
 
   std::string provenance;  // how it was made (command, data, seed)
 
