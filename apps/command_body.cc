@@ -13,6 +13,7 @@
 #include "core/file_io.h"
 #include "core/logging.h"
 #include "iuv_render/body_preview.h"
+#include "iuv_render/image_files.h"
 
 namespace d3p::cli {
 
@@ -143,9 +144,7 @@ int RunBodyPreview(int argc, char** argv) {
     }
     auto context = OffscreenContext::Create(options.tile_width, options.tile_height);
     const cv::Mat sheet = RenderBodyContactSheet(context.get(), model, sheet_frames, options);
-    std::vector<unsigned char> png;
-    if (!cv::imencode(".png", sheet, png)) throw Error(output + ": PNG encoding failed");
-    WriteFileAtomic(output, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    WritePng(output, sheet);
     command.WriteEffectiveConfigBeside(output);
     std::cout << "wrote " << sheet_frames.size() << " tiles to " << output << " (" << sheet.cols << "x" << sheet.rows << ")\n";
   });

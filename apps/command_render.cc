@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/logging.h"
+#include "iuv_render/image_files.h"
 #include "iuv_render/label_set.h"
 #include "iuv_render/label_writer.h"
 
@@ -135,10 +136,7 @@ int RunRender(int argc, char** argv) {
         ComputeLabelSet(&renderer, camera, model, evaluator, frame_options, set.get());
         if (!background_image.empty() && !set->rgb.empty()) set->rgb = CompositeOverBackground(set->rgb, set->images.mask, background_image);
         if (want_preview) {
-          std::vector<unsigned char> png;
-          cv::imencode(".png", LabelPreview(*set), png);
-          WriteFileAtomic(std::filesystem::path(out) / ("preview_" + camera.name + ".png"),
-                          std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+          WritePng(std::filesystem::path(out) / ("preview_" + camera.name + ".png"), LabelPreview(*set));
         }
         // Files of the asked-for kinds only (the preview's extra kinds are not written).
         LabelSetOptions write_options = options;

@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "iuv_render/body_preview.h"
+#include "iuv_render/image_files.h"
 #include "shape_from_measurements/measurements.h"
 #include "shape_from_measurements/batch_fit.h"
 #include "shape_from_measurements/shape_fit.h"
@@ -33,10 +34,9 @@ std::filesystem::path DefaultShapePriorPath() {
   return InstalledSharePath("shape_prior.json");
 }
 
-// The shared split's two files, men first.
+// The shared split's two files, men first (--ansur-dir, else the configured data folder).
 std::array<std::filesystem::path, 2> AnsurFiles(const std::string& dir) {
-  const std::filesystem::path d = dir.empty() ? ConfiguredDataDir() / "ansur2" : std::filesystem::path(dir);
-  return {d / "ANSUR_II_MALE_Public.shared.csv", d / "ANSUR_II_FEMALE_Public.shared.csv"};
+  return AnsurSharedFiles(dir.empty() ? ConfiguredDataDir() / "ansur2" : std::filesystem::path(dir));
 }
 
 // `limit` subjects evenly spaced through the file (0: all): subject
@@ -129,10 +129,8 @@ int RunShapeFit(int argc, char** argv) {
       BodyParameters shape = r.shape;
       const std::vector<PreviewFrame> frames = {{shape, 0, 0, "front", {}}, {shape, 90, 0, "side", {}}};
       const cv::Mat sheet_image = RenderBodyContactSheet(context.get(), model, frames);
-      std::vector<unsigned char> png;
-      cv::imencode(".png", sheet_image, png);
       const std::filesystem::path picture = std::filesystem::path(output).replace_extension(".png");
-      WriteFileAtomic(picture, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      WritePng(picture, sheet_image);
       std::cout << "wrote " << picture << "\n";
     }
     command.WriteEffectiveConfigBeside(output);
@@ -258,10 +256,7 @@ int RunShapePictures(int argc, char** argv) {
       label << std::fixed << std::setprecision(0) << m[i] << " mm";
       std::vector<PreviewFrame> frames = {{shape, 0, 0, Measurements()[i].name, draw}, {shape, 90, 0, label.str(), draw}};
       const cv::Mat sheet = RenderBodyContactSheet(context.get(), model, frames, options);
-      std::vector<unsigned char> png;
-      cv::imencode(".png", sheet, png);
-      WriteFileAtomic(std::filesystem::path(out) / ("measure_" + std::string(Measurements()[i].name) + ".png"),
-                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      WritePng(std::filesystem::path(out) / ("measure_" + std::string(Measurements()[i].name) + ".png"), sheet);
     }
     std::cout << "wrote " << kNumMeasurements << " pictures to " << out << "\n";
   });
@@ -285,8 +280,8 @@ int RunShapeMeasure(int argc, char** argv) {
     if (compare) {
       std::vector<std::string> names;
       for (const auto& info : Measurements()) names.push_back(info.name);
-      const auto dir = ConfiguredDataDir() / "ansur2";
-      means = AnsurPooledMeans({dir / "ANSUR_II_MALE_Public.shared.csv", dir / "ANSUR_II_FEMALE_Public.shared.csv"}, names);
+      const auto files = AnsurFiles("");
+      means = AnsurPooledMeans({files[0], files[1]}, names);
     }
     static const char* kTypes[] = {"height", "girth", "length", "breadth"};
     std::cout << std::left << std::setw(32) << "measurement" << std::setw(9) << "type" << std::right << std::setw(10) << "mm";

@@ -80,7 +80,7 @@ void BM_FullEvaluationThenMeasure(benchmark::State& state) {
 // counters give the residual reached and the evaluations spent.
 void BM_FitShape(benchmark::State& state) {
   Scene& s = GetScene();
-  static const auto subjects = d3p::ReadAnsurSubjects(d3p::ConfiguredDataDir() / "ansur2/ANSUR_II_MALE_Public.shared.csv");
+  static const auto subjects = d3p::ReadAnsurSubjects(d3p::AnsurSharedFiles(d3p::ConfiguredDataDir() / "ansur2")[0]);
   const auto methods = {d3p::ShapeFitMethod::kPso, d3p::ShapeFitMethod::kCrs2, d3p::ShapeFitMethod::kEsch, d3p::ShapeFitMethod::kIsres,
                         d3p::ShapeFitMethod::kMlsl};
   d3p::ShapeFitOptions options;

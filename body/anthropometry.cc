@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/text_lines.h"
 
 namespace d3p {
 
@@ -102,33 +103,15 @@ struct AnsurTable {
   std::string text;
 };
 
-std::vector<std::string_view> SplitCsvLine(std::string_view line) {
-  std::vector<std::string_view> cells;
-  size_t start = 0;
-  for (size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == ',') {
-      cells.push_back(line.substr(start, i - start));
-      start = i + 1;
-    }
-  }
-  return cells;
-}
-
 // Column values of `file` as numbers, by name (case-insensitive).
 std::vector<std::vector<double>> ReadAnsurColumns(const std::filesystem::path& file, const std::vector<std::string>& columns) {
   const std::string text = ReadTextFile(file);
   std::vector<std::string_view> lines;
-  size_t start = 0;
-  for (size_t i = 0; i <= text.size(); ++i) {
-    if (i == text.size() || text[i] == '\n') {
-      std::string_view line(text.data() + start, i - start);
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      if (!line.empty()) lines.push_back(line);
-      start = i + 1;
-    }
+  for (std::string_view line : SplitLines(text)) {
+    if (!line.empty()) lines.push_back(line);
   }
   if (lines.empty()) ThrowInputError(file.string(), "header", "empty file");
-  const auto header = SplitCsvLine(lines[0]);
+  const auto header = SplitCsvCells(lines[0]);
   std::vector<int> index;
   for (const std::string& c : columns) {
     int found = -1;
@@ -142,7 +125,7 @@ std::vector<std::vector<double>> ReadAnsurColumns(const std::filesystem::path& f
   }
   std::vector<std::vector<double>> values(columns.size());
   for (size_t r = 1; r < lines.size(); ++r) {
-    const auto cells = SplitCsvLine(lines[r]);
+    const auto cells = SplitCsvCells(lines[r]);
     for (size_t c = 0; c < columns.size(); ++c) {
       if (index[c] >= static_cast<int>(cells.size())) {
         ThrowInputError(file.string(), "line " + std::to_string(r + 1), "too few cells for column " + columns[c]);
@@ -160,6 +143,10 @@ std::vector<std::vector<double>> ReadAnsurColumns(const std::filesystem::path& f
 }
 
 }  // namespace
+
+std::array<std::filesystem::path, 2> AnsurSharedFiles(const std::filesystem::path& ansur_dir) {
+  return {ansur_dir / "ANSUR_II_MALE_Public.shared.csv", ansur_dir / "ANSUR_II_FEMALE_Public.shared.csv"};
+}
 
 std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem::path>& files,
                                                const std::vector<std::string>& columns, int* subjects) {

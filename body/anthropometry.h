@@ -42,6 +42,9 @@ std::vector<bool> TrunkAndLegTriangles(const BodyModel& model);
 // omphalion, buttock_point.
 std::map<std::string, double> ProportionMeasurements(const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices);
 
+// The shared ANSUR II split's two files in `ansur_dir`, men first.
+std::array<std::filesystem::path, 2> AnsurSharedFiles(const std::filesystem::path& ansur_dir);
+
 // Column means (mm) over every subject of the ANSUR II CSV files (both sexes
 // pooled); throws d3p::Error naming the file, column or row on bad input.
 std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem::path>& csv_files,

@@ -312,7 +312,7 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   DefaultModelReport local;
   DefaultModelReport& r = report ? *report : local;
   const std::filesystem::path mh = options.data_dir / "makehuman", ansur = options.data_dir / "ansur2";
-  const std::filesystem::path male_csv = ansur / "ANSUR_II_MALE_Public.shared.csv", female_csv = ansur / "ANSUR_II_FEMALE_Public.shared.csv";
+  const auto [male_csv, female_csv] = AnsurSharedFiles(ansur);
   for (const auto& p : {mh / "3dobjs/base.obj", male_csv, female_csv}) {
     if (!std::filesystem::exists(p)) throw Error("build-default: missing " + p.string() + " (the shared data folder is " + options.data_dir.string() + ")");
   }

@@ -7,6 +7,7 @@ set(D3P_CORE_SOURCES
     camera_format_opencv.cc
     memory_tuning.cc
     npy.cc
+    text_lines.cc
     camera_format_pose2sim.cc
     error.cc
     file_io.cc

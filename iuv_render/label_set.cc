@@ -9,15 +9,10 @@
 #include "core/file_io.h"
 #include "core/npy.h"
 #include "iuv_render/body_preview.h"  // ChartColor
+#include "iuv_render/image_files.h"
 
 namespace d3p {
 namespace {
-
-void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", image, png)) throw Error(path.string() + ": PNG encoding failed");
-  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-}
 
 // Written last: its presence means the frame is complete.
 std::filesystem::path LabelRecordPath(const std::filesystem::path& dir, const std::string& stem) {

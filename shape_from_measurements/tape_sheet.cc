@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/text_lines.h"
 
 namespace d3p {
 namespace {
@@ -23,29 +24,10 @@ std::string Trim(std::string_view s) {
   return std::string(s);
 }
 
-std::vector<std::string_view> SplitLines(std::string_view text) {
-  std::vector<std::string_view> lines;
-  size_t start = 0;
-  for (size_t i = 0; i <= text.size(); ++i) {
-    if (i == text.size() || text[i] == '\n') {
-      std::string_view line = text.substr(start, i - start);
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      lines.push_back(line);
-      start = i + 1;
-    }
-  }
-  return lines;
-}
-
+// Cells without surrounding spaces.
 std::vector<std::string> SplitCells(std::string_view line) {
   std::vector<std::string> cells;
-  size_t start = 0;
-  for (size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == ',') {
-      cells.push_back(Trim(line.substr(start, i - start)));
-      start = i + 1;
-    }
-  }
+  for (std::string_view cell : SplitCsvCells(line)) cells.push_back(Trim(cell));
   return cells;
 }
 
