@@ -67,22 +67,28 @@ std::vector<SubjectFit> FitSubjects(const BodyModel& model, const BodyMeasurer& 
 std::string AccuracyReport(const std::vector<SubjectFit>& men, const std::vector<SubjectFit>& women, const std::string& how) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(1);
-  auto residuals = [](const std::vector<SubjectFit>& fits, int m) {
+  auto signed_residuals = [](const std::vector<SubjectFit>& fits, int m) {
     std::vector<double> r;
     for (const auto& f : fits) {
-      if (f.report.targets.mm[m]) r.push_back(std::abs(f.report.fitted[m] - *f.report.targets.mm[m]));
+      if (f.report.targets.mm[m]) r.push_back(f.report.fitted[m] - *f.report.targets.mm[m]);
     }
+    return r;
+  };
+  auto residuals = [&](const std::vector<SubjectFit>& fits, int m) {
+    std::vector<double> r = signed_residuals(fits, m);
+    for (double& x : r) x = std::abs(x);
     return r;
   };
   std::vector<SubjectFit> all = men;
   all.insert(all.end(), women.begin(), women.end());
   s << how << "\n\n";
-  s << "| measurement | men: mean | men: 95th pct | women: mean | women: 95th pct | all: mean | all: 95th pct |\n";
-  s << "|---|---:|---:|---:|---:|---:|---:|\n";
+  s << "Absolute residuals, and in the last column the mean signed residual (fitted − measured), which shows what the model misses systematically.\n\n";
+  s << "| measurement | men: mean | men: 95th pct | women: mean | women: 95th pct | all: mean | all: 95th pct | all: mean signed |\n";
+  s << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (int m = 0; m < kNumMeasurements; ++m) {
     const auto a = residuals(men, m), b = residuals(women, m), c = residuals(all, m);
     s << "| " << Measurements()[m].name << " | " << Mean(a) << " | " << Percentile(a, 95) << " | " << Mean(b) << " | " << Percentile(b, 95)
-      << " | " << Mean(c) << " | " << Percentile(c, 95) << " |\n";
+      << " | " << Mean(c) << " | " << Percentile(c, 95) << " | " << std::showpos << Mean(signed_residuals(all, m)) << std::noshowpos << " |\n";
   }
   s << "\nPer-subject mean absolute residual (mm), over the subject's measurements:\n\n";
   s << "| group | subjects | 5th pct | 25th pct | median | 75th pct | 95th pct | max | mean fit time (s) |\n";

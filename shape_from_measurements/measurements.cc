@@ -19,21 +19,21 @@ using MT = MeasurementType;
 const std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
     {"stature", MT::kHeight, 1409, 1980, "top of the head (vertex) above the floor"},
     {"acromialheight", MT::kHeight, 1115, 1654, "acromion (top outer edge of the shoulder)"},
-    {"axillaheight", MT::kHeight, 1038, 1531, "axilla: lowest point of the seam between trunk and upper arm"},
-    {"cervicaleheight", MT::kHeight, 1184, 1718, "cervicale (back midline at the neck joint, C7)"},
+    {"axillaheight", MT::kHeight, 1038, 1531, "axilla: the posterior point of the trunk/upper-arm seam at the population's mean height ratio"},
+    {"cervicaleheight", MT::kHeight, 1184, 1718, "cervicale (C7): back midline at the population's mean height ratio"},
     {"chestheight", MT::kHeight, 984, 1496, "bust point"},
     {"crotchheight", MT::kHeight, 610, 1031, "crotch (lowest midline point of the trunk)"},
-    {"iliocristaleheight", MT::kHeight, 816, 1253, "iliocristale: the flank's most lateral point 8 mm above the omphalion level at rest"},
+    {"iliocristaleheight", MT::kHeight, 816, 1253, "iliocristale: most lateral point of the flank at the population's mean height ratio"},
     {"kneeheightmidpatella", MT::kHeight, 346, 612, "mid-patella (front of the knee at the knee joint)"},
     {"lateralmalleolusheight", MT::kHeight, 43, 93, "lateral malleolus (outer ankle bone at the ankle joint)"},
-    {"suprasternaleheight", MT::kHeight, 1131, 1640, "suprasternale (front midline at the neck base)"},
-    {"tenthribheight", MT::kHeight, 868, 1305, "tenth rib (flank, midway between the spine joints)"},
-    {"trochanterionheight", MT::kHeight, 660, 1090, "trochanterion (outer hip, 2 cm below the hip joint)"},
+    {"suprasternaleheight", MT::kHeight, 1131, 1640, "suprasternale: front midline at the population's mean height ratio"},
+    {"tenthribheight", MT::kHeight, 868, 1305, "tenth rib: most lateral point of the flank at the population's mean height ratio"},
+    {"trochanterionheight", MT::kHeight, 660, 1090, "trochanterion: most lateral point of the hip at the population's mean height ratio"},
     {"waistheightomphalion", MT::kHeight, 805, 1245, "omphalion (navel)"},
     {"wristheight", MT::kHeight, 672, 1009, "stylion with the arm hanging straight down from the shoulder joint"},
     {"headcircumference", MT::kGirth, 500, 635, "head, horizontal, 2 cm above the eyes"},
-    {"neckcircumference", MT::kGirth, 280, 514, "neck, perpendicular to its axis, 35% of the way from suprasternale to nose height"},
-    {"neckcircumferencebase", MT::kGirth, 321, 545, "neck base, through cervicale and suprasternale"},
+    {"neckcircumference", MT::kGirth, 280, 514, "neck, perpendicular to its axis, 35% of the way from the neck base (front) to nose height"},
+    {"neckcircumferencebase", MT::kGirth, 321, 545, "neck base: the plane through the template's neck-base ring at back and front midline"},
     {"shouldercircumference", MT::kGirth, 858, 1413, "trunk and upper arms, horizontal, 5 cm below the acromion"},
     {"chestcircumference", MT::kGirth, 726, 1469, "trunk, horizontal, at the bust point"},
     {"waistcircumference", MT::kGirth, 611, 1379, "trunk, horizontal, at the omphalion"},
@@ -46,9 +46,9 @@ const std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
     {"verticaltrunkcircumferenceusa", MT::kGirth, 1342, 1966, "trunk, in the plane through mid-shoulder and crotch that holds the front-back axis"},
     {"acromionradialelength", MT::kLength, 249, 393, "acromion to radiale, straight"},
     {"radialestylionlength", MT::kLength, 169, 328, "radiale to stylion, straight"},
-    {"shoulderelbowlength", MT::kLength, 271, 423, "acromion to olecranon, along the upper arm"},
+    {"shoulderelbowlength", MT::kLength, 271, 423, "acromion to the olecranon tip along the upper arm, elbow flexed 90°"},
     {"shoulderlength", MT::kLength, 108, 185, "side of the neck base to acromion, over the skin"},
-    {"sleevelengthspinewrist", MT::kLength, 636, 1043, "cervicale to acromion over the skin, then acromion-radiale-stylion"},
+    {"sleevelengthspinewrist", MT::kLength, 636, 1043, "cervicale to acromion over the skin, to the olecranon tip, along the forearm flexed 90° to the stylion"},
     {"sleeveoutseam", MT::kLength, 410, 709, "acromion to radiale to stylion, straight segments"},
     {"waistbacklength", MT::kLength, 345, 598, "cervicale down the back midline to the omphalion level, over the skin"},
     {"crotchlengthomphalion", MT::kLength, 473, 799, "omphalion through the crotch to the back at omphalion level, over the skin"},
@@ -63,11 +63,18 @@ const std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
     {"buttockdepth", MT::kBreadth, 171, 349, "front-to-back extent of the buttock section"},
 }};
 
+// Pooled means of the shared ANSUR II split (4,045 subjects, mm; `d3p shape
+// measure --ansur` prints them), for the landmarks placed by height; stature first.
+constexpr std::pair<const char*, double> kAnsurMeanHeight[] = {
+    {"stature", 1714.3},          {"cervicaleheight", 1477.4},    {"suprasternaleheight", 1402.9}, {"axillaheight", 1299.7},
+    {"tenthribheight", 1099.5},   {"iliocristaleheight", 1040.0}, {"trochanterionheight", 882.5},
+};
+
 // Internal landmark slots.
 enum Landmark {
   kHeadVertex, kAcromion, kRightAcromion, kAxilla, kCervicale, kBust, kCrotch, kIliocristale, kPatella, kMalleolus,
   kSuprasternale, kTenthRib, kTrochanterion, kOmphalion, kStylion, kRadiale, kButtock, kNeckSide, kBackWaist, kOlecranon,
-  kEye, kNose, kNumLandmarkSlots
+  kEye, kNose, kNeckBaseBack, kNeckBaseFront, kNumLandmarkSlots
 };
 // Measuring planes.
 enum PlaneId {
@@ -93,8 +100,8 @@ bool PlaneChart(int plane, int c) {
     case kNeckBasePlane: return IsTorso(c) || IsHead(c);
     case kShoulderPlane: return IsTorso(c) || (c >= 15 && c <= 18);
     case kChestPlane:
-    case kWaistPlane:
-    case kVerticalTrunkPlane: return IsTorso(c);
+    case kWaistPlane: return IsTorso(c);
+    case kVerticalTrunkPlane: return IsTorso(c) || (c >= 7 && c <= 10);  // the torso charts end above the crotch
     case kButtockPlane:
     case kHipPlane: return !IsArmOrHand(c);
     case kThighPlane: return IsLeftUpperLeg(c);
@@ -205,29 +212,66 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   landmarks_[kHeadVertex] = model.LandmarkVertex("head_vertex");
   landmarks_[kAcromion] = model.LandmarkVertex("left_acromion");
   landmarks_[kRightAcromion] = model.LandmarkVertex("right_acromion");
-  landmarks_[kCervicale] = model.LandmarkVertex("cervicale");
   landmarks_[kBust] = model.LandmarkVertex("bust_point");
   landmarks_[kCrotch] = model.LandmarkVertex("crotch");
   landmarks_[kPatella] = model.LandmarkVertex("left_mid_patella");
   landmarks_[kMalleolus] = model.LandmarkVertex("left_lateral_malleolus");
-  landmarks_[kSuprasternale] = model.LandmarkVertex("suprasternale");
-  landmarks_[kTenthRib] = model.LandmarkVertex("left_tenth_rib");
-  landmarks_[kTrochanterion] = model.LandmarkVertex("left_trochanterion");
   landmarks_[kOmphalion] = model.LandmarkVertex("omphalion");
   landmarks_[kStylion] = model.LandmarkVertex("left_stylion");
   landmarks_[kRadiale] = model.LandmarkVertex("left_radiale");
   landmarks_[kButtock] = model.LandmarkVertex("buttock_point");
   landmarks_[kEye] = model.LandmarkVertex("left_eye");
+  // The template's neck-base ring (where the neck joins the trunk all round)
+  // carries the neck girths' planes; C7 and the sternal notch lie off it.
+  landmarks_[kNeckBaseBack] = model.LandmarkVertex("cervicale");
+  landmarks_[kNeckBaseFront] = model.LandmarkVertex("suprasternale");
   landmarks_[kNose] = model.LandmarkVertex("nose_tip");
-  // Landmarks the model file does not name, by rules on the rest mesh (left side: +y).
+  // Landmarks the model file does not name, or names where the template's
+  // proportions are not the population's, by rules on the rest mesh (left
+  // side: +y). Landmarks without a sharp feature on the template (C7, the
+  // sternal notch, the tenth rib, the iliac crest, the trochanter, the
+  // posterior axillary fold) sit on their anatomical curve at the height the
+  // pooled ANSUR II means put them relative to stature (kAnsurMeanHeight).
+  const double floor_z = [&] {
+    double z = 1e300;
+    for (const auto& p : v) z = std::min(z, p.z());
+    return z;
+  }();
+  const double stature = v[landmarks_[kHeadVertex]].z() - floor_z;
+  auto mean_height = [&](const char* measurement) {
+    for (const auto& [name, mm] : kAnsurMeanHeight) {
+      if (std::string_view(name) == measurement) return floor_z + mm / kAnsurMeanHeight[0].second * stature;
+    }
+    D3P_CHECK(false) << "no ANSUR II mean height for " << measurement;
+    return 0.0;
+  };
+  // The vertex of `allowed` nearest the height, scored by `score` among those within 3 mm of it.
+  auto at_height = [&](double z, auto&& score, auto&& allowed, const char* what) {
+    return best([&](int i) { return score(i) - 1e3 * std::max(0.0, std::abs(v[i].z() - z) - 0.003); }, allowed, what);
+  };
+  const double midline = 0.003;
+  // C7 can sit where the neck is in the head charts; of the back midline at
+  // its height, the neck's skin, not the skull's overhang behind it.
+  const double neck_x = rest_joints[joints_[kNeckJoint]].x();
+  landmarks_[kCervicale] = at_height(mean_height("cervicaleheight"), [&](int i) { return v[i].x(); },
+                                     [&](int i) {
+                                       return std::abs(v[i].y()) < midline && v[i].x() < neck_x && (has_chart(i, IsTorso) || has_chart(i, IsHead));
+                                     },
+                                     "cervicale");
+  landmarks_[kSuprasternale] = at_height(mean_height("suprasternaleheight"), [&](int i) { return v[i].x(); },
+                                         [&](int i) { return std::abs(v[i].y()) < midline && has_chart(i, IsTorso); }, "suprasternale");
+  auto flank = [&](const char* measurement, auto&& charts) {
+    return at_height(mean_height(measurement), [&](int i) { return v[i].y(); }, [&](int i) { return v[i].y() > 0 && has_chart(i, charts); },
+                     measurement);
+  };
+  landmarks_[kTenthRib] = flank("tenthribheight", IsTorso);
+  landmarks_[kIliocristale] = flank("iliocristaleheight", IsTorso);
+  landmarks_[kTrochanterion] = flank("trochanterionheight", [](int c) { return IsTorso(c) || IsLeftUpperLeg(c); });
+  landmarks_[kAxilla] = at_height(mean_height("axillaheight"), [&](int i) { return -v[i].x(); },
+                                  [&](int i) { return v[i].y() > 0 && has_chart(i, IsTorso) && has_chart(i, IsLeftUpperArm); }, "axilla");
   const Eigen::Vector3d omphalion = v[landmarks_[kOmphalion]];
-  landmarks_[kAxilla] = best([&](int i) { return -v[i].z(); },
-                             [&](int i) { return v[i].y() > 0 && has_chart(i, IsTorso) && has_chart(i, IsLeftUpperArm); }, "axilla");
-  landmarks_[kIliocristale] = best([&](int i) { return v[i].y(); },
-                                   [&](int i) { return std::abs(v[i].z() - (omphalion.z() + 0.008)) < 0.006 && has_chart(i, IsTorso); },
-                                   "iliocristale");
   landmarks_[kBackWaist] = best([&](int i) { return -v[i].x(); },
-                                [&](int i) { return std::abs(v[i].y()) < 0.003 && std::abs(v[i].z() - omphalion.z()) < 0.008 && has_chart(i, IsTorso); },
+                                [&](int i) { return std::abs(v[i].y()) < midline && std::abs(v[i].z() - omphalion.z()) < 0.008 && has_chart(i, IsTorso); },
                                 "back waist");
   {
     const Eigen::Vector3d el = rest_joints[joints_[kElbowJoint]], wr = rest_joints[joints_[kWristJoint]];
@@ -264,7 +308,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   // Side of the neck base: the most lateral trunk/head point on the neck-base plane.
   std::vector<Plane> rest_planes;
   {
-    landmarks_[kNeckSide] = landmarks_[kSuprasternale];  // provisional: Planes() reads it only for the vertical trunk plane
+    landmarks_[kNeckSide] = landmarks_[kNeckBaseFront];  // provisional: Planes() reads it only for the vertical trunk plane
     rest_planes = Planes(v, rest_joints);
     const Plane& base = rest_planes[kNeckBasePlane];
     landmarks_[kNeckSide] = best([&](int i) { return v[i].y(); },
@@ -347,7 +391,8 @@ void BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
     const double da = (*distance)[a], db = (*distance)[b];
     if ((da < 0) == (db < 0)) continue;
     const Eigen::Vector3d& pa = v[band.vertices[a]];
-    points->push_back(pa + da / (da - db) * (v[band.vertices[b]] - pa));
+    const Eigen::Vector3d q = pa + da / (da - db) * (v[band.vertices[b]] - pa);
+    if (q.z() >= plane.min_z) points->push_back(q);
   }
 }
 
@@ -359,12 +404,12 @@ std::vector<BodyMeasurer::Plane> BodyMeasurer::Planes(const std::vector<Eigen::V
   p[kHeadPlane] = horizontal(at(kEye).z() + 0.02);
   {
     const Eigen::Vector3d axis = (joints[joints_[kHeadTopJoint]] - joints[joints_[kNeckJoint]]).normalized();
-    const double z = at(kSuprasternale).z() + 0.35 * (at(kNose).z() - at(kSuprasternale).z());
+    const double z = at(kNeckBaseFront).z() + 0.35 * (at(kNose).z() - at(kNeckBaseFront).z());
     const Eigen::Vector3d n = joints[joints_[kNeckJoint]];
     p[kNeckPlane] = {n + (z - n.z()) / axis.z() * axis, axis};
   }
   {
-    const Eigen::Vector3d c = at(kCervicale), s = at(kSuprasternale);
+    const Eigen::Vector3d c = at(kNeckBaseBack), s = at(kNeckBaseFront);
     p[kNeckBasePlane] = {0.5 * (c + s), (s - c).cross(Eigen::Vector3d::UnitY()).normalized()};
     if (p[kNeckBasePlane].normal.z() < 0) p[kNeckBasePlane].normal = -p[kNeckBasePlane].normal;
   }
@@ -381,7 +426,7 @@ std::vector<BodyMeasurer::Plane> BodyMeasurer::Planes(const std::vector<Eigen::V
   {
     const Eigen::Vector3d mid_shoulder = 0.5 * (at(kNeckSide) + at(kAcromion));
     const Eigen::Vector3d normal = Eigen::Vector3d::UnitX().cross(mid_shoulder - at(kCrotch)).normalized();
-    p[kVerticalTrunkPlane] = {at(kCrotch), normal};
+    p[kVerticalTrunkPlane] = {at(kCrotch), normal, at(kCrotch).z()};  // the tape passes through the crotch, not round a thigh
   }
   p[kHipPlane] = horizontal(at(kTrochanterion).z());
   return p;
@@ -524,12 +569,18 @@ MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, c
   straight("acromionradialelength", {at(kAcromion), at(kRadiale)});
   straight("radialestylionlength", {at(kRadiale), at(kStylion)});
   {
-    const Eigen::Vector3d axis = (joints[joints_[kElbowJoint]] - joints[joints_[kShoulderJoint]]).normalized();
-    const Eigen::Vector3d end = at(kAcromion) + axis.dot(at(kOlecranon) - at(kAcromion)) * axis;
-    straight("shoulderelbowlength", {at(kAcromion), end});
+    // ANSUR flexes the elbow 90° with the upper arm hanging: the olecranon
+    // then points down the humerus, its tip as far beyond the elbow joint as
+    // it lies behind the joint at rest, and the forearm points forward.
+    const Eigen::Vector3d elbow = joints[joints_[kElbowJoint]];
+    const Eigen::Vector3d axis = (elbow - joints[joints_[kShoulderJoint]]).normalized();
+    const Eigen::Vector3d tip = at(kAcromion) + (axis.dot(elbow - at(kAcromion)) + (at(kOlecranon) - elbow).norm()) * axis;
+    const Eigen::Vector3d forearm = (joints[joints_[kWristJoint]] - elbow).normalized();
+    const Eigen::Vector3d forward = (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(axis) * axis).normalized();
+    straight("shoulderelbowlength", {at(kAcromion), tip});
+    skin("sleevelengthspinewrist", {kCervicaleToAcromion}, {tip, tip + forearm.dot(at(kStylion) - elbow) * forward});
   }
   skin("shoulderlength", {kNeckToAcromion});
-  skin("sleevelengthspinewrist", {kCervicaleToAcromion}, {at(kRadiale), at(kStylion)});
   straight("sleeveoutseam", {at(kAcromion), at(kRadiale), at(kStylion)});
   skin("waistbacklength", {kCervicaleToBackWaist});
   skin("crotchlengthomphalion", {kOmphalionToCrotch, kCrotchToBackWaist});

@@ -78,6 +78,7 @@ class BodyMeasurer {
   };
   struct Plane {
     Eigen::Vector3d point, normal;
+    double min_z = -1e300;  // the section keeps only points at or above this height
   };
   // The band of `triangles` (indices into the mesh) with its corners and edges.
   Band MakeBand(std::vector<int> triangles) const;
