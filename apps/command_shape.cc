@@ -69,6 +69,7 @@ void AddShapeFitOptions(CLI::App& app, ShapeFitOptions* options, std::string* me
   app.add_option("--swarm", options->pso.swarm_size, "PSO particles")->capture_default_str();
   app.add_option("--iterations", options->pso.max_iterations, "PSO iteration limit")->capture_default_str();
   app.add_option("--local-evaluations", options->local_evaluations, "BOBYQA evaluation limit")->capture_default_str();
+  app.add_option("--bound", options->bound, "Search box: |alpha_k/sigma_k|, |beta_k/sigma_k| at most this")->capture_default_str();
 }
 
 int RunShapeFit(int argc, char** argv) {

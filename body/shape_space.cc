@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "core/error.h"
 
@@ -21,7 +22,7 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"chest_breadth", "breadth of the chest at bust height (lateral scaling)", kLateral},
     {"chest_depth", "depth of the chest at bust height (sagittal scaling)", kSagittal},
     {"bust", "forward bump at both bust points", kBumpForward},
-    {"underbust_girth", "girth below the bust (radial scaling)", kRadial},
+    {"chest_corners", "radial push at the chest section's four diagonals: girth without breadth or depth", kRadial},
     {"waist_breadth", "breadth at the navel (lateral scaling)", kLateral},
     {"waist_depth", "depth at the navel (sagittal scaling)", kSagittal},
     {"belly", "forward bump of the lower abdomen", kBumpForward},
@@ -38,7 +39,7 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"wrist_girth", "girth at the wrist", kRadial},
     {"thigh_girth", "girth of the upper thigh", kRadial},
     {"lower_thigh_girth", "girth of the thigh above the knee", kRadial},
-    {"knee_girth", "girth at the knee", kRadial},
+    {"hip_corners", "radial push at the hip section's four diagonals: girth without breadth or depth", kRadial},
     {"calf_girth", "girth of the calf", kRadial},
     {"ankle_girth", "girth above the ankle", kRadial},
     {"head_size", "size of the head (uniform scaling about its centre)", kUniform},
@@ -110,6 +111,32 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
   const double z_hip = joint("left_hip").z();
   const double h = stature;
 
+  // The trunk section's extents from its axis (front, back, side), in 1 cm
+  // height bins, each the largest over its neighbours.
+  struct Extent {
+    double front = 1e-3, back = 1e-3, side = 1e-3;
+  };
+  constexpr double kBin = 0.01;
+  const int bins = static_cast<int>(stature / kBin) + 2;
+  std::vector<Extent> extents(bins);
+  auto bin_of = [&](double z) { return std::clamp(static_cast<int>(z / kBin), 0, bins - 1); };
+  for (int i = 0; i < n; ++i) {
+    if ((1 - weight_on(i, {"shoulder", "elbow", "forearm", "wrist", "hand", "neck", "head"})) < 0.5) continue;
+    Extent& e = extents[bin_of(v[i].z())];
+    e.front = std::max(e.front, v[i].x() - trunk_x);
+    e.back = std::max(e.back, trunk_x - v[i].x());
+    e.side = std::max(e.side, std::abs(v[i].y()));
+  }
+  std::vector<Extent> smoothed = extents;
+  for (int b = 1; b + 1 < bins; ++b) {
+    for (int d : {-1, 1}) {
+      smoothed[b].front = std::max(smoothed[b].front, extents[b + d].front);
+      smoothed[b].back = std::max(smoothed[b].back, extents[b + d].back);
+      smoothed[b].side = std::max(smoothed[b].side, extents[b + d].side);
+    }
+  }
+  auto extent_at = [&](double z) -> const Extent& { return smoothed[bin_of(z)]; };
+
   Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets);
   auto add = [&](int k, int i, const Eigen::Vector3d& d) { dense.block<3, 1>(3 * i, k) += d; };
 
@@ -128,7 +155,21 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     };
     trunk_scale(0, z_bust, 0.07 * h, kLateral);
     trunk_scale(1, z_bust, 0.07 * h, kSagittal);
-    trunk_scale(3, z_bust - 0.05 * h, 0.06 * h, kRadial);
+    // Real trunk sections are boxier than the template's: a radial push
+    // that vanishes at the section's front, back and side extremes (the
+    // calipers' points, which sit off the midline at the bust and buttocks)
+    // moves the tape's girth but not the breadth or depth.
+    auto trunk_corners = [&](int k, double z0, double half) {
+      const double w = trunk * Window(p.z() - z0, half);
+      if (w == 0) return;
+      const Extent& e = extent_at(p.z());
+      const double s = trunk_radial.x() > 0 ? trunk_radial.x() / e.front : -trunk_radial.x() / e.back;
+      const double t = std::abs(trunk_radial.y()) / e.side;
+      const double corner = std::max(0.0, 1 - s * s) * std::max(0.0, 1 - t * t);
+      add(k, i, w * kRelative * 4 * corner * trunk_radial);
+    };
+    trunk_corners(3, z_bust, 0.07 * h);
+    trunk_corners(20, landmark("buttock_point").z(), 0.08 * h);
     trunk_scale(4, z_navel, 0.09 * h, kLateral);
     trunk_scale(5, z_navel, 0.09 * h, kSagittal);
     trunk_scale(7, z_hip, 0.08 * h, kLateral);
@@ -182,7 +223,6 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     limb(17, "elbow", "wrist", 0.95, 0.25, {"forearm", "wrist", "elbow"});
     limb(18, "hip", "knee", 0.15, 0.4, {"hip", "pelvis"});
     limb(19, "hip", "knee", 0.75, 0.3, {"hip", "knee"});
-    limb(20, "knee", "ankle", 0.0, 0.2, {"hip", "knee"});
     limb(21, "knee", "ankle", 0.35, 0.35, {"knee"});
     limb(22, "knee", "ankle", 0.9, 0.2, {"knee", "ankle"});
     // Neck: radial about the neck axis (neck joint → head top), at two heights.

@@ -30,7 +30,7 @@ const std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
     {"tenthribheight", MT::kHeight, 868, 1305, "tenth rib: most lateral point of the flank at the population's mean height ratio"},
     {"trochanterionheight", MT::kHeight, 660, 1090, "trochanterion: most lateral point of the hip at the population's mean height ratio"},
     {"waistheightomphalion", MT::kHeight, 805, 1245, "omphalion (navel)"},
-    {"wristheight", MT::kHeight, 672, 1009, "stylion with the arm hanging straight down from the shoulder joint"},
+    {"wristheight", MT::kHeight, 672, 1009, "stylion with the arm hanging straight down: acromion height less acromion-radiale-stylion"},
     {"headcircumference", MT::kGirth, 500, 635, "head, horizontal, 2 cm above the eyes"},
     {"neckcircumference", MT::kGirth, 280, 514, "neck, perpendicular to its axis, 35% of the way from the neck base (front) to nose height"},
     {"neckcircumferencebase", MT::kGirth, 321, 545, "neck base: the plane through the template's neck-base ring at back and front midline"},
@@ -488,10 +488,10 @@ MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, c
   height("trochanterionheight", at(kTrochanterion));
   height("waistheightomphalion", at(kOmphalion));
   {
-    // ANSUR measures the wrist with the arm hanging: the stylion swung straight down about the shoulder joint.
-    const Eigen::Vector3d shoulder = joints[joints_[kShoulderJoint]];
-    const Eigen::Vector3d hanging = shoulder - Eigen::Vector3d(0, 0, (at(kStylion) - shoulder).norm());
-    height("wristheight", hanging);
+    // ANSUR measures the wrist with the arm hanging: acromion, radiale and
+    // stylion then stand in a vertical line below the acromion.
+    const double arm = (at(kRadiale) - at(kAcromion)).norm() + (at(kStylion) - at(kRadiale)).norm();
+    height("wristheight", at(kAcromion) - Eigen::Vector3d(0, 0, arm));
   }
   (void)floor_vertex;
 
