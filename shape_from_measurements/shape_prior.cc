@@ -60,6 +60,15 @@ int ShapePrior::MostResponsibleComponent(const Eigen::VectorXd& z) const {
   return best;
 }
 
+Eigen::VectorXd ShapePrior::Sample(std::mt19937& rng) const {
+  std::discrete_distribution<int> pick(weights_.begin(), weights_.end());
+  const int k = pick(rng);
+  std::normal_distribution<double> n(0, 1);
+  Eigen::VectorXd u(dimensions());
+  for (int i = 0; i < u.size(); ++i) u[i] = n(rng);
+  return means_[k] + covariances_[k].llt().matrixL() * u;
+}
+
 double ShapePrior::Energy(const Eigen::VectorXd& z) const {
   std::vector<double> terms(weights_.size());
   for (int k = 0; k < components(); ++k) terms[k] = LogComponent(k, z);

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,8 @@ class ShapePrior {
   const std::vector<Eigen::VectorXd>& means() const { return means_; }
   const std::vector<Eigen::MatrixXd>& covariances() const { return covariances_; }
   double log_likelihood() const { return log_likelihood_; }
+  // One draw: a component by weight, then its Gaussian.
+  Eigen::VectorXd Sample(std::mt19937& rng) const;
   // The component with the largest weighted density at z.
   int MostResponsibleComponent(const Eigen::VectorXd& z) const;
   // L⁻¹ with Σ_k = L Lᵀ: component k's Mahalanobis residual is L⁻¹(z − μ_k).

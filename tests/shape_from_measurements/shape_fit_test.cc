@@ -92,22 +92,17 @@ class SyntheticShapeFit : public ::testing::Test {
 };
 
 TEST_F(SyntheticShapeFit, ShapesDrawnFromThePriorAreRecoveredFromTheirMeasurements) {
+  // The committed prior, learned from the ANSUR II split: shapes drawn from
+  // it are fitted with it, as a real subject's tape sheet would be.
   const BodyMeasurer measurer(*model_);
-  const ShapePrior prior = ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets);
+  const ShapePrior prior = ShapePrior::Read(std::filesystem::path(D3P_SOURCE_DIR) / "data" / "shape_prior.json");
   BodyEvaluator evaluator(*model_), truth_evaluator(*model_);
   std::mt19937 rng(21);
-  std::normal_distribution<double> n(0, 1);
   double residual_sum = 0, vertex_error_sum = 0;
   const int trials = 3;
   for (int trial = 0; trial < trials; ++trial) {
-    Eigen::VectorXd z(kNumBoneScales + kNumShapeOffsets);
-    for (int i = 0; i < z.size(); ++i) z[i] = std::clamp(n(rng), -2.5, 2.5);
-    // No measurement sees the hands or feet: those stay at the mean.
-    for (const char* unmeasured : {"hand_size", "foot_size"}) {
-      for (int b = 0; b < kNumShapeOffsets; ++b) {
-        if (model_->beta[b].name == unmeasured) z[kNumBoneScales + b] = 0;
-      }
-    }
+    Eigen::VectorXd z = prior.Sample(rng);
+    z = z.cwiseMax(-ShapeFitOptions().bound).cwiseMin(ShapeFitOptions().bound);
     const BodyParameters truth = ShapeFromStandardised(*model_, z);
     const MeasurementVector m = MeasureShape(measurer, &truth_evaluator, truth);
     TapeSheet sheet;
