@@ -35,23 +35,44 @@ std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d
   return PlaneSection(v, triangles, include, Eigen::Vector3d(0, 0, z), Eigen::Vector3d::UnitZ());
 }
 
-std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
-  if (p.size() < 3) return p;
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vector2d>* hull, bool nearly_sorted) {
+  std::vector<Eigen::Vector2d>& p = *points;
+  hull->clear();
+  if (p.size() < 3) {
+    hull->assign(p.begin(), p.end());
+    return;
+  }
+  auto before = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); };
+  if (nearly_sorted) {
+    for (size_t i = 1; i < p.size(); ++i) {
+      const Eigen::Vector2d q = p[i];
+      size_t j = i;
+      for (; j > 0 && before(q, p[j - 1]); --j) p[j] = p[j - 1];
+      p[j] = q;
+    }
+  } else {
+    std::sort(p.begin(), p.end(), before);
+  }
   auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
   };
-  std::vector<Eigen::Vector2d> hull(2 * p.size());
+  std::vector<Eigen::Vector2d>& h = *hull;
+  h.resize(2 * p.size());
   size_t k = 0;
   for (size_t i = 0; i < p.size(); ++i) {  // lower chain
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
-    hull[k++] = p[i];
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
   }
   for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {  // upper chain
-    while (k >= t && cross(hull[k - 2], hull[k - 1], p[i - 1]) <= 0) --k;
-    hull[k++] = p[i - 1];
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
   }
-  hull.resize(k - 1);  // the last point repeats the first
+  h.resize(k - 1);  // the last point repeats the first
+}
+
+std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
+  std::vector<Eigen::Vector2d> hull;
+  ConvexHullInto(&p, &hull);
   return hull;
 }
 

@@ -30,6 +30,11 @@ std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& ve
 double ConvexPerimeter(std::vector<Eigen::Vector2d> points);
 // The convex hull (counter-clockwise, not closed) by Andrew's monotone chain.
 std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> points);
+// The same into `hull`, reordering `points` (by x, then y) in place: no
+// allocation once the buffers have grown. With `nearly_sorted` the order is
+// made by insertion sort, linear when the points already come almost in x
+// order (a measuring band's edges sorted at rest); the hull is the same.
+void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vector2d>* hull, bool nearly_sorted = false);
 
 // Charts of the torso, legs and head (everything but arms and hands), per triangle.
 std::vector<bool> TrunkAndLegTriangles(const BodyModel& model);

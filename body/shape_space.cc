@@ -165,7 +165,10 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       const Extent& e = extent_at(p.z());
       const double s = trunk_radial.x() > 0 ? trunk_radial.x() / e.front : -trunk_radial.x() / e.back;
       const double t = std::abs(trunk_radial.y()) / e.side;
-      const double corner = std::max(0.0, 1 - s * s) * std::max(0.0, 1 - t * t);
+      // 1 on the diagonal of the section's bounding box, 0 at its extremes
+      // and on the axis (the crotch and armpits, where the legs and arms
+      // meet the trunk, must not tear).
+      const double corner = std::max(0.0, 1 - s * s) * std::max(0.0, 1 - t * t) * std::min(1.0, s * s + t * t);
       add(k, i, w * kRelative * 4 * corner * trunk_radial);
     };
     trunk_corners(3, z_bust, 0.07 * h);
@@ -213,7 +216,10 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
         const double t = d.dot(p - a) / d.squaredNorm();
         const Eigen::Vector3d radial = p - (a + t * d);
         if ((side[0] == 'l') != (p.y() > 0)) continue;
-        const double w = region * Window(t - t0, half) * kRelative;
+        // Near the midline the two thighs' radial pushes point at each
+        // other: fading them there keeps the crotch from tearing.
+        const double midline = k == 18 ? std::clamp(std::abs(p.y()) / 0.04, 0.0, 1.0) : 1.0;
+        const double w = region * Window(t - t0, half) * kRelative * midline;
         if (w > 0) add(k, i, w * radial);
       }
     };

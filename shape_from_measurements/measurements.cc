@@ -16,7 +16,7 @@ namespace {
 
 using MT = MeasurementType;
 
-const std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
+constexpr std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
     {"stature", MT::kHeight, 1409, 1980, "top of the head (vertex) above the floor"},
     {"acromialheight", MT::kHeight, 1115, 1654, "acromion (top outer edge of the shoulder)"},
     {"axillaheight", MT::kHeight, 1038, 1531, "axilla: the posterior point of the trunk/upper-arm seam at the population's mean height ratio"},
@@ -63,6 +63,14 @@ const std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
     {"buttockdepth", MT::kBreadth, 171, 349, "front-to-back extent of the buttock section"},
 }};
 
+// A measurement's index by name, at compile time (Measure() runs in the fit's inner loop).
+consteval int Index(std::string_view name) {
+  for (int i = 0; i < kNumMeasurements; ++i) {
+    if (name == kMeasurements[i].name) return i;
+  }
+  throw "unknown measurement";
+}
+
 // Pooled means of the shared ANSUR II split (4,045 subjects, mm; `d3p shape
 // measure --ansur` prints them), for the landmarks placed by height; stature first.
 constexpr std::pair<const char*, double> kAnsurMeanHeight[] = {
@@ -81,6 +89,15 @@ enum PlaneId {
   kHeadPlane, kNeckPlane, kNeckBasePlane, kShoulderPlane, kChestPlane, kWaistPlane, kButtockPlane, kThighPlane,
   kLowerThighPlane, kCalfPlane, kAnklePlane, kWristPlane, kVerticalTrunkPlane, kHipPlane, kNumPlanes
 };
+static_assert(BodyMeasurer::kPlanes == kNumPlanes);
+
+// The girth each plane measures (−1: the plane serves only calipers).
+constexpr int kGirthOfPlane[kNumPlanes] = {
+    Index("headcircumference"),       Index("neckcircumference"),    Index("neckcircumferencebase"),
+    Index("shouldercircumference"),   Index("chestcircumference"),   Index("waistcircumference"),
+    Index("buttockcircumference"),    Index("thighcircumference"),   Index("lowerthighcircumference"),
+    Index("calfcircumference"),       Index("anklecircumference"),   Index("wristcircumference"),
+    Index("verticaltrunkcircumferenceusa"), -1};
 enum Chain { kNeckToAcromion, kCervicaleToAcromion, kCervicaleToBackWaist, kOmphalionToCrotch, kCrotchToBackWaist, kNumChains };
 enum JointSlot { kShoulderJoint, kElbowJoint, kWristJoint, kNeckJoint, kHeadTopJoint, kNumJointSlots };
 
@@ -115,7 +132,7 @@ bool PlaneChart(int plane, int c) {
 
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range.
-constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.05, 0.1, 0.015, 0.015, 0.015, 0.015, 0.025, 0.02, 0.02, 0.015, 0.07, 0.015};
+constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.015, 0.015, 0.015, 0.015, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
 
 // Shortest edge path between two vertices over the rest mesh (Dijkstra).
 std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const std::vector<std::vector<int>>& neighbours, int from, int to) {
@@ -286,7 +303,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     for (size_t t = 0; t < triangles_.size(); ++t) {
       if (IsLeftLowerLeg(model.triangle_charts[t])) shin_triangles.push_back(static_cast<int>(t));
     }
-    const Band shin = MakeBand(std::move(shin_triangles));
+    const Band shin = MakeBand(std::move(shin_triangles), {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()});
     double largest = -1, smallest = 1e300;
     std::vector<double> distance;
     std::vector<Eigen::Vector3d> points;
@@ -306,7 +323,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     }
   }
   // Side of the neck base: the most lateral trunk/head point on the neck-base plane.
-  std::vector<Plane> rest_planes;
+  std::array<Plane, kNumPlanes> rest_planes;
   {
     landmarks_[kNeckSide] = landmarks_[kNeckBaseFront];  // provisional: Planes() reads it only for the vertical trunk plane
     rest_planes = Planes(v, rest_joints);
@@ -332,7 +349,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
       if (near) band_triangles.push_back(static_cast<int>(t));
     }
     D3P_CHECK(!band_triangles.empty()) << "measuring plane " << p << " cuts no triangle of the rest mesh";
-    bands_[p] = MakeBand(std::move(band_triangles));
+    bands_[p] = MakeBand(std::move(band_triangles), rest_planes[p]);
   }
   // Skin paths.
   chains_.resize(kNumChains);
@@ -364,20 +381,52 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   }
 }
 
-BodyMeasurer::Band BodyMeasurer::MakeBand(std::vector<int> triangles) const {
+BodyMeasurer::Band BodyMeasurer::MakeBand(std::vector<int> triangles, const Plane& rest_plane) const {
   // Shared corners and edges once: each is then tested once per cut.
+  const std::vector<Eigen::Vector3d>& v = model_.mesh.rest_vertices;
   Band band;
   band.triangles = std::move(triangles);
   std::unordered_map<int, int> slot;
   std::set<std::pair<int, int>> seen;
+  std::vector<std::pair<int, int>> edges;
   for (int t : band.triangles) {
     for (int k = 0; k < 3; ++k) {
       for (int i : {triangles_[t][k], triangles_[t][(k + 1) % 3]}) {
         if (slot.emplace(i, static_cast<int>(band.vertices.size())).second) band.vertices.push_back(i);
       }
       const int a = slot.at(triangles_[t][k]), b = slot.at(triangles_[t][(k + 1) % 3]);
-      if (seen.insert({std::min(a, b), std::max(a, b)}).second) band.edges.emplace_back(a, b);
+      if (seen.insert({std::min(a, b), std::max(a, b)}).second) edges.emplace_back(a, b);
     }
+  }
+  // Corners in the order of their rest positions along the plane's first
+  // axis, so the cut points come nearly sorted for the hull.
+  const Eigen::Vector3d e1 = rest_plane.normal.unitOrthogonal();
+  std::vector<int> order(band.vertices.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return e1.dot(v[band.vertices[a]]) < e1.dot(v[band.vertices[b]]); });
+  std::vector<int> new_slot(order.size()), vertices(order.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    new_slot[order[k]] = static_cast<int>(k);
+    vertices[k] = band.vertices[order[k]];
+  }
+  band.vertices = std::move(vertices);
+  for (auto& [a, b] : edges) {
+    a = new_slot[a];
+    b = new_slot[b];
+  }
+  // Each edge listed under its first corner in that order, which can only
+  // be cut when that corner is within the edge's length of the plane.
+  std::vector<std::vector<int>> from(band.vertices.size());
+  for (size_t e = 0; e < edges.size(); ++e) from[std::min(edges[e].first, edges[e].second)].push_back(static_cast<int>(e));
+  band.first_edge.push_back(0);
+  band.reach.resize(band.vertices.size(), 0);
+  for (size_t k = 0; k < from.size(); ++k) {
+    for (int e : from[k]) {
+      band.edges.push_back(edges[e]);
+      const double length = (v[band.vertices[edges[e].first]] - v[band.vertices[edges[e].second]]).norm();
+      band.reach[k] = std::max(band.reach[k], BodyMeasurer::kEdgeStretch * length + BodyMeasurer::kEdgeSlack);
+    }
+    band.first_edge.push_back(static_cast<int>(band.edges.size()));
   }
   return band;
 }
@@ -387,20 +436,25 @@ void BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   distance->resize(band.vertices.size());
   for (size_t k = 0; k < band.vertices.size(); ++k) (*distance)[k] = plane.normal.dot(v[band.vertices[k]] - plane.point);
   points->clear();
-  for (const auto& [a, b] : band.edges) {
-    const double da = (*distance)[a], db = (*distance)[b];
-    if ((da < 0) == (db < 0)) continue;
-    const Eigen::Vector3d& pa = v[band.vertices[a]];
-    const Eigen::Vector3d q = pa + da / (da - db) * (v[band.vertices[b]] - pa);
-    if (q.z() >= plane.min_z) points->push_back(q);
+  for (size_t k = 0; k < band.vertices.size(); ++k) {
+    if (std::abs((*distance)[k]) > band.reach[k]) continue;
+    for (int e = band.first_edge[k]; e < band.first_edge[k + 1]; ++e) {
+      const auto [a, b] = band.edges[e];
+      const double da = (*distance)[a], db = (*distance)[b];
+      if ((da < 0) == (db < 0)) continue;
+      const Eigen::Vector3d& pa = v[band.vertices[a]];
+      const Eigen::Vector3d q = pa + da / (da - db) * (v[band.vertices[b]] - pa);
+      if (q.z() >= plane.min_z) points->push_back(q);
+    }
   }
 }
 
-std::vector<BodyMeasurer::Plane> BodyMeasurer::Planes(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const {
+std::array<BodyMeasurer::Plane, BodyMeasurer::kPlanes> BodyMeasurer::Planes(const std::vector<Eigen::Vector3d>& v,
+                                                                          const std::vector<Eigen::Vector3d>& joints) const {
   auto at = [&](int slot) { return v[landmarks_[slot]]; };
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   auto horizontal = [&](double z) { return Plane{Eigen::Vector3d(0, 0, z), up}; };
-  std::vector<Plane> p(kNumPlanes);
+  std::array<Plane, kNumPlanes> p;
   p[kHeadPlane] = horizontal(at(kEye).z() + 0.02);
   {
     const Eigen::Vector3d axis = (joints[joints_[kHeadTopJoint]] - joints[joints_[kNeckJoint]]).normalized();
@@ -459,115 +513,95 @@ MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, c
   MeasurementVector m{};
   auto at = [&](int slot) { return v[landmarks_[slot]]; };
   double floor = 1e300;
-  int floor_vertex = sole_[0];
-  for (int i : sole_) {
-    if (v[i].z() < floor) {
-      floor = v[i].z();
-      floor_vertex = i;
-    }
-  }
-  auto record = [&](int index, MeasurementGeometry::Kind kind, std::vector<Eigen::Vector3d> points) {
-    if (geometry) (*geometry)[index] = {kind, std::move(points)};
+  for (int i : sole_) floor = std::min(floor, v[i].z());
+  auto record = [&](int index, MeasurementGeometry::Kind kind, std::initializer_list<Eigen::Vector3d> points) {
+    if (geometry) (*geometry)[index] = {kind, std::vector<Eigen::Vector3d>(points)};
   };
-  auto height = [&](const char* name, const Eigen::Vector3d& p) {
-    const int i = FindMeasurement(name);
+  auto height = [&](int i, const Eigen::Vector3d& p) {
     m[i] = p.z() - floor;
     record(i, MeasurementGeometry::kCaliper, {p, Eigen::Vector3d(p.x(), p.y(), floor)});
   };
-  height("stature", at(kHeadVertex));
-  height("acromialheight", at(kAcromion));
-  height("axillaheight", at(kAxilla));
-  height("cervicaleheight", at(kCervicale));
-  height("chestheight", at(kBust));
-  height("crotchheight", at(kCrotch));
-  height("iliocristaleheight", at(kIliocristale));
-  height("kneeheightmidpatella", at(kPatella));
-  height("lateralmalleolusheight", at(kMalleolus));
-  height("suprasternaleheight", at(kSuprasternale));
-  height("tenthribheight", at(kTenthRib));
-  height("trochanterionheight", at(kTrochanterion));
-  height("waistheightomphalion", at(kOmphalion));
+  height(Index("stature"), at(kHeadVertex));
+  height(Index("acromialheight"), at(kAcromion));
+  height(Index("axillaheight"), at(kAxilla));
+  height(Index("cervicaleheight"), at(kCervicale));
+  height(Index("chestheight"), at(kBust));
+  height(Index("crotchheight"), at(kCrotch));
+  height(Index("iliocristaleheight"), at(kIliocristale));
+  height(Index("kneeheightmidpatella"), at(kPatella));
+  height(Index("lateralmalleolusheight"), at(kMalleolus));
+  height(Index("suprasternaleheight"), at(kSuprasternale));
+  height(Index("tenthribheight"), at(kTenthRib));
+  height(Index("trochanterionheight"), at(kTrochanterion));
+  height(Index("waistheightomphalion"), at(kOmphalion));
   {
     // ANSUR measures the wrist with the arm hanging: acromion, radiale and
     // stylion then stand in a vertical line below the acromion.
     const double arm = (at(kRadiale) - at(kAcromion)).norm() + (at(kStylion) - at(kRadiale)).norm();
-    height("wristheight", at(kAcromion) - Eigen::Vector3d(0, 0, arm));
+    height(Index("wristheight"), at(kAcromion) - Eigen::Vector3d(0, 0, arm));
   }
-  (void)floor_vertex;
 
-  // Sections: the convex hull in the plane, its perimeter and its world x/y extents.
-  const std::vector<Plane> planes = Planes(v, joints);
+  // Sections: the convex hull in the plane, its perimeter and its world x/y
+  // extents (with the points that reach them, for the calipers' picture).
+  // The buffers are the calling thread's, so measuring allocates nothing.
+  const std::array<Plane, kNumPlanes> planes = Planes(v, joints);
   struct SectionResult {
-    double perimeter = 0, extent_x = 0, extent_y = 0;
-    std::vector<Eigen::Vector3d> loop;
+    double perimeter = 0;
+    Eigen::Vector3d min_x, max_x, min_y, max_y;
   };
   std::array<SectionResult, kNumPlanes> sections;
-  std::vector<double> distance;
-  std::vector<Eigen::Vector3d> points;
+  thread_local std::vector<double> distance;
+  thread_local std::vector<Eigen::Vector3d> points;
+  thread_local std::vector<Eigen::Vector2d> flat, hull;
   for (int p = 0; p < kNumPlanes; ++p) {
     const Plane& plane = planes[p];
     CutBand(bands_[p], v, plane, &distance, &points);
-    const Eigen::Vector3d e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
-    std::vector<Eigen::Vector2d> flat;
-    flat.reserve(points.size());
-    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-    for (const auto& q : points) {
-      flat.emplace_back(e1.dot(q - plane.point), e2.dot(q - plane.point));
-      x0 = std::min(x0, q.x());
-      x1 = std::max(x1, q.x());
-      y0 = std::min(y0, q.y());
-      y1 = std::max(y1, q.y());
-    }
     SectionResult& r = sections[p];
     if (points.empty()) continue;
-    r.extent_x = x1 - x0;
-    r.extent_y = y1 - y0;
-    const std::vector<Eigen::Vector2d> hull = ConvexHull(flat);
-    for (size_t i = 0; i < hull.size(); ++i) {
-      r.perimeter += (hull[(i + 1) % hull.size()] - hull[i]).norm();
-      if (geometry) r.loop.push_back(plane.point + hull[i].x() * e1 + hull[i].y() * e2);
+    const Eigen::Vector3d e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
+    flat.resize(points.size());
+    r.min_x = r.max_x = r.min_y = r.max_y = points[0];
+    for (size_t k = 0; k < points.size(); ++k) {
+      const Eigen::Vector3d& q = points[k];
+      flat[k] = {e1.dot(q - plane.point), e2.dot(q - plane.point)};
+      if (q.x() < r.min_x.x()) r.min_x = q;
+      if (q.x() > r.max_x.x()) r.max_x = q;
+      if (q.y() < r.min_y.y()) r.min_y = q;
+      if (q.y() > r.max_y.y()) r.max_y = q;
+    }
+    ConvexHullInto(&flat, &hull, /*nearly_sorted=*/true);
+    for (size_t i = 0; i < hull.size(); ++i) r.perimeter += (hull[(i + 1) % hull.size()] - hull[i]).norm();
+    if (geometry && kGirthOfPlane[p] >= 0) {
+      std::vector<Eigen::Vector3d> loop;
+      for (const auto& q : hull) loop.push_back(plane.point + q.x() * e1 + q.y() * e2);
+      (*geometry)[kGirthOfPlane[p]] = {MeasurementGeometry::kLoop, std::move(loop)};
     }
   }
-  auto girth = [&](const char* name, int plane) {
-    const int i = FindMeasurement(name);
-    m[i] = sections[plane].perimeter;
-    record(i, MeasurementGeometry::kLoop, sections[plane].loop);
-  };
-  girth("headcircumference", kHeadPlane);
-  girth("neckcircumference", kNeckPlane);
-  girth("neckcircumferencebase", kNeckBasePlane);
-  girth("shouldercircumference", kShoulderPlane);
-  girth("chestcircumference", kChestPlane);
-  girth("waistcircumference", kWaistPlane);
-  girth("buttockcircumference", kButtockPlane);
-  girth("thighcircumference", kThighPlane);
-  girth("lowerthighcircumference", kLowerThighPlane);
-  girth("calfcircumference", kCalfPlane);
-  girth("anklecircumference", kAnklePlane);
-  girth("wristcircumference", kWristPlane);
-  girth("verticaltrunkcircumferenceusa", kVerticalTrunkPlane);
+  for (int p = 0; p < kNumPlanes; ++p) {
+    if (kGirthOfPlane[p] >= 0) m[kGirthOfPlane[p]] = sections[p].perimeter;
+  }
 
-  auto straight = [&](const char* name, std::vector<Eigen::Vector3d> points) {
-    const int i = FindMeasurement(name);
+  auto straight = [&](int i, std::initializer_list<Eigen::Vector3d> points) {
     double length = 0;
-    for (size_t k = 1; k < points.size(); ++k) length += (points[k] - points[k - 1]).norm();
+    for (auto q = points.begin() + 1; q < points.end(); ++q) length += (*q - *(q - 1)).norm();
     m[i] = length;
-    record(i, points.size() == 2 ? MeasurementGeometry::kCaliper : MeasurementGeometry::kPath, std::move(points));
+    record(i, points.size() == 2 ? MeasurementGeometry::kCaliper : MeasurementGeometry::kPath, points);
   };
-  auto skin = [&](const char* name, std::initializer_list<int> chains, std::vector<Eigen::Vector3d> tail = {}) {
-    const int i = FindMeasurement(name);
-    std::vector<Eigen::Vector3d> points;
+  auto skin = [&](int i, std::initializer_list<int> chains, std::initializer_list<Eigen::Vector3d> tail = {}) {
+    std::vector<Eigen::Vector3d>* drawn = geometry ? &(*geometry)[i].points : nullptr;
+    if (geometry) (*geometry)[i] = {MeasurementGeometry::kPath, {}};
     double length = 0;
-    for (int c : chains) length += PathLength(chains_[c], v, &points);
+    for (int c : chains) length += PathLength(chains_[c], v, drawn);
+    Eigen::Vector3d last = v[chains_[*(chains.end() - 1)].back()];
     for (const auto& q : tail) {
-      length += (q - points.back()).norm();
-      points.push_back(q);
+      length += (q - last).norm();
+      last = q;
+      if (drawn) drawn->push_back(q);
     }
     m[i] = length;
-    record(i, MeasurementGeometry::kPath, std::move(points));
   };
-  straight("acromionradialelength", {at(kAcromion), at(kRadiale)});
-  straight("radialestylionlength", {at(kRadiale), at(kStylion)});
+  straight(Index("acromionradialelength"), {at(kAcromion), at(kRadiale)});
+  straight(Index("radialestylionlength"), {at(kRadiale), at(kStylion)});
   {
     // ANSUR flexes the elbow 90° with the upper arm hanging: the olecranon
     // then points down the humerus, its tip as far beyond the elbow joint as
@@ -577,30 +611,33 @@ MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, c
     const Eigen::Vector3d tip = at(kAcromion) + (axis.dot(elbow - at(kAcromion)) + (at(kOlecranon) - elbow).norm()) * axis;
     const Eigen::Vector3d forearm = (joints[joints_[kWristJoint]] - elbow).normalized();
     const Eigen::Vector3d forward = (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(axis) * axis).normalized();
-    straight("shoulderelbowlength", {at(kAcromion), tip});
-    skin("sleevelengthspinewrist", {kCervicaleToAcromion}, {tip, tip + forearm.dot(at(kStylion) - elbow) * forward});
+    straight(Index("shoulderelbowlength"), {at(kAcromion), tip});
+    skin(Index("sleevelengthspinewrist"), {kCervicaleToAcromion}, {tip, tip + forearm.dot(at(kStylion) - elbow) * forward});
   }
-  skin("shoulderlength", {kNeckToAcromion});
-  straight("sleeveoutseam", {at(kAcromion), at(kRadiale), at(kStylion)});
-  skin("waistbacklength", {kCervicaleToBackWaist});
-  skin("crotchlengthomphalion", {kOmphalionToCrotch, kCrotchToBackWaist});
-  skin("crotchlengthposterioromphalion", {kCrotchToBackWaist});
+  skin(Index("shoulderlength"), {kNeckToAcromion});
+  straight(Index("sleeveoutseam"), {at(kAcromion), at(kRadiale), at(kStylion)});
+  skin(Index("waistbacklength"), {kCervicaleToBackWaist});
+  skin(Index("crotchlengthomphalion"), {kOmphalionToCrotch, kCrotchToBackWaist});
+  skin(Index("crotchlengthposterioromphalion"), {kCrotchToBackWaist});
 
-  straight("biacromialbreadth", {at(kAcromion), at(kRightAcromion)});
-  auto extent = [&](const char* name, int plane, bool along_y) {
-    const int i = FindMeasurement(name);
-    m[i] = along_y ? sections[plane].extent_y : sections[plane].extent_x;
-    const Eigen::Vector3d c = planes[plane].point.z() * Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d half = 0.5 * m[i] * (along_y ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX());
+  straight(Index("biacromialbreadth"), {at(kAcromion), at(kRightAcromion)});
+  // Caliper extents, drawn between the two points that reach them (at their mean depth or breadth and height).
+  auto extent = [&](int i, int plane, bool along_y) {
+    const SectionResult& r = sections[plane];
+    const Eigen::Vector3d& a = along_y ? r.min_y : r.min_x;
+    const Eigen::Vector3d& b = along_y ? r.max_y : r.max_x;
+    m[i] = along_y ? b.y() - a.y() : b.x() - a.x();
+    Eigen::Vector3d c = 0.5 * (a + b), half = Eigen::Vector3d::Zero();
+    half[along_y ? 1 : 0] = 0.5 * m[i];
     record(i, MeasurementGeometry::kCaliper, {c - half, c + half});
   };
-  extent("bideltoidbreadth", kShoulderPlane, true);
-  extent("chestbreadth", kChestPlane, true);
-  extent("chestdepth", kChestPlane, false);
-  extent("hipbreadth", kHipPlane, true);
-  extent("waistbreadth", kWaistPlane, true);
-  extent("waistdepth", kWaistPlane, false);
-  extent("buttockdepth", kButtockPlane, false);
+  extent(Index("bideltoidbreadth"), kShoulderPlane, true);
+  extent(Index("chestbreadth"), kChestPlane, true);
+  extent(Index("chestdepth"), kChestPlane, false);
+  extent(Index("hipbreadth"), kHipPlane, true);
+  extent(Index("waistbreadth"), kWaistPlane, true);
+  extent(Index("waistdepth"), kWaistPlane, false);
+  extent(Index("buttockdepth"), kButtockPlane, false);
   for (double& x : m) x *= 1000;  // metres → millimetres
   return m;
 }

@@ -68,25 +68,35 @@ class BodyMeasurer {
 
   const std::vector<int>& required_vertices() const { return required_; }
 
+  // No shape in the fit's ±4σ box makes a mesh edge longer than
+  // kEdgeStretch times its rest length plus kEdgeSlack (metres; tested): a
+  // band corner further than that from the plane has no cut edge, and its
+  // edges are skipped.
+  static constexpr double kEdgeStretch = 2.0, kEdgeSlack = 0.03;
+  static constexpr int kPlanes = 14;  // measuring planes: 13 girths and the hip calipers
+
  private:
   // A measuring plane's triangles: those of the allowed charts with a corner
   // within the band of the plane on the rest mesh.
   struct Band {
     std::vector<int> triangles;
-    std::vector<int> vertices;                 // the triangles' corners, each once
-    std::vector<std::pair<int, int>> edges;    // their edges, each once, as indices into `vertices`
+    std::vector<int> vertices;               // the triangles' corners, each once, in rest order along the plane
+    std::vector<std::pair<int, int>> edges;  // their edges, each once, as indices into `vertices`, grouped by first corner:
+    std::vector<int> first_edge;             // corner k's edges are [first_edge[k], first_edge[k + 1])
+    std::vector<double> reach;               // corner k's edges can be cut only when it is this close to the plane
   };
   struct Plane {
     Eigen::Vector3d point, normal;
     double min_z = -1e300;  // the section keeps only points at or above this height
   };
-  // The band of `triangles` (indices into the mesh) with its corners and edges.
-  Band MakeBand(std::vector<int> triangles) const;
+  // The band of `triangles` (indices into the mesh) with its corners and
+  // edges, ordered along `rest_plane` (the plane's place on the rest mesh).
+  Band MakeBand(std::vector<int> triangles, const Plane& rest_plane) const;
   // Where `plane` cuts the band's edges, in 3D (`distance` is scratch).
   static void CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, std::vector<double>* distance,
                       std::vector<Eigen::Vector3d>* points);
   // The planes of the girth-like measurements, from landmarks and joints.
-  std::vector<Plane> Planes(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const;
+  std::array<Plane, kPlanes> Planes(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const;
   double PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>* points) const;
 
   const BodyModel& model_;

@@ -120,6 +120,32 @@ TEST_F(DefaultModelMeasurements, NarrowBandsMeasureWhatTheWholeMeshMeasures) {
   }
 }
 
+TEST_F(DefaultModelMeasurements, NoShapeInTheFitsBoxStretchesAnEdgePastTheCutBound) {
+  // The measurer skips band corners further from a plane than kEdgeStretch
+  // times their longest rest edge plus kEdgeSlack: shapes drawn uniformly
+  // from the fit's ±4σ box, as the swarm starts, must stretch no edge that far.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-4, 4);
+  BodyEvaluator e(*model_);
+  const auto& rest = model_->mesh.rest_vertices;
+  double largest = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    BodyParameters p;
+    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = u(rng) * model_->alpha[i].sigma;
+    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng) * model_->beta[i].sigma;
+    e.Evaluate(p);
+    for (const auto& t : model_->triangles) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = t[k], b = t[(k + 1) % 3];
+        largest = std::max(largest, (e.vertices()[a] - e.vertices()[b]).norm() - BodyMeasurer::kEdgeStretch * (rest[a] - rest[b]).norm());
+      }
+    }
+  }
+  RecordProperty("largest_excess_m", std::to_string(largest));
+  std::cout << "largest edge length beyond kEdgeStretch times its rest length, over 40 shapes: " << 1000 * largest << " mm\n";
+  EXPECT_LT(largest, BodyMeasurer::kEdgeSlack);
+}
+
 TEST_F(DefaultModelMeasurements, EachValueIsItsOwnGeometry) {
   BodyParameters p;
   p.alpha[0] = 0.7;
