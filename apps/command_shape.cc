@@ -270,6 +270,8 @@ int RunShapeMeasure(int argc, char** argv) {
   command.app().add_option("shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: the mean shape)");
   command.app().add_option("--model", model_path, "Body model (default: the built-in default model)");
   command.app().add_flag("--ansur", compare, "Also print the ANSUR II means of the shared data (both sexes pooled)");
+  bool markdown = false;
+  command.app().add_flag("--markdown", markdown, "Print a Markdown table with each measurement's definition (docs/measurements.md)");
   return command.Run(argc, argv, [&] {
     const BodyModel model = LoadBodyModel(model_path);
     BodyParameters shape;
@@ -285,6 +287,18 @@ int RunShapeMeasure(int argc, char** argv) {
       means = AnsurPooledMeans({files[0], files[1]}, names);
     }
     static const char* kTypes[] = {"height", "girth", "length", "breadth"};
+    if (markdown) {
+      std::cout << "| measurement | type | definition on the model | this body (mm) |" << (compare ? " ANSUR II mean (mm) | difference |" : "")
+                << "\n|---|---|---|---:|" << (compare ? "---:|---:|" : "") << "\n"
+                << std::fixed << std::setprecision(1);
+      for (int i = 0; i < kNumMeasurements; ++i) {
+        const MeasurementInfo& info = Measurements()[i];
+        std::cout << "| " << info.name << " | " << kTypes[static_cast<int>(info.type)] << " | " << info.definition << " | " << m[i] << " |";
+        if (compare) std::cout << " " << means.at(info.name) << " | " << std::showpos << m[i] - means.at(info.name) << std::noshowpos << " |";
+        std::cout << "\n";
+      }
+      return;
+    }
     std::cout << std::left << std::setw(32) << "measurement" << std::setw(9) << "type" << std::right << std::setw(10) << "mm";
     if (compare) std::cout << std::setw(12) << "ANSUR mean" << std::setw(10) << "diff";
     std::cout << "\n" << std::fixed << std::setprecision(1);
