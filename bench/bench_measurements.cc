@@ -6,6 +6,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+
 #include "bench/bench_main.h"
 #include "body/anthropometry.h"
 #include "body/default_model.h"
@@ -76,8 +78,9 @@ void BM_FullEvaluationThenMeasure(benchmark::State& state) {
 }
 
 // One fit of the first male subject of the shared ANSUR II split (all 44
-// measurements) by each global method, each followed by LM and BOBYQA; the
-// counters give the residual reached and the evaluations spent.
+// measurements) by each global method, each followed by LM and BOBYQA, with
+// the installed learned prior; the counters give the residual reached and
+// the evaluations spent.
 void BM_FitShape(benchmark::State& state) {
   Scene& s = GetScene();
   static const auto subjects = d3p::ReadAnsurSubjects(d3p::AnsurSharedFiles(d3p::ConfiguredDataDir() / "ansur2")[0]);
@@ -86,10 +89,14 @@ void BM_FitShape(benchmark::State& state) {
   d3p::ShapeFitOptions options;
   options.method = *(methods.begin() + state.range(0));
   options.seed = kSeed + 1;
-  const d3p::ShapePrior prior = d3p::ShapePrior::StandardNormal(d3p::kNumBoneScales + d3p::kNumShapeOffsets);
+  // The learned prior the build installs beside the binaries, as `d3p shape fit` uses it.
+  static const std::filesystem::path prior_path = d3p::InstalledSharePath("shape_prior.json");
+  static const bool learned = std::filesystem::exists(prior_path);
+  static const d3p::ShapePrior prior =
+      learned ? d3p::ShapePrior::Read(prior_path) : d3p::ShapePrior::StandardNormal(d3p::kNumBoneScales + d3p::kNumShapeOffsets);
   d3p::ShapeFitReport r;
   for (auto _ : state) r = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
-  state.SetLabel(d3p::ShapeFitMethodName(options.method));
+  state.SetLabel(std::string(d3p::ShapeFitMethodName(options.method)) + (learned ? ", learned prior" : ", standard normal prior"));
   state.counters["residual_mm"] = r.mean_abs_residual_mm;
   state.counters["global_evals"] = r.global_evaluations;
   state.counters["local_evals"] = r.local_evaluations;
