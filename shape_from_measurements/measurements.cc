@@ -434,7 +434,16 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(std::vector<int> triangles, const Plan
 void BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, std::vector<double>* distance,
                            std::vector<Eigen::Vector3d>* points) {
   distance->resize(band.vertices.size());
-  for (size_t k = 0; k < band.vertices.size(); ++k) (*distance)[k] = plane.normal.dot(v[band.vertices[k]] - plane.point);
+  double* d = distance->data();
+  const int* corner = band.vertices.data();
+  const size_t n = band.vertices.size();
+  if (plane.normal == Eigen::Vector3d::UnitZ()) {
+    // Horizontal planes (most of them): the same numbers without the zero terms.
+    const double z = plane.point.z();
+    for (size_t k = 0; k < n; ++k) d[k] = v[corner[k]].z() - z;
+  } else {
+    for (size_t k = 0; k < n; ++k) d[k] = plane.normal.dot(v[corner[k]] - plane.point);
+  }
   points->clear();
   for (size_t k = 0; k < band.vertices.size(); ++k) {
     if (std::abs((*distance)[k]) > band.reach[k]) continue;
