@@ -337,13 +337,21 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     rest_planes = Planes(v, rest_joints);
   }
   // Bands of triangles near each measuring plane at rest.
+  const double crotch_z = v[landmarks_[kCrotch]].z(), shoulder_rise = v[landmarks_[kAcromion]].z() - crotch_z;
   bands_.resize(kNumPlanes);
   for (int p = 0; p < kNumPlanes; ++p) {
     std::vector<int> band_triangles;
     for (size_t t = 0; t < triangles_.size(); ++t) {
       if (!PlaneChart(p, model.triangle_charts[t])) continue;
       bool near = false;
-      for (int k = 0; k < 3; ++k) near |= std::abs(rest_planes[p].normal.dot(v[triangles_[t][k]] - rest_planes[p].point)) < band_scale * kBand[p];
+      for (int k = 0; k < 3; ++k) {
+        // The vertical trunk plane turns about the crotch as the shoulders
+        // move: its band widens from a quarter at the crotch to all of it at
+        // the shoulder (1,707 → 1,291 corners).
+        const Eigen::Vector3d& q = v[triangles_[t][k]];
+        const double taper = p == kVerticalTrunkPlane ? std::clamp(0.25 + (q.z() - crotch_z) / shoulder_rise, 0.25, 1.0) : 1.0;
+        near |= std::abs(rest_planes[p].normal.dot(q - rest_planes[p].point)) < band_scale * kBand[p] * taper;
+      }
       // Planes of the head and neck also stay close to their point (the head charts reach the shoulders' height nowhere, but the trunk does).
       if (near && (p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane)) near = (v[triangles_[t][0]] - rest_planes[p].point).norm() < 0.15;
       if (near) band_triangles.push_back(static_cast<int>(t));
