@@ -367,10 +367,8 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   chains_[kOmphalionToCrotch] = ShortestEdgePath(v, neighbours, landmarks_[kOmphalion], landmarks_[kCrotch]);
   chains_[kCrotchToBackWaist] = ShortestEdgePath(v, neighbours, landmarks_[kCrotch], landmarks_[kBackWaist]);
   // The floor: any vertex within 2 cm of the lowest one at rest can be the lowest.
-  double lowest = 1e300;
-  for (const auto& p : v) lowest = std::min(lowest, p.z());
   for (int i = 0; i < static_cast<int>(v.size()); ++i) {
-    if (v[i].z() < lowest + 0.02) sole_.push_back(i);
+    if (v[i].z() < floor_z + 0.02) sole_.push_back(i);
   }
   // Every vertex Measure() reads.
   std::vector<bool> needed(v.size(), false);

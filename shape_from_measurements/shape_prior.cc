@@ -33,6 +33,7 @@ ShapePrior ShapePrior::StandardNormal(int dimensions) {
 }
 
 void ShapePrior::Prepare() {
+  factors_.clear();
   inverse_factors_.clear();
   log_normalisers_.clear();
   log_p_max_ = -INFINITY;
@@ -41,6 +42,7 @@ void ShapePrior::Prepare() {
     D3P_CHECK(llt.info() == Eigen::Success) << "shape prior: covariance " << k << " is not positive definite";
     const Eigen::MatrixXd l = llt.matrixL();
     inverse_factors_.push_back(l.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(l.rows(), l.cols())));
+    factors_.push_back(l);
     const double log_det = 2 * l.diagonal().array().log().sum();
     log_normalisers_.push_back(std::log(weights_[k]) - 0.5 * (log_det + l.rows() * std::log(2 * M_PI)));
     log_p_max_ = std::max(log_p_max_, log_normalisers_.back());
@@ -66,7 +68,7 @@ Eigen::VectorXd ShapePrior::Sample(std::mt19937& rng) const {
   std::normal_distribution<double> n(0, 1);
   Eigen::VectorXd u(dimensions());
   for (int i = 0; i < u.size(); ++i) u[i] = n(rng);
-  return means_[k] + covariances_[k].llt().matrixL() * u;
+  return means_[k] + factors_[k].triangularView<Eigen::Lower>() * u;
 }
 
 double ShapePrior::Energy(const Eigen::VectorXd& z) const {

@@ -50,7 +50,8 @@ class ShapePrior {
   std::vector<double> weights_;
   std::vector<Eigen::VectorXd> means_;
   std::vector<Eigen::MatrixXd> covariances_;
-  std::vector<Eigen::MatrixXd> inverse_factors_;  // L⁻¹ with Σ = L Lᵀ
+  std::vector<Eigen::MatrixXd> factors_;          // L with Σ = L Lᵀ
+  std::vector<Eigen::MatrixXd> inverse_factors_;  // L⁻¹
   std::vector<double> log_normalisers_;           // log(w_k) − ½ log|2πΣ_k|
   double log_p_max_ = 0;
   double log_likelihood_ = 0;
