@@ -16,6 +16,7 @@
 #include "body/mesh_topology.h"
 #include "core/error.h"
 #include "core/logging.h"
+#include "shape_from_measurements/ansur_centre.h"
 
 namespace d3p::cli {
 
@@ -24,10 +25,15 @@ int RunBodyBuildDefault(int argc, char** argv) {
   std::string data = ConfiguredDataDir().string(), output;
   command.app().add_option("--data", data, "Shared data folder with makehuman/ and ansur2/ (default: $D3P_DATA_DIR)")->capture_default_str();
   command.app().add_option("-o,--output", output, "Model file to write (.d3pbody)")->required();
+  bool uncentred = false;
+  command.app().add_flag("--uncentred", uncentred,
+                         "Keep the eight-measurement proportioning only: do not bake in the shape fit to all 44 ANSUR II means");
   return command.Run(argc, argv, [&] {
     DefaultModelOptions options;
     options.data_dir = data;
     options.progress = command.Progress();
+    ShapeFitReport centre;
+    if (!uncentred) options.centre = [&](const BodyModel& m) { return FitAnsurCentre(m, std::filesystem::path(data) / "ansur2", &centre); };
     DefaultModelReport report;
     const BodyModel model = BuildDefaultBodyModel(options, &report);
     WriteBodyModel(model, output);
@@ -38,6 +44,10 @@ int RunBodyBuildDefault(int argc, char** argv) {
       const double got = report.model_mm.at(name);
       std::cout << std::left << std::setw(28) << name << std::right << std::setw(10) << std::fixed << std::setprecision(1) << target
                 << std::setw(16) << got << std::setw(11) << std::setprecision(2) << 100 * (got / target - 1) << " %\n";
+    }
+    if (!uncentred) {
+      std::cout << "centred on the 44 ANSUR II means: " << std::setprecision(2) << centre.mean_abs_residual_mm << " mm mean, "
+                << centre.max_abs_residual_mm << " mm largest residual in the last round, before its bake (" << centre.method << ", seed " << centre.seed << ")\n";
     }
   });
 }

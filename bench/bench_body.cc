@@ -1,4 +1,4 @@
-// Body evaluation on the default model (built from the shared data; the
+// Body evaluation on the default model (the built one; the
 // synthetic capsule body of the same size stands in where the data is absent):
 //   - full evaluation (all vertices, sparse weights, sparse β basis) against a
 //     straightforward dense loop (every joint for every vertex, dense β basis);
@@ -30,18 +30,15 @@ struct Body {
 const Body& GetBody() {
   static const Body body = [] {
     Body b;
-    const std::filesystem::path data = d3p::ConfiguredDataDir();
     const d3p::Skeleton& skeleton = d3p::Skeleton::Default();
-    if (std::filesystem::exists(data / "makehuman") && std::filesystem::exists(data / "ansur2")) {
-      d3p::DefaultModelOptions options;
-      options.data_dir = data;
-      b.model = d3p::BuildDefaultBodyModel(options);
+    if (std::filesystem::exists(d3p::DefaultBodyModelPath())) {
+      b.model = d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
       b.description = "default model";
     } else {
       // 22 bones of non-zero length × 1216 points ≈ the default model's 26,758 vertices.
       b.model.rest = d3p::SkeletonRest::Proportional(skeleton);
       b.model.mesh = d3p::test::CapsuleBody(skeleton, b.model.rest, 1216, kSeed);
-      b.description = "synthetic capsule body (shared data absent)";
+      b.description = "synthetic capsule body (no built default model)";
       for (int k = 0; k < d3p::kNumKeypoints; ++k) b.model.keypoints[k].joints = {{k % skeleton.num_joints(), 1.0}};
     }
     b.description += ", " + std::to_string(b.model.num_vertices()) + " vertices";

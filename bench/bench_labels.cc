@@ -39,14 +39,11 @@ struct Scene {
 Scene& GetScene() {
   static Scene s = [] {
     Scene scene;
-    const std::filesystem::path data = d3p::ConfiguredDataDir();
-    if (std::filesystem::exists(data / "makehuman") && std::filesystem::exists(data / "ansur2")) {
-      d3p::DefaultModelOptions options;
-      options.data_dir = data;
-      scene.model = d3p::BuildDefaultBodyModel(options);
+    if (std::filesystem::exists(d3p::DefaultBodyModelPath())) {
+      scene.model = d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
       scene.description = "default model";
     } else {
-      throw std::runtime_error("bench_labels needs the shared data (MakeHuman, ANSUR II) for the default model");
+      throw std::runtime_error("bench_labels needs the built default model (" + d3p::DefaultBodyModelPath().string() + ")");
     }
     scene.evaluator = std::make_unique<d3p::BodyEvaluator>(scene.model);
     d3p::BodyParameters p;

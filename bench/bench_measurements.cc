@@ -29,9 +29,7 @@ struct Scene {
 Scene& GetScene() {
   static Scene s = [] {
     Scene scene;
-    d3p::DefaultModelOptions options;
-    options.data_dir = d3p::ConfiguredDataDir();
-    scene.model = d3p::BuildDefaultBodyModel(options);
+    scene.model = d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
     scene.measurer = std::make_unique<d3p::BodyMeasurer>(scene.model);
     d3p::BodyEvaluator e(scene.model);
     d3p::BodyParameters p;

@@ -257,15 +257,14 @@ std::array<KeypointDefinition, kNumKeypoints> DefineKeypoints(const BodyModel& m
 // 1σ of each α and β from the ANSUR II spread of a matching measurement
 // (pooled over both sexes): α as a relative length, β in its own units
 // (0.1 relative per unit for scalings); directions without a matching
-// survey column get 1.
+// survey column keep the σ their table gives (1, or 0.5 for the slab shifts).
 void SetShapeSigmas(BodyModel* m, const std::filesystem::path& male, const std::filesystem::path& female) {
   const std::vector<std::string> columns = {"stature", "acromialheight", "crotchheight", "biacromialbreadth", "acromionradialelength",
                                             "radialestylionlength", "kneeheightmidpatella", "tragiontopofhead",
                                             "chestbreadth", "chestdepth", "waistbreadth", "waistdepth", "hipbreadth", "buttockdepth",
                                             "neckcircumference", "neckcircumferencebase", "bicepscircumferenceflexed",
-                                            "forearmcircumferenceflexed", "wristcircumference", "thighcircumference",
-                                            "lowerthighcircumference", "calfcircumference", "anklecircumference", "headcircumference",
-                                            "handlength", "footlength", "shouldercircumference", "buttockcircumference"};
+                                            "thighcircumference", "lowerthighcircumference", "calfcircumference", "anklecircumference",
+                                            "headcircumference", "footlength", "shouldercircumference", "buttockcircumference"};
   const auto mean = AnsurPooledMeans({male, female}, columns);
   // Each file read once per percentile, for every column at once.
   const auto p16m = AnsurPercentiles(male, columns, 15.87), p84m = AnsurPercentiles(male, columns, 84.13);
@@ -283,10 +282,11 @@ void SetShapeSigmas(BodyModel* m, const std::filesystem::path& male, const std::
   const char* beta_columns[kNumShapeOffsets] = {"chestbreadth", "chestdepth", nullptr, nullptr, "waistbreadth", "waistdepth", nullptr,
                                                 "hipbreadth", "buttockdepth", nullptr, nullptr, nullptr, "neckcircumference",
                                                 "neckcircumferencebase", "shouldercircumference", "bicepscircumferenceflexed",
-                                                "forearmcircumferenceflexed", "wristcircumference", "thighcircumference",
-                                                "lowerthighcircumference", nullptr, "calfcircumference", "anklecircumference",
-                                                "headcircumference", "handlength", "footlength"};
-  for (int k = 0; k < kNumShapeOffsets; ++k) m->beta[k].sigma = beta_columns[k] ? cv(beta_columns[k]) / 0.10 : 1.0;
+                                                nullptr, nullptr, "thighcircumference", "lowerthighcircumference", nullptr,
+                                                "calfcircumference", "anklecircumference", "headcircumference", nullptr, "footlength"};
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    if (beta_columns[k]) m->beta[k].sigma = cv(beta_columns[k]) / 0.10;  // else the direction's own (shape_space.cc)
+  }
 }
 
 // Bakes α, β into the rest mesh and joints, feet back on the floor.
@@ -298,6 +298,17 @@ void Bake(BodyModel* m, const BoneScaleVector& alpha, const ShapeOffsetVector& b
   const Eigen::Vector3d lift(0, 0, -floor);
   for (int i = 0; i < m->num_vertices(); ++i) m->mesh.rest_vertices[i] = e.vertices()[i] + lift;
   for (int j = 0; j < Skeleton::Default().num_joints(); ++j) m->rest.joint_positions[j] = e.kinematics().JointPosition(j) + lift;
+}
+
+// Bake, then make the body exactly symmetric again and smooth apart what
+// the bake pressed into itself (MakeHuman's mixed sex targets press some
+// toes into each other).
+void BakeSymmetric(BodyModel* m, const BoneScaleVector& alpha, const ShapeOffsetVector& beta, const std::vector<int>& vertex_mirror) {
+  Bake(m, alpha, beta);
+  Symmetrize(m, vertex_mirror);  // removes rounding differences between the sides
+  const auto left = RelaxSelfIntersections(&m->mesh.rest_vertices, m->triangles);
+  if (!left.empty()) throw Error("build-default: " + std::to_string(left.size()) + " self-intersections remain at rest");
+  Symmetrize(m, vertex_mirror);
 }
 
 const std::vector<std::string>& ProportionColumns() {
@@ -316,7 +327,7 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   for (const auto& p : {mh / "3dobjs/base.obj", male_csv, female_csv}) {
     if (!std::filesystem::exists(p)) throw Error("build-default: missing " + p.string() + " (the shared data folder is " + options.data_dir.string() + ")");
   }
-  ProgressReporter progress(options.progress, "build default body model", 6);
+  ProgressReporter progress(options.progress, "build default body model", options.centre ? 7 : 6);
   auto step = [&](const std::string& line) {
     r.log.push_back(line);
     D3P_LOG(kDebug) << line;
@@ -477,23 +488,31 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     BoneScaleVector a;
     ShapeOffsetVector b;
     unpack(x, &a, &b);
-    Bake(&m, a, b);
-    Symmetrize(&m, vertex_mirror);  // removes rounding differences between the sides
-    // MakeHuman's mixed sex targets press some toes into each other; smooth them apart.
-    const auto left = RelaxSelfIntersections(&m.mesh.rest_vertices, m.triangles);
-    if (!left.empty()) throw Error("build-default: " + std::to_string(left.size()) + " self-intersections remain at rest");
-    Symmetrize(&m, vertex_mirror);
+    BakeSymmetric(&m, a, b, vertex_mirror);
     std::ostringstream s;
     s << "proportioned: alpha " << a.transpose() << ", beta chest/waist/hips " << x[5] << " " << x[6] << " " << x[7];
     step(s.str());
   }
-  // 5. The β basis again, on the proportioned body; UVs; keypoints; 1σ sizes.
+  // 5. The β basis again, on the proportioned body; 1σ sizes; the centre
+  //    baked in (then the basis once more, on the centred body); UVs; keypoints.
   m.mesh.shape_basis = BuildShapeBasis(m);
+  SetShapeSigmas(&m, male_csv, female_csv);
+  for (int round = 0; options.centre && round < options.centre_rounds; ++round) {
+    const BodyParameters c = options.centre(m);
+    r.centre.alpha += c.alpha;  // small steps: their sum is what was baked in, to first order
+    r.centre.beta += c.beta;
+    BakeSymmetric(&m, c.alpha, c.beta, vertex_mirror);
+    m.mesh.shape_basis = BuildShapeBasis(m);
+    std::ostringstream s;
+    s << "centred (round " << round + 1 << "): alpha " << c.alpha.transpose() << ", beta " << c.beta.transpose();
+    r.log.push_back(s.str());
+    D3P_LOG(kDebug) << s.str();
+  }
+  if (options.centre) step("centred on the population");
   std::vector<ChartUvStats> stats;
   m.corner_uvs = ParameterizeCharts(m.mesh.rest_vertices, m.triangles, m.triangle_charts, vertex_mirror, triangle_mirror, &stats);
   step("charts flattened");
   m.keypoints = DefineKeypoints(m);
-  SetShapeSigmas(&m, male_csv, female_csv);
   r.model_mm = ProportionMeasurements(m, m.mesh.rest_vertices);
   m.name = "d3p-default";
   m.provenance = "d3p body build-default (deterministic, no random choices) from MakeHuman 1.x CC0 hm08 base mesh, default "
@@ -526,17 +545,11 @@ std::filesystem::path DefaultBodyModelPath() {
 
 BodyModel LoadDefaultBodyModel() {
   const std::filesystem::path path = DefaultBodyModelPath();
-  if (std::filesystem::exists(path)) return ReadBodyModel(path);
-  const std::filesystem::path data = ConfiguredDataDir();
-  if (data.empty() || !std::filesystem::exists(data / "makehuman")) {
-    throw Error("no body model: " + path.string() + " does not exist and no shared data folder to build it from; pass --model, "
-                "set D3P_BODY_MODEL, or run 'd3p body build-default -o " + path.string() + "'");
+  if (!std::filesystem::exists(path)) {
+    throw Error("no body model: " + path.string() + " does not exist; pass --model, set D3P_BODY_MODEL, or run 'd3p body build-default -o " +
+                path.string() + "' (it needs the shared data: makehuman/ and ansur2/)");
   }
-  D3P_LOG(kWarning) << path.string() << " does not exist; building the default body model from " << data.string()
-                    << " (run 'd3p body build-default -o " << path.string() << "' once to keep it)";
-  DefaultModelOptions options;
-  options.data_dir = data;
-  return BuildDefaultBodyModel(options);
+  return ReadBodyModel(path);
 }
 
 BodyModel LoadBodyModel(const std::filesystem::path& path) {

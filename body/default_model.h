@@ -9,9 +9,11 @@
 // (docs/body_model.md, "The default model").
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 
+#include "body/body_evaluator.h"
 #include "body/body_model.h"
 #include "core/progress.h"
 
@@ -20,6 +22,17 @@ namespace d3p {
 struct DefaultModelOptions {
   std::filesystem::path data_dir;  // the shared data: makehuman/ and ansur2/
   ProgressCallback progress;       // optional
+  // Optional: the shape (α, β; the pose is ignored) of the population's
+  // centre on the proportioned model, baked in as its rest shape so that
+  // α = β = 0 is the mean person in every measurement, not only the eight
+  // proportioning ones. The shape fit to the ANSUR II means of all 44 tape
+  // measurements lives above body/ (shape_from_measurements/ansur_centre.h);
+  // `d3p body build-default` passes it.
+  std::function<BodyParameters(const BodyModel&)> centre;
+  // Rounds of fit-then-bake: the measurements place some landmarks and
+  // levels by rules on the rest body (docs/measurements.md), so they move
+  // with the bake, and a second round fits them where they now are.
+  int centre_rounds = 2;
 };
 
 struct DefaultModelReport {
@@ -28,6 +41,7 @@ struct DefaultModelReport {
   int ansur_subjects = 0;
   std::map<std::string, double> targets_mm;   // ANSUR II pooled means
   std::map<std::string, double> model_mm;     // the built model at α = β = 0
+  BodyParameters centre;                      // the sum of the rounds' centres (zero without options.centre)
   std::vector<std::string> log;               // one line per step
 };
 
@@ -43,9 +57,9 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
 // the default model and the shape prior).
 std::filesystem::path InstalledSharePath(std::string_view file);
 std::filesystem::path DefaultBodyModelPath();
-// Reads the default model from DefaultBodyModelPath(); where that file does
-// not exist, builds it from $D3P_DATA_DIR (or the configured data folder)
-// and says so in the log. Throws d3p::Error with what to do otherwise.
+// Reads the default model from DefaultBodyModelPath(); throws d3p::Error
+// saying what to do where that file does not exist. (It is not built here:
+// the build bakes in a shape fit that lives above body/.)
 BodyModel LoadDefaultBodyModel();
 // Reads `path`, or the default model when `path` is empty.
 BodyModel LoadBodyModel(const std::filesystem::path& path);

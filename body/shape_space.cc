@@ -9,23 +9,24 @@
 namespace d3p {
 namespace {
 
-enum Offset { kRadial, kLateral, kSagittal, kUniform, kBumpForward, kBumpBackward, kBumpUp, kFloorUniform };
+enum Offset { kRadial, kLateral, kSagittal, kUniform, kBumpForward, kBumpBackward, kBumpUp, kShift, kFloorUniform };
 
 struct Direction {
   const char* name;
   const char* description;
   Offset offset;
+  double sigma = 1;  // 1σ in its own units where no survey column gives one (default_model.cc)
 };
 
 // The 26 directions, in β order.
 constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"chest_breadth", "breadth of the chest at bust height (lateral scaling)", kLateral},
     {"chest_depth", "depth of the chest at bust height (sagittal scaling)", kSagittal},
-    {"bust", "forward bump at both bust points", kBumpForward},
+    {"bust_height", "raises the trunk's skin at bust height (chest height)", kShift, 0.5},
     {"chest_corners", "radial push at the chest section's four diagonals: girth without breadth or depth", kRadial},
     {"waist_breadth", "breadth at the navel (lateral scaling)", kLateral},
     {"waist_depth", "depth at the navel (sagittal scaling)", kSagittal},
-    {"belly", "forward bump of the lower abdomen", kBumpForward},
+    {"navel_height", "raises the trunk's skin at navel height (waist height at the omphalion)", kShift, 0.5},
     {"hip_breadth", "breadth at the hip joints (lateral scaling)", kLateral},
     {"hip_depth", "depth at the hip joints (sagittal scaling)", kSagittal},
     {"buttocks", "backward bump at both buttocks", kBumpBackward},
@@ -35,20 +36,21 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"neck_base_girth", "girth at the base of the neck (radial)", kRadial},
     {"deltoid", "girth over the deltoids (radial about the upper arm)", kRadial},
     {"upper_arm_girth", "girth of the upper arm at mid-length", kRadial},
-    {"forearm_girth", "girth of the forearm below the elbow", kRadial},
-    {"wrist_girth", "girth at the wrist", kRadial},
+    {"acromion_breadth", "moves both shoulder tips outward (shoulder length, biacromial breadth)", kShift},
+    {"crotch_depth", "lowers the skin of trunk and thighs at crotch height (crotch height and lengths, vertical trunk)", kShift, 0.5},
     {"thigh_girth", "girth of the upper thigh", kRadial},
     {"lower_thigh_girth", "girth of the thigh above the knee", kRadial},
     {"hip_corners", "radial push at the hip section's four diagonals: girth without breadth or depth", kRadial},
     {"calf_girth", "girth of the calf", kRadial},
     {"ankle_girth", "girth above the ankle", kRadial},
     {"head_size", "size of the head (uniform scaling about its centre)", kUniform},
-    {"hand_size", "size of the hands (uniform scaling about the wrist)", kUniform},
+    {"trochanter_height", "raises the skin of trunk and thighs at the greater trochanters' height", kShift, 0.5},
     {"foot_size", "size of the feet (uniform scaling about the heel on the floor)", kFloorUniform},
 }};
 
 constexpr double kRelative = 0.10;  // β = 1: 10% of the local radius at the peak
 constexpr double kBump = 0.02;      // β = 1: a 2 cm bump at the peak
+constexpr double kSlabFlat = 0.03, kSlabFall = 0.08;  // slab shifts (m)
 
 // Raised cosine: 1 at 0, 0 beyond ±half_width.
 double Window(double s, double half_width) {
@@ -71,7 +73,7 @@ std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable() {
 
 std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable() {
   std::array<ShapeParameter, kNumShapeOffsets> t;
-  for (int k = 0; k < kNumShapeOffsets; ++k) t[k] = {kDirections[k].name, kDirections[k].description, 0};
+  for (int k = 0; k < kNumShapeOffsets; ++k) t[k] = {kDirections[k].name, kDirections[k].description, kDirections[k].sigma};
   return t;
 }
 
@@ -188,9 +190,29 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     Eigen::Vector3d bust_l = landmark("bust_point");
     bust_l.y() = std::abs(bust_l.y());
     const Eigen::Vector3d bust_r(bust_l.x(), -bust_l.y(), bust_l.z());
-    bump(2, bust_l, 0.045, Eigen::Vector3d::UnitX(), front);
-    bump(2, bust_r, 0.045, Eigen::Vector3d::UnitX(), front);
-    bump(6, landmark("omphalion") - Eigen::Vector3d(0, 0, 0.04), 0.08, Eigen::Vector3d::UnitX(), front);
+    // Slab shifts: the skin of the trunk and thighs slides up or down within
+    // a band of heights (raised cosine), the skeleton stays. The landmark at
+    // the band's centre moves relative to the bones, as real landmarks do
+    // from person to person (the survey's heights vary more independently
+    // than bone lengths allow), while every horizontal section keeps its
+    // shape, so a measuring plane through the landmark cuts the same skin.
+    const double trunk_or_thigh = not_arm * (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
+    // Flat within 3 cm of the landmark (the skin there moves as one), then
+    // fading over 8 cm: at 4σ the steepest slope is 0.8, so no fold.
+    auto slab = [&](int k, double z0, double sign) {
+      const double s = std::abs(p.z() - z0);
+      const double w = trunk_or_thigh * (s < kSlabFlat ? 1.0 : Window(s - kSlabFlat, kSlabFall));
+      if (w > 0) add(k, i, kBump * sign * w * Eigen::Vector3d::UnitZ());
+    };
+    slab(2, z_bust, 1);
+    slab(6, z_navel, 1);
+    slab(17, landmark("crotch").z(), -1);
+    slab(24, landmark("left_trochanterion").z(), 1);
+    // The shoulder tips: outward, fading toward the neck and down the arm.
+    for (const char* side : {"left_acromion", "right_acromion"}) {
+      const Eigen::Vector3d a = landmark(side);
+      bump(16, a, 0.05, Eigen::Vector3d(0, a.y() > 0 ? 1 : -1, 0), 1 - weight_on(i, {"neck", "head", "elbow", "forearm", "wrist", "hand"}));
+    }
     Eigen::Vector3d butt_l = landmark("buttock_point");
     butt_l.y() = std::abs(butt_l.y());
     const Eigen::Vector3d butt_r(butt_l.x(), -butt_l.y(), butt_l.z());
@@ -225,8 +247,6 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     };
     limb(14, "shoulder", "elbow", 0.1, 0.35, {"shoulder", "clavicle"});
     limb(15, "shoulder", "elbow", 0.5, 0.45, {"shoulder", "elbow"});
-    limb(16, "elbow", "wrist", 0.3, 0.4, {"elbow", "forearm"});
-    limb(17, "elbow", "wrist", 0.95, 0.25, {"forearm", "wrist", "elbow"});
     limb(18, "hip", "knee", 0.15, 0.4, {"hip", "pelvis"});
     limb(19, "hip", "knee", 0.75, 0.3, {"hip", "knee"});
     limb(21, "knee", "ankle", 0.35, 0.35, {"knee"});
@@ -247,8 +267,6 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     }
     for (const char* side : {"left_", "right_"}) {
       if ((side[0] == 'l') != (p.y() > 0)) continue;
-      const Eigen::Vector3d wrist = joint(std::string(side) + "wrist");
-      add(24, i, weight_on(i, {"wrist", "hand"}) * kRelative * (p - wrist));
       const Eigen::Vector3d ankle = joint(std::string(side) + "ankle");
       const Eigen::Vector3d heel(ankle.x(), ankle.y(), 0);
       add(25, i, weight_on(i, {"ankle", "toe"}) * kRelative * (p - heel));

@@ -42,6 +42,7 @@ if(TARGET default_body_model)
   add_dependencies(iuv_render_tests default_body_model)
 endif()
 d3p_add_test(shape_from_measurements_tests SOURCES shape_from_measurements/measurements_test.cc shape_from_measurements/tape_sheet_test.cc shape_from_measurements/shape_fit_test.cc
+             shape_from_measurements/ansur_centre_test.cc
              DEPS d3p::shape_from_measurements d3p::body d3p_test_body)
 if(TARGET default_body_model)
   add_dependencies(shape_from_measurements_tests default_body_model)

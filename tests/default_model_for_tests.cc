@@ -9,13 +9,11 @@
 namespace d3p::test {
 
 const BodyModel* DefaultBodyModelForTests() {
+  // The model the build made (centred on the ANSUR II means by a shape fit,
+  // which body/ alone cannot rebuild); absent without the shared data.
   static const std::unique_ptr<BodyModel> model = []() -> std::unique_ptr<BodyModel> {
-    if (std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) return std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
-    const auto data = DataDir();
-    if (!data || !std::filesystem::exists(*data / "makehuman") || !std::filesystem::exists(*data / "ansur2")) return nullptr;
-    DefaultModelOptions options;
-    options.data_dir = *data;
-    return std::make_unique<BodyModel>(BuildDefaultBodyModel(options));
+    if (!std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) return nullptr;
+    return std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));
   }();
   return model.get();
 }

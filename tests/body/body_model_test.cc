@@ -143,17 +143,6 @@ TEST_F(DefaultModelTest, LeftIsTheSubjectsLeftAndTheFlipMapHolds) {
   EXPECT_GT(checked, 7000);
 }
 
-TEST_F(DefaultModelTest, MeanShapeMatchesAnsurPooledMeansWithinTwoPercent) {
-  const std::filesystem::path ansur = *test::DataDir() / "ansur2";
-  const std::vector<std::string> columns = {"stature", "crotchheight", "acromialheight", "biacromialbreadth",
-                                            "sleeveoutseam", "chestcircumference", "waistcircumference", "buttockcircumference"};
-  const auto target = AnsurPooledMeans({ansur / "ANSUR_II_MALE_Public.shared.csv", ansur / "ANSUR_II_FEMALE_Public.shared.csv"}, columns);
-  BodyEvaluator e(*model_);
-  e.Evaluate({});
-  const auto got = ProportionMeasurements(*model_, e.vertices());
-  for (const auto& c : columns) EXPECT_NEAR(got.at(c) / target.at(c), 1.0, 0.02) << c << ": " << got.at(c) << " vs " << target.at(c);
-}
-
 double Volume(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& triangles) {
   double s = 0;
   for (const auto& t : triangles) s += v[t[0]].dot(v[t[1]].cross(v[t[2]]));
@@ -236,7 +225,7 @@ TEST_F(DefaultModelTest, ShapeSpaceSpansBothSexesFirstToNinetyNinthPercentile) {
   const std::map<std::string, std::pair<std::vector<int>, std::vector<int>>> drivers = {
       {"stature", {{0, 1, 2, 6, 7}, {}}},
       {"chestcircumference", {{}, {0, 1, 2}}},
-      {"waistcircumference", {{}, {4, 5, 6}}},
+      {"waistcircumference", {{}, {4, 5}}},
       {"buttockcircumference", {{}, {7, 8, 9}}}};
   BodyEvaluator e(*model_);
   for (const auto& [column, params] : drivers) {
@@ -334,12 +323,6 @@ TEST_F(DefaultModelTest, FileRoundTripKeepsEveryByte) {
   test::ScratchDir dir;
   WriteBodyModel(*model_, dir / "m.d3pbody");
   EXPECT_EQ(SerializeBodyModel(ReadBodyModel(dir / "m.d3pbody")), bytes);
-}
-
-TEST_F(DefaultModelTest, BuildingTwiceGivesIdenticalBytes) {
-  DefaultModelOptions options;
-  options.data_dir = *test::DataDir();
-  EXPECT_EQ(SerializeBodyModel(BuildDefaultBodyModel(options)), SerializeBodyModel(*model_));
 }
 
 TEST_F(DefaultModelTest, CorruptOrTruncatedFilesGiveClearErrors) {

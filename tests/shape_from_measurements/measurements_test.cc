@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "body/anthropometry.h"
@@ -82,6 +83,26 @@ TEST_F(DefaultModelMeasurements, TheMeanBodyKeepsItsProportioningMeasurements) {
     EXPECT_GT(m[i], 20) << Measurements()[i].name;
     EXPECT_LT(m[i], 2000) << Measurements()[i].name;
   }
+}
+
+TEST_F(DefaultModelMeasurements, TheMeanBodyIsThePopulationCentre) {
+  // The build bakes in the shape fit to the pooled ANSUR II means of all 44
+  // (ansur_centre.h): at α = β = 0 the body measures as the survey's mean
+  // person. The MakeHuman template before it missed by 20 mm on average and
+  // by 150 mm at most (vertical trunk), proportioned on eight measurements.
+  std::vector<std::string> columns;
+  for (const auto& m : Measurements()) columns.emplace_back(m.name);
+  const auto files = AnsurSharedFiles(*test::DataDir() / "ansur2");
+  const auto means = AnsurPooledMeans({files[0], files[1]}, columns);
+  const MeasurementVector m = Measure({});
+  double sum = 0;
+  for (int i = 0; i < kNumMeasurements; ++i) {
+    const double d = m[i] - means.at(columns[i]);
+    sum += std::abs(d);
+    EXPECT_LT(std::abs(d), 30.0) << columns[i] << ": " << m[i] << " mm against the mean " << means.at(columns[i]);
+  }
+  std::cout << "mean body against the ANSUR II means: " << sum / kNumMeasurements << " mm mean absolute difference\n";
+  EXPECT_LT(sum / kNumMeasurements, 5.0);
 }
 
 TEST_F(DefaultModelMeasurements, AGirthIgnoresUnrelatedShapeDirections) {
