@@ -429,6 +429,7 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(std::vector<int> triangles, const Plan
   for (size_t k = 0; k < from.size(); ++k) {
     for (int e : from[k]) {
       band.edges.push_back(edges[e]);
+      band.far_corner.push_back(edges[e].first == static_cast<int>(k) ? edges[e].second : edges[e].first);
       const double length = (v[band.vertices[edges[e].first]] - v[band.vertices[edges[e].second]]).norm();
       band.reach[k] = std::max(band.reach[k], BodyMeasurer::kEdgeStretch * length + BodyMeasurer::kEdgeSlack);
     }
@@ -450,17 +451,36 @@ void BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   } else {
     for (size_t k = 0; k < n; ++k) d[k] = plane.normal.dot(v[corner[k]] - plane.point);
   }
-  points->clear();
-  for (size_t k = 0; k < band.vertices.size(); ++k) {
-    if (std::abs((*distance)[k]) > band.reach[k]) continue;
-    for (int e = band.first_edge[k]; e < band.first_edge[k + 1]; ++e) {
-      const auto [a, b] = band.edges[e];
-      const double da = (*distance)[a], db = (*distance)[b];
-      if ((da < 0) == (db < 0)) continue;
-      const Eigen::Vector3d& pa = v[band.vertices[a]];
-      const Eigen::Vector3d q = pa + da / (da - db) * (v[band.vertices[b]] - pa);
-      if (q.z() >= plane.min_z) points->push_back(q);
+  // Which edges the plane cuts, without a branch per edge: about one in ten
+  // is cut, in no pattern a branch predictor could learn, and the
+  // mispredictions cost more than the test.
+  thread_local std::vector<unsigned char> below;
+  thread_local std::vector<int> cut;
+  below.resize(n);
+  for (size_t k = 0; k < n; ++k) below[k] = d[k] < 0;
+  cut.resize(band.far_corner.size());
+  // Raw pointers: the stores into `cut` must not make the compiler reload the bands' arrays.
+  const int* far = band.far_corner.data();
+  const int* first = band.first_edge.data();
+  const double* reach = band.reach.data();
+  const unsigned char* side = below.data();
+  int* out = cut.data();
+  size_t cuts = 0;
+  for (size_t k = 0; k < n; ++k) {
+    if (std::abs(d[k]) > reach[k]) continue;
+    const unsigned char here = side[k];
+    for (int e = first[k], end = first[k + 1]; e < end; ++e) {
+      out[cuts] = e;
+      cuts += side[far[e]] != here;
     }
+  }
+  points->clear();
+  for (size_t c = 0; c < cuts; ++c) {
+    const auto [a, b] = band.edges[cut[c]];
+    const double da = d[a], db = d[b];
+    const Eigen::Vector3d& pa = v[band.vertices[a]];
+    const Eigen::Vector3d q = pa + da / (da - db) * (v[band.vertices[b]] - pa);
+    if (q.z() >= plane.min_z) points->push_back(q);
   }
 }
 

@@ -72,7 +72,7 @@ class BodyMeasurer {
   // kEdgeStretch times its rest length plus kEdgeSlack (metres; tested): a
   // band corner further than that from the plane has no cut edge, and its
   // edges are skipped.
-  static constexpr double kEdgeStretch = 2.0, kEdgeSlack = 0.03;
+  static constexpr double kEdgeStretch = 3.5, kEdgeSlack = 0.01;
   static constexpr int kPlanes = 14;  // measuring planes: 13 girths and the hip calipers
 
  private:
@@ -83,6 +83,7 @@ class BodyMeasurer {
     std::vector<int> vertices;               // the triangles' corners, each once, in rest order along the plane
     std::vector<std::pair<int, int>> edges;  // their edges, each once, as indices into `vertices`, grouped by first corner:
     std::vector<int> first_edge;             // corner k's edges are [first_edge[k], first_edge[k + 1])
+    std::vector<int> far_corner;             // per edge: its corner other than the one it is listed under
     std::vector<double> reach;               // corner k's edges can be cut only when it is this close to the plane
   };
   struct Plane {
