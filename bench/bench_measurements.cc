@@ -1,5 +1,6 @@
-// The 44 tape measurements of one rest-pose shape (BodyMeasurer::Measure,
-// from posed vertices), beside the proportioning measurements of issue 3
+// The 44 tape measurements of rest-pose shapes (BodyMeasurer::Measure, from
+// posed vertices; 16 shapes drawn from the installed learned prior with seed
+// kSeed, measured in turn), beside the proportioning measurements of issue 3
 // (8 measurements, sections over every triangle of the mesh) in the same run;
 // the fit's function beside evaluating the whole body; and one shape fit per
 // global method (PSO, CRS2, ESCH, ISRES, MLSL) with the residual reached.
@@ -7,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <random>
 
 #include "bench/bench_main.h"
 #include "body/anthropometry.h"
@@ -18,12 +20,25 @@
 
 namespace {
 
-constexpr unsigned kSeed = 0;  // nothing random
+constexpr unsigned kSeed = 0;  // the shapes drawn from the prior
+constexpr int kShapes = 16;
+
+// The learned prior the build installs beside the binaries, as `d3p shape fit` uses it.
+const std::filesystem::path& PriorPath() {
+  static const std::filesystem::path path = d3p::InstalledSharePath("shape_prior.json");
+  return path;
+}
+const d3p::ShapePrior& Prior() {
+  static const d3p::ShapePrior prior = std::filesystem::exists(PriorPath())
+                                           ? d3p::ShapePrior::Read(PriorPath())
+                                           : d3p::ShapePrior::StandardNormal(d3p::kNumBoneScales + d3p::kNumShapeOffsets);
+  return prior;
+}
 
 struct Scene {
   d3p::BodyModel model;
   std::unique_ptr<d3p::BodyMeasurer> measurer;
-  std::vector<Eigen::Vector3d> vertices, joints;
+  std::vector<std::vector<Eigen::Vector3d>> vertices, joints;  // per shape
 };
 
 Scene& GetScene() {
@@ -32,35 +47,64 @@ Scene& GetScene() {
     scene.model = d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
     scene.measurer = std::make_unique<d3p::BodyMeasurer>(scene.model);
     d3p::BodyEvaluator e(scene.model);
-    d3p::BodyParameters p;
-    p.alpha[0] = 0.5;
-    e.Evaluate(p);
-    scene.vertices = e.vertices();
-    for (int j = 0; j < d3p::Skeleton::Default().num_joints(); ++j) scene.joints.push_back(e.Joint(j));
+    std::mt19937 rng(kSeed);
+    for (int i = 0; i < kShapes; ++i) {
+      e.Evaluate(d3p::ShapeFromStandardised(scene.model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
+      scene.vertices.push_back(e.vertices());
+      scene.joints.emplace_back();
+      for (int j = 0; j < d3p::Skeleton::Default().num_joints(); ++j) scene.joints.back().push_back(e.Joint(j));
+    }
     return scene;
   }();
   return s;
 }
 
+// A new shape on every call, as in the fit, with its vertices just written
+// by the evaluator (outside the timed part), so they are in the cache and
+// the branches meet a new section each time. (Measuring one shape over and
+// over lets the branch predictor learn its sections: 47 µs for the mean
+// shape against about 65 µs for shapes from the prior, measured each 64
+// times in a row; cycling through 16 stored bodies without the evaluator
+// measures memory instead, about 240 µs.)
 void BM_Measure44(benchmark::State& state) {
   Scene& s = GetScene();
-  for (auto _ : state) benchmark::DoNotOptimize(s.measurer->Measure(s.vertices, s.joints));
+  d3p::BodyEvaluator e(s.model);
+  std::mt19937 rng(kSeed);
+  std::vector<Eigen::Vector3d> joints(d3p::Skeleton::Default().num_joints());
+  for (auto _ : state) {
+    state.PauseTiming();
+    e.Evaluate(d3p::ShapeFromStandardised(s.model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
+    for (size_t j = 0; j < joints.size(); ++j) joints[j] = e.Joint(static_cast<int>(j));
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(s.measurer->Measure(e.vertices(), joints));
+  }
 }
 
 void BM_ProportionMeasurementsBaseline(benchmark::State& state) {
   Scene& s = GetScene();
-  for (auto _ : state) benchmark::DoNotOptimize(d3p::ProportionMeasurements(s.model, s.vertices));
+  int i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(d3p::ProportionMeasurements(s.model, s.vertices[i]));
+    i = (i + 1) % kShapes;
+  }
 }
 
-// The fit's function: skeleton and the measured vertices posed, then measured.
+// The fit's function: skeleton and the measured vertices posed, then
+// measured; a new shape from the prior on every call (drawn outside the
+// timed part), as the swarm and the local stages evaluate.
+std::vector<d3p::BodyParameters> PriorShapes(int count) {
+  std::mt19937 rng(kSeed + 1);
+  std::vector<d3p::BodyParameters> shapes;
+  for (int i = 0; i < count; ++i) shapes.push_back(d3p::ShapeFromStandardised(GetScene().model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
+  return shapes;
+}
+
 void BM_ShapeFunction(benchmark::State& state) {
   Scene& s = GetScene();
   d3p::ShapeMeasurementFunction f(s.model, *s.measurer);
-  d3p::BodyParameters p;
-  for (auto _ : state) {
-    p.alpha[0] += 1e-6;
-    benchmark::DoNotOptimize(f(p));
-  }
+  static const std::vector<d3p::BodyParameters> shapes = PriorShapes(256);
+  size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(f(shapes[i++ % shapes.size()]));
   state.counters["vertices_read"] = static_cast<double>(s.measurer->required_vertices().size());
 }
 
@@ -68,11 +112,9 @@ void BM_ShapeFunction(benchmark::State& state) {
 void BM_FullEvaluationThenMeasure(benchmark::State& state) {
   Scene& s = GetScene();
   d3p::BodyEvaluator e(s.model);
-  d3p::BodyParameters p;
-  for (auto _ : state) {
-    p.alpha[0] += 1e-6;
-    benchmark::DoNotOptimize(d3p::MeasureShape(*s.measurer, &e, p));
-  }
+  static const std::vector<d3p::BodyParameters> shapes = PriorShapes(256);
+  size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(d3p::MeasureShape(*s.measurer, &e, shapes[i++ % shapes.size()]));
 }
 
 // One fit of the first male subject of the shared ANSUR II split (all 44
@@ -87,11 +129,8 @@ void BM_FitShape(benchmark::State& state) {
   d3p::ShapeFitOptions options;
   options.method = *(methods.begin() + state.range(0));
   options.seed = kSeed + 1;
-  // The learned prior the build installs beside the binaries, as `d3p shape fit` uses it.
-  static const std::filesystem::path prior_path = d3p::InstalledSharePath("shape_prior.json");
-  static const bool learned = std::filesystem::exists(prior_path);
-  static const d3p::ShapePrior prior =
-      learned ? d3p::ShapePrior::Read(prior_path) : d3p::ShapePrior::StandardNormal(d3p::kNumBoneScales + d3p::kNumShapeOffsets);
+  const bool learned = std::filesystem::exists(PriorPath());
+  const d3p::ShapePrior& prior = Prior();
   d3p::ShapeFitReport r;
   for (auto _ : state) r = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
   state.SetLabel(std::string(d3p::ShapeFitMethodName(options.method)) + (learned ? ", learned prior" : ", standard normal prior"));
@@ -107,7 +146,7 @@ void BM_FitShape(benchmark::State& state) {
 BENCHMARK(BM_FitShape)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_ShapeFunction)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FullEvaluationThenMeasure)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Measure44)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Measure44)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK(BM_ProportionMeasurementsBaseline)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "body/shape_space.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -51,6 +52,7 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
 constexpr double kRelative = 0.10;  // β = 1: 10% of the local radius at the peak
 constexpr double kBump = 0.02;      // β = 1: a 2 cm bump at the peak
 constexpr double kSlabFlat = 0.03, kSlabFall = 0.08;  // slab shifts (m)
+constexpr int kSmoothingSteps = 10;                  // of each direction's offsets over the mesh
 
 // Raised cosine: 1 at 0, 0 beyond ±half_width.
 double Window(double s, double half_width) {
@@ -137,7 +139,15 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       smoothed[b].side = std::max(smoothed[b].side, extents[b + d].side);
     }
   }
-  auto extent_at = [&](double z) -> const Extent& { return smoothed[bin_of(z)]; };
+  // Linear between bin centres: a step from bin to bin would put a crease
+  // into the corner directions every centimetre.
+  auto extent_at = [&](double z) {
+    const double f = std::clamp(z / kBin - 0.5, 0.0, bins - 1.0);
+    const int b0 = std::min(static_cast<int>(f), bins - 2);
+    const double t = f - b0;
+    const Extent &a = smoothed[b0], &c = smoothed[b0 + 1];
+    return Extent{(1 - t) * a.front + t * c.front, (1 - t) * a.back + t * c.back, (1 - t) * a.side + t * c.side};
+  };
 
   Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets);
   auto add = [&](int k, int i, const Eigen::Vector3d& d) { dense.block<3, 1>(3 * i, k) += d; };
@@ -164,7 +174,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     auto trunk_corners = [&](int k, double z0, double half) {
       const double w = trunk * Window(p.z() - z0, half);
       if (w == 0) return;
-      const Extent& e = extent_at(p.z());
+      const Extent e = extent_at(p.z());
       const double s = trunk_radial.x() > 0 ? trunk_radial.x() / e.front : -trunk_radial.x() / e.back;
       const double t = std::abs(trunk_radial.y()) / e.side;
       // 1 on the diagonal of the section's bounding box, 0 at its extremes
@@ -185,7 +195,6 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       const double w = side_weight * std::exp(-0.5 * r2 / (sigma * sigma));
       if (w > 1e-4) add(k, i, kBump * w * dir);
     };
-    const double front = trunk * std::clamp((p.x() - trunk_x) / 0.04, 0.0, 1.0);
     const double back = trunk * std::clamp((trunk_x - p.x()) / 0.04, 0.0, 1.0);
     Eigen::Vector3d bust_l = landmark("bust_point");
     bust_l.y() = std::abs(bust_l.y());
@@ -271,6 +280,32 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       const Eigen::Vector3d heel(ankle.x(), ankle.y(), 0);
       add(25, i, weight_on(i, {"ankle", "toe"}) * kRelative * (p - heel));
     }
+  }
+  // Each direction's offsets, smoothed over the mesh: the skinning weights
+  // that gate the windows (MakeHuman's, averaged and pruned to four at the
+  // subdivision's quad centres) differ from vertex to neighbour vertex, and
+  // at large values that roughness showed as creases and stripes across the
+  // chest. Jacobi steps of x ← ½x + ½·(mean of the 1-ring): about 3 cm of
+  // smoothing, against windows and bumps of 5–20 cm.
+  std::vector<std::vector<int>> ring(n);
+  for (const auto& t : model.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      ring[t[k]].push_back(t[(k + 1) % 3]);
+      ring[t[k]].push_back(t[(k + 2) % 3]);
+    }
+  }
+  for (auto& r : ring) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
+  Eigen::MatrixXd next(dense.rows(), dense.cols());
+  for (int step = 0; step < kSmoothingSteps; ++step) {
+    for (int i = 0; i < n; ++i) {
+      Eigen::Matrix<double, 3, Eigen::Dynamic> mean = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, dense.cols());
+      for (int j : ring[i]) mean += dense.middleRows<3>(3 * j);
+      next.middleRows<3>(3 * i) = 0.5 * dense.middleRows<3>(3 * i) + (0.5 / static_cast<double>(ring[i].size())) * mean;
+    }
+    dense.swap(next);
   }
   return ShapeBasis::FromDense(dense, 1e-7);
 }

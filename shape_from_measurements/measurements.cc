@@ -132,7 +132,7 @@ bool PlaneChart(int plane, int c) {
 
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range.
-constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.015, 0.015, 0.015, 0.035, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
+constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.015, 0.015, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
 
 // Shortest edge path between two vertices over the rest mesh (Dijkstra).
 std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const std::vector<std::vector<int>>& neighbours, int from, int to) {

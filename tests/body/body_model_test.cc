@@ -224,7 +224,7 @@ TEST_F(DefaultModelTest, ShapeSpaceSpansBothSexesFirstToNinetyNinthPercentile) {
   }
   const std::map<std::string, std::pair<std::vector<int>, std::vector<int>>> drivers = {
       {"stature", {{0, 1, 2, 6, 7}, {}}},
-      {"chestcircumference", {{}, {0, 1, 2}}},
+      {"chestcircumference", {{}, {0, 1, 3}}},
       {"waistcircumference", {{}, {4, 5}}},
       {"buttockcircumference", {{}, {7, 8, 9}}}};
   BodyEvaluator e(*model_);
