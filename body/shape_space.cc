@@ -52,7 +52,9 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
 constexpr double kRelative = 0.10;  // β = 1: 10% of the local radius at the peak
 constexpr double kBump = 0.02;      // β = 1: a 2 cm bump at the peak
 constexpr double kSlabFlat = 0.03, kSlabFall = 0.08;  // slab shifts (m)
-constexpr int kSmoothingSteps = 10;                  // of each direction's offsets over the mesh
+constexpr int kSmoothingSteps = 10;                  // of the trunk directions' offsets over the mesh
+// chest and waist breadth and depth, chest corners, hip breadth and depth, hip corners
+constexpr int kSmoothed[] = {0, 1, 3, 4, 5, 7, 8, 20};
 
 // Raised cosine: 1 at 0, 0 beyond ±half_width.
 double Window(double s, double half_width) {
@@ -281,12 +283,14 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       add(25, i, weight_on(i, {"ankle", "toe"}) * kRelative * (p - heel));
     }
   }
-  // Each direction's offsets, smoothed over the mesh: the skinning weights
-  // that gate the windows (MakeHuman's, averaged and pruned to four at the
-  // subdivision's quad centres) differ from vertex to neighbour vertex, and
-  // at large values that roughness showed as creases and stripes across the
-  // chest. Jacobi steps of x ← ½x + ½·(mean of the 1-ring): about 3 cm of
-  // smoothing, against windows and bumps of 5–20 cm.
+  // The trunk scalings' and corners' offsets, smoothed over the mesh: the
+  // skinning weights that gate them (MakeHuman's, averaged and pruned to
+  // four at the subdivision's quad centres) differ from vertex to neighbour
+  // vertex, and at large values that roughness showed as creases and
+  // stripes across the chest. Jacobi steps of x ← ½x + ½·(mean of the
+  // 1-ring): about 3 cm of smoothing, against windows of 20–30 cm. (All 26
+  // smoothed cost 0.6 mm of the fit's median residual and put a fold into
+  // the head that a renderer test found.)
   std::vector<std::vector<int>> ring(n);
   for (const auto& t : model.triangles) {
     for (int k = 0; k < 3; ++k) {
@@ -298,14 +302,17 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     std::sort(r.begin(), r.end());
     r.erase(std::unique(r.begin(), r.end()), r.end());
   }
-  Eigen::MatrixXd next(dense.rows(), dense.cols());
-  for (int step = 0; step < kSmoothingSteps; ++step) {
-    for (int i = 0; i < n; ++i) {
-      Eigen::Matrix<double, 3, Eigen::Dynamic> mean = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, dense.cols());
-      for (int j : ring[i]) mean += dense.middleRows<3>(3 * j);
-      next.middleRows<3>(3 * i) = 0.5 * dense.middleRows<3>(3 * i) + (0.5 / static_cast<double>(ring[i].size())) * mean;
+  for (int k : kSmoothed) {
+    Eigen::VectorXd column = dense.col(k), next(column.size());
+    for (int step = 0; step < kSmoothingSteps; ++step) {
+      for (int i = 0; i < n; ++i) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (int j : ring[i]) mean += column.segment<3>(3 * j);
+        next.segment<3>(3 * i) = 0.5 * column.segment<3>(3 * i) + (0.5 / static_cast<double>(ring[i].size())) * mean;
+      }
+      column.swap(next);
     }
-    dense.swap(next);
+    dense.col(k) = column;
   }
   return ShapeBasis::FromDense(dense, 1e-7);
 }
