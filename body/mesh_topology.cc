@@ -233,9 +233,8 @@ std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::
   return hits;
 }
 
-std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices, const Triangles& triangles,
-                                                        int max_rounds) {
-  std::vector<std::vector<int>> ring(vertices->size());
+std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& triangles) {
+  std::vector<std::vector<int>> ring(num_vertices);
   for (const auto& t : triangles) {
     for (int k = 0; k < 3; ++k) {
       ring[t[k]].push_back(t[(k + 1) % 3]);
@@ -246,6 +245,12 @@ std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vecto
     std::sort(r.begin(), r.end());
     r.erase(std::unique(r.begin(), r.end()), r.end());
   }
+  return ring;
+}
+
+std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices, const Triangles& triangles,
+                                                        int max_rounds) {
+  const std::vector<std::vector<int>> ring = VertexRings(static_cast<int>(vertices->size()), triangles);
   auto hits = FindSelfIntersections(*vertices, triangles, 100000);
   for (int round = 0; round < max_rounds && !hits.empty(); ++round) {
     std::vector<int> region;

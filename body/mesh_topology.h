@@ -43,6 +43,9 @@ std::vector<int> MirrorTriangleMap(const Triangles& triangles, const std::vector
 std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::Vector3d>& vertices,
                                                        const Triangles& triangles, size_t max_pairs = 100);
 
+// Each vertex's 1-ring: the other corners of its triangles, sorted, once each.
+std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& triangles);
+
 // Removes self-intersections by local smoothing: the vertices of intersecting
 // triangles and their rings are moved toward their neighbours' mean (uniform
 // Laplacian, λ = 0.5, three steps), then the search is repeated, up to

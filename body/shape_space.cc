@@ -5,6 +5,7 @@
 #include <numbers>
 #include <vector>
 
+#include "body/mesh_topology.h"
 #include "core/error.h"
 
 namespace d3p {
@@ -291,17 +292,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
   // 1-ring): about 3 cm of smoothing, against windows of 20–30 cm. (All 26
   // smoothed cost 0.6 mm of the fit's median residual and put a fold into
   // the head that a renderer test found.)
-  std::vector<std::vector<int>> ring(n);
-  for (const auto& t : model.triangles) {
-    for (int k = 0; k < 3; ++k) {
-      ring[t[k]].push_back(t[(k + 1) % 3]);
-      ring[t[k]].push_back(t[(k + 2) % 3]);
-    }
-  }
-  for (auto& r : ring) {
-    std::sort(r.begin(), r.end());
-    r.erase(std::unique(r.begin(), r.end()), r.end());
-  }
+  const std::vector<std::vector<int>> ring = VertexRings(n, model.triangles);
   for (int k : kSmoothed) {
     Eigen::VectorXd column = dense.col(k), next(column.size());
     for (int step = 0; step < kSmoothingSteps; ++step) {
