@@ -17,6 +17,7 @@
 #include "iuv_render/body_preview.h"
 #include "iuv_render/image_files.h"
 #include "shape_from_measurements/measurements.h"
+#include "shape_from_measurements/ansur_centre.h"
 #include "shape_from_measurements/batch_fit.h"
 #include "shape_from_measurements/shape_fit.h"
 #include "core/progress.h"
@@ -279,13 +280,7 @@ int RunShapeMeasure(int argc, char** argv) {
     const BodyMeasurer measurer(model);
     BodyEvaluator evaluator(model);
     const MeasurementVector m = MeasureShape(measurer, &evaluator, shape);
-    std::map<std::string, double> means;
-    if (compare) {
-      std::vector<std::string> names;
-      for (const auto& info : Measurements()) names.push_back(info.name);
-      const auto files = AnsurFiles("");
-      means = AnsurPooledMeans({files[0], files[1]}, names);
-    }
+    const TapeSheet means = compare ? AnsurMeanSheet(ConfiguredDataDir() / "ansur2") : TapeSheet{};
     static const char* kTypes[] = {"height", "girth", "length", "breadth"};
     if (markdown) {
       std::cout << "| measurement | type | definition on the model | this body (mm) |" << (compare ? " ANSUR II mean (mm) | difference |" : "")
@@ -294,7 +289,7 @@ int RunShapeMeasure(int argc, char** argv) {
       for (int i = 0; i < kNumMeasurements; ++i) {
         const MeasurementInfo& info = Measurements()[i];
         std::cout << "| " << info.name << " | " << kTypes[static_cast<int>(info.type)] << " | " << info.definition << " | " << m[i] << " |";
-        if (compare) std::cout << " " << means.at(info.name) << " | " << std::showpos << m[i] - means.at(info.name) << std::noshowpos << " |";
+        if (compare) std::cout << " " << *means.mm[i] << " | " << std::showpos << m[i] - *means.mm[i] << std::noshowpos << " |";
         std::cout << "\n";
       }
       return;
@@ -306,7 +301,7 @@ int RunShapeMeasure(int argc, char** argv) {
       const MeasurementInfo& info = Measurements()[i];
       std::cout << std::left << std::setw(32) << info.name << std::setw(9) << kTypes[static_cast<int>(info.type)] << std::right
                 << std::setw(10) << m[i];
-      if (compare) std::cout << std::setw(12) << means.at(info.name) << std::setw(10) << m[i] - means.at(info.name);
+      if (compare) std::cout << std::setw(12) << *means.mm[i] << std::setw(10) << m[i] - *means.mm[i];
       std::cout << "\n";
     }
   });

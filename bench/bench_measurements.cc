@@ -1,7 +1,8 @@
 // The 44 tape measurements of rest-pose shapes (BodyMeasurer::Measure, from
-// posed vertices; 16 shapes drawn from the installed learned prior with seed
-// kSeed, measured in turn), beside the proportioning measurements of issue 3
-// (8 measurements, sections over every triangle of the mesh) in the same run;
+// posed vertices; shapes drawn from the installed learned prior, seeded, a
+// new one on every call), beside the proportioning measurements of issue 3
+// (8 measurements, sections over every triangle of the mesh) on the same
+// shapes in the same run;
 // the fit's function beside evaluating the whole body; and one shape fit per
 // global method (PSO, CRS2, ESCH, ISRES, MLSL) with the residual reached.
 
@@ -21,7 +22,6 @@
 namespace {
 
 constexpr unsigned kSeed = 0;  // the shapes drawn from the prior
-constexpr int kShapes = 16;
 
 // The learned prior the build installs beside the binaries, as `d3p shape fit` uses it.
 const std::filesystem::path& PriorPath() {
@@ -38,7 +38,7 @@ const d3p::ShapePrior& Prior() {
 struct Scene {
   d3p::BodyModel model;
   std::unique_ptr<d3p::BodyMeasurer> measurer;
-  std::vector<std::vector<Eigen::Vector3d>> vertices, joints;  // per shape
+  std::vector<d3p::BodyParameters> shapes;  // drawn from the prior, clipped to the fit's ±4σ box
 };
 
 Scene& GetScene() {
@@ -46,65 +46,59 @@ Scene& GetScene() {
     Scene scene;
     scene.model = d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
     scene.measurer = std::make_unique<d3p::BodyMeasurer>(scene.model);
-    d3p::BodyEvaluator e(scene.model);
     std::mt19937 rng(kSeed);
-    for (int i = 0; i < kShapes; ++i) {
-      e.Evaluate(d3p::ShapeFromStandardised(scene.model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
-      scene.vertices.push_back(e.vertices());
-      scene.joints.emplace_back();
-      for (int j = 0; j < d3p::Skeleton::Default().num_joints(); ++j) scene.joints.back().push_back(e.Joint(j));
-    }
+    for (int i = 0; i < 256; ++i) scene.shapes.push_back(d3p::ShapeFromStandardised(scene.model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
     return scene;
   }();
   return s;
 }
 
+// The next shape posed by `e`, outside the timed part, with its joints.
 // A new shape on every call, as in the fit, with its vertices just written
-// by the evaluator (outside the timed part), so they are in the cache and
-// the branches meet a new section each time. (Measuring one shape over and
-// over lets the branch predictor learn its sections: 47 µs for the mean
-// shape against about 65 µs for shapes from the prior, measured each 64
-// times in a row; cycling through 16 stored bodies without the evaluator
-// measures memory instead, about 240 µs.)
+// by the evaluator, so they are in the cache and the branches meet a new
+// section each time. (Measuring one shape over and over lets the branch
+// predictor learn its sections: 47 µs for the mean shape against about
+// 65 µs for shapes from the prior, measured each 64 times in a row;
+// cycling through 16 stored bodies without the evaluator measures memory
+// instead, about 240 µs.)
+void PoseNextShape(benchmark::State& state, const Scene& s, size_t* next, d3p::BodyEvaluator* e, std::vector<Eigen::Vector3d>* joints) {
+  state.PauseTiming();
+  e->Evaluate(s.shapes[(*next)++ % s.shapes.size()]);
+  joints->resize(d3p::Skeleton::Default().num_joints());
+  for (size_t j = 0; j < joints->size(); ++j) (*joints)[j] = e->Joint(static_cast<int>(j));
+  state.ResumeTiming();
+}
+
 void BM_Measure44(benchmark::State& state) {
   Scene& s = GetScene();
   d3p::BodyEvaluator e(s.model);
-  std::mt19937 rng(kSeed);
-  std::vector<Eigen::Vector3d> joints(d3p::Skeleton::Default().num_joints());
+  std::vector<Eigen::Vector3d> joints;
+  size_t next = 0;
   for (auto _ : state) {
-    state.PauseTiming();
-    e.Evaluate(d3p::ShapeFromStandardised(s.model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
-    for (size_t j = 0; j < joints.size(); ++j) joints[j] = e.Joint(static_cast<int>(j));
-    state.ResumeTiming();
+    PoseNextShape(state, s, &next, &e, &joints);
     benchmark::DoNotOptimize(s.measurer->Measure(e.vertices(), joints));
   }
 }
 
 void BM_ProportionMeasurementsBaseline(benchmark::State& state) {
   Scene& s = GetScene();
-  int i = 0;
+  d3p::BodyEvaluator e(s.model);
+  std::vector<Eigen::Vector3d> joints;
+  size_t next = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(d3p::ProportionMeasurements(s.model, s.vertices[i]));
-    i = (i + 1) % kShapes;
+    PoseNextShape(state, s, &next, &e, &joints);
+    benchmark::DoNotOptimize(d3p::ProportionMeasurements(s.model, e.vertices()));
   }
 }
 
 // The fit's function: skeleton and the measured vertices posed, then
-// measured; a new shape from the prior on every call (drawn outside the
-// timed part), as the swarm and the local stages evaluate.
-std::vector<d3p::BodyParameters> PriorShapes(int count) {
-  std::mt19937 rng(kSeed + 1);
-  std::vector<d3p::BodyParameters> shapes;
-  for (int i = 0; i < count; ++i) shapes.push_back(d3p::ShapeFromStandardised(GetScene().model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
-  return shapes;
-}
-
+// measured; a new shape from the prior on every call, as the swarm and the
+// local stages evaluate.
 void BM_ShapeFunction(benchmark::State& state) {
   Scene& s = GetScene();
   d3p::ShapeMeasurementFunction f(s.model, *s.measurer);
-  static const std::vector<d3p::BodyParameters> shapes = PriorShapes(256);
   size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(f(shapes[i++ % shapes.size()]));
+  for (auto _ : state) benchmark::DoNotOptimize(f(s.shapes[i++ % s.shapes.size()]));
   state.counters["vertices_read"] = static_cast<double>(s.measurer->required_vertices().size());
 }
 
@@ -112,9 +106,8 @@ void BM_ShapeFunction(benchmark::State& state) {
 void BM_FullEvaluationThenMeasure(benchmark::State& state) {
   Scene& s = GetScene();
   d3p::BodyEvaluator e(s.model);
-  static const std::vector<d3p::BodyParameters> shapes = PriorShapes(256);
   size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(d3p::MeasureShape(*s.measurer, &e, shapes[i++ % shapes.size()]));
+  for (auto _ : state) benchmark::DoNotOptimize(d3p::MeasureShape(*s.measurer, &e, s.shapes[i++ % s.shapes.size()]));
 }
 
 // One fit of the first male subject of the shared ANSUR II split (all 44
@@ -147,7 +140,7 @@ BENCHMARK(BM_FitShape)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterati
 BENCHMARK(BM_ShapeFunction)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FullEvaluationThenMeasure)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Measure44)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
-BENCHMARK(BM_ProportionMeasurementsBaseline)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ProportionMeasurementsBaseline)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 }  // namespace
 

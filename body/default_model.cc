@@ -515,10 +515,11 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   m.keypoints = DefineKeypoints(m);
   r.model_mm = ProportionMeasurements(m, m.mesh.rest_vertices);
   m.name = "d3p-default";
-  m.provenance = "d3p body build-default (deterministic, no random choices) from MakeHuman 1.x CC0 hm08 base mesh, default "
-                 "skeleton weights and macro targets, and the ANSUR II pooled means of " +
+  m.provenance = "d3p body build-default (deterministic" + std::string(options.centre ? "; the centring's shape fit is seeded" : ", no random choices") +
+                 ") from MakeHuman 1.x CC0 hm08 base mesh, default skeleton weights and macro targets, and the ANSUR II pooled means of " +
                  std::to_string(r.ansur_subjects) + " subjects (shared 2/3 split); male share " + FormatDouble(r.male_share) +
-                 ", weight target " + FormatDouble(r.weight_target);
+                 ", weight target " + FormatDouble(r.weight_target) +
+                 (options.centre ? "; centred on the shape fit to the means of all 44 tape measurements (" + std::to_string(options.centre_rounds) + " rounds)" : "");
   std::string why;
   if (!m.Check(&why)) throw Error("build-default produced an invalid model: " + why);
   step("done");

@@ -20,7 +20,7 @@ ShapeFitOptions AnsurCentreFitOptions() {
   return o;
 }
 
-BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitReport* report) {
+TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir) {
   std::vector<std::string> columns;
   for (const auto& m : Measurements()) columns.emplace_back(m.name);
   const auto files = AnsurSharedFiles(ansur_dir);
@@ -28,7 +28,12 @@ BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::pat
   const auto means = AnsurPooledMeans({files[0], files[1]}, columns, &subjects);
   TapeSheet sheet;
   sheet.source = "ANSUR II pooled means of " + std::to_string(subjects) + " subjects (" + ansur_dir.string() + ")";
-  for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = means.at(Measurements()[i].name);
+  for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = means.at(columns[i]);
+  return sheet;
+}
+
+BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitReport* report) {
+  const TapeSheet sheet = AnsurMeanSheet(ansur_dir);
   const BodyMeasurer measurer(model);
   ShapeFitReport fit = FitShape(model, measurer, sheet, ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets), AnsurCentreFitOptions());
   BodyParameters centre;

@@ -18,6 +18,10 @@ namespace d3p {
 // More particles and iterations than a subject's fit: it runs once per build.
 ShapeFitOptions AnsurCentreFitOptions();
 
+// The pooled means (both sexes) of all 44 measurements over the shared
+// split's two files in `ansur_dir`, as a tape sheet (mm).
+TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir);
+
 // Fits the pooled means of the shared split's two files in `ansur_dir` with
 // a standard normal prior; `report` (optional) gets the fit.
 BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitReport* report = nullptr);

@@ -13,6 +13,7 @@
 #include "body/anthropometry.h"
 #include "body/default_model.h"
 #include "body/shape_space.h"
+#include "shape_from_measurements/ansur_centre.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
@@ -90,16 +91,13 @@ TEST_F(DefaultModelMeasurements, TheMeanBodyIsThePopulationCentre) {
   // (ansur_centre.h): at α = β = 0 the body measures as the survey's mean
   // person. The MakeHuman template before it missed by 20 mm on average and
   // by 150 mm at most (vertical trunk), proportioned on eight measurements.
-  std::vector<std::string> columns;
-  for (const auto& m : Measurements()) columns.emplace_back(m.name);
-  const auto files = AnsurSharedFiles(*test::DataDir() / "ansur2");
-  const auto means = AnsurPooledMeans({files[0], files[1]}, columns);
+  const TapeSheet means = AnsurMeanSheet(*test::DataDir() / "ansur2");
   const MeasurementVector m = Measure({});
   double sum = 0;
   for (int i = 0; i < kNumMeasurements; ++i) {
-    const double d = m[i] - means.at(columns[i]);
+    const double d = m[i] - *means.mm[i];
     sum += std::abs(d);
-    EXPECT_LT(std::abs(d), 30.0) << columns[i] << ": " << m[i] << " mm against the mean " << means.at(columns[i]);
+    EXPECT_LT(std::abs(d), 30.0) << Measurements()[i].name << ": " << m[i] << " mm against the mean " << *means.mm[i];
   }
   std::cout << "mean body against the ANSUR II means: " << sum / kNumMeasurements << " mm mean absolute difference\n";
   EXPECT_LT(sum / kNumMeasurements, 5.0);
