@@ -70,6 +70,96 @@ void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vec
   h.resize(k - 1);  // the last point repeats the first
 }
 
+void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::Vector2d>* hull, std::vector<Eigen::Vector2d>* scratch) {
+  if (n == 0) return;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  // The first two distinct points, widened to the extremes of any collinear
+  // run that follows, then the first point off their line.
+  size_t i = 1;
+  while (i < n && p[i] == p[0]) ++i;
+  if (i == n) {
+    hull->push_back(p[0]);
+    return;
+  }
+  Eigen::Vector2d a = p[0], b = p[i];
+  for (++i; i < n && cross(a, b, p[i]) == 0; ++i) {
+    const double t = (p[i] - a).dot(b - a);
+    if (t > (b - a).squaredNorm()) {
+      b = p[i];
+    } else if (t < 0) {
+      a = p[i];
+    }
+  }
+  if (i == n) {
+    hull->push_back(a);
+    hull->push_back(b);
+    return;
+  }
+  // A deque d[bottom..top], counter-clockwise, with d[bottom] == d[top]: the
+  // hull of the points so far; each new point outside it is pushed at both
+  // ends after popping the vertices it hides.
+  std::vector<Eigen::Vector2d>& d = *scratch;
+  d.resize(2 * n + 4);
+  Eigen::Vector2d* q = d.data();
+  size_t bottom = n + 1, top = bottom + 3;
+  const bool left = cross(a, b, p[i]) > 0;
+  q[bottom] = q[top] = p[i];
+  q[bottom + 1] = left ? a : b;
+  q[bottom + 2] = left ? b : a;
+  for (++i; i < n; ++i) {
+    const Eigen::Vector2d& x = p[i];
+    if (cross(q[top - 1], q[top], x) > 0 && cross(q[bottom], q[bottom + 1], x) > 0) continue;
+    while (top > bottom + 1 && cross(q[top - 1], q[top], x) <= 0) --top;
+    q[++top] = x;
+    while (bottom + 1 < top && cross(x, q[bottom], q[bottom + 1]) <= 0) ++bottom;
+    q[--bottom] = x;
+  }
+  hull->insert(hull->end(), q + bottom, q + top);
+}
+
+bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d* p, size_t n) {
+  const size_t h = hull.size();
+  if (n == 0) return true;
+  if (h < 3) return false;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto& q : hull) c += q;
+  c /= static_cast<double>(h);
+  // Left turns only, and once round c: one edge crosses the ray from c along +x.
+  size_t crossings = 0;
+  for (size_t k = 0; k < h; ++k) {
+    const Eigen::Vector2d& a = hull[k];
+    const Eigen::Vector2d& b = hull[(k + 1) % h];
+    if (cross(a, b, hull[(k + 2) % h]) <= 0) return false;
+    crossings += a.y() < c.y() && b.y() >= c.y() && cross(a, b, c) > 0;
+  }
+  if (crossings != 1) return false;
+  // Each point is tested against the edge of the sector (seen from the
+  // centroid c) that it lies in; the sector moves little from one point to
+  // the next, so it is searched from the last one.
+  size_t j = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d& q = p[i];
+    size_t steps = 0;
+    while (cross(c, hull[(j + 1) % h], q) >= 0 && steps++ < h) j = (j + 1) % h;
+    while (cross(c, hull[j], q) < 0 && steps++ < 2 * h) j = (j + h - 1) % h;
+    if (steps >= 2 * h) {  // q at c (or a degenerate polygon): test it against every edge
+      for (size_t k = 0; k < h; ++k) {
+        if (cross(hull[k], hull[(k + 1) % h], q) < -1e-13 * (hull[(k + 1) % h] - hull[k]).norm()) return false;
+      }
+      continue;
+    }
+    const Eigen::Vector2d& a = hull[j];
+    const Eigen::Vector2d& b = hull[(j + 1) % h];
+    if (cross(a, b, q) < -1e-13 * (b - a).norm()) return false;
+  }
+  return true;
+}
+
 std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
   std::vector<Eigen::Vector2d> hull;
   ConvexHullInto(&p, &hull);

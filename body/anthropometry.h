@@ -35,6 +35,19 @@ std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> points);
 // made by insertion sort, linear when the points already come almost in x
 // order (a measuring band's edges sorted at rest); the hull is the same.
 void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vector2d>* hull, bool nearly_sorted = false);
+// The convex hull (counter-clockwise, not closed) of a simple polyline, open
+// or closed, in linear time without sorting (Melkman 1987): the points of a
+// plane section taken in order along its curve. Appends to `hull`;
+// `scratch` is the deque's buffer. On a polyline that crosses itself the
+// result may miss points: check it with IsConvexHullOf.
+void AppendPolylineHull(const Eigen::Vector2d* points, size_t count, std::vector<Eigen::Vector2d>* hull,
+                        std::vector<Eigen::Vector2d>* scratch);
+// Whether `hull` is the convex hull of `points`, among which it lies: a
+// polygon turning left at every vertex, winding once, that contains every
+// point (to within 1e-13 of its edges' length units). In time linear in the
+// number of points when consecutive points lie close together, as along a
+// section's curve.
+bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d* points, size_t count);
 
 // Charts of the torso, legs and head (everything but arms and hands), per triangle.
 std::vector<bool> TrunkAndLegTriangles(const BodyModel& model);

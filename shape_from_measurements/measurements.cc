@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <map>
+#include <mutex>
 #include <queue>
 #include <set>
 #include <unordered_map>
@@ -132,7 +134,7 @@ bool PlaneChart(int plane, int c) {
 
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range.
-constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.015, 0.015, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
+constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.025, 0.015, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
 
 // Shortest edge path between two vertices over the rest mesh (Dijkstra).
 std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const std::vector<std::vector<int>>& neighbours, int from, int to) {
@@ -303,15 +305,15 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     for (size_t t = 0; t < triangles_.size(); ++t) {
       if (IsLeftLowerLeg(model.triangle_charts[t])) shin_triangles.push_back(static_cast<int>(t));
     }
-    const Band shin = MakeBand(std::move(shin_triangles), {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()});
+    const Band shin = MakeBand(shin_triangles);
     double largest = -1, smallest = 1e300;
-    std::vector<double> distance;
-    std::vector<Eigen::Vector3d> points;
+    Section section;
+    std::vector<Eigen::Vector2d> hull;
     for (double f = 0.05; f <= 0.8; f += 0.01) {
-      CutBand(shin, v, {Eigen::Vector3d(0, 0, z0 + f * (z1 - z0)), Eigen::Vector3d::UnitZ()}, &distance, &points);
-      std::vector<Eigen::Vector2d> xy;
-      for (const auto& q : points) xy.emplace_back(q.x(), q.y());
-      const double g = ConvexPerimeter(xy);
+      const Plane plane{Eigen::Vector3d(0, 0, z0 + f * (z1 - z0)), Eigen::Vector3d::UnitZ()};
+      CutBand(shin, v, plane, &section);
+      SectionHull(section, plane, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), &hull);
+      const double g = ConvexPerimeter(hull);
       if (f >= 0.3 && g > largest) {
         largest = g;
         calf_level_ = f;
@@ -337,28 +339,40 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     rest_planes = Planes(v, rest_joints);
   }
   // Bands of triangles near each measuring plane at rest.
+  rest_planes_ = rest_planes;
   const double crotch_z = v[landmarks_[kCrotch]].z(), shoulder_rise = v[landmarks_[kAcromion]].z() - crotch_z;
   bands_.resize(kNumPlanes);
   for (int p = 0; p < kNumPlanes; ++p) {
-    std::vector<int> band_triangles;
-    for (size_t t = 0; t < triangles_.size(); ++t) {
-      if (!PlaneChart(p, model.triangle_charts[t])) continue;
+    std::vector<int> band_triangles, left_out;
+    for (int t : ChartTriangles(p)) {
       bool near = false;
       for (int k = 0; k < 3; ++k) {
         // The vertical trunk plane turns about the crotch as the shoulders
         // move: its band widens from a quarter at the crotch to all of it at
         // the shoulder (1,707 → 1,291 corners).
         const Eigen::Vector3d& q = v[triangles_[t][k]];
-        const double taper = p == kVerticalTrunkPlane ? std::clamp(0.25 + (q.z() - crotch_z) / shoulder_rise, 0.25, 1.0) : 1.0;
+        const double taper = p == kVerticalTrunkPlane ? std::clamp(0.5 + (q.z() - crotch_z) / shoulder_rise, 0.5, 1.0) : 1.0;
         near |= std::abs(rest_planes[p].normal.dot(q - rest_planes[p].point)) < band_scale * kBand[p] * taper;
       }
-      // Planes of the head and neck also stay close to their point (the head charts reach the shoulders' height nowhere, but the trunk does).
-      if (near && (p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane)) near = (v[triangles_[t][0]] - rest_planes[p].point).norm() < 0.15;
-      if (near) band_triangles.push_back(static_cast<int>(t));
+      (near ? band_triangles : left_out).push_back(t);
     }
     D3P_CHECK(!band_triangles.empty()) << "measuring plane " << p << " cuts no triangle of the rest mesh";
-    bands_[p] = MakeBand(std::move(band_triangles), rest_planes[p]);
+    Band& band = bands_[p];
+    band = MakeBand(band_triangles);
+    std::unordered_map<int, int> corner;
+    for (size_t k = 0; k < band.vertices.size(); ++k) corner.emplace(band.vertices[k], static_cast<int>(k));
+    std::set<int> rim;
+    for (int t : left_out) {
+      for (int i : triangles_[t]) {
+        if (auto it = corner.find(i); it != corner.end()) rim.insert(it->second);
+      }
+    }
+    for (int k : rim) {
+      band.rim.push_back(k);
+      band.rim_below.push_back(rest_planes[p].normal.dot(v[band.vertices[k]] - rest_planes[p].point) < 0);
+    }
   }
+  whole_ = std::make_shared<WholeChartBands>();
   // Skin paths.
   chains_.resize(kNumChains);
   chains_[kNeckToAcromion] = ShortestEdgePath(v, neighbours, landmarks_[kNeckSide], landmarks_[kAcromion]);
@@ -378,72 +392,132 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     for (int i : c) needed[i] = true;
   }
   for (const Band& b : bands_) {
-    for (int t : b.triangles) {
-      for (int i : triangles_[t]) needed[i] = true;
-    }
+    for (int i : b.vertices) needed[i] = true;
   }
   for (int i = 0; i < static_cast<int>(v.size()); ++i) {
     if (needed[i]) required_.push_back(i);
   }
 }
 
-BodyMeasurer::Band BodyMeasurer::MakeBand(std::vector<int> triangles, const Plane& rest_plane) const {
-  // Shared corners and edges once: each is then tested once per cut.
+struct BodyMeasurer::WholeChartBands {
+  std::array<std::once_flag, kNumPlanes> once;
+  std::array<Band, kNumPlanes> bands;
+};
+
+std::vector<int> BodyMeasurer::ChartTriangles(int p) const {
   const std::vector<Eigen::Vector3d>& v = model_.mesh.rest_vertices;
+  std::vector<int> out;
+  for (size_t t = 0; t < triangles_.size(); ++t) {
+    if (!PlaneChart(p, model_.triangle_charts[t])) continue;
+    // Planes of the head and neck also stay close to their point (the head
+    // charts reach the shoulders' height nowhere, but the trunk does).
+    if ((p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane) && (v[triangles_[t][0]] - rest_planes_[p].point).norm() >= 0.15) continue;
+    out.push_back(static_cast<int>(t));
+  }
+  return out;
+}
+
+const BodyMeasurer::Band& BodyMeasurer::WholeChartBand(int p) const {
+  std::call_once(whole_->once[p], [&] { whole_->bands[p] = MakeBand(ChartTriangles(p)); });
+  return whole_->bands[p];
+}
+
+BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_triangles) const {
+  // The triangles in Morton order of their rest centroids (10 bits an axis over the band's box).
+  const std::vector<Eigen::Vector3d>& rest = model_.mesh.rest_vertices;
+  auto centroid = [&](int t) { return (rest[triangles_[t][0]] + rest[triangles_[t][1]] + rest[triangles_[t][2]]) / 3.0; };
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(1e300), high = -low;
+  for (int t : band_triangles) {
+    low = low.cwiseMin(centroid(t));
+    high = high.cwiseMax(centroid(t));
+  }
+  auto morton = [&](int t) {
+    const Eigen::Vector3d f = (centroid(t) - low).cwiseQuotient((high - low).cwiseMax(1e-9)) * 1023.0;
+    std::uint64_t code = 0;
+    for (int bit = 9; bit >= 0; --bit) {
+      for (int axis = 0; axis < 3; ++axis) code = code << 1 | ((static_cast<std::uint64_t>(f[axis]) >> bit) & 1);
+    }
+    return code;
+  };
+  std::vector<std::pair<std::uint64_t, int>> order;
+  for (int t : band_triangles) order.emplace_back(morton(t), t);
+  std::sort(order.begin(), order.end());
+
   Band band;
-  band.triangles = std::move(triangles);
-  std::unordered_map<int, int> slot;
-  std::set<std::pair<int, int>> seen;
-  std::vector<std::pair<int, int>> edges;
-  for (int t : band.triangles) {
+  std::unordered_map<int, int> slot;                  // mesh vertex → corner
+  std::map<std::pair<int, int>, int> edge_of_corners;  // corner pair (low, high) → edge
+  std::vector<int> first_triangle;                     // per edge, its lowest mesh triangle
+  auto corner = [&](int i) {
+    const auto [it, added] = slot.emplace(i, static_cast<int>(band.vertices.size()));
+    if (added) band.vertices.push_back(i);
+    return it->second;
+  };
+  for (size_t t = 0; t < order.size(); ++t) {
+    std::array<int, 3> c;
+    for (int k = 0; k < 3; ++k) c[k] = corner(triangles_[order[t].second][k]);
+    std::array<int, 3> edges;
     for (int k = 0; k < 3; ++k) {
-      for (int i : {triangles_[t][k], triangles_[t][(k + 1) % 3]}) {
-        if (slot.emplace(i, static_cast<int>(band.vertices.size())).second) band.vertices.push_back(i);
+      const std::pair<int, int> key(std::min(c[k], c[(k + 1) % 3]), std::max(c[k], c[(k + 1) % 3]));
+      const auto [it, added] = edge_of_corners.emplace(key, static_cast<int>(band.edges.size()));
+      if (added) {
+        band.edges.push_back({c[k], c[(k + 1) % 3], {static_cast<int>(t), -1}});
+        first_triangle.push_back(order[t].second);
+      } else {
+        Band::Edge& edge = band.edges[it->second];
+        D3P_CHECK(edge.triangles[1] < 0) << "mesh edge between vertices " << band.vertices[key.first] << " and "
+                                         << band.vertices[key.second] << " has more than two triangles";
+        edge.triangles[1] = static_cast<int>(t);
+        // Each edge runs as in its lowest-numbered triangle, which fixes the
+        // rounding of its cut point (the values stay those of the mesh's order).
+        if (order[t].second < first_triangle[it->second]) {
+          first_triangle[it->second] = order[t].second;
+          edge.a = c[k];
+          edge.b = c[(k + 1) % 3];
+        }
       }
-      const int a = slot.at(triangles_[t][k]), b = slot.at(triangles_[t][(k + 1) % 3]);
-      if (seen.insert({std::min(a, b), std::max(a, b)}).second) edges.emplace_back(a, b);
+      edges[k] = it->second;
+    }
+    band.triangle_edges.push_back(edges);
+  }
+  // A breadth-first spanning forest over the band's edges.
+  std::vector<std::vector<int>> incident(band.vertices.size());
+  for (size_t e = 0; e < band.edges.size(); ++e) {
+    incident[band.edges[e].a].push_back(static_cast<int>(e));
+    incident[band.edges[e].b].push_back(static_cast<int>(e));
+  }
+  std::vector<bool> reached(band.vertices.size(), false);
+  for (size_t root = 0; root < band.vertices.size(); ++root) {
+    if (reached[root]) continue;
+    reached[root] = true;
+    std::queue<int> queue;
+    queue.push(static_cast<int>(root));
+    while (!queue.empty()) {
+      const int k = queue.front();
+      queue.pop();
+      for (int e : incident[k]) {
+        const int other = band.edges[e].a == k ? band.edges[e].b : band.edges[e].a;
+        if (reached[other]) continue;
+        reached[other] = true;
+        band.seed_edges.push_back(e);
+        queue.push(other);
+      }
     }
   }
-  // Corners in the order of their rest positions along the plane's first
-  // axis, so the cut points come nearly sorted for the hull.
-  const Eigen::Vector3d e1 = rest_plane.normal.unitOrthogonal();
-  std::vector<int> order(band.vertices.size());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return e1.dot(v[band.vertices[a]]) < e1.dot(v[band.vertices[b]]); });
-  std::vector<int> new_slot(order.size()), vertices(order.size());
-  for (size_t k = 0; k < order.size(); ++k) {
-    new_slot[order[k]] = static_cast<int>(k);
-    vertices[k] = band.vertices[order[k]];
-  }
-  band.vertices = std::move(vertices);
-  for (auto& [a, b] : edges) {
-    a = new_slot[a];
-    b = new_slot[b];
-  }
-  // Each edge listed under its first corner in that order, which can only
-  // be cut when that corner is within the edge's length of the plane.
-  std::vector<std::vector<int>> from(band.vertices.size());
-  for (size_t e = 0; e < edges.size(); ++e) from[std::min(edges[e].first, edges[e].second)].push_back(static_cast<int>(e));
-  band.first_edge.push_back(0);
-  band.reach.resize(band.vertices.size(), 0);
-  for (size_t k = 0; k < from.size(); ++k) {
-    for (int e : from[k]) {
-      band.edges.push_back(edges[e]);
-      band.far_corner.push_back(edges[e].first == static_cast<int>(k) ? edges[e].second : edges[e].first);
-      const double length = (v[band.vertices[edges[e].first]] - v[band.vertices[edges[e].second]]).norm();
-      band.reach[k] = std::max(band.reach[k], BodyMeasurer::kEdgeStretch * length + BodyMeasurer::kEdgeSlack);
-    }
-    band.first_edge.push_back(static_cast<int>(band.edges.size()));
+  for (size_t e = 0; e < band.edges.size(); ++e) {
+    if (band.edges[e].triangles[1] < 0) band.seed_edges.push_back(static_cast<int>(e));
   }
   return band;
 }
 
-void BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, std::vector<double>* distance,
-                           std::vector<Eigen::Vector3d>* points) {
-  distance->resize(band.vertices.size());
-  double* d = distance->data();
-  const int* corner = band.vertices.data();
+bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, Section* section) {
+  // Which side of the plane each corner is on.
+  thread_local std::vector<double> distance;
+  thread_local std::vector<unsigned char> below;
   const size_t n = band.vertices.size();
+  distance.resize(n);
+  below.resize(n);
+  double* d = distance.data();
+  const int* corner = band.vertices.data();
   if (plane.normal == Eigen::Vector3d::UnitZ()) {
     // Horizontal planes (most of them): the same numbers without the zero terms.
     const double z = plane.point.z();
@@ -451,36 +525,110 @@ void BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   } else {
     for (size_t k = 0; k < n; ++k) d[k] = plane.normal.dot(v[corner[k]] - plane.point);
   }
-  // Which edges the plane cuts, without a branch per edge: about one in ten
-  // is cut, in no pattern a branch predictor could learn, and the
-  // mispredictions cost more than the test.
-  thread_local std::vector<unsigned char> below;
-  thread_local std::vector<int> cut;
-  below.resize(n);
-  for (size_t k = 0; k < n; ++k) below[k] = d[k] < 0;
-  cut.resize(band.far_corner.size());
-  // Raw pointers: the stores into `cut` must not make the compiler reload the bands' arrays.
-  const int* far = band.far_corner.data();
-  const int* first = band.first_edge.data();
-  const double* reach = band.reach.data();
-  const unsigned char* side = below.data();
-  int* out = cut.data();
-  size_t cuts = 0;
-  for (size_t k = 0; k < n; ++k) {
-    if (std::abs(d[k]) > reach[k]) continue;
-    const unsigned char here = side[k];
-    for (int e = first[k], end = first[k + 1]; e < end; ++e) {
-      out[cuts] = e;
-      cuts += side[far[e]] != here;
-    }
+  unsigned char* side = below.data();
+  for (size_t k = 0; k < n; ++k) side[k] = d[k] < 0;
+  unsigned char moved = 0;
+  for (size_t k = 0; k < band.rim.size(); ++k) moved |= side[band.rim[k]] ^ band.rim_below[k];
+  const Band::Edge* edges = band.edges.data();
+  auto is_cut = [&](int e) { return side[edges[e].a] != side[edges[e].b]; };
+
+  // The cut seed edges, found without a branch per edge (about one in ten
+  // is cut, in no pattern a predictor could learn).
+  thread_local std::vector<int> seeds;
+  seeds.resize(band.seed_edges.size());
+  size_t num_seeds = 0;
+  for (int e : band.seed_edges) {
+    seeds[num_seeds] = e;
+    num_seeds += is_cut(e);
   }
-  points->clear();
-  for (size_t c = 0; c < cuts; ++c) {
-    const auto [a, b] = band.edges[cut[c]];
+  // Each curve is followed from a seed through the triangles, which each have
+  // two cut edges, to where it closes or leaves the band; its edges are
+  // stamped so that the curve's other seeds are passed over.
+  thread_local std::vector<unsigned> stamp;
+  thread_local unsigned generation = 0;
+  if (stamp.size() < band.edges.size()) stamp.resize(band.edges.size(), 0);
+  if (++generation == 0) {
+    std::fill(stamp.begin(), stamp.end(), 0);
+    generation = 1;
+  }
+  thread_local std::vector<int> forward, backward;
+  auto follow = [&](int start, int triangle, std::vector<int>* out) {
+    out->clear();
+    for (int e = start, t = triangle; t >= 0;) {
+      const std::array<int, 3>& te = band.triangle_edges[t];
+      const int k = te[0] == e ? 0 : te[1] == e ? 1 : 2;
+      const int a = te[(k + 1) % 3], b = te[(k + 2) % 3];
+      const int next = is_cut(a) ? a : b;
+      if (next == start) return true;  // a closed curve
+      stamp[next] = generation;
+      out->push_back(next);
+      const int* sides = edges[next].triangles;
+      t = sides[0] == t ? sides[1] : sides[0];
+      e = next;
+    }
+    return false;
+  };
+  section->points.clear();
+  section->curve_start.clear();
+  auto add_point = [&](int e, bool* open) {
+    const int a = edges[e].a, b = edges[e].b;
     const double da = d[a], db = d[b];
-    const Eigen::Vector3d& pa = v[band.vertices[a]];
-    const Eigen::Vector3d q = pa + da / (da - db) * (v[band.vertices[b]] - pa);
-    if (q.z() >= plane.min_z) points->push_back(q);
+    const Eigen::Vector3d& pa = v[corner[a]];
+    const Eigen::Vector3d q = pa + da / (da - db) * (v[corner[b]] - pa);
+    // Points below min_z are dropped, and split the curve where they were.
+    if (q.z() < plane.min_z) {
+      *open = false;
+      return;
+    }
+    if (!*open) section->curve_start.push_back(static_cast<int>(section->points.size()));
+    *open = true;
+    section->points.push_back(q);
+  };
+  for (size_t s = 0; s < num_seeds; ++s) {
+    const int seed = seeds[s];
+    if (stamp[seed] == generation) continue;
+    stamp[seed] = generation;
+    const bool closed = follow(seed, edges[seed].triangles[0], &forward);
+    if (!closed) follow(seed, edges[seed].triangles[1], &backward);
+    bool open = false;
+    if (!closed) {
+      for (auto e = backward.rbegin(); e != backward.rend(); ++e) add_point(*e, &open);
+    }
+    add_point(seed, &open);
+    for (int e : forward) add_point(e, &open);
+  }
+  section->curve_start.push_back(static_cast<int>(section->points.size()));
+  return !moved;
+}
+
+void BodyMeasurer::SectionHull(const Section& section, const Plane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                               std::vector<Eigen::Vector2d>* hull) {
+  thread_local std::vector<Eigen::Vector2d> flat, scratch, merged;
+  flat.resize(section.points.size());
+  for (size_t k = 0; k < flat.size(); ++k) {
+    const Eigen::Vector3d q = section.points[k] - plane.point;
+    flat[k] = {e1.dot(q), e2.dot(q)};
+  }
+  const size_t curves = section.curve_start.size() - 1;
+  std::vector<Eigen::Vector2d>* out = curves == 1 ? hull : &merged;
+  out->clear();
+  for (size_t c = 0; c < curves; ++c) {
+    AppendPolylineHull(flat.data() + section.curve_start[c], section.curve_start[c + 1] - section.curve_start[c], out, &scratch);
+  }
+  // Several curves: the hull of their hulls.
+  if (curves != 1) ConvexHullInto(&merged, hull);
+  // A curve that crosses itself (where the shape makes the skin fold through
+  // itself) can make Melkman's hull miss points: then the hull of all the
+  // points by sorting.
+  if (!IsConvexHullOf(*hull, flat.data(), flat.size())) {
+    ConvexHullInto(&flat, hull);
+  } else if (curves == 1) {
+    // From the lowest (x, y) vertex, as the monotone chain gives it, so the
+    // perimeter is summed in the same order to the last bit.
+    auto first = std::min_element(hull->begin(), hull->end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+    });
+    std::rotate(hull->begin(), first, hull->end());
   }
 }
 
@@ -544,6 +692,20 @@ MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, c
 
 MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
                                         std::array<MeasurementGeometry, kNumMeasurements>* geometry) const {
+  return MeasureWith(v, joints, geometry, false, nullptr);
+}
+
+bool BodyMeasurer::MeasureFromRequired(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
+                                       MeasurementVector* m) const {
+  bool complete = true;
+  const MeasurementVector values = MeasureWith(v, joints, nullptr, true, &complete);
+  if (complete) *m = values;
+  return complete;
+}
+
+MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
+                                            std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only,
+                                            bool* complete) const {
   D3P_CHECK(v.size() == model_.mesh.rest_vertices.size()) << v.size() << " vertices for a model of " << model_.mesh.rest_vertices.size();
   MeasurementVector m{};
   auto at = [&](int slot) { return v[landmarks_[slot]]; };
@@ -585,26 +747,30 @@ MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, c
     Eigen::Vector3d min_x, max_x, min_y, max_y;
   };
   std::array<SectionResult, kNumPlanes> sections;
-  thread_local std::vector<double> distance;
-  thread_local std::vector<Eigen::Vector3d> points;
-  thread_local std::vector<Eigen::Vector2d> flat, hull;
+  thread_local Section section;
+  thread_local std::vector<Eigen::Vector2d> hull;
   for (int p = 0; p < kNumPlanes; ++p) {
     const Plane& plane = planes[p];
-    CutBand(bands_[p], v, plane, &distance, &points);
+    if (!CutBand(bands_[p], v, plane, &section)) {
+      // The section may reach past the band: all the triangles of its charts.
+      if (required_only) {
+        *complete = false;
+        return {};
+      }
+      CutBand(WholeChartBand(p), v, plane, &section);
+    }
     SectionResult& r = sections[p];
+    const std::vector<Eigen::Vector3d>& points = section.points;
     if (points.empty()) continue;
     const Eigen::Vector3d e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
-    flat.resize(points.size());
     r.min_x = r.max_x = r.min_y = r.max_y = points[0];
-    for (size_t k = 0; k < points.size(); ++k) {
-      const Eigen::Vector3d& q = points[k];
-      flat[k] = {e1.dot(q - plane.point), e2.dot(q - plane.point)};
+    for (const Eigen::Vector3d& q : points) {
       if (q.x() < r.min_x.x()) r.min_x = q;
       if (q.x() > r.max_x.x()) r.max_x = q;
       if (q.y() < r.min_y.y()) r.min_y = q;
       if (q.y() > r.max_y.y()) r.max_y = q;
     }
-    ConvexHullInto(&flat, &hull, /*nearly_sorted=*/true);
+    SectionHull(section, plane, e1, e2, &hull);
     for (size_t i = 0; i < hull.size(); ++i) r.perimeter += (hull[(i + 1) % hull.size()] - hull[i]).norm();
     if (geometry && kGirthOfPlane[p] >= 0) {
       std::vector<Eigen::Vector3d> loop;

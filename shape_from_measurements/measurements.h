@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -66,36 +67,66 @@ class BodyMeasurer {
   MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3d>& joints,
                             std::array<MeasurementGeometry, kNumMeasurements>* geometry) const;
 
+  // The same from vertices of which only required_vertices() are current
+  // (as the fit poses them): false, and `m` unset, when a section leaves
+  // its band (a shape far outside the population), when Measure() needs all
+  // the vertices.
+  bool MeasureFromRequired(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3d>& joints,
+                           MeasurementVector* m) const;
+
   const std::vector<int>& required_vertices() const { return required_; }
 
-  // No shape in the fit's ±4σ box makes a mesh edge longer than
-  // kEdgeStretch times its rest length plus kEdgeSlack (metres; tested): a
-  // band corner further than that from the plane has no cut edge, and its
-  // edges are skipped.
-  static constexpr double kEdgeStretch = 3.5, kEdgeSlack = 0.01;
   static constexpr int kPlanes = 14;  // measuring planes: 13 girths and the hip calipers
 
  private:
   // A measuring plane's triangles: those of the allowed charts with a corner
-  // within the band of the plane on the rest mesh.
+  // within the band of the plane on the rest mesh, with their adjacency, so
+  // a section is followed along its curves from triangle to triangle.
   struct Band {
-    std::vector<int> triangles;
-    std::vector<int> vertices;               // the triangles' corners, each once, in rest order along the plane
-    std::vector<std::pair<int, int>> edges;  // their edges, each once, as indices into `vertices`, grouped by first corner:
-    std::vector<int> first_edge;             // corner k's edges are [first_edge[k], first_edge[k + 1])
-    std::vector<int> far_corner;             // per edge: its corner other than the one it is listed under
-    std::vector<double> reach;               // corner k's edges can be cut only when it is this close to the plane
+    // Triangles, edges and corners are numbered in a space-filling order of
+    // their rest positions, so following a curve reads memory in runs.
+    struct Edge {
+      int a, b;              // its corners, as indices into `vertices`
+      int triangles[2];      // the one or two band triangles on it (−1: none)
+    };
+    std::vector<int> vertices;                       // the triangles' corners (mesh vertices), each once
+    std::vector<Edge> edges;                         // each once
+    std::vector<std::array<int, 3>> triangle_edges;  // per band triangle, its edges
+    // Where to look for the curves of a section: the edges of a spanning
+    // forest of the corners (every closed curve separates the band, so
+    // crosses one), then the band's boundary edges (every open curve ends on
+    // two).
+    std::vector<int> seed_edges;
+    // Corners on the band's sides (of triangles the plane's charts allow but
+    // the band leaves out), with their side of the plane at rest: while none
+    // changes side the section stays inside the band.
+    std::vector<int> rim;
+    std::vector<unsigned char> rim_below;
   };
   struct Plane {
     Eigen::Vector3d point, normal;
     double min_z = -1e300;  // the section keeps only points at or above this height
   };
-  // The band of `triangles` (indices into the mesh) with its corners and
-  // edges, ordered along `rest_plane` (the plane's place on the rest mesh).
-  Band MakeBand(std::vector<int> triangles, const Plane& rest_plane) const;
-  // Where `plane` cuts the band's edges, in 3D (`distance` is scratch).
-  static void CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, std::vector<double>* distance,
-                      std::vector<Eigen::Vector3d>* points);
+  // A section: its points in order along its curves; curve c is
+  // points[curve_start[c], curve_start[c + 1]).
+  struct Section {
+    std::vector<Eigen::Vector3d> points;
+    std::vector<int> curve_start;
+  };
+  // The band of `triangles` (indices into the mesh) with its corners, edges and adjacency.
+  Band MakeBand(const std::vector<int>& triangles) const;
+  // Where `plane` cuts the band's edges, curve by curve; false when a rim
+  // corner changed side (the section may reach past the band).
+  static bool CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, Section* section);
+  // The triangles of plane `p`'s charts (and near its point, for the neck and wrist planes).
+  std::vector<int> ChartTriangles(int p) const;
+  // Plane p's section from all the triangles of its charts, built at first use.
+  const Band& WholeChartBand(int p) const;
+  MeasurementVector MeasureWith(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
+                                std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only, bool* complete) const;
+  // The section's convex hull in the plane's basis (e1, e2), counter-clockwise.
+  static void SectionHull(const Section& section, const Plane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                          std::vector<Eigen::Vector2d>* hull);
   // The planes of the girth-like measurements, from landmarks and joints.
   std::array<Plane, kPlanes> Planes(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const;
   double PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>* points) const;
@@ -103,6 +134,9 @@ class BodyMeasurer {
   const BodyModel& model_;
   std::vector<std::array<int, 3>> triangles_;
   std::vector<Band> bands_;                 // by plane index
+  std::array<Plane, kPlanes> rest_planes_;
+  struct WholeChartBands;                   // shared by copies, filled at first use (thread-safe)
+  std::shared_ptr<WholeChartBands> whole_;
   std::vector<int> sole_;                   // vertices that can be the lowest
   std::vector<int> landmarks_;              // by the Landmark enum in the .cc
   std::vector<std::vector<int>> chains_;    // skin paths, by the Chain enum in the .cc

@@ -17,7 +17,11 @@ MeasurementVector ShapeMeasurementFunction::operator()(const BodyParameters& sha
   for (int i : measurer_.required_vertices()) vertices_[i] = evaluator_.Vertex(i);
   for (int j = 0; j < static_cast<int>(joints_.size()); ++j) joints_[j] = evaluator_.Joint(j);
   ++evaluations_;
-  return measurer_.Measure(vertices_, joints_);
+  MeasurementVector m;
+  if (measurer_.MeasureFromRequired(vertices_, joints_, &m)) return m;
+  // A section leaves its band (a shape far outside the population): the whole body.
+  evaluator_.Evaluate(rest);
+  return measurer_.Measure(evaluator_.vertices(), joints_);
 }
 
 }  // namespace d3p

@@ -42,6 +42,67 @@ TEST(Tape, ConvexPerimeterIsWhatATapeGives) {
   EXPECT_EQ(ConvexHull(notched).size(), 4u);
 }
 
+TEST(Tape, APolylinesHullNeedsNoSorting) {
+  // Random simple polygons (star-shaped about the origin, radii 0.5..1, in
+  // angular order, from any starting point) and open pieces of them: the
+  // linear-time hull is the sorting hull, and the check accepts it.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> radius(0.5, 1.0);
+  std::vector<Eigen::Vector2d> hull, scratch;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 3 + trial % 60;
+    std::vector<Eigen::Vector2d> polygon;
+    for (int i = 0; i < n; ++i) {
+      const double angle = 2 * M_PI * (i + 0.5 * radius(rng)) / n, r = radius(rng);
+      polygon.emplace_back(r * std::cos(angle), r * std::sin(angle));
+    }
+    const size_t length = trial % 2 ? polygon.size() : 2 + trial % (polygon.size() - 1);
+    const std::vector<Eigen::Vector2d> piece(polygon.begin(), polygon.begin() + static_cast<long>(length));
+    hull.clear();
+    AppendPolylineHull(piece.data(), piece.size(), &hull, &scratch);
+    EXPECT_NEAR(ConvexPerimeter(hull), ConvexPerimeter(piece), 1e-12) << "trial " << trial;
+    if (hull.size() >= 3) {
+      EXPECT_TRUE(IsConvexHullOf(hull, piece.data(), piece.size())) << "trial " << trial;
+    }
+  }
+}
+
+TEST(Tape, TheHullCheckCatchesACurveThatCrossesItself) {
+  // Random polylines that wander and cross themselves: whenever the check
+  // accepts the linear-time hull, it is the true hull; and it rejects some.
+  std::mt19937 rng(6);
+  std::normal_distribution<double> step(0.0, 1.0);
+  std::vector<Eigen::Vector2d> hull, scratch;
+  int rejected = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<Eigen::Vector2d> walk = {{0, 0}};
+    for (int i = 0; i < 40; ++i) walk.push_back(walk.back() + Eigen::Vector2d(step(rng), step(rng)));
+    hull.clear();
+    AppendPolylineHull(walk.data(), walk.size(), &hull, &scratch);
+    if (IsConvexHullOf(hull, walk.data(), walk.size())) {
+      EXPECT_NEAR(ConvexPerimeter(hull), ConvexPerimeter(walk), 1e-9) << "trial " << trial;
+      EXPECT_NEAR(ConvexPerimeter(hull), [&] {
+        double p = 0;
+        for (size_t k = 0; k < hull.size(); ++k) p += (hull[(k + 1) % hull.size()] - hull[k]).norm();
+        return p;
+      }(), 1e-9) << "trial " << trial;
+    } else {
+      ++rejected;
+    }
+  }
+  std::cout << rejected << " of 300 self-crossing walks rejected\n";
+  EXPECT_GT(rejected, 0);
+  // The true hull is accepted; a hull missing a vertex is not.
+  std::vector<Eigen::Vector2d> square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}}, points = {{0.5, 0.5}, {1, 1}, {0, 0}, {1.2, 0.5}};
+  EXPECT_TRUE(IsConvexHullOf(square, square.data(), square.size()));
+  EXPECT_FALSE(IsConvexHullOf(square, points.data(), points.size()));
+  // Nor a polygon that winds twice, or turns right.
+  std::vector<Eigen::Vector2d> twice, bowtie = {{0, 0}, {1, 1}, {1, 0}, {0, 1}};
+  for (int i = 0; i < 10; ++i) twice.emplace_back(std::cos(4 * M_PI * i / 10), std::sin(4 * M_PI * i / 10));
+  EXPECT_FALSE(IsConvexHullOf(twice, twice.data(), twice.size()));
+  EXPECT_FALSE(IsConvexHullOf(bowtie, bowtie.data(), bowtie.size()));
+}
+
 TEST(Measurements, NamesFollowTheDesignOrder) {
   EXPECT_EQ(Measurements().size(), 44u);
   EXPECT_EQ(FindMeasurement("stature"), 0);
@@ -139,14 +200,52 @@ TEST_F(DefaultModelMeasurements, NarrowBandsMeasureWhatTheWholeMeshMeasures) {
   }
 }
 
-TEST_F(DefaultModelMeasurements, NoShapeInTheFitsBoxStretchesAnEdgePastTheCutBound) {
-  // The measurer skips band corners further from a plane than kEdgeStretch
-  // times their longest rest edge plus kEdgeSlack: shapes drawn uniformly
-  // from the fit's ±4σ box, as the swarm starts, must stretch no edge that far.
+TEST_F(DefaultModelMeasurements, HorizontalGirthsAreTheHullOfTheWholeSection) {
+  // The measurer follows each section's curves through a band of triangles
+  // and takes their hull without sorting; the truth here is the hull, by
+  // sorting, of the section of every triangle of the girth's charts. Shapes
+  // drawn uniformly from the fit's ±4σ box, where the skin can fold through
+  // itself (a curve that crosses itself), as the swarm explores.
+  struct Girth {
+    const char* name;
+    std::vector<int> charts;
+  };
+  const std::vector<Girth> girths = {{"chestcircumference", {1, 2}}, {"waistcircumference", {1, 2}},
+                                     {"shouldercircumference", {1, 2, 15, 16, 17, 18}}, {"thighcircumference", {8, 10}},
+                                     {"calfcircumference", {12, 14}}, {"headcircumference", {23, 24}}};
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-4, 4);
+  BodyEvaluator e(*model_);
+  for (int trial = 0; trial < 60; ++trial) {
+    BodyParameters p;
+    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = u(rng) * model_->alpha[i].sigma;
+    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng) * model_->beta[i].sigma;
+    std::array<MeasurementGeometry, kNumMeasurements> geometry;
+    const MeasurementVector m = MeasureShape(*measurer_, &e, p, &geometry);
+    for (const Girth& g : girths) {
+      const int i = FindMeasurement(g.name);
+      std::vector<bool> include(model_->triangles.size());
+      for (size_t t = 0; t < include.size(); ++t) {
+        include[t] = std::find(g.charts.begin(), g.charts.end(), model_->triangle_charts[t]) != g.charts.end();
+      }
+      // The whole section at the height of the measured loop, which lies in the plane.
+      ASSERT_FALSE(geometry[i].points.empty()) << g.name << ", trial " << trial << ": " << m[i] << " mm";
+      const double z = geometry[i].points[0].z();
+      std::vector<Eigen::Vector2d> section = HorizontalSection(e.vertices(), model_->triangles, include, z);
+      EXPECT_NEAR(m[i], 1000 * ConvexPerimeter(section), 1e-9 * m[i]) << g.name << ", trial " << trial;
+    }
+  }
+}
+
+TEST_F(DefaultModelMeasurements, NoShapeInTheFitsBoxTearsTheMesh) {
+  // Shapes drawn uniformly from the fit's ±4σ box, as the swarm starts,
+  // stretch no edge beyond 3.5 times its rest length plus 1 cm (the thigh
+  // girth once tore the crotch: a 0.2 mm edge grew to 9 cm).
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> u(-4, 4);
   BodyEvaluator e(*model_);
   const auto& rest = model_->mesh.rest_vertices;
+  constexpr double kStretch = 3.5, kSlack = 0.01;
   double largest = 0;
   for (int trial = 0; trial < 40; ++trial) {
     BodyParameters p;
@@ -156,13 +255,13 @@ TEST_F(DefaultModelMeasurements, NoShapeInTheFitsBoxStretchesAnEdgePastTheCutBou
     for (const auto& t : model_->triangles) {
       for (int k = 0; k < 3; ++k) {
         const int a = t[k], b = t[(k + 1) % 3];
-        largest = std::max(largest, (e.vertices()[a] - e.vertices()[b]).norm() - BodyMeasurer::kEdgeStretch * (rest[a] - rest[b]).norm());
+        largest = std::max(largest, (e.vertices()[a] - e.vertices()[b]).norm() - kStretch * (rest[a] - rest[b]).norm());
       }
     }
   }
   RecordProperty("largest_excess_m", std::to_string(largest));
-  std::cout << "largest edge length beyond kEdgeStretch times its rest length, over 40 shapes: " << 1000 * largest << " mm\n";
-  EXPECT_LT(largest, BodyMeasurer::kEdgeSlack);
+  std::cout << "largest edge length beyond 3.5 times its rest length, over 40 shapes: " << 1000 * largest << " mm\n";
+  EXPECT_LT(largest, kSlack);
 }
 
 TEST_F(DefaultModelMeasurements, EachValueIsItsOwnGeometry) {
