@@ -444,46 +444,57 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_triangles
   std::sort(order.begin(), order.end());
 
   Band band;
-  std::unordered_map<int, int> slot;                  // mesh vertex → corner
+  std::unordered_map<int, int> slot;  // mesh vertex → corner
+  struct Edge {
+    int a, b;                             // as the mesh's lowest-numbered triangle on it runs it
+    int first_triangle;                   // that triangle (mesh numbering)
+    int triangles[2] = {-1, -1}, slots[2] = {0, 0};  // band triangles on it, and its slot in each
+  };
+  std::vector<Edge> edges;
   std::map<std::pair<int, int>, int> edge_of_corners;  // corner pair (low, high) → edge
-  std::vector<int> first_triangle;                     // per edge, its lowest mesh triangle
   auto corner = [&](int i) {
     const auto [it, added] = slot.emplace(i, static_cast<int>(band.vertices.size()));
     if (added) band.vertices.push_back(i);
     return it->second;
   };
+  std::vector<std::array<int, 3>> triangle_edges;
   for (size_t t = 0; t < order.size(); ++t) {
-    std::array<int, 3> c;
-    for (int k = 0; k < 3; ++k) c[k] = corner(triangles_[order[t].second][k]);
-    std::array<int, 3> edges;
+    Band::Triangle triangle{};
+    for (int k = 0; k < 3; ++k) triangle.corners[k] = corner(triangles_[order[t].second][k]);
+    const int* c = triangle.corners;
+    std::array<int, 3> mine;
     for (int k = 0; k < 3; ++k) {
-      const std::pair<int, int> key(std::min(c[k], c[(k + 1) % 3]), std::max(c[k], c[(k + 1) % 3]));
-      const auto [it, added] = edge_of_corners.emplace(key, static_cast<int>(band.edges.size()));
-      if (added) {
-        band.edges.push_back({c[k], c[(k + 1) % 3], {static_cast<int>(t), -1}});
-        first_triangle.push_back(order[t].second);
-      } else {
-        Band::Edge& edge = band.edges[it->second];
-        D3P_CHECK(edge.triangles[1] < 0) << "mesh edge between vertices " << band.vertices[key.first] << " and "
-                                         << band.vertices[key.second] << " has more than two triangles";
-        edge.triangles[1] = static_cast<int>(t);
-        // Each edge runs as in its lowest-numbered triangle, which fixes the
-        // rounding of its cut point (the values stay those of the mesh's order).
-        if (order[t].second < first_triangle[it->second]) {
-          first_triangle[it->second] = order[t].second;
-          edge.a = c[k];
-          edge.b = c[(k + 1) % 3];
-        }
-      }
-      edges[k] = it->second;
+      const int from = c[k], to = c[(k + 1) % 3];
+      const auto [it, added] = edge_of_corners.emplace(std::make_pair(std::min(from, to), std::max(from, to)), static_cast<int>(edges.size()));
+      if (added) edges.push_back({from, to, order[t].second});
+      Edge& edge = edges[it->second];
+      const int side = edge.triangles[0] < 0 ? 0 : 1;
+      D3P_CHECK(edge.triangles[side] < 0) << "mesh edge between vertices " << band.vertices[from] << " and " << band.vertices[to]
+                                          << " has more than two triangles";
+      edge.triangles[side] = static_cast<int>(t);
+      edge.slots[side] = k;
+      if (order[t].second < edge.first_triangle) edge = {from, to, order[t].second, {edge.triangles[0], edge.triangles[1]}, {edge.slots[0], edge.slots[1]}};
+      mine[k] = it->second;
     }
-    band.triangle_edges.push_back(edges);
+    band.triangles.push_back(triangle);
+    triangle_edges.push_back(mine);
   }
+  for (size_t t = 0; t < band.triangles.size(); ++t) {
+    Band::Triangle& triangle = band.triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      const Edge& edge = edges[triangle_edges[t][k]];
+      const int side = edge.triangles[0] == static_cast<int>(t) ? 1 : 0;
+      triangle.next[k] = edge.triangles[side];
+      triangle.entry[k] = static_cast<unsigned char>(edge.slots[side]);
+      if (edge.a != triangle.corners[k]) triangle.reversed |= 1 << k;
+    }
+  }
+  auto seed = [&](int e) { band.seeds.push_back({edges[e].a, edges[e].b, edges[e].triangles[0], edges[e].slots[0]}); };
   // A breadth-first spanning forest over the band's edges.
   std::vector<std::vector<int>> incident(band.vertices.size());
-  for (size_t e = 0; e < band.edges.size(); ++e) {
-    incident[band.edges[e].a].push_back(static_cast<int>(e));
-    incident[band.edges[e].b].push_back(static_cast<int>(e));
+  for (size_t e = 0; e < edges.size(); ++e) {
+    incident[edges[e].a].push_back(static_cast<int>(e));
+    incident[edges[e].b].push_back(static_cast<int>(e));
   }
   std::vector<bool> reached(band.vertices.size(), false);
   for (size_t root = 0; root < band.vertices.size(); ++root) {
@@ -495,16 +506,16 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_triangles
       const int k = queue.front();
       queue.pop();
       for (int e : incident[k]) {
-        const int other = band.edges[e].a == k ? band.edges[e].b : band.edges[e].a;
+        const int other = edges[e].a == k ? edges[e].b : edges[e].a;
         if (reached[other]) continue;
         reached[other] = true;
-        band.seed_edges.push_back(e);
+        seed(e);
         queue.push(other);
       }
     }
   }
-  for (size_t e = 0; e < band.edges.size(); ++e) {
-    if (band.edges[e].triangles[1] < 0) band.seed_edges.push_back(static_cast<int>(e));
+  for (size_t e = 0; e < edges.size(); ++e) {
+    if (edges[e].triangles[1] < 0) seed(static_cast<int>(e));
   }
   return band;
 }
@@ -529,49 +540,52 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   for (size_t k = 0; k < n; ++k) side[k] = d[k] < 0;
   unsigned char moved = 0;
   for (size_t k = 0; k < band.rim.size(); ++k) moved |= side[band.rim[k]] ^ band.rim_below[k];
-  const Band::Edge* edges = band.edges.data();
-  auto is_cut = [&](int e) { return side[edges[e].a] != side[edges[e].b]; };
-
-  // The cut seed edges, found without a branch per edge (about one in ten
-  // is cut, in no pattern a predictor could learn).
-  thread_local std::vector<int> seeds;
-  seeds.resize(band.seed_edges.size());
-  size_t num_seeds = 0;
-  for (int e : band.seed_edges) {
-    seeds[num_seeds] = e;
-    num_seeds += is_cut(e);
+  // The cut seeds, found without a branch per seed (about one in ten is
+  // cut, in no pattern a predictor could learn).
+  thread_local std::vector<const Band::Seed*> cut;
+  cut.resize(band.seeds.size());
+  size_t num_cut = 0;
+  for (const Band::Seed& s : band.seeds) {
+    cut[num_cut] = &s;
+    num_cut += side[s.a] != side[s.b];
   }
   // Each curve is followed from a seed through the triangles, which each have
-  // two cut edges, to where it closes or leaves the band; its edges are
+  // two cut edges, to where it closes or leaves the band; its triangles are
   // stamped so that the curve's other seeds are passed over.
   thread_local std::vector<unsigned> stamp;
   thread_local unsigned generation = 0;
-  if (stamp.size() < band.edges.size()) stamp.resize(band.edges.size(), 0);
+  if (stamp.size() < band.triangles.size()) stamp.resize(band.triangles.size(), 0);
   if (++generation == 0) {
     std::fill(stamp.begin(), stamp.end(), 0);
     generation = 1;
   }
-  thread_local std::vector<int> forward, backward;
-  auto follow = [&](int start, int triangle, std::vector<int>* out) {
+  const Band::Triangle* triangles = band.triangles.data();
+  using CutEdge = std::pair<int, int>;  // its corners, as interpolated
+  thread_local std::vector<CutEdge> forward, backward;
+  // Into triangle t through slot s, and on through the cut edges; true when the curve closes.
+  auto follow = [&](int t, int s, std::vector<CutEdge>* out) {
     out->clear();
-    for (int e = start, t = triangle; t >= 0;) {
-      const std::array<int, 3>& te = band.triangle_edges[t];
-      const int k = te[0] == e ? 0 : te[1] == e ? 1 : 2;
-      const int a = te[(k + 1) % 3], b = te[(k + 2) % 3];
-      const int next = is_cut(a) ? a : b;
-      if (next == start) return true;  // a closed curve
-      stamp[next] = generation;
-      out->push_back(next);
-      const int* sides = edges[next].triangles;
-      t = sides[0] == t ? sides[1] : sides[0];
-      e = next;
+    while (t >= 0) {
+      if (stamp[t] == generation) {
+        out->pop_back();  // back into the first triangle, through the seed's edge
+        return true;
+      }
+      stamp[t] = generation;
+      const Band::Triangle& tr = triangles[t];
+      const int s1 = s == 2 ? 0 : s + 1, s2 = s1 == 2 ? 0 : s1 + 1;
+      // The corner opposite the way in is on the side of one of the two others: the cut is on the other edge.
+      const int exit = side[tr.corners[s2]] == side[tr.corners[s1]] ? s2 : s1;
+      const int from = tr.corners[exit], to = tr.corners[exit == 2 ? 0 : exit + 1];
+      out->push_back(tr.reversed >> exit & 1 ? CutEdge(to, from) : CutEdge(from, to));
+      s = tr.entry[exit];
+      t = tr.next[exit];
     }
     return false;
   };
   section->points.clear();
   section->curve_start.clear();
-  auto add_point = [&](int e, bool* open) {
-    const int a = edges[e].a, b = edges[e].b;
+  auto add_point = [&](CutEdge e, bool* open) {
+    const auto [a, b] = e;
     const double da = d[a], db = d[b];
     const Eigen::Vector3d& pa = v[corner[a]];
     const Eigen::Vector3d q = pa + da / (da - db) * (v[corner[b]] - pa);
@@ -584,18 +598,20 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
     *open = true;
     section->points.push_back(q);
   };
-  for (size_t s = 0; s < num_seeds; ++s) {
-    const int seed = seeds[s];
-    if (stamp[seed] == generation) continue;
-    stamp[seed] = generation;
-    const bool closed = follow(seed, edges[seed].triangles[0], &forward);
-    if (!closed) follow(seed, edges[seed].triangles[1], &backward);
+  for (size_t k = 0; k < num_cut; ++k) {
+    const Band::Seed& seed = *cut[k];
+    if (stamp[seed.triangle] == generation) continue;
+    const bool closed = follow(seed.triangle, seed.slot, &forward);
+    if (!closed) {
+      const Band::Triangle& first = triangles[seed.triangle];
+      follow(first.next[seed.slot], first.entry[seed.slot], &backward);
+    }
     bool open = false;
     if (!closed) {
       for (auto e = backward.rbegin(); e != backward.rend(); ++e) add_point(*e, &open);
     }
-    add_point(seed, &open);
-    for (int e : forward) add_point(e, &open);
+    add_point({seed.a, seed.b}, &open);
+    for (const CutEdge& e : forward) add_point(e, &open);
   }
   section->curve_start.push_back(static_cast<int>(section->points.size()));
   return !moved;

@@ -83,20 +83,27 @@ class BodyMeasurer {
   // within the band of the plane on the rest mesh, with their adjacency, so
   // a section is followed along its curves from triangle to triangle.
   struct Band {
-    // Triangles, edges and corners are numbered in a space-filling order of
-    // their rest positions, so following a curve reads memory in runs.
-    struct Edge {
-      int a, b;              // its corners, as indices into `vertices`
-      int triangles[2];      // the one or two band triangles on it (−1: none)
+    // Triangles and corners are numbered in a space-filling order of their
+    // rest positions, so following a curve reads memory in runs. Slot s of a
+    // triangle is its edge from corners[s] to corners[s + 1].
+    struct Triangle {
+      int corners[3];           // indices into `vertices`
+      int next[3];              // the band triangle across each slot (−1: none)
+      unsigned char entry[3];   // that triangle's slot for the same edge
+      // Bit s: slot s's cut point is interpolated from corners[s + 1], as the
+      // mesh's lowest-numbered triangle on the edge runs it (which fixes its rounding).
+      unsigned char reversed;
     };
-    std::vector<int> vertices;                       // the triangles' corners (mesh vertices), each once
-    std::vector<Edge> edges;                         // each once
-    std::vector<std::array<int, 3>> triangle_edges;  // per band triangle, its edges
-    // Where to look for the curves of a section: the edges of a spanning
-    // forest of the corners (every closed curve separates the band, so
-    // crosses one), then the band's boundary edges (every open curve ends on
-    // two).
-    std::vector<int> seed_edges;
+    // An edge where a curve may be found: its corners (as interpolated) and a triangle on it.
+    struct Seed {
+      int a, b, triangle, slot;
+    };
+    std::vector<int> vertices;  // the triangles' corners (mesh vertices), each once
+    std::vector<Triangle> triangles;
+    // The edges of a spanning forest of the corners (every closed curve
+    // separates the band, so crosses one), then the band's boundary edges
+    // (every open curve ends on two).
+    std::vector<Seed> seeds;
     // Corners on the band's sides (of triangles the plane's charts allow but
     // the band leaves out), with their side of the plane at rest: while none
     // changes side the section stays inside the band.
