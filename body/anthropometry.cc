@@ -138,24 +138,27 @@ bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vecto
     crossings += a.y() < c.y() && b.y() >= c.y() && cross(a, b, c) > 0;
   }
   if (crossings != 1) return false;
+  // A point may lie outside an edge by rounding: 1e-13 of the edge's length.
+  thread_local std::vector<double> slack;
+  slack.resize(h);
+  for (size_t k = 0; k < h; ++k) slack[k] = -1e-13 * (hull[k + 1 == h ? 0 : k + 1] - hull[k]).norm();
   // Each point is tested against the edge of the sector (seen from the
   // centroid c) that it lies in; the sector moves little from one point to
   // the next, so it is searched from the last one.
   size_t j = 0;
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d& q = p[i];
+    auto after = [h](size_t k) { return k + 1 == h ? 0 : k + 1; };
     size_t steps = 0;
-    while (cross(c, hull[(j + 1) % h], q) >= 0 && steps++ < h) j = (j + 1) % h;
-    while (cross(c, hull[j], q) < 0 && steps++ < 2 * h) j = (j + h - 1) % h;
+    while (cross(c, hull[after(j)], q) >= 0 && steps++ < h) j = after(j);
+    while (cross(c, hull[j], q) < 0 && steps++ < 2 * h) j = j == 0 ? h - 1 : j - 1;
     if (steps >= 2 * h) {  // q at c (or a degenerate polygon): test it against every edge
       for (size_t k = 0; k < h; ++k) {
-        if (cross(hull[k], hull[(k + 1) % h], q) < -1e-13 * (hull[(k + 1) % h] - hull[k]).norm()) return false;
+        if (cross(hull[k], hull[after(k)], q) < slack[k]) return false;
       }
       continue;
     }
-    const Eigen::Vector2d& a = hull[j];
-    const Eigen::Vector2d& b = hull[(j + 1) % h];
-    if (cross(a, b, q) < -1e-13 * (b - a).norm()) return false;
+    if (cross(hull[j], hull[after(j)], q) < slack[j]) return false;
   }
   return true;
 }
