@@ -35,24 +35,14 @@ std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d
   return PlaneSection(v, triangles, include, Eigen::Vector3d(0, 0, z), Eigen::Vector3d::UnitZ());
 }
 
-void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vector2d>* hull, bool nearly_sorted) {
+void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vector2d>* hull) {
   std::vector<Eigen::Vector2d>& p = *points;
   hull->clear();
   if (p.size() < 3) {
     hull->assign(p.begin(), p.end());
     return;
   }
-  auto before = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); };
-  if (nearly_sorted) {
-    for (size_t i = 1; i < p.size(); ++i) {
-      const Eigen::Vector2d q = p[i];
-      size_t j = i;
-      for (; j > 0 && before(q, p[j - 1]); --j) p[j] = p[j - 1];
-      p[j] = q;
-    }
-  } else {
-    std::sort(p.begin(), p.end(), before);
-  }
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
   };

@@ -31,10 +31,8 @@ double ConvexPerimeter(std::vector<Eigen::Vector2d> points);
 // The convex hull (counter-clockwise, not closed) by Andrew's monotone chain.
 std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> points);
 // The same into `hull`, reordering `points` (by x, then y) in place: no
-// allocation once the buffers have grown. With `nearly_sorted` the order is
-// made by insertion sort, linear when the points already come almost in x
-// order (a measuring band's edges sorted at rest); the hull is the same.
-void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vector2d>* hull, bool nearly_sorted = false);
+// allocation once the buffers have grown.
+void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vector2d>* hull);
 // The convex hull (counter-clockwise, not closed) of a simple polyline, open
 // or closed, in linear time without sorting (Melkman 1987): the points of a
 // plane section taken in order along its curve. Appends to `hull`;

@@ -54,9 +54,10 @@ struct MeasurementGeometry {
 class BodyMeasurer {
  public:
   // Precomputes on `model`'s rest mesh; `model` must outlive the measurer.
-  // A plane cuts only the triangles within about 1.5 cm of it at rest (times
-  // `band_scale`): the plane moves with its landmarks, so the triangles it
-  // cuts change little with the shape (a test holds this over ±3σ shapes).
+  // A plane first cuts only the triangles within about 1.5 cm of it at rest
+  // (times `band_scale`; 1.2–6.5 cm by plane), and all the triangles of its
+  // charts when the band's rim changes side, so the values do not depend on
+  // the bands (tests hold this over shapes from the fit's ±4σ box).
   explicit BodyMeasurer(const BodyModel& model, double band_scale = 1.0);
 
   // All 44 of a rest-pose body: `vertices` and `joints` (skeleton joint
@@ -68,9 +69,9 @@ class BodyMeasurer {
                             std::array<MeasurementGeometry, kNumMeasurements>* geometry) const;
 
   // The same from vertices of which only required_vertices() are current
-  // (as the fit poses them): false, and `m` unset, when a section leaves
-  // its band (a shape far outside the population), when Measure() needs all
-  // the vertices.
+  // (as the fit poses them): false, and `m` unset, when a section may leave
+  // its band (a shape far outside the population); Measure() then needs
+  // all the vertices.
   bool MeasureFromRequired(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3d>& joints,
                            MeasurementVector* m) const;
 

@@ -14,6 +14,7 @@
 #include "body/default_model.h"
 #include "body/shape_space.h"
 #include "shape_from_measurements/ansur_centre.h"
+#include "shape_from_measurements/shape_function.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
@@ -234,6 +235,24 @@ TEST_F(DefaultModelMeasurements, HorizontalGirthsAreTheHullOfTheWholeSection) {
       std::vector<Eigen::Vector2d> section = HorizontalSection(e.vertices(), model_->triangles, include, z);
       EXPECT_NEAR(m[i], 1000 * ConvexPerimeter(section), 1e-9 * m[i]) << g.name << ", trial " << trial;
     }
+  }
+}
+
+TEST_F(DefaultModelMeasurements, TheFitsFunctionMeasuresWhatTheWholeBodyMeasures) {
+  // The fit poses only the vertices the bands read, and the whole body where
+  // a section may leave its band: shapes from the fit's ±4σ box, many of
+  // which need the whole charts for some plane, give the same values to the
+  // last bit as measuring the whole body.
+  ShapeMeasurementFunction f(*model_, *measurer_);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-4, 4);
+  BodyEvaluator e(*model_);
+  for (int trial = 0; trial < 30; ++trial) {
+    BodyParameters p;
+    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = u(rng) * model_->alpha[i].sigma;
+    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng) * model_->beta[i].sigma;
+    const MeasurementVector a = f(p), b = MeasureShape(*measurer_, &e, p);
+    for (int i = 0; i < kNumMeasurements; ++i) EXPECT_EQ(a[i], b[i]) << Measurements()[i].name << ", trial " << trial;
   }
 }
 
