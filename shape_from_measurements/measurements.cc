@@ -584,6 +584,7 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   };
   section->points.clear();
   section->curve_start.clear();
+  section->closed.clear();
   auto add_point = [&](CutEdge e, bool* open) {
     const auto [a, b] = e;
     const double da = d[a], db = d[b];
@@ -607,14 +608,45 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
       follow(first.next[seed.slot], first.entry[seed.slot], &backward);
     }
     bool open = false;
+    const size_t curves = section->curve_start.size();
     if (!closed) {
       for (auto e = backward.rbegin(); e != backward.rend(); ++e) add_point(*e, &open);
     }
     add_point({seed.a, seed.b}, &open);
     for (const CutEdge& e : forward) add_point(e, &open);
+    // A closed curve stays closed unless min_z cut it.
+    const bool whole = closed && section->curve_start.size() == curves + 1;
+    section->closed.resize(section->curve_start.size(), whole);
   }
   section->curve_start.push_back(static_cast<int>(section->points.size()));
   return !moved;
+}
+
+bool BodyMeasurer::CurvesAroundThePoint(const Section& section, const Plane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                                        Section* around) {
+  around->points.clear();
+  around->curve_start.clear();
+  around->closed.clear();
+  auto flat = [&](const Eigen::Vector3d& q) { return Eigen::Vector2d(e1.dot(q - plane.point), e2.dot(q - plane.point)); };
+  for (size_t c = 0; c + 1 < section.curve_start.size(); ++c) {
+    if (!section.closed[c]) continue;
+    // Its winding number about the point: signed crossings of the ray along e1.
+    const int begin = section.curve_start[c], end = section.curve_start[c + 1];
+    int winding = 0;
+    for (int i = begin; i < end; ++i) {
+      const Eigen::Vector2d a = flat(section.points[i]), b = flat(section.points[i + 1 < end ? i + 1 : begin]);
+      const double side = a.x() * b.y() - a.y() * b.x();  // > 0: the origin is left of a → b
+      if (a.y() <= 0 && b.y() > 0 && side > 0) ++winding;
+      if (a.y() > 0 && b.y() <= 0 && side < 0) --winding;
+    }
+    if (winding == 0) continue;
+    around->curve_start.push_back(static_cast<int>(around->points.size()));
+    around->closed.push_back(1);
+    around->points.insert(around->points.end(), section.points.begin() + begin, section.points.begin() + end);
+  }
+  if (around->points.empty()) return false;
+  around->curve_start.push_back(static_cast<int>(around->points.size()));
+  return true;
 }
 
 void BodyMeasurer::SectionHull(const Section& section, const Plane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
@@ -763,7 +795,7 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
     Eigen::Vector3d min_x, max_x, min_y, max_y;
   };
   std::array<SectionResult, kNumPlanes> sections;
-  thread_local Section section;
+  thread_local Section section, neck_section;
   thread_local std::vector<Eigen::Vector2d> hull;
   for (int p = 0; p < kNumPlanes; ++p) {
     const Plane& plane = planes[p];
@@ -776,9 +808,13 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
       CutBand(WholeChartBand(p), v, plane, &section);
     }
     SectionResult& r = sections[p];
-    const std::vector<Eigen::Vector3d>& points = section.points;
-    if (points.empty()) continue;
+    if (section.points.empty()) continue;
     const Eigen::Vector3d e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
+    // The neck's tape goes round the neck only: where the plane also cuts the
+    // shoulders (shapes far from the population), the curves round its point.
+    const bool neck = p == kNeckPlane || p == kNeckBasePlane;
+    const Section& kept = neck && CurvesAroundThePoint(section, plane, e1, e2, &neck_section) ? neck_section : section;
+    const std::vector<Eigen::Vector3d>& points = kept.points;
     r.min_x = r.max_x = r.min_y = r.max_y = points[0];
     for (const Eigen::Vector3d& q : points) {
       if (q.x() < r.min_x.x()) r.min_x = q;
@@ -786,7 +822,7 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
       if (q.y() < r.min_y.y()) r.min_y = q;
       if (q.y() > r.max_y.y()) r.max_y = q;
     }
-    SectionHull(section, plane, e1, e2, &hull);
+    SectionHull(kept, plane, e1, e2, &hull);
     for (size_t i = 0; i < hull.size(); ++i) r.perimeter += (hull[(i + 1) % hull.size()] - hull[i]).norm();
     if (geometry && kGirthOfPlane[p] >= 0) {
       std::vector<Eigen::Vector3d> loop;

@@ -120,6 +120,7 @@ class BodyMeasurer {
   struct Section {
     std::vector<Eigen::Vector3d> points;
     std::vector<int> curve_start;
+    std::vector<unsigned char> closed;  // per curve
   };
   // The band of `triangles` (indices into the mesh) with its corners, edges and adjacency.
   Band MakeBand(const std::vector<int>& triangles) const;
@@ -132,6 +133,10 @@ class BodyMeasurer {
   const Band& WholeChartBand(int p) const;
   MeasurementVector MeasureWith(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
                                 std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only, bool* complete) const;
+  // The closed curves of `section` that go round the plane's point, as a
+  // tape round the neck does; false (and `around` unset) when none does.
+  static bool CurvesAroundThePoint(const Section& section, const Plane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                                   Section* around);
   // The section's convex hull in the plane's basis (e1, e2), counter-clockwise.
   static void SectionHull(const Section& section, const Plane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
                           std::vector<Eigen::Vector2d>* hull);
