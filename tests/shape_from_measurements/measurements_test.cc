@@ -119,6 +119,13 @@ TEST(Measurements, NamesFollowTheDesignOrder) {
 
 class DefaultModelMeasurements : public ::testing::Test {
  protected:
+  // A shape with every α and β drawn from `u` (in σ).
+  static BodyParameters UniformShape(std::mt19937* rng, std::uniform_real_distribution<double>* u) {
+    BodyParameters p;
+    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = (*u)(*rng) * model_->alpha[i].sigma;
+    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = (*u)(*rng) * model_->beta[i].sigma;
+    return p;
+  }
   static void SetUpTestSuite() {
     model_ = test::DefaultBodyModelForTests();
     if (model_) measurer_ = new BodyMeasurer(*model_);
@@ -193,9 +200,7 @@ TEST_F(DefaultModelMeasurements, NarrowBandsMeasureWhatTheWholeMeshMeasures) {
   std::uniform_real_distribution<double> u(-3, 3);
   BodyEvaluator e(*model_);
   for (int trial = 0; trial < 12; ++trial) {
-    BodyParameters p;
-    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = u(rng) * model_->alpha[i].sigma;
-    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng) * model_->beta[i].sigma;
+    const BodyParameters p = UniformShape(&rng, &u);
     const MeasurementVector a = MeasureShape(*measurer_, &e, p), b = MeasureShape(wide, &e, p);
     for (int i = 0; i < kNumMeasurements; ++i) EXPECT_NEAR(a[i], b[i], 1e-9 * b[i]) << Measurements()[i].name << ", trial " << trial;
   }
@@ -218,9 +223,7 @@ TEST_F(DefaultModelMeasurements, HorizontalGirthsAreTheHullOfTheWholeSection) {
   std::uniform_real_distribution<double> u(-4, 4);
   BodyEvaluator e(*model_);
   for (int trial = 0; trial < 60; ++trial) {
-    BodyParameters p;
-    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = u(rng) * model_->alpha[i].sigma;
-    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng) * model_->beta[i].sigma;
+    const BodyParameters p = UniformShape(&rng, &u);
     std::array<MeasurementGeometry, kNumMeasurements> geometry;
     const MeasurementVector m = MeasureShape(*measurer_, &e, p, &geometry);
     for (const Girth& g : girths) {
@@ -248,9 +251,7 @@ TEST_F(DefaultModelMeasurements, TheFitsFunctionMeasuresWhatTheWholeBodyMeasures
   std::uniform_real_distribution<double> u(-4, 4);
   BodyEvaluator e(*model_);
   for (int trial = 0; trial < 30; ++trial) {
-    BodyParameters p;
-    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = u(rng) * model_->alpha[i].sigma;
-    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng) * model_->beta[i].sigma;
+    const BodyParameters p = UniformShape(&rng, &u);
     const MeasurementVector a = f(p), b = MeasureShape(*measurer_, &e, p);
     for (int i = 0; i < kNumMeasurements; ++i) EXPECT_EQ(a[i], b[i]) << Measurements()[i].name << ", trial " << trial;
   }
@@ -267,9 +268,7 @@ TEST_F(DefaultModelMeasurements, NoShapeInTheFitsBoxTearsTheMesh) {
   constexpr double kStretch = 3.5, kSlack = 0.01;
   double largest = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    BodyParameters p;
-    for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = u(rng) * model_->alpha[i].sigma;
-    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = u(rng) * model_->beta[i].sigma;
+    const BodyParameters p = UniformShape(&rng, &u);
     e.Evaluate(p);
     for (const auto& t : model_->triangles) {
       for (int k = 0; k < 3; ++k) {
