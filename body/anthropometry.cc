@@ -10,6 +10,16 @@
 #include "core/text_lines.h"
 
 namespace d3p {
+namespace {
+
+// > 0 when o → a → b turns left.
+double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+// The order the monotone chain sorts by, and starts its hull at.
+bool LowerLeft(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); }
+
+}  // namespace
 
 std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& v,
                                           const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include,
@@ -42,10 +52,7 @@ void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vec
     hull->assign(p.begin(), p.end());
     return;
   }
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
+  std::sort(p.begin(), p.end(), LowerLeft);
   std::vector<Eigen::Vector2d>& h = *hull;
   h.resize(2 * p.size());
   size_t k = 0;
@@ -62,9 +69,6 @@ void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vec
 
 void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::Vector2d>* hull, std::vector<Eigen::Vector2d>* scratch) {
   if (n == 0) return;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
   // The first two distinct points, widened to the extremes of any collinear
   // run that follows, then the first point off their line.
   size_t i = 1;
@@ -113,9 +117,6 @@ bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vecto
   const size_t h = hull.size();
   if (n == 0) return true;
   if (h < 3) return false;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (const auto& q : hull) c += q;
   c /= static_cast<double>(h);
@@ -159,13 +160,17 @@ std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
   return hull;
 }
 
+void StartAtLowerLeft(std::vector<Eigen::Vector2d>* hull) { std::rotate(hull->begin(), std::min_element(hull->begin(), hull->end(), LowerLeft), hull->end()); }
+
+double HullPerimeter(const std::vector<Eigen::Vector2d>& hull) {
+  double perimeter = 0;
+  for (size_t i = 0; i < hull.size(); ++i) perimeter += (hull[i + 1 == hull.size() ? 0 : i + 1] - hull[i]).norm();
+  return perimeter;
+}
+
 double ConvexPerimeter(std::vector<Eigen::Vector2d> p) {
   if (p.size() < 2) return 0;
-  const std::vector<Eigen::Vector2d> hull = ConvexHull(std::move(p));
-  if (hull.size() == 2) return 2 * (hull[1] - hull[0]).norm();
-  double perimeter = 0;
-  for (size_t i = 0; i < hull.size(); ++i) perimeter += (hull[(i + 1) % hull.size()] - hull[i]).norm();
-  return perimeter;
+  return HullPerimeter(ConvexHull(std::move(p)));
 }
 
 std::vector<bool> TrunkAndLegTriangles(const BodyModel& model) {

@@ -28,11 +28,16 @@ std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& ve
                                           const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include,
                                           const Eigen::Vector3d& point, const Eigen::Vector3d& normal);
 double ConvexPerimeter(std::vector<Eigen::Vector2d> points);
+// The perimeter of a hull as the functions below give it (two points: there and back).
+double HullPerimeter(const std::vector<Eigen::Vector2d>& hull);
 // The convex hull (counter-clockwise, not closed) by Andrew's monotone chain.
 std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> points);
 // The same into `hull`, reordering `points` (by x, then y) in place: no
 // allocation once the buffers have grown.
 void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vector2d>* hull);
+// Rotates a counter-clockwise hull to start where the monotone chain starts
+// it (the lowest x, then y), so perimeters sum in the same order.
+void StartAtLowerLeft(std::vector<Eigen::Vector2d>* hull);
 // The convex hull (counter-clockwise, not closed) of a simple polyline, open
 // or closed, in linear time without sorting (Melkman 1987): the points of a
 // plane section taken in order along its curve. Appends to `hull`;

@@ -313,7 +313,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
       const Plane plane{Eigen::Vector3d(0, 0, z0 + f * (z1 - z0)), Eigen::Vector3d::UnitZ()};
       CutBand(shin, v, plane, &section);
       SectionHull(section, plane, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), &hull);
-      const double g = ConvexPerimeter(hull);
+      const double g = HullPerimeter(hull);
       if (f >= 0.3 && g > largest) {
         largest = g;
         calf_level_ = f;
@@ -325,21 +325,19 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     }
   }
   // Side of the neck base: the most lateral trunk/head point on the neck-base plane.
-  std::array<Plane, kNumPlanes> rest_planes;
   {
     landmarks_[kNeckSide] = landmarks_[kNeckBaseFront];  // provisional: Planes() reads it only for the vertical trunk plane
-    rest_planes = Planes(v, rest_joints);
-    const Plane& base = rest_planes[kNeckBasePlane];
+    rest_planes_ = Planes(v, rest_joints);
+    const Plane& base = rest_planes_[kNeckBasePlane];
     landmarks_[kNeckSide] = best([&](int i) { return v[i].y(); },
                                  [&](int i) {
                                    return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 && (v[i] - base.point).norm() < 0.12 &&
                                           (has_chart(i, IsTorso) || has_chart(i, IsHead));
                                  },
                                  "neck side");
-    rest_planes = Planes(v, rest_joints);
+    rest_planes_ = Planes(v, rest_joints);
   }
   // Bands of triangles near each measuring plane at rest.
-  rest_planes_ = rest_planes;
   const double crotch_z = v[landmarks_[kCrotch]].z(), shoulder_rise = v[landmarks_[kAcromion]].z() - crotch_z;
   bands_.resize(kNumPlanes);
   for (int p = 0; p < kNumPlanes; ++p) {
@@ -352,7 +350,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
         // the shoulder (1,707 → 1,291 corners).
         const Eigen::Vector3d& q = v[triangles_[t][k]];
         const double taper = p == kVerticalTrunkPlane ? std::clamp(0.5 + (q.z() - crotch_z) / shoulder_rise, 0.5, 1.0) : 1.0;
-        near |= std::abs(rest_planes[p].normal.dot(q - rest_planes[p].point)) < band_scale * kBand[p] * taper;
+        near |= std::abs(rest_planes_[p].normal.dot(q - rest_planes_[p].point)) < band_scale * kBand[p] * taper;
       }
       (near ? band_triangles : left_out).push_back(t);
     }
@@ -369,7 +367,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     }
     for (int k : rim) {
       band.rim.push_back(k);
-      band.rim_below.push_back(rest_planes[p].normal.dot(v[band.vertices[k]] - rest_planes[p].point) < 0);
+      band.rim_below.push_back(rest_planes_[p].normal.dot(v[band.vertices[k]] - rest_planes_[p].point) < 0);
     }
   }
   whole_ = std::make_shared<WholeChartBands>();
@@ -473,7 +471,11 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_triangles
                                           << " has more than two triangles";
       edge.triangles[side] = static_cast<int>(t);
       edge.slots[side] = k;
-      if (order[t].second < edge.first_triangle) edge = {from, to, order[t].second, {edge.triangles[0], edge.triangles[1]}, {edge.slots[0], edge.slots[1]}};
+      if (order[t].second < edge.first_triangle) {
+        edge.a = from;
+        edge.b = to;
+        edge.first_triangle = order[t].second;
+      }
       mine[k] = it->second;
     }
     band.triangles.push_back(triangle);
@@ -671,12 +673,7 @@ void BodyMeasurer::SectionHull(const Section& section, const Plane& plane, const
   if (!IsConvexHullOf(*hull, flat.data(), flat.size())) {
     ConvexHullInto(&flat, hull);
   } else if (curves == 1) {
-    // From the lowest (x, y) vertex, as the monotone chain gives it, so the
-    // perimeter is summed in the same order to the last bit.
-    auto first = std::min_element(hull->begin(), hull->end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-      return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-    });
-    std::rotate(hull->begin(), first, hull->end());
+    StartAtLowerLeft(hull);  // the perimeter then sums as the monotone chain's, to the last bit
   }
 }
 
@@ -823,7 +820,7 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
       if (q.y() > r.max_y.y()) r.max_y = q;
     }
     SectionHull(kept, plane, e1, e2, &hull);
-    for (size_t i = 0; i < hull.size(); ++i) r.perimeter += (hull[(i + 1) % hull.size()] - hull[i]).norm();
+    r.perimeter = HullPerimeter(hull);
     if (geometry && kGirthOfPlane[p] >= 0) {
       std::vector<Eigen::Vector3d> loop;
       for (const auto& q : hull) loop.push_back(plane.point + q.x() * e1 + q.y() * e2);
