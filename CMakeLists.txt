@@ -34,6 +34,7 @@ configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/core/version.h @O
 
 add_subdirectory(core)
 add_subdirectory(body)
+add_subdirectory(groundtruth)
 add_subdirectory(shape_from_measurements)
 add_subdirectory(iuv_render)
 add_subdirectory(apps)

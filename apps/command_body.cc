@@ -28,8 +28,7 @@ namespace {
 
 // The joint map for a BVH file's skeleton, told by its root joint.
 BvhJointMap JointMapFor(const BvhMotion& motion, const std::string& path) {
-  if (motion.FindJoint("Hips") >= 0) return CmuCgspeedJointMap();
-  if (motion.FindJoint("CC_Base_Hip") >= 0) return CcBaseJointMap();
+  if (auto map = JointMapForSkeleton(motion)) return *map;
   ThrowInputError(path, "ROOT", "unknown BVH skeleton; d3p maps CMU's cgspeed skeleton (Hips, ...) and "
                                 "Reallusion's CC_Base skeleton (CC_Base_Hip, ...)",
                   motion.joints.empty() ? "" : motion.joints[0].name);

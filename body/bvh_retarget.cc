@@ -50,6 +50,12 @@ BvhJointMap CcBaseJointMap() {
                 {"neck", "CC_Base_NeckTwist01"}});  // CC_Base_Head has no end site: the head follows the neck
 }
 
+std::optional<BvhJointMap> JointMapForSkeleton(const BvhMotion& motion) {
+  if (motion.FindJoint("Hips") >= 0) return CmuCgspeedJointMap();
+  if (motion.FindJoint("CC_Base_Hip") >= 0) return CcBaseJointMap();
+  return std::nullopt;
+}
+
 bool BvhRetargetOptions::Check(std::string* why) const {
   if (first_frame < 0 || frame_step < 1 || max_frames < -1) {
     if (why) *why = "need first_frame >= 0, frame_step >= 1, max_frames >= -1";

@@ -9,6 +9,7 @@
 // converted: BVH files are y up; scale comes from the leg length ratio.
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ using BvhJointMap = std::map<std::string, std::string>;
 BvhJointMap CmuCgspeedJointMap();
 // Reallusion's CC_Base skeleton of the iClone CMU conversions (CC_Base_Hip, ...).
 BvhJointMap CcBaseJointMap();
+// The map for the clip's skeleton, told by its root joint (Hips: cgspeed,
+// CC_Base_Hip: CC_Base); nullopt for any other skeleton.
+std::optional<BvhJointMap> JointMapForSkeleton(const BvhMotion& motion);
 
 struct BvhRetargetOptions {
   int first_frame = 0;

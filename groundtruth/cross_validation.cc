@@ -1,0 +1,175 @@
+#include "groundtruth/cross_validation.h"
+
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+
+namespace d3p {
+
+bool CrossValidationOptions::Check(std::string* why) const {
+  if (!(threshold_px > 0)) {
+    if (why) *why = "threshold_px must be positive, got " + FormatDouble(threshold_px);
+    return false;
+  }
+  if (!(max_previous_distance_m >= 0)) {
+    if (why) *why = "max_previous_distance_m must be non-negative, got " + FormatDouble(max_previous_distance_m);
+    return false;
+  }
+  return true;
+}
+
+namespace {
+constexpr std::string_view kStatusNames[kNumJointStatuses] = {"all_views", "subset", "previous_frame", "interpolated", "missing"};
+}
+
+std::string_view JointStatusName(JointStatus status) { return kStatusNames[static_cast<int>(status)]; }
+
+std::optional<JointStatus> ParseJointStatus(std::string_view name) {
+  for (int s = 0; s < kNumJointStatuses; ++s) {
+    if (kStatusNames[s] == name) return static_cast<JointStatus>(s);
+  }
+  return std::nullopt;
+}
+
+int JointEstimate::num_views_used() const { return std::popcount(views_used); }
+
+CrossValidator::CrossValidator(const Triangulator& triangulator, const CrossValidationOptions& options)
+    : triangulator_(triangulator), options_(options) {
+  std::string why;
+  D3P_CHECK(options.Check(&why)) << "cross-validation options: " << why;
+  D3P_CHECK(triangulator.num_views() <= kMaxViews) << triangulator.num_views() << " cameras; at most " << kMaxViews;
+}
+
+JointEstimate CrossValidator::Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous) const {
+  JointEstimate out;
+  Estimate(detections, previous, &out);
+  return out;
+}
+
+namespace {
+
+// Gathers the rays of `mask` into `rays`.
+size_t RaysOf(std::span<const ViewRay> detections, ViewMask mask, ViewRay* rays) {
+  size_t n = 0;
+  for (const ViewRay& r : detections) {
+    if (mask >> r.view & 1) rays[n++] = r;
+  }
+  return n;
+}
+
+// Fills the estimate from a triangulation of `mask`'s rays.
+void Finish(const Triangulator& triangulator, std::span<const ViewRay> detections, ViewMask mask, JointStatus status, JointEstimate* out) {
+  ViewRay rays[kMaxViews];
+  const size_t n = RaysOf(detections, mask, rays);
+  const TriangulatedPoint p = triangulator.Triangulate(std::span<const ViewRay>(rays, n));
+  out->geometry = p.status;
+  if (!p.ok()) return;
+  out->status = status;
+  out->point = p.point;
+  out->covariance = p.covariance;
+  out->views_used = mask;
+  for (const ViewRay& r : detections) out->reprojection_error_px[r.view] = triangulator.ReprojectionError(r, p.point);
+}
+
+}  // namespace
+
+void CrossValidator::Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous, JointEstimate* out) const {
+  const int num_cameras = triangulator_.num_views();
+  out->status = JointStatus::kMissing;
+  out->point.setZero();
+  out->covariance.setZero();
+  out->views_used = 0;
+  out->views_detected = 0;
+  out->geometry = TriangulationStatus::kOk;
+  out->reprojection_error_px.assign(num_cameras, std::numeric_limits<double>::quiet_NaN());
+  for (const ViewRay& r : detections) {
+    D3P_CHECK(r.view >= 0 && r.view < num_cameras && !(out->views_detected >> r.view & 1))
+        << "detection of view " << r.view << " (" << num_cameras << " cameras, one detection per view)";
+    out->views_detected |= ViewMask{1} << r.view;
+  }
+  const size_t n = detections.size();
+  if (n < 2) {
+    if (n == 1) out->geometry = TriangulationStatus::kTooFewViews;
+    return;
+  }
+  const double threshold = options_.threshold_px;
+  // Each pair's point, and the views that agree with it.
+  struct Pair {
+    ViewMask mask;
+    int count;
+    double error;  // summed over the agreeing views (px)
+    Eigen::Vector3d point;
+  };
+  thread_local std::vector<Pair> pairs;
+  pairs.clear();
+  TriangulationStatus failure = TriangulationStatus::kOk;
+  for (size_t a = 0; a < n; ++a) {
+    for (size_t b = a + 1; b < n; ++b) {
+      const ViewRay two[2] = {detections[a], detections[b]};
+      const TriangulatedPoint p = triangulator_.Linear(two);
+      if (!p.ok()) {
+        failure = p.status;
+        continue;
+      }
+      const double ea = triangulator_.ReprojectionError(two[0], p.point), eb = triangulator_.ReprojectionError(two[1], p.point);
+      if (ea > threshold || eb > threshold) continue;  // the two rays themselves miss each other
+      Pair pair{(ViewMask{1} << two[0].view) | (ViewMask{1} << two[1].view), 2, ea + eb, p.point};
+      for (size_t c = 0; c < n; ++c) {
+        if (c == a || c == b) continue;
+        const double e = triangulator_.ReprojectionError(detections[c], p.point);
+        if (e <= threshold) {
+          pair.mask |= ViewMask{1} << detections[c].view;
+          ++pair.count;
+          pair.error += e;
+        }
+      }
+      pairs.push_back(pair);
+    }
+  }
+  // The largest agreeing set; among equals, the smallest summed error.
+  const Pair* best = nullptr;
+  for (const Pair& p : pairs) {
+    if (!best || p.count > best->count || (p.count == best->count && p.error < best->error)) best = &p;
+  }
+  if (best && (best->count >= 3 || num_cameras == 2)) {
+    Finish(triangulator_, detections, best->mask, best->count == num_cameras ? JointStatus::kAllViews : JointStatus::kSubset, out);
+    return;
+  }
+  // No three views agree: the pair closest to the previous frame's joint.
+  if (previous) {
+    const Pair* closest = nullptr;
+    double distance = std::numeric_limits<double>::infinity();
+    for (const Pair& p : pairs) {
+      const double d = (p.point - *previous).norm();
+      if (d < distance) {
+        distance = d;
+        closest = &p;
+      }
+    }
+    if (closest && distance <= options_.max_previous_distance_m) {
+      // Only the pair itself: a third view that agreed would have made a set of three.
+      const ViewMask two = closest->mask;
+      Finish(triangulator_, detections, two, JointStatus::kPreviousFrame, out);
+      return;
+    }
+  }
+  out->geometry = pairs.empty() ? failure : TriangulationStatus::kOk;
+}
+
+JointEstimate AllViewsDlt(const Triangulator& triangulator, std::span<const ViewRay> detections) {
+  JointEstimate out;
+  out.reprojection_error_px.assign(triangulator.num_views(), std::numeric_limits<double>::quiet_NaN());
+  for (const ViewRay& r : detections) out.views_detected |= ViewMask{1} << r.view;
+  const TriangulatedPoint p = triangulator.Linear(detections);
+  out.geometry = p.status;
+  if (!p.ok()) return out;
+  out.status = detections.size() == static_cast<size_t>(triangulator.num_views()) ? JointStatus::kAllViews : JointStatus::kSubset;
+  out.point = p.point;
+  out.views_used = out.views_detected;
+  for (const ViewRay& r : detections) out.reprojection_error_px[r.view] = triangulator.ReprojectionError(r, p.point);
+  return out;
+}
+
+}  // namespace d3p

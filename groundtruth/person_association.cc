@@ -1,0 +1,153 @@
+#include "groundtruth/person_association.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace d3p {
+namespace {
+
+bool Usable(const Keypoint2D& k, double min_confidence) { return k.confidence >= min_confidence && k.confidence > 0; }
+
+// Median of a short list (the upper one of an even count); +∞ when empty.
+double Median(std::vector<double>& values) {
+  if (values.empty()) return std::numeric_limits<double>::infinity();
+  const auto mid = values.begin() + values.size() / 2;
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+}  // namespace
+
+std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator, const FrameDetections& frame, const Joints3dOptions& options) {
+  const int num_views = triangulator.num_views();
+  const double threshold = options.cross_validation.threshold_px;
+  std::vector<PersonHypothesis> candidates;
+  for (int a = 0; a < num_views; ++a) {
+    for (int b = a + 1; b < num_views; ++b) {
+      for (size_t i = 0; i < frame.views[a].size(); ++i) {
+        for (size_t j = 0; j < frame.views[b].size(); ++j) {
+          // The joints this pair of detections triangulates consistently.
+          const Keypoints18& ka = frame.views[a][i];
+          const Keypoints18& kb = frame.views[b][j];
+          std::array<std::optional<Eigen::Vector3d>, kNumKeypoints> points;
+          int joints = 0;
+          Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+          for (int k = 0; k < kNumKeypoints; ++k) {
+            if (!Usable(ka[k], options.min_confidence) || !Usable(kb[k], options.min_confidence)) continue;
+            const ViewRay two[2] = {triangulator.Ray(a, {ka[k].x, ka[k].y}, 1), triangulator.Ray(b, {kb[k].x, kb[k].y}, 1)};
+            const TriangulatedPoint p = triangulator.Linear(two);
+            if (!p.ok() || triangulator.ReprojectionError(two[0], p.point) > threshold ||
+                triangulator.ReprojectionError(two[1], p.point) > threshold) {
+              continue;
+            }
+            points[k] = p.point;
+            sum += p.point;
+            ++joints;
+          }
+          if (joints < options.person.min_joints) continue;
+          PersonHypothesis h;
+          h.person.assign(num_views, -1);
+          h.person[a] = static_cast<int>(i);
+          h.person[b] = static_cast<int>(j);
+          h.views = 2;
+          h.agreeing = 2 * joints;
+          h.centre = sum / joints;
+          // Each other view: the detection that agrees on most of these joints.
+          for (int c = 0; c < num_views; ++c) {
+            if (c == a || c == b) continue;
+            int best = -1, best_agreeing = 0;
+            for (size_t q = 0; q < frame.views[c].size(); ++q) {
+              // As detected, or with left and right swapped (repaired later).
+              int agreeing = 0, agreeing_swapped = 0;
+              for (int k = 0; k < kNumKeypoints; ++k) {
+                if (!points[k]) continue;
+                const Eigen::Vector2d x = triangulator.Project(c, *points[k]);
+                const Keypoint2D& d = frame.views[c][q][k];
+                const Keypoint2D& s = frame.views[c][q][SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
+                agreeing += Usable(d, options.min_confidence) && (x - Eigen::Vector2d(d.x, d.y)).norm() <= threshold;
+                agreeing_swapped += Usable(s, options.min_confidence) && (x - Eigen::Vector2d(s.x, s.y)).norm() <= threshold;
+              }
+              agreeing = std::max(agreeing, agreeing_swapped);
+              if (agreeing > best_agreeing) {
+                best_agreeing = agreeing;
+                best = static_cast<int>(q);
+              }
+            }
+            if (best >= 0 && 2 * best_agreeing >= options.person.min_joints) {
+              h.person[c] = best;
+              ++h.views;
+              h.agreeing += best_agreeing;
+            }
+          }
+          candidates.push_back(std::move(h));
+        }
+      }
+    }
+  }
+  // Best first; then greedily the sets that share no detection with a better one.
+  std::stable_sort(candidates.begin(), candidates.end(), [](const PersonHypothesis& x, const PersonHypothesis& y) {
+    return x.views != y.views ? x.views > y.views : x.agreeing > y.agreeing;
+  });
+  std::vector<PersonHypothesis> people;
+  std::vector<std::vector<bool>> taken(num_views);
+  for (int v = 0; v < num_views; ++v) taken[v].assign(frame.views[v].size(), false);
+  for (const PersonHypothesis& h : candidates) {
+    bool free = true;
+    for (int v = 0; v < num_views; ++v) free &= h.person[v] < 0 || !taken[v][h.person[v]];
+    if (!free) continue;
+    for (int v = 0; v < num_views; ++v) {
+      if (h.person[v] >= 0) taken[v][h.person[v]] = true;
+    }
+    people.push_back(h);
+  }
+  return people;
+}
+
+int ChooseSubject(const std::vector<PersonHypothesis>& people, const PersonOptions& options) {
+  if (people.empty()) return -1;
+  if (options.rule == PersonRule::kMostViews) return 0;  // FindPeople sorts them so
+  int best = 0;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < people.size(); ++i) {
+    const double d = (people[i].centre.head<2>() - options.near_xy).norm();
+    if (d < nearest) {
+      nearest = d;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDetections& frame,
+                               const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& subject, const Joints3dOptions& options) {
+  const int num_views = triangulator.num_views();
+  std::vector<int> chosen(num_views, -1);
+  std::vector<double> distances, swapped;
+  for (int v = 0; v < num_views; ++v) {
+    std::array<Eigen::Vector2d, kNumKeypoints> projected;
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      if (subject[k] && triangulator.Depth(v, *subject[k]) > 0) projected[k] = triangulator.Project(v, *subject[k]);
+    }
+    double best = options.person.gate_px;
+    for (size_t q = 0; q < frame.views[v].size(); ++q) {
+      const Keypoints18& d = frame.views[v][q];
+      distances.clear();
+      swapped.clear();
+      for (int k = 0; k < kNumKeypoints; ++k) {
+        if (!subject[k] || triangulator.Depth(v, *subject[k]) <= 0) continue;
+        if (Usable(d[k], options.min_confidence)) distances.push_back((projected[k] - Eigen::Vector2d(d[k].x, d[k].y)).norm());
+        const Keypoint2D& s = d[SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
+        if (Usable(s, options.min_confidence)) swapped.push_back((projected[k] - Eigen::Vector2d(s.x, s.y)).norm());
+      }
+      if (distances.size() < 3) continue;
+      const double score = std::min(Median(distances), Median(swapped));
+      if (score < best) {
+        best = score;
+        chosen[v] = static_cast<int>(q);
+      }
+    }
+  }
+  return chosen;
+}
+
+}  // namespace d3p

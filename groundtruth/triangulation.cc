@@ -1,0 +1,180 @@
+#include "groundtruth/triangulation.h"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.h"
+
+namespace d3p {
+
+bool TriangulationOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& message) {
+    if (why) *why = message;
+    return false;
+  };
+  if (!(min_ray_angle_deg >= 0 && min_ray_angle_deg < 90)) return fail("min_ray_angle_deg must be in [0, 90), got " + FormatDouble(min_ray_angle_deg));
+  if (!(min_depth_m >= 0)) return fail("min_depth_m must be non-negative, got " + FormatDouble(min_depth_m));
+  if (max_iterations < 0) return fail("max_iterations must be non-negative, got " + std::to_string(max_iterations));
+  if (!(step_tolerance_m > 0)) return fail("step_tolerance_m must be positive, got " + FormatDouble(step_tolerance_m));
+  return true;
+}
+
+std::string_view TriangulationStatusName(TriangulationStatus status) {
+  switch (status) {
+    case TriangulationStatus::kOk: return "ok";
+    case TriangulationStatus::kTooFewViews: return "too_few_views";
+    case TriangulationStatus::kNearParallel: return "near_parallel";
+    case TriangulationStatus::kBehindCamera: return "behind_camera";
+    case TriangulationStatus::kSingular: return "singular";
+  }
+  return "?";
+}
+
+Triangulator::Triangulator(std::vector<Camera> cameras, const TriangulationOptions& options)
+    : cameras_(std::move(cameras)), options_(options) {
+  std::string why;
+  D3P_CHECK(options.Check(&why)) << "triangulation options: " << why;
+  for (const Camera& c : cameras_) {
+    CheckCameraOrThrow(c, "triangulation");
+    rotations_.push_back(c.cam_from_world.RotationMatrix());
+    centres_.push_back(c.cam_from_world.InverseTranslation());
+  }
+  min_cos_ = std::cos(options.min_ray_angle_deg * std::numbers::pi / 180);
+}
+
+ViewRay Triangulator::Ray(int view, const Eigen::Vector2d& pixel, double sigma_px) const {
+  D3P_CHECK(view >= 0 && view < num_views()) << "view " << view << " of " << num_views() << " cameras";
+  D3P_CHECK(sigma_px > 0) << "detection sigma " << sigma_px << " px";
+  return {view, pixel, UnprojectPixel(cameras_[view], pixel).normalized, sigma_px};
+}
+
+Eigen::Vector2d Triangulator::Project(int view, const Eigen::Vector3d& point) const {
+  return ProjectCameraPoint(cameras_[view], rotations_[view] * point + cameras_[view].cam_from_world.translation);
+}
+
+double Triangulator::ReprojectionError(const ViewRay& ray, const Eigen::Vector3d& point) const {
+  return (Project(ray.view, point) - ray.pixel).norm();
+}
+
+double Triangulator::Depth(int view, const Eigen::Vector3d& point) const {
+  return rotations_[view].row(2).dot(point) + cameras_[view].cam_from_world.translation.z();
+}
+
+TriangulationStatus Triangulator::CheckGeometry(std::span<const ViewRay> rays, const Eigen::Vector3d& point, double* max_angle_deg) const {
+  double min_cos = 1;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const Eigen::Vector3d di = (rotations_[rays[i].view].transpose() * rays[i].normalized.homogeneous()).normalized();
+    for (size_t j = i + 1; j < rays.size(); ++j) {
+      const Eigen::Vector3d dj = (rotations_[rays[j].view].transpose() * rays[j].normalized.homogeneous()).normalized();
+      min_cos = std::min(min_cos, di.dot(dj));
+    }
+  }
+  *max_angle_deg = std::acos(std::clamp(min_cos, -1.0, 1.0)) * 180 / std::numbers::pi;
+  if (min_cos > min_cos_) return TriangulationStatus::kNearParallel;
+  for (const ViewRay& r : rays) {
+    if (!(Depth(r.view, point) > options_.min_depth_m)) return TriangulationStatus::kBehindCamera;
+  }
+  return TriangulationStatus::kOk;
+}
+
+TriangulatedPoint Triangulator::Linear(std::span<const ViewRay> rays) const {
+  TriangulatedPoint out;
+  if (rays.size() < 2) return out;
+  // Two rows per view, (x r₃ − r₁)·X = x t₃ − t₁ (and y), solved in the
+  // least-squares sense. Each row is weighted by f/σ over the point's depth,
+  // so it counts as its reprojection error in units of the noise; the
+  // depths come from a first, unit-depth solve.
+  auto solve = [&](const Eigen::Vector3d* previous, Eigen::Vector3d* x) {
+    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (const ViewRay& r : rays) {
+      const Eigen::Matrix3d& R = rotations_[r.view];
+      const Eigen::Vector3d& t = cameras_[r.view].cam_from_world.translation;
+      const Camera& c = cameras_[r.view];
+      double w = 0.5 * (c.fx + c.fy) / r.sigma_px;
+      if (previous) w /= std::max(Depth(r.view, *previous), options_.min_depth_m > 0 ? options_.min_depth_m : 1e-3);
+      const double w2 = w * w;
+      for (int k = 0; k < 2; ++k) {
+        const Eigen::Vector3d a = r.normalized[k] * R.row(2).transpose() - R.row(k).transpose();
+        const double b = t[k] - r.normalized[k] * t.z();
+        h.noalias() += w2 * a * a.transpose();
+        g += w2 * b * a;
+      }
+    }
+    bool invertible = false;
+    Eigen::Matrix3d inverse;
+    double determinant = 0;
+    h.computeInverseAndDetWithCheck(inverse, determinant, invertible, 1e-12 * h.squaredNorm() * std::sqrt(h.squaredNorm()));
+    if (!invertible) return false;
+    *x = inverse * g;
+    return x->allFinite();
+  };
+  Eigen::Vector3d first;
+  if (!solve(nullptr, &first)) {
+    out.status = TriangulationStatus::kSingular;
+    return out;
+  }
+  out.point = first;
+  Eigen::Vector3d second;
+  if (CheckGeometry(rays, first, &out.max_ray_angle_deg) == TriangulationStatus::kOk && solve(&first, &second)) out.point = second;
+  out.status = CheckGeometry(rays, out.point, &out.max_ray_angle_deg);
+  return out;
+}
+
+TriangulatedPoint Triangulator::Triangulate(std::span<const ViewRay> rays) const {
+  TriangulatedPoint out = Linear(rays);
+  if (!out.ok()) return out;
+  // Gauss-Newton on Σ |project(X) − pixel|² / σ², with step halving.
+  auto cost_and_normal = [&](const Eigen::Vector3d& x, Eigen::Matrix3d* h, Eigen::Vector3d* g) {
+    double cost = 0;
+    if (h) h->setZero();
+    if (g) g->setZero();
+    for (const ViewRay& r : rays) {
+      const Eigen::Vector3d pc = rotations_[r.view] * x + cameras_[r.view].cam_from_world.translation;
+      Eigen::Matrix<double, 2, 3> d_pc;
+      const Eigen::Vector2d e = ProjectCameraPoint(cameras_[r.view], pc, h ? &d_pc : nullptr) - r.pixel;
+      const double w = 1 / (r.sigma_px * r.sigma_px);
+      cost += w * e.squaredNorm();
+      if (h) {
+        const Eigen::Matrix<double, 2, 3> j = d_pc * rotations_[r.view];
+        h->noalias() += w * j.transpose() * j;
+        g->noalias() += w * j.transpose() * e;
+      }
+    }
+    return cost;
+  };
+  Eigen::Matrix3d h;
+  Eigen::Vector3d g;
+  double cost = cost_and_normal(out.point, &h, &g);
+  for (int it = 0; it < options_.max_iterations; ++it) {
+    const Eigen::Vector3d step = -h.ldlt().solve(g);
+    if (!step.allFinite()) break;
+    double scale = 1;
+    bool better = false;
+    for (int halving = 0; halving < 6 && !better; ++halving, scale *= 0.5) {
+      const Eigen::Vector3d trial = out.point + scale * step;
+      const double trial_cost = cost_and_normal(trial, nullptr, nullptr);
+      if (trial_cost <= cost) {
+        out.point = trial;
+        cost = trial_cost;
+        better = true;
+      }
+    }
+    ++out.iterations;
+    if (!better || scale * step.norm() < options_.step_tolerance_m) {
+      cost_and_normal(out.point, &h, &g);
+      break;
+    }
+    cost = cost_and_normal(out.point, &h, &g);
+  }
+  out.status = CheckGeometry(rays, out.point, &out.max_ray_angle_deg);
+  if (!out.ok()) return out;
+  bool invertible = false;
+  double determinant = 0;
+  h.computeInverseAndDetWithCheck(out.covariance, determinant, invertible, 0.0);
+  if (!invertible || !out.covariance.allFinite()) out.status = TriangulationStatus::kSingular;
+  return out;
+}
+
+}  // namespace d3p
