@@ -37,11 +37,9 @@ add_subdirectory(body)
 add_subdirectory(groundtruth)
 add_subdirectory(shape_from_measurements)
 add_subdirectory(iuv_render)
+# The synthetic studio and bodies: shared by tests, benchmarks and `d3p studio simulate`.
+add_subdirectory(tests/synthetic)
 add_subdirectory(apps)
-
-if(D3P_BUILD_TESTS OR D3P_BUILD_BENCHMARKS)
-  add_subdirectory(tests/synthetic)
-endif()
 
 if(D3P_BUILD_TESTS)
   enable_testing()

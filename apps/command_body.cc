@@ -13,7 +13,7 @@
 #include "core/file_io.h"
 #include "core/logging.h"
 #include "iuv_render/body_preview.h"
-#include "iuv_render/image_files.h"
+#include "core/image_files.h"
 
 namespace d3p::cli {
 

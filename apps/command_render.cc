@@ -14,7 +14,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/logging.h"
-#include "iuv_render/image_files.h"
+#include "core/image_files.h"
 #include "iuv_render/label_set.h"
 #include "iuv_render/label_writer.h"
 

@@ -15,7 +15,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "iuv_render/body_preview.h"
-#include "iuv_render/image_files.h"
+#include "core/image_files.h"
 #include "shape_from_measurements/measurements.h"
 #include "shape_from_measurements/ansur_centre.h"
 #include "shape_from_measurements/batch_fit.h"

@@ -23,5 +23,7 @@ int RunShapeEvaluate(int argc, char** argv);
 int RunBodyExport(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunBodyRetarget(int argc, char** argv);
+int RunTriangulate(int argc, char** argv);
+int RunStudioSimulate(int argc, char** argv);
 
 }  // namespace d3p::cli

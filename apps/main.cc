@@ -40,6 +40,8 @@ constexpr CommandEntry kCommands[] = {
     {"shape evaluate", "Fit ANSUR II subjects of each sex and write the accuracy tables", d3p::cli::RunShapeEvaluate},
     {"shape pictures", "Draw each measurement's tape path or caliper points on the body (docs/images/measure_*.png)", d3p::cli::RunShapePictures},
     {"shape measure", "Print the 44 tape measurements of a body shape (mm, ANSUR II names)", d3p::cli::RunShapeMeasure},
+    {"studio simulate", "Write a synthetic studio recording (cameras, noisy 2D joints, true 3D joints)", d3p::cli::RunStudioSimulate},
+    {"triangulate", "Cross-validate (18 px rule) and triangulate 2D joints into 3D joints, TRC and CSV", d3p::cli::RunTriangulate},
     {"render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB) for cameras and poses", d3p::cli::RunRender},
 };
 

@@ -11,6 +11,7 @@ set(D3P_CORE_SOURCES
     camera_format_pose2sim.cc
     error.cc
     file_io.cc
+    image_files.cc
     json_fields.cc
     keypoints.cc
     logging.cc
@@ -21,7 +22,7 @@ set(D3P_CORE_SOURCES
     session.cc)
 list(TRANSFORM D3P_CORE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(D3P_CORE_SOURCES ${D3P_CORE_SOURCES} PARENT_SCOPE)
-set(D3P_CORE_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core PkgConfig::TOMLPLUSPLUS
+set(D3P_CORE_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs PkgConfig::TOMLPLUSPLUS
     yaml-cpp tinyxml2::tinyxml2)
 set(D3P_CORE_DEPS ${D3P_CORE_DEPS} PARENT_SCOPE)
 

@@ -9,7 +9,7 @@
 #include "core/file_io.h"
 #include "core/npy.h"
 #include "iuv_render/body_preview.h"  // ChartColor
-#include "iuv_render/image_files.h"
+#include "core/image_files.h"
 
 namespace d3p {
 namespace {

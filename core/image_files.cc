@@ -1,4 +1,4 @@
-#include "iuv_render/image_files.h"
+#include "core/image_files.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <string_view>

@@ -1,0 +1,143 @@
+#include <bit>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "apps/cli.h"
+#include "apps/commands.h"
+#include "body/default_model.h"
+#include "core/camera_formats.h"
+#include "core/file_io.h"
+#include "core/session.h"
+#include "groundtruth/joints3d_io.h"
+#include "tests/synthetic/studio.h"
+
+namespace d3p::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The true joints as a joints3d.jsonl (every joint valid, no views).
+std::vector<FrameJoints> TruthFrames(const std::vector<test::Skeleton18>& subject, int num_views) {
+  std::vector<FrameJoints> out(subject.size());
+  for (size_t f = 0; f < subject.size(); ++f) {
+    out[f].frame = static_cast<int64_t>(f);
+    out[f].person.assign(num_views, 0);
+    out[f].swapped.assign(num_views, 0);
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      out[f].joints[k].status = JointStatus::kAllViews;
+      out[f].joints[k].point = subject[f][k];
+      out[f].joints[k].reprojection_error_px.assign(num_views, NAN);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+int RunStudioSimulate(int argc, char** argv) {
+  Command command("studio simulate", "Write a synthetic studio recording: cameras, noisy 2D detections and the true 3D joints");
+  std::string output, bvh, model_path, layout = "session";
+  test::StudioOptions studio;
+  test::DetectionNoiseOptions noise;
+  noise.swap_view = 2;
+  int frames = 200;
+  double frame_rate = 50;
+  bool second_person = false;
+  CLI::App& app = command.app();
+  app.add_option("output", output, "Folder to create")->required();
+  app.add_option("--layout", layout, "session (d3p session folder) | pose2sim (Calib.toml + pose/camXX_json/, BODY_25)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"session", "pose2sim"}));
+  app.add_option("--cameras", studio.num_cameras, "Cameras on the ring through the room's corners")->capture_default_str()->check(CLI::Range(2, 32));
+  app.add_option("--frames", frames, "Frames to simulate")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--fps", frame_rate, "Frame rate")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--bvh", bvh, "Drive the body model with this BVH clip (default: a kinematic walking figure)");
+  app.add_option("--model", model_path, "Body model for --bvh (default: the built-in default model)");
+  app.add_option("--seed", noise.seed, "Seed of the detection noise")->capture_default_str();
+  app.add_option("--camera-seed", studio.seed, "Seed of the cameras' small differences")->capture_default_str();
+  app.add_option("--sigma", noise.sigma_px, "Gaussian pixel noise (1σ)")->capture_default_str();
+  app.add_option("--outliers", noise.outlier_rate, "Share of keypoints moved 50-200 px")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--miss", noise.miss_rate, "Share of keypoints not detected")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--swap-view", noise.swap_view, "View whose detector swaps left and right (-1: none)")->capture_default_str();
+  app.add_option("--swap-rate", noise.swap_rate, "Share of that view's frames swapped")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--spurious", noise.spurious_rate, "Chance per view and frame of a person seen in that view only")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_flag("--second-person", second_person, "A second real person walks the same path half a lap behind");
+  return command.Run(argc, argv, [&] {
+    if (noise.swap_view >= studio.num_cameras) throw CLI::ValidationError("--swap-view " + std::to_string(noise.swap_view) + " of " + std::to_string(studio.num_cameras) + " cameras");
+    const std::vector<Camera> cameras = test::StudioCameras(studio);
+    std::vector<std::vector<test::Skeleton18>> people;
+    if (bvh.empty()) {
+      people.push_back(test::WalkingFigure(frames, frame_rate));
+    } else {
+      const BodyModel model = LoadBodyModel(model_path);
+      people.push_back(test::BodyModelMotion(model, bvh, frames, 1));
+      frames = static_cast<int>(people[0].size());
+    }
+    if (second_person) people.push_back(test::WalkingFigure(frames, frame_rate, 3.14159));
+    test::DetectionTruth truth;
+    const std::vector<FrameDetections> detections = test::SimulateDetections(cameras, people, noise, &truth);
+
+    std::vector<std::string> names;
+    for (const Camera& c : cameras) names.push_back(c.name);
+    fs::path truth_dir = fs::path(output) / "truth";
+    if (layout == "session") {
+      SessionOptions s;
+      s.cameras = names;
+      s.frame_rate = frame_rate;
+      Session session = Session::Create(output, s);
+      WriteCameras(session.CamerasPath(), cameras);
+      for (const FrameDetections& f : detections) {
+        for (size_t v = 0; v < cameras.size(); ++v) {
+          OpenPoseFrame frame;
+          for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kCoco18));
+          const fs::path path = session.KeypointsPath(names[v], f.frame);
+          fs::create_directories(path.parent_path());
+          WriteFileAtomic(path, SerializeOpenPoseJson(frame));
+        }
+      }
+      session.RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc), command.EffectiveConfig(), "", ""});
+    } else {
+      fs::create_directories(output);
+      WriteCameras(fs::path(output) / "Calib.toml", cameras, CameraFileFormat::kPose2SimToml);
+      for (const FrameDetections& f : detections) {
+        for (size_t v = 0; v < cameras.size(); ++v) {
+          OpenPoseFrame frame;
+          frame.layout = KeypointLayout::kBody25;
+          for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kBody25));
+          char camera[32], file[96];
+          std::snprintf(camera, sizeof(camera), "cam%02zu", v + 1);
+          std::snprintf(file, sizeof(file), "%s_%012lld_keypoints.json", camera, static_cast<long long>(f.frame));
+          const fs::path dir = fs::path(output) / "pose" / (std::string(camera) + "_json");
+          fs::create_directories(dir);
+          WriteFileAtomic(dir / file, SerializeOpenPoseJson(frame));
+        }
+      }
+    }
+    fs::create_directories(truth_dir);
+    WriteJoints3dJsonl(truth_dir / "joints3d.jsonl", TruthFrames(people[0], studio.num_cameras), names);
+    // What the noise did, so that a run can be scored.
+    nlohmann::json applied;
+    int outliers = 0, swaps = 0;
+    for (size_t f = 0; f < truth.outliers.size(); ++f) {
+      for (size_t v = 0; v < cameras.size(); ++v) {
+        outliers += std::popcount(truth.outliers[f][v]);
+        swaps += truth.swapped[f][v] != 0;
+      }
+    }
+    applied["seed"] = noise.seed;
+    applied["camera_seed"] = studio.seed;
+    applied["outliers"] = outliers;
+    applied["swapped_view_frames"] = swaps;
+    applied["swapped"] = truth.swapped;
+    applied["outlier_bits"] = truth.outliers;
+    applied["subject_index"] = truth.subject;
+    WriteFileAtomic(truth_dir / "noise.json", applied.dump() + "\n");
+    command.WriteEffectiveConfigBeside(truth_dir / "noise.json");
+    std::cout << "wrote " << frames << " frames of " << cameras.size() << " cameras to " << output << " (" << layout << " layout; "
+              << outliers << " outlier keypoints, " << swaps << " swapped view-frames; truth in " << truth_dir.string() << ")\n";
+  });
+}
+
+}  // namespace d3p::cli

@@ -1,0 +1,147 @@
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <iostream>
+
+#include "apps/cli.h"
+#include "apps/commands.h"
+#include "core/camera_formats.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/session.h"
+#include "groundtruth/joints3d.h"
+#include "groundtruth/joints3d_io.h"
+
+namespace d3p::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The calibration's cameras in the session's order, by name.
+std::vector<Camera> SessionCameras(const Session& session) {
+  const std::vector<Camera> calibrated = ReadCameras(session.CamerasPath());
+  std::vector<Camera> out;
+  for (const std::string& name : session.cameras()) {
+    const auto it = std::find_if(calibrated.begin(), calibrated.end(), [&](const Camera& c) { return c.name == name; });
+    if (it == calibrated.end()) ThrowInputError(session.CamerasPath().string(), "cameras", "has no camera of the session's name", name);
+    out.push_back(*it);
+  }
+  return out;
+}
+
+// Mean and 95th-percentile 3D error of the valid joints, against the frames of `truth` with the same ids.
+std::string DescribeErrorAgainstTruth(const std::vector<FrameJoints>& joints, const std::vector<FrameJoints>& truth) {
+  std::map<int64_t, const FrameJoints*> by_frame;
+  for (const FrameJoints& f : truth) by_frame[f.frame] = &f;
+  std::vector<double> errors;
+  int compared = 0;
+  for (const FrameJoints& f : joints) {
+    const auto it = by_frame.find(f.frame);
+    if (it == by_frame.end()) continue;
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      if (!it->second->joints[k].valid()) continue;
+      ++compared;
+      if (f.joints[k].valid()) errors.push_back(1000 * (f.joints[k].point - it->second->joints[k].point).norm());
+    }
+  }
+  if (errors.empty()) return "against the truth: no frame in common\n";
+  double sum = 0;
+  for (double e : errors) sum += e;
+  std::sort(errors.begin(), errors.end());
+  char line[200];
+  std::snprintf(line, sizeof(line), "against the truth: mean 3D error %.2f mm, 95th percentile %.2f mm, %zu of %d joints estimated\n",
+                sum / static_cast<double>(errors.size()), errors[static_cast<size_t>(0.95 * static_cast<double>(errors.size() - 1))], errors.size(),
+                compared);
+  return line;
+}
+
+}  // namespace
+
+int RunTriangulate(int argc, char** argv) {
+  Command command("triangulate", "Cross-validate and triangulate 2D joints of several calibrated views into 3D joints");
+  std::string cameras_path, keypoints_dir, output, session_dir, keypoint_layout, person_rule = "most-views", truth_path;
+  std::vector<double> near;
+  double frame_rate = 50;
+  Joints3dOptions options;
+  KeypointFolderOptions folder;
+  bool no_swaps = false;
+  CLI::App& app = command.app();
+  app.add_option("--cameras", cameras_path, "Calibration: d3p JSON, mrcal, COLMAP, OpenCV or Pose2Sim TOML");
+  app.add_option("--keypoints", keypoints_dir, "Folder with one entry per camera: OpenPose JSON folders or COCO JSON files");
+  app.add_option("--layout", folder.layout, "Glob for the camera entries of the keypoint folder, e.g. 'cam*_json'")->capture_default_str();
+  app.add_option("--keypoint-layout", keypoint_layout, "coco18 | body25 | body25b | halpe26 (default: from the keypoint count)");
+  app.add_option("-o,--output", output, "Output folder: joints3d.jsonl, joints3d.trc, joints3d.csv, triangulation.png");
+  app.add_option("--session", session_dir, "Session folder: calib/cameras.json and keypoints2d/ in, groundtruth/ and reports/ out");
+  app.add_option("--fps", frame_rate, "Frame rate for the TRC and CSV times (default: the session's, else 50)")->check(CLI::PositiveNumber);
+  app.add_option("--threshold", options.cross_validation.threshold_px, "Cross-validation threshold (px)")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--min-confidence", options.min_confidence, "Detections below this confidence are not used")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--sigma", options.detection_sigma_px, "Detection noise at confidence 1 (px, 1σ)")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--max-previous-distance", options.cross_validation.max_previous_distance_m,
+                 "The previous-frame fallback takes a pair only this near the previous joint (m)")
+      ->capture_default_str();
+  app.add_option("--min-ray-angle", options.triangulation.min_ray_angle_deg, "Rays meeting at less than this are degenerate (deg)")->capture_default_str();
+  app.add_option("--max-gap", options.repair.max_gap_frames, "Interpolate gaps up to this many frames")->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_flag("--no-swap-repair", no_swaps, "Do not repair left/right swaps");
+  app.add_option("--person", person_rule, "Which person is the subject: most-views | nearest (to --near)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"most-views", "nearest"}));
+  app.add_option("--truth", truth_path, "True joints (joints3d.jsonl, as `d3p studio simulate` writes): print the 3D error");
+  app.add_option("--near", near, "Floor point X,Y (m) for --person nearest")->delimiter(',')->expected(2);
+  return command.Run(argc, argv, [&] {
+    const bool from_session = !session_dir.empty();
+    if (from_session == !(cameras_path.empty() && keypoints_dir.empty())) {
+      throw CLI::ValidationError("give --session, or --cameras, --keypoints and -o");
+    }
+    if (!from_session && (cameras_path.empty() || keypoints_dir.empty() || output.empty())) {
+      throw CLI::ValidationError("--cameras, --keypoints and -o are needed together");
+    }
+    if (!keypoint_layout.empty()) {
+      folder.keypoint_layout = ParseKeypointLayout(keypoint_layout);
+      if (!folder.keypoint_layout) throw CLI::ValidationError("--keypoint-layout: unknown layout '" + keypoint_layout + "'");
+    }
+    options.repair.fix_swaps = !no_swaps;
+    options.person.rule = person_rule == "nearest" ? PersonRule::kNearest : PersonRule::kMostViews;
+    if (!near.empty()) options.person.near_xy = {near[0], near[1]};
+    std::string why;
+    if (!options.Check(&why)) throw CLI::ValidationError(why);
+
+    std::optional<Session> session;
+    std::vector<Camera> cameras;
+    fs::path joints_path, report_path;
+    if (from_session) {
+      session = Session::Open(session_dir);
+      cameras = SessionCameras(*session);
+      keypoints_dir = (session->root() / "keypoints2d").string();
+      if (app.count("--fps") == 0) frame_rate = session->frame_rate();
+      joints_path = session->Joints3dPath();
+      report_path = session->ReportsDir() / "triangulation.png";
+    } else {
+      cameras = ReadCameras(cameras_path);
+      joints_path = fs::path(output) / "joints3d.jsonl";
+      report_path = fs::path(output) / "triangulation.png";
+    }
+    const std::vector<FrameDetections> frames = ReadKeypointFolder(keypoints_dir, cameras, folder);
+    if (frames.empty()) ThrowInputError(keypoints_dir, "keypoints", "holds no frames", keypoints_dir);
+    const std::vector<FrameJoints> joints = TriangulateSequence(cameras, frames, options, command.Progress());
+
+    std::vector<std::string> names;
+    for (const Camera& c : cameras) names.push_back(c.name);
+    fs::create_directories(joints_path.parent_path());
+    fs::create_directories(report_path.parent_path());
+    WriteJoints3dJsonl(joints_path, joints, names);
+    const fs::path trc = fs::path(joints_path).replace_extension(".trc"), csv = fs::path(joints_path).replace_extension(".csv");
+    WriteFileAtomic(trc, SerializeTrc(joints, frame_rate, trc.filename().string()));
+    WriteFileAtomic(csv, SerializeJointsCsv(joints, frame_rate));
+    WriteTriangulationPlot(report_path, joints, options.cross_validation.threshold_px);
+    command.WriteEffectiveConfigBeside(joints_path);
+    if (session) session->RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc), command.EffectiveConfig(), "", ""});
+
+    std::cout << cameras.size() << " cameras, " << joints.size() << " frames (" << frames.front().frame << "–" << frames.back().frame << ")\n"
+              << Summarize(joints).BriefReport() << "wrote " << joints_path.string() << ", " << trc.string() << ", " << csv.string() << " and "
+              << report_path.string() << "\n";
+    if (!truth_path.empty()) std::cout << DescribeErrorAgainstTruth(joints, ReadJoints3dJsonl(truth_path, names));
+  });
+}
+
+}  // namespace d3p::cli

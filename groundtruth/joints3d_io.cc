@@ -1,0 +1,388 @@
+#include "groundtruth/joints3d_io.h"
+
+#include <fnmatch.h>
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/image_files.h"
+#include "core/json_fields.h"
+
+namespace d3p {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+// The last run of digits in a file name's stem ("cam1_000000000012_keypoints" → 12).
+std::optional<int64_t> FrameNumberOf(const fs::path& file) {
+  const std::string stem = file.stem().string();
+  size_t end = stem.size();
+  while (end > 0 && !std::isdigit(static_cast<unsigned char>(stem[end - 1]))) --end;
+  size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  if (begin == end || end - begin > 18) return std::nullopt;
+  return std::stoll(stem.substr(begin, end - begin));
+}
+
+Keypoints18 ToKeypoints18(const PersonKeypoints& person, KeypointLayout layout) { return ToD3pKeypoints(person, layout); }
+
+// One camera's detections by frame.
+std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entry, const KeypointFolderOptions& options) {
+  std::map<int64_t, std::vector<Keypoints18>> frames;
+  if (fs::is_directory(entry)) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(entry)) {
+      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const fs::path& file : files) {
+      const std::optional<int64_t> frame = FrameNumberOf(file);
+      if (!frame) ThrowInputError(file.string(), "file name", "holds no frame number", file.filename().string());
+      const OpenPoseFrame parsed = ParseOpenPoseJson(ReadTextFile(file), file.string(), options.keypoint_layout);
+      auto [it, added] = frames.emplace(*frame, std::vector<Keypoints18>{});
+      if (!added) ThrowInputError(file.string(), "file name", "frame " + std::to_string(*frame) + " appears twice in " + entry.string(), file.filename().string());
+      for (const PersonKeypoints& p : parsed.people) it->second.push_back(ToKeypoints18(p, parsed.layout));
+    }
+    if (files.empty()) ThrowInputError(entry.string(), "folder", "holds no .json keypoint files", entry.string());
+  } else if (entry.extension() == ".json") {
+    for (const CocoImageKeypoints& image : ParseCocoKeypointsJson(ReadTextFile(entry), entry.string())) {
+      std::vector<Keypoints18>& people = frames[image.image_id];
+      for (const PersonKeypoints& p : image.people) people.push_back(ToKeypoints18(p, KeypointLayout::kCoco17));
+    }
+  } else {
+    ThrowInputError(entry.string(), "entry", "is neither a folder of OpenPose JSON nor a COCO .json file", entry.filename().string());
+  }
+  return frames;
+}
+
+}  // namespace
+
+std::vector<fs::path> MatchCameraEntries(const fs::path& folder, const std::vector<Camera>& cameras, const std::string& layout) {
+  if (!fs::is_directory(folder)) ThrowInputError(folder.string(), "keypoints", "is not a folder", folder.string());
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(folder)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.' || name.ends_with(".config.json") || name == "d3p-config.json") continue;
+    if (fnmatch(layout.c_str(), name.c_str(), 0) == 0) entries.push_back(e.path());
+  }
+  std::sort(entries.begin(), entries.end());
+  // By name, where every camera's name is in exactly one entry's.
+  std::vector<fs::path> by_name;
+  for (const Camera& c : cameras) {
+    std::vector<fs::path> hits;
+    for (const fs::path& e : entries) {
+      if (!c.name.empty() && e.filename().string().find(c.name) != std::string::npos) hits.push_back(e);
+    }
+    if (hits.size() != 1) break;
+    by_name.push_back(hits[0]);
+  }
+  std::vector<fs::path> distinct = by_name;
+  std::sort(distinct.begin(), distinct.end());
+  if (by_name.size() == cameras.size() && std::adjacent_find(distinct.begin(), distinct.end()) == distinct.end()) return by_name;
+  if (entries.size() != cameras.size()) {
+    ThrowInputError(folder.string(), "--layout", std::to_string(entries.size()) + " entries match, for " + std::to_string(cameras.size()) +
+                                                     " cameras (and the cameras' names do not pick one entry each)",
+                    layout);
+  }
+  return entries;
+}
+
+std::vector<FrameDetections> ReadKeypointFolder(const fs::path& folder, const std::vector<Camera>& cameras, const KeypointFolderOptions& options) {
+  const std::vector<fs::path> entries = MatchCameraEntries(folder, cameras, options.layout);
+  std::map<int64_t, FrameDetections> frames;
+  for (size_t v = 0; v < entries.size(); ++v) {
+    for (auto& [frame, people] : ReadCameraEntry(entries[v], options)) {
+      FrameDetections& f = frames[frame];
+      f.frame = frame;
+      f.views.resize(cameras.size());
+      f.views[v] = std::move(people);
+    }
+  }
+  std::vector<FrameDetections> out;
+  for (auto& [frame, f] : frames) out.push_back(std::move(f));
+  return out;
+}
+
+namespace {
+
+constexpr std::pair<unsigned char, const char*> kSwapGroupNames[] = {{kSwapArms, "arms"}, {kSwapLegs, "legs"}, {kSwapFace, "face"}};
+
+json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+}  // namespace
+
+std::string SerializeJoints3dJsonl(const std::vector<FrameJoints>& frames, const std::vector<std::string>& camera_names) {
+  std::string out;
+  for (const FrameJoints& f : frames) {
+    json line;
+    line["frame"] = f.frame;
+    json joints = json::array();
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      const JointEstimate& j = f.joints[k];
+      json o;
+      o["name"] = KeypointNames()[k];
+      o["status"] = JointStatusName(j.status);
+      if (j.valid()) {
+        o["position"] = {j.point.x(), j.point.y(), j.point.z()};
+        const Eigen::Matrix3d& c = j.covariance;
+        o["covariance"] = {c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2), c(2, 2)};
+      } else {
+        o["position"] = nullptr;
+      }
+      json views = json::array();
+      for (size_t v = 0; v < camera_names.size(); ++v) {
+        if (j.views_used >> v & 1) views.push_back(camera_names[v]);
+      }
+      o["views"] = views;
+      json errors = json::array();
+      for (size_t v = 0; v < camera_names.size(); ++v) errors.push_back(NumberOrNull(v < j.reprojection_error_px.size() ? j.reprojection_error_px[v] : NAN));
+      o["reprojection_error_px"] = errors;
+      if (!j.valid() && j.geometry != TriangulationStatus::kOk) o["geometry"] = TriangulationStatusName(j.geometry);
+      joints.push_back(o);
+    }
+    line["joints"] = joints;
+    line["people"] = f.person;
+    json swaps = json::object();
+    for (size_t v = 0; v < f.swapped.size() && v < camera_names.size(); ++v) {
+      if (!f.swapped[v]) continue;
+      json groups = json::array();
+      for (const auto& [bit, name] : kSwapGroupNames) {
+        if (f.swapped[v] & bit) groups.push_back(name);
+      }
+      swaps[camera_names[v]] = groups;
+    }
+    line["swaps_repaired"] = swaps;
+    out += line.dump() + "\n";
+  }
+  return out;
+}
+
+std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_view source, const std::vector<std::string>& camera_names) {
+  std::vector<FrameJoints> frames;
+  size_t line_number = 0, begin = 0;
+  const size_t num_views = camera_names.size();
+  auto view_index = [&](const std::string& name, const JsonField& where) {
+    const auto it = std::find(camera_names.begin(), camera_names.end(), name);
+    if (it == camera_names.end()) where.Fail("names no camera of the calibration");
+    return static_cast<int>(it - camera_names.begin());
+  };
+  while (begin < text.size()) {
+    size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view line = text.substr(begin, end - begin);
+    begin = end + 1;
+    ++line_number;
+    if (line.find_first_not_of(" \t\r") == std::string_view::npos) continue;
+    const std::string where_line = std::string(source) + ":" + std::to_string(line_number);
+    const JsonField root(where_line);
+    const json doc = ParseJsonText(line, where_line);
+    RequireObject(doc, root);
+    FrameJoints f;
+    f.frame = ReadInteger(RequireMember(doc, "frame", root), root["frame"]);
+    if (!frames.empty() && f.frame <= frames.back().frame) root["frame"].Fail("is not after the previous line's frame", &doc["frame"]);
+    const json& joints = RequireArray(RequireMember(doc, "joints", root), root["joints"]);
+    if (joints.size() != kNumKeypoints) root["joints"].Fail("must hold 18 joints");
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      const JsonField at = root["joints"][static_cast<size_t>(k)];
+      const json& o = RequireObject(joints[k], at);
+      const std::string name = ReadString(RequireMember(o, "name", at), at["name"]);
+      if (name != KeypointNames()[k]) at["name"].Fail("is not the joint expected here (" + std::string(KeypointNames()[k]) + ")", &o["name"]);
+      JointEstimate& j = f.joints[k];
+      const std::string status = ReadString(RequireMember(o, "status", at), at["status"]);
+      const std::optional<JointStatus> parsed = ParseJointStatus(status);
+      if (!parsed) at["status"].Fail("is not all_views, subset, previous_frame, interpolated or missing", &o["status"]);
+      j.status = *parsed;
+      const json& position = RequireMember(o, "position", at);
+      if (j.valid()) {
+        const std::vector<double> p = ReadDoubleArray(position, at["position"], 3);
+        j.point = {p[0], p[1], p[2]};
+        const std::vector<double> c = ReadDoubleArray(RequireMember(o, "covariance", at), at["covariance"], 6);
+        j.covariance << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
+      } else if (!position.is_null()) {
+        at["position"].Fail("must be null for a missing joint", &position);
+      }
+      const json& views = RequireArray(RequireMember(o, "views", at), at["views"]);
+      for (size_t i = 0; i < views.size(); ++i) {
+        j.views_used |= ViewMask{1} << view_index(ReadString(views[i], at["views"][i]), at["views"][i]);
+      }
+      const json& errors = RequireArray(RequireMember(o, "reprojection_error_px", at), at["reprojection_error_px"]);
+      if (errors.size() != num_views) at["reprojection_error_px"].Fail("must hold one value per camera (" + std::to_string(num_views) + ")");
+      j.reprojection_error_px.assign(num_views, std::numeric_limits<double>::quiet_NaN());
+      for (size_t v = 0; v < num_views; ++v) {
+        if (errors[v].is_null()) continue;
+        j.reprojection_error_px[v] = ReadFiniteDouble(errors[v], at["reprojection_error_px"][v]);
+        j.views_detected |= ViewMask{1} << v;
+      }
+    }
+    const json& people = RequireArray(RequireMember(doc, "people", root), root["people"]);
+    if (people.size() != num_views) root["people"].Fail("must hold one value per camera (" + std::to_string(num_views) + ")");
+    for (size_t v = 0; v < num_views; ++v) f.person.push_back(static_cast<int>(ReadInteger(people[v], root["people"][v])));
+    f.swapped.assign(num_views, 0);
+    if (const json* swaps = FindMember(doc, "swaps_repaired", root)) {
+      for (const auto& [camera, groups] : RequireObject(*swaps, root["swaps_repaired"]).items()) {
+        const JsonField at = root["swaps_repaired"][camera];
+        const int v = view_index(camera, at);
+        for (size_t i = 0; i < RequireArray(groups, at).size(); ++i) {
+          const std::string g = ReadString(groups[i], at[i]);
+          bool known = false;
+          for (const auto& [bit, name] : kSwapGroupNames) {
+            if (g == name) {
+              f.swapped[v] |= bit;
+              known = true;
+            }
+          }
+          if (!known) at[i].Fail("is not arms, legs or face", &groups[i]);
+        }
+      }
+    }
+    frames.push_back(std::move(f));
+  }
+  return frames;
+}
+
+void WriteJoints3dJsonl(const fs::path& path, const std::vector<FrameJoints>& frames, const std::vector<std::string>& camera_names) {
+  WriteFileAtomic(path, SerializeJoints3dJsonl(frames, camera_names));
+}
+
+std::vector<FrameJoints> ReadJoints3dJsonl(const fs::path& path, const std::vector<std::string>& camera_names) {
+  return ParseJoints3dJsonl(ReadTextFile(path), path.string(), camera_names);
+}
+
+std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_rate, const std::string& file_name) {
+  D3P_CHECK(frame_rate > 0) << "frame rate " << frame_rate;
+  std::ostringstream o;
+  o.precision(9);
+  const size_t n = frames.size();
+  const int64_t first = n ? frames.front().frame : 0;
+  o << "PathFileType\t4\t(X/Y/Z)\t" << file_name << "\n";
+  o << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+  o << frame_rate << "\t" << frame_rate << "\t" << n << "\t" << kNumKeypoints << "\tm\t" << frame_rate << "\t" << first << "\t" << n << "\n";
+  o << "Frame#\tTime";
+  for (int k = 0; k < kNumKeypoints; ++k) o << "\t" << KeypointNames()[k] << "\t\t";
+  o << "\n\t";
+  for (int k = 1; k <= kNumKeypoints; ++k) o << "\tX" << k << "\tY" << k << "\tZ" << k;
+  o << "\n\n";
+  for (const FrameJoints& f : frames) {
+    o << f.frame << "\t" << static_cast<double>(f.frame) / frame_rate;
+    for (const JointEstimate& j : f.joints) {
+      if (j.valid()) {
+        o << "\t" << j.point.y() << "\t" << j.point.z() << "\t" << j.point.x();
+      } else {
+        o << "\t\t\t";
+      }
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string SerializeJointsCsv(const std::vector<FrameJoints>& frames, double frame_rate) {
+  D3P_CHECK(frame_rate > 0) << "frame rate " << frame_rate;
+  std::ostringstream o;
+  o.precision(9);
+  o << "frame,time_s";
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    const std::string n(KeypointNames()[k]);
+    o << "," << n << "_x," << n << "_y," << n << "_z," << n << "_status," << n << "_views";
+  }
+  o << "\n";
+  for (const FrameJoints& f : frames) {
+    o << f.frame << "," << static_cast<double>(f.frame) / frame_rate;
+    for (const JointEstimate& j : f.joints) {
+      if (j.valid()) {
+        o << "," << j.point.x() << "," << j.point.y() << "," << j.point.z();
+      } else {
+        o << ",,,";
+      }
+      o << "," << JointStatusName(j.status) << "," << std::popcount(j.views_used);
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+void WriteTriangulationPlot(const fs::path& path, const std::vector<FrameJoints>& frames, double threshold_px) {
+  const int left = 130, right = 20, top = 40, panel = 260, gap = 40, row = 14;
+  const int plot_width = std::clamp(static_cast<int>(frames.size()) * 3, 600, 1800);
+  const int width = left + plot_width + right, height = top + panel + gap + kNumKeypoints * row + 40;
+  cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const size_t n = std::max<size_t>(frames.size(), 1);
+  auto x_of = [&](size_t i) { return left + static_cast<int>((i + 0.5) * plot_width / static_cast<double>(n)); };
+  // Mean and max reprojection error of the views used, per frame.
+  std::vector<double> mean(frames.size(), NAN), worst(frames.size(), NAN);
+  double top_error = 1.5 * threshold_px;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    double sum = 0, max = 0;
+    int count = 0;
+    for (const JointEstimate& j : frames[i].joints) {
+      for (size_t v = 0; v < j.reprojection_error_px.size(); ++v) {
+        if (!(j.views_used >> v & 1)) continue;
+        sum += j.reprojection_error_px[v];
+        max = std::max(max, j.reprojection_error_px[v]);
+        ++count;
+      }
+    }
+    if (count) {
+      mean[i] = sum / count;
+      worst[i] = max;
+      top_error = std::max(top_error, max);
+    }
+  }
+  auto y_of = [&](double e) { return top + panel - static_cast<int>(std::min(e, top_error) / top_error * panel); };
+  const cv::Scalar black(0, 0, 0), grey(170, 170, 170);
+  cv::rectangle(image, {left, top}, {left + plot_width, top + panel}, grey);
+  cv::line(image, {left, y_of(threshold_px)}, {left + plot_width, y_of(threshold_px)}, cv::Scalar(120, 120, 255), 1, cv::LINE_AA);
+  auto polyline = [&](const std::vector<double>& values, const cv::Scalar& colour) {
+    for (size_t i = 1; i < values.size(); ++i) {
+      if (std::isnan(values[i - 1]) || std::isnan(values[i])) continue;
+      cv::line(image, {x_of(i - 1), y_of(values[i - 1])}, {x_of(i), y_of(values[i])}, colour, 1, cv::LINE_AA);
+    }
+  };
+  polyline(worst, cv::Scalar(90, 90, 220));
+  polyline(mean, cv::Scalar(180, 90, 20));
+  auto text = [&](const std::string& s, cv::Point at, double scale = 0.42, const cv::Scalar& colour = cv::Scalar(0, 0, 0)) {
+    cv::putText(image, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+  };
+  char label[64];
+  std::snprintf(label, sizeof(label), "%.0f px", top_error);
+  text(label, {left - 60, top + 10});
+  text("0 px", {left - 40, top + panel});
+  std::snprintf(label, sizeof(label), "%.0f px threshold", threshold_px);
+  text(label, {left + plot_width - 150, y_of(threshold_px) - 4}, 0.42, cv::Scalar(120, 120, 255));
+  text("reprojection error of the views used: mean (blue), max (red)", {left, top - 12}, 0.5);
+  // Status strip.
+  const cv::Scalar colours[kNumJointStatuses] = {cv::Scalar(80, 170, 60), cv::Scalar(80, 210, 200), cv::Scalar(40, 140, 250),
+                                                 cv::Scalar(220, 150, 60), cv::Scalar(60, 60, 200)};
+  const int strip = top + panel + gap;
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    text(std::string(KeypointNames()[k]), {8, strip + k * row + row - 3}, 0.38);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const int x0 = left + static_cast<int>(i * plot_width / static_cast<double>(n)), x1 = left + static_cast<int>((i + 1) * plot_width / static_cast<double>(n));
+      cv::rectangle(image, {x0, strip + k * row}, {std::max(x0, x1 - 1), strip + (k + 1) * row - 2},
+                    colours[static_cast<int>(frames[i].joints[k].status)], cv::FILLED);
+    }
+  }
+  int legend = left;
+  for (int s = 0; s < kNumJointStatuses; ++s) {
+    cv::rectangle(image, {legend, strip - 22}, {legend + 12, strip - 10}, colours[s], cv::FILLED);
+    text(std::string(JointStatusName(static_cast<JointStatus>(s))), {legend + 16, strip - 11}, 0.4);
+    legend += plot_width / kNumJointStatuses;
+  }
+  if (!frames.empty()) {
+    text("frame " + std::to_string(frames.front().frame), {left, height - 12}, 0.4);
+    const std::string last = "frame " + std::to_string(frames.back().frame);
+    text(last, {left + plot_width - 8 * static_cast<int>(last.size()), height - 12}, 0.4);
+  }
+  WritePng(path, image);
+}
+
+}  // namespace d3p
