@@ -188,6 +188,10 @@ int Command::Run(int argc, char** argv, const std::function<void()>& body) {
   try {
     body();
     return kExitOk;
+  } catch (const CLI::Error& e) {  // option combinations the body checks
+    std::cerr << "d3p " << name_ << ": " << e.what() << "\n"
+              << "Run 'd3p " << name_ << " --help' for usage.\n";
+    return kExitUsage;
   } catch (const Error& e) {
     std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
   } catch (const std::exception& e) {

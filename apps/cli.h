@@ -5,7 +5,7 @@
 // written beside outputs, exit codes, and the terminal progress display.
 //
 // Exit codes: 0 success, 1 the run failed (d3p::Error: names file, field,
-// value), 2 bad usage (unknown command or option, bad option value).
+// value), 2 bad usage (unknown command or option, bad option value or combination).
 
 #include <CLI/CLI.hpp>
 #include <filesystem>

@@ -172,7 +172,10 @@ std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_v
   const size_t num_views = camera_names.size();
   auto view_index = [&](const std::string& name, const JsonField& where) {
     const auto it = std::find(camera_names.begin(), camera_names.end(), name);
-    if (it == camera_names.end()) where.Fail("names no camera of the calibration");
+    if (it == camera_names.end()) {
+      const json value = name;
+      where.Fail("names no camera of the calibration", &value);
+    }
     return static_cast<int>(it - camera_names.begin());
   };
   while (begin < text.size()) {

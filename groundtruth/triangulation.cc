@@ -174,6 +174,7 @@ TriangulatedPoint Triangulator::Triangulate(std::span<const ViewRay> rays) const
   double determinant = 0;
   h.computeInverseAndDetWithCheck(out.covariance, determinant, invertible, 0.0);
   if (!invertible || !out.covariance.allFinite()) out.status = TriangulationStatus::kSingular;
+  out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();  // exactly symmetric, as stored
   return out;
 }
 

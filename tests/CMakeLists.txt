@@ -54,8 +54,8 @@ if(D3P_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 d3p_add_test(groundtruth_tests
-    SOURCES groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc
-    DEPS d3p::groundtruth d3p_synthetic d3p_test_body)
+    SOURCES groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc
+    DEPS d3p::groundtruth d3p_synthetic d3p_test_body opencv_imgcodecs)
 if(TARGET default_body_model)
   add_dependencies(groundtruth_tests default_body_model)
 endif()

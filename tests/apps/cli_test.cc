@@ -24,7 +24,7 @@ bool Contains(const std::string& text, const std::string& part) { return text.fi
 TEST(Cli, HelpListsEveryCommand) {
   const auto r = RunD3p("--help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* c : {"version", "cameras convert", "cameras show", "session init", "session validate"}) {
+  for (const char* c : {"version", "cameras convert", "cameras show", "session init", "session validate", "triangulate", "studio simulate"}) {
     EXPECT_TRUE(Contains(r.output, c)) << c << "\n" << r.output;
   }
   const auto sub = RunD3p("cameras convert --help");
@@ -311,6 +311,47 @@ TEST(Cli, ShapeFitFromAnAnsurRowAndASheet) {
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_TRUE(Contains(bad.output, "inseam") && Contains(bad.output, "stature, acromialheight")) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "b.json"));
+}
+
+// A simulated studio session, triangulated in place and scored against its truth.
+TEST(Cli, TriangulateASimulatedSession) {
+  test::ScratchDir dir;
+  auto r = RunD3p("studio simulate studio --frames 60 --spurious 0.2", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "studio" / "keypoints2d" / "cam3" / "000059.json"));
+  r = RunD3p("triangulate --session studio --truth studio/truth/joints3d.jsonl", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "left_ankle")) << r.output;
+  const size_t at = r.output.find("mean 3D error ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_LT(std::stod(r.output.substr(at + 14)), 10.0) << r.output;
+  for (const char* file : {"groundtruth/joints3d.jsonl", "groundtruth/joints3d.trc", "groundtruth/joints3d.csv", "reports/triangulation.png"}) {
+    EXPECT_TRUE(fs::exists(dir / "studio" / file)) << file;
+  }
+  EXPECT_FALSE(cv::imread((dir / "studio" / "reports" / "triangulation.png").string()).empty());
+  const Session session = Session::Open(dir / "studio");
+  ASSERT_EQ(session.history().size(), 2u);
+  EXPECT_EQ(session.history()[1].command, "triangulate");
+}
+
+// Pose2Sim's layout: a Calib.toml and per-camera folders of BODY_25 OpenPose JSON.
+TEST(Cli, TriangulatePose2SimStyleFolders) {
+  test::ScratchDir dir;
+  auto r = RunD3p("studio simulate p2s --layout pose2sim --frames 40 --second-person", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "p2s" / "pose" / "cam02_json" / "cam02_000000000039_keypoints.json"));
+  r = RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose --layout 'cam*_json' -o out --truth p2s/truth/joints3d.jsonl", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "4 cameras, 40 frames")) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "out" / "joints3d.trc"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "joints3d.jsonl.config.json"));
+  // Usage and input errors.
+  EXPECT_EQ(RunD3p("triangulate", dir.path()).exit_code, 2);
+  EXPECT_EQ(RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose", dir.path()).exit_code, 2);
+  r = RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose --layout 'nope*' -o out2", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.output, "--layout") && Contains(r.output, "nope*")) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out2" / "joints3d.jsonl"));
 }
 
 }  // namespace
