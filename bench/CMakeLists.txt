@@ -11,3 +11,4 @@ d3p_add_benchmark(bench_projection SOURCES bench_projection.cc DEPS d3p::core op
 d3p_add_benchmark(bench_body SOURCES bench_body.cc DEPS d3p::body d3p_synthetic)
 d3p_add_benchmark(bench_labels SOURCES bench_labels.cc DEPS d3p::iuv_render d3p::body d3p_synthetic)
 d3p_add_benchmark(bench_measurements SOURCES bench_measurements.cc DEPS d3p::shape_from_measurements d3p::body)
+d3p_add_benchmark(bench_triangulation SOURCES bench_triangulation.cc DEPS d3p::groundtruth d3p_synthetic)
