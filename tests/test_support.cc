@@ -1,5 +1,7 @@
 #include "tests/test_support.h"
 
+#include "core/error.h"
+
 #include <sys/wait.h>
 
 #include <array>
@@ -90,6 +92,15 @@ CommandResult RunD3p(const std::string& arguments, const fs::path& working_dir) 
 
 bool HaveProgram(const std::string& name) {
   return RunShell("command -v " + name + " >/dev/null").exit_code == 0;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 }  // namespace d3p::test

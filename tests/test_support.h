@@ -4,6 +4,7 @@
 // data folder, scratch folders and running the d3p binary.
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <random>
 #include <string>
@@ -37,6 +38,9 @@ Camera RandomCamera(std::mt19937& rng, DistortionModel model, const std::string&
 std::vector<Camera> RandomRig(std::mt19937& rng, int count);
 // A world point within the field of view of `camera`, 1-6 m in front of it.
 Eigen::Vector3d RandomVisiblePoint(std::mt19937& rng, const Camera& camera);
+
+// The message of the d3p::Error that `f` throws; "(no error)" when it throws none.
+std::string ErrorOf(const std::function<void()>& f);
 
 struct CommandResult {
   int exit_code = -1;

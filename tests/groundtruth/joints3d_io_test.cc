@@ -13,6 +13,8 @@
 namespace d3p {
 namespace {
 
+using test::ErrorOf;
+
 namespace fs = std::filesystem;
 
 std::vector<std::string> Names(const std::vector<Camera>& cameras) {
@@ -26,15 +28,6 @@ std::vector<FrameJoints> SomeJoints(const std::vector<Camera>& cameras) {
   noise.swap_view = 1;
   noise.swap_rate = 0.5;
   return TriangulateSequence(cameras, test::SimulateDetections(cameras, {test::WalkingFigure(40, 50)}, noise), {});
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(Joints3dIo, JsonlRoundTripsEveryField) {

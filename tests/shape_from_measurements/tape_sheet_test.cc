@@ -11,14 +11,7 @@
 namespace d3p {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::ErrorOf;
 
 TEST(TapeSheet, JsonWithUnitsPerSheetAndPerEntry) {
   const TapeSheet s = ParseTapeSheetJson(
