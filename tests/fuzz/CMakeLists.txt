@@ -8,14 +8,14 @@ endif()
 set(D3P_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzzer runs in the test suite")
 set(D3P_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 
-# The core library and the body readers instrumented for coverage and sanitizers.
-add_library(d3p_core_fuzz STATIC ${D3P_CORE_SOURCES} ${D3P_BODY_READER_SOURCES})
+# The core library, the body readers and the joints3d.jsonl reader instrumented for coverage and sanitizers.
+add_library(d3p_core_fuzz STATIC ${D3P_CORE_SOURCES} ${D3P_BODY_READER_SOURCES} ${D3P_GROUNDTRUTH_READER_SOURCES})
 target_include_directories(d3p_core_fuzz PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(d3p_core_fuzz PUBLIC ${D3P_CORE_DEPS})
+target_link_libraries(d3p_core_fuzz PUBLIC ${D3P_CORE_DEPS} opencv_imgproc)
 target_compile_options(d3p_core_fuzz PUBLIC ${D3P_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_options(d3p_core_fuzz PUBLIC -fsanitize=address,undefined)
 
-set(D3P_FUZZERS cameras_json mrcal colmap opencv_storage pose2sim openpose coco session bvh obj body_model)
+set(D3P_FUZZERS cameras_json mrcal colmap opencv_storage pose2sim openpose coco session bvh obj body_model joints3d)
 foreach(name IN LISTS D3P_FUZZERS)
   add_executable(fuzz_${name} fuzz_${name}.cc)
   target_link_libraries(fuzz_${name} PRIVATE d3p_core_fuzz)

@@ -166,6 +166,33 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
   EXPECT_NE(e.find("notes.json"), std::string::npos) << e;
 }
 
+// HALPE_26 (told by its count) and BODY_25B (named: its count is BODY_25's) folders.
+TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
+  const std::vector<Camera> cameras = test::StudioCameras();
+  const std::vector<FrameDetections> detections = test::SimulateDetections(cameras, {test::WalkingFigure(3, 50)}, {});
+  for (KeypointLayout layout : {KeypointLayout::kHalpe26, KeypointLayout::kBody25B}) {
+    test::ScratchDir dir;
+    for (size_t v = 0; v < cameras.size(); ++v) {
+      fs::create_directories(dir / cameras[v].name);
+      for (const FrameDetections& f : detections) {
+        OpenPoseFrame frame;
+        frame.layout = layout;
+        for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, layout));
+        WriteFileAtomic(dir / cameras[v].name / (std::to_string(f.frame) + ".json"), SerializeOpenPoseJson(frame));
+      }
+    }
+    KeypointFolderOptions options;
+    if (layout == KeypointLayout::kBody25B) options.keypoint_layout = layout;
+    const std::vector<FrameDetections> back = ReadKeypointFolder(dir.path(), cameras, options);
+    ASSERT_EQ(back.size(), 3u);
+    for (int k : {0, 1, 5, 10, 17}) {
+      if (k == 1 && layout == KeypointLayout::kBody25B) continue;  // BODY_25B has no neck: the shoulders' midpoint stands in
+      EXPECT_NEAR(back[2].views[1][0][k].x, detections[2].views[1][0][k].x, 1e-6) << KeypointLayoutName(layout) << " " << k;
+      EXPECT_NEAR(back[2].views[1][0][k].y, detections[2].views[1][0][k].y, 1e-6) << KeypointLayoutName(layout) << " " << k;
+    }
+  }
+}
+
 TEST(Joints3dIo, ThePlotIsAPicture) {
   const std::vector<Camera> cameras = test::StudioCameras();
   test::ScratchDir dir;
