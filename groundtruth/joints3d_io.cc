@@ -47,10 +47,19 @@ std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entr
     for (const fs::path& file : files) {
       const std::optional<int64_t> frame = FrameNumberOf(file);
       if (!frame) ThrowInputError(file.string(), "file name", "holds no frame number", file.filename().string());
-      const OpenPoseFrame parsed = ParseOpenPoseJson(ReadTextFile(file), file.string(), options.keypoint_layout);
       auto [it, added] = frames.emplace(*frame, std::vector<Keypoints18>{});
       if (!added) ThrowInputError(file.string(), "file name", "frame " + std::to_string(*frame) + " appears twice in " + entry.string(), file.filename().string());
-      for (const PersonKeypoints& p : parsed.people) it->second.push_back(ToKeypoints18(p, parsed.layout));
+      // OpenPose ({"people": ...}), else COCO keypoints for this one frame.
+      const std::string text = ReadTextFile(file);
+      const json doc = ParseJsonText(text, file.string());
+      if (!doc.is_object() || doc.contains("people")) {
+        const OpenPoseFrame parsed = ParseOpenPoseJson(text, file.string(), options.keypoint_layout);
+        for (const PersonKeypoints& p : parsed.people) it->second.push_back(ToKeypoints18(p, parsed.layout));
+      } else {
+        for (const CocoImageKeypoints& image : ParseCocoKeypointsJson(text, file.string())) {
+          for (const PersonKeypoints& p : image.people) it->second.push_back(ToKeypoints18(p, KeypointLayout::kCoco17));
+        }
+      }
     }
     if (files.empty()) ThrowInputError(entry.string(), "folder", "holds no .json keypoint files", entry.string());
   } else if (entry.extension() == ".json") {

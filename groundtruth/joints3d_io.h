@@ -2,8 +2,8 @@
 
 // Files of the triangulation stage (docs/formats.md):
 // - 2D keypoints in: one folder (or COCO JSON file) per camera under a
-//   keypoint folder, OpenPose JSON per frame (BODY_25, BODY_25B, COCO-18,
-//   HALPE_26) or COCO keypoint JSON per camera;
+//   keypoint folder: OpenPose JSON (BODY_25, BODY_25B, COCO-18, HALPE_26) or
+//   COCO keypoint JSON per frame, or one COCO keypoint JSON per camera;
 // - groundtruth/joints3d.jsonl out (one frame a line) and back in;
 // - exports: TRC (OpenSim / Pose2Sim markers, metres, Y up) and CSV;
 // - a PNG plot of reprojection error and status over time.

@@ -134,6 +134,11 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
     }
     fs::create_directories(dir / "coco");
     WriteFileAtomic(dir / "coco" / (cameras[v].name + ".json"), SerializeCocoKeypointsJson(coco));
+    // COCO per frame, in a folder per camera.
+    for (const CocoImageKeypoints& image : coco) {
+      fs::create_directories(dir / "coco_frames" / cameras[v].name);
+      WriteFileAtomic(dir / "coco_frames" / cameras[v].name / ("frame" + std::to_string(image.image_id) + ".json"), SerializeCocoKeypointsJson({image}));
+    }
   }
   KeypointFolderOptions views;
   views.layout = "view*_json";
@@ -156,6 +161,10 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
   EXPECT_EQ(entries[0].filename(), "cam3.json");
   const std::vector<FrameDetections> coco = ReadKeypointFolder(dir / "coco", reversed);
   EXPECT_NEAR(coco[1].views[0][0][5].x, detections[1].views[3][0][5].x, 1e-6);  // COCO-17 has the shoulders
+  const std::vector<FrameDetections> coco_frames = ReadKeypointFolder(dir / "coco_frames", cameras);
+  ASSERT_EQ(coco_frames.size(), detections.size());
+  EXPECT_TRUE(coco_frames[3].views[2].empty());
+  EXPECT_NEAR(coco_frames[4].views[1][0][12].y, detections[4].views[1][0][12].y, 1e-6);
   // Errors name the folder and what is wrong.
   KeypointFolderOptions nothing;
   nothing.layout = "nothing*";
