@@ -20,9 +20,10 @@ namespace {
 constexpr const char* kManifestTag = "d3p.session";
 constexpr int kManifestVersion = 1;
 // Folders a session may hold, each with per-camera subfolders where noted.
+// "truth": what a simulated session (d3p studio simulate) knows to be true.
 const std::set<std::string> kKnownEntries = {"session.json", "raw",    "calib",      "subject",
                                              "keypoints2d",  "masks",  "groundtruth", "labels",
-                                             "reports"};
+                                             "reports",      "truth"};
 const char* const kPerCameraFolders[] = {"raw", "keypoints2d", "masks", "labels"};
 
 bool ValidCameraName(const std::string& name) {
