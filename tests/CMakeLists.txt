@@ -54,8 +54,8 @@ if(D3P_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 d3p_add_test(groundtruth_tests
-    SOURCES groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc
-    DEPS d3p::groundtruth d3p_synthetic d3p_test_body opencv_imgcodecs)
+    SOURCES groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc groundtruth/real_stereo_test.cc
+    DEPS d3p::groundtruth d3p_synthetic d3p_test_body opencv_imgcodecs opencv_calib3d)
 if(TARGET default_body_model)
   add_dependencies(groundtruth_tests default_body_model)
 endif()
