@@ -31,13 +31,14 @@ const Scene& GetScene() {
   return scene;
 }
 
-// The rays of frame f's subject detections for joint k.
+// The rays of frame f's subject detections for joint k, as TriangulateSequence makes them with its default options.
 void Rays(const d3p::Triangulator& t, const d3p::FrameDetections& f, int k, std::vector<d3p::ViewRay>* rays) {
+  static const d3p::Joints3dOptions options;
   rays->clear();
   for (int v = 0; v < t.num_views(); ++v) {
     if (f.views[v].empty()) continue;
     const d3p::Keypoint2D& d = f.views[v][0][k];
-    if (d.confidence >= 0.2) rays->push_back(t.Ray(v, {d.x, d.y}, 2.0 / std::sqrt(d.confidence)));
+    if (options.Uses(d)) rays->push_back(t.Ray(v, {d.x, d.y}, options.detection_sigma_px / std::sqrt(d.confidence)));
   }
 }
 

@@ -32,8 +32,6 @@ int Partner(int keypoint, const std::array<std::array<int, 2>, N>& pairs) {
   return -1;
 }
 
-bool Usable(const Keypoint2D& k, double min_confidence) { return k.confidence >= min_confidence && k.confidence > 0; }
-
 // The median (the mean of the middle two of an even count); the values are reordered.
 double Median(std::vector<double>& values) {
   const size_t n = values.size(), mid = n / 2;
@@ -134,7 +132,6 @@ class SequenceTriangulator {
     int valid = 0;
     for (int k = 0; k < kNumKeypoints; ++k) {
       if (!out.joints[k].valid()) continue;
-      subject_[k] = out.joints[k].point;
       last_[k] = {frame.frame, out.joints[k].point};
       ++valid;
     }
@@ -146,7 +143,12 @@ class SequenceTriangulator {
  private:
   std::vector<int> ChoosePeople(const FrameDetections& frame) {
     if (lost_ <= options_.person.max_lost_frames) {
-      std::vector<int> followed = FollowSubject(triangulator_, frame, subject_, options_);
+      // The subject's last joints, however old.
+      std::array<std::optional<Eigen::Vector3d>, kNumKeypoints> subject;
+      for (int k = 0; k < kNumKeypoints; ++k) {
+        if (last_[k]) subject[k] = last_[k]->second;
+      }
+      std::vector<int> followed = FollowSubject(triangulator_, frame, subject, options_);
       if (std::count_if(followed.begin(), followed.end(), [](int p) { return p >= 0; }) >= 2) return followed;
     }
     const std::vector<PersonHypothesis> people = FindPeople(triangulator_, frame, options_);
@@ -162,12 +164,10 @@ class SequenceTriangulator {
       for (int v = 0; v < triangulator_.num_views(); ++v) {
         if (!keypoints[v]) continue;
         const Keypoint2D& d = (*keypoints[v])[k];
-        if (!Usable(d, options_.min_confidence)) continue;
+        if (!options_.Uses(d)) continue;
         rays.push_back(triangulator_.Ray(v, {d.x, d.y}, options_.detection_sigma_px / std::sqrt(d.confidence)));
       }
-      std::optional<Eigen::Vector3d> previous;
-      if (last_[k] && frame - last_[k]->first <= options_.max_previous_age_frames) previous = last_[k]->second;
-      validator_.Estimate(rays, previous, &out->joints[k]);
+      validator_.Estimate(rays, Recent(k, frame), &out->joints[k]);
     }
   }
 
@@ -183,18 +183,13 @@ class SequenceTriangulator {
       swapped.clear();
       for (int k : GroupKeypoints(group)) {
         const JointEstimate& j = joints.joints[k];
-        std::optional<Eigen::Vector3d> reference;
-        if (j.valid()) {
-          reference = j.point;
-        } else if (last_[k] && joints.frame - last_[k]->first <= options_.max_previous_age_frames) {
-          reference = last_[k]->second;
-        }
+        const std::optional<Eigen::Vector3d> reference = j.valid() ? std::optional(j.point) : Recent(k, joints.frame);
         if (!reference || triangulator_.Depth(v, *reference) <= 0) continue;
         const Eigen::Vector2d x = triangulator_.Project(v, *reference);
         const Keypoint2D& d = keypoints[k];
         const Keypoint2D& s = keypoints[SwappedKeypoint(k, group)];
-        if (Usable(d, options_.min_confidence)) original.push_back((x - Eigen::Vector2d(d.x, d.y)).norm());
-        if (Usable(s, options_.min_confidence)) swapped.push_back((x - Eigen::Vector2d(s.x, s.y)).norm());
+        if (options_.Uses(d)) original.push_back((x - Eigen::Vector2d(d.x, d.y)).norm());
+        if (options_.Uses(s)) swapped.push_back((x - Eigen::Vector2d(s.x, s.y)).norm());
       }
       if (original.size() < 2 || swapped.size() < 2) continue;
       const double o = Median(original), s = Median(swapped);
@@ -203,10 +198,16 @@ class SequenceTriangulator {
     return repair;
   }
 
+  // Joint k's last point, if from at most max_previous_age_frames before `frame`.
+  std::optional<Eigen::Vector3d> Recent(int k, int64_t frame) const {
+    if (last_[k] && frame - last_[k]->first <= options_.max_previous_age_frames) return last_[k]->second;
+    return std::nullopt;
+  }
+
   const Joints3dOptions& options_;
   Triangulator triangulator_;
   CrossValidator validator_;
-  std::array<std::optional<Eigen::Vector3d>, kNumKeypoints> subject_;
+  // Each joint's last valid point and its frame (the subject as followed).
   std::array<std::optional<std::pair<int64_t, Eigen::Vector3d>>, kNumKeypoints> last_;
   int lost_ = 1 << 30;  // no subject yet
   std::vector<ViewRay> rays_;

@@ -71,6 +71,8 @@ struct Joints3dOptions {
   RepairOptions repair;
 
   bool Check(std::string* why) const;
+  // Whether a detection is used: detected, and at least min_confidence.
+  bool Uses(const Keypoint2D& k) const { return k.confidence > 0 && k.confidence >= min_confidence; }
 };
 
 // Limb groups whose left and right keypoints a detector can swap.

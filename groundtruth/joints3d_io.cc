@@ -33,8 +33,6 @@ std::optional<int64_t> FrameNumberOf(const fs::path& file) {
   return std::stoll(stem.substr(begin, end - begin));
 }
 
-Keypoints18 ToKeypoints18(const PersonKeypoints& person, KeypointLayout layout) { return ToD3pKeypoints(person, layout); }
-
 // One camera's detections by frame.
 std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entry, const KeypointFolderOptions& options) {
   std::map<int64_t, std::vector<Keypoints18>> frames;
@@ -54,10 +52,10 @@ std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entr
       const json doc = ParseJsonText(text, file.string());
       if (!doc.is_object() || doc.contains("people")) {
         const OpenPoseFrame parsed = ParseOpenPoseJson(text, file.string(), options.keypoint_layout);
-        for (const PersonKeypoints& p : parsed.people) it->second.push_back(ToKeypoints18(p, parsed.layout));
+        for (const PersonKeypoints& p : parsed.people) it->second.push_back(ToD3pKeypoints(p, parsed.layout));
       } else {
         for (const CocoImageKeypoints& image : ParseCocoKeypointsJson(text, file.string())) {
-          for (const PersonKeypoints& p : image.people) it->second.push_back(ToKeypoints18(p, KeypointLayout::kCoco17));
+          for (const PersonKeypoints& p : image.people) it->second.push_back(ToD3pKeypoints(p, KeypointLayout::kCoco17));
         }
       }
     }
@@ -65,7 +63,7 @@ std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entr
   } else if (entry.extension() == ".json") {
     for (const CocoImageKeypoints& image : ParseCocoKeypointsJson(ReadTextFile(entry), entry.string())) {
       std::vector<Keypoints18>& people = frames[image.image_id];
-      for (const PersonKeypoints& p : image.people) people.push_back(ToKeypoints18(p, KeypointLayout::kCoco17));
+      for (const PersonKeypoints& p : image.people) people.push_back(ToD3pKeypoints(p, KeypointLayout::kCoco17));
     }
   } else {
     ThrowInputError(entry.string(), "entry", "is neither a folder of OpenPose JSON nor a COCO .json file", entry.filename().string());

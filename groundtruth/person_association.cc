@@ -6,10 +6,9 @@
 namespace d3p {
 namespace {
 
-bool Usable(const Keypoint2D& k, double min_confidence) { return k.confidence >= min_confidence && k.confidence > 0; }
-
-// Median of a short list (the upper one of an even count); +∞ when empty.
-double Median(std::vector<double>& values) {
+// The upper median of a short list (the larger middle value of an even
+// count, unlike the swap test's median); +∞ when empty.
+double UpperMedian(std::vector<double>& values) {
   if (values.empty()) return std::numeric_limits<double>::infinity();
   const auto mid = values.begin() + values.size() / 2;
   std::nth_element(values.begin(), mid, values.end());
@@ -33,7 +32,7 @@ std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator, const
           int joints = 0;
           Eigen::Vector3d sum = Eigen::Vector3d::Zero();
           for (int k = 0; k < kNumKeypoints; ++k) {
-            if (!Usable(ka[k], options.min_confidence) || !Usable(kb[k], options.min_confidence)) continue;
+            if (!options.Uses(ka[k]) || !options.Uses(kb[k])) continue;
             const ViewRay two[2] = {triangulator.Ray(a, {ka[k].x, ka[k].y}, 1), triangulator.Ray(b, {kb[k].x, kb[k].y}, 1)};
             const TriangulatedPoint p = triangulator.Linear(two);
             if (!p.ok() || triangulator.ReprojectionError(two[0], p.point) > threshold ||
@@ -64,8 +63,8 @@ std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator, const
                 const Eigen::Vector2d x = triangulator.Project(c, *points[k]);
                 const Keypoint2D& d = frame.views[c][q][k];
                 const Keypoint2D& s = frame.views[c][q][SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
-                agreeing += Usable(d, options.min_confidence) && (x - Eigen::Vector2d(d.x, d.y)).norm() <= threshold;
-                agreeing_swapped += Usable(s, options.min_confidence) && (x - Eigen::Vector2d(s.x, s.y)).norm() <= threshold;
+                agreeing += options.Uses(d) && (x - Eigen::Vector2d(d.x, d.y)).norm() <= threshold;
+                agreeing_swapped += options.Uses(s) && (x - Eigen::Vector2d(s.x, s.y)).norm() <= threshold;
               }
               agreeing = std::max(agreeing, agreeing_swapped);
               if (agreeing > best_agreeing) {
@@ -124,7 +123,8 @@ std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDete
   std::vector<int> chosen(num_views, -1);
   std::vector<double> distances, swapped;
   for (int v = 0; v < num_views; ++v) {
-    std::array<Eigen::Vector2d, kNumKeypoints> projected;
+    // The subject's joints in front of this camera, projected.
+    std::array<std::optional<Eigen::Vector2d>, kNumKeypoints> projected;
     for (int k = 0; k < kNumKeypoints; ++k) {
       if (subject[k] && triangulator.Depth(v, *subject[k]) > 0) projected[k] = triangulator.Project(v, *subject[k]);
     }
@@ -134,13 +134,13 @@ std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDete
       distances.clear();
       swapped.clear();
       for (int k = 0; k < kNumKeypoints; ++k) {
-        if (!subject[k] || triangulator.Depth(v, *subject[k]) <= 0) continue;
-        if (Usable(d[k], options.min_confidence)) distances.push_back((projected[k] - Eigen::Vector2d(d[k].x, d[k].y)).norm());
+        if (!projected[k]) continue;
+        if (options.Uses(d[k])) distances.push_back((*projected[k] - Eigen::Vector2d(d[k].x, d[k].y)).norm());
         const Keypoint2D& s = d[SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
-        if (Usable(s, options.min_confidence)) swapped.push_back((projected[k] - Eigen::Vector2d(s.x, s.y)).norm());
+        if (options.Uses(s)) swapped.push_back((*projected[k] - Eigen::Vector2d(s.x, s.y)).norm());
       }
       if (distances.size() < 3) continue;
-      const double score = std::min(Median(distances), Median(swapped));
+      const double score = std::min(UpperMedian(distances), UpperMedian(swapped));
       if (score < best) {
         best = score;
         chosen[v] = static_cast<int>(q);

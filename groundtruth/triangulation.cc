@@ -61,7 +61,7 @@ double Triangulator::Depth(int view, const Eigen::Vector3d& point) const {
   return rotations_[view].row(2).dot(point) + cameras_[view].cam_from_world.translation.z();
 }
 
-TriangulationStatus Triangulator::CheckGeometry(std::span<const ViewRay> rays, const Eigen::Vector3d& point, double* max_angle_deg) const {
+double Triangulator::MinRayCosine(std::span<const ViewRay> rays) const {
   double min_cos = 1;
   for (size_t i = 0; i < rays.size(); ++i) {
     const Eigen::Vector3d di = (rotations_[rays[i].view].transpose() * rays[i].normalized.homogeneous()).normalized();
@@ -70,12 +70,14 @@ TriangulationStatus Triangulator::CheckGeometry(std::span<const ViewRay> rays, c
       min_cos = std::min(min_cos, di.dot(dj));
     }
   }
-  *max_angle_deg = std::acos(std::clamp(min_cos, -1.0, 1.0)) * 180 / std::numbers::pi;
-  if (min_cos > min_cos_) return TriangulationStatus::kNearParallel;
+  return min_cos;
+}
+
+bool Triangulator::InFrontOfAll(std::span<const ViewRay> rays, const Eigen::Vector3d& point) const {
   for (const ViewRay& r : rays) {
-    if (!(Depth(r.view, point) > options_.min_depth_m)) return TriangulationStatus::kBehindCamera;
+    if (!(Depth(r.view, point) > options_.min_depth_m)) return false;
   }
-  return TriangulationStatus::kOk;
+  return true;
 }
 
 TriangulatedPoint Triangulator::Linear(std::span<const ViewRay> rays) const {
@@ -116,9 +118,15 @@ TriangulatedPoint Triangulator::Linear(std::span<const ViewRay> rays) const {
     return out;
   }
   out.point = first;
+  const double min_cos = MinRayCosine(rays);
+  out.max_ray_angle_deg = std::acos(std::clamp(min_cos, -1.0, 1.0)) * 180 / std::numbers::pi;
+  if (min_cos > min_cos_) {
+    out.status = TriangulationStatus::kNearParallel;
+    return out;
+  }
   Eigen::Vector3d second;
-  if (CheckGeometry(rays, first, &out.max_ray_angle_deg) == TriangulationStatus::kOk && solve(&first, &second)) out.point = second;
-  out.status = CheckGeometry(rays, out.point, &out.max_ray_angle_deg);
+  if (InFrontOfAll(rays, first) && solve(&first, &second)) out.point = second;
+  out.status = InFrontOfAll(rays, out.point) ? TriangulationStatus::kOk : TriangulationStatus::kBehindCamera;
   return out;
 }
 
@@ -168,8 +176,11 @@ TriangulatedPoint Triangulator::Triangulate(std::span<const ViewRay> rays) const
     }
     cost = cost_and_normal(out.point, &h, &g);
   }
-  out.status = CheckGeometry(rays, out.point, &out.max_ray_angle_deg);
-  if (!out.ok()) return out;
+  // The rays' angle is Linear()'s; the refined point must still be in front.
+  if (!InFrontOfAll(rays, out.point)) {
+    out.status = TriangulationStatus::kBehindCamera;
+    return out;
+  }
   bool invertible = false;
   double determinant = 0;
   h.computeInverseAndDetWithCheck(out.covariance, determinant, invertible, 0.0);

@@ -75,8 +75,10 @@ class Triangulator {
   double Depth(int view, const Eigen::Vector3d& point) const;
 
  private:
-  // Angle between the widest pair of rays, and whether the point is in front of every camera.
-  TriangulationStatus CheckGeometry(std::span<const ViewRay> rays, const Eigen::Vector3d& point, double* max_angle_deg) const;
+  // The cosine of the angle between the widest pair of rays (1 for fewer than two).
+  double MinRayCosine(std::span<const ViewRay> rays) const;
+  // Whether the point lies more than min_depth_m in front of every ray's camera.
+  bool InFrontOfAll(std::span<const ViewRay> rays, const Eigen::Vector3d& point) const;
 
   std::vector<Camera> cameras_;
   std::vector<Eigen::Matrix3d> rotations_;  // cam_from_world's

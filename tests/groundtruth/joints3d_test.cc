@@ -85,7 +85,7 @@ Scores Score(const std::vector<Camera>& cameras, const std::vector<Skeleton18>& 
       for (size_t v = 0; v < cameras.size(); ++v) {
         if (truth.subject[f][v] < 0) continue;
         const Keypoint2D& d = detections[f].views[v][truth.subject[f][v]][k];
-        if (d.confidence >= options.min_confidence) rays.push_back(triangulator.Ray(static_cast<int>(v), {d.x, d.y}, 2));
+        if (options.Uses(d)) rays.push_back(triangulator.Ray(static_cast<int>(v), {d.x, d.y}, 2));
       }
       const JointEstimate dlt = AllViewsDlt(triangulator, rays);
       if (dlt.valid()) {
