@@ -67,7 +67,8 @@ void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vec
   h.resize(k - 1);  // the last point repeats the first
 }
 
-void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::Vector2d>* hull, std::vector<Eigen::Vector2d>* scratch) {
+void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::Vector2d>* hull, std::vector<Eigen::Vector2d>* scratch,
+                        std::vector<Eigen::Vector2d>* passed_over) {
   if (n == 0) return;
   // The first two distinct points, widened to the extremes of any collinear
   // run that follows, then the first point off their line.
@@ -104,7 +105,10 @@ void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::V
   q[bottom + 2] = left ? b : a;
   for (++i; i < n; ++i) {
     const Eigen::Vector2d& x = p[i];
-    if (cross(q[top - 1], q[top], x) > 0 && cross(q[bottom], q[bottom + 1], x) > 0) continue;
+    if (cross(q[top - 1], q[top], x) > 0 && cross(q[bottom], q[bottom + 1], x) > 0) {
+      if (passed_over) passed_over->push_back(x);
+      continue;
+    }
     while (top > bottom + 1 && cross(q[top - 1], q[top], x) <= 0) --top;
     q[++top] = x;
     while (bottom + 1 < top && cross(x, q[bottom], q[bottom + 1]) <= 0) ++bottom;
@@ -115,8 +119,7 @@ void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::V
 
 bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d* p, size_t n) {
   const size_t h = hull.size();
-  if (n == 0) return true;
-  if (h < 3) return false;
+  if (h < 3) return n == 0 && h == 0;
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (const auto& q : hull) c += q;
   c /= static_cast<double>(h);

@@ -42,9 +42,12 @@ void StartAtLowerLeft(std::vector<Eigen::Vector2d>* hull);
 // or closed, in linear time without sorting (Melkman 1987): the points of a
 // plane section taken in order along its curve. Appends to `hull`;
 // `scratch` is the deque's buffer. On a polyline that crosses itself the
-// result may miss points: check it with IsConvexHullOf.
+// result may miss points: check it with IsConvexHullOf. Only the points it
+// passed over as inside can be missed (every other point it took in grows
+// the hull to the hull of the hull and that point), so these are appended
+// to `passed_over` (optional), for a check of them alone.
 void AppendPolylineHull(const Eigen::Vector2d* points, size_t count, std::vector<Eigen::Vector2d>* hull,
-                        std::vector<Eigen::Vector2d>* scratch);
+                        std::vector<Eigen::Vector2d>* scratch, std::vector<Eigen::Vector2d>* passed_over = nullptr);
 // Whether `hull` is the convex hull of `points`, among which it lies: a
 // polygon turning left at every vertex, winding once, that contains every
 // point (to within 1e-13 of its edges' length units). In time linear in the

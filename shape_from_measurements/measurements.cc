@@ -653,7 +653,7 @@ bool BodyMeasurer::CurvesAroundThePoint(const Section& section, const Plane& pla
 
 void BodyMeasurer::SectionHull(const Section& section, const Plane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
                                std::vector<Eigen::Vector2d>* hull) {
-  thread_local std::vector<Eigen::Vector2d> flat, scratch, merged;
+  thread_local std::vector<Eigen::Vector2d> flat, scratch, merged, passed_over;
   flat.resize(section.points.size());
   for (size_t k = 0; k < flat.size(); ++k) {
     const Eigen::Vector3d q = section.points[k] - plane.point;
@@ -662,15 +662,18 @@ void BodyMeasurer::SectionHull(const Section& section, const Plane& plane, const
   const size_t curves = section.curve_start.size() - 1;
   std::vector<Eigen::Vector2d>* out = curves == 1 ? hull : &merged;
   out->clear();
+  passed_over.clear();
   for (size_t c = 0; c < curves; ++c) {
-    AppendPolylineHull(flat.data() + section.curve_start[c], section.curve_start[c + 1] - section.curve_start[c], out, &scratch);
+    AppendPolylineHull(flat.data() + section.curve_start[c], section.curve_start[c + 1] - section.curve_start[c], out, &scratch,
+                       &passed_over);
   }
   // Several curves: the hull of their hulls.
   if (curves != 1) ConvexHullInto(&merged, hull);
   // A curve that crosses itself (where the shape makes the skin fold through
   // itself) can make Melkman's hull miss points: then the hull of all the
-  // points by sorting.
-  if (!IsConvexHullOf(*hull, flat.data(), flat.size())) {
+  // points by sorting. Only the points a curve's hull passed over can lie
+  // outside the hull of the hulls.
+  if (!IsConvexHullOf(*hull, passed_over.data(), passed_over.size())) {
     ConvexHullInto(&flat, hull);
   } else if (curves == 1) {
     StartAtLowerLeft(hull);  // the perimeter then sums as the monotone chain's, to the last bit

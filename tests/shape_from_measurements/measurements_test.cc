@@ -71,15 +71,20 @@ TEST(Tape, APolylinesHullNeedsNoSorting) {
 TEST(Tape, TheHullCheckCatchesACurveThatCrossesItself) {
   // Random polylines that wander and cross themselves: whenever the check
   // accepts the linear-time hull, it is the true hull; and it rejects some.
+  // Only the points the hull passed over need checking.
   std::mt19937 rng(6);
   std::normal_distribution<double> step(0.0, 1.0);
-  std::vector<Eigen::Vector2d> hull, scratch;
+  std::vector<Eigen::Vector2d> hull, scratch, passed_over;
   int rejected = 0;
   for (int trial = 0; trial < 300; ++trial) {
     std::vector<Eigen::Vector2d> walk = {{0, 0}};
     for (int i = 0; i < 40; ++i) walk.push_back(walk.back() + Eigen::Vector2d(step(rng), step(rng)));
     hull.clear();
-    AppendPolylineHull(walk.data(), walk.size(), &hull, &scratch);
+    passed_over.clear();
+    AppendPolylineHull(walk.data(), walk.size(), &hull, &scratch, &passed_over);
+    // Checking only the points the hull passed over gives the same verdict.
+    EXPECT_EQ(IsConvexHullOf(hull, passed_over.data(), passed_over.size()), IsConvexHullOf(hull, walk.data(), walk.size()))
+        << "trial " << trial;
     if (IsConvexHullOf(hull, walk.data(), walk.size())) {
       EXPECT_NEAR(ConvexPerimeter(hull), ConvexPerimeter(walk), 1e-9) << "trial " << trial;
       EXPECT_NEAR(ConvexPerimeter(hull), [&] {
