@@ -562,11 +562,15 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
     generation = 1;
   }
   const Band::Triangle* triangles = band.triangles.data();
-  using CutEdge = std::pair<int, int>;  // its corners, as interpolated
-  thread_local std::vector<CutEdge> forward, backward;
-  // Into triangle t through slot s, and on through the cut edges; true when the curve closes.
-  auto follow = [&](int t, int s, std::vector<CutEdge>* out) {
-    out->clear();
+  // Where the plane cuts the edge from corner a to corner b (as interpolated).
+  auto cut_point = [&](int a, int b) {
+    const double da = d[a], db = d[b];
+    const Eigen::Vector3d& pa = v[corner[a]];
+    return Eigen::Vector3d(pa + da / (da - db) * (v[corner[b]] - pa));
+  };
+  // Into triangle t through slot s, and on through the cut edges, appending
+  // the cut points to `out`; true when the curve closes.
+  auto follow = [&](int t, int s, std::vector<Eigen::Vector3d>* out) {
     while (t >= 0) {
       if (stamp[t] == generation) {
         out->pop_back();  // back into the first triangle, through the seed's edge
@@ -578,7 +582,7 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
       // The corner opposite the way in is on the side of one of the two others: the cut is on the other edge.
       const int exit = side[tr.corners[s2]] == side[tr.corners[s1]] ? s2 : s1;
       const int from = tr.corners[exit], to = tr.corners[exit == 2 ? 0 : exit + 1];
-      out->push_back(tr.reversed >> exit & 1 ? CutEdge(to, from) : CutEdge(from, to));
+      out->push_back(tr.reversed >> exit & 1 ? cut_point(to, from) : cut_point(from, to));
       s = tr.entry[exit];
       t = tr.next[exit];
     }
@@ -587,38 +591,43 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   section->points.clear();
   section->curve_start.clear();
   section->closed.clear();
-  auto add_point = [&](CutEdge e, bool* open) {
-    const auto [a, b] = e;
-    const double da = d[a], db = d[b];
-    const Eigen::Vector3d& pa = v[corner[a]];
-    const Eigen::Vector3d q = pa + da / (da - db) * (v[corner[b]] - pa);
-    // Points below min_z are dropped, and split the curve where they were.
-    if (q.z() < plane.min_z) {
-      *open = false;
-      return;
-    }
-    if (!*open) section->curve_start.push_back(static_cast<int>(section->points.size()));
-    *open = true;
-    section->points.push_back(q);
-  };
+  // Each curve is written from the seed on, then, when it is open, its part
+  // before the seed in front; a plane with a floor then drops the points
+  // below it, splitting the curve where they were.
+  const bool floored = plane.min_z > -1e300;
+  thread_local std::vector<Eigen::Vector3d> backward, curve;
+  std::vector<Eigen::Vector3d>* out = floored ? &curve : &section->points;
   for (size_t k = 0; k < num_cut; ++k) {
     const Band::Seed& seed = *cut[k];
     if (stamp[seed.triangle] == generation) continue;
-    const bool closed = follow(seed.triangle, seed.slot, &forward);
+    const size_t start = floored ? 0 : out->size();
+    if (floored) out->clear();
+    out->push_back(cut_point(seed.a, seed.b));
+    const bool closed = follow(seed.triangle, seed.slot, out);
     if (!closed) {
       const Band::Triangle& first = triangles[seed.triangle];
+      backward.clear();
       follow(first.next[seed.slot], first.entry[seed.slot], &backward);
+      out->insert(out->begin() + static_cast<long>(start), backward.rbegin(), backward.rend());
     }
-    bool open = false;
+    if (!floored) {
+      section->curve_start.push_back(static_cast<int>(start));
+      section->closed.push_back(closed);
+      continue;
+    }
     const size_t curves = section->curve_start.size();
-    if (!closed) {
-      for (auto e = backward.rbegin(); e != backward.rend(); ++e) add_point(*e, &open);
+    bool open = false;
+    for (const Eigen::Vector3d& q : curve) {
+      if (q.z() < plane.min_z) {
+        open = false;
+        continue;
+      }
+      if (!open) section->curve_start.push_back(static_cast<int>(section->points.size()));
+      open = true;
+      section->points.push_back(q);
     }
-    add_point({seed.a, seed.b}, &open);
-    for (const CutEdge& e : forward) add_point(e, &open);
-    // A closed curve stays closed unless min_z cut it.
-    const bool whole = closed && section->curve_start.size() == curves + 1;
-    section->closed.resize(section->curve_start.size(), whole);
+    // A closed curve stays closed unless the floor cut it.
+    section->closed.resize(section->curve_start.size(), closed && section->curve_start.size() == curves + 1);
   }
   section->curve_start.push_back(static_cast<int>(section->points.size()));
   return !moved;
