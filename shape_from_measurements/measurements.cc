@@ -100,6 +100,10 @@ constexpr int kGirthOfPlane[kNumPlanes] = {
     Index("buttockcircumference"),    Index("thighcircumference"),   Index("lowerthighcircumference"),
     Index("calfcircumference"),       Index("anklecircumference"),   Index("wristcircumference"),
     Index("verticaltrunkcircumferenceusa"), -1};
+// The planes whose sections' extents give breadths and depths.
+constexpr bool IsCaliperPlane(int p) {
+  return p == kShoulderPlane || p == kChestPlane || p == kWaistPlane || p == kButtockPlane || p == kHipPlane;
+}
 enum Chain { kNeckToAcromion, kCervicaleToAcromion, kCervicaleToBackWaist, kOmphalionToCrotch, kCrotchToBackWaist, kNumChains };
 enum JointSlot { kShoulderJoint, kElbowJoint, kWristJoint, kNeckJoint, kHeadTopJoint, kNumJointSlots };
 
@@ -568,48 +572,72 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
     const Eigen::Vector3d& pa = v[corner[a]];
     return Eigen::Vector3d(pa + da / (da - db) * (v[corner[b]] - pa));
   };
-  // Into triangle t through slot s, and on through the cut edges, appending
-  // the cut points to `out`; true when the curve closes.
-  auto follow = [&](int t, int s, std::vector<Eigen::Vector3d>* out) {
-    while (t >= 0) {
-      if (stamp[t] == generation) {
-        out->pop_back();  // back into the first triangle, through the seed's edge
-        return true;
-      }
-      stamp[t] = generation;
-      const Band::Triangle& tr = triangles[t];
-      const int s1 = s == 2 ? 0 : s + 1, s2 = s1 == 2 ? 0 : s1 + 1;
-      // The corner opposite the way in is on the side of one of the two others: the cut is on the other edge.
-      const int exit = side[tr.corners[s2]] == side[tr.corners[s1]] ? s2 : s1;
-      const int from = tr.corners[exit], to = tr.corners[exit == 2 ? 0 : exit + 1];
-      out->push_back(tr.reversed >> exit & 1 ? cut_point(to, from) : cut_point(from, to));
-      s = tr.entry[exit];
-      t = tr.next[exit];
+  // A walk along a curve: into triangle t through slot s, then on through
+  // the triangles' other cut edges, each step writing a cut point to
+  // out[n++] (a curve has a point per triangle at most).
+  struct Walk {
+    int t, s;
+    Eigen::Vector3d* out;
+    size_t n;
+  };
+  enum Step { kOn, kMet, kEnded };
+  unsigned* const stamped = stamp.data();
+  auto step = [&](Walk* w) {
+    if (w->t < 0) return kEnded;  // out of the band
+    if (stamped[w->t] == generation) {
+      --w->n;  // into a triangle the other walk (or this one) left: its cut point is there already
+      return kMet;
     }
-    return false;
+    stamped[w->t] = generation;
+    const Band::Triangle& tr = triangles[w->t];
+    // The corner opposite the way in is on the side of one of the two others:
+    // the cut is on the other edge. Chosen by arithmetic, not branches: which
+    // it is follows no pattern a predictor could learn.
+    static constexpr int kModThree[5] = {0, 1, 2, 0, 1};
+    const int s1 = kModThree[w->s + 1], s2 = kModThree[w->s + 2];
+    const int exit = kModThree[s1 + (side[tr.corners[s2]] == side[tr.corners[s1]])];
+    const int from = tr.corners[exit], to = tr.corners[kModThree[exit + 1]];
+    const bool reversed = tr.reversed >> exit & 1;
+    w->out[w->n++] = cut_point(reversed ? to : from, reversed ? from : to);
+    w->s = tr.entry[exit];
+    w->t = tr.next[exit];
+    return kOn;
   };
   section->points.clear();
   section->curve_start.clear();
   section->closed.clear();
-  // Each curve is written from the seed on, then, when it is open, its part
-  // before the seed in front; a plane with a floor then drops the points
-  // below it, splitting the curve where they were.
+  // Each curve is followed both ways from its seed at once (two chains of
+  // dependent loads, which the processor overlaps) until the walks meet or
+  // both leave the band; it is written from the end of the backward walk.
+  // A closed curve then starts where the walks met rather than at the seed,
+  // which changes no hull. A plane with a floor then drops the points below
+  // it, splitting the curve where they were.
   const bool floored = plane.min_z > -1e300;
-  thread_local std::vector<Eigen::Vector3d> backward, curve;
+  thread_local std::vector<Eigen::Vector3d> forward, backward, curve;
+  if (forward.size() < band.triangles.size()) {
+    forward.resize(band.triangles.size());
+    backward.resize(band.triangles.size());
+  }
   std::vector<Eigen::Vector3d>* out = floored ? &curve : &section->points;
   for (size_t k = 0; k < num_cut; ++k) {
     const Band::Seed& seed = *cut[k];
-    if (stamp[seed.triangle] == generation) continue;
+    if (stamped[seed.triangle] == generation) continue;
+    const Band::Triangle& first = triangles[seed.triangle];
+    Walk ahead{seed.triangle, seed.slot, forward.data(), 0}, back{first.next[seed.slot], first.entry[seed.slot], backward.data(), 0};
+    Step a = kOn, b = kOn;
+    while (a == kOn || b == kOn) {
+      if (a == kOn) a = step(&ahead);
+      if (a == kMet) break;
+      if (b == kOn) b = step(&back);
+      if (b == kMet) break;
+    }
+    const bool closed = a == kMet || b == kMet;
     const size_t start = floored ? 0 : out->size();
     if (floored) out->clear();
+    std::reverse_iterator<const Eigen::Vector3d*> back_end(backward.data());
+    out->insert(out->end(), back_end - static_cast<long>(back.n), back_end);
     out->push_back(cut_point(seed.a, seed.b));
-    const bool closed = follow(seed.triangle, seed.slot, out);
-    if (!closed) {
-      const Band::Triangle& first = triangles[seed.triangle];
-      backward.clear();
-      follow(first.next[seed.slot], first.entry[seed.slot], &backward);
-      out->insert(out->begin() + static_cast<long>(start), backward.rbegin(), backward.rend());
-    }
+    out->insert(out->end(), forward.data(), forward.data() + ahead.n);
     if (!floored) {
       section->curve_start.push_back(static_cast<int>(start));
       section->closed.push_back(closed);
@@ -824,12 +852,14 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
     const bool neck = p == kNeckPlane || p == kNeckBasePlane;
     const Section& kept = neck && CurvesAroundThePoint(section, plane, e1, e2, &neck_section) ? neck_section : section;
     const std::vector<Eigen::Vector3d>& points = kept.points;
-    r.min_x = r.max_x = r.min_y = r.max_y = points[0];
-    for (const Eigen::Vector3d& q : points) {
-      if (q.x() < r.min_x.x()) r.min_x = q;
-      if (q.x() > r.max_x.x()) r.max_x = q;
-      if (q.y() < r.min_y.y()) r.min_y = q;
-      if (q.y() > r.max_y.y()) r.max_y = q;
+    if (IsCaliperPlane(p)) {
+      r.min_x = r.max_x = r.min_y = r.max_y = points[0];
+      for (const Eigen::Vector3d& q : points) {
+        if (q.x() < r.min_x.x()) r.min_x = q;
+        if (q.x() > r.max_x.x()) r.max_x = q;
+        if (q.y() < r.min_y.y()) r.min_y = q;
+        if (q.y() > r.max_y.y()) r.max_y = q;
+      }
     }
     SectionHull(kept, plane, e1, e2, &hull);
     r.perimeter = HullPerimeter(hull);
