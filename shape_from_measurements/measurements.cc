@@ -861,9 +861,10 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
         if (q.y() > r.max_y.y()) r.max_y = q;
       }
     }
+    if (kGirthOfPlane[p] < 0) continue;  // calipers only
     SectionHull(kept, plane, e1, e2, &hull);
     r.perimeter = HullPerimeter(hull);
-    if (geometry && kGirthOfPlane[p] >= 0) {
+    if (geometry) {
       std::vector<Eigen::Vector3d> loop;
       for (const auto& q : hull) loop.push_back(plane.point + q.x() * e1 + q.y() * e2);
       (*geometry)[kGirthOfPlane[p]] = {MeasurementGeometry::kLoop, std::move(loop)};
