@@ -50,7 +50,7 @@ constexpr std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
     {"radialestylionlength", MT::kLength, 169, 328, "radiale to stylion, straight"},
     {"shoulderelbowlength", MT::kLength, 271, 423, "acromion to the olecranon tip along the upper arm, elbow flexed 90°"},
     {"shoulderlength", MT::kLength, 108, 185, "side of the neck base to acromion, over the skin"},
-    {"sleevelengthspinewrist", MT::kLength, 636, 1043, "cervicale to acromion over the skin, to the olecranon tip, along the forearm flexed 90° to the stylion"},
+    {"sleevelengthspinewrist", MT::kLength, 636, 1043, "cervicale to acromion over the skin, to the olecranon tip, to the stylion with the elbow fully flexed (150°)"},
     {"sleeveoutseam", MT::kLength, 410, 709, "acromion to radiale to stylion, straight segments"},
     {"waistbacklength", MT::kLength, 345, 598, "cervicale down the back midline to the omphalion level, over the skin"},
     {"crotchlengthomphalion", MT::kLength, 473, 799, "omphalion through the crotch to the back at omphalion level, over the skin"},
@@ -135,6 +135,10 @@ bool PlaneChart(int plane, int c) {
     default: return false;
   }
 }
+
+// The elbow's flexion for the spine–wrist sleeve: fully flexed, the
+// skeleton's limit (AAOS's normal maximum), as ANSUR's fist at the chin.
+const double kSleeveElbowFlexion = 150 * M_PI / 180;
 
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range.
@@ -328,15 +332,23 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
       }
     }
   }
-  // Side of the neck base: the most lateral trunk/head point on the neck-base plane.
+  // Side of the neck base: the trunk/head vertex on the neck-base plane
+  // nearest the most lateral point of the section's curve round the neck
+  // (not of the whole section, which reaches the shoulders where they rise
+  // into the plane).
   {
     landmarks_[kNeckSide] = landmarks_[kNeckBaseFront];  // provisional: Planes() reads it only for the vertical trunk plane
     rest_planes_ = Planes(v, rest_joints);
     const Plane& base = rest_planes_[kNeckBasePlane];
-    landmarks_[kNeckSide] = best([&](int i) { return v[i].y(); },
+    Section section, around;
+    CutBand(MakeBand(ChartTriangles(kNeckBasePlane)), v, base, &section);
+    const Eigen::Vector3d e1 = base.normal.unitOrthogonal(), e2 = base.normal.cross(e1);
+    D3P_CHECK(CurvesAroundThePoint(section, base, e1, e2, &around)) << "the neck-base plane's section has no curve round the neck";
+    const Eigen::Vector3d side = *std::max_element(around.points.begin(), around.points.end(),
+                                                   [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
+    landmarks_[kNeckSide] = best([&](int i) { return -(v[i] - side).norm(); },
                                  [&](int i) {
-                                   return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 && (v[i] - base.point).norm() < 0.12 &&
-                                          (has_chart(i, IsTorso) || has_chart(i, IsHead));
+                                   return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 && (has_chart(i, IsTorso) || has_chart(i, IsHead));
                                  },
                                  "neck side");
     rest_planes_ = Planes(v, rest_joints);
@@ -896,16 +908,21 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
   straight(Index("acromionradialelength"), {at(kAcromion), at(kRadiale)});
   straight(Index("radialestylionlength"), {at(kRadiale), at(kStylion)});
   {
-    // ANSUR flexes the elbow 90° with the upper arm hanging: the olecranon
-    // then points down the humerus, its tip as far beyond the elbow joint as
-    // it lies behind the joint at rest, and the forearm points forward.
+    // ANSUR flexes the elbow with the upper arm hanging: the olecranon then
+    // points down the humerus, its tip as far beyond the elbow joint as it
+    // lies behind the joint at rest. For shoulder–elbow length the forearm
+    // points forward (90°); for the spine–wrist sleeve the elbow is flexed
+    // fully, the fist at the chin (ANSUR's illustration, dimension 96), and
+    // the tape runs from the tip to the stylion.
     const Eigen::Vector3d elbow = joints[joints_[kElbowJoint]];
     const Eigen::Vector3d axis = (elbow - joints[joints_[kShoulderJoint]]).normalized();
-    const Eigen::Vector3d tip = at(kAcromion) + (axis.dot(elbow - at(kAcromion)) + (at(kOlecranon) - elbow).norm()) * axis;
+    const Eigen::Vector3d joint = at(kAcromion) + axis.dot(elbow - at(kAcromion)) * axis;  // the elbow on the humerus line
+    const Eigen::Vector3d tip = joint + (at(kOlecranon) - elbow).norm() * axis;
     const Eigen::Vector3d forearm = (joints[joints_[kWristJoint]] - elbow).normalized();
     const Eigen::Vector3d forward = (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(axis) * axis).normalized();
+    const Eigen::Vector3d folded = std::cos(kSleeveElbowFlexion) * axis + std::sin(kSleeveElbowFlexion) * forward;
     straight(Index("shoulderelbowlength"), {at(kAcromion), tip});
-    skin(Index("sleevelengthspinewrist"), {kCervicaleToAcromion}, {tip, tip + forearm.dot(at(kStylion) - elbow) * forward});
+    skin(Index("sleevelengthspinewrist"), {kCervicaleToAcromion}, {tip, joint + forearm.dot(at(kStylion) - elbow) * folded});
   }
   skin(Index("shoulderlength"), {kNeckToAcromion});
   straight(Index("sleeveoutseam"), {at(kAcromion), at(kRadiale), at(kStylion)});

@@ -287,6 +287,39 @@ TEST_F(DefaultModelMeasurements, NoShapeInTheFitsBoxTearsTheMesh) {
   EXPECT_LT(largest, kSlack);
 }
 
+TEST_F(DefaultModelMeasurements, TheSpineWristSleeveFoldsTheForearmBack) {
+  // ANSUR's illustration (dimension 96) takes it with the elbow fully
+  // flexed, the fist at the chin: from the olecranon's tip (where the
+  // shoulder–elbow length ends, elbow at 90°) the tape runs back up the
+  // folded forearm to the wrist, 30° off the upper arm.
+  std::array<MeasurementGeometry, kNumMeasurements> g;
+  Measure({}, &g);
+  const std::vector<Eigen::Vector3d>& sleeve = g[FindMeasurement("sleevelengthspinewrist")].points;
+  const std::vector<Eigen::Vector3d>& upper = g[FindMeasurement("shoulderelbowlength")].points;
+  ASSERT_GE(sleeve.size(), 3u);
+  const Eigen::Vector3d tip = sleeve[sleeve.size() - 2], wrist = sleeve.back();
+  EXPECT_LT((tip - upper.back()).norm(), 1e-12);
+  const Eigen::Vector3d down_the_arm = (upper.back() - upper.front()).normalized(), forearm = (wrist - tip).normalized();
+  EXPECT_LT(forearm.dot(down_the_arm), -0.8);  // cos 150° = -0.87, less the olecranon's offset
+  EXPECT_GT(forearm.x(), 0.3);                 // and forward
+  // Its length is the forearm's, not far off the radiale-stylion length.
+  const double radiale_stylion = Measure({})[FindMeasurement("radialestylionlength")];
+  EXPECT_NEAR(1000 * (wrist - tip).norm(), radiale_stylion, 0.2 * radiale_stylion);
+}
+
+TEST_F(DefaultModelMeasurements, TheShoulderLengthStartsOnTheNeck) {
+  // The side of the neck base is taken on the neck's own curve in the
+  // neck-base plane, not wherever the shoulders reach that plane: the
+  // shoulder length's first point is the neck-base girth's most lateral
+  // point, to within a vertex spacing.
+  std::array<MeasurementGeometry, kNumMeasurements> g;
+  Measure({}, &g);
+  const std::vector<Eigen::Vector3d>& neck = g[FindMeasurement("neckcircumferencebase")].points;
+  const Eigen::Vector3d side = *std::max_element(neck.begin(), neck.end(), [](const auto& a, const auto& b) { return a.y() < b.y(); });
+  const Eigen::Vector3d start = g[FindMeasurement("shoulderlength")].points.front();
+  EXPECT_LT((start - side).norm(), 0.012) << "neck side " << start.transpose() << ", the neck's lateral point " << side.transpose();
+}
+
 TEST_F(DefaultModelMeasurements, EachValueIsItsOwnGeometry) {
   BodyParameters p;
   p.alpha[0] = 0.7;
