@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <queue>
@@ -336,12 +337,13 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   // nearest the most lateral point of the section's curve round the neck
   // (not of the whole section, which reaches the shoulders where they rise
   // into the plane).
+  whole_ = std::make_shared<WholeChartBands>();
   {
     landmarks_[kNeckSide] = landmarks_[kNeckBaseFront];  // provisional: Planes() reads it only for the vertical trunk plane
     rest_planes_ = Planes(v, rest_joints);
-    const Plane& base = rest_planes_[kNeckBasePlane];
+    const Plane& base = rest_planes_[kNeckBasePlane];  // the same plane with the final neck side
     Section section, around;
-    CutBand(MakeBand(ChartTriangles(kNeckBasePlane)), v, base, &section);
+    CutBand(WholeChartBand(kNeckBasePlane), v, base, &section);
     const Eigen::Vector3d e1 = base.normal.unitOrthogonal(), e2 = base.normal.cross(e1);
     D3P_CHECK(CurvesAroundThePoint(section, base, e1, e2, &around)) << "the neck-base plane's section has no curve round the neck";
     const Eigen::Vector3d side = *std::max_element(around.points.begin(), around.points.end(),
@@ -386,7 +388,6 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
       band.rim_below.push_back(rest_planes_[p].normal.dot(v[band.vertices[k]] - rest_planes_[p].point) < 0);
     }
   }
-  whole_ = std::make_shared<WholeChartBands>();
   // Skin paths.
   chains_.resize(kNumChains);
   chains_[kNeckToAcromion] = ShortestEdgePath(v, neighbours, landmarks_[kNeckSide], landmarks_[kAcromion]);
@@ -646,8 +647,7 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
     const bool closed = a == kMet || b == kMet;
     const size_t start = floored ? 0 : out->size();
     if (floored) out->clear();
-    std::reverse_iterator<const Eigen::Vector3d*> back_end(backward.data());
-    out->insert(out->end(), back_end - static_cast<long>(back.n), back_end);
+    out->insert(out->end(), std::make_reverse_iterator(backward.data() + back.n), std::make_reverse_iterator(backward.data()));
     out->push_back(cut_point(seed.a, seed.b));
     out->insert(out->end(), forward.data(), forward.data() + ahead.n);
     if (!floored) {

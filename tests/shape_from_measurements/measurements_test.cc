@@ -293,7 +293,7 @@ TEST_F(DefaultModelMeasurements, TheSpineWristSleeveFoldsTheForearmBack) {
   // shoulder–elbow length ends, elbow at 90°) the tape runs back up the
   // folded forearm to the wrist, 30° off the upper arm.
   std::array<MeasurementGeometry, kNumMeasurements> g;
-  Measure({}, &g);
+  const MeasurementVector m = Measure({}, &g);
   const std::vector<Eigen::Vector3d>& sleeve = g[FindMeasurement("sleevelengthspinewrist")].points;
   const std::vector<Eigen::Vector3d>& upper = g[FindMeasurement("shoulderelbowlength")].points;
   ASSERT_GE(sleeve.size(), 3u);
@@ -303,7 +303,7 @@ TEST_F(DefaultModelMeasurements, TheSpineWristSleeveFoldsTheForearmBack) {
   EXPECT_LT(forearm.dot(down_the_arm), -0.8);  // cos 150° = -0.87, less the olecranon's offset
   EXPECT_GT(forearm.x(), 0.3);                 // and forward
   // Its length is the forearm's, not far off the radiale-stylion length.
-  const double radiale_stylion = Measure({})[FindMeasurement("radialestylionlength")];
+  const double radiale_stylion = m[FindMeasurement("radialestylionlength")];
   EXPECT_NEAR(1000 * (wrist - tip).norm(), radiale_stylion, 0.2 * radiale_stylion);
 }
 
