@@ -248,6 +248,31 @@ std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& tri
   return ring;
 }
 
+QuadFans FindQuadFans(int num_vertices, const Triangles& triangles) {
+  std::vector<int> uses(num_vertices, 0);
+  for (const auto& t : triangles) {
+    for (int i : t) ++uses[i];
+  }
+  QuadFans fans;
+  fans.fan.assign(triangles.size(), -1);
+  for (size_t t = 0; t + 4 <= triangles.size(); ++t) {
+    const int c = triangles[t][2];
+    if (uses[c] != 4) continue;
+    bool fan = true;
+    for (int k = 0; k < 4 && fan; ++k) {
+      const auto& tk = triangles[t + k];
+      fan = tk[2] == c && tk[1] == triangles[t + (k + 1) % 4][0] && fans.fan[t + k] < 0;
+    }
+    if (!fan) continue;
+    const int q = static_cast<int>(fans.quads.size());
+    fans.quads.push_back({triangles[t][0], triangles[t + 1][0], triangles[t + 2][0], triangles[t + 3][0]});
+    fans.first_triangle.push_back(static_cast<int>(t));
+    for (int k = 0; k < 4; ++k) fans.fan[t + k] = q;
+    t += 3;
+  }
+  return fans;
+}
+
 std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices, const Triangles& triangles,
                                                         int max_rounds) {
   const std::vector<std::vector<int>> ring = VertexRings(static_cast<int>(vertices->size()), triangles);

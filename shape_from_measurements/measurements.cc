@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "body/anthropometry.h"
+#include "body/mesh_topology.h"
 #include "body/skeleton.h"
 #include "core/error.h"
 
@@ -145,6 +146,34 @@ const double kSleeveElbowFlexion = 150 * M_PI / 180;
 // the plane to move with any shape inside the model's range.
 constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.025, 0.015, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
 
+// How a section's curve crosses a band cell: entering through slot s, with
+// bit k of `below` set where corner k lies below the plane, it leaves through
+// `slot`; `curve` is 1 for the second curve of a saddle quad (corners
+// alternating), which the q0–q2 diagonal splits as the quad's two triangles
+// would: slots 0–1 and 2–3. A triangle repeats corner 0, so its slot 3 is never cut.
+struct CellExit {
+  unsigned char slot, curve;
+};
+constexpr std::array<std::array<CellExit, 4>, 16> kCellExits = [] {
+  std::array<std::array<CellExit, 4>, 16> table{};
+  for (int below = 0; below < 16; ++below) {
+    auto cut = [&](int k) { return (below >> k & 1) != (below >> ((k + 1) & 3) & 1); };
+    const bool saddle = below == 0b0101 || below == 0b1010;
+    for (int s = 0; s < 4; ++s) {
+      table[below][s] = {static_cast<unsigned char>(s), 0};  // slot s not cut: never asked
+      if (!cut(s)) continue;
+      if (saddle) {
+        table[below][s] = {static_cast<unsigned char>(s ^ 1), static_cast<unsigned char>(s >> 1)};
+        continue;
+      }
+      for (int k = 0; k < 4; ++k) {
+        if (k != s && cut(k)) table[below][s].slot = static_cast<unsigned char>(k);
+      }
+    }
+  }
+  return table;
+}();
+
 // Shortest edge path between two vertices over the rest mesh (Dijkstra).
 std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const std::vector<std::vector<int>>& neighbours, int from, int to) {
   std::vector<double> distance(v.size(), 1e300);
@@ -191,9 +220,29 @@ std::string MeasurementNameList() {
   return s;
 }
 
-BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(model), triangles_(model.triangles) {
+BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(model) {
   D3P_CHECK(band_scale > 0) << "band scale " << band_scale;
   const std::vector<Eigen::Vector3d>& v = model.mesh.rest_vertices;
+  const Triangles& triangles = model.triangles;
+  // The cells the sections cut: each quad fan of one chart as its quad
+  // (a tape passes by the centre vertices, which only subdivide the quads),
+  // every other triangle as itself.
+  {
+    const QuadFans fans = FindQuadFans(static_cast<int>(v.size()), triangles);
+    for (size_t t = 0; t < triangles.size(); ++t) {
+      const int q = fans.fan[t];
+      const int chart = model.triangle_charts[t];
+      bool one_chart = q >= 0;
+      for (int k = 0; k < 4 && one_chart; ++k) one_chart = model.triangle_charts[fans.first_triangle[q] + k] == chart;
+      if (one_chart && static_cast<int>(t) == fans.first_triangle[q]) {
+        cells_.push_back(fans.quads[q]);
+        cell_chart_.push_back(chart);
+      } else if (!one_chart) {
+        cells_.push_back({triangles[t][0], triangles[t][1], triangles[t][2], triangles[t][0]});
+        cell_chart_.push_back(chart);
+      }
+    }
+  }
   const Skeleton& skeleton = Skeleton::Default();
   joints_.resize(kNumJointSlots);
   joints_[kShoulderJoint] = skeleton.FindJoint("left_shoulder");
@@ -207,9 +256,9 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   // Per vertex: the charts of its triangles, and its neighbours.
   std::vector<std::uint32_t> vertex_charts(v.size(), 0);
   std::vector<std::vector<int>> neighbours(v.size());
-  for (size_t t = 0; t < triangles_.size(); ++t) {
+  for (size_t t = 0; t < triangles.size(); ++t) {
     for (int k = 0; k < 3; ++k) {
-      const int a = triangles_[t][k], b = triangles_[t][(k + 1) % 3];
+      const int a = triangles[t][k], b = triangles[t][(k + 1) % 3];
       vertex_charts[a] |= 1u << model.triangle_charts[t];
       neighbours[a].push_back(b);
       neighbours[b].push_back(a);
@@ -310,11 +359,11 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   // Calf and ankle levels: the largest and the smallest girth at rest between malleolus and knee.
   {
     const double z0 = v[landmarks_[kMalleolus]].z(), z1 = v[landmarks_[kPatella]].z();
-    std::vector<int> shin_triangles;
-    for (size_t t = 0; t < triangles_.size(); ++t) {
-      if (IsLeftLowerLeg(model.triangle_charts[t])) shin_triangles.push_back(static_cast<int>(t));
+    std::vector<int> shin_cells;
+    for (size_t c = 0; c < cells_.size(); ++c) {
+      if (IsLeftLowerLeg(cell_chart_[c])) shin_cells.push_back(static_cast<int>(c));
     }
-    const Band shin = MakeBand(shin_triangles);
+    const Band shin = MakeBand(shin_cells);
     double largest = -1, smallest = 1e300;
     Section section;
     std::vector<Eigen::Vector2d> hull;
@@ -355,38 +404,35 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
                                  "neck side");
     rest_planes_ = Planes(v, rest_joints);
   }
-  // Bands of triangles near each measuring plane at rest.
+  // Bands of cells near each measuring plane at rest.
   const double crotch_z = v[landmarks_[kCrotch]].z(), shoulder_rise = v[landmarks_[kAcromion]].z() - crotch_z;
   bands_.resize(kNumPlanes);
   for (int p = 0; p < kNumPlanes; ++p) {
-    std::vector<int> band_triangles, left_out;
-    for (int t : ChartTriangles(p)) {
+    std::vector<int> band_cells, left_out;
+    for (int cell : ChartCells(p)) {
       bool near = false;
-      for (int k = 0; k < 3; ++k) {
+      for (int k = 0; k < 4; ++k) {
         // The vertical trunk plane turns about the crotch as the shoulders
         // move: its band widens from a quarter at the crotch to all of it at
         // the shoulder (1,707 → 1,291 corners).
-        const Eigen::Vector3d& q = v[triangles_[t][k]];
+        const Eigen::Vector3d& q = v[cells_[cell][k]];
         const double taper = p == kVerticalTrunkPlane ? std::clamp(0.5 + (q.z() - crotch_z) / shoulder_rise, 0.5, 1.0) : 1.0;
         near |= std::abs(rest_planes_[p].normal.dot(q - rest_planes_[p].point)) < band_scale * kBand[p] * taper;
       }
-      (near ? band_triangles : left_out).push_back(t);
+      (near ? band_cells : left_out).push_back(cell);
     }
-    D3P_CHECK(!band_triangles.empty()) << "measuring plane " << p << " cuts no triangle of the rest mesh";
+    D3P_CHECK(!band_cells.empty()) << "measuring plane " << p << " cuts no cell of the rest mesh";
     Band& band = bands_[p];
-    band = MakeBand(band_triangles);
+    band = MakeBand(band_cells);
     std::unordered_map<int, int> corner;
     for (size_t k = 0; k < band.vertices.size(); ++k) corner.emplace(band.vertices[k], static_cast<int>(k));
     std::set<int> rim;
-    for (int t : left_out) {
-      for (int i : triangles_[t]) {
+    for (int cell : left_out) {
+      for (int i : cells_[cell]) {
         if (auto it = corner.find(i); it != corner.end()) rim.insert(it->second);
       }
     }
-    for (int k : rim) {
-      band.rim.push_back(k);
-      band.rim_below.push_back(rest_planes_[p].normal.dot(v[band.vertices[k]] - rest_planes_[p].point) < 0);
-    }
+    for (int k : rim) band.rim_side[k] = 1 | (rest_planes_[p].normal.dot(v[band.vertices[k]] - rest_planes_[p].point) < 0) << 1;
   }
   // Skin paths.
   chains_.resize(kNumChains);
@@ -419,35 +465,38 @@ struct BodyMeasurer::WholeChartBands {
   std::array<Band, kNumPlanes> bands;
 };
 
-std::vector<int> BodyMeasurer::ChartTriangles(int p) const {
+std::vector<int> BodyMeasurer::ChartCells(int p) const {
   const std::vector<Eigen::Vector3d>& v = model_.mesh.rest_vertices;
   std::vector<int> out;
-  for (size_t t = 0; t < triangles_.size(); ++t) {
-    if (!PlaneChart(p, model_.triangle_charts[t])) continue;
+  for (size_t c = 0; c < cells_.size(); ++c) {
+    if (!PlaneChart(p, cell_chart_[c])) continue;
     // Planes of the head and neck also stay close to their point (the head
     // charts reach the shoulders' height nowhere, but the trunk does).
-    if ((p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane) && (v[triangles_[t][0]] - rest_planes_[p].point).norm() >= 0.15) continue;
-    out.push_back(static_cast<int>(t));
+    if ((p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane) && (v[cells_[c][0]] - rest_planes_[p].point).norm() >= 0.15) continue;
+    out.push_back(static_cast<int>(c));
   }
   return out;
 }
 
 const BodyMeasurer::Band& BodyMeasurer::WholeChartBand(int p) const {
-  std::call_once(whole_->once[p], [&] { whole_->bands[p] = MakeBand(ChartTriangles(p)); });
+  std::call_once(whole_->once[p], [&] { whole_->bands[p] = MakeBand(ChartCells(p)); });
   return whole_->bands[p];
 }
 
-BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_triangles) const {
-  // The triangles in Morton order of their rest centroids (10 bits an axis over the band's box).
+BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) const {
+  // The cells in Morton order of their rest centroids (10 bits an axis over the band's box).
   const std::vector<Eigen::Vector3d>& rest = model_.mesh.rest_vertices;
-  auto centroid = [&](int t) { return (rest[triangles_[t][0]] + rest[triangles_[t][1]] + rest[triangles_[t][2]]) / 3.0; };
+  auto centroid = [&](int c) {
+    const auto& q = cells_[c];
+    return Eigen::Vector3d((rest[q[0]] + rest[q[1]] + rest[q[2]] + rest[q[3]]) / 4.0);
+  };
   Eigen::Vector3d low = Eigen::Vector3d::Constant(1e300), high = -low;
-  for (int t : band_triangles) {
-    low = low.cwiseMin(centroid(t));
-    high = high.cwiseMax(centroid(t));
+  for (int c : band_cells) {
+    low = low.cwiseMin(centroid(c));
+    high = high.cwiseMax(centroid(c));
   }
-  auto morton = [&](int t) {
-    const Eigen::Vector3d f = (centroid(t) - low).cwiseQuotient((high - low).cwiseMax(1e-9)) * 1023.0;
+  auto morton = [&](int c) {
+    const Eigen::Vector3d f = (centroid(c) - low).cwiseQuotient((high - low).cwiseMax(1e-9)) * 1023.0;
     std::uint64_t code = 0;
     for (int bit = 9; bit >= 0; --bit) {
       for (int axis = 0; axis < 3; ++axis) code = code << 1 | ((static_cast<std::uint64_t>(f[axis]) >> bit) & 1);
@@ -455,15 +504,15 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_triangles
     return code;
   };
   std::vector<std::pair<std::uint64_t, int>> order;
-  for (int t : band_triangles) order.emplace_back(morton(t), t);
+  for (int c : band_cells) order.emplace_back(morton(c), c);
   std::sort(order.begin(), order.end());
 
   Band band;
   std::unordered_map<int, int> slot;  // mesh vertex → corner
   struct Edge {
-    int a, b;                             // as the mesh's lowest-numbered triangle on it runs it
-    int first_triangle;                   // that triangle (mesh numbering)
-    int triangles[2] = {-1, -1}, slots[2] = {0, 0};  // band triangles on it, and its slot in each
+    int a, b;                             // as the mesh's lowest-numbered cell on it runs it
+    int first_cell;                       // that cell (numbered as cells_)
+    int cells[2] = {-1, -1}, slots[2] = {0, 0};  // band cells on it, and its slot in each
   };
   std::vector<Edge> edges;
   std::map<std::pair<int, int>, int> edge_of_corners;  // corner pair (low, high) → edge
@@ -472,70 +521,77 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_triangles
     if (added) band.vertices.push_back(i);
     return it->second;
   };
-  std::vector<std::array<int, 3>> triangle_edges;
+  std::vector<std::array<int, 4>> cell_edges;  // −1: a triangle's repeated corner
   for (size_t t = 0; t < order.size(); ++t) {
-    Band::Triangle triangle{};
-    for (int k = 0; k < 3; ++k) triangle.corners[k] = corner(triangles_[order[t].second][k]);
-    const int* c = triangle.corners;
-    std::array<int, 3> mine;
-    for (int k = 0; k < 3; ++k) {
-      const int from = c[k], to = c[(k + 1) % 3];
+    Band::Cell cell{};
+    for (int k = 0; k < 4; ++k) {
+      cell.corners[k] = corner(cells_[order[t].second][k]);
+      cell.next[k] = -1;
+    }
+    const int* c = cell.corners;
+    std::array<int, 4> mine;
+    for (int k = 0; k < 4; ++k) {
+      const int from = c[k], to = c[(k + 1) % 4];
+      mine[k] = -1;
+      if (from == to) continue;
       const auto [it, added] = edge_of_corners.emplace(std::make_pair(std::min(from, to), std::max(from, to)), static_cast<int>(edges.size()));
       if (added) edges.push_back({from, to, order[t].second});
       Edge& edge = edges[it->second];
-      const int side = edge.triangles[0] < 0 ? 0 : 1;
-      D3P_CHECK(edge.triangles[side] < 0) << "mesh edge between vertices " << band.vertices[from] << " and " << band.vertices[to]
-                                          << " has more than two triangles";
-      edge.triangles[side] = static_cast<int>(t);
+      const int side = edge.cells[0] < 0 ? 0 : 1;
+      D3P_CHECK(edge.cells[side] < 0) << "mesh edge between vertices " << band.vertices[from] << " and " << band.vertices[to]
+                                      << " has more than two faces";
+      edge.cells[side] = static_cast<int>(t);
       edge.slots[side] = k;
-      if (order[t].second < edge.first_triangle) {
+      if (order[t].second < edge.first_cell) {
         edge.a = from;
         edge.b = to;
-        edge.first_triangle = order[t].second;
+        edge.first_cell = order[t].second;
       }
       mine[k] = it->second;
     }
-    band.triangles.push_back(triangle);
-    triangle_edges.push_back(mine);
+    band.cells.push_back(cell);
+    cell_edges.push_back(mine);
   }
-  for (size_t t = 0; t < band.triangles.size(); ++t) {
-    Band::Triangle& triangle = band.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      const Edge& edge = edges[triangle_edges[t][k]];
-      const int side = edge.triangles[0] == static_cast<int>(t) ? 1 : 0;
-      triangle.next[k] = edge.triangles[side];
-      triangle.entry[k] = static_cast<unsigned char>(edge.slots[side]);
-      if (edge.a != triangle.corners[k]) triangle.reversed |= 1 << k;
+  for (size_t t = 0; t < band.cells.size(); ++t) {
+    Band::Cell& cell = band.cells[t];
+    for (int k = 0; k < 4; ++k) {
+      if (cell_edges[t][k] < 0) continue;
+      const Edge& edge = edges[cell_edges[t][k]];
+      const int side = edge.cells[0] == static_cast<int>(t) ? 1 : 0;
+      cell.next[k] = edge.cells[side];
+      cell.entry[k] = static_cast<unsigned char>(edge.slots[side]);
+      if (edge.a != cell.corners[k]) cell.reversed |= 1 << k;
     }
   }
-  auto seed = [&](int e) { band.seeds.push_back({edges[e].a, edges[e].b, edges[e].triangles[0], edges[e].slots[0]}); };
-  // A breadth-first spanning forest over the band's edges.
-  std::vector<std::vector<int>> incident(band.vertices.size());
+  // A spanning forest of the corners, each corner's edge to a lower-numbered
+  // neighbour (so a pass in corner order finds the cut ones as it goes),
+  // joined into one tree per component by a few more edges.
+  const int n = static_cast<int>(band.vertices.size());
+  band.parent.resize(n);
+  band.corner_seeds.resize(n);
+  std::vector<int> tree(n);
+  std::function<int(int)> root = [&](int k) { return tree[k] == k ? k : tree[k] = root(tree[k]); };
+  for (int k = 0; k < n; ++k) band.parent[k] = tree[k] = k;
   for (size_t e = 0; e < edges.size(); ++e) {
-    incident[edges[e].a].push_back(static_cast<int>(e));
-    incident[edges[e].b].push_back(static_cast<int>(e));
-  }
-  std::vector<bool> reached(band.vertices.size(), false);
-  for (size_t root = 0; root < band.vertices.size(); ++root) {
-    if (reached[root]) continue;
-    reached[root] = true;
-    std::queue<int> queue;
-    queue.push(static_cast<int>(root));
-    while (!queue.empty()) {
-      const int k = queue.front();
-      queue.pop();
-      for (int e : incident[k]) {
-        const int other = edges[e].a == k ? edges[e].b : edges[e].a;
-        if (reached[other]) continue;
-        reached[other] = true;
-        seed(e);
-        queue.push(other);
-      }
+    const int low = std::min(edges[e].a, edges[e].b), high = std::max(edges[e].a, edges[e].b);
+    if (band.parent[high] < low || band.parent[high] == high) {  // the nearest lower neighbour: its side is in cache
+      band.parent[high] = low;
+      band.corner_seeds[high] = {edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]};
     }
   }
+  for (int k = 0; k < n; ++k) tree[root(k)] = root(band.parent[k]);
+  auto seed = [&](size_t e) { band.seeds.push_back({edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]}); };
   for (size_t e = 0; e < edges.size(); ++e) {
-    if (edges[e].triangles[1] < 0) seed(static_cast<int>(e));
+    const int a = root(edges[e].a), b = root(edges[e].b);
+    if (a == b) continue;
+    tree[a] = b;
+    seed(e);
   }
+  // The band's boundary edges (every open curve ends on two).
+  for (size_t e = 0; e < edges.size(); ++e) {
+    if (edges[e].cells[1] < 0) seed(e);
+  }
+  band.rim_side.assign(n, 0);
   return band;
 }
 
@@ -548,46 +604,69 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   below.resize(n);
   double* d = distance.data();
   const int* corner = band.vertices.data();
+  // In one pass over the corners: each one's distance and side, whether a
+  // rim corner changed side, and the cut edges of the forest (to a corner's
+  // parent, whose side is known by then), without a branch per corner
+  // (about one in ten is cut, in no pattern a predictor could learn). Raw
+  // pointers, as the side bytes' stores could alias the vectors' own.
+  unsigned char* const side = below.data();
+  const int* const parent = band.parent.data();
+  const unsigned char* const rim = band.rim_side.data();
+  const Band::Seed* const corner_seeds = band.corner_seeds.data();
+  thread_local std::vector<const Band::Seed*> cut;
+  cut.resize(n + band.seeds.size());
+  const Band::Seed** const cuts = cut.data();
+  size_t num_cut = 0;
+  unsigned char moved = 0;
+  auto pass = [&](auto&& distance_of) {
+    for (size_t k = 0; k < n; ++k) {
+      const double dk = distance_of(v[corner[k]]);
+      d[k] = dk;
+      const unsigned char below_k = dk < 0;
+      side[k] = below_k;
+      moved |= rim[k] & (below_k ^ rim[k] >> 1);
+      cuts[num_cut] = corner_seeds + k;
+      num_cut += below_k != side[parent[k]];
+    }
+  };
   if (plane.normal == Eigen::Vector3d::UnitZ()) {
     // Horizontal planes (most of them): the same numbers without the zero terms.
     const double z = plane.point.z();
-    for (size_t k = 0; k < n; ++k) d[k] = v[corner[k]].z() - z;
+    pass([z](const Eigen::Vector3d& q) { return q.z() - z; });
   } else {
-    for (size_t k = 0; k < n; ++k) d[k] = plane.normal.dot(v[corner[k]] - plane.point);
+    pass([&plane](const Eigen::Vector3d& q) { return plane.normal.dot(q - plane.point); });
   }
-  unsigned char* side = below.data();
-  for (size_t k = 0; k < n; ++k) side[k] = d[k] < 0;
-  unsigned char moved = 0;
-  for (size_t k = 0; k < band.rim.size(); ++k) moved |= side[band.rim[k]] ^ band.rim_below[k];
-  // The cut seeds, found without a branch per seed (about one in ten is
-  // cut, in no pattern a predictor could learn).
-  thread_local std::vector<const Band::Seed*> cut;
-  cut.resize(band.seeds.size());
-  size_t num_cut = 0;
   for (const Band::Seed& s : band.seeds) {
-    cut[num_cut] = &s;
+    cuts[num_cut] = &s;
     num_cut += side[s.a] != side[s.b];
   }
-  // Each curve is followed from a seed through the triangles, which each have
-  // two cut edges, to where it closes or leaves the band; its triangles are
-  // stamped so that the curve's other seeds are passed over.
+  // Each curve is followed from a seed through the cells, across the two
+  // cut edges of each of its triangles, to where it closes or leaves the
+  // band; its cells' curves are stamped so that its other seeds are passed over.
+  const size_t num_cells = band.cells.size();
   thread_local std::vector<unsigned> stamp;
   thread_local unsigned generation = 0;
-  if (stamp.size() < band.triangles.size()) stamp.resize(band.triangles.size(), 0);
+  if (stamp.size() < 2 * num_cells) stamp.resize(2 * num_cells, 0);
   if (++generation == 0) {
     std::fill(stamp.begin(), stamp.end(), 0);
     generation = 1;
   }
-  const Band::Triangle* triangles = band.triangles.data();
+  const Band::Cell* cells = band.cells.data();
   // Where the plane cuts the edge from corner a to corner b (as interpolated).
   auto cut_point = [&](int a, int b) {
     const double da = d[a], db = d[b];
     const Eigen::Vector3d& pa = v[corner[a]];
     return Eigen::Vector3d(pa + da / (da - db) * (v[corner[b]] - pa));
   };
-  // A walk along a curve: into triangle t through slot s, then on through
-  // the triangles' other cut edges, each step writing a cut point to
-  // out[n++] (a curve has a point per triangle at most).
+  // How a curve entering cell `c` through slot `s` goes on: chosen by table,
+  // not branches (which way follows no pattern a predictor could learn).
+  auto exit_of = [&](int c, int s) {
+    const int* q = cells[c].corners;
+    return kCellExits[side[q[0]] | side[q[1]] << 1 | side[q[2]] << 2 | side[q[3]] << 3][s];
+  };
+  // A walk along a curve: into cell t through slot s, then on through the
+  // cells' other cut edges, each step writing a cut point to out[n++] (a
+  // curve has a point per cell curve at most, two per cell).
   struct Walk {
     int t, s;
     Eigen::Vector3d* out;
@@ -597,23 +676,19 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   unsigned* const stamped = stamp.data();
   auto step = [&](Walk* w) {
     if (w->t < 0) return kEnded;  // out of the band
-    if (stamped[w->t] == generation) {
-      --w->n;  // into a triangle the other walk (or this one) left: its cut point is there already
+    const CellExit exit = exit_of(w->t, w->s);
+    unsigned& mark = stamped[2 * w->t + exit.curve];
+    if (mark == generation) {
+      --w->n;  // into a cell curve the other walk (or this one) left: its cut point is there already
       return kMet;
     }
-    stamped[w->t] = generation;
-    const Band::Triangle& tr = triangles[w->t];
-    // The corner opposite the way in is on the side of one of the two others:
-    // the cut is on the other edge. Chosen by arithmetic, not branches: which
-    // it is follows no pattern a predictor could learn.
-    static constexpr int kModThree[5] = {0, 1, 2, 0, 1};
-    const int s1 = kModThree[w->s + 1], s2 = kModThree[w->s + 2];
-    const int exit = kModThree[s1 + (side[tr.corners[s2]] == side[tr.corners[s1]])];
-    const int from = tr.corners[exit], to = tr.corners[kModThree[exit + 1]];
-    const bool reversed = tr.reversed >> exit & 1;
+    mark = generation;
+    const Band::Cell& cell = cells[w->t];
+    const int from = cell.corners[exit.slot], to = cell.corners[(exit.slot + 1) & 3];
+    const bool reversed = cell.reversed >> exit.slot & 1;
     w->out[w->n++] = cut_point(reversed ? to : from, reversed ? from : to);
-    w->s = tr.entry[exit];
-    w->t = tr.next[exit];
+    w->s = cell.entry[exit.slot];
+    w->t = cell.next[exit.slot];
     return kOn;
   };
   section->points.clear();
@@ -627,16 +702,16 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   // it, splitting the curve where they were.
   const bool floored = plane.min_z > -1e300;
   thread_local std::vector<Eigen::Vector3d> forward, backward, curve;
-  if (forward.size() < band.triangles.size()) {
-    forward.resize(band.triangles.size());
-    backward.resize(band.triangles.size());
+  if (forward.size() < 2 * num_cells) {
+    forward.resize(2 * num_cells);
+    backward.resize(2 * num_cells);
   }
   std::vector<Eigen::Vector3d>* out = floored ? &curve : &section->points;
   for (size_t k = 0; k < num_cut; ++k) {
     const Band::Seed& seed = *cut[k];
-    if (stamped[seed.triangle] == generation) continue;
-    const Band::Triangle& first = triangles[seed.triangle];
-    Walk ahead{seed.triangle, seed.slot, forward.data(), 0}, back{first.next[seed.slot], first.entry[seed.slot], backward.data(), 0};
+    if (stamped[2 * seed.cell + exit_of(seed.cell, seed.slot).curve] == generation) continue;
+    const Band::Cell& first = cells[seed.cell];
+    Walk ahead{seed.cell, seed.slot, forward.data(), 0}, back{first.next[seed.slot], first.entry[seed.slot], backward.data(), 0};
     Step a = kOn, b = kOn;
     while (a == kOn || b == kOn) {
       if (a == kOn) a = step(&ahead);
@@ -849,7 +924,7 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
   for (int p = 0; p < kNumPlanes; ++p) {
     const Plane& plane = planes[p];
     if (!CutBand(bands_[p], v, plane, &section)) {
-      // The section may reach past the band: all the triangles of its charts.
+      // The section may reach past the band: all the cells of its charts.
       if (required_only) {
         *complete = false;
         return {};

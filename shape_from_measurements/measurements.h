@@ -9,7 +9,7 @@
 // skin; breadths and depths are caliper extents of a section.
 //
 // A BodyMeasurer fixes everything that depends only on the mesh's topology
-// once (landmark vertices, the triangles near each measuring plane, skin
+// once (landmark vertices, the mesh cells near each measuring plane, skin
 // paths as vertex chains), so measuring a shape reads only a few thousand
 // vertices (required_vertices()).
 
@@ -54,8 +54,8 @@ struct MeasurementGeometry {
 class BodyMeasurer {
  public:
   // Precomputes on `model`'s rest mesh; `model` must outlive the measurer.
-  // A plane first cuts only the triangles within about 1.5 cm of it at rest
-  // (times `band_scale`; 1.2–6.5 cm by plane), and all the triangles of its
+  // A plane first cuts only the cells within about 1.5 cm of it at rest
+  // (times `band_scale`; 1.2–6.5 cm by plane), and all the cells of its
   // charts when the band's rim changes side, so the values do not depend on
   // the bands (tests hold this over shapes from the fit's ±4σ box).
   explicit BodyMeasurer(const BodyModel& model, double band_scale = 1.0);
@@ -80,36 +80,42 @@ class BodyMeasurer {
   static constexpr int kPlanes = 14;  // measuring planes: 13 girths and the hip calipers
 
  private:
-  // A measuring plane's triangles: those of the allowed charts with a corner
-  // within the band of the plane on the rest mesh, with their adjacency, so
-  // a section is followed along its curves from triangle to triangle.
+  // A measuring plane's cells: the model's quads (its triangle fans, whose
+  // centre vertices the sections pass by: a quad is cut as its two
+  // triangles across the q0–q2 diagonal, with a point only where the plane
+  // crosses a quad edge) and its other triangles, with their adjacency, so a
+  // section is followed along its curves from cell to cell.
   struct Band {
-    // Triangles and corners are numbered in a space-filling order of their
-    // rest positions, so following a curve reads memory in runs. Slot s of a
-    // triangle is its edge from corners[s] to corners[s + 1].
-    struct Triangle {
-      int corners[3];           // indices into `vertices`
-      int next[3];              // the band triangle across each slot (−1: none)
-      unsigned char entry[3];   // that triangle's slot for the same edge
+    // Cells and corners are numbered in a space-filling order of their rest
+    // positions, so following a curve reads memory in runs. Slot s of a cell
+    // is its edge from corners[s] to corners[(s + 1) mod 4].
+    struct Cell {
+      int corners[4];           // indices into `vertices`; a triangle repeats corners[0] as corners[3]
+      int next[4];              // the band cell across each slot (−1: none)
+      unsigned char entry[4];   // that cell's slot for the same edge
       // Bit s: slot s's cut point is interpolated from corners[s + 1], as the
-      // mesh's lowest-numbered triangle on the edge runs it (which fixes its rounding).
+      // mesh's lowest-numbered cell on the edge runs it (which fixes its rounding).
       unsigned char reversed;
     };
-    // An edge where a curve may be found: its corners (as interpolated) and a triangle on it.
+    // An edge where a curve may be found: its corners (as interpolated) and a cell on it.
     struct Seed {
-      int a, b, triangle, slot;
+      int a, b, cell, slot;
     };
-    std::vector<int> vertices;  // the triangles' corners (mesh vertices), each once
-    std::vector<Triangle> triangles;
-    // The edges of a spanning forest of the corners (every closed curve
-    // separates the band, so crosses one), then the band's boundary edges
-    // (every open curve ends on two).
+    std::vector<int> vertices;  // the cells' corners (mesh vertices), each once
+    std::vector<Cell> cells;
+    // Where a curve may be found: a spanning tree of each component of the
+    // corners (every closed curve separates the band, so crosses one of its
+    // edges) and the band's boundary edges (every open curve ends on two).
+    // Most of the tree is each corner's edge to its parent, a lower-numbered
+    // neighbour (parent[k] == k: none); `seeds` holds the edges that join
+    // those trees, then the boundary edges.
+    std::vector<int> parent;
+    std::vector<Seed> corner_seeds;  // per corner, its edge to its parent
     std::vector<Seed> seeds;
-    // Corners on the band's sides (of triangles the plane's charts allow but
-    // the band leaves out), with their side of the plane at rest: while none
-    // changes side the section stays inside the band.
-    std::vector<int> rim;
-    std::vector<unsigned char> rim_below;
+    // Per corner: 0, or 1 | 2·(below the plane at rest) for a corner on the
+    // band's side (of cells the plane's charts allow but the band leaves
+    // out): while none changes side the section stays inside the band.
+    std::vector<unsigned char> rim_side;
   };
   struct Plane {
     Eigen::Vector3d point, normal;
@@ -122,14 +128,14 @@ class BodyMeasurer {
     std::vector<int> curve_start;
     std::vector<unsigned char> closed;  // per curve
   };
-  // The band of `triangles` (indices into the mesh) with its corners, edges and adjacency.
-  Band MakeBand(const std::vector<int>& triangles) const;
+  // The band of `cells` (indices into cells_) with its corners, edges and adjacency.
+  Band MakeBand(const std::vector<int>& cells) const;
   // Where `plane` cuts the band's edges, curve by curve; false when a rim
   // corner changed side (the section may reach past the band).
   static bool CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, Section* section);
-  // The triangles of plane `p`'s charts (and near its point, for the neck and wrist planes).
-  std::vector<int> ChartTriangles(int p) const;
-  // Plane p's section from all the triangles of its charts, built at first use.
+  // The cells of plane `p`'s charts (and near its point, for the neck and wrist planes).
+  std::vector<int> ChartCells(int p) const;
+  // Plane p's section from all the cells of its charts, built at first use.
   const Band& WholeChartBand(int p) const;
   MeasurementVector MeasureWith(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
                                 std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only, bool* complete) const;
@@ -145,7 +151,8 @@ class BodyMeasurer {
   double PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>* points) const;
 
   const BodyModel& model_;
-  std::vector<std::array<int, 3>> triangles_;
+  std::vector<std::array<int, 4>> cells_;  // the mesh's quads and other triangles (corner 0 repeated), in the order of their first triangle
+  std::vector<int> cell_chart_;
   std::vector<Band> bands_;                 // by plane index
   std::array<Plane, kPlanes> rest_planes_;
   struct WholeChartBands;                   // shared by copies, filled at first use (thread-safe)

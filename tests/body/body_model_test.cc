@@ -45,6 +45,31 @@ TEST_F(DefaultModelTest, IsAClosedManifoldOfTheRightSize) {
   EXPECT_EQ(t.genus(), 0) << t.Summary();
 }
 
+TEST(QuadFans, FindsTheFansAndLeavesOtherTriangles) {
+  // Two quads as fans round centres 6 and 7, then a lone triangle, then four
+  // triangles round vertex 8 that do not close into a fan, and a fan whose
+  // centre another triangle also uses.
+  const Triangles triangles = {{0, 1, 6}, {1, 4, 6}, {4, 3, 6}, {3, 0, 6},   // quad 0 1 4 3
+                               {1, 2, 7}, {2, 5, 7}, {5, 4, 7}, {4, 1, 7},   // quad 1 2 5 4
+                               {0, 3, 9},                                    // a triangle
+                               {0, 1, 8}, {1, 2, 8}, {2, 5, 8}, {3, 4, 8},   // not a fan: 5 → 3 does not follow
+                               {0, 1, 9}, {1, 2, 9}, {2, 3, 9}, {3, 0, 9}};  // centre 9 also in the lone triangle
+  const QuadFans fans = FindQuadFans(10, triangles);
+  ASSERT_EQ(fans.quads.size(), 2u);
+  EXPECT_EQ(fans.quads[0], (std::array<int, 4>{0, 1, 4, 3}));
+  EXPECT_EQ(fans.quads[1], (std::array<int, 4>{1, 2, 5, 4}));
+  EXPECT_EQ(fans.first_triangle, (std::vector<int>{0, 4}));
+  const std::vector<int> expected = {0, 0, 0, 0, 1, 1, 1, 1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
+  EXPECT_EQ(fans.fan, expected);
+}
+
+TEST_F(DefaultModelTest, IsQuadFansAsBuilt) {
+  // Every MakeHuman quad was subdivided into a fan (docs/body_model.md).
+  const QuadFans fans = FindQuadFans(model_->num_vertices(), model_->triangles);
+  EXPECT_EQ(4 * fans.quads.size(), model_->triangles.size());
+  EXPECT_EQ(model_->num_vertices(), static_cast<int>(fans.quads.size()) + 13380);
+}
+
 TEST_F(DefaultModelTest, HasNoSelfIntersectionsAtRest) {
   const auto hits = FindSelfIntersections(model_->mesh.rest_vertices, model_->triangles, 10);
   for (const auto& [a, b] : hits) {

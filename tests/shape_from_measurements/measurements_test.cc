@@ -9,9 +9,11 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <set>
 
 #include "body/anthropometry.h"
 #include "body/default_model.h"
+#include "body/mesh_topology.h"
 #include "body/shape_space.h"
 #include "shape_from_measurements/ansur_centre.h"
 #include "shape_from_measurements/shape_function.h"
@@ -147,12 +149,17 @@ class DefaultModelMeasurements : public ::testing::Test {
 };
 
 TEST_F(DefaultModelMeasurements, TheMeanBodyKeepsItsProportioningMeasurements) {
-  // Issue 3 proportioned the mean body on these with the same primitives.
+  // Issue 3 proportioned the mean body on these with the same primitives,
+  // but its girths cut every triangle, the quads' centres included (which
+  // the test below bounds at 0.4%).
   const MeasurementVector m = Measure({});
   const std::map<std::string, double> reference = ProportionMeasurements(*model_, model_->mesh.rest_vertices);
-  for (const char* name : {"stature", "crotchheight", "acromialheight", "biacromialbreadth", "sleeveoutseam", "chestcircumference",
-                           "waistcircumference"}) {
+  for (const char* name : {"stature", "crotchheight", "acromialheight", "biacromialbreadth", "sleeveoutseam"}) {
     EXPECT_NEAR(m[FindMeasurement(name)], reference.at(name), 0.5) << name;
+  }
+  for (const char* name : {"chestcircumference", "waistcircumference"}) {
+    EXPECT_LE(m[FindMeasurement(name)], reference.at(name)) << name;
+    EXPECT_GE(m[FindMeasurement(name)], reference.at(name) * (1 - 4e-3)) << name;
   }
   for (int i = 0; i < kNumMeasurements; ++i) {
     EXPECT_GT(m[i], 20) << Measurements()[i].name;
@@ -211,19 +218,58 @@ TEST_F(DefaultModelMeasurements, NarrowBandsMeasureWhatTheWholeMeshMeasures) {
   }
 }
 
+// The horizontal girths the tests check against whole sections, with their charts.
+struct ChartGirth {
+  const char* name;
+  std::vector<int> charts;
+};
+const std::vector<ChartGirth>& HorizontalChartGirths() {
+  static const std::vector<ChartGirth> girths = {{"chestcircumference", {1, 2}}, {"waistcircumference", {1, 2}},
+                                                 {"shouldercircumference", {1, 2, 15, 16, 17, 18}}, {"thighcircumference", {8, 10}},
+                                                 {"calfcircumference", {12, 14}}, {"headcircumference", {23, 24}}};
+  return girths;
+}
+
+// Where the horizontal plane at height z crosses the edges of `model`'s
+// cells in `charts`: the quad edges of its triangle fans within one chart
+// and the edges of its other triangles, each edge once (the same edge from
+// two sides rounds differently, and such near-twins can turn a monotone
+// chain's hull inward).
+std::vector<Eigen::Vector2d> QuadEdgeSection(const BodyModel& model, const std::vector<Eigen::Vector3d>& v, const std::vector<int>& charts,
+                                             double z) {
+  const QuadFans fans = FindQuadFans(model.num_vertices(), model.triangles);
+  std::set<std::pair<int, int>> edges;
+  for (size_t t = 0; t < model.triangles.size(); ++t) {
+    if (std::find(charts.begin(), charts.end(), model.triangle_charts[t]) == charts.end()) continue;
+    const int q = fans.fan[t];
+    bool one_chart = q >= 0;
+    for (int k = 0; k < 4 && one_chart; ++k) one_chart = model.triangle_charts[fans.first_triangle[q] + k] == model.triangle_charts[t];
+    const int k = one_chart ? static_cast<int>(t) - fans.first_triangle[q] : 0;
+    const std::vector<std::pair<int, int>> sides =
+        one_chart ? std::vector<std::pair<int, int>>{{fans.quads[q][k], fans.quads[q][(k + 1) % 4]}}
+                  : std::vector<std::pair<int, int>>{{model.triangles[t][0], model.triangles[t][1]},
+                                                     {model.triangles[t][1], model.triangles[t][2]},
+                                                     {model.triangles[t][2], model.triangles[t][0]}};
+    for (const auto& [a, b] : sides) edges.insert({std::min(a, b), std::max(a, b)});
+  }
+  const Eigen::Vector3d e1 = Eigen::Vector3d::UnitZ().unitOrthogonal(), e2 = Eigen::Vector3d::UnitZ().cross(e1);
+  std::vector<Eigen::Vector2d> points;
+  for (const auto& [a, b] : edges) {
+    const double da = v[a].z() - z, db = v[b].z() - z;
+    if ((da < 0) == (db < 0)) continue;
+    const Eigen::Vector3d x = v[a] + da / (da - db) * (v[b] - v[a]);
+    points.emplace_back(e1.dot(x), e2.dot(x));
+  }
+  return points;
+}
+
 TEST_F(DefaultModelMeasurements, HorizontalGirthsAreTheHullOfTheWholeSection) {
-  // The measurer follows each section's curves through a band of triangles
-  // and takes their hull without sorting; the truth here is the hull, by
-  // sorting, of the section of every triangle of the girth's charts. Shapes
-  // drawn uniformly from the fit's ±4σ box, where the skin can fold through
-  // itself (a curve that crosses itself), as the swarm explores.
-  struct Girth {
-    const char* name;
-    std::vector<int> charts;
-  };
-  const std::vector<Girth> girths = {{"chestcircumference", {1, 2}}, {"waistcircumference", {1, 2}},
-                                     {"shouldercircumference", {1, 2, 15, 16, 17, 18}}, {"thighcircumference", {8, 10}},
-                                     {"calfcircumference", {12, 14}}, {"headcircumference", {23, 24}}};
+  // The measurer follows each section's curves through a band of cells and
+  // takes their hull without sorting; the truth here is the hull, by
+  // sorting, of the points where the plane crosses every quad edge of the
+  // girth's charts. Shapes drawn uniformly from the fit's ±4σ box, where
+  // the skin can fold through itself (a curve that crosses itself), as the
+  // swarm explores.
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-4, 4);
   BodyEvaluator e(*model_);
@@ -231,19 +277,51 @@ TEST_F(DefaultModelMeasurements, HorizontalGirthsAreTheHullOfTheWholeSection) {
     const BodyParameters p = UniformShape(&rng, &u);
     std::array<MeasurementGeometry, kNumMeasurements> geometry;
     const MeasurementVector m = MeasureShape(*measurer_, &e, p, &geometry);
-    for (const Girth& g : girths) {
+    for (const ChartGirth& g : HorizontalChartGirths()) {
+      const int i = FindMeasurement(g.name);
+      // The whole section at the height of the measured loop, which lies in the plane.
+      ASSERT_FALSE(geometry[i].points.empty()) << g.name << ", trial " << trial << ": " << m[i] << " mm";
+      const double z = geometry[i].points[0].z();
+      EXPECT_NEAR(m[i], 1000 * ConvexPerimeter(QuadEdgeSection(*model_, e.vertices(), g.charts, z)), 1e-9 * m[i])
+          << g.name << ", trial " << trial;
+    }
+  }
+}
+
+TEST_F(DefaultModelMeasurements, PassingTheQuadCentresByCostsATapeLittle) {
+  // The sections pass by the fans' centre vertices (a third of the points
+  // and half the corners fewer to cut). Their points on quad edges are
+  // points of the whole triangle section, so a girth can only shrink:
+  // against the hull of the section of every triangle, centres included,
+  // over shapes from the fit's ±3σ box, by at most 0.4% (the default
+  // model's centres stand out of their quads a little).
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-3, 3);
+  BodyEvaluator e(*model_);
+  double largest = 0, largest_relative = 0, sum = 0;
+  int count = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const BodyParameters p = UniformShape(&rng, &u);
+    std::array<MeasurementGeometry, kNumMeasurements> geometry;
+    const MeasurementVector m = MeasureShape(*measurer_, &e, p, &geometry);
+    for (const ChartGirth& g : HorizontalChartGirths()) {
       const int i = FindMeasurement(g.name);
       std::vector<bool> include(model_->triangles.size());
       for (size_t t = 0; t < include.size(); ++t) {
         include[t] = std::find(g.charts.begin(), g.charts.end(), model_->triangle_charts[t]) != g.charts.end();
       }
-      // The whole section at the height of the measured loop, which lies in the plane.
-      ASSERT_FALSE(geometry[i].points.empty()) << g.name << ", trial " << trial << ": " << m[i] << " mm";
       const double z = geometry[i].points[0].z();
-      std::vector<Eigen::Vector2d> section = HorizontalSection(e.vertices(), model_->triangles, include, z);
-      EXPECT_NEAR(m[i], 1000 * ConvexPerimeter(section), 1e-9 * m[i]) << g.name << ", trial " << trial;
+      const double all = 1000 * ConvexPerimeter(HorizontalSection(e.vertices(), model_->triangles, include, z));
+      EXPECT_LE(m[i], all + 1e-9 * all) << g.name << ", trial " << trial;
+      EXPECT_GE(m[i], all * (1 - 4e-3)) << g.name << ", trial " << trial;
+      largest = std::max(largest, all - m[i]);
+      largest_relative = std::max(largest_relative, (all - m[i]) / all);
+      sum += all - m[i];
+      ++count;
     }
   }
+  std::cout << "girths without the quad centres: " << sum / count << " mm shorter on average, at most " << largest << " mm ("
+            << 100 * largest_relative << "%), than the whole triangle section\n";
 }
 
 TEST_F(DefaultModelMeasurements, TheFitsFunctionMeasuresWhatTheWholeBodyMeasures) {
