@@ -506,6 +506,7 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) co
   std::vector<std::pair<std::uint64_t, int>> order;
   for (int c : band_cells) order.emplace_back(morton(c), c);
   std::sort(order.begin(), order.end());
+  D3P_CHECK(order.size() < Band::kNone) << "a measuring band of " << order.size() << " cells";
 
   Band band;
   std::unordered_map<int, int> slot;  // mesh vertex → corner
@@ -525,10 +526,10 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) co
   for (size_t t = 0; t < order.size(); ++t) {
     Band::Cell cell{};
     for (int k = 0; k < 4; ++k) {
-      cell.corners[k] = corner(cells_[order[t].second][k]);
-      cell.next[k] = -1;
+      cell.corners[k] = static_cast<std::uint16_t>(corner(cells_[order[t].second][k]));
+      cell.next[k] = Band::kNone;
     }
-    const int* c = cell.corners;
+    const std::uint16_t* c = cell.corners;
     std::array<int, 4> mine;
     for (int k = 0; k < 4; ++k) {
       const int from = c[k], to = c[(k + 1) % 4];
@@ -552,13 +553,14 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) co
     band.cells.push_back(cell);
     cell_edges.push_back(mine);
   }
+  D3P_CHECK(band.vertices.size() < Band::kNone) << "a measuring band of " << band.vertices.size() << " corners";
   for (size_t t = 0; t < band.cells.size(); ++t) {
     Band::Cell& cell = band.cells[t];
     for (int k = 0; k < 4; ++k) {
       if (cell_edges[t][k] < 0) continue;
       const Edge& edge = edges[cell_edges[t][k]];
       const int side = edge.cells[0] == static_cast<int>(t) ? 1 : 0;
-      cell.next[k] = edge.cells[side];
+      cell.next[k] = edge.cells[side] < 0 ? Band::kNone : static_cast<std::uint16_t>(edge.cells[side]);
       cell.entry[k] = static_cast<unsigned char>(edge.slots[side]);
       if (edge.a != cell.corners[k]) cell.reversed |= 1 << k;
     }
@@ -661,7 +663,7 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   // How a curve entering cell `c` through slot `s` goes on: chosen by table,
   // not branches (which way follows no pattern a predictor could learn).
   auto exit_of = [&](int c, int s) {
-    const int* q = cells[c].corners;
+    const std::uint16_t* q = cells[c].corners;
     return kCellExits[side[q[0]] | side[q[1]] << 1 | side[q[2]] << 2 | side[q[3]] << 3][s];
   };
   // A walk along a curve: into cell t through slot s, then on through the
@@ -675,7 +677,7 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   enum Step { kOn, kMet, kEnded };
   unsigned* const stamped = stamp.data();
   auto step = [&](Walk* w) {
-    if (w->t < 0) return kEnded;  // out of the band
+    if (w->t == Band::kNone) return kEnded;  // out of the band
     const CellExit exit = exit_of(w->t, w->s);
     unsigned& mark = stamped[2 * w->t + exit.curve];
     if (mark == generation) {

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -89,9 +90,11 @@ class BodyMeasurer {
     // Cells and corners are numbered in a space-filling order of their rest
     // positions, so following a curve reads memory in runs. Slot s of a cell
     // is its edge from corners[s] to corners[(s + 1) mod 4].
+    // 16-bit numbers (a band has fewer corners and cells than that): 24 bytes a cell.
+    static constexpr std::uint16_t kNone = 0xffff;
     struct Cell {
-      int corners[4];           // indices into `vertices`; a triangle repeats corners[0] as corners[3]
-      int next[4];              // the band cell across each slot (−1: none)
+      std::uint16_t corners[4];  // indices into `vertices`; a triangle repeats corners[0] as corners[3]
+      std::uint16_t next[4];     // the band cell across each slot (kNone: none)
       unsigned char entry[4];   // that cell's slot for the same edge
       // Bit s: slot s's cut point is interpolated from corners[s + 1], as the
       // mesh's lowest-numbered cell on the edge runs it (which fixes its rounding).
