@@ -25,13 +25,16 @@ enum class ShapeFitMethod { kPso, kCrs2, kEsch, kIsres, kMlsl };
 const char* ShapeFitMethodName(ShapeFitMethod method);                 // "pso", "crs2", …
 ShapeFitMethod ParseShapeFitMethod(const std::string& name);           // throws naming the valid ones
 
-// The fit's swarm: 24 particles, at most 40 iterations (the local stages do
-// the rest; more buys nothing on the ANSUR II subjects, docs/measurements.md).
+// The fit's swarm: 24 particles, 40 iterations (the local stages do the
+// rest; more buys nothing on the ANSUR II subjects, docs/measurements.md),
+// with no early stop inside them: stopping after 10 iterations without a
+// 1e-4 gain left an extreme shape from the prior 2.4 mm off (the synthetic
+// round trip's first shape), which the full 40 and 30 LM iterations recover.
 inline PsoOptions DefaultShapePso() {
   PsoOptions o;
   o.swarm_size = 24;
   o.max_iterations = 40;
-  o.stall_iterations = 10;
+  o.stall_iterations = 40;
   return o;
 }
 
@@ -43,7 +46,7 @@ struct ShapeFitOptions {
   PsoOptions pso = DefaultShapePso();  // its seed is replaced by `seed`
   int global_evaluations = 4000;    // budget of the NLopt global methods
   bool refine = true;               // LM, then LN_BOBYQA, from the global best
-  int levenberg_marquardt_iterations = 15;  // 0: BOBYQA only
+  int levenberg_marquardt_iterations = 30;  // 0: BOBYQA only
   int local_evaluations = 1000;
   double local_relative_tolerance = 1e-7;  // on E
   unsigned seed = 1;

@@ -238,7 +238,7 @@ TEST_F(DefaultModelTest, ShapeSpaceSpansBothSexesFirstToNinetyNinthPercentile) {
   // parameters that set them, stature and the three trunk girths reach from
   // the women's 1st to the men's 99th percentile (and the men's 1st /
   // women's 99th). (At ±3σ, which this asked before the centring's folded
-  // sleeve, the buttock girth now stops at 860.5 mm, 3.3 mm short of the
+  // sleeve, the buttock girth stopped at 860.5 mm, 3.3 mm short of the
   // women's 1st percentile.)
   const std::filesystem::path ansur = *test::DataDir() / "ansur2";
   const std::vector<std::string> columns = {"stature", "chestcircumference", "waistcircumference", "buttockcircumference"};
