@@ -572,7 +572,10 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) co
   band.parent.resize(n);
   band.corner_seeds.resize(n);
   std::vector<int> tree(n);
-  std::function<int(int)> root = [&](int k) { return tree[k] == k ? k : tree[k] = root(tree[k]); };
+  auto root = [&](int k) {  // union–find with path halving (no recursion, however long a chain)
+    while (tree[k] != k) k = tree[k] = tree[tree[k]];
+    return k;
+  };
   for (int k = 0; k < n; ++k) band.parent[k] = tree[k] = k;
   for (size_t e = 0; e < edges.size(); ++e) {
     const int low = std::min(edges[e].a, edges[e].b), high = std::max(edges[e].a, edges[e].b);
