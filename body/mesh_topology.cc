@@ -248,7 +248,7 @@ std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& tri
   return ring;
 }
 
-QuadFans FindQuadFans(int num_vertices, const Triangles& triangles) {
+QuadFans FindQuadFans(int num_vertices, const Triangles& triangles, const std::vector<std::uint8_t>& labels) {
   std::vector<int> uses(num_vertices, 0);
   for (const auto& t : triangles) {
     for (int i : t) ++uses[i];
@@ -261,7 +261,7 @@ QuadFans FindQuadFans(int num_vertices, const Triangles& triangles) {
     bool fan = true;
     for (int k = 0; k < 4 && fan; ++k) {
       const auto& tk = triangles[t + k];
-      fan = tk[2] == c && tk[1] == triangles[t + (k + 1) % 4][0] && fans.fan[t + k] < 0;
+      fan = tk[2] == c && tk[1] == triangles[t + (k + 1) % 4][0] && (labels.empty() || labels[t + k] == labels[t]);
     }
     if (!fan) continue;
     const int q = static_cast<int>(fans.quads.size());

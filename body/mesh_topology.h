@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -45,14 +46,15 @@ std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::
 
 // Quads stored as fans (the default model's subdivision): four consecutive
 // triangles (q0, q1, c), (q1, q2, c), (q2, q3, c), (q3, q0, c) round a centre
-// vertex c that no other triangle uses. fan[t] is the quad of triangle t, −1
-// for a triangle of no fan.
+// vertex c that no other triangle uses; with `labels` (one per triangle, such
+// as its chart), only fans whose four triangles share a label. fan[t] is the
+// quad of triangle t, −1 for a triangle of no fan.
 struct QuadFans {
   std::vector<std::array<int, 4>> quads;  // corners q0..q3
   std::vector<int> first_triangle;        // per quad, the fan's first triangle
   std::vector<int> fan;                   // per triangle
 };
-QuadFans FindQuadFans(int num_vertices, const Triangles& triangles);
+QuadFans FindQuadFans(int num_vertices, const Triangles& triangles, const std::vector<std::uint8_t>& labels = {});
 
 // Each vertex's 1-ring: the other corners of its triangles, sorted, once each.
 std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& triangles);

@@ -228,19 +228,17 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   // (a tape passes by the centre vertices, which only subdivide the quads),
   // every other triangle as itself.
   {
-    const QuadFans fans = FindQuadFans(static_cast<int>(v.size()), triangles);
+    const QuadFans fans = FindQuadFans(static_cast<int>(v.size()), triangles, model.triangle_charts);
     for (size_t t = 0; t < triangles.size(); ++t) {
       const int q = fans.fan[t];
-      const int chart = model.triangle_charts[t];
-      bool one_chart = q >= 0;
-      for (int k = 0; k < 4 && one_chart; ++k) one_chart = model.triangle_charts[fans.first_triangle[q] + k] == chart;
-      if (one_chart && static_cast<int>(t) == fans.first_triangle[q]) {
-        cells_.push_back(fans.quads[q]);
-        cell_chart_.push_back(chart);
-      } else if (!one_chart) {
+      if (q < 0) {
         cells_.push_back({triangles[t][0], triangles[t][1], triangles[t][2], triangles[t][0]});
-        cell_chart_.push_back(chart);
+      } else if (static_cast<int>(t) == fans.first_triangle[q]) {
+        cells_.push_back(fans.quads[q]);
+      } else {
+        continue;
       }
+      cell_chart_.push_back(model.triangle_charts[t]);
     }
   }
   const Skeleton& skeleton = Skeleton::Default();
@@ -568,6 +566,7 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) co
   // A spanning forest of the corners, each corner's edge to a lower-numbered
   // neighbour (so a pass in corner order finds the cut ones as it goes),
   // joined into one tree per component by a few more edges.
+  auto seed_of = [&](size_t e) { return Band::Seed{edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]}; };
   const int n = static_cast<int>(band.vertices.size());
   band.parent.resize(n);
   band.corner_seeds.resize(n);
@@ -581,11 +580,11 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) co
     const int low = std::min(edges[e].a, edges[e].b), high = std::max(edges[e].a, edges[e].b);
     if (band.parent[high] < low || band.parent[high] == high) {  // the nearest lower neighbour: its side is in cache
       band.parent[high] = low;
-      band.corner_seeds[high] = {edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]};
+      band.corner_seeds[high] = seed_of(e);
     }
   }
   for (int k = 0; k < n; ++k) tree[root(k)] = root(band.parent[k]);
-  auto seed = [&](size_t e) { band.seeds.push_back({edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]}); };
+  auto seed = [&](size_t e) { band.seeds.push_back(seed_of(e)); };
   for (size_t e = 0; e < edges.size(); ++e) {
     const int a = root(edges[e].a), b = root(edges[e].b);
     if (a == b) continue;

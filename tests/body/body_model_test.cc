@@ -61,6 +61,13 @@ TEST(QuadFans, FindsTheFansAndLeavesOtherTriangles) {
   EXPECT_EQ(fans.first_triangle, (std::vector<int>{0, 4}));
   const std::vector<int> expected = {0, 0, 0, 0, 1, 1, 1, 1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
   EXPECT_EQ(fans.fan, expected);
+  // With labels (charts), a fan whose triangles carry two is no quad.
+  std::vector<std::uint8_t> labels(triangles.size(), 1);
+  labels[6] = 2;
+  const QuadFans labelled = FindQuadFans(10, triangles, labels);
+  ASSERT_EQ(labelled.quads.size(), 1u);
+  EXPECT_EQ(labelled.quads[0], (std::array<int, 4>{0, 1, 4, 3}));
+  EXPECT_EQ(labelled.fan[4], -1);
 }
 
 TEST_F(DefaultModelTest, IsQuadFansAsBuilt) {

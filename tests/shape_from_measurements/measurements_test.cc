@@ -232,24 +232,22 @@ const std::vector<ChartGirth>& HorizontalChartGirths() {
 
 // Where the horizontal plane at height z crosses the edges of `model`'s
 // cells in `charts`: the quad edges of its triangle fans within one chart
+// (`fans`, found with the charts as labels)
 // and the edges of its other triangles, each edge once (the same edge from
 // two sides rounds differently, and such near-twins can turn a monotone
 // chain's hull inward).
-std::vector<Eigen::Vector2d> QuadEdgeSection(const BodyModel& model, const std::vector<Eigen::Vector3d>& v, const std::vector<int>& charts,
-                                             double z) {
-  const QuadFans fans = FindQuadFans(model.num_vertices(), model.triangles);
+std::vector<Eigen::Vector2d> QuadEdgeSection(const BodyModel& model, const QuadFans& fans, const std::vector<Eigen::Vector3d>& v,
+                                             const std::vector<int>& charts, double z) {
   std::set<std::pair<int, int>> edges;
   for (size_t t = 0; t < model.triangles.size(); ++t) {
     if (std::find(charts.begin(), charts.end(), model.triangle_charts[t]) == charts.end()) continue;
     const int q = fans.fan[t];
-    bool one_chart = q >= 0;
-    for (int k = 0; k < 4 && one_chart; ++k) one_chart = model.triangle_charts[fans.first_triangle[q] + k] == model.triangle_charts[t];
-    const int k = one_chart ? static_cast<int>(t) - fans.first_triangle[q] : 0;
+    const int k = q >= 0 ? static_cast<int>(t) - fans.first_triangle[q] : 0;
     const std::vector<std::pair<int, int>> sides =
-        one_chart ? std::vector<std::pair<int, int>>{{fans.quads[q][k], fans.quads[q][(k + 1) % 4]}}
-                  : std::vector<std::pair<int, int>>{{model.triangles[t][0], model.triangles[t][1]},
-                                                     {model.triangles[t][1], model.triangles[t][2]},
-                                                     {model.triangles[t][2], model.triangles[t][0]}};
+        q >= 0 ? std::vector<std::pair<int, int>>{{fans.quads[q][k], fans.quads[q][(k + 1) % 4]}}
+               : std::vector<std::pair<int, int>>{{model.triangles[t][0], model.triangles[t][1]},
+                                                  {model.triangles[t][1], model.triangles[t][2]},
+                                                  {model.triangles[t][2], model.triangles[t][0]}};
     for (const auto& [a, b] : sides) edges.insert({std::min(a, b), std::max(a, b)});
   }
   const Eigen::Vector3d e1 = Eigen::Vector3d::UnitZ().unitOrthogonal(), e2 = Eigen::Vector3d::UnitZ().cross(e1);
@@ -270,6 +268,7 @@ TEST_F(DefaultModelMeasurements, HorizontalGirthsAreTheHullOfTheWholeSection) {
   // girth's charts. Shapes drawn uniformly from the fit's ±4σ box, where
   // the skin can fold through itself (a curve that crosses itself), as the
   // swarm explores.
+  const QuadFans fans = FindQuadFans(model_->num_vertices(), model_->triangles, model_->triangle_charts);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-4, 4);
   BodyEvaluator e(*model_);
@@ -282,7 +281,7 @@ TEST_F(DefaultModelMeasurements, HorizontalGirthsAreTheHullOfTheWholeSection) {
       // The whole section at the height of the measured loop, which lies in the plane.
       ASSERT_FALSE(geometry[i].points.empty()) << g.name << ", trial " << trial << ": " << m[i] << " mm";
       const double z = geometry[i].points[0].z();
-      EXPECT_NEAR(m[i], 1000 * ConvexPerimeter(QuadEdgeSection(*model_, e.vertices(), g.charts, z)), 1e-9 * m[i])
+      EXPECT_NEAR(m[i], 1000 * ConvexPerimeter(QuadEdgeSection(*model_, fans, e.vertices(), g.charts, z)), 1e-9 * m[i])
           << g.name << ", trial " << trial;
     }
   }
@@ -300,18 +299,22 @@ TEST_F(DefaultModelMeasurements, PassingTheQuadCentresByCostsATapeLittle) {
   BodyEvaluator e(*model_);
   double largest = 0, largest_relative = 0, sum = 0;
   int count = 0;
+  std::vector<std::vector<bool>> includes;  // per girth, its charts' triangles
+  for (const ChartGirth& g : HorizontalChartGirths()) {
+    includes.emplace_back(model_->triangles.size());
+    for (size_t t = 0; t < model_->triangles.size(); ++t) {
+      includes.back()[t] = std::find(g.charts.begin(), g.charts.end(), model_->triangle_charts[t]) != g.charts.end();
+    }
+  }
   for (int trial = 0; trial < 20; ++trial) {
     const BodyParameters p = UniformShape(&rng, &u);
     std::array<MeasurementGeometry, kNumMeasurements> geometry;
     const MeasurementVector m = MeasureShape(*measurer_, &e, p, &geometry);
-    for (const ChartGirth& g : HorizontalChartGirths()) {
+    for (size_t j = 0; j < HorizontalChartGirths().size(); ++j) {
+      const ChartGirth& g = HorizontalChartGirths()[j];
       const int i = FindMeasurement(g.name);
-      std::vector<bool> include(model_->triangles.size());
-      for (size_t t = 0; t < include.size(); ++t) {
-        include[t] = std::find(g.charts.begin(), g.charts.end(), model_->triangle_charts[t]) != g.charts.end();
-      }
       const double z = geometry[i].points[0].z();
-      const double all = 1000 * ConvexPerimeter(HorizontalSection(e.vertices(), model_->triangles, include, z));
+      const double all = 1000 * ConvexPerimeter(HorizontalSection(e.vertices(), model_->triangles, includes[j], z));
       EXPECT_LE(m[i], all + 1e-9 * all) << g.name << ", trial " << trial;
       EXPECT_GE(m[i], all * (1 - 4e-3)) << g.name << ", trial " << trial;
       largest = std::max(largest, all - m[i]);
