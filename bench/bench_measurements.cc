@@ -1,6 +1,7 @@
 // The 44 tape measurements of rest-pose shapes (BodyMeasurer::Measure, from
 // posed vertices; shapes drawn from the installed learned prior, seeded, a
-// new one on every call), beside the proportioning measurements of issue 3
+// new one on every call; after a whole-body evaluation and as the fit's
+// function measures), beside the proportioning measurements of issue 3
 // (8 measurements, sections over every triangle of the mesh) on the same
 // shapes in the same run;
 // the fit's function beside evaluating the whole body; and one shape fit per
@@ -80,6 +81,30 @@ void BM_Measure44(benchmark::State& state) {
   }
 }
 
+// The same 44 as the fit's function measures them: only the skeleton and
+// the vertices the measurer reads posed for the next shape (outside the
+// timed part), then MeasureFromRequired. The whole-body evaluation before
+// BM_Measure44 streams the model's skinning data (megabytes) through the
+// cache and evicts the measurer's bands; posing 4,584 vertices does not, so
+// this is the cost inside a fit.
+void BM_Measure44InTheFit(benchmark::State& state) {
+  Scene& s = GetScene();
+  d3p::BodyEvaluator e(s.model);
+  std::vector<Eigen::Vector3d> vertices = s.model.mesh.rest_vertices, joints(d3p::Skeleton::Default().num_joints());
+  d3p::MeasurementVector m;
+  size_t next = 0, left = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    e.EvaluateKeypoints(s.shapes[next++ % s.shapes.size()]);
+    for (int i : s.measurer->required_vertices()) vertices[i] = e.Vertex(i);
+    for (size_t j = 0; j < joints.size(); ++j) joints[j] = e.Joint(static_cast<int>(j));
+    state.ResumeTiming();
+    left += !s.measurer->MeasureFromRequired(vertices, joints, &m);  // then the fit measures the whole body
+    benchmark::DoNotOptimize(m);
+  }
+  state.counters["left_band"] = static_cast<double>(left);
+}
+
 void BM_ProportionMeasurementsBaseline(benchmark::State& state) {
   Scene& s = GetScene();
   d3p::BodyEvaluator e(s.model);
@@ -140,10 +165,11 @@ BENCHMARK(BM_FitShape)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterati
 BENCHMARK(BM_ShapeFunction)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FullEvaluationThenMeasure)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Measure44)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK(BM_Measure44InTheFit)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 BENCHMARK(BM_ProportionMeasurementsBaseline)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "default model, 26,758 vertices", "BM_Measure44:BM_ProportionMeasurementsBaseline,BM_ShapeFunction:BM_FullEvaluationThenMeasure,BM_FitShape/1/iterations:1:BM_FitShape/0/iterations:1");
+  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "default model, 26,758 vertices", "BM_Measure44:BM_ProportionMeasurementsBaseline,BM_Measure44InTheFit:BM_ProportionMeasurementsBaseline,BM_ShapeFunction:BM_FullEvaluationThenMeasure,BM_FitShape/1/iterations:1:BM_FitShape/0/iterations:1");
 }

@@ -125,13 +125,15 @@ bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vecto
   c /= static_cast<double>(h);
   // Left turns only, and once round c: one edge crosses the ray from c along +x.
   size_t crossings = 0;
-  for (size_t k = 0; k < h; ++k) {
+  for (size_t k = 0; k < h; ++k) {  // (indices wrapped by comparison: a division per vertex cost more than the test)
+    const size_t k1 = k + 1 == h ? 0 : k + 1, k2 = k1 + 1 == h ? 0 : k1 + 1;
     const Eigen::Vector2d& a = hull[k];
-    const Eigen::Vector2d& b = hull[(k + 1) % h];
-    if (cross(a, b, hull[(k + 2) % h]) <= 0) return false;
+    const Eigen::Vector2d& b = hull[k1];
+    if (cross(a, b, hull[k2]) <= 0) return false;
     crossings += a.y() < c.y() && b.y() >= c.y() && cross(a, b, c) > 0;
   }
   if (crossings != 1) return false;
+  if (n == 0) return true;
   // A point may lie outside an edge by rounding: 1e-13 of the edge's length.
   thread_local std::vector<double> slack;
   slack.resize(h);

@@ -608,11 +608,12 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   below.resize(n);
   double* d = distance.data();
   const int* corner = band.vertices.data();
-  // In one pass over the corners: each one's distance and side, whether a
-  // rim corner changed side, and the cut edges of the forest (to a corner's
-  // parent, whose side is known by then), without a branch per corner
-  // (about one in ten is cut, in no pattern a predictor could learn). Raw
-  // pointers, as the side bytes' stores could alias the vectors' own.
+  // Two passes over the corners, without a branch per corner (about one in
+  // ten is cut, in no pattern a predictor could learn): each one's distance
+  // and side (no dependency from corner to corner), then whether a rim
+  // corner changed side and the cut edges of the forest (to a corner's
+  // parent) from the side bytes alone. Raw pointers, as the side bytes'
+  // stores could alias the vectors' own.
   unsigned char* const side = below.data();
   const int* const parent = band.parent.data();
   const unsigned char* const rim = band.rim_side.data();
@@ -622,23 +623,27 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   const Band::Seed** const cuts = cut.data();
   size_t num_cut = 0;
   unsigned char moved = 0;
+  const Eigen::Vector3d* const q = v.data();
   auto pass = [&](auto&& distance_of) {
     for (size_t k = 0; k < n; ++k) {
-      const double dk = distance_of(v[corner[k]]);
+      const double dk = distance_of(q[corner[k]]);
       d[k] = dk;
-      const unsigned char below_k = dk < 0;
-      side[k] = below_k;
-      moved |= rim[k] & (below_k ^ rim[k] >> 1);
-      cuts[num_cut] = corner_seeds + k;
-      num_cut += below_k != side[parent[k]];
+      side[k] = dk < 0;
     }
   };
   if (plane.normal == Eigen::Vector3d::UnitZ()) {
     // Horizontal planes (most of them): the same numbers without the zero terms.
     const double z = plane.point.z();
-    pass([z](const Eigen::Vector3d& q) { return q.z() - z; });
+    pass([z](const Eigen::Vector3d& p) { return p.z() - z; });
   } else {
-    pass([&plane](const Eigen::Vector3d& q) { return plane.normal.dot(q - plane.point); });
+    const Eigen::Vector3d normal = plane.normal, point = plane.point;
+    pass([normal, point](const Eigen::Vector3d& p) { return normal.dot(p - point); });
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const unsigned char below_k = side[k];
+    moved |= rim[k] & (below_k ^ rim[k] >> 1);
+    cuts[num_cut] = corner_seeds + k;
+    num_cut += below_k != side[parent[k]];
   }
   for (const Band::Seed& s : band.seeds) {
     cuts[num_cut] = &s;
