@@ -28,7 +28,7 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"chest_corners", "radial push at the chest section's four diagonals: girth without breadth or depth", kRadial},
     {"waist_breadth", "breadth at the navel (lateral scaling)", kLateral},
     {"waist_depth", "depth at the navel (sagittal scaling)", kSagittal},
-    {"navel_height", "raises the trunk's skin at navel height (waist height at the omphalion)", kShift, 0.5},
+    {"neck_base_depth", "depth at the base of the neck (sagittal scaling about the neck axis): its width against its girth", kSagittal, 0.5},
     {"hip_breadth", "breadth at the hip joints (lateral scaling)", kLateral},
     {"hip_depth", "depth at the hip joints (sagittal scaling)", kSagittal},
     {"buttocks", "backward bump at both buttocks", kBumpBackward},
@@ -217,7 +217,6 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       if (w > 0) add(k, i, kBump * sign * w * Eigen::Vector3d::UnitZ());
     };
     slab(2, z_bust, 1);
-    slab(6, z_navel, 1);
     slab(17, landmark("crotch").z(), -1);
     slab(24, landmark("left_trochanterion").z(), 1);
     // The shoulder tips: outward, fading toward the neck and down the arm.
@@ -272,6 +271,9 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       const double neck = not_arm * (1 - weight_on(i, {"clavicle"}));
       add(12, i, neck * Window(t - 0.2, 0.2) * kRelative * radial);
       add(13, i, not_arm * Window(t - 0.0, 0.15) * kRelative * radial);
+      // Its depth alone: with the girth, the neck base's width, so the side
+      // of the neck (where the shoulder length starts) moves in or out.
+      add(6, i, not_arm * Window(t - 0.0, 0.15) * kRelative * Eigen::Vector3d(radial.x(), 0, 0));
       // Head: uniform about a centre 60% up the neck-to-top axis, above the chin.
       const Eigen::Vector3d centre = a + 0.62 * d;
       const double head = weight_on(i, {"neck"}) * std::clamp((t - 0.25) / 0.15, 0.0, 1.0);

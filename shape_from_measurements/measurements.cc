@@ -144,7 +144,7 @@ const double kSleeveElbowFlexion = 150 * M_PI / 180;
 
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range.
-constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.025, 0.015, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
+constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.035, 0.015, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
 
 // How a section's curve crosses a band cell: entering through slot s, with
 // bit k of `below` set where corner k lies below the plane, it leaves through
