@@ -83,23 +83,21 @@ void BM_Measure44(benchmark::State& state) {
 
 // The same 44 as the fit's function measures them: only the skeleton and
 // the vertices the measurer reads posed for the next shape (outside the
-// timed part), then MeasureFromRequired. The whole-body evaluation before
-// BM_Measure44 streams the model's skinning data (megabytes) through the
-// cache and evicts the measurer's bands; posing 4,584 vertices does not, so
-// this is the cost inside a fit.
+// timed part, ShapeMeasurementFunction::PoseRequired), then measured. The
+// whole-body evaluation before BM_Measure44 streams the model's skinning
+// data (megabytes) through the cache and evicts the measurer's bands;
+// posing the few thousand vertices it reads does not, so this is the cost
+// inside a fit.
 void BM_Measure44InTheFit(benchmark::State& state) {
   Scene& s = GetScene();
-  d3p::BodyEvaluator e(s.model);
-  std::vector<Eigen::Vector3d> vertices = s.model.mesh.rest_vertices, joints(d3p::Skeleton::Default().num_joints());
+  d3p::ShapeMeasurementFunction f(s.model, *s.measurer);
   d3p::MeasurementVector m;
   size_t next = 0, left = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    e.EvaluateKeypoints(s.shapes[next++ % s.shapes.size()]);
-    for (int i : s.measurer->required_vertices()) vertices[i] = e.Vertex(i);
-    for (size_t j = 0; j < joints.size(); ++j) joints[j] = e.Joint(static_cast<int>(j));
+    f.PoseRequired(s.shapes[next++ % s.shapes.size()]);
     state.ResumeTiming();
-    left += !s.measurer->MeasureFromRequired(vertices, joints, &m);  // then the fit measures the whole body
+    left += !f.MeasurePosed(&m);  // then the fit measures the whole body
     benchmark::DoNotOptimize(m);
   }
   state.counters["left_band"] = static_cast<double>(left);

@@ -270,10 +270,11 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       const Eigen::Vector3d radial = p - (a + t * d);
       const double neck = not_arm * (1 - weight_on(i, {"clavicle"}));
       add(12, i, neck * Window(t - 0.2, 0.2) * kRelative * radial);
-      add(13, i, not_arm * Window(t - 0.0, 0.15) * kRelative * radial);
+      const double base = not_arm * Window(t - 0.0, 0.15) * kRelative;
+      add(13, i, base * radial);
       // Its depth alone: with the girth, the neck base's width, so the side
       // of the neck (where the shoulder length starts) moves in or out.
-      add(6, i, not_arm * Window(t - 0.0, 0.15) * kRelative * Eigen::Vector3d(radial.x(), 0, 0));
+      add(6, i, base * Eigen::Vector3d(radial.x(), 0, 0));
       // Head: uniform about a centre 60% up the neck-to-top axis, above the chin.
       const Eigen::Vector3d centre = a + 0.62 * d;
       const double head = weight_on(i, {"neck"}) * std::clamp((t - 0.25) / 0.15, 0.0, 1.0);

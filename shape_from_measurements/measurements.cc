@@ -623,10 +623,10 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   const Band::Seed** const cuts = cut.data();
   size_t num_cut = 0;
   unsigned char moved = 0;
-  const Eigen::Vector3d* const q = v.data();
+  const Eigen::Vector3d* const position = v.data();
   auto pass = [&](auto&& distance_of) {
     for (size_t k = 0; k < n; ++k) {
-      const double dk = distance_of(q[corner[k]]);
+      const double dk = distance_of(position[corner[k]]);
       d[k] = dk;
       side[k] = dk < 0;
     }

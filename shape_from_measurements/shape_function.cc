@@ -10,16 +10,22 @@ ShapeMeasurementFunction::ShapeMeasurementFunction(const BodyModel& model, const
       vertices_(model.mesh.rest_vertices),
       joints_(Skeleton::Default().num_joints()) {}
 
-MeasurementVector ShapeMeasurementFunction::operator()(const BodyParameters& shape) {
+void ShapeMeasurementFunction::PoseRequired(const BodyParameters& shape) {
   BodyParameters rest = shape;
   rest.pose.setZero();
   evaluator_.EvaluateKeypoints(rest);
   for (int i : measurer_.required_vertices()) vertices_[i] = evaluator_.Vertex(i);
   for (int j = 0; j < static_cast<int>(joints_.size()); ++j) joints_[j] = evaluator_.Joint(j);
+}
+
+MeasurementVector ShapeMeasurementFunction::operator()(const BodyParameters& shape) {
+  PoseRequired(shape);
   ++evaluations_;
   MeasurementVector m;
-  if (measurer_.MeasureFromRequired(vertices_, joints_, &m)) return m;
+  if (MeasurePosed(&m)) return m;
   // A section leaves its band (a shape far outside the population): the whole body.
+  BodyParameters rest = shape;
+  rest.pose.setZero();
   evaluator_.Evaluate(rest);
   return measurer_.Measure(evaluator_.vertices(), joints_);
 }

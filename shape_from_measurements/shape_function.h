@@ -19,6 +19,13 @@ class ShapeMeasurementFunction {
   MeasurementVector operator()(const BodyParameters& shape);
   int evaluations() const { return evaluations_; }
 
+  // The two halves of a call, for timing the measuring alone: poses the
+  // skeleton and the measurer's required vertices (the rest of vertices()
+  // stays stale), then measures them (false where a section may leave its
+  // band; operator() then measures the whole body).
+  void PoseRequired(const BodyParameters& shape);
+  bool MeasurePosed(MeasurementVector* m) const { return measurer_.MeasureFromRequired(vertices_, joints_, m); }
+
  private:
   const BodyMeasurer& measurer_;
   BodyEvaluator evaluator_;
