@@ -117,6 +117,18 @@ void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::V
   hull->insert(hull->end(), q + bottom, q + top);
 }
 
+void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& inside, std::vector<size_t>* touched) {
+  touched->clear();
+  // Which way the path bends round `inside`: the sign of its swept area.
+  double around = 0;
+  for (size_t k = 0; k + 1 < path.size(); ++k) around += cross(inside, path[k], path[k + 1]);
+  // A point the tape would pass on the body's side of is in a hollow.
+  for (size_t k = 0; k < path.size(); ++k) {
+    while (touched->size() >= 2 && cross(path[(*touched)[touched->size() - 2]], path[touched->back()], path[k]) * around < 0) touched->pop_back();
+    touched->push_back(k);
+  }
+}
+
 bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d* p, size_t n) {
   const size_t h = hull.size();
   if (h < 3) return n == 0 && h == 0;

@@ -55,6 +55,14 @@ void AppendPolylineHull(const Eigen::Vector2d* points, size_t count, std::vector
 // section's curve.
 bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d* points, size_t count);
 
+// A tape pulled taut along a path over the skin, in the plane it lies in:
+// it bridges the path's hollows and touches only where the path bends round
+// the body. `path` in order along the tape, `inside` any point on the
+// body's side of it (the path bends round it, overall). Gives the indices
+// of the points the tape touches, the ends always among them: the one-sided
+// hull of the path by a stack, in linear time.
+void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& inside, std::vector<size_t>* touched);
+
 // Charts of the torso, legs and head (everything but arms and hands), per triangle.
 std::vector<bool> TrunkAndLegTriangles(const BodyModel& model);
 

@@ -32,7 +32,7 @@ struct DefaultModelOptions {
   // Rounds of fit-then-bake: the measurements place some landmarks and
   // levels by rules on the rest body (docs/measurements.md), so they move
   // with the bake, and a second round fits them where they now are.
-  int centre_rounds = 2;
+  int centre_rounds = 3;
 };
 
 struct DefaultModelReport {

@@ -54,9 +54,9 @@ constexpr std::array<MeasurementInfo, kNumMeasurements> kMeasurements = {{
     {"shoulderlength", MT::kLength, 108, 185, "side of the neck base to acromion, over the skin"},
     {"sleevelengthspinewrist", MT::kLength, 636, 1043, "cervicale to acromion over the skin, to the olecranon tip, to the stylion with the elbow fully flexed (150°)"},
     {"sleeveoutseam", MT::kLength, 410, 709, "acromion to radiale to stylion, straight segments"},
-    {"waistbacklength", MT::kLength, 345, 598, "cervicale down the back midline to the omphalion level, over the skin"},
-    {"crotchlengthomphalion", MT::kLength, 473, 799, "omphalion through the crotch to the back at omphalion level, over the skin"},
-    {"crotchlengthposterioromphalion", MT::kLength, 247, 468, "crotch to the back at omphalion level, over the skin"},
+    {"waistbacklength", MT::kLength, 345, 598, "cervicale down the back midline to the omphalion level, a taut tape"},
+    {"crotchlengthomphalion", MT::kLength, 473, 799, "omphalion through the crotch to the back at omphalion level, a taut tape"},
+    {"crotchlengthposterioromphalion", MT::kLength, 247, 468, "crotch to the back at omphalion level, a taut tape"},
     {"biacromialbreadth", MT::kBreadth, 283, 484, "acromion to acromion, straight"},
     {"bideltoidbreadth", MT::kBreadth, 358, 637, "side-to-side extent of the shoulder girth's section"},
     {"chestbreadth", MT::kBreadth, 213, 363, "side-to-side extent of the chest section"},
@@ -1010,9 +1010,34 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
   }
   skin(Index("shoulderlength"), {kNeckToAcromion});
   straight(Index("sleeveoutseam"), {at(kAcromion), at(kRadiale), at(kStylion)});
-  skin(Index("waistbacklength"), {kCervicaleToBackWaist});
-  skin(Index("crotchlengthomphalion"), {kOmphalionToCrotch, kCrotchToBackWaist});
-  skin(Index("crotchlengthposterioromphalion"), {kCrotchToBackWaist});
+  // The midline tapes pulled taut in the sagittal plane, bridging the
+  // skin's hollows (the lumbar curve, the fold under the buttocks); the
+  // trunk's inside is between the navel and the back waist.
+  const Eigen::Vector3d inside = 0.5 * (at(kOmphalion) + at(kBackWaist));
+  auto taut = [&](int i, std::initializer_list<int> chains) {
+    thread_local std::vector<Eigen::Vector3d> path;
+    thread_local std::vector<Eigen::Vector2d> sagittal;
+    thread_local std::vector<size_t> touched;
+    path.clear();
+    sagittal.clear();
+    for (int c : chains) {
+      for (size_t k = path.empty() ? 0 : 1; k < chains_[c].size(); ++k) {
+        path.push_back(v[chains_[c][k]]);
+        sagittal.emplace_back(path.back().x(), path.back().z());
+      }
+    }
+    TautPath(sagittal, {inside.x(), inside.z()}, &touched);
+    double length = 0;
+    for (size_t k = 1; k < touched.size(); ++k) length += (path[touched[k]] - path[touched[k - 1]]).norm();
+    m[i] = length;
+    if (geometry) {
+      (*geometry)[i] = {MeasurementGeometry::kPath, {}};
+      for (size_t k : touched) (*geometry)[i].points.push_back(path[k]);
+    }
+  };
+  taut(Index("waistbacklength"), {kCervicaleToBackWaist});
+  taut(Index("crotchlengthomphalion"), {kOmphalionToCrotch, kCrotchToBackWaist});
+  taut(Index("crotchlengthposterioromphalion"), {kCrotchToBackWaist});
 
   straight(Index("biacromialbreadth"), {at(kAcromion), at(kRightAcromion)});
   // Caliper extents, drawn between the two points that reach them (at their mean depth or breadth and height).

@@ -111,6 +111,38 @@ TEST(Tape, TheHullCheckCatchesACurveThatCrossesItself) {
   EXPECT_FALSE(IsConvexHullOf(bowtie, bowtie.data(), bowtie.size()));
 }
 
+TEST(Tape, ATautTapeBridgesHollowsNotBumps) {
+  // Along y = 0 with the body below (inside at y = -5): a notch into the
+  // body is bridged, a bump out of it is followed.
+  auto length = [](const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& inside) {
+    std::vector<size_t> touched;
+    TautPath(path, inside, &touched);
+    EXPECT_EQ(touched.front(), 0u);
+    EXPECT_EQ(touched.back(), path.size() - 1);
+    double l = 0;
+    for (size_t k = 1; k < touched.size(); ++k) l += (path[touched[k]] - path[touched[k - 1]]).norm();
+    return l;
+  };
+  const std::vector<Eigen::Vector2d> notch = {{0, 0}, {1, 0}, {1.5, -0.5}, {2, 0}, {3, 0}}, bump = {{0, 0}, {1, 0}, {1.5, 0.5}, {2, 0}, {3, 0}};
+  EXPECT_NEAR(length(notch, {1.5, -5}), 3.0, 1e-12);
+  EXPECT_NEAR(length(bump, {1.5, -5}), 2 * std::sqrt(2.5), 1e-12);  // over the bump, clear of its feet
+  // The same paths walked the other way, and with the body on the other side.
+  EXPECT_NEAR(length({notch.rbegin(), notch.rend()}, {1.5, -5}), 3.0, 1e-12);
+  EXPECT_NEAR(length(notch, {1.5, 5}), 2 * std::sqrt(2.5), 1e-12);
+  // Half a regular 48-gon round its centre, every third vertex pushed in by
+  // a tenth: the tape runs along the chords between the others' neighbours.
+  std::vector<Eigen::Vector2d> half, outer;
+  for (int i = 0; i <= 24; ++i) {
+    const Eigen::Vector2d u(std::cos(M_PI * i / 24), -std::sin(M_PI * i / 24));
+    half.push_back((i % 3 == 1 ? 0.9 : 1.0) * u);
+    if (i % 3 != 1) outer.push_back(u);
+  }
+  double chords = 0;
+  for (size_t k = 1; k < outer.size(); ++k) chords += (outer[k] - outer[k - 1]).norm();
+  EXPECT_NEAR(length(half, {0, 0}), chords, 1e-12);
+  EXPECT_NEAR(length(half, {0.3, -0.2}), chords, 1e-12);  // any point inside will do
+}
+
 TEST(Measurements, NamesFollowTheDesignOrder) {
   EXPECT_EQ(Measurements().size(), 44u);
   EXPECT_EQ(FindMeasurement("stature"), 0);
