@@ -6,6 +6,7 @@
 #include <iterator>
 #include <map>
 #include <mutex>
+#include <numeric>
 #include <queue>
 #include <set>
 #include <unordered_map>
@@ -361,7 +362,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     for (size_t c = 0; c < cells_.size(); ++c) {
       if (IsLeftLowerLeg(cell_chart_[c])) shin_cells.push_back(static_cast<int>(c));
     }
-    const Band shin = MakeBand(shin_cells);
+    const Band shin = MakeBand(shin_cells, Eigen::Vector3d::UnitZ());
     double largest = -1, smallest = 1e300;
     Section section;
     std::vector<Eigen::Vector2d> hull;
@@ -421,7 +422,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     }
     D3P_CHECK(!band_cells.empty()) << "measuring plane " << p << " cuts no cell of the rest mesh";
     Band& band = bands_[p];
-    band = MakeBand(band_cells);
+    band = MakeBand(band_cells, rest_planes_[p].normal);
     std::unordered_map<int, int> corner;
     for (size_t k = 0; k < band.vertices.size(); ++k) corner.emplace(band.vertices[k], static_cast<int>(k));
     std::set<int> rim;
@@ -431,6 +432,13 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
       }
     }
     for (int k : rim) band.rim_side[k] = 1 | (rest_planes_[p].normal.dot(v[band.vertices[k]] - rest_planes_[p].point) < 0) << 1;
+    // A boundary edge between two rim corners on one side at rest is cut
+    // only when a rim corner has changed side, and then the band's section
+    // is not used: no seed.
+    std::erase_if(band.seeds, [&](const Band::Seed& seed) {
+      const unsigned char a = band.rim_side[seed.a];
+      return a != 0 && a == band.rim_side[seed.b];
+    });
   }
   // Skin paths.
   chains_.resize(kNumChains);
@@ -477,11 +485,11 @@ std::vector<int> BodyMeasurer::ChartCells(int p) const {
 }
 
 const BodyMeasurer::Band& BodyMeasurer::WholeChartBand(int p) const {
-  std::call_once(whole_->once[p], [&] { whole_->bands[p] = MakeBand(ChartCells(p)); });
+  std::call_once(whole_->once[p], [&] { whole_->bands[p] = MakeBand(ChartCells(p), rest_planes_[p].normal); });
   return whole_->bands[p];
 }
 
-BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) const {
+BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells, const Eigen::Vector3d& across) const {
   // The cells in Morton order of their rest centroids (10 bits an axis over the band's box).
   const std::vector<Eigen::Vector3d>& rest = model_.mesh.rest_vertices;
   auto centroid = [&](int c) {
@@ -563,37 +571,55 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells) co
       if (edge.a != cell.corners[k]) cell.reversed |= 1 << k;
     }
   }
-  // A spanning forest of the corners, each corner's edge to a lower-numbered
-  // neighbour (so a pass in corner order finds the cut ones as it goes),
-  // joined into one tree per component by a few more edges.
-  auto seed_of = [&](size_t e) { return Band::Seed{edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]}; };
+  // A spanning forest of the corners that prefers the edges lying along the
+  // plane (Kruskal's, by their rise across it at rest), so that a curve
+  // crosses few of its edges: each a seed the cut has to look at.
   const int n = static_cast<int>(band.vertices.size());
-  band.parent.resize(n);
-  band.corner_seeds.resize(n);
+  std::vector<double> rise(edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) {
+    rise[e] = std::abs(across.dot(rest[band.vertices[edges[e].b]] - rest[band.vertices[edges[e].a]]));
+  }
+  std::vector<size_t> by_rise(edges.size());
+  std::iota(by_rise.begin(), by_rise.end(), size_t{0});
+  std::stable_sort(by_rise.begin(), by_rise.end(), [&](size_t x, size_t y) { return rise[x] < rise[y]; });
   std::vector<int> tree(n);
+  std::iota(tree.begin(), tree.end(), 0);
   auto root = [&](int k) {  // union–find with path halving (no recursion, however long a chain)
     while (tree[k] != k) k = tree[k] = tree[tree[k]];
     return k;
   };
-  for (int k = 0; k < n; ++k) band.parent[k] = tree[k] = k;
-  for (size_t e = 0; e < edges.size(); ++e) {
-    const int low = std::min(edges[e].a, edges[e].b), high = std::max(edges[e].a, edges[e].b);
-    if (band.parent[high] < low || band.parent[high] == high) {  // the nearest lower neighbour: its side is in cache
-      band.parent[high] = low;
-      band.corner_seeds[high] = seed_of(e);
-    }
-  }
-  for (int k = 0; k < n; ++k) tree[root(k)] = root(band.parent[k]);
-  auto seed = [&](size_t e) { band.seeds.push_back(seed_of(e)); };
-  for (size_t e = 0; e < edges.size(); ++e) {
+  std::vector<std::vector<size_t>> forest(n);  // per corner, its forest edges
+  for (size_t e : by_rise) {
     const int a = root(edges[e].a), b = root(edges[e].b);
     if (a == b) continue;
     tree[a] = b;
-    seed(e);
+    forest[edges[e].a].push_back(e);
+    forest[edges[e].b].push_back(e);
+  }
+  // Each tree hung from its lowest-numbered corner: a corner's parent and the seed of its edge to it.
+  auto seed_of = [&](size_t e) { return Band::Seed{edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]}; };
+  band.parent.assign(n, -1);
+  band.corner_seeds.resize(n);
+  std::vector<int> stack;
+  for (int r = 0; r < n; ++r) {
+    if (band.parent[r] >= 0) continue;
+    band.parent[r] = r;
+    stack.assign(1, r);
+    while (!stack.empty()) {
+      const int k = stack.back();
+      stack.pop_back();
+      for (size_t e : forest[k]) {
+        const int other = edges[e].a == k ? edges[e].b : edges[e].a;
+        if (band.parent[other] >= 0) continue;
+        band.parent[other] = k;
+        band.corner_seeds[other] = seed_of(e);
+        stack.push_back(other);
+      }
+    }
   }
   // The band's boundary edges (every open curve ends on two).
   for (size_t e = 0; e < edges.size(); ++e) {
-    if (edges[e].cells[1] < 0) seed(e);
+    if (edges[e].cells[1] < 0) band.seeds.push_back(seed_of(e));
   }
   band.rim_side.assign(n, 0);
   return band;

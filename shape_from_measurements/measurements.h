@@ -108,10 +108,9 @@ class BodyMeasurer {
     std::vector<Cell> cells;
     // Where a curve may be found: a spanning tree of each component of the
     // corners (every closed curve separates the band, so crosses one of its
-    // edges) and the band's boundary edges (every open curve ends on two).
-    // Most of the tree is each corner's edge to its parent, a lower-numbered
-    // neighbour (parent[k] == k: none); `seeds` holds the edges that join
-    // those trees, then the boundary edges.
+    // edges), each corner's edge to its parent (parent[k] == k: a root),
+    // and the band's boundary edges (every open curve ends on two) but those
+    // the rim check covers.
     std::vector<int> parent;
     std::vector<Seed> corner_seeds;  // per corner, its edge to its parent
     std::vector<Seed> seeds;
@@ -131,8 +130,9 @@ class BodyMeasurer {
     std::vector<int> curve_start;
     std::vector<unsigned char> closed;  // per curve
   };
-  // The band of `cells` (indices into cells_) with its corners, edges and adjacency.
-  Band MakeBand(const std::vector<int>& cells) const;
+  // The band of `cells` (indices into cells_) with its corners, edges and
+  // adjacency; its forest follows the plane with normal `across`.
+  Band MakeBand(const std::vector<int>& cells, const Eigen::Vector3d& across) const;
   // Where `plane` cuts the band's edges, curve by curve; false when a rim
   // corner changed side (the section may reach past the band).
   static bool CutBand(const Band& band, const std::vector<Eigen::Vector3d>& v, const Plane& plane, Section* section);
