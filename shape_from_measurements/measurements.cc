@@ -634,6 +634,11 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   below.resize(n);
   double* d = distance.data();
   const int* corner = band.vertices.data();
+  // The walks below go from cell to cell in chains of dependent loads; in
+  // the fit, posing the vertices has just pushed the cells out of the
+  // nearer caches. Fetched ahead now, they arrive during the corners' passes.
+  const char* const cell_bytes = reinterpret_cast<const char*>(band.cells.data());
+  for (size_t b = 0; b < band.cells.size() * sizeof(Band::Cell); b += 64) __builtin_prefetch(cell_bytes + b);
   // Two passes over the corners, without a branch per corner (about one in
   // ten is cut, in no pattern a predictor could learn): each one's distance
   // and side (no dependency from corner to corner), then whether a rim
