@@ -146,6 +146,13 @@ const double kSleeveElbowFlexion = 150 * M_PI / 180;
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range.
 constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.035, 0.015, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
+// The widest bands (4 cm and more: neck base, shoulder, thigh, vertical
+// trunk) have a 2 cm band inside them, cut first: over 2,000 prior shapes
+// (a fifth at twice the spread) its rim stayed put for 74% (vertical
+// trunk) to 97% (thigh) of them, with 37–73% of the corners. Not the
+// chest's, widened to 3.5 cm for a fold 3 cm above its plane at rest that
+// no rim corner saw.
+constexpr double kInnerBand = 0.02;
 
 // How a section's curve crosses a band cell: entering through slot s, with
 // bit k of `below` set where corner k lies below the plane, it leaves through
@@ -405,8 +412,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   }
   // Bands of cells near each measuring plane at rest.
   const double crotch_z = v[landmarks_[kCrotch]].z(), shoulder_rise = v[landmarks_[kAcromion]].z() - crotch_z;
-  bands_.resize(kNumPlanes);
-  for (int p = 0; p < kNumPlanes; ++p) {
+  auto band_of = [&](int p, double width) {
     std::vector<int> band_cells, left_out;
     for (int cell : ChartCells(p)) {
       bool near = false;
@@ -416,13 +422,12 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
         // the shoulder (1,707 → 1,291 corners).
         const Eigen::Vector3d& q = v[cells_[cell][k]];
         const double taper = p == kVerticalTrunkPlane ? std::clamp(0.5 + (q.z() - crotch_z) / shoulder_rise, 0.5, 1.0) : 1.0;
-        near |= std::abs(rest_planes_[p].normal.dot(q - rest_planes_[p].point)) < band_scale * kBand[p] * taper;
+        near |= std::abs(rest_planes_[p].normal.dot(q - rest_planes_[p].point)) < band_scale * width * taper;
       }
       (near ? band_cells : left_out).push_back(cell);
     }
     D3P_CHECK(!band_cells.empty()) << "measuring plane " << p << " cuts no cell of the rest mesh";
-    Band& band = bands_[p];
-    band = MakeBand(band_cells, rest_planes_[p].normal);
+    Band band = MakeBand(band_cells, rest_planes_[p].normal);
     std::unordered_map<int, int> corner;
     for (size_t k = 0; k < band.vertices.size(); ++k) corner.emplace(band.vertices[k], static_cast<int>(k));
     std::set<int> rim;
@@ -439,6 +444,13 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
       const unsigned char a = band.rim_side[seed.a];
       return a != 0 && a == band.rim_side[seed.b];
     });
+    return band;
+  };
+  bands_.resize(kNumPlanes);
+  inner_bands_.resize(kNumPlanes);
+  for (int p = 0; p < kNumPlanes; ++p) {
+    bands_[p] = band_of(p, kBand[p]);
+    if (kBand[p] >= 2 * kInnerBand) inner_bands_[p] = band_of(p, kInnerBand);
   }
   // Skin paths.
   chains_.resize(kNumChains);
@@ -963,7 +975,9 @@ MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& 
   thread_local std::vector<Eigen::Vector2d> hull;
   for (int p = 0; p < kNumPlanes; ++p) {
     const Plane& plane = planes[p];
-    if (!CutBand(bands_[p], v, plane, &section)) {
+    // Most shapes' sections lie within the inner band; it is exact when its rim stays put, as the band's is.
+    const bool inner = !inner_bands_[p].cells.empty() && CutBand(inner_bands_[p], v, plane, &section);
+    if (!inner && !CutBand(bands_[p], v, plane, &section)) {
       // The section may reach past the band: all the cells of its charts.
       if (required_only) {
         *complete = false;

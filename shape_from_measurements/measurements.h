@@ -56,9 +56,10 @@ class BodyMeasurer {
  public:
   // Precomputes on `model`'s rest mesh; `model` must outlive the measurer.
   // A plane first cuts only the cells within about 1.5 cm of it at rest
-  // (times `band_scale`; 1.2–6.5 cm by plane), and all the cells of its
-  // charts when the band's rim changes side, so the values do not depend on
-  // the bands (tests hold this over shapes from the fit's ±4σ box).
+  // (times `band_scale`; 1.2–6.5 cm by plane, the widest after a 2 cm band
+  // inside them), and all the cells of its charts when the band's rim
+  // changes side, so the values do not depend on the bands (tests hold
+  // this over shapes from the fit's ±4σ box).
   explicit BodyMeasurer(const BodyModel& model, double band_scale = 1.0);
 
   // All 44 of a rest-pose body: `vertices` and `joints` (skeleton joint
@@ -157,6 +158,7 @@ class BodyMeasurer {
   std::vector<std::array<int, 4>> cells_;  // the mesh's quads and other triangles (corner 0 repeated), in the order of their first triangle
   std::vector<int> cell_chart_;
   std::vector<Band> bands_;                 // by plane index
+  std::vector<Band> inner_bands_;           // narrower, tried first (none where the band is narrow already)
   std::array<Plane, kPlanes> rest_planes_;
   struct WholeChartBands;                   // shared by copies, filled at first use (thread-safe)
   std::shared_ptr<WholeChartBands> whole_;
