@@ -122,10 +122,12 @@ void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& i
   // Which way the path bends round `inside`: the sign of its swept area.
   double around = 0;
   for (size_t k = 0; k + 1 < path.size(); ++k) around += cross(inside, path[k], path[k + 1]);
-  // A point the tape would pass on the body's side of is in a hollow.
+  // The last touched point is in a hollow when the tape from the one before
+  // it to the next point passes on the body's side of it.
+  std::vector<size_t>& t = *touched;
   for (size_t k = 0; k < path.size(); ++k) {
-    while (touched->size() >= 2 && cross(path[(*touched)[touched->size() - 2]], path[touched->back()], path[k]) * around < 0) touched->pop_back();
-    touched->push_back(k);
+    while (t.size() >= 2 && cross(path[t[t.size() - 2]], path[t.back()], path[k]) * around < 0) t.pop_back();
+    t.push_back(k);
   }
 }
 

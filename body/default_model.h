@@ -31,7 +31,9 @@ struct DefaultModelOptions {
   std::function<BodyParameters(const BodyModel&)> centre;
   // Rounds of fit-then-bake: the measurements place some landmarks and
   // levels by rules on the rest body (docs/measurements.md), so they move
-  // with the bake, and a second round fits them where they now are.
+  // with the bake, and the next round fits them where they now are; and the
+  // bake's smoothing of self-intersections takes back part of a chest
+  // pressed into the arms (docs/body_model.md, step 8).
   int centre_rounds = 3;
 };
 

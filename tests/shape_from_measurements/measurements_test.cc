@@ -433,6 +433,33 @@ TEST_F(DefaultModelMeasurements, TheShoulderLengthStartsOnTheNeck) {
   EXPECT_LT((start - side).norm(), 0.012) << "neck side " << start.transpose() << ", the neck's lateral point " << side.transpose();
 }
 
+TEST_F(DefaultModelMeasurements, TheMidlineTapesArePulledTaut) {
+  // Waist back and crotch lengths: drawn along the back and under the
+  // trunk in the sagittal plane, turning one way only (followed into the
+  // lumbar hollow, the skin path turns both ways), never shorter than the
+  // chord between their ends.
+  BodyParameters p;
+  p.beta[FindShapeOffset("buttocks")] = 2.0;  // a deeper fold under the buttocks
+  for (const BodyParameters& shape : {BodyParameters{}, p}) {
+    std::array<MeasurementGeometry, kNumMeasurements> g;
+    const MeasurementVector m = Measure(shape, &g);
+    for (const char* name : {"waistbacklength", "crotchlengthomphalion", "crotchlengthposterioromphalion"}) {
+      const std::vector<Eigen::Vector3d>& q = g[FindMeasurement(name)].points;
+      ASSERT_GE(q.size(), 2u) << name;
+      int left = 0, right = 0;
+      for (size_t k = 0; k + 2 < q.size(); ++k) {
+        EXPECT_LT(std::abs(q[k].y()), 0.003) << name;
+        const Eigen::Vector3d a = q[k + 1] - q[k], b = q[k + 2] - q[k + 1];
+        const double turn = a.x() * b.z() - a.z() * b.x();
+        left += turn > 0;
+        right += turn < 0;
+      }
+      EXPECT_TRUE(left == 0 || right == 0) << name << ": turns " << left << " left and " << right << " right";
+      EXPECT_GE(m[FindMeasurement(name)], 1000 * (q.back() - q.front()).norm()) << name;
+    }
+  }
+}
+
 TEST_F(DefaultModelMeasurements, EachValueIsItsOwnGeometry) {
   BodyParameters p;
   p.alpha[0] = 0.7;
