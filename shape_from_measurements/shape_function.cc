@@ -24,10 +24,7 @@ MeasurementVector ShapeMeasurementFunction::operator()(const BodyParameters& sha
   MeasurementVector m;
   if (MeasurePosed(&m)) return m;
   // A section leaves its band (a shape far outside the population): the whole body.
-  BodyParameters rest = shape;
-  rest.pose.setZero();
-  evaluator_.Evaluate(rest);
-  return measurer_.Measure(evaluator_.vertices(), joints_);
+  return MeasureShape(measurer_, &evaluator_, shape);
 }
 
 }  // namespace d3p
