@@ -276,6 +276,24 @@ std::array<std::filesystem::path, 2> AnsurSharedFiles(const std::filesystem::pat
   return {ansur_dir / "ANSUR_II_MALE_Public.shared.csv", ansur_dir / "ANSUR_II_FEMALE_Public.shared.csv"};
 }
 
+namespace {
+// Pooled means of the shared ANSUR II split (4,045 subjects, mm; `d3p shape
+// measure --ansur` prints them; a test reads them back from the data).
+constexpr std::pair<const char*, double> kAnsurMeanLandmarkHeights[] = {
+    {"stature", 1714.3},          {"cervicaleheight", 1477.4},    {"suprasternaleheight", 1402.9}, {"axillaheight", 1299.7},
+    {"tenthribheight", 1099.5},   {"iliocristaleheight", 1040.0}, {"trochanterionheight", 882.5},
+};
+}  // namespace
+
+std::span<const std::pair<const char*, double>> AnsurMeanLandmarkHeights() { return kAnsurMeanLandmarkHeights; }
+
+double AnsurMeanHeightRatio(std::string_view column) {
+  for (const auto& [name, mm] : std::span(kAnsurMeanLandmarkHeights).subspan(1)) {
+    if (column == name) return mm / kAnsurMeanLandmarkHeights[0].second;
+  }
+  throw Error("no ANSUR II mean landmark height for column '" + std::string(column) + "'");
+}
+
 std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem::path>& files,
                                                const std::vector<std::string>& columns, int* subjects) {
   std::vector<double> sum(columns.size(), 0.0);

@@ -10,7 +10,10 @@
 #include <array>
 #include <filesystem>
 #include <map>
+#include <span>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "body/body_model.h"
@@ -81,6 +84,15 @@ std::array<std::filesystem::path, 2> AnsurSharedFiles(const std::filesystem::pat
 // pooled); throws d3p::Error naming the file, column or row on bad input.
 std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem::path>& csv_files,
                                                const std::vector<std::string>& columns, int* subjects = nullptr);
+// Floor-to-landmark height over stature at the pooled means of the shared
+// ANSUR II split, for the columns of the landmarks without a sharp feature
+// on the template, which the model places at that ratio: cervicaleheight,
+// suprasternaleheight, axillaheight, tenthribheight, iliocristaleheight,
+// trochanterionheight. Throws d3p::Error naming any other column.
+double AnsurMeanHeightRatio(std::string_view column);
+// The pooled means behind those ratios (mm), stature first.
+std::span<const std::pair<const char*, double>> AnsurMeanLandmarkHeights();
+
 // Per column, the given percentile (0..100) over the subjects of one file.
 std::map<std::string, double> AnsurPercentiles(const std::filesystem::path& csv_file,
                                                const std::vector<std::string>& columns, double percentile);

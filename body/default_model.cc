@@ -443,9 +443,10 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   }
   step("weight target " + FormatDouble(r.weight_target));
   // 4. β directions and the α/β that meet the eight means exactly (Gauss–Newton, numeric Jacobian).
+  // Until the centring is baked in, the template's directions (shape_space.h).
   m.alpha = AlphaParameterTable();
-  m.beta = BetaParameterTable();
-  m.mesh.shape_basis = BuildShapeBasis(m);
+  m.beta = BetaParameterTable(ShapeDirections::kCentring);
+  m.mesh.shape_basis = BuildShapeBasis(m, ShapeDirections::kCentring);
   const int kChest[] = {0, 1}, kWaist[] = {4, 5}, kHips[] = {7, 8};
   auto unpack = [&](const Eigen::VectorXd& x, BoneScaleVector* a, ShapeOffsetVector* b) {
     a->setZero();
@@ -495,19 +496,25 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   }
   // 5. The β basis again, on the proportioned body; 1σ sizes; the centre
   //    baked in (then the basis once more, on the centred body); UVs; keypoints.
-  m.mesh.shape_basis = BuildShapeBasis(m);
+  m.mesh.shape_basis = BuildShapeBasis(m, ShapeDirections::kCentring);
   SetShapeSigmas(&m, male_csv, female_csv);
   for (int round = 0; options.centre && round < options.centre_rounds; ++round) {
     const BodyParameters c = options.centre(m);
     r.centre.alpha += c.alpha;  // small steps: their sum is what was baked in, to first order
     r.centre.beta += c.beta;
     BakeSymmetric(&m, c.alpha, c.beta, vertex_mirror);
-    m.mesh.shape_basis = BuildShapeBasis(m);
+    m.mesh.shape_basis = BuildShapeBasis(m, ShapeDirections::kCentring);
     std::ostringstream s;
     s << "centred (round " << round + 1 << "): alpha " << c.alpha.transpose() << ", beta " << c.beta.transpose();
     r.log.push_back(s.str());
     D3P_LOG(kDebug) << s.str();
   }
+  // Then the shape space's: the centring's stand-in gives way.
+  const auto shapes = BetaParameterTable();
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    if (m.beta[k].name != shapes[k].name) m.beta[k] = shapes[k];
+  }
+  m.mesh.shape_basis = BuildShapeBasis(m);
   if (options.centre) step("centred on the population");
   std::vector<ChartUvStats> stats;
   m.corner_uvs = ParameterizeCharts(m.mesh.rest_vertices, m.triangles, m.triangle_charts, vertex_mirror, triangle_mirror, &stats);

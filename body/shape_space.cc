@@ -5,6 +5,7 @@
 #include <numbers>
 #include <vector>
 
+#include "body/anthropometry.h"
 #include "body/mesh_topology.h"
 #include "core/error.h"
 
@@ -28,7 +29,7 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"chest_corners", "radial push at the chest section's four diagonals: girth without breadth or depth", kRadial},
     {"waist_breadth", "breadth at the navel (lateral scaling)", kLateral},
     {"waist_depth", "depth at the navel (sagittal scaling)", kSagittal},
-    {"neck_base_depth", "depth at the base of the neck (sagittal scaling about the neck axis): its width against its girth", kSagittal, 0.5},
+    {"flank_height", "raises the skin of the flanks, not the midlines, between the iliac crest and the tenth rib", kShift, 0.5},
     {"hip_breadth", "breadth at the hip joints (lateral scaling)", kLateral},
     {"hip_depth", "depth at the hip joints (sagittal scaling)", kSagittal},
     {"buttocks", "backward bump at both buttocks", kBumpBackward},
@@ -49,6 +50,11 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"trochanter_height", "raises the skin of trunk and thighs at the greater trochanters' height", kShift, 0.5},
     {"foot_size", "size of the feet (uniform scaling about the heel on the floor)", kFloorUniform},
 }};
+
+// The direction the template's centring uses in kCentringSlot instead.
+constexpr int kCentringSlot = 6;
+constexpr Direction kCentringDirection = {
+    "neck_base_depth", "depth at the base of the neck (sagittal scaling about the neck axis): its width against its girth", kSagittal, 0.5};
 
 constexpr double kRelative = 0.10;  // β = 1: 10% of the local radius at the peak
 constexpr double kBump = 0.02;      // β = 1: a 2 cm bump at the peak
@@ -76,13 +82,16 @@ std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable() {
            {"shin", "knee to ankle and the foot", 0}}};
 }
 
-std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable() {
+std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(ShapeDirections which) {
   std::array<ShapeParameter, kNumShapeOffsets> t;
-  for (int k = 0; k < kNumShapeOffsets; ++k) t[k] = {kDirections[k].name, kDirections[k].description, kDirections[k].sigma};
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    const Direction& d = which == ShapeDirections::kCentring && k == kCentringSlot ? kCentringDirection : kDirections[k];
+    t[k] = {d.name, d.description, d.sigma};
+  }
   return t;
 }
 
-ShapeBasis BuildShapeBasis(const BodyModel& model) {
+ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
   const Skeleton& skeleton = Skeleton::Default();
   const auto& v = model.mesh.rest_vertices;
   const int n = model.num_vertices();
@@ -152,7 +161,9 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     return Extent{(1 - t) * a.front + t * c.front, (1 - t) * a.back + t * c.back, (1 - t) * a.side + t * c.side};
   };
 
-  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets);
+  // The last column: kCentringDirection.
+  constexpr int kCentringColumn = kNumShapeOffsets;
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * n, kNumShapeOffsets + 1);
   auto add = [&](int k, int i, const Eigen::Vector3d& d) { dense.block<3, 1>(3 * i, k) += d; };
 
   for (int i = 0; i < n; ++i) {
@@ -219,6 +230,19 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     slab(2, z_bust, 1);
     slab(17, landmark("crotch").z(), -1);
     slab(24, landmark("left_trochanterion").z(), 1);
+    // The flanks' skin alone, flat over the band from the iliac crest to the
+    // tenth rib (at the survey's mean height ratios) and 1 cm beyond: those
+    // two are palpated on bone at the side, and their heights vary against
+    // the navel, the trochanter and each other more than the midline's skin
+    // shows. Nothing within 6 cm of the midline moves; from there the shift
+    // grows to its full size 14 cm out.
+    {
+      const double z_tenth_rib = AnsurMeanHeightRatio("tenthribheight") * h, z_iliac = AnsurMeanHeightRatio("iliocristaleheight") * h;
+      const double s = std::abs(p.z() - 0.5 * (z_tenth_rib + z_iliac)), flat = 0.5 * (z_tenth_rib - z_iliac) + 0.01;
+      const double side = std::clamp((std::abs(p.y()) - 0.06) / 0.08, 0.0, 1.0);
+      const double w = trunk * side * (s < flat ? 1.0 : Window(s - flat, kSlabFall));
+      if (w > 0) add(6, i, kBump * w * Eigen::Vector3d::UnitZ());
+    }
     // The shoulder tips: outward, fading toward the neck and down the arm.
     for (const char* side : {"left_acromion", "right_acromion"}) {
       const Eigen::Vector3d a = landmark(side);
@@ -274,7 +298,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
       add(13, i, base * radial);
       // Its depth alone: with the girth, the neck base's width, so the side
       // of the neck (where the shoulder length starts) moves in or out.
-      add(6, i, base * Eigen::Vector3d(radial.x(), 0, 0));
+      add(kCentringColumn, i, base * Eigen::Vector3d(radial.x(), 0, 0));
       // Head: uniform about a centre 60% up the neck-to-top axis, above the chin.
       const Eigen::Vector3d centre = a + 0.62 * d;
       const double head = weight_on(i, {"neck"}) * std::clamp((t - 0.25) / 0.15, 0.0, 1.0);
@@ -308,7 +332,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model) {
     }
     dense.col(k) = column;
   }
-  return ShapeBasis::FromDense(dense, 1e-7);
+  if (which == ShapeDirections::kCentring) dense.col(kCentringSlot) = dense.col(kCentringColumn);
+  return ShapeBasis::FromDense(dense.leftCols(kNumShapeOffsets), 1e-7);
 }
 
 }  // namespace d3p

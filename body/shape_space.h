@@ -17,12 +17,20 @@
 
 namespace d3p {
 
+// Which directions fill the β slots: the shape space's, or the template
+// centring's (default_model.cc), which are the same but for one slot. There
+// the centring has the neck base's depth, which the template needs to meet
+// the population's mean shoulder length, and individuals have the flanks'
+// height, which the mean does not need and their iliac crest and tenth rib
+// heights do.
+enum class ShapeDirections { kShapes, kCentring };
+
 // Names and descriptions of α and β (sigmas left 0 for the caller to set).
 std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable();
-std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable();
+std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(ShapeDirections which = ShapeDirections::kShapes);
 
 // The β basis for `model`'s rest mesh (uses rest joints, skinning weights and
 // the landmarks bust_point, omphalion, buttock_point, left/right_acromion).
-ShapeBasis BuildShapeBasis(const BodyModel& model);
+ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which = ShapeDirections::kShapes);
 
 }  // namespace d3p

@@ -76,13 +76,6 @@ consteval int Index(std::string_view name) {
   throw "unknown measurement";
 }
 
-// Pooled means of the shared ANSUR II split (4,045 subjects, mm; `d3p shape
-// measure --ansur` prints them), for the landmarks placed by height; stature first.
-constexpr std::pair<const char*, double> kAnsurMeanHeight[] = {
-    {"stature", 1714.3},          {"cervicaleheight", 1477.4},    {"suprasternaleheight", 1402.9}, {"axillaheight", 1299.7},
-    {"tenthribheight", 1099.5},   {"iliocristaleheight", 1040.0}, {"trochanterionheight", 882.5},
-};
-
 // Internal landmark slots.
 enum Landmark {
   kHeadVertex, kAcromion, kRightAcromion, kAxilla, kCervicale, kBust, kCrotch, kIliocristale, kPatella, kMalleolus,
@@ -144,9 +137,10 @@ bool PlaneChart(int plane, int c) {
 const double kSleeveElbowFlexion = 150 * M_PI / 180;
 
 // Half-width of each plane's band of rest triangles (metres): wide enough for
-// the plane to move with any shape inside the model's range.
-constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.035, 0.015, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
-// The widest bands (4 cm and more: neck base, shoulder, thigh, vertical
+// the plane to move with any shape inside the model's range, and for the
+// skin to slide through it (the waist's: the flanks' slab, 2 cm per unit).
+constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.035, 0.045, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
+// The widest bands (4 cm and more: neck base, shoulder, waist, thigh, vertical
 // trunk) have a 2 cm band inside them, cut first: over 2,000 prior shapes
 // (a fifth at twice the spread) its rim stayed put for 74% (vertical
 // trunk) to 97% (thigh) of them, with 37–73% of the corners. Not the
@@ -314,20 +308,14 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   // side: +y). Landmarks without a sharp feature on the template (C7, the
   // sternal notch, the tenth rib, the iliac crest, the trochanter, the
   // posterior axillary fold) sit on their anatomical curve at the height the
-  // pooled ANSUR II means put them relative to stature (kAnsurMeanHeight).
+  // pooled ANSUR II means put them relative to stature (AnsurMeanHeightRatio).
   const double floor_z = [&] {
     double z = 1e300;
     for (const auto& p : v) z = std::min(z, p.z());
     return z;
   }();
   const double stature = v[landmarks_[kHeadVertex]].z() - floor_z;
-  auto mean_height = [&](const char* measurement) {
-    for (const auto& [name, mm] : kAnsurMeanHeight) {
-      if (std::string_view(name) == measurement) return floor_z + mm / kAnsurMeanHeight[0].second * stature;
-    }
-    D3P_CHECK(false) << "no ANSUR II mean height for " << measurement;
-    return 0.0;
-  };
+  auto mean_height = [&](const char* measurement) { return floor_z + AnsurMeanHeightRatio(measurement) * stature; };
   // The vertex of `allowed` nearest the height, scored by `score` among those within 3 mm of it.
   auto at_height = [&](double z, auto&& score, auto&& allowed, const char* what) {
     return best([&](int i) { return score(i) - 1e3 * std::max(0.0, std::abs(v[i].z() - z) - 0.003); }, allowed, what);

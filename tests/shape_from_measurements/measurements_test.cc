@@ -15,6 +15,7 @@
 #include "body/default_model.h"
 #include "body/mesh_topology.h"
 #include "body/shape_space.h"
+#include "core/error.h"
 #include "shape_from_measurements/ansur_centre.h"
 #include "shape_from_measurements/shape_function.h"
 #include "tests/default_model_for_tests.h"
@@ -141,6 +142,25 @@ TEST(Tape, ATautTapeBridgesHollowsNotBumps) {
   for (size_t k = 1; k < outer.size(); ++k) chords += (outer[k] - outer[k - 1]).norm();
   EXPECT_NEAR(length(half, {0, 0}), chords, 1e-12);
   EXPECT_NEAR(length(half, {0.3, -0.2}), chords, 1e-12);  // any point inside will do
+}
+
+TEST(LandmarkHeights, TheMeanHeightRatiosAreTheSharedSplitsMeans) {
+  // The landmarks without a sharp feature on the template sit at the survey's
+  // mean height ratios, kept as constants: they must be the data's.
+  const auto dir = test::DataDir();
+  if (!dir) GTEST_SKIP() << "shared ANSUR II data absent";
+  std::vector<std::string> columns;
+  for (const auto& [name, mm] : AnsurMeanLandmarkHeights()) columns.emplace_back(name);
+  const auto files = AnsurSharedFiles(*dir / "ansur2");
+  const auto means = AnsurPooledMeans({files[0], files[1]}, columns);
+  for (const auto& [name, mm] : AnsurMeanLandmarkHeights()) EXPECT_NEAR(mm, means.at(name), 0.05) << name;
+  EXPECT_NEAR(AnsurMeanHeightRatio("iliocristaleheight"), means.at("iliocristaleheight") / means.at("stature"), 1e-4);
+  try {
+    AnsurMeanHeightRatio("waistheightomphalion");
+    ADD_FAILURE() << "no error for a column without a mean height ratio";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'waistheightomphalion'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Measurements, NamesFollowTheDesignOrder) {
@@ -418,6 +438,28 @@ TEST_F(DefaultModelMeasurements, TheSpineWristSleeveFoldsTheForearmBack) {
   // Its length is the forearm's, not far off the radiale-stylion length.
   const double radiale_stylion = m[FindMeasurement("radialestylionlength")];
   EXPECT_NEAR(1000 * (wrist - tip).norm(), radiale_stylion, 0.2 * radiale_stylion);
+}
+
+TEST_F(DefaultModelMeasurements, TheFlankHeightMovesTheFlanksNotTheMidline) {
+  // β flank_height slides the skin of the flanks up, flat from the iliac
+  // crest to the tenth rib: both landmarks (the flank's most lateral points)
+  // rise by the full 2 cm per unit, while the midline's navel, back waist
+  // and crotch, the trochanter and the bust stay where they were.
+  const MeasurementVector rest = Measure({});
+  BodyParameters up;
+  up.beta[FindShapeOffset("flank_height")] = 0.5;
+  const MeasurementVector m = Measure(up);
+  for (const char* name : {"iliocristaleheight", "tenthribheight"}) {
+    EXPECT_NEAR(m[FindMeasurement(name)] - rest[FindMeasurement(name)], 10.0, 0.5) << name;
+  }
+  for (const char* name : {"stature", "waistheightomphalion", "trochanterionheight", "chestheight", "crotchheight", "waistbacklength",
+                           "crotchlengthomphalion", "chestcircumference", "buttockcircumference"}) {
+    EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 1e-9) << name;
+  }
+  // The flanks are nearly upright at the navel: its girth and breadth barely change.
+  for (const char* name : {"waistcircumference", "waistbreadth"}) {
+    EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 2.0) << name;
+  }
 }
 
 TEST_F(DefaultModelMeasurements, TheShoulderLengthStartsOnTheNeck) {
