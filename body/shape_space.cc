@@ -125,6 +125,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
   const double trunk_x = 0.5 * (joint("pelvis").x() + joint("spine_upper").x());
   const double z_bust = landmark("bust_point").z(), z_navel = landmark("omphalion").z();
   const double z_hip = joint("left_hip").z();
+  const double z_tenth_rib = AnsurMeanHeightRatio("tenthribheight") * stature, z_iliac = AnsurMeanHeightRatio("iliocristaleheight") * stature;
   const double h = stature;
 
   // The trunk section's extents from its axis (front, back, side), in 1 cm
@@ -237,7 +238,6 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     // shows. Nothing within 6 cm of the midline moves; from there the shift
     // grows to its full size 14 cm out.
     {
-      const double z_tenth_rib = AnsurMeanHeightRatio("tenthribheight") * h, z_iliac = AnsurMeanHeightRatio("iliocristaleheight") * h;
       const double s = std::abs(p.z() - 0.5 * (z_tenth_rib + z_iliac)), flat = 0.5 * (z_tenth_rib - z_iliac) + 0.01;
       const double side = std::clamp((std::abs(p.y()) - 0.06) / 0.08, 0.0, 1.0);
       const double w = trunk * side * (s < flat ? 1.0 : Window(s - flat, kSlabFall));
