@@ -223,9 +223,9 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     const double trunk_or_thigh = not_arm * (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
     // Flat within 3 cm of the landmark (the skin there moves as one), then
     // fading over 8 cm: at 4σ the steepest slope is 0.8, so no fold.
-    auto slab = [&](int k, double z0, double sign) {
+    auto slab = [&](int k, double z0, double sign, double flat = kSlabFlat, double gate = 1.0) {
       const double s = std::abs(p.z() - z0);
-      const double w = trunk_or_thigh * (s < kSlabFlat ? 1.0 : Window(s - kSlabFlat, kSlabFall));
+      const double w = gate * trunk_or_thigh * (s < flat ? 1.0 : Window(s - flat, kSlabFall));
       if (w > 0) add(k, i, kBump * sign * w * Eigen::Vector3d::UnitZ());
     };
     slab(2, z_bust, 1);
@@ -237,12 +237,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     // the navel, the trochanter and each other more than the midline's skin
     // shows. Nothing within 6 cm of the midline moves; from there the shift
     // grows to its full size 14 cm out.
-    {
-      const double s = std::abs(p.z() - 0.5 * (z_tenth_rib + z_iliac)), flat = 0.5 * (z_tenth_rib - z_iliac) + 0.01;
-      const double side = std::clamp((std::abs(p.y()) - 0.06) / 0.08, 0.0, 1.0);
-      const double w = trunk * side * (s < flat ? 1.0 : Window(s - flat, kSlabFall));
-      if (w > 0) add(6, i, kBump * w * Eigen::Vector3d::UnitZ());
-    }
+    slab(6, 0.5 * (z_tenth_rib + z_iliac), 1, 0.5 * (z_tenth_rib - z_iliac) + 0.01, std::clamp((std::abs(p.y()) - 0.06) / 0.08, 0.0, 1.0));
     // The shoulder tips: outward, fading toward the neck and down the arm.
     for (const char* side : {"left_acromion", "right_acromion"}) {
       const Eigen::Vector3d a = landmark(side);
