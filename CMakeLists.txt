@@ -35,10 +35,9 @@ configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/core/version.h @O
 add_subdirectory(core)
 add_subdirectory(body)
 add_subdirectory(groundtruth)
+add_subdirectory(simulation)
 add_subdirectory(shape_from_measurements)
 add_subdirectory(iuv_render)
-# The synthetic studio and bodies: shared by tests, benchmarks and `d3p studio simulate`.
-add_subdirectory(tests/synthetic)
 add_subdirectory(apps)
 
 if(D3P_BUILD_TESTS)

@@ -194,6 +194,10 @@ int Command::Run(int argc, char** argv, const std::function<void()>& body) {
     return kExitUsage;
   } catch (const Error& e) {
     std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
+  } catch (const InternalError& e) {
+    std::cerr << "d3p " << name_ << ": " << e.what() << "\n"
+              << "This is a bug in d3p, not in the input: please report it with the command line.\n";
+    return kExitInternalError;
   } catch (const std::exception& e) {
     std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
   }

@@ -20,6 +20,7 @@ namespace d3p::cli {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 2;
+inline constexpr int kExitInternalError = 3;  // a bug in d3p (a failed D3P_CHECK)
 
 // A CLI11 app for the command "d3p <name>" with --config, --verbose, --quiet.
 class Command {

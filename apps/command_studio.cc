@@ -11,7 +11,7 @@
 #include "core/file_io.h"
 #include "core/session.h"
 #include "groundtruth/joints3d_io.h"
-#include "tests/synthetic/studio.h"
+#include "simulation/studio.h"
 
 namespace d3p::cli {
 namespace fs = std::filesystem;
@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // The true joints as a joints3d.jsonl (every joint valid, no views).
-std::vector<FrameJoints> TruthFrames(const std::vector<test::Skeleton18>& subject, int num_views) {
+std::vector<FrameJoints> TruthFrames(const std::vector<simulation::Skeleton18>& subject, int num_views) {
   std::vector<FrameJoints> out(subject.size());
   for (size_t f = 0; f < subject.size(); ++f) {
     out[f].frame = static_cast<int64_t>(f);
@@ -39,8 +39,8 @@ std::vector<FrameJoints> TruthFrames(const std::vector<test::Skeleton18>& subjec
 int RunStudioSimulate(int argc, char** argv) {
   Command command("studio simulate", "Write a synthetic studio recording: cameras, noisy 2D detections and the true 3D joints");
   std::string output, bvh, model_path, layout = "session";
-  test::StudioOptions studio;
-  test::DetectionNoiseOptions noise;
+  simulation::StudioOptions studio;
+  simulation::DetectionNoiseOptions noise;
   noise.swap_view = 2;
   int frames = 200;
   double frame_rate = 50;
@@ -66,18 +66,18 @@ int RunStudioSimulate(int argc, char** argv) {
   app.add_flag("--second-person", second_person, "A second real person walks the same path half a lap behind");
   return command.Run(argc, argv, [&] {
     if (noise.swap_view >= studio.num_cameras) throw CLI::ValidationError("--swap-view " + std::to_string(noise.swap_view) + " of " + std::to_string(studio.num_cameras) + " cameras");
-    const std::vector<Camera> cameras = test::StudioCameras(studio);
-    std::vector<std::vector<test::Skeleton18>> people;
+    const std::vector<Camera> cameras = simulation::StudioCameras(studio);
+    std::vector<std::vector<simulation::Skeleton18>> people;
     if (bvh.empty()) {
-      people.push_back(test::WalkingFigure(frames, frame_rate));
+      people.push_back(simulation::WalkingFigure(frames, frame_rate));
     } else {
       const BodyModel model = LoadBodyModel(model_path);
-      people.push_back(test::BodyModelMotion(model, bvh, frames, 1));
+      people.push_back(simulation::BodyModelMotion(model, bvh, frames, 1));
       frames = static_cast<int>(people[0].size());
     }
-    if (second_person) people.push_back(test::WalkingFigure(frames, frame_rate, 3.14159));
-    test::DetectionTruth truth;
-    const std::vector<FrameDetections> detections = test::SimulateDetections(cameras, people, noise, &truth);
+    if (second_person) people.push_back(simulation::WalkingFigure(frames, frame_rate, 3.14159));
+    simulation::DetectionTruth truth;
+    const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, people, noise, &truth);
 
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);

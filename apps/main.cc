@@ -54,7 +54,7 @@ void PrintUsage(std::ostream& out) {
     out << "  " << c.name << std::string(20 - std::strlen(c.name), ' ') << c.summary << "\n";
   }
   out << "\nEvery command takes --config FILE.json|yaml, --verbose and --quiet.\n"
-         "Exit codes: 0 done, 1 the run failed, 2 bad usage.\n";
+         "Exit codes: 0 done, 1 the run failed, 2 bad usage, 3 an internal error (a bug).\n";
 }
 
 bool IsGroup(std::string_view word) {

@@ -15,7 +15,7 @@
 #include "bench/bench_main.h"
 #include "body/body_evaluator.h"
 #include "body/default_model.h"
-#include "tests/synthetic/synthetic_body.h"
+#include "simulation/synthetic_body.h"
 
 namespace {
 
@@ -37,7 +37,7 @@ const Body& GetBody() {
     } else {
       // 22 bones of non-zero length × 1216 points ≈ the default model's 26,758 vertices.
       b.model.rest = d3p::SkeletonRest::Proportional(skeleton);
-      b.model.mesh = d3p::test::CapsuleBody(skeleton, b.model.rest, 1216, kSeed);
+      b.model.mesh = d3p::simulation::CapsuleBody(skeleton, b.model.rest, 1216, kSeed);
       b.description = "synthetic capsule body (no built default model)";
       for (int k = 0; k < d3p::kNumKeypoints; ++k) b.model.keypoints[k].joints = {{k % skeleton.num_joints(), 1.0}};
     }

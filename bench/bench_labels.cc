@@ -1,7 +1,7 @@
 // Label sets per second for the default model, one camera, at 256², 512² and
 // 1024², for each backend (second argument: 0 = CPU raster, 1 = OSMesa with
 // readback), beside the simple CPU rasteriser of the tests (face id and depth
-// only, tests/synthetic/cpu_raster.h) in the same run:
+// only, simulation/cpu_raster.h) in the same run:
 //   - BM_LabelImages: face, barycentric, chart, UV, depth, mask;
 //   - BM_FullLabelSet: the same plus POF limb map, keypoints with visibility and
 //     shaded RGB, before file encoding;
@@ -21,8 +21,8 @@
 #include "body/default_model.h"
 #include "core/rigid3.h"
 #include "iuv_render/label_set.h"
-#include "tests/synthetic/cpu_raster.h"
-#include "tests/synthetic/synthetic_body.h"
+#include "simulation/cpu_raster.h"
+#include "simulation/synthetic_body.h"
 
 namespace {
 
@@ -117,7 +117,7 @@ void BM_CpuRasterBaseline(benchmark::State& state) {
   Scene& s = GetScene();
   const d3p::Camera camera = CameraOfSize(static_cast<int>(state.range(0)));
   for (auto _ : state) {
-    const d3p::test::CpuRaster raster = d3p::test::RasterizeOnCpu(camera, s.evaluator->vertices(), s.model.triangles);
+    const d3p::simulation::CpuRaster raster = d3p::simulation::RasterizeOnCpu(camera, s.evaluator->vertices(), s.model.triangles);
     benchmark::DoNotOptimize(raster.face.data);
   }
   state.SetItemsProcessed(state.iterations());

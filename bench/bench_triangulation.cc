@@ -10,20 +10,20 @@
 #include "bench/bench_main.h"
 #include "groundtruth/cross_validation.h"
 #include "groundtruth/joints3d.h"
-#include "tests/synthetic/studio.h"
+#include "simulation/studio.h"
 
 namespace {
 
 constexpr unsigned kSeed = 7;  // the detection noise
 
 struct Scene {
-  std::vector<d3p::Camera> cameras = d3p::test::StudioCameras();
+  std::vector<d3p::Camera> cameras = d3p::simulation::StudioCameras();
   std::vector<d3p::FrameDetections> frames;
   Scene() {
-    d3p::test::DetectionNoiseOptions noise;
+    d3p::simulation::DetectionNoiseOptions noise;
     noise.seed = kSeed;
     noise.swap_view = 2;
-    frames = d3p::test::SimulateDetections(cameras, {d3p::test::WalkingFigure(500, 50)}, noise);
+    frames = d3p::simulation::SimulateDetections(cameras, {d3p::simulation::WalkingFigure(500, 50)}, noise);
   }
 };
 const Scene& GetScene() {

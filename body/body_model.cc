@@ -39,14 +39,14 @@ std::string_view ChartName(int chart) {
       "right upper arm front", "left upper arm back",  "right upper arm back", "left lower arm front",
       "right lower arm front", "left lower arm back",  "right lower arm back", "head right",
       "head left"};
-  D3P_CHECK(chart >= 0 && chart <= kNumCharts) << "chart " << chart;
+  D3P_REQUIRE(chart >= 0 && chart <= kNumCharts) << "chart " << chart;
   return names[chart];
 }
 
 int FlippedChart(int chart) {
   static constexpr std::array<int, kNumCharts + 1> flip = {0,  1,  2,  4,  3,  6,  5,  8,  7,  10, 9,  12, 11,
                                                             14, 13, 16, 15, 18, 17, 20, 19, 22, 21, 24, 23};
-  D3P_CHECK(chart >= 0 && chart <= kNumCharts) << "chart " << chart;
+  D3P_REQUIRE(chart >= 0 && chart <= kNumCharts) << "chart " << chart;
   return flip[chart];
 }
 

@@ -67,7 +67,7 @@ bool BvhRetargetOptions::Check(std::string* why) const {
 RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_map, const Skeleton& skeleton,
                              const SkeletonRest& rest, const BvhRetargetOptions& options) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << why;
+  D3P_REQUIRE(options.Check(&why)) << why;
   if (options.first_frame >= motion.num_frames()) {
     ThrowInputError("BVH", "first_frame", "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
                     std::to_string(options.first_frame));

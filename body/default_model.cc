@@ -143,7 +143,7 @@ std::vector<Landmark> FindLandmarks(const BodyModel& m, const std::map<std::stri
         pick = i;
       }
     }
-    D3P_CHECK(pick >= 0) << "landmark rule found no vertex";
+    D3P_REQUIRE(pick >= 0) << "landmark rule found no vertex";
     return pick;
   };
   auto from_ruler = [&](const char* ruler, auto&& score) {
@@ -155,7 +155,7 @@ std::vector<Landmark> FindLandmarks(const BodyModel& m, const std::map<std::stri
         pick = i;
       }
     }
-    D3P_CHECK(pick >= 0) << ruler;
+    D3P_REQUIRE(pick >= 0) << ruler;
     return pick;
   };
   std::vector<Landmark> out;
@@ -214,7 +214,7 @@ std::vector<Landmark> FindLandmarks(const BodyModel& m, const std::map<std::stri
                      if (v[i].x() > 0 && (pick < 0 || std::abs(v[i].y()) < std::abs(v[pick].y()) ||
                                           (std::abs(v[i].y()) == std::abs(v[pick].y()) && v[i].x() > v[pick].x()))) pick = i;
                    }
-                   D3P_CHECK(pick >= 0) << "waist-circ";
+                   D3P_REQUIRE(pick >= 0) << "waist-circ";
                    return pick;
                  }()});
   out.push_back({"buttock_point", from_ruler("hips-circ", [](const Eigen::Vector3d& p) { return -p.x(); })});

@@ -156,7 +156,7 @@ int MakeHumanRig::FindBone(std::string_view name) const {
 Eigen::Vector3d MakeHumanRig::JointPosition(const std::string& joint,
                                             const std::vector<Eigen::Vector3d>& positions) const {
   const auto it = joints.find(joint);
-  D3P_CHECK(it != joints.end() && !it->second.empty()) << "no joint '" << joint << "'";
+  D3P_REQUIRE(it != joints.end() && !it->second.empty()) << "no joint '" << joint << "'";
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int v : it->second) sum += positions.at(v);
   return sum / static_cast<double>(it->second.size());

@@ -102,7 +102,7 @@ ImportedBody ImportMakeHumanBody(const MakeHumanAssets& assets, const Skeleton& 
   const MakeHumanWeights& weights = assets.weights;
   PolygonMesh obj = assets.base;
   if (!base_offsets.empty()) {
-    D3P_CHECK(base_offsets.size() == obj.positions.size()) << base_offsets.size() << " offsets";
+    D3P_REQUIRE(base_offsets.size() == obj.positions.size()) << base_offsets.size() << " offsets";
     for (size_t i = 0; i < base_offsets.size(); ++i) obj.positions[i] += base_offsets[i];
   }
   ImportedBody body;
@@ -134,7 +134,7 @@ ImportedBody ImportMakeHumanBody(const MakeHumanAssets& assets, const Skeleton& 
   const auto sources = JointSources();
   for (int j = 0; j < skeleton.num_joints(); ++j) {
     const auto it = sources.find(skeleton.joint(j).name);
-    D3P_CHECK(it != sources.end()) << "no MakeHuman source for joint " << skeleton.joint(j).name;
+    D3P_REQUIRE(it != sources.end()) << "no MakeHuman source for joint " << skeleton.joint(j).name;
     const int bone = rig.FindBone(it->second.bone);
     if (bone < 0) ThrowInputError("default.mhskel", it->second.bone, "bone missing");
     const std::string& joint = it->second.tail ? rig.bones[bone].tail : rig.bones[bone].head;

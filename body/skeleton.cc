@@ -221,7 +221,7 @@ SkeletonRest SkeletonRest::Proportional(const Skeleton& skeleton, double stature
   rest.joint_positions.assign(skeleton.num_joints(), Eigen::Vector3d::Zero());
   auto set = [&](const std::string& name, double x, double y, double z) {
     const int j = skeleton.FindJoint(name);
-    D3P_CHECK(j >= 0) << "no joint " << name;
+    D3P_REQUIRE(j >= 0) << "no joint " << name;
     rest.joint_positions[j] = Eigen::Vector3d(x, y, z) * h;
   };
   const double s45 = std::sqrt(0.5);
@@ -252,7 +252,7 @@ SkeletonRest SkeletonRest::Proportional(const Skeleton& skeleton, double stature
 SkeletonKinematics::SkeletonKinematics(const Skeleton& skeleton, const SkeletonRest& rest)
     : skeleton_(skeleton) {
   const int n = skeleton.num_joints();
-  D3P_CHECK(static_cast<int>(rest.joint_positions.size()) == n)
+  D3P_REQUIRE(static_cast<int>(rest.joint_positions.size()) == n)
       << "rest pose has " << rest.joint_positions.size() << " joints, skeleton " << n;
   rest_offsets_.resize(n);
   world_from_joint_.resize(n);
@@ -263,9 +263,9 @@ SkeletonKinematics::SkeletonKinematics(const Skeleton& skeleton, const SkeletonR
     rest_offsets_[j] = spec.parent < 0 ? rest.joint_positions[j]
                                        : Eigen::Vector3d(rest.joint_positions[j] - rest.joint_positions[spec.parent]);
     if (spec.dofs.empty()) continue;
-    D3P_CHECK(spec.child >= 0) << "joint " << spec.name << " has DOFs but no child to orient them";
+    D3P_REQUIRE(spec.child >= 0) << "joint " << spec.name << " has DOFs but no child to orient them";
     Eigen::Vector3d d = rest.joint_positions[spec.child] - rest.joint_positions[j];
-    D3P_CHECK(d.norm() > 1e-6) << "joint " << spec.name << " coincides with its child at rest";
+    D3P_REQUIRE(d.norm() > 1e-6) << "joint " << spec.name << " coincides with its child at rest";
     d.normalize();
     for (size_t k = 0; k < spec.dofs.size(); ++k) {
       const int dof = spec.first_dof + static_cast<int>(k);
@@ -277,7 +277,7 @@ SkeletonKinematics::SkeletonKinematics(const Skeleton& skeleton, const SkeletonR
       } else {
         axis = MotionAxis(spec.dofs[k].motion, d);
       }
-      D3P_CHECK(axis.norm() > 1e-6) << "DOF " << spec.dofs[k].name << " has no axis at rest (bone along a body axis)";
+      D3P_REQUIRE(axis.norm() > 1e-6) << "DOF " << spec.dofs[k].name << " has no axis at rest (bone along a body axis)";
       dof_axes_[dof] = axis.normalized();
     }
   }

@@ -50,9 +50,9 @@ SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics, const
                                            const std::vector<double>& weights, const BoneScaleVector& bone_scales,
                                            PoseVector* pose, const SkeletonFitOptions& options) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << why;
+  D3P_REQUIRE(options.Check(&why)) << why;
   const Skeleton& skeleton = kinematics->skeleton();
-  D3P_CHECK(static_cast<int>(targets.size()) == skeleton.num_joints() &&
+  D3P_REQUIRE(static_cast<int>(targets.size()) == skeleton.num_joints() &&
             static_cast<int>(weights.size()) == skeleton.num_joints())
       << "need one target and weight per joint (" << skeleton.num_joints() << ")";
   auto project = [&](const PoseVector& p) { return options.respect_limits ? skeleton.Clamp(p) : p; };

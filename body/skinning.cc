@@ -9,7 +9,7 @@
 namespace d3p {
 
 ShapeBasis ShapeBasis::FromDense(const Eigen::MatrixXd& dense, double drop_below) {
-  D3P_CHECK(dense.cols() == kNumShapeOffsets && dense.rows() % 3 == 0) << "dense basis " << dense.rows() << "x" << dense.cols();
+  D3P_REQUIRE(dense.cols() == kNumShapeOffsets && dense.rows() % 3 == 0) << "dense basis " << dense.rows() << "x" << dense.cols();
   ShapeBasis b;
   const int n = static_cast<int>(dense.rows() / 3);
   b.vertex_start.push_back(0);
@@ -37,7 +37,7 @@ Eigen::MatrixXd ShapeBasis::ToDense(int num_vertices) const {
 
 int KeepLargestInfluences(const std::map<int, double>& weights, std::array<int, kMaxInfluences>* joints,
                           std::array<double, kMaxInfluences>* values, const std::function<int(int)>& tie_rank) {
-  D3P_CHECK(!weights.empty()) << "no influences to keep";
+  D3P_REQUIRE(!weights.empty()) << "no influences to keep";
   std::vector<std::tuple<double, int, int>> sorted;  // (weight, rank, joint), largest first
   for (const auto& [joint, w] : weights) sorted.emplace_back(w, tie_rank ? tie_rank(joint) : joint, joint);
   std::sort(sorted.begin(), sorted.end(), std::greater<>());

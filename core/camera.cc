@@ -54,7 +54,7 @@ Eigen::VectorXd Camera::DistortionVector() const {
 
 void Camera::SetDistortion(const Eigen::VectorXd& coefficients) {
   const auto m = DistortionModelForCount(coefficients.size());
-  D3P_CHECK(m.has_value()) << "distortion must have 0, 4, 5 or 8 coefficients, got "
+  D3P_REQUIRE(m.has_value()) << "distortion must have 0, 4, 5 or 8 coefficients, got "
                            << coefficients.size();
   model = *m;
   distortion.fill(0.0);
@@ -239,7 +239,7 @@ bool UnprojectOptions::Check(std::string* why) const {
 UnprojectResult UnprojectPixel(const Camera& camera, const Eigen::Vector2d& pixel,
                                const UnprojectOptions& options) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << why;
+  D3P_REQUIRE(options.Check(&why)) << why;
   UnprojectResult result;
   const Eigen::Vector2d target((pixel.x() - camera.cx) / camera.fx,
                                (pixel.y() - camera.cy) / camera.fy);

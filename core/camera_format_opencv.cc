@@ -160,7 +160,7 @@ std::vector<Camera> ParseOpenCvStorage(std::string_view text, std::string_view s
 }
 
 std::string SerializeOpenCvStorage(const std::vector<Camera>& cameras, bool xml) {
-  D3P_CHECK(cameras.size() == 1 || cameras.size() == 2)
+  D3P_REQUIRE(cameras.size() == 1 || cameras.size() == 2)
       << "the OpenCV layouts hold one or two cameras, got " << cameras.size();
   cv::FileStorage fs(xml ? ".xml" : ".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   const Camera& c1 = cameras[0];

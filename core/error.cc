@@ -29,11 +29,12 @@ std::string FormatDouble(double value) {
 }
 
 namespace internal {
-void ThrowCheckFailure(const char* file, int line, const char* condition,
+void ThrowCheckFailure(CheckKind kind, const char* file, int line, const char* condition,
                        const std::string& message) {
   std::string text = std::string("check failed: ") + condition;
   if (!message.empty()) text += ": " + message;
   text += " [" + std::string(file) + ":" + std::to_string(line) + "]";
+  if (kind == CheckKind::kInvariant) throw InternalError("internal error: " + text);
   throw Error(text);
 }
 }  // namespace internal

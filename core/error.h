@@ -1,9 +1,13 @@
 #pragma once
 
-// Errors: contract violations and bad input throw d3p::Error with a message that
-// names the file, the field and the offending value. Expected failures (too few
-// views, no convergence) are not errors: they come back as std::optional or in a
-// summary's `message`.
+// Errors. Bad input and a caller's broken contract (options out of range, a
+// file that does not parse, sizes that do not match) throw d3p::Error with a
+// message that names the file, the field and the offending value; D3P_REQUIRE
+// is the macro for them. A broken internal invariant (a bug in d3p, whatever
+// the input) throws d3p::InternalError, with the file and line; D3P_CHECK is
+// the macro for those. The CLI exits with 1 for the first and 3 for the
+// second. Expected failures (too few views, no convergence) are neither: they
+// come back as std::optional or in a summary's `message`.
 
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +19,13 @@ namespace d3p {
 class Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// A bug: an internal invariant that failed. Not a d3p::Error, so that code
+// which handles bad input does not swallow it.
+class InternalError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
 };
 
 // Builds the message "<source>: <field>: <what> (got <value>)"; any part may be empty.
@@ -29,31 +40,41 @@ std::string FormatInputError(std::string_view source, std::string_view field, st
 std::string FormatDouble(double value);
 
 namespace internal {
-[[noreturn]] void ThrowCheckFailure(const char* file, int line, const char* condition,
-                                    const std::string& message);
+enum class CheckKind { kRequire, kInvariant };
+[[noreturn]] void ThrowCheckFailure(CheckKind kind, const char* file, int line,
+                                    const char* condition, const std::string& message);
 }  // namespace internal
 
 }  // namespace d3p
 
-// D3P_CHECK(cond) << "context";  throws d3p::Error when cond is false.
-#define D3P_CHECK(condition)                                                   \
-  if (condition) {                                                             \
-  } else                                                                       \
-    ::d3p::internal::CheckMessage(__FILE__, __LINE__, #condition).stream()
+// D3P_REQUIRE(cond) << "context";  bad input or a broken contract: throws
+// d3p::Error when cond is false.
+#define D3P_REQUIRE(condition) D3P_CHECK_WITH_KIND_(kRequire, condition)
+// D3P_CHECK(cond) << "context";  an internal invariant: throws
+// d3p::InternalError (with file:line) when cond is false.
+#define D3P_CHECK(condition) D3P_CHECK_WITH_KIND_(kInvariant, condition)
+
+#define D3P_CHECK_WITH_KIND_(kind, condition)                                              \
+  if (condition) {                                                                         \
+  } else                                                                                   \
+    ::d3p::internal::CheckMessage(::d3p::internal::CheckKind::kind, __FILE__, __LINE__,    \
+                                  #condition)                                              \
+        .stream()
 
 namespace d3p::internal {
 class CheckMessage {
  public:
-  CheckMessage(const char* file, int line, const char* condition)
-      : file_(file), line_(line), condition_(condition) {}
+  CheckMessage(CheckKind kind, const char* file, int line, const char* condition)
+      : kind_(kind), file_(file), line_(line), condition_(condition) {}
   CheckMessage(const CheckMessage&) = delete;
   CheckMessage& operator=(const CheckMessage&) = delete;
   [[noreturn]] ~CheckMessage() noexcept(false) {
-    ThrowCheckFailure(file_, line_, condition_, stream_.str());
+    ThrowCheckFailure(kind_, file_, line_, condition_, stream_.str());
   }
   std::ostringstream& stream() { return stream_; }
 
  private:
+  CheckKind kind_;
   const char* file_;
   int line_;
   const char* condition_;

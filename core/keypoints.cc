@@ -99,7 +99,7 @@ std::optional<KeypointLayout> LayoutForCount(int count) {
 
 std::array<Keypoint2D, kNumKeypoints> ToD3pKeypoints(const PersonKeypoints& person,
                                                      KeypointLayout layout) {
-  D3P_CHECK(static_cast<int>(person.keypoints.size()) == NumLayoutKeypoints(layout))
+  D3P_REQUIRE(static_cast<int>(person.keypoints.size()) == NumLayoutKeypoints(layout))
       << "person has " << person.keypoints.size() << " keypoints, layout "
       << KeypointLayoutName(layout) << " has " << NumLayoutKeypoints(layout);
   const auto& map = MapFor(layout);
@@ -184,7 +184,7 @@ std::string SerializeOpenPoseJson(const OpenPoseFrame& frame) {
   doc["version"] = 1.3;
   doc["people"] = json::array();
   for (const PersonKeypoints& person : frame.people) {
-    D3P_CHECK(static_cast<int>(person.keypoints.size()) == NumLayoutKeypoints(frame.layout))
+    D3P_REQUIRE(static_cast<int>(person.keypoints.size()) == NumLayoutKeypoints(frame.layout))
         << "person has " << person.keypoints.size() << " keypoints for layout "
         << KeypointLayoutName(frame.layout);
     std::vector<double> values;
@@ -286,7 +286,7 @@ std::string SerializeCocoKeypointsJson(const std::vector<CocoImageKeypoints>& im
     doc["images"].push_back(
         {{"id", im.image_id}, {"file_name", im.file_name}, {"width", im.width}, {"height", im.height}});
     for (const PersonKeypoints& p : im.people) {
-      D3P_CHECK(p.keypoints.size() == 17) << "COCO people have 17 keypoints, got " << p.keypoints.size();
+      D3P_REQUIRE(p.keypoints.size() == 17) << "COCO people have 17 keypoints, got " << p.keypoints.size();
       std::vector<double> values;
       int visible = 0;
       double score = 0;

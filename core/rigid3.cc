@@ -27,7 +27,7 @@ Rigid3d CamFromWorldLookingAt(const Eigen::Vector3d& centre, const Eigen::Vector
                               const Eigen::Vector3d& up) {
   const Eigen::Vector3d forward = (target - centre).normalized();
   const Eigen::Vector3d right = forward.cross(up);
-  D3P_CHECK(right.norm() > 1e-9) << "view direction is parallel to the up vector";
+  D3P_REQUIRE(right.norm() > 1e-9) << "view direction is parallel to the up vector";
   const Eigen::Vector3d right_unit = right.normalized();
   Eigen::Matrix3d world_from_cam;
   world_from_cam << right_unit, forward.cross(right_unit), forward;

@@ -38,8 +38,8 @@ int JointEstimate::num_views_used() const { return std::popcount(views_used); }
 CrossValidator::CrossValidator(const Triangulator& triangulator, const CrossValidationOptions& options)
     : triangulator_(triangulator), options_(options) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << "cross-validation options: " << why;
-  D3P_CHECK(triangulator.num_views() <= kMaxViews) << triangulator.num_views() << " cameras; at most " << kMaxViews;
+  D3P_REQUIRE(options.Check(&why)) << "cross-validation options: " << why;
+  D3P_REQUIRE(triangulator.num_views() <= kMaxViews) << triangulator.num_views() << " cameras; at most " << kMaxViews;
 }
 
 JointEstimate CrossValidator::Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous) const {
@@ -85,7 +85,7 @@ void CrossValidator::Estimate(std::span<const ViewRay> detections, const std::op
   out->geometry = TriangulationStatus::kOk;
   out->reprojection_error_px.assign(num_cameras, std::numeric_limits<double>::quiet_NaN());
   for (const ViewRay& r : detections) {
-    D3P_CHECK(r.view >= 0 && r.view < num_cameras && !(out->views_detected >> r.view & 1))
+    D3P_REQUIRE(r.view >= 0 && r.view < num_cameras && !(out->views_detected >> r.view & 1))
         << "detection of view " << r.view << " (" << num_cameras << " cameras, one detection per view)";
     out->views_detected |= ViewMask{1} << r.view;
   }

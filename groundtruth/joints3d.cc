@@ -103,7 +103,7 @@ class SequenceTriangulator {
 
   FrameJoints Run(const FrameDetections& frame) {
     const int num_views = triangulator_.num_views();
-    D3P_CHECK(static_cast<int>(frame.views.size()) == num_views)
+    D3P_REQUIRE(static_cast<int>(frame.views.size()) == num_views)
         << "frame " << frame.frame << ": detections for " << frame.views.size() << " views, " << num_views << " cameras";
     FrameJoints out;
     out.frame = frame.frame;
@@ -247,10 +247,10 @@ void InterpolateGaps(int max_gap_frames, std::vector<FrameJoints>* frames) {
 std::vector<FrameJoints> TriangulateSequence(const std::vector<Camera>& cameras, const std::vector<FrameDetections>& frames,
                                              const Joints3dOptions& options, const ProgressCallback& progress) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << "triangulation options: " << why;
-  D3P_CHECK(cameras.size() >= 2) << cameras.size() << " cameras; triangulation needs at least 2";
+  D3P_REQUIRE(options.Check(&why)) << "triangulation options: " << why;
+  D3P_REQUIRE(cameras.size() >= 2) << cameras.size() << " cameras; triangulation needs at least 2";
   for (size_t i = 1; i < frames.size(); ++i) {
-    D3P_CHECK(frames[i].frame > frames[i - 1].frame) << "frames out of order: " << frames[i - 1].frame << " then " << frames[i].frame;
+    D3P_REQUIRE(frames[i].frame > frames[i - 1].frame) << "frames out of order: " << frames[i - 1].frame << " then " << frames[i].frame;
   }
   SequenceTriangulator sequence(cameras, options);
   ProgressReporter reporter(progress, "triangulate", static_cast<int64_t>(frames.size()));

@@ -268,7 +268,7 @@ std::vector<FrameJoints> ReadJoints3dJsonl(const fs::path& path, const std::vect
 }
 
 std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_rate, const std::string& file_name) {
-  D3P_CHECK(frame_rate > 0) << "frame rate " << frame_rate;
+  D3P_REQUIRE(frame_rate > 0) << "frame rate " << frame_rate;
   std::ostringstream o;
   o.precision(9);
   const size_t n = frames.size();
@@ -296,7 +296,7 @@ std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_ra
 }
 
 std::string SerializeJointsCsv(const std::vector<FrameJoints>& frames, double frame_rate) {
-  D3P_CHECK(frame_rate > 0) << "frame rate " << frame_rate;
+  D3P_REQUIRE(frame_rate > 0) << "frame rate " << frame_rate;
   std::ostringstream o;
   o.precision(9);
   o << "frame,time_s";

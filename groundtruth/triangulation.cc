@@ -34,7 +34,7 @@ std::string_view TriangulationStatusName(TriangulationStatus status) {
 Triangulator::Triangulator(std::vector<Camera> cameras, const TriangulationOptions& options)
     : cameras_(std::move(cameras)), options_(options) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << "triangulation options: " << why;
+  D3P_REQUIRE(options.Check(&why)) << "triangulation options: " << why;
   for (const Camera& c : cameras_) {
     CheckCameraOrThrow(c, "triangulation");
     rotations_.push_back(c.cam_from_world.RotationMatrix());
@@ -44,8 +44,8 @@ Triangulator::Triangulator(std::vector<Camera> cameras, const TriangulationOptio
 }
 
 ViewRay Triangulator::Ray(int view, const Eigen::Vector2d& pixel, double sigma_px) const {
-  D3P_CHECK(view >= 0 && view < num_views()) << "view " << view << " of " << num_views() << " cameras";
-  D3P_CHECK(sigma_px > 0) << "detection sigma " << sigma_px << " px";
+  D3P_REQUIRE(view >= 0 && view < num_views()) << "view " << view << " of " << num_views() << " cameras";
+  D3P_REQUIRE(sigma_px > 0) << "detection sigma " << sigma_px << " px";
   return {view, pixel, UnprojectPixel(cameras_[view], pixel).normalized, sigma_px};
 }
 

@@ -42,8 +42,8 @@ Eigen::Vector3f ChartColor(int chart) {
 cv::Mat RenderBodyContactSheet(OffscreenContext* context, const BodyModel& model, const std::vector<PreviewFrame>& frames,
                                const BodyPreviewOptions& options) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << why;
-  D3P_CHECK(!frames.empty()) << "no frames to preview";
+  D3P_REQUIRE(options.Check(&why)) << why;
+  D3P_REQUIRE(!frames.empty()) << "no frames to preview";
   BodyEvaluator evaluator(model);
   ShadedRenderer renderer(context);
   Camera camera;

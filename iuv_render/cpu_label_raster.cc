@@ -33,7 +33,7 @@ CpuRasterStats CpuLabelRaster::Rasterize(const Camera& camera, const std::vector
                                          const std::vector<std::array<int, 3>>& triangles, double near_m, double far_m,
                                          bool cull_back_faces, cv::Mat* face, cv::Mat* depth, cv::Mat* weights) {
   const int w = camera.width, h = camera.height;
-  D3P_CHECK(w > 0 && h > 0 && near_m > 0 && far_m > near_m) << "CPU raster: image " << w << "x" << h << ", depth range " << near_m << ".." << far_m;
+  D3P_REQUIRE(w > 0 && h > 0 && near_m > 0 && far_m > near_m) << "CPU raster: image " << w << "x" << h << ", depth range " << near_m << ".." << far_m;
   CpuRasterStats stats;
   const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
   camera_points_.resize(vertices.size());

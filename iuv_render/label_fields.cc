@@ -49,7 +49,7 @@ bool PofOptions::Check(std::string* why) const {
 cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
                      const std::array<Eigen::Vector3d, kNumKeypoints>& kp, const PofOptions& options) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << why;
+  D3P_REQUIRE(options.Check(&why)) << why;
   cv::Mat index(labels.face.size(), CV_8S, cv::Scalar(-1));
   static std::vector<int> all_limbs = [] {
     std::vector<int> a(kNumLimbs);
@@ -144,7 +144,7 @@ template void HeatmapRow<float>(const KeypointLabels&, int, int, double, float*)
 template void HeatmapRow<cv::float16_t>(const KeypointLabels&, int, int, double, cv::float16_t*);
 
 void KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double sigma_px, cv::Mat* out) {
-  D3P_CHECK(sigma_px > 0) << "heatmap sigma " << sigma_px;
+  D3P_REQUIRE(sigma_px > 0) << "heatmap sigma " << sigma_px;
   out->create(height, width, CV_32FC(kNumKeypoints));
   std::memset(out->data, 0, out->total() * out->elemSize());
   for (int y = 0; y < height; ++y) HeatmapRow(kp, width, y, sigma_px, out->ptr<float>(y));

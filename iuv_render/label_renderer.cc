@@ -246,7 +246,7 @@ void CreateLabelImages(int w, int h, LabelImages* out) {
 
 void LabelRenderer::Rasterize(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
                               const LabelRenderOptions& options) {
-  D3P_CHECK(static_cast<int>(vertices.size()) == model.num_vertices())
+  D3P_REQUIRE(static_cast<int>(vertices.size()) == model.num_vertices())
       << vertices.size() << " vertices for a model of " << model.num_vertices();
   // OpenGL's first row is the bottom one; the CPU raster's the top one.
   raster_bottom_up_ = options.backend == LabelBackend::kOsMesa;
@@ -326,7 +326,7 @@ const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera, const 
       y1 = std::max(y1, r.normalized.y());
     }
   }
-  D3P_CHECK(x1 > x0 && y1 > y0) << "camera " << camera.name << ": no pixel unprojects";
+  D3P_REQUIRE(x1 > x0 && y1 > y0) << "camera " << camera.name << ": no pixel unprojects";
   Camera& p = remap->pinhole;
   p = camera;
   p.model = DistortionModel::kNone;
@@ -360,7 +360,7 @@ LabelImages LabelRenderer::Render(const Camera& camera, const BodyModel& model, 
 void LabelRenderer::Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
                            const LabelRenderOptions& options, LabelImages* labels) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << why;
+  D3P_REQUIRE(options.Check(&why)) << why;
   CheckCameraOrThrow(camera, "label renderer");
   if (camera.model == DistortionModel::kNone) {
     Rasterize(camera, model, vertices, options);
@@ -375,7 +375,7 @@ void LabelRenderer::Render(const Camera& camera, const BodyModel& model, const s
 Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
                                   int x, int y) {
   const int f = labels.face.at<int>(y, x);
-  D3P_CHECK(f > 0) << "pixel (" << x << ", " << y << ") is background";
+  D3P_REQUIRE(f > 0) << "pixel (" << x << ", " << y << ") is background";
   const cv::Vec3f b = labels.barycentric.at<cv::Vec3f>(y, x);
   const auto& t = model.triangles[f - 1];
   return b[0] * vertices[t[0]] + b[1] * vertices[t[1]] + b[2] * vertices[t[2]];

@@ -250,19 +250,19 @@ void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, co
   if (options.kinds & kLabelMask) WritePng(file("mask", "_mask.png"), set.images.mask);
   const int w = camera.width, h = camera.height;
   if (options.kinds & kLabelPof) {
-    D3P_CHECK(!set.pof_limb.empty()) << "the label set was computed without POF";
+    D3P_REQUIRE(!set.pof_limb.empty()) << "the label set was computed without POF";
     WriteNpyByRows(file("pof", "_pof.npy"), CV_16F, h, w, 3 * kNumLimbs, [&](int y, void* row) {
       PofFieldRow(set.pof_limb, y, set.pof_directions_cam, static_cast<cv::float16_t*>(row));
     });
   }
   if (options.kinds & kLabelPofLimbs) {
-    D3P_CHECK(!set.pof_limb.empty()) << "the label set was computed without POF";
+    D3P_REQUIRE(!set.pof_limb.empty()) << "the label set was computed without POF";
     cv::Mat limbs;
     set.pof_limb.convertTo(limbs, CV_8U, 1, 1);
     WritePng(file("poflimbs", "_poflimbs.png"), limbs);
   }
   if (options.kinds & kLabelHeatmaps) {
-    D3P_CHECK(set.heatmap_sigma_px > 0) << "the label set was computed without heatmaps";
+    D3P_REQUIRE(set.heatmap_sigma_px > 0) << "the label set was computed without heatmaps";
     WriteNpyByRows(file("heatmaps", "_heatmaps.npy"), CV_16F, h, w, kNumKeypoints, [&](int y, void* row) {
       HeatmapRow(set.keypoints, w, y, set.heatmap_sigma_px, static_cast<cv::float16_t*>(row));
     });

@@ -17,7 +17,7 @@ struct OffscreenContext::Impl {
 };
 
 std::unique_ptr<OffscreenContext> OffscreenContext::Create(int width, int height) {
-  D3P_CHECK(width > 0 && height > 0) << "framebuffer size " << width << "x" << height;
+  D3P_REQUIRE(width > 0 && height > 0) << "framebuffer size " << width << "x" << height;
   std::unique_ptr<OffscreenContext> c(new OffscreenContext);
   c->impl_ = std::make_unique<Impl>();
   const int attributes[] = {OSMESA_FORMAT,      OSMESA_RGBA,         OSMESA_DEPTH_BITS, 24,

@@ -89,7 +89,7 @@ void SetCameraUniforms(unsigned program, const Camera& camera, double near_m, do
 }
 
 ShadedRenderer::ShadedRenderer(OffscreenContext* context) : context_(context) {
-  D3P_CHECK(context_ != nullptr) << "shaded renderer needs a context";
+  D3P_REQUIRE(context_ != nullptr) << "shaded renderer needs a context";
   context_->MakeCurrent(context_->width(), context_->height());
   program_ = LinkShaderProgram(kVertexShader, kFragmentShader, "shaded renderer");
   glGenVertexArrays(1, &vao_);
@@ -115,15 +115,15 @@ cv::Mat ShadedRenderer::Render(const Camera& camera, const std::vector<Eigen::Ve
                                const std::vector<Eigen::Vector3f>& triangle_colors,
                                const ShadedRenderOptions& options) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << why;
-  D3P_CHECK(triangle_colors.empty() || triangle_colors.size() == triangles.size())
+  D3P_REQUIRE(options.Check(&why)) << why;
+  D3P_REQUIRE(triangle_colors.empty() || triangle_colors.size() == triangles.size())
       << triangle_colors.size() << " colours for " << triangles.size() << " triangles";
   CheckCameraOrThrow(camera, "shaded renderer");
   context_->MakeCurrent(camera.width, camera.height);
   for (size_t t = 0; t < triangles.size(); ++t) {
     for (int k = 0; k < 3; ++k) {
       const int v = triangles[t][k];
-      D3P_CHECK(v >= 0 && v < static_cast<int>(vertices.size())) << "triangle " << t << " names vertex " << v;
+      D3P_REQUIRE(v >= 0 && v < static_cast<int>(vertices.size())) << "triangle " << t << " names vertex " << v;
     }
   }
   // Area-weighted vertex normals (for smooth shading).

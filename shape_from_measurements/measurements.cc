@@ -198,7 +198,7 @@ std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const s
       }
     }
   }
-  D3P_CHECK(previous[to] >= 0 || from == to) << "no skin path between vertices " << from << " and " << to;
+  D3P_REQUIRE(previous[to] >= 0 || from == to) << "no skin path between vertices " << from << " and " << to;
   std::vector<int> path;
   for (int i = to; i >= 0; i = previous[i]) path.push_back(i);
   std::reverse(path.begin(), path.end());
@@ -223,7 +223,7 @@ std::string MeasurementNameList() {
 }
 
 BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(model) {
-  D3P_CHECK(band_scale > 0) << "band scale " << band_scale;
+  D3P_REQUIRE(band_scale > 0) << "band scale " << band_scale;
   const std::vector<Eigen::Vector3d>& v = model.mesh.rest_vertices;
   const Triangles& triangles = model.triangles;
   // The cells the sections cut: each quad fan of one chart as its quad
@@ -250,7 +250,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
   joints_[kWristJoint] = skeleton.FindJoint("left_wrist");
   joints_[kNeckJoint] = skeleton.FindJoint("neck");
   joints_[kHeadTopJoint] = skeleton.FindJoint("head_top");
-  for (int j : joints_) D3P_CHECK(j >= 0) << "skeleton joint missing";
+  for (int j : joints_) D3P_REQUIRE(j >= 0) << "skeleton joint missing";
   std::vector<Eigen::Vector3d> rest_joints(model.rest.joint_positions.begin(), model.rest.joint_positions.end());
 
   // Per vertex: the charts of its triangles, and its neighbours.
@@ -281,7 +281,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
         pick = i;
       }
     }
-    D3P_CHECK(pick >= 0) << "measurement landmark rule found no vertex: " << what;
+    D3P_REQUIRE(pick >= 0) << "measurement landmark rule found no vertex: " << what;
     return pick;
   };
 
@@ -388,7 +388,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
     Section section, around;
     CutBand(WholeChartBand(kNeckBasePlane), v, base, &section);
     const Eigen::Vector3d e1 = base.normal.unitOrthogonal(), e2 = base.normal.cross(e1);
-    D3P_CHECK(CurvesAroundThePoint(section, base, e1, e2, &around)) << "the neck-base plane's section has no curve round the neck";
+    D3P_REQUIRE(CurvesAroundThePoint(section, base, e1, e2, &around)) << "the neck-base plane's section has no curve round the neck";
     const Eigen::Vector3d side = *std::max_element(around.points.begin(), around.points.end(),
                                                    [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
     landmarks_[kNeckSide] = best([&](int i) { return -(v[i] - side).norm(); },
@@ -414,7 +414,7 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : model_(m
       }
       (near ? band_cells : left_out).push_back(cell);
     }
-    D3P_CHECK(!band_cells.empty()) << "measuring plane " << p << " cuts no cell of the rest mesh";
+    D3P_REQUIRE(!band_cells.empty()) << "measuring plane " << p << " cuts no cell of the rest mesh";
     Band band = MakeBand(band_cells, rest_planes_[p].normal);
     std::unordered_map<int, int> corner;
     for (size_t k = 0; k < band.vertices.size(); ++k) corner.emplace(band.vertices[k], static_cast<int>(k));
@@ -545,7 +545,7 @@ BodyMeasurer::Band BodyMeasurer::MakeBand(const std::vector<int>& band_cells, co
       if (added) edges.push_back({from, to, order[t].second});
       Edge& edge = edges[it->second];
       const int side = edge.cells[0] < 0 ? 0 : 1;
-      D3P_CHECK(edge.cells[side] < 0) << "mesh edge between vertices " << band.vertices[from] << " and " << band.vertices[to]
+      D3P_REQUIRE(edge.cells[side] < 0) << "mesh edge between vertices " << band.vertices[from] << " and " << band.vertices[to]
                                       << " has more than two faces";
       edge.cells[side] = static_cast<int>(t);
       edge.slots[side] = k;
@@ -918,7 +918,7 @@ bool BodyMeasurer::MeasureFromRequired(const std::vector<Eigen::Vector3d>& v, co
 MeasurementVector BodyMeasurer::MeasureWith(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
                                             std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only,
                                             bool* complete) const {
-  D3P_CHECK(v.size() == model_.mesh.rest_vertices.size()) << v.size() << " vertices for a model of " << model_.mesh.rest_vertices.size();
+  D3P_REQUIRE(v.size() == model_.mesh.rest_vertices.size()) << v.size() << " vertices for a model of " << model_.mesh.rest_vertices.size();
   MeasurementVector m{};
   auto at = [&](int slot) { return v[landmarks_[slot]]; };
   double floor = 1e300;

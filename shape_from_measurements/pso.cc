@@ -24,9 +24,9 @@ bool PsoOptions::Check(std::string* why) const {
 PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& lower,
                            const Eigen::VectorXd& upper, const PsoOptions& options, const std::vector<Eigen::VectorXd>& starts) {
   std::string why;
-  D3P_CHECK(options.Check(&why)) << why;
+  D3P_REQUIRE(options.Check(&why)) << why;
   const int n = static_cast<int>(lower.size());
-  D3P_CHECK(upper.size() == n && (upper.array() > lower.array()).all()) << "PSO needs lower < upper in every coordinate";
+  D3P_REQUIRE(upper.size() == n && (upper.array() > lower.array()).all()) << "PSO needs lower < upper in every coordinate";
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Eigen::VectorXd range = upper - lower, v_max = options.max_velocity * range;

@@ -198,9 +198,9 @@ ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, co
   std::string why;
   if (!options.Check(&why)) throw Error("shape fit options: " + why);
   if (targets.count() == 0) ThrowInputError(targets.source, "measurements", "no measurement given");
-  D3P_CHECK(prior.dimensions() == kDims) << "shape prior of " << prior.dimensions() << " dimensions; the model has " << kDims;
-  for (const auto& a : model.alpha) D3P_CHECK(a.sigma > 0) << "model parameter " << a.name << " has no sigma";
-  for (const auto& b : model.beta) D3P_CHECK(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
+  D3P_REQUIRE(prior.dimensions() == kDims) << "shape prior of " << prior.dimensions() << " dimensions; the model has " << kDims;
+  for (const auto& a : model.alpha) D3P_REQUIRE(a.sigma > 0) << "model parameter " << a.name << " has no sigma";
+  for (const auto& b : model.beta) D3P_REQUIRE(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
   const auto start = std::chrono::steady_clock::now();
   ShapeMeasurementFunction f(model, measurer);
   Objective objective{&f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims), {}};

@@ -39,7 +39,7 @@ void ShapePrior::Prepare() {
   log_p_max_ = -INFINITY;
   for (size_t k = 0; k < weights_.size(); ++k) {
     const Eigen::LLT<Eigen::MatrixXd> llt(covariances_[k]);
-    D3P_CHECK(llt.info() == Eigen::Success) << "shape prior: covariance " << k << " is not positive definite";
+    D3P_REQUIRE(llt.info() == Eigen::Success) << "shape prior: covariance " << k << " is not positive definite";
     const Eigen::MatrixXd l = llt.matrixL();
     inverse_factors_.push_back(l.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(l.rows(), l.cols())));
     factors_.push_back(l);
@@ -80,7 +80,7 @@ double ShapePrior::Energy(const Eigen::VectorXd& z) const {
 ShapePrior ShapePrior::Fit(const std::vector<Eigen::VectorXd>& samples, int components, unsigned seed, int max_iterations,
                            double regularization) {
   const int n = static_cast<int>(samples.size());
-  D3P_CHECK(n > components && components >= 1) << "shape prior: " << n << " samples for " << components << " components";
+  D3P_REQUIRE(n > components && components >= 1) << "shape prior: " << n << " samples for " << components << " components";
   const int d = static_cast<int>(samples[0].size());
   std::mt19937_64 rng(seed);
   // k-means++ seeding of the means.

@@ -28,16 +28,16 @@ endfunction()
 d3p_add_test(core_tests
     SOURCES core/rigid3_test.cc core/camera_test.cc core/camera_formats_test.cc
             core/bad_input_test.cc core/keypoints_test.cc core/session_test.cc core/file_io_test.cc
-            core/logging_test.cc core/npy_test.cc
+            core/logging_test.cc core/npy_test.cc core/error_test.cc
     DEPS opencv_calib3d)
-d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/makehuman_import_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/rest_pose_test.cc body/body_model_test.cc DEPS d3p::body d3p_synthetic d3p_test_body)
+d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/makehuman_import_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/rest_pose_test.cc body/body_model_test.cc DEPS d3p::body d3p::simulation d3p_test_body)
 # The body tests read the default model built beside the binary (and check in
 # one test that a fresh build gives the same bytes).
 if(TARGET default_body_model)
   add_dependencies(body_tests default_body_model)
 endif()
 d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc iuv_render/label_renderer_test.cc iuv_render/label_writer_test.cc
-             DEPS d3p::iuv_render d3p::body d3p_synthetic d3p_test_body opencv_imgcodecs)
+             DEPS d3p::iuv_render d3p::body d3p::simulation d3p_test_body opencv_imgcodecs)
 if(TARGET default_body_model)
   add_dependencies(iuv_render_tests default_body_model)
 endif()
@@ -47,7 +47,7 @@ d3p_add_test(shape_from_measurements_tests SOURCES shape_from_measurements/measu
 if(TARGET default_body_model)
   add_dependencies(shape_from_measurements_tests default_body_model)
 endif()
-d3p_add_test(cli_tests SOURCES apps/cli_test.cc DEPS opencv_imgcodecs)
+d3p_add_test(cli_tests SOURCES apps/cli_test.cc apps/command_test.cc DEPS d3p_cli opencv_imgcodecs)
 add_dependencies(cli_tests d3p)
 
 if(D3P_BUILD_FUZZERS)
@@ -55,7 +55,7 @@ if(D3P_BUILD_FUZZERS)
 endif()
 d3p_add_test(groundtruth_tests
     SOURCES groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc groundtruth/real_stereo_test.cc
-    DEPS d3p::groundtruth d3p_synthetic d3p_test_body opencv_imgcodecs opencv_calib3d)
+    DEPS d3p::groundtruth d3p::simulation d3p_test_body opencv_imgcodecs opencv_calib3d)
 if(TARGET default_body_model)
   add_dependencies(groundtruth_tests default_body_model)
 endif()

@@ -11,7 +11,7 @@
 #include <random>
 
 #include "core/error.h"
-#include "tests/synthetic/synthetic_body.h"
+#include "simulation/synthetic_body.h"
 
 // Counts heap allocations so the tests can check that evaluation allocates nothing.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -35,7 +35,7 @@ class SkinningTest : public ::testing::Test {
  protected:
   const Skeleton& skeleton = Skeleton::Default();
   SkeletonRest rest = SkeletonRest::Proportional(skeleton);
-  SkinnedMesh mesh = test::CapsuleBody(skeleton, rest, 40, 3);
+  SkinnedMesh mesh = simulation::CapsuleBody(skeleton, rest, 40, 3);
   SkinningEvaluator evaluator{skeleton, rest, mesh};
 };
 

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "tests/synthetic/studio.h"
+#include "simulation/studio.h"
 
 namespace d3p {
 namespace {
@@ -16,7 +16,7 @@ constexpr ViewMask kAll4 = 0b1111;
 
 class CrossValidation : public ::testing::Test {
  protected:
-  CrossValidation() : triangulator_(test::StudioCameras()), validator_(triangulator_) {}
+  CrossValidation() : triangulator_(simulation::StudioCameras()), validator_(triangulator_) {}
 
   // The exact detection of x in every view, view v moved by `shift` pixels.
   std::vector<ViewRay> Detections(const Eigen::Vector3d& x, std::vector<std::pair<int, Eigen::Vector2d>> shifts = {}) const {
@@ -110,7 +110,7 @@ TEST_F(CrossValidation, ThePairClosestToThePreviousFrameWins) {
 }
 
 TEST(CrossValidationN, TwoCamerasCannotCrossCheck) {
-  const Triangulator t(test::StudioCameras({.num_cameras = 2}));
+  const Triangulator t(simulation::StudioCameras({.num_cameras = 2}));
   const CrossValidator validator(t);
   const Eigen::Vector3d x(0.1, 0.2, 1.0);
   const std::vector<ViewRay> rays = {t.Ray(0, t.Project(0, x), 2), t.Ray(1, t.Project(1, x), 2)};
@@ -120,7 +120,7 @@ TEST(CrossValidationN, TwoCamerasCannotCrossCheck) {
 }
 
 TEST(CrossValidationN, SixCamerasKeepTheLargestConsistentSet) {
-  const Triangulator t(test::StudioCameras({.num_cameras = 6}));
+  const Triangulator t(simulation::StudioCameras({.num_cameras = 6}));
   const CrossValidator validator(t);
   const Eigen::Vector3d x(-0.3, 0.4, 0.8);
   std::vector<ViewRay> rays;
@@ -133,7 +133,7 @@ TEST(CrossValidationN, SixCamerasKeepTheLargestConsistentSet) {
 }
 
 TEST(CrossValidationN, TheBaselineUsesEveryViewUnchecked) {
-  const Triangulator t(test::StudioCameras());
+  const Triangulator t(simulation::StudioCameras());
   const Eigen::Vector3d x(0, 0, 1);
   std::vector<ViewRay> rays;
   for (int v = 0; v < 4; ++v) rays.push_back(t.Ray(v, t.Project(v, x) + Eigen::Vector2d(v == 0 ? 100 : 0, 0), 2));

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
-#include "tests/synthetic/studio.h"
+#include "simulation/studio.h"
 #include "tests/test_support.h"
 
 namespace d3p {
@@ -24,14 +24,14 @@ std::vector<std::string> Names(const std::vector<Camera>& cameras) {
 }
 
 std::vector<FrameJoints> SomeJoints(const std::vector<Camera>& cameras) {
-  test::DetectionNoiseOptions noise;
+  simulation::DetectionNoiseOptions noise;
   noise.swap_view = 1;
   noise.swap_rate = 0.5;
-  return TriangulateSequence(cameras, test::SimulateDetections(cameras, {test::WalkingFigure(40, 50)}, noise), {});
+  return TriangulateSequence(cameras, simulation::SimulateDetections(cameras, {simulation::WalkingFigure(40, 50)}, noise), {});
 }
 
 TEST(Joints3dIo, JsonlRoundTripsEveryField) {
-  const std::vector<Camera> cameras = test::StudioCameras();
+  const std::vector<Camera> cameras = simulation::StudioCameras();
   const std::vector<FrameJoints> frames = SomeJoints(cameras);
   const std::string text = SerializeJoints3dJsonl(frames, Names(cameras));
   const std::vector<FrameJoints> back = ParseJoints3dJsonl(text, "joints3d.jsonl", Names(cameras));
@@ -60,7 +60,7 @@ TEST(Joints3dIo, JsonlRoundTripsEveryField) {
 }
 
 TEST(Joints3dIo, BadLinesNameTheLineFieldAndValue) {
-  const std::vector<Camera> cameras = test::StudioCameras();
+  const std::vector<Camera> cameras = simulation::StudioCameras();
   const std::string good = SerializeJoints3dJsonl(SomeJoints(cameras), Names(cameras));
   const std::string first = good.substr(0, good.find('\n') + 1);
   auto with = [&](const std::string& from, const std::string& to) {
@@ -84,7 +84,7 @@ TEST(Joints3dIo, BadLinesNameTheLineFieldAndValue) {
 }
 
 TEST(Joints3dIo, TrcAndCsvHoldEveryFrameInMetres) {
-  const std::vector<Camera> cameras = test::StudioCameras();
+  const std::vector<Camera> cameras = simulation::StudioCameras();
   const std::vector<FrameJoints> frames = SomeJoints(cameras);
   const std::string trc = SerializeTrc(frames, 50, "walk.trc");
   std::vector<std::string> lines;
@@ -114,8 +114,8 @@ TEST(Joints3dIo, TrcAndCsvHoldEveryFrameInMetres) {
 // OpenPose folders (BODY_25, in camera order or by name) and COCO files read
 // back the detections that were written, in d3p's 18.
 TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
-  const std::vector<Camera> cameras = test::StudioCameras();
-  const std::vector<FrameDetections> detections = test::SimulateDetections(cameras, {test::WalkingFigure(6, 50)}, {});
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {simulation::WalkingFigure(6, 50)}, {});
   test::ScratchDir dir;
   for (size_t v = 0; v < cameras.size(); ++v) {
     const fs::path folder = dir / ("view" + std::to_string(v + 1) + "_json");
@@ -177,8 +177,8 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
 
 // HALPE_26 (told by its count) and BODY_25B (named: its count is BODY_25's) folders.
 TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
-  const std::vector<Camera> cameras = test::StudioCameras();
-  const std::vector<FrameDetections> detections = test::SimulateDetections(cameras, {test::WalkingFigure(3, 50)}, {});
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {simulation::WalkingFigure(3, 50)}, {});
   for (KeypointLayout layout : {KeypointLayout::kHalpe26, KeypointLayout::kBody25B}) {
     test::ScratchDir dir;
     for (size_t v = 0; v < cameras.size(); ++v) {
@@ -203,7 +203,7 @@ TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
 }
 
 TEST(Joints3dIo, ThePlotIsAPicture) {
-  const std::vector<Camera> cameras = test::StudioCameras();
+  const std::vector<Camera> cameras = simulation::StudioCameras();
   test::ScratchDir dir;
   WriteTriangulationPlot(dir / "plot.png", SomeJoints(cameras), 18);
   const cv::Mat image = cv::imread((dir / "plot.png").string());

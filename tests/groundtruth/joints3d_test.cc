@@ -11,13 +11,13 @@
 #include <filesystem>
 
 #include "tests/default_model_for_tests.h"
-#include "tests/synthetic/studio.h"
+#include "simulation/studio.h"
 #include "tests/test_support.h"
 
 namespace d3p {
 namespace {
 
-using test::Skeleton18;
+using simulation::Skeleton18;
 
 struct Scores {
   int observations = 0, outliers = 0, outliers_used = 0;
@@ -29,7 +29,7 @@ struct Scores {
 };
 
 Scores Score(const std::vector<Camera>& cameras, const std::vector<Skeleton18>& subject, const std::vector<FrameDetections>& detections,
-             const test::DetectionTruth& truth, const std::vector<FrameJoints>& out, const Joints3dOptions& options) {
+             const simulation::DetectionTruth& truth, const std::vector<FrameJoints>& out, const Joints3dOptions& options) {
   Scores s;
   const Triangulator triangulator(cameras);
   const unsigned char limbs = kSwapArms | kSwapLegs;
@@ -100,11 +100,11 @@ Scores Score(const std::vector<Camera>& cameras, const std::vector<Skeleton18>& 
 }
 
 void ExpectTheIssuesAims(const std::vector<Skeleton18>& subject, const char* what) {
-  const std::vector<Camera> cameras = test::StudioCameras();
-  test::DetectionNoiseOptions noise;  // σ 2 px, 10% outliers of 50-200 px, 5% missed
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  simulation::DetectionNoiseOptions noise;  // σ 2 px, 10% outliers of 50-200 px, 5% missed
   noise.swap_view = 2;
-  test::DetectionTruth truth;
-  const std::vector<FrameDetections> detections = test::SimulateDetections(cameras, {subject}, noise, &truth);
+  simulation::DetectionTruth truth;
+  const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {subject}, noise, &truth);
   const Joints3dOptions options;
   const std::vector<FrameJoints> out = TriangulateSequence(cameras, detections, options);
   const Scores s = Score(cameras, subject, detections, truth, out, options);
@@ -125,28 +125,28 @@ void ExpectTheIssuesAims(const std::vector<Skeleton18>& subject, const char* wha
   ::testing::Test::RecordProperty("dlt_mean_error_mm", std::to_string(s.dlt_error_mm));
 }
 
-TEST(Joints3d, WalkingFigureMeetsTheAccuracyAims) { ExpectTheIssuesAims(test::WalkingFigure(300, 50), "walking figure"); }
+TEST(Joints3d, WalkingFigureMeetsTheAccuracyAims) { ExpectTheIssuesAims(simulation::WalkingFigure(300, 50), "walking figure"); }
 
 TEST(Joints3d, BodyModelDrivenByACmuClipMeetsTheAccuracyAims) {
   const auto data = test::DataDir();
   const BodyModel* model = test::DefaultBodyModelForTests();
   const std::filesystem::path bvh = data ? *data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh" : "";
   if (!model || !data || !std::filesystem::exists(bvh)) GTEST_SKIP() << "needs the default body model and " << bvh;
-  ExpectTheIssuesAims(test::BodyModelMotion(*model, bvh, 160, 2), "CMU 02_01 walk on the body model");
+  ExpectTheIssuesAims(simulation::BodyModelMotion(*model, bvh, 160, 2), "CMU 02_01 walk on the body model");
 }
 
 // A second real person and spurious one-view detections: the rule picks the
 // subject, and the subject is followed through the sequence.
 TEST(Joints3d, TheChosenPersonIsFollowedAmongOthers) {
-  const std::vector<Camera> cameras = test::StudioCameras();
-  const std::vector<Skeleton18> subject = test::WalkingFigure(200, 50), other = test::WalkingFigure(200, 50, 2.5);
-  test::DetectionNoiseOptions noise;
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  const std::vector<Skeleton18> subject = simulation::WalkingFigure(200, 50), other = simulation::WalkingFigure(200, 50, 2.5);
+  simulation::DetectionNoiseOptions noise;
   noise.spurious_rate = 0.3;
   for (int chosen = 0; chosen < 2; ++chosen) {
     const std::vector<Skeleton18>& first = chosen ? other : subject;
     const std::vector<Skeleton18>& second = chosen ? subject : other;
-    test::DetectionTruth truth;
-    const std::vector<FrameDetections> detections = test::SimulateDetections(cameras, {first, second}, noise, &truth);
+    simulation::DetectionTruth truth;
+    const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {first, second}, noise, &truth);
     Joints3dOptions options;
     options.person.rule = PersonRule::kNearest;
     options.person.near_xy = first[0][1].head<2>();
@@ -159,12 +159,12 @@ TEST(Joints3d, TheChosenPersonIsFollowedAmongOthers) {
 }
 
 TEST(Joints3d, ShortGapsAreInterpolatedAndLongOnesStayMissing) {
-  const std::vector<Camera> cameras = test::StudioCameras();
-  const std::vector<Skeleton18> subject = test::WalkingFigure(120, 50);
-  test::DetectionNoiseOptions noise;
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  const std::vector<Skeleton18> subject = simulation::WalkingFigure(120, 50);
+  simulation::DetectionNoiseOptions noise;
   noise.outlier_rate = noise.miss_rate = 0;
   noise.sigma_px = 1;
-  std::vector<FrameDetections> detections = test::SimulateDetections(cameras, {subject}, noise);
+  std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {subject}, noise);
   const int wrist = 7;
   auto hide = [&](int from, int to) {
     for (int f = from; f <= to; ++f) {
@@ -204,8 +204,8 @@ TEST(Joints3d, SwapGroupsExchangeLeftAndRight) {
 }
 
 TEST(Joints3d, BadSequencesAreErrors) {
-  const std::vector<Camera> cameras = test::StudioCameras();
-  std::vector<FrameDetections> frames = test::SimulateDetections(cameras, {test::WalkingFigure(5, 50)}, {});
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  std::vector<FrameDetections> frames = simulation::SimulateDetections(cameras, {simulation::WalkingFigure(5, 50)}, {});
   frames[3].views.pop_back();
   try {
     TriangulateSequence(cameras, frames, {});
@@ -213,7 +213,7 @@ TEST(Joints3d, BadSequencesAreErrors) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("frame 3: detections for 3 views, 4 cameras"), std::string::npos) << e.what();
   }
-  frames = test::SimulateDetections(cameras, {test::WalkingFigure(5, 50)}, {});
+  frames = simulation::SimulateDetections(cameras, {simulation::WalkingFigure(5, 50)}, {});
   frames[2].frame = 1;
   EXPECT_THROW(TriangulateSequence(cameras, frames, {}), Error);
   Joints3dOptions bad;

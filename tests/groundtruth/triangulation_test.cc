@@ -7,7 +7,7 @@
 #include <random>
 
 #include "core/rigid3.h"
-#include "tests/synthetic/studio.h"
+#include "simulation/studio.h"
 
 namespace d3p {
 namespace {
@@ -24,7 +24,7 @@ std::vector<ViewRay> ExactRays(const Triangulator& t, const Eigen::Vector3d& x, 
 }
 
 TEST(Triangulation, RecoversPointsExactlyThroughTheDistortion) {
-  const Triangulator t(test::StudioCameras());
+  const Triangulator t(simulation::StudioCameras());
   std::mt19937 rng(1);
   for (int trial = 0; trial < 200; ++trial) {
     const Eigen::Vector3d x = CourtPoint(rng);
@@ -43,7 +43,7 @@ TEST(Triangulation, RecoversPointsExactlyThroughTheDistortion) {
 // their covariance is calibrated: the mean squared Mahalanobis distance to the
 // truth is 3 (one per axis).
 TEST(Triangulation, RefinementBeatsTheDltAndItsCovarianceIsCalibrated) {
-  const Triangulator t(test::StudioCameras());
+  const Triangulator t(simulation::StudioCameras());
   std::mt19937 rng(2);
   std::normal_distribution<double> gauss(0, 1);
   const double sigma = 2.0;
@@ -102,7 +102,7 @@ TEST(Triangulation, ReportsAPointBehindTheCameras) {
 }
 
 TEST(Triangulation, NeedsTwoViews) {
-  const Triangulator t(test::StudioCameras());
+  const Triangulator t(simulation::StudioCameras());
   const std::vector<ViewRay> one = {t.Ray(0, {800, 600}, 1)};
   EXPECT_EQ(t.Triangulate(one).status, TriangulationStatus::kTooFewViews);
   EXPECT_EQ(t.Triangulate({}).status, TriangulationStatus::kTooFewViews);
@@ -115,7 +115,7 @@ TEST(Triangulation, OptionsAreChecked) {
   o.min_ray_angle_deg = 95;
   EXPECT_FALSE(o.Check(&why));
   EXPECT_NE(why.find("min_ray_angle_deg"), std::string::npos);
-  EXPECT_THROW(Triangulator(test::StudioCameras(), o), Error);
+  EXPECT_THROW(Triangulator(simulation::StudioCameras(), o), Error);
 }
 
 }  // namespace

@@ -19,7 +19,7 @@
 #include "core/file_io.h"
 #include "core/npy.h"
 #include "core/rigid3.h"
-#include "tests/synthetic/cpu_raster.h"
+#include "simulation/cpu_raster.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
@@ -80,7 +80,7 @@ TEST_P(LabelRendererTest, MaskMatchesCpuRasterisation) {
   LabelRenderer renderer(context_.get());
   const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
   // CPU: every pixel centre inside a projected triangle, with a z-buffer.
-  const test::CpuRaster raster = test::RasterizeOnCpu(camera, vertices_, model_->triangles);
+  const simulation::CpuRaster raster = simulation::RasterizeOnCpu(camera, vertices_, model_->triangles);
   const cv::Mat cpu = raster.face > 0;
   // Where both see the body, mostly the same face (ties at shared edges aside).
   const double same_face = cv::countNonZero((raster.face == labels.face) & cpu);

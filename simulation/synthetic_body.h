@@ -7,8 +7,8 @@
 
 #include "body/skinning.h"
 
-namespace d3p::test {
+namespace d3p::simulation {
 
 SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int points_per_bone, unsigned seed);
 
-}  // namespace d3p::test
+}  // namespace d3p::simulation

@@ -1,4 +1,4 @@
-#include "tests/synthetic/studio.h"
+#include "simulation/studio.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,10 +11,10 @@
 #include "core/error.h"
 #include "core/rigid3.h"
 
-namespace d3p::test {
+namespace d3p::simulation {
 
 std::vector<Camera> StudioCameras(const StudioOptions& options) {
-  D3P_CHECK(options.num_cameras >= 2) << "studio with " << options.num_cameras << " cameras";
+  D3P_REQUIRE(options.num_cameras >= 2) << "studio with " << options.num_cameras << " cameras";
   std::mt19937 rng(options.seed);
   auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   const double radius = options.room_m / std::sqrt(2.0);
@@ -87,7 +87,7 @@ std::vector<Skeleton18> WalkingFigure(int frames, double frame_rate, double phas
 std::vector<Skeleton18> BodyModelMotion(const BodyModel& model, const std::filesystem::path& bvh, int frames, int step) {
   const BvhMotion motion = ReadBvh(bvh);
   const std::optional<BvhJointMap> map = JointMapForSkeleton(motion);
-  D3P_CHECK(map.has_value()) << bvh.string() << ": unknown BVH skeleton";
+  D3P_REQUIRE(map.has_value()) << bvh.string() << ": unknown BVH skeleton";
   BvhRetargetOptions options;
   options.frame_step = step;
   options.max_frames = frames;
@@ -115,9 +115,9 @@ std::vector<Skeleton18> BodyModelMotion(const BodyModel& model, const std::files
 
 std::vector<FrameDetections> SimulateDetections(const std::vector<Camera>& cameras, const std::vector<std::vector<Skeleton18>>& people,
                                                 const DetectionNoiseOptions& noise, DetectionTruth* truth) {
-  D3P_CHECK(!people.empty()) << "no people to detect";
+  D3P_REQUIRE(!people.empty()) << "no people to detect";
   const size_t frames = people[0].size();
-  for (const auto& p : people) D3P_CHECK(p.size() == frames) << "trajectories of " << p.size() << " and " << frames << " frames";
+  for (const auto& p : people) D3P_REQUIRE(p.size() == frames) << "trajectories of " << p.size() << " and " << frames << " frames";
   std::mt19937 rng(noise.seed);
   std::uniform_real_distribution<double> unit(0, 1);
   std::normal_distribution<double> gauss(0, 1);
@@ -191,4 +191,4 @@ std::vector<FrameDetections> SimulateDetections(const std::vector<Camera>& camer
   return out;
 }
 
-}  // namespace d3p::test
+}  // namespace d3p::simulation

@@ -13,7 +13,7 @@
 
 #include "core/camera.h"
 
-namespace d3p::test {
+namespace d3p::simulation {
 
 struct CpuRaster {
   cv::Mat face;   // CV_32S, triangle + 1, 0 background
@@ -23,4 +23,4 @@ struct CpuRaster {
 CpuRaster RasterizeOnCpu(const Camera& camera, const std::vector<Eigen::Vector3d>& vertices,
                          const std::vector<std::array<int, 3>>& triangles);
 
-}  // namespace d3p::test
+}  // namespace d3p::simulation

@@ -17,7 +17,7 @@
 #include "core/camera.h"
 #include "groundtruth/joints3d.h"
 
-namespace d3p::test {
+namespace d3p::simulation {
 
 struct StudioOptions {
   int num_cameras = 4;
@@ -63,4 +63,4 @@ struct DetectionTruth {
 std::vector<FrameDetections> SimulateDetections(const std::vector<Camera>& cameras, const std::vector<std::vector<Skeleton18>>& people,
                                                 const DetectionNoiseOptions& noise, DetectionTruth* truth = nullptr);
 
-}  // namespace d3p::test
+}  // namespace d3p::simulation

@@ -1,10 +1,10 @@
-#include "tests/synthetic/synthetic_body.h"
+#include "simulation/synthetic_body.h"
 
 #include <cmath>
 #include <numbers>
 #include <random>
 
-namespace d3p::test {
+namespace d3p::simulation {
 
 SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int points_per_bone, unsigned seed) {
   std::mt19937 rng(seed);
@@ -52,4 +52,4 @@ SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int 
   return mesh;
 }
 
-}  // namespace d3p::test
+}  // namespace d3p::simulation

@@ -1,9 +1,9 @@
-#include "tests/synthetic/cpu_raster.h"
+#include "simulation/cpu_raster.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace d3p::test {
+namespace d3p::simulation {
 
 CpuRaster RasterizeOnCpu(const Camera& camera, const std::vector<Eigen::Vector3d>& vertices,
                          const std::vector<std::array<int, 3>>& triangles) {
@@ -48,4 +48,4 @@ CpuRaster RasterizeOnCpu(const Camera& camera, const std::vector<Eigen::Vector3d
   return out;
 }
 
-}  // namespace d3p::test
+}  // namespace d3p::simulation
