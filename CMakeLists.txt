@@ -37,6 +37,7 @@ add_subdirectory(body)
 add_subdirectory(groundtruth)
 add_subdirectory(simulation)
 add_subdirectory(shape_from_measurements)
+add_subdirectory(model_build)
 add_subdirectory(iuv_render)
 add_subdirectory(apps)
 

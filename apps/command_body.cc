@@ -7,7 +7,7 @@
 #include "apps/commands.h"
 #include "body/bvh_retarget.h"
 #include "body/body_files.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "body/skeleton.h"
 #include "core/error.h"
 #include "core/file_io.h"

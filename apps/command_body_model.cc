@@ -10,13 +10,13 @@
 #include "apps/commands.h"
 #include "body/body_model.h"
 #include "body/charts.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "body/body_files.h"
 #include "body/mesh_export.h"
 #include "body/mesh_topology.h"
 #include "core/error.h"
 #include "core/logging.h"
-#include "shape_from_measurements/ansur_centre.h"
+#include "model_build/default_model.h"
 
 namespace d3p::cli {
 
@@ -32,20 +32,15 @@ int RunBodyBuildDefault(int argc, char** argv) {
     DefaultModelOptions options;
     options.data_dir = data;
     options.progress = command.Progress();
-    ShapeFitReport centre;
-    if (!uncentred) options.centre = [&](const BodyModel& m) { return FitAnsurCentre(m, std::filesystem::path(data) / "ansur2", &centre); };
-    DefaultModelReport report;
-    const BodyModel model = BuildDefaultBodyModel(options, &report);
+    if (uncentred) options.centre_rounds = 0;
+    DefaultModelSummary summary;
+    const BodyModel model = BuildDefaultBodyModel(options, &summary);
     WriteBodyModel(model, output);
     command.WriteEffectiveConfigBeside(output);
     std::cout << "wrote " << output << ": " << model.num_vertices() << " vertices, " << model.num_triangles() << " triangles\n";
-    std::cout << "measurement                 ANSUR II mean (mm)   model (mm)   difference\n";
-    for (const auto& [name, target] : report.targets_mm) {
-      const double got = report.model_mm.at(name);
-      std::cout << std::left << std::setw(28) << name << std::right << std::setw(10) << std::fixed << std::setprecision(1) << target
-                << std::setw(16) << got << std::setw(11) << std::setprecision(2) << 100 * (got / target - 1) << " %\n";
-    }
+    std::cout << summary.BriefReport();
     if (!uncentred) {
+      const ShapeFitSummary& centre = summary.last_centre_fit;
       std::cout << "centred on the 44 ANSUR II means: " << std::setprecision(2) << centre.mean_abs_residual_mm << " mm mean, "
                 << centre.max_abs_residual_mm << " mm largest residual in the last round, before its bake (" << centre.method << ", seed " << centre.seed << ")\n";
     }

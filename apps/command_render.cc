@@ -9,7 +9,7 @@
 #include "apps/cli.h"
 #include "apps/commands.h"
 #include "body/body_files.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "core/camera_formats.h"
 #include "core/error.h"
 #include "core/file_io.h"

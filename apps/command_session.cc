@@ -64,7 +64,7 @@ int RunSessionValidate(int argc, char** argv) {
   command.app().add_option("folder", root, "Session folder")->required();
   return command.Run(argc, argv, [&] {
     const Session session = Session::Open(root);
-    const SessionValidation validation = session.Validate(command.Progress());
+    const SessionValidationSummary validation = session.Validate(command.Progress());
     std::cout << validation.BriefReport();
     if (!validation.ok()) {
       throw Error(root + ": session is invalid: " + std::to_string(validation.errors.size()) +

@@ -9,18 +9,18 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
-#include "body/anthropometry.h"
 #include "body/body_files.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "iuv_render/body_preview.h"
 #include "core/image_files.h"
 #include "shape_from_measurements/measurements.h"
-#include "shape_from_measurements/ansur_centre.h"
 #include "shape_from_measurements/batch_fit.h"
 #include "shape_from_measurements/shape_fit.h"
 #include "core/progress.h"
+#include "core/ansur.h"
+#include "shape_from_measurements/tape_sheet.h"
 
 #include <sstream>
 #include <thread>
@@ -101,7 +101,7 @@ int RunShapeFit(int argc, char** argv) {
     const BodyModel model = LoadBodyModel(model_path);
     const ShapePrior prior = LoadShapePrior(prior_path);
     const BodyMeasurer measurer(model);
-    const ShapeFitReport r = FitShape(model, measurer, sheet, prior, options);
+    const ShapeFitSummary r = FitShape(model, measurer, sheet, prior, options);
     nlohmann::json table = nlohmann::json::array();
     std::cout << std::left << std::setw(32) << "measurement" << std::right << std::setw(10) << "target" << std::setw(10) << "fitted"
               << std::setw(12) << "residual" << "   (mm)\n" << std::fixed << std::setprecision(1);

@@ -6,7 +6,7 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "core/camera_formats.h"
 #include "core/file_io.h"
 #include "core/session.h"

@@ -14,7 +14,7 @@
 
 #include "bench/bench_main.h"
 #include "body/body_evaluator.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "simulation/synthetic_body.h"
 
 namespace {

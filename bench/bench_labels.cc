@@ -18,7 +18,7 @@
 
 #include "bench/bench_main.h"
 #include "body/body_evaluator.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "core/rigid3.h"
 #include "iuv_render/label_set.h"
 #include "simulation/cpu_raster.h"

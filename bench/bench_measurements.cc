@@ -13,12 +13,13 @@
 #include <random>
 
 #include "bench/bench_main.h"
-#include "body/anthropometry.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "shape_from_measurements/measurements.h"
 #include "shape_from_measurements/shape_fit.h"
 #include "shape_from_measurements/shape_function.h"
 #include "shape_from_measurements/tape_sheet.h"
+#include "core/ansur.h"
+#include "model_build/proportioning.h"
 
 namespace {
 
@@ -147,7 +148,7 @@ void BM_FitShape(benchmark::State& state) {
   options.seed = kSeed + 1;
   const bool learned = std::filesystem::exists(PriorPath());
   const d3p::ShapePrior& prior = Prior();
-  d3p::ShapeFitReport r;
+  d3p::ShapeFitSummary r;
   for (auto _ : state) r = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
   state.SetLabel(std::string(d3p::ShapeFitMethodName(options.method)) + (learned ? ", learned prior" : ", standard normal prior"));
   state.counters["residual_mm"] = r.mean_abs_residual_mm;
@@ -155,7 +156,7 @@ void BM_FitShape(benchmark::State& state) {
   state.counters["local_evals"] = r.local_evaluations;
   // The global search alone, for the residual it reaches by itself.
   options.refine = false;
-  const d3p::ShapeFitReport g = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
+  const d3p::ShapeFitSummary g = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
   state.counters["global_only_residual_mm"] = g.mean_abs_residual_mm;
 }
 

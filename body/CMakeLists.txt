@@ -1,5 +1,5 @@
-set(D3P_BODY_SOURCES anthropometry.cc body_evaluator.cc body_files.cc body_model.cc bvh.cc bvh_retarget.cc charts.cc default_model.cc
-    makehuman.cc makehuman_import.cc mesh_export.cc mesh_topology.cc rest_pose.cc shape_space.cc skeleton.cc skeleton_fit.cc skinning.cc)
+set(D3P_BODY_SOURCES body_evaluator.cc body_files.cc body_model.cc bvh.cc bvh_retarget.cc charts.cc makehuman.cc
+    mesh_export.cc mesh_topology.cc model_location.cc section_geometry.cc skeleton.cc skeleton_fit.cc skinning.cc)
 list(TRANSFORM D3P_BODY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 # The file readers alone (they need only core): what the fuzzers instrument.
 set(D3P_BODY_READER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bvh.cc ${CMAKE_CURRENT_SOURCE_DIR}/makehuman.cc
@@ -8,5 +8,5 @@ set(D3P_BODY_READER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bvh.cc ${CMAKE_CURRENT_S
 
 find_package(OpenMesh REQUIRED)
 d3p_add_module(body SOURCES ${D3P_BODY_SOURCES} DEPS d3p::core OpenMeshCore nlohmann_json::nlohmann_json)
-# Where LoadDefaultBodyModel() builds the default model from when no model file exists.
+# Where ConfiguredDataDir() finds the shared data when $D3P_DATA_DIR is unset.
 target_compile_definitions(d3p_body PRIVATE D3P_CONFIGURED_DATA_DIR="${D3P_DATA_DIR}")

@@ -108,7 +108,7 @@ std::string DescribeBodyModel(const BodyModel& m, bool search_self_intersections
   std::ostringstream s;
   char line[512];
   s << "model: " << m.name << "\nprovenance: " << m.provenance << "\n\n";
-  const MeshTopologyReport topo = AnalyzeTopology(m.num_vertices(), m.triangles);
+  const MeshTopologySummary topo = AnalyzeTopology(m.num_vertices(), m.triangles);
   s << "mesh: " << topo.Summary() << "\n";
   if (search_self_intersections) {
     const auto hits = FindSelfIntersections(m.mesh.rest_vertices, m.triangles);

@@ -20,7 +20,7 @@ std::uint64_t EdgeKey(int a, int b) {
 
 }  // namespace
 
-std::string MeshTopologyReport::Summary() const {
+std::string MeshTopologySummary::Summary() const {
   std::ostringstream s;
   s << vertices << " vertices, " << triangles << " triangles, " << edges << " edges; " << components
     << " component(s), Euler characteristic " << euler_characteristic << "; "
@@ -31,8 +31,8 @@ std::string MeshTopologyReport::Summary() const {
   return s.str();
 }
 
-MeshTopologyReport AnalyzeTopology(int num_vertices, const Triangles& triangles) {
-  MeshTopologyReport r;
+MeshTopologySummary AnalyzeTopology(int num_vertices, const Triangles& triangles) {
+  MeshTopologySummary r;
   r.vertices = num_vertices;
   r.triangles = static_cast<int>(triangles.size());
   OmMesh mesh;

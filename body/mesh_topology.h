@@ -16,7 +16,7 @@ namespace d3p {
 
 using Triangles = std::vector<std::array<int, 3>>;
 
-struct MeshTopologyReport {
+struct MeshTopologySummary {
   int vertices = 0, triangles = 0, edges = 0;
   int unused_vertices = 0;
   int rejected_faces = 0;   // faces OpenMesh refused: non-manifold edge or vertex, or flipped orientation
@@ -29,7 +29,7 @@ struct MeshTopologyReport {
   int genus() const { return (2 - euler_characteristic) / 2; }
   std::string Summary() const;
 };
-MeshTopologyReport AnalyzeTopology(int num_vertices, const Triangles& triangles);
+MeshTopologySummary AnalyzeTopology(int num_vertices, const Triangles& triangles);
 
 // For each triangle, the three triangles across its edges (k: edge k → k+1), −1 on a boundary.
 std::vector<std::array<int, 3>> TriangleNeighbours(int num_vertices, const Triangles& triangles);

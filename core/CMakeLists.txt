@@ -1,4 +1,5 @@
 set(D3P_CORE_SOURCES
+    ansur.cc
     camera.cc
     camera_formats.cc
     camera_format_colmap.cc

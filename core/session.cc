@@ -72,7 +72,7 @@ bool SessionOptions::Check(std::string* why) const {
   return true;
 }
 
-std::string SessionValidation::BriefReport() const {
+std::string SessionValidationSummary::BriefReport() const {
   std::string s = ok() ? "session is valid" : "session is INVALID";
   s += " (" + std::to_string(files_checked) + " files checked, " + std::to_string(errors.size()) +
        " errors, " + std::to_string(warnings.size()) + " warnings)\n";
@@ -196,8 +196,8 @@ fs::path Session::MaskPath(const std::string& camera, int64_t frame) const {
   return root_ / "masks" / camera / (FrameStem(frame) + ".png");
 }
 
-SessionValidation Session::Validate(const ProgressCallback& progress) const {
-  SessionValidation v;
+SessionValidationSummary Session::Validate(const ProgressCallback& progress) const {
+  SessionValidationSummary v;
   const std::set<std::string> known_cameras(cameras_.begin(), cameras_.end());
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(root_, ec)) {

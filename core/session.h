@@ -31,7 +31,7 @@ struct CommandRecord {
   std::string tool_version;        // filled in when empty
 };
 
-struct SessionValidation {
+struct SessionValidationSummary {
   std::vector<std::string> errors;
   std::vector<std::string> warnings;
   int files_checked = 0;
@@ -72,7 +72,7 @@ class Session {
 
   // Checks the manifest, folder names against the cameras, calib/cameras.json
   // and every keypoint file; reports progress over the files checked.
-  SessionValidation Validate(const ProgressCallback& progress = {}) const;
+  SessionValidationSummary Validate(const ProgressCallback& progress = {}) const;
 
  private:
   Session() = default;

@@ -11,10 +11,11 @@
 #include <set>
 #include <unordered_map>
 
-#include "body/anthropometry.h"
 #include "body/mesh_topology.h"
 #include "body/skeleton.h"
 #include "core/error.h"
+#include "body/section_geometry.h"
+#include "core/ansur.h"
 
 namespace d3p {
 namespace {
@@ -693,11 +694,7 @@ bool BodyMeasurer::CutBand(const Band& band, const std::vector<Eigen::Vector3d>&
   }
   const Band::Cell* cells = band.cells.data();
   // Where the plane cuts the edge from corner a to corner b (as interpolated).
-  auto cut_point = [&](int a, int b) {
-    const double da = d[a], db = d[b];
-    const Eigen::Vector3d& pa = v[corner[a]];
-    return Eigen::Vector3d(pa + da / (da - db) * (v[corner[b]] - pa));
-  };
+  auto cut_point = [&](int a, int b) { return EdgeCut(v[corner[a]], v[corner[b]], d[a], d[b]); };
   // How a curve entering cell `c` through slot `s` goes on: chosen by table,
   // not branches (which way follows no pattern a predictor could learn).
   auto exit_of = [&](int c, int s) {

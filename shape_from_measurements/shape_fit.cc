@@ -193,7 +193,7 @@ Eigen::VectorXd StandardisedFromShape(const BodyModel& model, const BodyParamete
   return z;
 }
 
-ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, const TapeSheet& targets, const ShapePrior& prior,
+ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, const TapeSheet& targets, const ShapePrior& prior,
                         const ShapeFitOptions& options) {
   std::string why;
   if (!options.Check(&why)) throw Error("shape fit options: " + why);
@@ -204,7 +204,7 @@ ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, co
   const auto start = std::chrono::steady_clock::now();
   ShapeMeasurementFunction f(model, measurer);
   Objective objective{&f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims), {}};
-  ShapeFitReport report;
+  ShapeFitSummary report;
   report.targets = targets;
   report.method = ShapeFitMethodName(options.method);
   report.seed = options.seed;

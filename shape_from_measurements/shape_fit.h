@@ -53,7 +53,7 @@ struct ShapeFitOptions {
   bool Check(std::string* why) const;
 };
 
-struct ShapeFitReport {
+struct ShapeFitSummary {
   BodyParameters shape;
   MeasurementVector fitted{};  // all 44 of the fitted shape
   TapeSheet targets;
@@ -67,7 +67,7 @@ struct ShapeFitReport {
 
 // `model` and `measurer` as for ShapeMeasurementFunction; at least one
 // measurement must be given.
-ShapeFitReport FitShape(const BodyModel& model, const BodyMeasurer& measurer, const TapeSheet& targets, const ShapePrior& prior,
+ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, const TapeSheet& targets, const ShapePrior& prior,
                         const ShapeFitOptions& options);
 
 // z ↔ (α, β) with the model's parameter sigmas.

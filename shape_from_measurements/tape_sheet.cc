@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/ansur.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/text_lines.h"
@@ -148,33 +149,25 @@ TapeSheet ReadTapeSheet(const std::filesystem::path& path) {
 }
 
 std::vector<std::pair<std::string, TapeSheet>> ReadAnsurSubjects(const std::filesystem::path& csv) {
-  const std::string text = ReadTextFile(csv);
-  const auto lines = SplitLines(text);
-  if (lines.empty()) ThrowInputError(csv.string(), "header", "empty file");
-  const auto header = SplitCells(lines[0]);
-  int id_column = -1;
+  const AnsurTable table(csv);
+  const int id_column = table.FindColumn("subjectid");
+  if (id_column < 0) ThrowInputError(table.source(), "header", "no subjectid column");
   std::vector<std::pair<int, int>> columns;  // (cell, measurement)
-  for (size_t k = 0; k < header.size(); ++k) {
-    const std::string h = Lower(header[k]);
-    if (h == "subjectid") id_column = static_cast<int>(k);
-    const int m = FindMeasurement(h);
-    if (m >= 0) columns.emplace_back(static_cast<int>(k), m);
+  for (int m = 0; m < kNumMeasurements; ++m) {
+    const int cell = table.FindColumn(Measurements()[m].name);
+    if (cell >= 0) columns.emplace_back(cell, m);
   }
-  if (id_column < 0) ThrowInputError(csv.string(), "header", "no subjectid column");
+  std::sort(columns.begin(), columns.end());
   std::vector<std::pair<std::string, TapeSheet>> out;
-  for (size_t r = 1; r < lines.size(); ++r) {
-    if (Trim(lines[r]).empty()) continue;
-    const auto cells = SplitCells(lines[r]);
-    if (static_cast<int>(cells.size()) <= id_column) ThrowInputError(csv.string(), "line " + std::to_string(r + 1), "too few cells");
+  for (size_t r = 0; r < table.num_rows(); ++r) {
+    const std::string id(table.Cell(r, id_column));
     TapeSheet sheet;
-    sheet.source = csv.string() + ", subject " + cells[id_column];
+    sheet.source = table.source() + ", subject " + id;
     for (const auto& [cell, m] : columns) {
-      const std::string field = "line " + std::to_string(r + 1) + ", " + Measurements()[m].name;
-      if (cell >= static_cast<int>(cells.size())) ThrowInputError(csv.string(), field, "missing cell");
-      if (cells[cell].empty()) continue;
-      Store(&sheet, Measurements()[m].name, ParseNumber(cells[cell], csv.string(), field), 1.0, field);
+      const std::optional<double> mm = table.Number(r, cell);
+      if (mm) Store(&sheet, Measurements()[m].name, *mm, 1.0, table.Where(r, cell));
     }
-    out.emplace_back(cells[id_column], std::move(sheet));
+    out.emplace_back(id, std::move(sheet));
   }
   return out;
 }
@@ -184,6 +177,18 @@ TapeSheet ReadAnsurSubject(const std::filesystem::path& csv, const std::string& 
     if (id == subject_id) return std::move(sheet);
   }
   ThrowInputError(csv.string(), "subjectid", "no such subject", subject_id);
+}
+
+TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir) {
+  std::vector<std::string> columns;
+  for (const auto& m : Measurements()) columns.emplace_back(m.name);
+  const auto files = AnsurSharedFiles(ansur_dir);
+  int subjects = 0;
+  const auto means = AnsurPooledMeans({files[0], files[1]}, columns, &subjects);
+  TapeSheet sheet;
+  sheet.source = "ANSUR II pooled means of " + std::to_string(subjects) + " subjects (" + ansur_dir.string() + ")";
+  for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = means.at(columns[i]);
+  return sheet;
 }
 
 }  // namespace d3p

@@ -36,6 +36,9 @@ TapeSheet ParseTapeSheetCsv(std::string_view text, const std::string& source);
 TapeSheet ReadAnsurSubject(const std::filesystem::path& csv, const std::string& subject_id);
 // Every subject of an ANSUR II CSV file, in file order, with their ids.
 std::vector<std::pair<std::string, TapeSheet>> ReadAnsurSubjects(const std::filesystem::path& csv);
+// The pooled means (both sexes) of all 44 measurements over the shared
+// split's two files in `ansur_dir`, as a tape sheet (mm).
+TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir);
 
 // Millimetres per unit: "mm", "cm", "in" (throws naming `source` and `field` otherwise).
 double MillimetresPer(const std::string& unit, std::string_view source, std::string_view field);

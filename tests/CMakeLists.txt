@@ -30,22 +30,27 @@ d3p_add_test(core_tests
             core/bad_input_test.cc core/keypoints_test.cc core/session_test.cc core/file_io_test.cc
             core/logging_test.cc core/npy_test.cc core/error_test.cc
     DEPS opencv_calib3d)
-d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/makehuman_import_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/rest_pose_test.cc body/body_model_test.cc DEPS d3p::body d3p::simulation d3p_test_body)
+d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/body_model_test.cc DEPS d3p::body d3p::model_build d3p::simulation d3p_test_body)
 # The body tests read the default model built beside the binary (and check in
 # one test that a fresh build gives the same bytes).
 if(TARGET default_body_model)
   add_dependencies(body_tests default_body_model)
 endif()
 d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc iuv_render/label_renderer_test.cc iuv_render/label_writer_test.cc
-             DEPS d3p::iuv_render d3p::body d3p::simulation d3p_test_body opencv_imgcodecs)
+             DEPS d3p::iuv_render d3p::body d3p::model_build d3p::simulation d3p_test_body opencv_imgcodecs)
 if(TARGET default_body_model)
   add_dependencies(iuv_render_tests default_body_model)
 endif()
 d3p_add_test(shape_from_measurements_tests SOURCES shape_from_measurements/measurements_test.cc shape_from_measurements/tape_sheet_test.cc shape_from_measurements/shape_fit_test.cc
-             shape_from_measurements/ansur_centre_test.cc
-             DEPS d3p::shape_from_measurements d3p::body d3p_test_body)
+             DEPS d3p::shape_from_measurements d3p::model_build d3p::body d3p_test_body)
 if(TARGET default_body_model)
   add_dependencies(shape_from_measurements_tests default_body_model)
+endif()
+d3p_add_test(model_build_tests
+    SOURCES model_build/default_model_test.cc model_build/makehuman_import_test.cc model_build/rest_pose_test.cc
+    DEPS d3p::model_build d3p::body d3p_test_body)
+if(TARGET default_body_model)
+  add_dependencies(model_build_tests default_body_model)
 endif()
 d3p_add_test(cli_tests SOURCES apps/cli_test.cc apps/command_test.cc DEPS d3p_cli opencv_imgcodecs)
 add_dependencies(cli_tests d3p)

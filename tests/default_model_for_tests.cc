@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "tests/test_support.h"
 
 namespace d3p::test {

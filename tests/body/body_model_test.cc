@@ -10,16 +10,18 @@
 #include <random>
 #include <set>
 
-#include "body/anthropometry.h"
 #include "body/body_evaluator.h"
 #include "body/body_model.h"
 #include "body/charts.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "body/mesh_export.h"
 #include "body/mesh_topology.h"
 #include "core/error.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
+#include "body/section_geometry.h"
+#include "core/ansur.h"
+#include "model_build/proportioning.h"
 
 namespace d3p {
 namespace {
@@ -38,7 +40,7 @@ class DefaultModelTest : public ::testing::Test {
 TEST_F(DefaultModelTest, IsAClosedManifoldOfTheRightSize) {
   EXPECT_GE(model_->num_vertices(), 20000);
   EXPECT_LE(model_->num_vertices(), 30000);
-  const MeshTopologyReport t = AnalyzeTopology(model_->num_vertices(), model_->triangles);
+  const MeshTopologySummary t = AnalyzeTopology(model_->num_vertices(), model_->triangles);
   EXPECT_TRUE(t.closed()) << t.Summary();
   EXPECT_TRUE(t.manifold()) << t.Summary();
   EXPECT_EQ(t.components, 1) << t.Summary();

@@ -65,7 +65,7 @@ TEST(Session, ValidateFindsProblems) {
   frame.people = {FromD3pKeypoints({}, KeypointLayout::kCoco18)};
   for (int f = 0; f < 5; ++f) WriteFileAtomic(s.KeypointsPath("cam0", f), SerializeOpenPoseJson(frame));
   std::vector<ProgressEvent> events;
-  SessionValidation v = s.Validate([&](const ProgressEvent& e) { events.push_back(e); });
+  SessionValidationSummary v = s.Validate([&](const ProgressEvent& e) { events.push_back(e); });
   EXPECT_TRUE(v.ok()) << v.BriefReport();
   EXPECT_EQ(v.files_checked, 6);
   ASSERT_FALSE(events.empty());

@@ -14,7 +14,7 @@
 #include <random>
 
 #include "body/body_evaluator.h"
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "core/camera.h"
 #include "core/file_io.h"
 #include "core/npy.h"

@@ -4,7 +4,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "body/makehuman_import.h"
+#include "model_build/makehuman_import.h"
 #include "tests/test_support.h"
 
 namespace d3p {

@@ -8,7 +8,7 @@
 
 #include <random>
 
-#include "body/default_model.h"
+#include "body/model_location.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "tests/default_model_for_tests.h"
@@ -110,7 +110,7 @@ TEST_F(SyntheticShapeFit, ShapesDrawnFromThePriorAreRecoveredFromTheirMeasuremen
     for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = m[i];
     ShapeFitOptions options;
     options.seed = 100 + trial;
-    const ShapeFitReport r = FitShape(*model_, measurer, sheet, prior, options);
+    const ShapeFitSummary r = FitShape(*model_, measurer, sheet, prior, options);
     residual_sum += r.mean_abs_residual_mm;
     // Vertices compared standing on the same floor (measurements are taken from the floor).
     auto standing = [&](const BodyParameters& p) {

@@ -1,4 +1,4 @@
-#include "body/makehuman_import.h"
+#include "model_build/makehuman_import.h"
 
 #include <gtest/gtest.h>
 

@@ -1,27 +1,25 @@
 // The default model's build, centred on the ANSUR II means by a shape fit,
 // is deterministic: building it again gives the bytes the build installed.
 
-#include "shape_from_measurements/ansur_centre.h"
+#include "model_build/default_model.h"
 
 #include <gtest/gtest.h>
 
 #include "body/body_model.h"
-#include "body/default_model.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
 namespace d3p {
 namespace {
 
-TEST(AnsurCentre, BuildingTheDefaultModelTwiceGivesIdenticalBytes) {
+TEST(DefaultModel, BuildingTheDefaultModelTwiceGivesIdenticalBytes) {
   const BodyModel* built = test::DefaultBodyModelForTests();
   if (!built) GTEST_SKIP() << "shared MakeHuman / ANSUR II data absent";
   DefaultModelOptions options;
   options.data_dir = *test::DataDir();
-  ShapeFitReport last;
-  options.centre = [&](const BodyModel& m) { return FitAnsurCentre(m, options.data_dir / "ansur2", &last); };
-  DefaultModelReport report;
+  DefaultModelSummary report;
   const BodyModel again = BuildDefaultBodyModel(options, &report);
+  const ShapeFitSummary& last = report.last_centre_fit;
   EXPECT_EQ(SerializeBodyModel(again), SerializeBodyModel(*built));
   // The second round only mends what the first round's bake moved.
   EXPECT_LT(last.mean_abs_residual_mm, 5.0);

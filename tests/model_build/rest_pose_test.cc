@@ -1,10 +1,10 @@
-#include "body/rest_pose.h"
+#include "model_build/rest_pose.h"
 
 #include <gtest/gtest.h>
 
 #include <numbers>
 
-#include "body/makehuman_import.h"
+#include "model_build/makehuman_import.h"
 #include "core/error.h"
 #include "tests/test_support.h"
 

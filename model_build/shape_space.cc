@@ -1,13 +1,13 @@
-#include "body/shape_space.h"
+#include "model_build/shape_space.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
 
-#include "body/anthropometry.h"
 #include "body/mesh_topology.h"
 #include "core/error.h"
+#include "core/ansur.h"
 
 namespace d3p {
 namespace {

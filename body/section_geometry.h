@@ -1,24 +1,24 @@
 #pragma once
 
-// Tape and caliper primitives on a body mesh, and the measurements the
-// default model is proportioned on (the ANSUR II columns of issue 3; the
-// shape-from-measurements module defines all 44 on the same primitives).
-// Heights are from the floor (the lowest vertex), girths are convex
-// perimeters of a horizontal cross-section (a tape bridges concavities).
+// Plane sections, convex hulls and taut tapes: the geometry the tape and
+// caliper measurements are made of. A girth is the convex perimeter of the
+// body's section by a measuring plane (a tape bridges concavities); a tape
+// laid over the skin between landmarks is pulled taut across its hollows.
+// Lengths in the units of the points given.
 
 #include <Eigen/Core>
 #include <array>
-#include <filesystem>
-#include <map>
-#include <span>
-#include <string>
-#include <string_view>
-#include <utility>
+#include <cstddef>
 #include <vector>
 
-#include "body/body_model.h"
-
 namespace d3p {
+
+// Where the plane cuts the edge from a to b, whose signed distances from the
+// plane are da and db (of opposite signs): interpolated from a. Every plane
+// section in d3p is made of these points.
+inline Eigen::Vector3d EdgeCut(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double da, double db) {
+  return a + da / (da - db) * (b - a);
+}
 
 // The horizontal section of the triangles with `include[t]` at height z, as
 // 2D points in the plane; the perimeter of their 2D convex hull.
@@ -66,35 +66,5 @@ bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vecto
 // hull of the path by a stack, in linear time.
 void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& inside, std::vector<size_t>* touched);
 
-// Charts of the torso, legs and head (everything but arms and hands), per triangle.
-std::vector<bool> TrunkAndLegTriangles(const BodyModel& model);
-
-// The proportioning measurements (millimetres, ANSUR II column names) of
-// posed vertices of `model` (rest pose): stature, crotchheight,
-// acromialheight, biacromialbreadth, sleeveoutseam, chestcircumference,
-// waistcircumference, buttockcircumference. Uses the landmarks
-// crotch, left/right_acromion, left_radiale, left_stylion, bust_point,
-// omphalion, buttock_point.
-std::map<std::string, double> ProportionMeasurements(const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices);
-
-// The shared ANSUR II split's two files in `ansur_dir`, men first.
-std::array<std::filesystem::path, 2> AnsurSharedFiles(const std::filesystem::path& ansur_dir);
-
-// Column means (mm) over every subject of the ANSUR II CSV files (both sexes
-// pooled); throws d3p::Error naming the file, column or row on bad input.
-std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem::path>& csv_files,
-                                               const std::vector<std::string>& columns, int* subjects = nullptr);
-// Floor-to-landmark height over stature at the pooled means of the shared
-// ANSUR II split, for the columns of the landmarks without a sharp feature
-// on the template, which the model places at that ratio: cervicaleheight,
-// suprasternaleheight, axillaheight, tenthribheight, iliocristaleheight,
-// trochanterionheight. Throws d3p::Error naming any other column.
-double AnsurMeanHeightRatio(std::string_view column);
-// The pooled means behind those ratios (mm), stature first.
-std::span<const std::pair<const char*, double>> AnsurMeanLandmarkHeights();
-
-// Per column, the given percentile (0..100) over the subjects of one file.
-std::map<std::string, double> AnsurPercentiles(const std::filesystem::path& csv_file,
-                                               const std::vector<std::string>& columns, double percentile);
 
 }  // namespace d3p

@@ -1,7 +1,8 @@
 #pragma once
+
 // The ANSUR II population's centre on a body model: the shape whose 44 tape
 // measurements best match the survey's pooled means (both sexes). The default
-// model bakes it in as its rest shape (DefaultModelOptions::centre), so that
+// model bakes it in as its rest shape (step 6 of model_build/default_model.h), so that
 // α = β = 0 is the mean person in every measurement and the fit's search box
 // (±bound σ about zero) is centred on the population rather than on the
 // MakeHuman template's proportions.
@@ -10,6 +11,7 @@
 
 #include "body/body_evaluator.h"
 #include "shape_from_measurements/shape_fit.h"
+#include "shape_from_measurements/tape_sheet.h"
 
 namespace d3p {
 
@@ -18,12 +20,8 @@ namespace d3p {
 // More particles and iterations than a subject's fit: it runs once per build.
 ShapeFitOptions AnsurCentreFitOptions();
 
-// The pooled means (both sexes) of all 44 measurements over the shared
-// split's two files in `ansur_dir`, as a tape sheet (mm).
-TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir);
-
 // Fits the pooled means of the shared split's two files in `ansur_dir` with
 // a standard normal prior; `report` (optional) gets the fit.
-BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitReport* report = nullptr);
+BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitSummary* report = nullptr);
 
 }  // namespace d3p

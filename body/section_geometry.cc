@@ -1,13 +1,10 @@
-#include "body/anthropometry.h"
+#include "body/section_geometry.h"
 
 #include <algorithm>
 #include <charconv>
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "core/error.h"
-#include "core/file_io.h"
-#include "core/text_lines.h"
 
 namespace d3p {
 namespace {
@@ -33,7 +30,7 @@ std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& v,
       const Eigen::Vector3d& b = v[triangles[t][(k + 1) % 3]];
       const double da = normal.dot(a - point), db = normal.dot(b - point);
       if ((da < 0) == (db < 0)) continue;
-      const Eigen::Vector3d x = a + da / (da - db) * (b - a) - point;
+      const Eigen::Vector3d x = EdgeCut(a, b, da, db) - point;
       points.emplace_back(e1.dot(x), e2.dot(x));
     }
   }
@@ -190,142 +187,6 @@ double HullPerimeter(const std::vector<Eigen::Vector2d>& hull) {
 double ConvexPerimeter(std::vector<Eigen::Vector2d> p) {
   if (p.size() < 2) return 0;
   return HullPerimeter(ConvexHull(std::move(p)));
-}
-
-std::vector<bool> TrunkAndLegTriangles(const BodyModel& model) {
-  std::vector<bool> include(model.triangles.size());
-  for (size_t t = 0; t < include.size(); ++t) {
-    const int c = model.triangle_charts[t];
-    include[t] = !(c == 3 || c == 4 || (c >= 15 && c <= 22));
-  }
-  return include;
-}
-
-std::map<std::string, double> ProportionMeasurements(const BodyModel& model, const std::vector<Eigen::Vector3d>& v) {
-  double floor = 1e300, top = -1e300;
-  for (const auto& p : v) {
-    floor = std::min(floor, p.z());
-    top = std::max(top, p.z());
-  }
-  auto at = [&](const char* landmark) { return v[model.LandmarkVertex(landmark)]; };
-  const std::vector<bool> trunk = TrunkAndLegTriangles(model);
-  auto girth = [&](const char* landmark) { return ConvexPerimeter(HorizontalSection(v, model.triangles, trunk, at(landmark).z())); };
-  std::map<std::string, double> m;
-  m["stature"] = top - floor;
-  m["crotchheight"] = at("crotch").z() - floor;
-  m["acromialheight"] = at("left_acromion").z() - floor;
-  m["biacromialbreadth"] = (at("left_acromion") - at("right_acromion")).norm();
-  m["sleeveoutseam"] = (at("left_acromion") - at("left_radiale")).norm() + (at("left_radiale") - at("left_stylion")).norm();
-  m["chestcircumference"] = girth("bust_point");
-  m["waistcircumference"] = girth("omphalion");
-  m["buttockcircumference"] = girth("buttock_point");
-  for (auto& [name, value] : m) value *= 1000;
-  return m;
-}
-
-namespace {
-
-struct AnsurTable {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string_view>> rows;
-  std::string text;
-};
-
-// Column values of `file` as numbers, by name (case-insensitive).
-std::vector<std::vector<double>> ReadAnsurColumns(const std::filesystem::path& file, const std::vector<std::string>& columns) {
-  const std::string text = ReadTextFile(file);
-  std::vector<std::string_view> lines;
-  for (std::string_view line : SplitLines(text)) {
-    if (!line.empty()) lines.push_back(line);
-  }
-  if (lines.empty()) ThrowInputError(file.string(), "header", "empty file");
-  const auto header = SplitCsvCells(lines[0]);
-  std::vector<int> index;
-  for (const std::string& c : columns) {
-    int found = -1;
-    for (size_t k = 0; k < header.size(); ++k) {
-      std::string h(header[k]);
-      std::transform(h.begin(), h.end(), h.begin(), [](unsigned char ch) { return std::tolower(ch); });
-      if (h == c) found = static_cast<int>(k);
-    }
-    if (found < 0) ThrowInputError(file.string(), c, "no such column in the header");
-    index.push_back(found);
-  }
-  std::vector<std::vector<double>> values(columns.size());
-  for (size_t r = 1; r < lines.size(); ++r) {
-    const auto cells = SplitCsvCells(lines[r]);
-    for (size_t c = 0; c < columns.size(); ++c) {
-      if (index[c] >= static_cast<int>(cells.size())) {
-        ThrowInputError(file.string(), "line " + std::to_string(r + 1), "too few cells for column " + columns[c]);
-      }
-      const std::string_view cell = cells[index[c]];
-      double x = 0;
-      const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), x);
-      if (ec != std::errc() || ptr != cell.data() + cell.size() || !std::isfinite(x)) {
-        ThrowInputError(file.string(), "line " + std::to_string(r + 1) + ", column " + columns[c], "not a number", cell);
-      }
-      values[c].push_back(x);
-    }
-  }
-  return values;
-}
-
-}  // namespace
-
-std::array<std::filesystem::path, 2> AnsurSharedFiles(const std::filesystem::path& ansur_dir) {
-  return {ansur_dir / "ANSUR_II_MALE_Public.shared.csv", ansur_dir / "ANSUR_II_FEMALE_Public.shared.csv"};
-}
-
-namespace {
-// Pooled means of the shared ANSUR II split (4,045 subjects, mm; `d3p shape
-// measure --ansur` prints them; a test reads them back from the data).
-constexpr std::pair<const char*, double> kAnsurMeanLandmarkHeights[] = {
-    {"stature", 1714.3},          {"cervicaleheight", 1477.4},    {"suprasternaleheight", 1402.9}, {"axillaheight", 1299.7},
-    {"tenthribheight", 1099.5},   {"iliocristaleheight", 1040.0}, {"trochanterionheight", 882.5},
-};
-}  // namespace
-
-std::span<const std::pair<const char*, double>> AnsurMeanLandmarkHeights() { return kAnsurMeanLandmarkHeights; }
-
-double AnsurMeanHeightRatio(std::string_view column) {
-  for (const auto& [name, mm] : std::span(kAnsurMeanLandmarkHeights).subspan(1)) {
-    if (column == name) return mm / kAnsurMeanLandmarkHeights[0].second;
-  }
-  throw Error("no ANSUR II mean landmark height for column '" + std::string(column) + "'");
-}
-
-std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem::path>& files,
-                                               const std::vector<std::string>& columns, int* subjects) {
-  std::vector<double> sum(columns.size(), 0.0);
-  size_t count = 0;
-  for (const auto& f : files) {
-    const auto values = ReadAnsurColumns(f, columns);
-    for (size_t c = 0; c < columns.size(); ++c) {
-      for (double x : values[c]) sum[c] += x;
-    }
-    count += values.empty() ? 0 : values[0].size();
-  }
-  if (count == 0) throw Error("ANSUR II: no subjects in the given files");
-  std::map<std::string, double> means;
-  for (size_t c = 0; c < columns.size(); ++c) means[columns[c]] = sum[c] / static_cast<double>(count);
-  if (subjects) *subjects = static_cast<int>(count);
-  return means;
-}
-
-std::map<std::string, double> AnsurPercentiles(const std::filesystem::path& file, const std::vector<std::string>& columns,
-                                               double percentile) {
-  auto values = ReadAnsurColumns(file, columns);
-  std::map<std::string, double> out;
-  for (size_t c = 0; c < columns.size(); ++c) {
-    auto& v = values[c];
-    if (v.empty()) ThrowInputError(file.string(), columns[c], "no subjects");
-    std::sort(v.begin(), v.end());
-    const double pos = percentile / 100.0 * static_cast<double>(v.size() - 1);
-    const size_t i = static_cast<size_t>(std::floor(pos));
-    const double f = pos - static_cast<double>(i);
-    out[columns[c]] = i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-  }
-  return out;
 }
 
 }  // namespace d3p

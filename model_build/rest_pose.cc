@@ -1,4 +1,4 @@
-#include "body/rest_pose.h"
+#include "model_build/rest_pose.h"
 
 #include <cmath>
 #include <numbers>

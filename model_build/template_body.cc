@@ -1,0 +1,162 @@
+#include "model_build/template_body.h"
+
+#include <algorithm>
+#include <cctype>
+#include <nlohmann/json.hpp>
+
+#include "body/mesh_topology.h"
+#include "body/skinning.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "model_build/makehuman_import.h"
+#include "model_build/rest_pose.h"
+
+namespace d3p {
+
+std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& path, int num_vertices) {
+  std::filesystem::path p = path;
+  std::string text = ReadTextFile(p);
+  for (int hop = 0; hop < 4; ++hop) {
+    std::string_view t = text;
+    while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.remove_suffix(1);
+    if (t.find('\n') != std::string_view::npos || !t.ends_with(".target")) break;
+    p = p.parent_path() / std::string(t);
+    text = ReadTextFile(p);
+  }
+  std::vector<Eigen::Vector3d> offsets(num_vertices, Eigen::Vector3d::Zero());
+  for (const VertexOffset& o : ParseMakeHumanTarget(text, p.string(), num_vertices)) offsets[o.vertex] = o.offset;
+  return offsets;
+}
+
+
+MakeHumanMix::MakeHumanMix(const MakeHumanAssets& assets, const std::filesystem::path& makehuman_dir, double male_share)
+    : male_share_(male_share) {
+  const int nb = static_cast<int>(assets.base.positions.size());
+  const std::filesystem::path macro = makehuman_dir / "targets/macrodetails";
+  sex_m_ = ReadMakeHumanTarget(macro / "caucasian-male-young.target", nb);
+  sex_f_ = ReadMakeHumanTarget(macro / "caucasian-female-young.target", nb);
+  heavy_m_ = ReadMakeHumanTarget(macro / "universal-male-young-averagemuscle-maxweight.target", nb);
+  heavy_f_ = ReadMakeHumanTarget(macro / "universal-female-young-averagemuscle-maxweight.target", nb);
+  foot_.assign(nb, 0.0);
+  for (const auto& [bone_name, list] : assets.weights) {
+    const int bone = assets.rig.FindBone(bone_name);
+    if (bone < 0) continue;
+    const std::string joint = D3pJointForMakeHumanBone(assets.rig, bone);
+    if (!joint.ends_with("ankle") && !joint.ends_with("toe")) continue;
+    for (const auto& [vertex, w] : list) foot_[vertex] += w;
+  }
+}
+
+std::vector<Eigen::Vector3d> MakeHumanMix::Offsets(double weight) const {
+  const size_t nb = foot_.size();
+  std::vector<Eigen::Vector3d> o(nb);
+  for (size_t i = 0; i < nb; ++i) {
+    const double w = weight * (1 - std::min(foot_[i], 1.0));
+    o[i] = male_share_ * (sex_m_[i] + w * heavy_m_[i]) + (1 - male_share_) * (sex_f_[i] + w * heavy_f_[i]);
+  }
+  return o;
+}
+
+void Symmetrize(BodyModel* m, const std::vector<int>& mirror) {
+  const Skeleton& skeleton = Skeleton::Default();
+  std::vector<int> twin(skeleton.num_joints());
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const std::string& name = skeleton.joint(j).name;
+    twin[j] = j;
+    if (name.starts_with("left_")) twin[j] = skeleton.FindJoint("right_" + name.substr(5));
+    if (name.starts_with("right_")) twin[j] = skeleton.FindJoint("left_" + name.substr(6));
+  }
+  auto& v = m->mesh.rest_vertices;
+  const std::vector<Eigen::Vector3d> old = v;
+  for (size_t i = 0; i < v.size(); ++i) {
+    const Eigen::Vector3d& o = old[mirror[i]];
+    v[i] = 0.5 * (old[i] + Eigen::Vector3d(o.x(), -o.y(), o.z()));
+  }
+  const std::vector<Eigen::Vector3d> joints = m->rest.joint_positions;
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const Eigen::Vector3d& o = joints[twin[j]];
+    m->rest.joint_positions[j] = 0.5 * (joints[j] + Eigen::Vector3d(o.x(), -o.y(), o.z()));
+  }
+  const auto old_joints = m->mesh.influence_joints;
+  const auto old_weights = m->mesh.influence_weights;
+  for (size_t i = 0; i < v.size(); ++i) {
+    std::map<int, double> w;
+    for (int k = 0; k < kMaxInfluences; ++k) {
+      if (old_joints[i][k] >= 0) w[old_joints[i][k]] += 0.5 * old_weights[i][k];
+      if (old_joints[mirror[i]][k] >= 0) w[twin[old_joints[mirror[i]][k]]] += 0.5 * old_weights[mirror[i]][k];
+    }
+    // Ties broken by the joint's side-free rank so that twins pick alike.
+    KeepLargestInfluences(w, &m->mesh.influence_joints[i], &m->mesh.influence_weights[i],
+                          [&](int j) { return -std::min(j, twin[j]); });
+  }
+}
+
+TemplateBody BuildTemplateBody(const MakeHumanAssets& assets, const std::vector<Eigen::Vector3d>& offsets) {
+  const Skeleton& skeleton = Skeleton::Default();
+  const ImportedBody imported = ImportMakeHumanBody(assets, skeleton, offsets);
+  const RebasedBody rebased = RebaseRestPose(skeleton, imported.rest, imported.mesh, MeasurementAPoseDirections());
+  TemplateBody raw;
+  raw.quads = imported.quads;
+  BodyModel& m = raw.model;
+  m.rest = rebased.rest;
+  m.mesh = rebased.mesh;
+  // One vertex in the middle of each quad, four triangles around it: 13,380 + 13,378 vertices.
+  for (const auto& q : imported.quads) {
+    const int centre = m.mesh.num_vertices();
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    std::map<int, double> w;
+    for (int c : q) {
+      p += 0.25 * m.mesh.rest_vertices[c];
+      for (int k = 0; k < kMaxInfluences; ++k) {
+        if (m.mesh.influence_joints[c][k] >= 0) w[m.mesh.influence_joints[c][k]] += 0.25 * m.mesh.influence_weights[c][k];
+      }
+    }
+    std::array<int, kMaxInfluences> joints;
+    std::array<double, kMaxInfluences> weights;
+    KeepLargestInfluences(w, &joints, &weights);
+    m.mesh.rest_vertices.push_back(p);
+    m.mesh.influence_joints.push_back(joints);
+    m.mesh.influence_weights.push_back(weights);
+    for (int k = 0; k < 4; ++k) m.triangles.push_back({q[k], q[(k + 1) % 4], centre});
+  }
+  return raw;
+}
+
+
+std::vector<int> TemplateVertexMirror(const MakeHumanAssets& assets, const TemplateBody& raw) {
+  const BodyModel& m = raw.model;
+  std::vector<int> vertex_mirror;
+  std::vector<Eigen::Vector3d> base;
+  for (int i = 0; i < kTemplateBaseVertices; ++i) base.push_back(assets.base.positions[i]);
+  std::vector<Eigen::Vector3d> flipped = base;  // MakeHuman mirrors in x; d3p's map mirrors in y
+  for (auto& p : flipped) p = Eigen::Vector3d(p.z(), p.x(), p.y());
+  vertex_mirror = MirrorVertexMap(flipped, 1e-6);
+  vertex_mirror.resize(m.num_vertices(), -1);
+  std::map<std::array<int, 4>, int> quad_index;
+  for (size_t q = 0; q < raw.quads.size(); ++q) {
+    std::array<int, 4> c = raw.quads[q];
+    std::sort(c.begin(), c.end());
+    quad_index[c] = static_cast<int>(q);
+  }
+  for (size_t q = 0; q < raw.quads.size(); ++q) {
+    std::array<int, 4> c = raw.quads[q];
+    for (int& x : c) x = vertex_mirror[x];
+    std::sort(c.begin(), c.end());
+    const auto it = quad_index.find(c);
+    if (it != quad_index.end()) vertex_mirror[kTemplateBaseVertices + q] = kTemplateBaseVertices + it->second;
+  }
+  for (size_t i = 0; i < vertex_mirror.size(); ++i) {
+    if (vertex_mirror[i] < 0) throw Error("build-default: the base mesh is not left/right symmetric at vertex " + std::to_string(i));
+  }
+  return vertex_mirror;
+}
+
+std::map<std::string, std::vector<int>> ReadMakeHumanRulers(const std::filesystem::path& path) {
+  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(path));
+  std::map<std::string, std::vector<int>> rulers;
+  for (const auto& r : j.at("measurements")) rulers[r.at("name").get<std::string>()] = r.at("vertex_indices").get<std::vector<int>>();
+  return rulers;
+}
+
+
+}  // namespace d3p

@@ -1,0 +1,64 @@
+#pragma once
+
+// The template body before proportioning: MakeHuman's CC0 base mesh with a
+// mix of its macro targets, in d3p's measurement A-pose, each quad split into
+// four triangles round a new centre vertex (13,380 + 13,378 vertices), made
+// exactly left/right symmetric.
+
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "body/body_model.h"
+#include "model_build/makehuman_import.h"
+
+namespace d3p {
+
+// hm08's body vertices (0..13379), kept first in the model: MakeHuman's ids.
+inline constexpr int kTemplateBaseVertices = 13380;
+
+// A MakeHuman target as offsets for every base-mesh vertex. Targets stored as
+// a one-line relative path are symbolic links checked out as text (git with
+// core.symlinks=false); they are followed.
+std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& path, int num_vertices);
+
+// MakeHuman's macro targets mixed to a population: the young caucasian male
+// and female targets by the male share, plus an amount of each sex's weight
+// target (the feet keep their shape: the weight targets swell the toes into
+// each other).
+class MakeHumanMix {
+ public:
+  MakeHumanMix(const MakeHumanAssets& assets, const std::filesystem::path& makehuman_dir, double male_share);
+  // Offsets of the base-mesh vertices with `weight` (0..1) of the weight targets.
+  std::vector<Eigen::Vector3d> Offsets(double weight) const;
+
+ private:
+  double male_share_;
+  std::vector<Eigen::Vector3d> sex_m_, sex_f_, heavy_m_, heavy_f_;
+  std::vector<double> foot_;  // skinning weight of the ankles and toes, per base vertex
+};
+
+struct TemplateBody {
+  BodyModel model;  // rest, mesh (weights), triangles; no UVs, charts, basis yet
+  std::vector<std::array<int, 4>> quads;
+};
+
+// MakeHuman with `offsets`, rebased to the measurement A-pose, subdivided.
+TemplateBody BuildTemplateBody(const MakeHumanAssets& assets, const std::vector<Eigen::Vector3d>& offsets);
+
+// The left/right mirror image of every vertex of `body` (the base mesh is
+// exactly symmetric, MakeHuman's targets only nearly so, so it comes from the
+// base mesh); throws d3p::Error where the base mesh is not symmetric.
+std::vector<int> TemplateVertexMirror(const MakeHumanAssets& assets, const TemplateBody& body);
+
+// Makes positions, joints and skinning weights exactly mirror-symmetric
+// (y → −y) by averaging each with its mirror image.
+void Symmetrize(BodyModel* model, const std::vector<int>& vertex_mirror);
+
+// MakeHuman's measurement rulers (vertex loops), by name.
+std::map<std::string, std::vector<int>> ReadMakeHumanRulers(const std::filesystem::path& path);
+
+}  // namespace d3p
