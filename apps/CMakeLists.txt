@@ -11,9 +11,10 @@ target_link_libraries(d3p PRIVATE d3p_cli)
 target_compile_options(d3p PRIVATE ${D3P_WARNING_FLAGS})
 set_target_properties(d3p PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-# The default body model beside the binary (bin/../share/d3p/), built from the
-# shared data when it is there; without it d3p asks for --model or builds the
-# model on first use from $D3P_DATA_DIR.
+# The default body model beside the binary (bin/../share/d3p/), built by
+# `d3p body build-default` from the shared data when it is there; without it,
+# body commands given no --model stop with an error that says how to build
+# one (LoadDefaultBodyModel in body/model_location.h).
 if(EXISTS "${D3P_DATA_DIR}/makehuman/3dobjs/base.obj" AND EXISTS "${D3P_DATA_DIR}/ansur2")
   set(D3P_DEFAULT_MODEL ${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody)
   add_custom_command(OUTPUT ${D3P_DEFAULT_MODEL}

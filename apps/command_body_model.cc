@@ -9,7 +9,6 @@
 #include "apps/cli.h"
 #include "apps/commands.h"
 #include "body/body_model.h"
-#include "body/charts.h"
 #include "body/model_location.h"
 #include "body/body_files.h"
 #include "body/mesh_export.h"
@@ -17,6 +16,7 @@
 #include "core/error.h"
 #include "core/logging.h"
 #include "model_build/default_model.h"
+#include "body/body_model_file.h"
 
 namespace d3p::cli {
 

@@ -12,6 +12,7 @@
 #include "core/session.h"
 #include "groundtruth/joints3d.h"
 #include "groundtruth/joints3d_io.h"
+#include "groundtruth/triangulation_plot.h"
 
 namespace d3p::cli {
 namespace fs = std::filesystem;

@@ -1,6 +1,6 @@
 // Label sets per second for the default model, one camera, at 256², 512² and
 // 1024², for each backend (second argument: 0 = CPU raster, 1 = OSMesa with
-// readback), beside the simple CPU rasteriser of the tests (face id and depth
+// readback), beside the simple reference CPU rasteriser (face id and depth
 // only, simulation/cpu_raster.h) in the same run:
 //   - BM_LabelImages: face, barycentric, chart, UV, depth, mask;
 //   - BM_FullLabelSet: the same plus POF limb map, keypoints with visibility and

@@ -1,9 +1,9 @@
 // The 44 tape measurements of rest-pose shapes (BodyMeasurer::Measure, from
 // posed vertices; shapes drawn from the installed learned prior, seeded, a
 // new one on every call; after a whole-body evaluation and as the fit's
-// function measures), beside the proportioning measurements of issue 3
-// (8 measurements, sections over every triangle of the mesh) on the same
-// shapes in the same run;
+// function measures), beside the default model's proportioning measurements
+// (model_build/proportioning.h: 8 measurements, sections over every triangle
+// of the mesh) on the same shapes in the same run;
 // the fit's function beside evaluating the whole body; and one shape fit per
 // global method (PSO, CRS2, ESCH, ISRES, MLSL) with the residual reached.
 
@@ -59,10 +59,9 @@ Scene& GetScene() {
 // A new shape on every call, as in the fit, with its vertices just written
 // by the evaluator, so they are in the cache and the branches meet a new
 // section each time. (Measuring one shape over and over lets the branch
-// predictor learn its sections: 47 µs for the mean shape against about
-// 65 µs for shapes from the prior, measured each 64 times in a row;
-// cycling through 16 stored bodies without the evaluator measures memory
-// instead, about 240 µs.)
+// predictor learn its sections, and cycling through stored bodies without
+// the evaluator measures memory instead; docs/measurements.md has the
+// numbers.)
 void PoseNextShape(benchmark::State& state, const Scene& s, size_t* next, d3p::BodyEvaluator* e, std::vector<Eigen::Vector3d>* joints) {
   state.PauseTiming();
   e->Evaluate(s.shapes[(*next)++ % s.shapes.size()]);

@@ -1,9 +1,9 @@
-set(D3P_BODY_SOURCES body_evaluator.cc body_files.cc body_model.cc bvh.cc bvh_retarget.cc charts.cc makehuman.cc
+set(D3P_BODY_SOURCES body_evaluator.cc body_files.cc body_model.cc body_model_file.cc bvh.cc bvh_retarget.cc chart_assignment.cc chart_flattening.cc makehuman.cc
     mesh_export.cc mesh_topology.cc model_location.cc section_geometry.cc skeleton.cc skeleton_fit.cc skinning.cc)
 list(TRANSFORM D3P_BODY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 # The file readers alone (they need only core): what the fuzzers instrument.
 set(D3P_BODY_READER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bvh.cc ${CMAKE_CURRENT_SOURCE_DIR}/makehuman.cc
-    ${CMAKE_CURRENT_SOURCE_DIR}/body_model.cc ${CMAKE_CURRENT_SOURCE_DIR}/skeleton.cc ${CMAKE_CURRENT_SOURCE_DIR}/skinning.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/body_model.cc ${CMAKE_CURRENT_SOURCE_DIR}/body_model_file.cc ${CMAKE_CURRENT_SOURCE_DIR}/skeleton.cc ${CMAKE_CURRENT_SOURCE_DIR}/skinning.cc
     PARENT_SCOPE)
 
 find_package(OpenMesh REQUIRED)

@@ -1,10 +1,10 @@
+#include "body/chart_flattening.h"
 #include "body/body_files.h"
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "body/charts.h"
 #include "body/mesh_topology.h"
 #include "core/error.h"
 #include "core/file_io.h"

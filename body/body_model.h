@@ -1,6 +1,6 @@
 #pragma once
 
-// The parametric body model H(α, β, θ) of DESIGN.md §4 and docs/body_model.md:
+// The parametric body model H(α, β, θ) of docs/body_model.md:
 // a skinned triangle mesh on the 45-DOF skeleton, with 8 bone-scale groups α,
 // 26 local vertex-offset directions β, 24 DensePose charts with per-corner
 // UVs, named surface landmarks, and the 18 COCO keypoints defined on joints and
@@ -22,12 +22,14 @@ namespace d3p {
 
 inline constexpr int kNumLimbs = 17;
 inline constexpr int kNumCharts = 24;
-// The 17 limbs as (from, to) keypoint indices; a limb's direction is the unit
+// The 17 limbs as (from, to) keypoint indices, in the order of
+// docs/body_model.md ("Keypoints and limbs"); a limb's direction is the unit
 // vector from its first keypoint to its second.
 const std::array<std::array<int, 2>, kNumLimbs>& LimbKeypoints();
 // "torso back", ..., "head left" for charts 1..24 (index 0: "background").
 std::string_view ChartName(int chart);
-// The chart seen in a horizontally flipped image (DESIGN.md §4), 0..24.
+// The chart seen in a horizontally flipped image (the flip map of
+// docs/body_model.md, "Charts and UVs"), 0..24.
 int FlippedChart(int chart);
 
 // A named parameter of the shape space with its documented 1σ.
@@ -73,12 +75,5 @@ struct BodyModel {
   bool Check(std::string* why) const;
 };
 
-// The file format (docs/formats.md). Writing is atomic; reading checks the
-// magic, version, section table, checksum and then BodyModel::Check(), and
-// throws d3p::Error naming the file and what is wrong.
-void WriteBodyModel(const BodyModel& model, const std::filesystem::path& path);
-std::string SerializeBodyModel(const BodyModel& model);
-BodyModel ReadBodyModel(const std::filesystem::path& path);
-BodyModel ParseBodyModel(std::string_view bytes, std::string_view source);
 
 }  // namespace d3p

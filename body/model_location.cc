@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "body/body_model_file.h"
 
 #ifndef D3P_CONFIGURED_DATA_DIR
 #define D3P_CONFIGURED_DATA_DIR ""

@@ -1,6 +1,7 @@
 #include "core/json_fields.h"
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -74,6 +75,9 @@ double ReadFiniteDouble(const nlohmann::json& value, const JsonField& where) {
 }
 
 int64_t ReadInteger(const nlohmann::json& value, const JsonField& where) {
+  if (value.is_number_unsigned() && value.get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
+    where.Fail("integer out of range", &value);
+  }
   if (value.is_number_integer()) return value.get<int64_t>();
   if (value.is_number_float()) {
     const double v = value.get<double>();

@@ -1,8 +1,9 @@
 #pragma once
 
-// 2D keypoints: d3p's 18 keypoints in OpenPose COCO-18 order (DESIGN.md §4),
-// and the detector layouts they are read from and written to. Mapping of each
-// layout to the 18: docs/formats.md. Pixel coordinates as everywhere in d3p.
+// 2D keypoints: d3p's 18 keypoints in OpenPose COCO-18 order, and the
+// detector layouts they are read from and written to. The order and the
+// mapping of each layout to the 18: docs/formats.md, "2D keypoints". Pixel
+// coordinates as everywhere in d3p.
 
 #include <array>
 #include <optional>

@@ -1,7 +1,8 @@
 #pragma once
 
-// The session folder (DESIGN.md §6): one recording of one actor and every
-// result derived from it. Session resolves paths, keeps the manifest
+// The session folder (layout: docs/design.md, "Data flow through the
+// session folder"; manifest: docs/formats.md): one recording of one actor
+// and every result derived from it. Session resolves paths, keeps the manifest
 // (session.json) with the history of commands run, and validates the folder.
 // Every file is written atomically (WriteFileAtomic).
 

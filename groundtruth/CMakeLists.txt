@@ -1,5 +1,6 @@
 set(D3P_GROUNDTRUTH_SOURCES triangulation.cc cross_validation.cc joints3d.cc joints3d_io.cc person_association.cc)
+set(D3P_GROUNDTRUTH_PLOT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/triangulation_plot.cc)
 list(TRANSFORM D3P_GROUNDTRUTH_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 # The joints3d.jsonl reader and what it needs, for its fuzzer.
 set(D3P_GROUNDTRUTH_READER_SOURCES ${D3P_GROUNDTRUTH_SOURCES} PARENT_SCOPE)
-d3p_add_module(groundtruth SOURCES ${D3P_GROUNDTRUTH_SOURCES} DEPS d3p::core opencv_imgproc)
+d3p_add_module(groundtruth SOURCES ${D3P_GROUNDTRUTH_SOURCES} ${D3P_GROUNDTRUTH_PLOT_SOURCES} DEPS d3p::core opencv_imgproc)

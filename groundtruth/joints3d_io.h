@@ -5,10 +5,10 @@
 //   keypoint folder: OpenPose JSON (BODY_25, BODY_25B, COCO-18, HALPE_26) or
 //   COCO keypoint JSON per frame, or one COCO keypoint JSON per camera;
 // - groundtruth/joints3d.jsonl out (one frame a line) and back in;
-// - exports: TRC (OpenSim / Pose2Sim markers, metres, Y up) and CSV;
-// - a PNG plot of reprojection error and status over time.
+// - exports: TRC (OpenSim / Pose2Sim markers, metres, Y up) and CSV.
 // Every writer writes atomically; every reader's errors name the file, the
-// field and the value.
+// field and the value. The PNG plot of reprojection error and status over
+// time is triangulation_plot.h.
 
 #include <filesystem>
 #include <optional>
@@ -51,8 +51,5 @@ std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_ra
 // CSV: frame, time, then per joint x, y, z (m, world), status and views used.
 std::string SerializeJointsCsv(const std::vector<FrameJoints>& frames, double frame_rate);
 
-// Reprojection error (mean and max over joints of the views used, px) over
-// time, above a strip per joint coloured by status.
-void WriteTriangulationPlot(const std::filesystem::path& path, const std::vector<FrameJoints>& frames, double threshold_px);
 
 }  // namespace d3p

@@ -15,7 +15,7 @@ double SegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const
   return (a + t * d - p).norm();
 }
 
-// Limbs of each chart under kCharts (DESIGN.md §4 limb order).
+// Limbs of each chart under kCharts (LimbKeypoints() order, docs/body_model.md).
 const std::vector<int>& ChartLimbs(int chart) {
   static const std::array<std::vector<int>, kNumCharts + 1> table = [] {
     std::array<std::vector<int>, kNumCharts + 1> t;

@@ -28,7 +28,7 @@ enum class PofRegion {
 
 struct PofOptions {
   PofRegion region = PofRegion::kCharts;
-  // kRadius: radius per limb (metres), in DESIGN.md §4's limb order.
+  // kRadius: radius per limb (metres), in LimbKeypoints() order (docs/body_model.md).
   std::array<double, kNumLimbs> radius_m = {0.12, 0.07, 0.06, 0.12, 0.07, 0.06, 0.15, 0.10, 0.08,
                                             0.15, 0.10, 0.08, 0.07, 0.04, 0.04, 0.04, 0.04};
   bool Check(std::string* why) const;

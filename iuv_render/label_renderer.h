@@ -1,11 +1,12 @@
 #pragma once
 
 // Exact per-pixel labels of a body for a calibrated camera, rendered headless
-// with OSMesa in one pass into several targets (no antialiasing, no blending;
-// integer targets are never interpolated): face id, perspective-correct
-// barycentric coordinates, the corner UVs interpolated inside the face, and
-// camera depth. Chart index and mask follow from the face id on the CPU, so
-// they are exact by construction.
+// (LabelBackend: the CPU raster of cpu_label_raster.h, or OSMesa in one pass
+// into several targets; no antialiasing, no blending, integer targets never
+// interpolated): face id, perspective-correct barycentric coordinates and
+// camera depth per pixel centre. Chart index and mask follow from the face
+// id, and U, V from the face's corner UVs blended by the barycentric
+// weights, on the CPU, so they are exact by construction.
 //
 // Real lenses: a camera with distortion is rendered as a pinhole camera with
 // the same pose whose image covers the undistorted view, `oversample` times

@@ -224,7 +224,7 @@ nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const Body
                    {"visible", set.keypoints.visible[k]}});
   }
   j["keypoints"] = kps;
-  // What the POF carries on limb l's pixels (DESIGN.md §4 limb order).
+  // What the POF carries on limb l's pixels (LimbKeypoints() order, docs/body_model.md).
   nlohmann::json limbs = nlohmann::json::array();
   for (const Eigen::Vector3f& d : set.pof_directions_cam) limbs.push_back({d.x(), d.y(), d.z()});
   j["limb_directions_camera"] = limbs;

@@ -1,8 +1,8 @@
 #pragma once
 
 // A minimal shaded mesh renderer on OSMesa, for previews and documentation
-// pictures: one mesh, a pinhole camera (distortion ignored; the label renderer
-// of issue 4 handles real lenses), Lambert shading with a light at the camera,
+// pictures: one mesh, a pinhole camera (distortion ignored; label_renderer.h
+// handles real lenses), Lambert shading with a light at the camera,
 // optional per-triangle colours, smooth (vertex normals) or flat shading. Pixels follow d3p's convention: the centre of
 // the top-left pixel is (0, 0), so a vertex projecting to (u, v) lands in
 // pixel (round(u), round(v)).

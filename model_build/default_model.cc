@@ -1,3 +1,5 @@
+#include "body/chart_flattening.h"
+#include "body/chart_assignment.h"
 #include "model_build/default_model.h"
 
 #include <algorithm>
@@ -5,7 +7,6 @@
 #include <iomanip>
 #include <sstream>
 
-#include "body/charts.h"
 #include "body/mesh_topology.h"
 #include "body/skinning.h"
 #include "core/ansur.h"

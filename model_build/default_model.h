@@ -6,15 +6,21 @@
 //  1. the ANSUR II population's sex ratio and pooled means;
 //  2. MakeHuman's CC0 base mesh mixed to that sex ratio, in d3p's measurement
 //     A-pose, subdivided to 26,758 vertices, made symmetric, with DensePose
-//     charts and landmarks (model_build/template_body.h, landmark_rules.h);
+//     charts and landmarks (model_build/template_body.h,
+//     body/chart_assignment.h, landmark_rules.h);
 //  3. the amount of MakeHuman's weight targets that best meets the three
 //     trunk girths;
-//  4. α and β that meet the eight proportioning means (proportioning.h);
-//  5. the 1σ sizes of α and β from the survey's spread;
+//  4. α and β that meet the eight proportioning means (proportioning.h),
+//     baked in with the template's β directions (shape_space.h);
+//  5. the β basis on the proportioned body and the 1σ sizes of α and β from
+//     the survey's spread (SetShapeSigmasFromAnsur, proportioning.h);
 //  6. the shape fit to the pooled means of all 44 tape measurements baked in
 //     as the rest shape, in rounds (population_centre.h), so that α = β = 0
-//     is the mean person in every measurement;
-//  7. UVs flattened, keypoints defined.
+//     is the mean person in every measurement; then the shape space's own
+//     β directions;
+//  7. UVs flattened (body/chart_flattening.h), keypoints defined
+//     (landmark_rules.h).
+// docs/body_model.md numbers the same work in nine finer steps.
 
 #include <filesystem>
 #include <map>
@@ -31,12 +37,14 @@ namespace d3p {
 struct DefaultModelOptions {
   std::filesystem::path data_dir;  // the shared data: makehuman/ and ansur2/
   ProgressCallback progress;       // optional
-  // Rounds of fit-then-bake of step 6 (0: keep the eight-measurement
-  // proportioning only). The measurements place some landmarks and levels by
-  // rules on the rest body (docs/measurements.md), so they move with the
-  // bake, and the next round fits them where they now are; and the bake's
+  // Rounds of step 6's fit-then-bake; 0 keeps the eight-measurement
+  // proportioning only (`d3p body build-default --uncentred`). One round
+  // does not settle: the measurements place some landmarks and levels by
+  // rules on the rest body (docs/measurements.md), so these move with each
+  // bake and the next round fits them where they are; and the bake's
   // smoothing of self-intersections takes back part of a chest pressed into
-  // the arms (docs/body_model.md, step 8).
+  // the arms. Three rounds meet the 44 means closely (docs/body_model.md,
+  // "The default model", the population centre).
   int centre_rounds = 3;
 
   bool Check(std::string* why) const;

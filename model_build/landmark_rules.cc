@@ -133,7 +133,4 @@ std::array<KeypointDefinition, kNumKeypoints> DefineKeypoints(const BodyModel& m
   return k;
 }
 
-// 1σ of each α and β from the ANSUR II spread of a matching measurement
-// (pooled over both sexes): α as a relative length, β in its own units
-
 }  // namespace d3p

@@ -30,10 +30,13 @@ std::map<std::string, double> ProportionMeasurements(const BodyModel& model, con
 // Their ANSUR II column names.
 const std::vector<std::string>& ProportionColumns();
 
-// 1σ of each α and β from the ANSUR II spread of a matching measurement
-// (within each sex, averaged, relative to the pooled mean): α as a relative
-// length, β in its own units (0.1 relative per unit for scalings);
-// directions without a matching survey column keep the σ their table gives.
+// 1σ of each α and β from the ANSUR II spread of a matching measurement: CV,
+// half the 16th–84th percentile range within each sex, averaged over the
+// sexes, relative to the pooled mean. α₀ (overall) is stature's CV; each
+// other α group's is what its length varies beyond the overall scale,
+// √(CV² − CV_stature²), at least 0.02. A matched β is CV / 0.1 (β = 1 is 10%
+// of the local radius); β directions without a matching survey column keep
+// the σ their table gives (shape_space.h).
 void SetShapeSigmasFromAnsur(BodyModel* model, const std::filesystem::path& male_csv,
                              const std::filesystem::path& female_csv);
 

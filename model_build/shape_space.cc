@@ -18,7 +18,7 @@ struct Direction {
   const char* name;
   const char* description;
   Offset offset;
-  double sigma = 1;  // 1σ in its own units where no survey column gives one (default_model.cc)
+  double sigma = 1;  // 1σ in its own units where no survey column gives one (SetShapeSigmasFromAnsur)
 };
 
 // The 26 directions, in β order.

@@ -1,14 +1,15 @@
 #pragma once
 
-// The default model's shape space (docs/body_model.md, "Shape space"):
+// The default model's shape space (docs/body_model.md, "α: bone-scale
+// groups" and "β: shape directions"):
 // α = the skeleton's 8 bone-scale groups, β = 26 smooth, local vertex-offset
 // directions built from the rest mesh, its joints and landmarks. Each β
 // direction is a windowed scaling or bump: a smooth window (raised cosine
 // along a bone or the body's height, times the skinning weight of the region
 // it shapes) multiplies a radial, lateral (y), sagittal (x) or uniform
-// offset about an axis or centre, or a fixed-direction bump. β = 1 is 10% of
-// the local radius at the window's peak (bumps: 2 cm), so the directions are
-// comparable; each has a 1σ from ANSUR II where a survey measurement matches.
+// offset about an axis or centre, or a fixed-direction bump or shift. β = 1
+// is 10% of the local radius at the window's peak (bumps and shifts: 2 cm),
+// so the directions are comparable.
 
 #include <array>
 #include <string>
@@ -25,12 +26,19 @@ namespace d3p {
 // heights do.
 enum class ShapeDirections { kShapes, kCentring };
 
-// Names and descriptions of α and β (sigmas left 0 for the caller to set).
+// Names and descriptions of α and β, with their 1σ as far as the tables
+// know it: α's are left 0; each β holds its direction's own 1σ in its units,
+// 1, or 0.5 for the slab shifts (1 cm) and the neck base's depth.
+// SetShapeSigmasFromAnsur (proportioning.h) then sets every α, and each β
+// that an ANSUR II column matches, from the survey's spread; the other β
+// keep the table's.
 std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable();
 std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(ShapeDirections which = ShapeDirections::kShapes);
 
-// The β basis for `model`'s rest mesh (uses rest joints, skinning weights and
-// the landmarks bust_point, omphalion, buttock_point, left/right_acromion).
+// The β basis for `model`'s rest mesh (uses rest joints, skinning weights,
+// the landmarks bust_point, omphalion, buttock_point, crotch,
+// left_trochanterion and left/right_acromion, and the flanks' mean height
+// ratios of core/ansur.h).
 ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which = ShapeDirections::kShapes);
 
 }  // namespace d3p

@@ -27,9 +27,10 @@ ShapeFitMethod ParseShapeFitMethod(const std::string& name);           // throws
 
 // The fit's swarm: 24 particles, 40 iterations (the local stages do the
 // rest; more buys nothing on the ANSUR II subjects, docs/measurements.md),
-// with no early stop inside them: stopping after 10 iterations without a
-// 1e-4 gain left an extreme shape from the prior 2.4 mm off (the synthetic
-// round trip's first shape), which the full 40 and 30 LM iterations recover.
+// with no early stop inside them (stall_iterations = max_iterations): an
+// early stop can leave an extreme shape drawn from the prior in the wrong
+// basin, where the full 40 iterations and then 30 of LM reach its own
+// (docs/measurements.md, "The fit" and the synthetic round trip).
 inline PsoOptions DefaultShapePso() {
   PsoOptions o;
   o.swarm_size = 24;

@@ -8,7 +8,8 @@ target_compile_definitions(d3p_test_support PUBLIC
     D3P_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(d3p_test_support PRIVATE ${D3P_WARNING_FLAGS})
 
-# The default body model for tests (built beside the binary, else from the shared data).
+# The default body model for tests: the one the build made beside the binary
+# (absent without the shared data; the tests that need it then skip).
 add_library(d3p_test_body STATIC default_model_for_tests.cc)
 target_link_libraries(d3p_test_body PUBLIC d3p_test_support d3p::body)
 target_compile_definitions(d3p_test_body PRIVATE D3P_BUILT_DEFAULT_MODEL="${PROJECT_BINARY_DIR}/share/d3p/default_body.d3pbody")
@@ -28,11 +29,12 @@ endfunction()
 d3p_add_test(core_tests
     SOURCES core/rigid3_test.cc core/camera_test.cc core/camera_formats_test.cc
             core/bad_input_test.cc core/keypoints_test.cc core/session_test.cc core/file_io_test.cc
-            core/logging_test.cc core/npy_test.cc core/error_test.cc
+            core/logging_test.cc core/npy_test.cc core/error_test.cc core/python_literal_test.cc core/json_fields_test.cc
     DEPS opencv_calib3d)
 d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/body_model_test.cc DEPS d3p::body d3p::model_build d3p::simulation d3p_test_body)
-# The body tests read the default model built beside the binary (and check in
-# one test that a fresh build gives the same bytes).
+# The body tests read the default model built beside the binary, so the
+# build makes it first (model_build_tests checks that a fresh build gives
+# the same bytes).
 if(TARGET default_body_model)
   add_dependencies(body_tests default_body_model)
 endif()
@@ -41,7 +43,7 @@ d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc iuv_ren
 if(TARGET default_body_model)
   add_dependencies(iuv_render_tests default_body_model)
 endif()
-d3p_add_test(shape_from_measurements_tests SOURCES shape_from_measurements/measurements_test.cc shape_from_measurements/tape_sheet_test.cc shape_from_measurements/shape_fit_test.cc
+d3p_add_test(shape_from_measurements_tests SOURCES shape_from_measurements/measurements_test.cc shape_from_measurements/tape_sheet_test.cc shape_from_measurements/shape_fit_test.cc shape_from_measurements/batch_fit_test.cc
              DEPS d3p::shape_from_measurements d3p::model_build d3p::body d3p_test_body)
 if(TARGET default_body_model)
   add_dependencies(shape_from_measurements_tests default_body_model)
@@ -59,7 +61,7 @@ if(D3P_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 d3p_add_test(groundtruth_tests
-    SOURCES groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc groundtruth/real_stereo_test.cc
+    SOURCES groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc groundtruth/person_association_test.cc groundtruth/real_stereo_test.cc
     DEPS d3p::groundtruth d3p::simulation d3p_test_body opencv_imgcodecs opencv_calib3d)
 if(TARGET default_body_model)
   add_dependencies(groundtruth_tests default_body_model)

@@ -5,12 +5,14 @@
 
 #include "body/model_location.h"
 #include "tests/test_support.h"
+#include "body/body_model_file.h"
 
 namespace d3p::test {
 
 const BodyModel* DefaultBodyModelForTests() {
-  // The model the build made (centred on the ANSUR II means by a shape fit,
-  // which body/ alone cannot rebuild); absent without the shared data.
+  // The model the build made (rebuilding it takes model_build/ and the
+  // centring's shape fit, which these tests leave to the build and to
+  // tests/model_build/); absent without the shared data.
   static const std::unique_ptr<BodyModel> model = []() -> std::unique_ptr<BodyModel> {
     if (!std::filesystem::exists(D3P_BUILT_DEFAULT_MODEL)) return nullptr;
     return std::make_unique<BodyModel>(ReadBodyModel(D3P_BUILT_DEFAULT_MODEL));

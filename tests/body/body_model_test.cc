@@ -1,7 +1,8 @@
 // The default body model: mesh checks, charts and UVs, proportions against
 // ANSUR II, Jacobians against finite differences, file round trips and bad
-// files, determinism. Read from the model the build made from the shared data
-// (built here where that file is missing; skipped without the data).
+// files, exports. Read from the model the build made from the shared data
+// (skipped where there is none; that building it gives the same bytes is
+// tests/model_build/default_model_test.cc).
 
 #include <gtest/gtest.h>
 
@@ -10,9 +11,9 @@
 #include <random>
 #include <set>
 
+#include "body/chart_flattening.h"
 #include "body/body_evaluator.h"
 #include "body/body_model.h"
-#include "body/charts.h"
 #include "body/model_location.h"
 #include "body/mesh_export.h"
 #include "body/mesh_topology.h"
@@ -22,6 +23,7 @@
 #include "body/section_geometry.h"
 #include "core/ansur.h"
 #include "model_build/proportioning.h"
+#include "body/body_model_file.h"
 
 namespace d3p {
 namespace {
@@ -246,9 +248,8 @@ TEST_F(DefaultModelTest, ShapeSpaceSpansBothSexesFirstToNinetyNinthPercentile) {
   // Within the shape fit's ±4σ box (ShapeFitOptions::bound) of the
   // parameters that set them, stature and the three trunk girths reach from
   // the women's 1st to the men's 99th percentile (and the men's 1st /
-  // women's 99th). (At ±3σ, which this asked before the centring's folded
-  // sleeve, the buttock girth stopped at 860.5 mm, 3.3 mm short of the
-  // women's 1st percentile.)
+  // women's 99th). At ±3σ the buttock girth falls a little short of the
+  // women's 1st percentile (docs/body_model.md, "β: shape directions").
   const std::filesystem::path ansur = *test::DataDir() / "ansur2";
   const std::vector<std::string> columns = {"stature", "chestcircumference", "waistcircumference", "buttockcircumference"};
   std::map<std::string, double> low, high;

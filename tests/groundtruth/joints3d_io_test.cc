@@ -2,13 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "core/error.h"
 #include "core/file_io.h"
 #include "simulation/studio.h"
 #include "tests/test_support.h"
+#include "groundtruth/triangulation_plot.h"
 
 namespace d3p {
 namespace {
@@ -27,7 +31,9 @@ std::vector<FrameJoints> SomeJoints(const std::vector<Camera>& cameras) {
   simulation::DetectionNoiseOptions noise;
   noise.swap_view = 1;
   noise.swap_rate = 0.5;
-  return TriangulateSequence(cameras, simulation::SimulateDetections(cameras, {simulation::WalkingFigure(40, 50)}, noise), {});
+  return TriangulateSequence(
+      cameras, simulation::SimulateDetections(cameras, {simulation::WalkingFigure(40, 50)}, noise),
+      {});
 }
 
 TEST(Joints3dIo, JsonlRoundTripsEveryField) {
@@ -50,8 +56,9 @@ TEST(Joints3dIo, JsonlRoundTripsEveryField) {
       EXPECT_EQ(a.point, b.point);  // shortest round-trip numbers
       EXPECT_EQ(a.covariance, b.covariance);
       for (size_t v = 0; v < cameras.size(); ++v) {
-        EXPECT_TRUE(a.reprojection_error_px[v] == b.reprojection_error_px[v] ||
-                    (std::isnan(a.reprojection_error_px[v]) && std::isnan(b.reprojection_error_px[v])));
+        EXPECT_TRUE(
+            a.reprojection_error_px[v] == b.reprojection_error_px[v] ||
+            (std::isnan(a.reprojection_error_px[v]) && std::isnan(b.reprojection_error_px[v])));
       }
     }
   }
@@ -115,7 +122,8 @@ TEST(Joints3dIo, TrcAndCsvHoldEveryFrameInMetres) {
 // back the detections that were written, in d3p's 18.
 TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
   const std::vector<Camera> cameras = simulation::StudioCameras();
-  const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {simulation::WalkingFigure(6, 50)}, {});
+  const std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {simulation::WalkingFigure(6, 50)}, {});
   test::ScratchDir dir;
   for (size_t v = 0; v < cameras.size(); ++v) {
     const fs::path folder = dir / ("view" + std::to_string(v + 1) + "_json");
@@ -125,11 +133,15 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
       if (f.frame == 3 && v == 2) continue;  // a frame this camera lacks
       OpenPoseFrame frame;
       frame.layout = KeypointLayout::kBody25;
-      for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kBody25));
-      WriteFileAtomic(folder / ("run_" + std::to_string(1000 + f.frame).substr(1) + "_keypoints.json"), SerializeOpenPoseJson(frame));
+      for (const Keypoints18& k : f.views[v])
+        frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kBody25));
+      WriteFileAtomic(
+          folder / ("run_" + std::to_string(1000 + f.frame).substr(1) + "_keypoints.json"),
+          SerializeOpenPoseJson(frame));
       CocoImageKeypoints image;
       image.image_id = f.frame;
-      for (const Keypoints18& k : f.views[v]) image.people.push_back(FromD3pKeypoints(k, KeypointLayout::kCoco17));
+      for (const Keypoints18& k : f.views[v])
+        image.people.push_back(FromD3pKeypoints(k, KeypointLayout::kCoco17));
       coco.push_back(image);
     }
     fs::create_directories(dir / "coco");
@@ -137,7 +149,9 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
     // COCO per frame, in a folder per camera.
     for (const CocoImageKeypoints& image : coco) {
       fs::create_directories(dir / "coco_frames" / cameras[v].name);
-      WriteFileAtomic(dir / "coco_frames" / cameras[v].name / ("frame" + std::to_string(image.image_id) + ".json"), SerializeCocoKeypointsJson({image}));
+      WriteFileAtomic(dir / "coco_frames" / cameras[v].name /
+                          ("frame" + std::to_string(image.image_id) + ".json"),
+                      SerializeCocoKeypointsJson({image}));
     }
   }
   KeypointFolderOptions views;
@@ -151,7 +165,8 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
       ASSERT_EQ(back[f].views[v].size(), 1u);
       for (int k = 0; k < kNumKeypoints; ++k) {
         EXPECT_NEAR(back[f].views[v][0][k].x, detections[f].views[v][0][k].x, 1e-6);
-        EXPECT_NEAR(back[f].views[v][0][k].confidence, detections[f].views[v][0][k].confidence, 1e-6);
+        EXPECT_NEAR(back[f].views[v][0][k].confidence, detections[f].views[v][0][k].confidence,
+                    1e-6);
       }
     }
   }
@@ -160,7 +175,8 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
   const std::vector<fs::path> entries = MatchCameraEntries(dir / "coco", reversed, "*");
   EXPECT_EQ(entries[0].filename(), "cam3.json");
   const std::vector<FrameDetections> coco = ReadKeypointFolder(dir / "coco", reversed);
-  EXPECT_NEAR(coco[1].views[0][0][5].x, detections[1].views[3][0][5].x, 1e-6);  // COCO-17 has the shoulders
+  EXPECT_NEAR(coco[1].views[0][0][5].x, detections[1].views[3][0][5].x,
+              1e-6);  // COCO-17 has the shoulders
   const std::vector<FrameDetections> coco_frames = ReadKeypointFolder(dir / "coco_frames", cameras);
   ASSERT_EQ(coco_frames.size(), detections.size());
   EXPECT_TRUE(coco_frames[3].views[2].empty());
@@ -178,7 +194,8 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
 // HALPE_26 (told by its count) and BODY_25B (named: its count is BODY_25's) folders.
 TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
   const std::vector<Camera> cameras = simulation::StudioCameras();
-  const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {simulation::WalkingFigure(3, 50)}, {});
+  const std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {simulation::WalkingFigure(3, 50)}, {});
   for (KeypointLayout layout : {KeypointLayout::kHalpe26, KeypointLayout::kBody25B}) {
     test::ScratchDir dir;
     for (size_t v = 0; v < cameras.size(); ++v) {
@@ -187,7 +204,8 @@ TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
         OpenPoseFrame frame;
         frame.layout = layout;
         for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, layout));
-        WriteFileAtomic(dir / cameras[v].name / (std::to_string(f.frame) + ".json"), SerializeOpenPoseJson(frame));
+        WriteFileAtomic(dir / cameras[v].name / (std::to_string(f.frame) + ".json"),
+                        SerializeOpenPoseJson(frame));
       }
     }
     KeypointFolderOptions options;
@@ -195,21 +213,198 @@ TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
     const std::vector<FrameDetections> back = ReadKeypointFolder(dir.path(), cameras, options);
     ASSERT_EQ(back.size(), 3u);
     for (int k : {0, 1, 5, 10, 17}) {
-      if (k == 1 && layout == KeypointLayout::kBody25B) continue;  // BODY_25B has no neck: the shoulders' midpoint stands in
-      EXPECT_NEAR(back[2].views[1][0][k].x, detections[2].views[1][0][k].x, 1e-6) << KeypointLayoutName(layout) << " " << k;
-      EXPECT_NEAR(back[2].views[1][0][k].y, detections[2].views[1][0][k].y, 1e-6) << KeypointLayoutName(layout) << " " << k;
+      if (k == 1 && layout == KeypointLayout::kBody25B)
+        continue;  // BODY_25B has no neck: the shoulders' midpoint stands in
+      EXPECT_NEAR(back[2].views[1][0][k].x, detections[2].views[1][0][k].x, 1e-6)
+          << KeypointLayoutName(layout) << " " << k;
+      EXPECT_NEAR(back[2].views[1][0][k].y, detections[2].views[1][0][k].y, 1e-6)
+          << KeypointLayoutName(layout) << " " << k;
     }
   }
 }
 
-TEST(Joints3dIo, ThePlotIsAPicture) {
-  const std::vector<Camera> cameras = simulation::StudioCameras();
+// Frames of known reprojection errors and statuses for the plot: every
+// joint seen by views 0 and 1 of four, with errors (first, second) px, or by
+// no view where `errors` gives nullopt.
+std::vector<FrameJoints> PlotFrames(
+    int count, const std::function<std::optional<std::pair<double, double>>(int)>& errors,
+    const std::function<JointStatus(int frame, int joint)>& status) {
+  std::vector<FrameJoints> frames(count);
+  for (int i = 0; i < count; ++i) {
+    frames[i].frame = 100 + i;
+    frames[i].person.assign(4, 0);
+    frames[i].swapped.assign(4, 0);
+    const auto e = errors(i);
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      JointEstimate& j = frames[i].joints[k];
+      j.status = status(i, k);
+      j.reprojection_error_px.assign(4, NAN);
+      if (!e) continue;
+      j.views_used = j.views_detected = 0b11;
+      j.reprojection_error_px[0] = e->first;
+      j.reprojection_error_px[1] = e->second;
+    }
+  }
+  return frames;
+}
+
+cv::Mat Plot(const std::vector<FrameJoints>& frames, double threshold_px) {
   test::ScratchDir dir;
-  WriteTriangulationPlot(dir / "plot.png", SomeJoints(cameras), 18);
-  const cv::Mat image = cv::imread((dir / "plot.png").string());
+  WriteTriangulationPlot(dir / "plot.png", frames, threshold_px);
+  return cv::imread((dir / "plot.png").string(), cv::IMREAD_COLOR);
+}
+
+// The plot's layout as groundtruth/triangulation_plot.cc draws it: the error panel
+// (260 px high, 40 px from the top) and the status strip below it (a 14 px
+// row per joint), both 130 px from the left and 3 px per frame wide (at
+// least 600); the panel's scale tops at max(1.5 × threshold, largest error).
+struct PlotLayout {
+  int frames;
+  double top_error;
+  static constexpr int kLeft = 130, kTop = 40, kPanel = 260, kStrip = 40 + 260 + 40, kRow = 14;
+  int width() const { return std::clamp(3 * frames, 600, 1800); }
+  int Column(int frame) const { return kLeft + static_cast<int>((frame + 0.5) * width() / frames); }
+  int Row(double error_px) const {
+    return kTop + kPanel - static_cast<int>(error_px / top_error * kPanel);
+  }
+  int StripRow(int joint) const { return kStrip + joint * kRow + kRow / 2 - 1; }
+};
+
+bool IsWhite(const cv::Vec3b& c) { return c == cv::Vec3b(255, 255, 255); }
+bool IsBlue(const cv::Vec3b& c) { return c[0] - c[2] > 60; }  // the mean error's curve (BGR)
+bool IsRed(const cv::Vec3b& c) {
+  return c[2] - c[0] > 60;
+}  // the largest error's curve and the threshold line
+
+// Whether a pixel within ±2 rows of `row` in column `x` passes `test`.
+bool Near(const cv::Mat& image, int x, int row, bool (*test)(const cv::Vec3b&)) {
+  for (int y = row - 2; y <= row + 2; ++y) {
+    if (test(image.at<cv::Vec3b>(y, x))) return true;
+  }
+  return false;
+}
+
+// The rows of column `x` inside the error panel (its frame excluded) that are not white.
+std::vector<int> InkInPanel(const cv::Mat& image, int x) {
+  std::vector<int> rows;
+  for (int y = PlotLayout::kTop + 1; y < PlotLayout::kTop + PlotLayout::kPanel; ++y) {
+    if (!IsWhite(image.at<cv::Vec3b>(y, x))) rows.push_back(y);
+  }
+  return rows;
+}
+
+TEST(Joints3dIo, ThePlotDrawsTheDataWhereItBelongs) {
+  // 100 frames: errors (3, 21) px (mean 12, max 21) in the first half and
+  // (2, 6) px (mean 4, max 6) in the second, no view used in frames 40-44;
+  // joint k's status is status k mod 5 in the first half, all_views in the
+  // second but joint 3's, missing. Threshold 20 px: the scale tops at 30 px.
+  const int n = 100;
+  const auto errors = [](int i) -> std::optional<std::pair<double, double>> {
+    if (i >= 40 && i < 45) return std::nullopt;
+    return i < 50 ? std::pair(3.0, 21.0) : std::pair(2.0, 6.0);
+  };
+  const auto status = [](int i, int k) {
+    if (i < 50) return static_cast<JointStatus>(k % kNumJointStatuses);
+    return k == 3 ? JointStatus::kMissing : JointStatus::kAllViews;
+  };
+  const std::vector<FrameJoints> frames = PlotFrames(n, errors, status);
+  const cv::Mat image = Plot(frames, 20);
   ASSERT_FALSE(image.empty());
-  EXPECT_GE(image.cols, 600);
-  EXPECT_GT(image.rows, 400);
+  const PlotLayout layout{n, 30.0};
+  EXPECT_EQ(image.cols, PlotLayout::kLeft + layout.width() + 20);
+  EXPECT_EQ(image.rows, PlotLayout::kStrip + kNumKeypoints * PlotLayout::kRow + 40);
+
+  // The curves at the height of their values, and nothing at the other half's.
+  const int first = layout.Column(20), second = layout.Column(70);
+  EXPECT_TRUE(Near(image, first, layout.Row(12), IsBlue));
+  EXPECT_TRUE(Near(image, first, layout.Row(21), IsRed));
+  EXPECT_TRUE(Near(image, second, layout.Row(4), IsBlue));
+  EXPECT_TRUE(Near(image, second, layout.Row(6), IsRed));
+  for (const auto& [x, rows] :
+       {std::pair(first, std::vector<int>{layout.Row(12), layout.Row(21)}),
+        std::pair(second, std::vector<int>{layout.Row(4), layout.Row(6)})}) {
+    // All the ink in the column is the two curves and the threshold line.
+    std::vector<int> expected = rows;
+    expected.push_back(layout.Row(20));
+    for (int y : InkInPanel(image, x)) {
+      EXPECT_TRUE(std::any_of(expected.begin(), expected.end(),
+                              [&](int r) { return std::abs(y - r) <= 2; }))
+          << "ink at column " << x << ", row " << y;
+    }
+  }
+  // Frames without views leave a gap in both curves: only the threshold line there.
+  for (int y : InkInPanel(image, layout.Column(42)))
+    EXPECT_LE(std::abs(y - layout.Row(20)), 2) << "row " << y;
+  EXPECT_TRUE(Near(image, layout.Column(42), layout.Row(20), IsRed));
+
+  // The status strip: each cell has its status's colour, as the legend
+  // above the strip shows it (a square per status, 1/5 of the width apart).
+  std::vector<cv::Vec3b> legend;
+  for (int s = 0; s < kNumJointStatuses; ++s) {
+    legend.push_back(image.at<cv::Vec3b>(
+        PlotLayout::kStrip - 16, PlotLayout::kLeft + s * layout.width() / kNumJointStatuses + 6));
+    EXPECT_FALSE(IsWhite(legend.back())) << JointStatusName(static_cast<JointStatus>(s));
+    for (int t = 0; t < s; ++t)
+      EXPECT_NE(legend[t], legend[s]) << "statuses " << t << " and " << s << " look alike";
+  }
+  for (int i : {0, 20, 49, 50, 70, 99}) {
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      EXPECT_EQ(image.at<cv::Vec3b>(layout.StripRow(k), layout.Column(i)),
+                legend[static_cast<int>(status(i, k))])
+          << "frame " << i << ", joint " << KeypointNames()[k];
+    }
+  }
+
+  // Other data in frames 60-69 only (errors (10, 25), and joint 5 from the
+  // previous frame): the picture changes there and nowhere else.
+  const cv::Mat other =
+      Plot(PlotFrames(
+               n,
+               [&](int i) -> std::optional<std::pair<double, double>> {
+                 return i >= 60 && i < 70 ? std::pair(10.0, 25.0) : errors(i);
+               },
+               [&](int i, int k) {
+                 return i >= 60 && i < 70 && k == 5 ? JointStatus::kPreviousFrame : status(i, k);
+               }),
+           20);
+  ASSERT_EQ(other.size(), image.size());
+  int changed_panel = 0, changed_row = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      if (image.at<cv::Vec3b>(y, x) == other.at<cv::Vec3b>(y, x)) continue;
+      const bool in_frames = x >= layout.Column(59) - 2 && x <= layout.Column(70) + 2;
+      const bool in_panel = y > PlotLayout::kTop && y < PlotLayout::kTop + PlotLayout::kPanel;
+      const bool in_row = y >= PlotLayout::kStrip + 5 * PlotLayout::kRow &&
+                          y < PlotLayout::kStrip + 6 * PlotLayout::kRow;
+      EXPECT_TRUE(in_frames && (in_panel || in_row))
+          << "changed pixel at (" << x << ", " << y << ")";
+      if (HasFailure()) return;
+      changed_panel += in_panel;
+      changed_row += in_row;
+    }
+  }
+  EXPECT_GT(changed_panel, 20);
+  EXPECT_GT(changed_row, 20);
+  EXPECT_TRUE(Near(other, layout.Column(65), layout.Row(17.5), IsBlue));
+  EXPECT_TRUE(Near(other, layout.Column(65), layout.Row(25), IsRed));
+  EXPECT_EQ(other.at<cv::Vec3b>(layout.StripRow(5), layout.Column(65)),
+            legend[static_cast<int>(JointStatus::kPreviousFrame)]);
+}
+
+TEST(Joints3dIo, ThePlotOfASequenceDrawsItsErrorCurve) {
+  // The pipeline's own output (statuses and errors as they come) plots too:
+  // the mean error's curve (the only blue ink) runs across the panel.
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  const cv::Mat image = Plot(SomeJoints(cameras), 18);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, PlotLayout::kLeft + 600 + 20);
+  int columns = 0, with_curve = 0;
+  for (int x = PlotLayout::kLeft + 20; x < PlotLayout::kLeft + 580; x += 10, ++columns) {
+    bool blue = false;
+    for (int y : InkInPanel(image, x)) blue |= IsBlue(image.at<cv::Vec3b>(y, x));
+    with_curve += blue;
+  }
+  EXPECT_EQ(with_curve, columns);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "body/body_model.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
+#include "body/body_model_file.h"
 
 namespace d3p {
 namespace {
@@ -21,7 +22,7 @@ TEST(DefaultModel, BuildingTheDefaultModelTwiceGivesIdenticalBytes) {
   const BodyModel again = BuildDefaultBodyModel(options, &report);
   const ShapeFitSummary& last = report.last_centre_fit;
   EXPECT_EQ(SerializeBodyModel(again), SerializeBodyModel(*built));
-  // The second round only mends what the first round's bake moved.
+  // The last round only mends what the earlier rounds' bakes moved.
   EXPECT_LT(last.mean_abs_residual_mm, 5.0);
   EXPECT_GT(report.centre.beta.cwiseAbs().maxCoeff(), 0.1);
 }

@@ -1,17 +1,8 @@
 #pragma once
 
-// DensePose charts and their UV parameterisation for a skinned body mesh.
+// The UV parameterisation of a body mesh's DensePose charts, and its statistics.
 //
-// Charts: each triangle gets the body part its skinning weights favour
-// (torso, head, upper/lower arm, hand, upper/lower leg, foot), split into the
-// 24 DensePose charts by side (the subject's left is +y) and by front/back:
-// limbs by which side of their bone axis the triangle lies (x), the torso by
-// which side of its cross-section's centre, the head into right/left halves.
-// The left side is labelled and the right mirrors it, so the labelling is
-// exactly symmetric on a symmetric mesh; islands are merged into neighbours so
-// that every chart is one connected piece.
-//
-// UVs: each chart is flattened by Tutte's embedding with mean-value weights
+// Each chart is flattened by Tutte's embedding with mean-value weights
 // (Floater 2003), its boundary on an ellipse whose axes follow the chart's
 // length and width, so the map is fold-free; the ellipse is stretched into
 // [0.01, 0.99]². Right charts copy their left twin's UVs at mirrored points,
@@ -20,16 +11,11 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "body/mesh_topology.h"
-#include "body/skinning.h"
 
 namespace d3p {
-
-std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonRest& rest, const SkinnedMesh& mesh,
-                                       const Triangles& triangles, const std::vector<int>& triangle_mirror);
 
 struct ChartUvStats {
   int chart = 0;
