@@ -63,6 +63,20 @@ int BodyModel::LandmarkVertex(std::string_view name) const {
   return landmarks[i].vertex;
 }
 
+namespace {
+template <size_t N>
+int ParameterIndex(const std::array<ShapeParameter, N>& table, std::string_view name, const char* kind,
+                   const std::string& model) {
+  for (size_t k = 0; k < N; ++k) {
+    if (table[k].name == name) return static_cast<int>(k);
+  }
+  throw Error("body model '" + model + "' has no " + kind + " direction '" + std::string(name) + "'");
+}
+}  // namespace
+
+int BodyModel::AlphaIndex(std::string_view name) const { return ParameterIndex(alpha, name, "alpha", this->name); }
+int BodyModel::BetaIndex(std::string_view name) const { return ParameterIndex(beta, name, "beta", this->name); }
+
 bool BodyModel::Check(std::string* why) const {
   auto fail = [&](const std::string& text) {
     if (why) *why = text;

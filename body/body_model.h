@@ -22,6 +22,46 @@ namespace d3p {
 
 inline constexpr int kNumLimbs = 17;
 inline constexpr int kNumCharts = 24;
+
+// The 24 DensePose charts (I in IUV images; docs/body_model.md, "Charts and
+// UVs"); 0 is the background. Left and right are the subject's.
+enum DensePoseChart : int {
+  kChartBackground = 0,
+  kChartTorsoBack,
+  kChartTorsoFront,
+  kChartRightHand,
+  kChartLeftHand,
+  kChartLeftFoot,
+  kChartRightFoot,
+  kChartRightUpperLegBack,
+  kChartLeftUpperLegBack,
+  kChartRightUpperLegFront,
+  kChartLeftUpperLegFront,
+  kChartRightLowerLegBack,
+  kChartLeftLowerLegBack,
+  kChartRightLowerLegFront,
+  kChartLeftLowerLegFront,
+  kChartLeftUpperArmFront,
+  kChartRightUpperArmFront,
+  kChartLeftUpperArmBack,
+  kChartRightUpperArmBack,
+  kChartLeftLowerArmFront,
+  kChartRightLowerArmFront,
+  kChartLeftLowerArmBack,
+  kChartRightLowerArmBack,
+  kChartHeadRight,
+  kChartHeadLeft,
+};
+static_assert(kChartHeadLeft == kNumCharts);
+
+// Groups of charts, by body part.
+constexpr bool IsTorsoChart(int c) { return c == kChartTorsoBack || c == kChartTorsoFront; }
+constexpr bool IsHeadChart(int c) { return c == kChartHeadRight || c == kChartHeadLeft; }
+constexpr bool IsHandChart(int c) { return c == kChartRightHand || c == kChartLeftHand; }
+constexpr bool IsUpperArmChart(int c) { return c >= kChartLeftUpperArmFront && c <= kChartRightUpperArmBack; }
+constexpr bool IsLowerArmChart(int c) { return c >= kChartLeftLowerArmFront && c <= kChartRightLowerArmBack; }
+constexpr bool IsArmOrHandChart(int c) { return IsHandChart(c) || IsUpperArmChart(c) || IsLowerArmChart(c); }
+constexpr bool IsUpperLegChart(int c) { return c >= kChartRightUpperLegBack && c <= kChartLeftUpperLegFront; }
 // The 17 limbs as (from, to) keypoint indices, in the order of
 // docs/body_model.md ("Keypoints and limbs"); a limb's direction is the unit
 // vector from its first keypoint to its second.
@@ -68,6 +108,10 @@ struct BodyModel {
   int num_vertices() const { return mesh.num_vertices(); }
   int num_triangles() const { return static_cast<int>(triangles.size()); }
   int FindLandmark(std::string_view name) const;  // −1 when absent
+  // The index of the α or β direction of that name; throws d3p::Error naming
+  // the model and the name when there is none.
+  int AlphaIndex(std::string_view name) const;
+  int BetaIndex(std::string_view name) const;
   // The landmark's vertex; throws d3p::Error naming the landmark when absent.
   int LandmarkVertex(std::string_view name) const;
   // Consistent sizes and indices, finite numbers, charts in 1..24, UVs in

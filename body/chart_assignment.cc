@@ -28,15 +28,15 @@ Part PartOfJoint(const std::string& name) {
 // The chart of a part on the subject's left (y > 0) or centre, front or back.
 int LeftChart(Part part, bool front) {
   switch (part) {
-    case kTorso: return front ? 2 : 1;
-    case kHead: return 24;
-    case kUpperArm: return front ? 15 : 17;
-    case kLowerArm: return front ? 19 : 21;
-    case kHand: return 4;
-    case kUpperLeg: return front ? 10 : 8;
-    case kLowerLeg: return front ? 14 : 12;
-    case kFoot: return 5;
-    default: return 0;
+    case kTorso: return front ? kChartTorsoFront : kChartTorsoBack;
+    case kHead: return kChartHeadLeft;
+    case kUpperArm: return front ? kChartLeftUpperArmFront : kChartLeftUpperArmBack;
+    case kLowerArm: return front ? kChartLeftLowerArmFront : kChartLeftLowerArmBack;
+    case kHand: return kChartLeftHand;
+    case kUpperLeg: return front ? kChartLeftUpperLegFront : kChartLeftUpperLegBack;
+    case kLowerLeg: return front ? kChartLeftLowerLegFront : kChartLeftLowerLegBack;
+    case kFoot: return kChartLeftFoot;
+    default: return kChartBackground;
   }
 }
 
@@ -118,10 +118,10 @@ std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonR
       if (Centroid(v, triangles[t]).y() < 0) {
         const int m = triangle_mirror[t];
         if (m >= 0 && Centroid(v, triangles[m]).y() > 0) chart[t] = static_cast<std::uint8_t>(FlippedChart(chart[m]));
-        else if (chart[t] == 24) chart[t] = 23;
+        else if (chart[t] == kChartHeadLeft) chart[t] = kChartHeadRight;
         else chart[t] = static_cast<std::uint8_t>(FlippedChart(chart[t]));
-      } else if (chart[t] == 23) {
-        chart[t] = 24;
+      } else if (chart[t] == kChartHeadRight) {
+        chart[t] = kChartHeadLeft;
       }
     }
   };

@@ -19,17 +19,17 @@ double SegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const
 const std::vector<int>& ChartLimbs(int chart) {
   static const std::array<std::vector<int>, kNumCharts + 1> table = [] {
     std::array<std::vector<int>, kNumCharts + 1> t;
-    t[1] = t[2] = {0, 3, 6, 9};                  // torso
-    t[23] = t[24] = {12, 13, 14, 15, 16};        // head
-    t[16] = t[18] = {1};                         // right upper arm
-    t[20] = t[22] = {2};                         // right lower arm
-    t[15] = t[17] = {4};                         // left upper arm
-    t[19] = t[21] = {5};                         // left lower arm
-    t[7] = t[9] = {7};                           // right upper leg
-    t[11] = t[13] = {8};                         // right lower leg
-    t[8] = t[10] = {10};                         // left upper leg
-    t[12] = t[14] = {11};                        // left lower leg
-    return t;                                    // hands and feet: no limb
+    t[kChartTorsoBack] = t[kChartTorsoFront] = {0, 3, 6, 9};
+    t[kChartHeadRight] = t[kChartHeadLeft] = {12, 13, 14, 15, 16};
+    t[kChartRightUpperArmFront] = t[kChartRightUpperArmBack] = {1};
+    t[kChartRightLowerArmFront] = t[kChartRightLowerArmBack] = {2};
+    t[kChartLeftUpperArmFront] = t[kChartLeftUpperArmBack] = {4};
+    t[kChartLeftLowerArmFront] = t[kChartLeftLowerArmBack] = {5};
+    t[kChartRightUpperLegBack] = t[kChartRightUpperLegFront] = {7};
+    t[kChartRightLowerLegBack] = t[kChartRightLowerLegFront] = {8};
+    t[kChartLeftUpperLegBack] = t[kChartLeftUpperLegFront] = {10};
+    t[kChartLeftLowerLegBack] = t[kChartLeftLowerLegFront] = {11};
+    return t;  // hands and feet: no limb
   }();
   return table[chart];
 }

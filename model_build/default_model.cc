@@ -102,19 +102,25 @@ std::string ProportionToMeans(BodyModel* model, const std::map<std::string, doub
   m.alpha = AlphaParameterTable();
   m.beta = BetaParameterTable(ShapeDirections::kCentring);
   m.mesh.shape_basis = BuildShapeBasis(m, ShapeDirections::kCentring);
-  const int kChest[] = {0, 1}, kWaist[] = {4, 5}, kHips[] = {7, 8};
+  // The eight unknowns: five bone-scale groups (no overall scale: it would
+  // trade off against the groups) and the trunk's breadth and depth at three heights.
+  const std::vector<std::vector<int>> alpha_of = {{m.AlphaIndex("torso")},
+                                                  {m.AlphaIndex("neck_head")},
+                                                  {m.AlphaIndex("shoulder_width")},
+                                                  {m.AlphaIndex("upper_arm"), m.AlphaIndex("forearm")},
+                                                  {m.AlphaIndex("thigh"), m.AlphaIndex("shin")}};
+  const std::vector<std::vector<int>> beta_of = {{m.BetaIndex("chest_breadth"), m.BetaIndex("chest_depth")},
+                                                 {m.BetaIndex("waist_breadth"), m.BetaIndex("waist_depth")},
+                                                 {m.BetaIndex("hip_breadth"), m.BetaIndex("hip_depth")}};
   auto unpack = [&](const Eigen::VectorXd& x, BoneScaleVector* a, ShapeOffsetVector* b) {
     a->setZero();
     b->setZero();
-    // No overall scale: it would trade off against the groups.
-    (*a)[1] = x[0];
-    (*a)[2] = x[1];
-    (*a)[3] = x[2];
-    (*a)[4] = (*a)[5] = x[3];
-    (*a)[6] = (*a)[7] = x[4];
-    for (int k : kChest) (*b)[k] = x[5];
-    for (int k : kWaist) (*b)[k] = x[6];
-    for (int k : kHips) (*b)[k] = x[7];
+    for (size_t g = 0; g < alpha_of.size(); ++g) {
+      for (int k : alpha_of[g]) (*a)[k] = x[g];
+    }
+    for (size_t g = 0; g < beta_of.size(); ++g) {
+      for (int k : beta_of[g]) (*b)[k] = x[alpha_of.size() + g];
+    }
   };
   SkinningEvaluator evaluator(Skeleton::Default(), m.rest, m.mesh);
   auto residual = [&](const Eigen::VectorXd& x) {

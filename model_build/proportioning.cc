@@ -1,6 +1,7 @@
 #include "model_build/proportioning.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "body/section_geometry.h"
 #include "core/ansur.h"
@@ -13,7 +14,7 @@ std::vector<bool> TrunkAndLegTriangles(const BodyModel& model) {
   std::vector<bool> include(model.triangles.size());
   for (size_t t = 0; t < include.size(); ++t) {
     const int c = model.triangle_charts[t];
-    include[t] = !(c == 3 || c == 4 || (c >= 15 && c <= 22));
+    include[t] = !IsArmOrHandChart(c);
   }
   return include;
 }
@@ -63,18 +64,31 @@ void SetShapeSigmasFromAnsur(BodyModel* m, const std::filesystem::path& male, co
   };
   const double overall = cv("stature");
   auto part = [&](double c) { return std::sqrt(std::max(c * c - overall * overall, 0.0004)); };
-  const double a[kNumBoneScales] = {overall, part(cv("acromialheight")), part(cv("tragiontopofhead")), part(cv("biacromialbreadth")),
-                                    part(cv("acromionradialelength")), part(cv("radialestylionlength")), part(cv("crotchheight")),
-                                    part(cv("kneeheightmidpatella"))};
-  for (int k = 0; k < kNumBoneScales; ++k) m->alpha[k].sigma = a[k];
-  const char* beta_columns[kNumShapeOffsets] = {"chestbreadth", "chestdepth", nullptr, nullptr, "waistbreadth", "waistdepth", nullptr,
-                                                "hipbreadth", "buttockdepth", nullptr, nullptr, nullptr, "neckcircumference",
-                                                "neckcircumferencebase", "shouldercircumference", "bicepscircumferenceflexed",
-                                                nullptr, nullptr, "thighcircumference", "lowerthighcircumference", nullptr,
-                                                "calfcircumference", "anklecircumference", "headcircumference", nullptr, "footlength"};
-  for (int k = 0; k < kNumShapeOffsets; ++k) {
-    if (beta_columns[k]) m->beta[k].sigma = cv(beta_columns[k]) / 0.10;  // else the direction's own (shape_space.cc)
-  }
+  m->alpha[m->AlphaIndex("overall")].sigma = overall;
+  const std::pair<const char*, const char*> alpha_columns[] = {
+      {"torso", "acromialheight"},     {"neck_head", "tragiontopofhead"},     {"shoulder_width", "biacromialbreadth"},
+      {"upper_arm", "acromionradialelength"}, {"forearm", "radialestylionlength"}, {"thigh", "crotchheight"},
+      {"shin", "kneeheightmidpatella"}};
+  for (const auto& [name, column] : alpha_columns) m->alpha[m->AlphaIndex(name)].sigma = part(cv(column));
+  // β directions with a matching survey column; the others keep their table's σ.
+  const std::pair<const char*, const char*> beta_columns[] = {
+      {"chest_breadth", "chestbreadth"},
+      {"chest_depth", "chestdepth"},
+      {"waist_breadth", "waistbreadth"},
+      {"waist_depth", "waistdepth"},
+      {"hip_breadth", "hipbreadth"},
+      {"hip_depth", "buttockdepth"},
+      {"neck_girth", "neckcircumference"},
+      {"neck_base_girth", "neckcircumferencebase"},
+      {"deltoid", "shouldercircumference"},
+      {"upper_arm_girth", "bicepscircumferenceflexed"},
+      {"thigh_girth", "thighcircumference"},
+      {"lower_thigh_girth", "lowerthighcircumference"},
+      {"calf_girth", "calfcircumference"},
+      {"ankle_girth", "anklecircumference"},
+      {"head_size", "headcircumference"},
+      {"foot_size", "footlength"}};
+  for (const auto& [name, column] : beta_columns) m->beta[m->BetaIndex(name)].sigma = cv(column) / 0.10;
 }
 
 }  // namespace d3p

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string_view>
 #include <vector>
 
 #include "body/mesh_topology.h"
@@ -51,8 +52,16 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"foot_size", "size of the feet (uniform scaling about the heel on the floor)", kFloorUniform},
 }};
 
+// A direction's β index by name, at compile time.
+consteval int Beta(std::string_view name) {
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    if (name == kDirections[k].name) return k;
+  }
+  throw "unknown shape direction";
+}
+
 // The direction the template's centring uses in kCentringSlot instead.
-constexpr int kCentringSlot = 6;
+constexpr int kCentringSlot = Beta("flank_height");
 constexpr Direction kCentringDirection = {
     "neck_base_depth", "depth at the base of the neck (sagittal scaling about the neck axis): its width against its girth", kSagittal, 0.5};
 
@@ -61,7 +70,8 @@ constexpr double kBump = 0.02;      // β = 1: a 2 cm bump at the peak
 constexpr double kSlabFlat = 0.03, kSlabFall = 0.08;  // slab shifts (m)
 constexpr int kSmoothingSteps = 10;                  // of the trunk directions' offsets over the mesh
 // chest and waist breadth and depth, chest corners, hip breadth and depth, hip corners
-constexpr int kSmoothed[] = {0, 1, 3, 4, 5, 7, 8, 20};
+constexpr int kSmoothed[] = {Beta("chest_breadth"), Beta("chest_depth"),  Beta("chest_corners"), Beta("waist_breadth"),
+                             Beta("waist_depth"),   Beta("hip_breadth"),  Beta("hip_depth"),     Beta("hip_corners")};
 
 // Raised cosine: 1 at 0, 0 beyond ±half_width.
 double Window(double s, double half_width) {
@@ -180,8 +190,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
       if (o == kSagittal) add(k, i, w * Eigen::Vector3d(trunk_radial.x(), 0, 0));
       if (o == kRadial) add(k, i, w * trunk_radial);
     };
-    trunk_scale(0, z_bust, 0.07 * h, kLateral);
-    trunk_scale(1, z_bust, 0.07 * h, kSagittal);
+    trunk_scale(Beta("chest_breadth"), z_bust, 0.07 * h, kLateral);
+    trunk_scale(Beta("chest_depth"), z_bust, 0.07 * h, kSagittal);
     // Real trunk sections are boxier than the template's: a radial push
     // that vanishes at the section's front, back and side extremes (the
     // calipers' points, which sit off the midline at the bust and buttocks)
@@ -198,12 +208,12 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
       const double corner = std::max(0.0, 1 - s * s) * std::max(0.0, 1 - t * t) * std::min(1.0, s * s + t * t);
       add(k, i, w * kRelative * 4 * corner * trunk_radial);
     };
-    trunk_corners(3, z_bust, 0.07 * h);
-    trunk_corners(20, landmark("buttock_point").z(), 0.08 * h);
-    trunk_scale(4, z_navel, 0.09 * h, kLateral);
-    trunk_scale(5, z_navel, 0.09 * h, kSagittal);
-    trunk_scale(7, z_hip, 0.08 * h, kLateral);
-    trunk_scale(8, z_hip, 0.08 * h, kSagittal);
+    trunk_corners(Beta("chest_corners"), z_bust, 0.07 * h);
+    trunk_corners(Beta("hip_corners"), landmark("buttock_point").z(), 0.08 * h);
+    trunk_scale(Beta("waist_breadth"), z_navel, 0.09 * h, kLateral);
+    trunk_scale(Beta("waist_depth"), z_navel, 0.09 * h, kSagittal);
+    trunk_scale(Beta("hip_breadth"), z_hip, 0.08 * h, kLateral);
+    trunk_scale(Beta("hip_depth"), z_hip, 0.08 * h, kSagittal);
     // Bumps: Gaussian around points, on the front or back half only.
     auto bump = [&](int k, const Eigen::Vector3d& centre, double sigma, const Eigen::Vector3d& dir, double side_weight) {
       const double r2 = (p - centre).squaredNorm();
@@ -228,34 +238,34 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
       const double w = gate * trunk_or_thigh * (s < flat ? 1.0 : Window(s - flat, kSlabFall));
       if (w > 0) add(k, i, kBump * sign * w * Eigen::Vector3d::UnitZ());
     };
-    slab(2, z_bust, 1);
-    slab(17, landmark("crotch").z(), -1);
-    slab(24, landmark("left_trochanterion").z(), 1);
+    slab(Beta("bust_height"), z_bust, 1);
+    slab(Beta("crotch_depth"), landmark("crotch").z(), -1);
+    slab(Beta("trochanter_height"), landmark("left_trochanterion").z(), 1);
     // The flanks' skin alone, flat over the band from the iliac crest to the
     // tenth rib (at the survey's mean height ratios) and 1 cm beyond: those
     // two are palpated on bone at the side, and their heights vary against
     // the navel, the trochanter and each other more than the midline's skin
     // shows. Nothing within 6 cm of the midline moves; from there the shift
     // grows to its full size 14 cm out.
-    slab(6, 0.5 * (z_tenth_rib + z_iliac), 1, 0.5 * (z_tenth_rib - z_iliac) + 0.01, std::clamp((std::abs(p.y()) - 0.06) / 0.08, 0.0, 1.0));
+    slab(Beta("flank_height"), 0.5 * (z_tenth_rib + z_iliac), 1, 0.5 * (z_tenth_rib - z_iliac) + 0.01, std::clamp((std::abs(p.y()) - 0.06) / 0.08, 0.0, 1.0));
     // The shoulder tips: outward, fading toward the neck and down the arm.
     for (const char* side : {"left_acromion", "right_acromion"}) {
       const Eigen::Vector3d a = landmark(side);
-      bump(16, a, 0.05, Eigen::Vector3d(0, a.y() > 0 ? 1 : -1, 0), 1 - weight_on(i, {"neck", "head", "elbow", "forearm", "wrist", "hand"}));
+      bump(Beta("acromion_breadth"), a, 0.05, Eigen::Vector3d(0, a.y() > 0 ? 1 : -1, 0), 1 - weight_on(i, {"neck", "head", "elbow", "forearm", "wrist", "hand"}));
     }
     Eigen::Vector3d butt_l = landmark("buttock_point");
     butt_l.y() = std::abs(butt_l.y());
     const Eigen::Vector3d butt_r(butt_l.x(), -butt_l.y(), butt_l.z());
-    bump(9, butt_l, 0.06, -Eigen::Vector3d::UnitX(), back);
-    bump(9, butt_r, 0.06, -Eigen::Vector3d::UnitX(), back);
+    bump(Beta("buttocks"), butt_l, 0.06, -Eigen::Vector3d::UnitX(), back);
+    bump(Beta("buttocks"), butt_r, 0.06, -Eigen::Vector3d::UnitX(), back);
     const Eigen::Vector3d blade_l(trunk_x - 0.08, 0.08, joint("spine_upper").z() + 0.06), blade_r(blade_l.x(), -blade_l.y(), blade_l.z());
-    bump(10, blade_l, 0.07, -Eigen::Vector3d::UnitX(), back);
-    bump(10, blade_r, 0.07, -Eigen::Vector3d::UnitX(), back);
+    bump(Beta("upper_back"), blade_l, 0.07, -Eigen::Vector3d::UnitX(), back);
+    bump(Beta("upper_back"), blade_r, 0.07, -Eigen::Vector3d::UnitX(), back);
     // Shoulder tops: up, strongest over the acromion, fading toward the neck.
     for (const char* side : {"left_acromion", "right_acromion"}) {
       const Eigen::Vector3d a = landmark(side);
       const double w = std::exp(-0.5 * (p - a).squaredNorm() / (0.06 * 0.06)) * (1 - weight_on(i, {"elbow", "forearm", "wrist", "hand"}));
-      if (w > 1e-4) add(11, i, kBump * w * Eigen::Vector3d::UnitZ());
+      if (w > 1e-4) add(Beta("shoulder_slope"), i, kBump * w * Eigen::Vector3d::UnitZ());
     }
     // Limb girths: radial about a bone, windowed along it (t = 0 at the
     // joint, 1 at the child), on the limb's vertices only.
@@ -270,17 +280,17 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
         if ((side[0] == 'l') != (p.y() > 0)) continue;
         // Near the midline the two thighs' radial pushes point at each
         // other: fading them there keeps the crotch from tearing.
-        const double midline = k == 18 ? std::clamp(std::abs(p.y()) / 0.04, 0.0, 1.0) : 1.0;
+        const double midline = k == Beta("thigh_girth") ? std::clamp(std::abs(p.y()) / 0.04, 0.0, 1.0) : 1.0;
         const double w = region * Window(t - t0, half) * kRelative * midline;
         if (w > 0) add(k, i, w * radial);
       }
     };
-    limb(14, "shoulder", "elbow", 0.1, 0.35, {"shoulder", "clavicle"});
-    limb(15, "shoulder", "elbow", 0.5, 0.45, {"shoulder", "elbow"});
-    limb(18, "hip", "knee", 0.15, 0.4, {"hip", "pelvis"});
-    limb(19, "hip", "knee", 0.75, 0.3, {"hip", "knee"});
-    limb(21, "knee", "ankle", 0.35, 0.35, {"knee"});
-    limb(22, "knee", "ankle", 0.9, 0.2, {"knee", "ankle"});
+    limb(Beta("deltoid"), "shoulder", "elbow", 0.1, 0.35, {"shoulder", "clavicle"});
+    limb(Beta("upper_arm_girth"), "shoulder", "elbow", 0.5, 0.45, {"shoulder", "elbow"});
+    limb(Beta("thigh_girth"), "hip", "knee", 0.15, 0.4, {"hip", "pelvis"});
+    limb(Beta("lower_thigh_girth"), "hip", "knee", 0.75, 0.3, {"hip", "knee"});
+    limb(Beta("calf_girth"), "knee", "ankle", 0.35, 0.35, {"knee"});
+    limb(Beta("ankle_girth"), "knee", "ankle", 0.9, 0.2, {"knee", "ankle"});
     // Neck: radial about the neck axis (neck joint → head top), at two heights.
     {
       const Eigen::Vector3d a = joint("neck"), b = joint("head_top");
@@ -288,22 +298,22 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
       const double t = d.dot(p - a) / d.squaredNorm();
       const Eigen::Vector3d radial = p - (a + t * d);
       const double neck = not_arm * (1 - weight_on(i, {"clavicle"}));
-      add(12, i, neck * Window(t - 0.2, 0.2) * kRelative * radial);
+      add(Beta("neck_girth"), i, neck * Window(t - 0.2, 0.2) * kRelative * radial);
       const double base = not_arm * Window(t - 0.0, 0.15) * kRelative;
-      add(13, i, base * radial);
+      add(Beta("neck_base_girth"), i, base * radial);
       // Its depth alone: with the girth, the neck base's width, so the side
       // of the neck (where the shoulder length starts) moves in or out.
       add(kCentringColumn, i, base * Eigen::Vector3d(radial.x(), 0, 0));
       // Head: uniform about a centre 60% up the neck-to-top axis, above the chin.
       const Eigen::Vector3d centre = a + 0.62 * d;
       const double head = weight_on(i, {"neck"}) * std::clamp((t - 0.25) / 0.15, 0.0, 1.0);
-      add(23, i, head * kRelative * (p - centre));
+      add(Beta("head_size"), i, head * kRelative * (p - centre));
     }
     for (const char* side : {"left_", "right_"}) {
       if ((side[0] == 'l') != (p.y() > 0)) continue;
       const Eigen::Vector3d ankle = joint(std::string(side) + "ankle");
       const Eigen::Vector3d heel(ankle.x(), ankle.y(), 0);
-      add(25, i, weight_on(i, {"ankle", "toe"}) * kRelative * (p - heel));
+      add(Beta("foot_size"), i, weight_on(i, {"ankle", "toe"}) * kRelative * (p - heel));
     }
   }
   // The trunk scalings' and corners' offsets, smoothed over the mesh: the

@@ -51,31 +51,28 @@ constexpr bool IsCaliperPlane(int p) {
 enum Chain { kNeckToAcromion, kCervicaleToAcromion, kCervicaleToBackWaist, kOmphalionToCrotch, kCrotchToBackWaist, kNumChains };
 enum JointSlot { kShoulderJoint, kElbowJoint, kWristJoint, kNeckJoint, kHeadTopJoint, kNumJointSlots };
 
-bool IsTorso(int c) { return c == 1 || c == 2; }
-bool IsHead(int c) { return c == 23 || c == 24; }
-bool IsLeftUpperArm(int c) { return c == 15 || c == 17; }
-bool IsLeftLowerArm(int c) { return c == 19 || c == 21; }
-bool IsLeftUpperLeg(int c) { return c == 8 || c == 10; }
-bool IsLeftLowerLeg(int c) { return c == 12 || c == 14; }
-bool IsArmOrHand(int c) { return c == 3 || c == 4 || (c >= 15 && c <= 22); }
+bool IsLeftUpperArm(int c) { return c == kChartLeftUpperArmFront || c == kChartLeftUpperArmBack; }
+bool IsLeftLowerArm(int c) { return c == kChartLeftLowerArmFront || c == kChartLeftLowerArmBack; }
+bool IsLeftUpperLeg(int c) { return c == kChartLeftUpperLegBack || c == kChartLeftUpperLegFront; }
+bool IsLeftLowerLeg(int c) { return c == kChartLeftLowerLegBack || c == kChartLeftLowerLegFront; }
 
 // Charts each plane's section may use.
 bool PlaneChart(int plane, int c) {
   switch (plane) {
-    case kHeadPlane: return IsHead(c);
+    case kHeadPlane: return IsHeadChart(c);
     case kNeckPlane:
-    case kNeckBasePlane: return IsTorso(c) || IsHead(c);
-    case kShoulderPlane: return IsTorso(c) || (c >= 15 && c <= 18);
+    case kNeckBasePlane: return IsTorsoChart(c) || IsHeadChart(c);
+    case kShoulderPlane: return IsTorsoChart(c) || IsUpperArmChart(c);
     case kChestPlane:
-    case kWaistPlane: return IsTorso(c);
-    case kVerticalTrunkPlane: return IsTorso(c) || (c >= 7 && c <= 10);  // the torso charts end above the crotch
+    case kWaistPlane: return IsTorsoChart(c);
+    case kVerticalTrunkPlane: return IsTorsoChart(c) || IsUpperLegChart(c);  // the torso charts end above the crotch
     case kButtockPlane:
-    case kHipPlane: return !IsArmOrHand(c);
+    case kHipPlane: return !IsArmOrHandChart(c);
     case kThighPlane: return IsLeftUpperLeg(c);
     case kLowerThighPlane: return IsLeftUpperLeg(c) || IsLeftLowerLeg(c);
     case kCalfPlane: return IsLeftLowerLeg(c);
-    case kAnklePlane: return IsLeftLowerLeg(c) || c == 5;
-    case kWristPlane: return IsLeftLowerArm(c) || c == 4;
+    case kAnklePlane: return IsLeftLowerLeg(c) || c == kChartLeftFoot;
+    case kWristPlane: return IsLeftLowerArm(c) || c == kChartLeftHand;
     default: return false;
   }
 }
@@ -277,23 +274,23 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
   const double neck_x = rest_joints[joints_[kNeckJoint]].x();
   landmarks_[kCervicale] = at_height(mean_height("cervicaleheight"), [&](int i) { return v[i].x(); },
                                      [&](int i) {
-                                       return std::abs(v[i].y()) < midline && v[i].x() < neck_x && (has_chart(i, IsTorso) || has_chart(i, IsHead));
+                                       return std::abs(v[i].y()) < midline && v[i].x() < neck_x && (has_chart(i, IsTorsoChart) || has_chart(i, IsHeadChart));
                                      },
                                      "cervicale");
   landmarks_[kSuprasternale] = at_height(mean_height("suprasternaleheight"), [&](int i) { return v[i].x(); },
-                                         [&](int i) { return std::abs(v[i].y()) < midline && has_chart(i, IsTorso); }, "suprasternale");
+                                         [&](int i) { return std::abs(v[i].y()) < midline && has_chart(i, IsTorsoChart); }, "suprasternale");
   auto flank = [&](const char* measurement, auto&& charts) {
     return at_height(mean_height(measurement), [&](int i) { return v[i].y(); }, [&](int i) { return v[i].y() > 0 && has_chart(i, charts); },
                      measurement);
   };
-  landmarks_[kTenthRib] = flank("tenthribheight", IsTorso);
-  landmarks_[kIliocristale] = flank("iliocristaleheight", IsTorso);
-  landmarks_[kTrochanterion] = flank("trochanterionheight", [](int c) { return IsTorso(c) || IsLeftUpperLeg(c); });
+  landmarks_[kTenthRib] = flank("tenthribheight", IsTorsoChart);
+  landmarks_[kIliocristale] = flank("iliocristaleheight", IsTorsoChart);
+  landmarks_[kTrochanterion] = flank("trochanterionheight", [](int c) { return IsTorsoChart(c) || IsLeftUpperLeg(c); });
   landmarks_[kAxilla] = at_height(mean_height("axillaheight"), [&](int i) { return -v[i].x(); },
-                                  [&](int i) { return v[i].y() > 0 && has_chart(i, IsTorso) && has_chart(i, IsLeftUpperArm); }, "axilla");
+                                  [&](int i) { return v[i].y() > 0 && has_chart(i, IsTorsoChart) && has_chart(i, IsLeftUpperArm); }, "axilla");
   const Eigen::Vector3d omphalion = v[landmarks_[kOmphalion]];
   landmarks_[kBackWaist] = best([&](int i) { return -v[i].x(); },
-                                [&](int i) { return std::abs(v[i].y()) < midline && std::abs(v[i].z() - omphalion.z()) < 0.008 && has_chart(i, IsTorso); },
+                                [&](int i) { return std::abs(v[i].y()) < midline && std::abs(v[i].z() - omphalion.z()) < 0.008 && has_chart(i, IsTorsoChart); },
                                 "back waist");
   {
     const Eigen::Vector3d el = rest_joints[joints_[kElbowJoint]], wr = rest_joints[joints_[kWristJoint]];
@@ -344,7 +341,7 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
                                                    [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
     landmarks_[kNeckSide] = best([&](int i) { return -(v[i] - side).norm(); },
                                  [&](int i) {
-                                   return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 && (has_chart(i, IsTorso) || has_chart(i, IsHead));
+                                   return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 && (has_chart(i, IsTorsoChart) || has_chart(i, IsHeadChart));
                                  },
                                  "neck side");
     rest_planes_ = Planes(v, rest_joints);

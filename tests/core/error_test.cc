@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <string>
 
 namespace d3p {
@@ -60,6 +62,13 @@ TEST(Error, InputErrorNamesSourceFieldAndValue) {
             "cams.json: fx: must be positive (got -1)");
   EXPECT_EQ(FormatInputError("", "", "empty"), "empty");
   EXPECT_THROW(ThrowInputError("a", "b", "c"), Error);
+}
+
+TEST(Error, DoublesReadBackExactly) {
+  EXPECT_EQ(FormatDouble(0.1), "0.1");
+  EXPECT_EQ(FormatDouble(1.0 / 3), "0.3333333333333333");
+  EXPECT_EQ(FormatDouble(std::nan("")), "nan");
+  EXPECT_EQ(FormatDouble(-std::numeric_limits<double>::infinity()), "-inf");
 }
 
 }  // namespace

@@ -44,20 +44,5 @@ TEST(Progress, ReporterRateLimitsAndFinishes) {
   silent.Advance(3);
 }
 
-TEST(Errors, CheckThrowsWithContext) {
-  try {
-    const int n = 3;
-    D3P_CHECK(n == 4) << "n was " << n;
-    FAIL();
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("n == 4"), std::string::npos);
-    EXPECT_NE(m.find("n was 3"), std::string::npos);
-  }
-  EXPECT_EQ(FormatInputError("f.json", "a.b", "bad", "7"), "f.json: a.b: bad (got 7)");
-  EXPECT_EQ(FormatDouble(0.1), "0.1");
-  EXPECT_EQ(FormatDouble(NAN), "nan");
-}
-
 }  // namespace
 }  // namespace d3p
