@@ -115,15 +115,15 @@ int RunShapeFit(int argc, char** argv) {
                        {"target_mm", target ? nlohmann::json(*target) : nlohmann::json()},
                        {"residual_mm", target ? nlohmann::json(r.fitted[i] - *target) : nlohmann::json()}});
     }
-    std::cout << std::setprecision(2) << "mean |residual| " << r.mean_abs_residual_mm << " mm, largest " << r.max_abs_residual_mm
-              << " mm; E = " << r.energy << " (prior " << r.prior_energy << "); " << r.global_evaluations << " + " << r.local_evaluations
-              << " evaluations in " << r.seconds << " s (" << r.stop_reason << ")\n";
+    std::cout << r.BriefReport() << "\n";
+    if (!r.IsSolutionUsable()) throw Error(sheet.source + ": the shape fit failed (" + r.message + "); nothing written");
     const nlohmann::json report = {{"source", sheet.source}, {"method", r.method}, {"seed", r.seed},
                                    {"w1", options.measurement_weight}, {"w2", options.prior_weight}, {"prior", prior.provenance},
                                    {"energy", r.energy}, {"prior_energy", r.prior_energy},
                                    {"mean_abs_residual_mm", r.mean_abs_residual_mm}, {"max_abs_residual_mm", r.max_abs_residual_mm},
                                    {"evaluations", {{"global", r.global_evaluations}, {"local", r.local_evaluations}}},
-                                   {"seconds", r.seconds}, {"stop", r.stop_reason}, {"measurements", table}};
+                                   {"seconds", r.seconds}, {"termination", TerminationName(r.termination)},
+                                   {"stop", r.message}, {"measurements", table}};
     WriteShapeFile(output, r.shape, report);
     std::cout << "wrote " << output << "\n";
     if (pictures) {
@@ -169,8 +169,8 @@ int RunShapeLearnPrior(int argc, char** argv) {
     std::vector<Eigen::VectorXd> samples;
     double residual = 0;
     for (const auto& f : fits) {
-      samples.push_back(StandardisedFromShape(model, f.report.shape));
-      residual += f.report.mean_abs_residual_mm / fits.size();
+      samples.push_back(StandardisedFromShape(model, f.fit.shape));
+      residual += f.fit.mean_abs_residual_mm / fits.size();
     }
     ShapePrior prior = ShapePrior::Fit(samples, components, options.seed);
     std::ostringstream how;

@@ -109,7 +109,7 @@ std::string DescribeBodyModel(const BodyModel& m, bool search_self_intersections
   char line[512];
   s << "model: " << m.name << "\nprovenance: " << m.provenance << "\n\n";
   const MeshTopologySummary topo = AnalyzeTopology(m.num_vertices(), m.triangles);
-  s << "mesh: " << topo.Summary() << "\n";
+  s << "mesh: " << topo.BriefReport() << "\n";
   if (search_self_intersections) {
     const auto hits = FindSelfIntersections(m.mesh.rest_vertices, m.triangles);
     s << "self-intersections at rest: " << hits.size() << (hits.size() >= 100 ? " or more" : "") << " triangle pairs\n";

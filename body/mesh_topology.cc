@@ -20,7 +20,7 @@ std::uint64_t EdgeKey(int a, int b) {
 
 }  // namespace
 
-std::string MeshTopologySummary::Summary() const {
+std::string MeshTopologySummary::BriefReport() const {
   std::ostringstream s;
   s << vertices << " vertices, " << triangles << " triangles, " << edges << " edges; " << components
     << " component(s), Euler characteristic " << euler_characteristic << "; "

@@ -27,7 +27,7 @@ struct MeshTopologySummary {
   bool manifold() const { return rejected_faces == 0 && unused_vertices == 0; }
   // Genus of a closed, connected, manifold mesh: (2 − χ) / 2.
   int genus() const { return (2 - euler_characteristic) / 2; }
-  std::string Summary() const;
+  std::string BriefReport() const;
 };
 MeshTopologySummary AnalyzeTopology(int num_vertices, const Triangles& triangles);
 

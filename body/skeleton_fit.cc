@@ -22,7 +22,7 @@ bool SkeletonFitOptions::Check(std::string* why) const {
 
 std::string SkeletonFitSummary::BriefReport() const {
   std::ostringstream s;
-  s << (converged ? "converged" : "not converged") << " after " << iterations << " iterations: cost "
+  s << TerminationName(termination) << " after " << iterations << " iterations: cost "
     << initial_cost << " -> " << final_cost << ", RMS joint error " << rms_error_m * 1000 << " mm";
   if (!message.empty()) s << " (" << message << ")";
   return s.str();
@@ -105,7 +105,8 @@ SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics, const
         const bool small = decrease <= options.function_tolerance * std::max(cost, 1e-30);
         cost = candidate_cost;
         if (small) {
-          summary.converged = true;
+          summary.termination = Termination::kConvergence;
+          summary.message = "relative decrease below function_tolerance";
           break;
         }
       } else {
@@ -113,17 +114,23 @@ SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics, const
       }
     }
     if (!improved) {
-      summary.converged = true;  // no step reduces the cost: a (constrained) minimum
+      summary.termination = Termination::kConvergence;  // no step reduces the cost: a (constrained) minimum
       summary.message = "no further decrease";
       break;
     }
-    if (summary.converged) break;
+    if (summary.termination == Termination::kConvergence) break;
   }
   kinematics->Evaluate(current, bone_scales);
   cost = Cost(*kinematics, targets, weights, current, start, options.prior_weight, &squared_error, &weight_sum);
   summary.final_cost = cost;
   summary.rms_error_m = weight_sum > 0 ? std::sqrt(squared_error / weight_sum) : 0;
-  if (!summary.converged) summary.message = "iteration limit reached";
+  if (!std::isfinite(cost)) {
+    summary.termination = Termination::kFailure;
+    summary.message = "the cost is not finite";
+  } else if (summary.termination != Termination::kConvergence) {
+    summary.termination = Termination::kNoConvergence;
+    summary.message = "iteration limit reached";
+  }
   *pose = current;
   return summary;
 }

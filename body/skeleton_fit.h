@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "body/skeleton.h"
+#include "core/termination.h"
 
 namespace d3p {
 
@@ -30,9 +31,10 @@ struct SkeletonFitSummary {
   double initial_cost = 0;
   double final_cost = 0;
   double rms_error_m = 0;  // RMS distance of the weighted joints to their targets
-  bool converged = false;
+  Termination termination = Termination::kNoConvergence;
   std::string message;
 
+  bool IsSolutionUsable() const { return IsUsable(termination); }
   std::string BriefReport() const;
 };
 

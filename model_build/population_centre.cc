@@ -19,14 +19,14 @@ ShapeFitOptions AnsurCentreFitOptions() {
   return o;
 }
 
-BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitSummary* report) {
+BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitSummary* summary) {
   const TapeSheet sheet = AnsurMeanSheet(ansur_dir);
   const BodyMeasurer measurer(model);
   ShapeFitSummary fit = FitShape(model, measurer, sheet, ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets), AnsurCentreFitOptions());
   BodyParameters centre;
   centre.alpha = fit.shape.alpha;
   centre.beta = fit.shape.beta;
-  if (report) *report = std::move(fit);
+  if (summary) *summary = std::move(fit);
   return centre;
 }
 

@@ -21,7 +21,7 @@ namespace d3p {
 ShapeFitOptions AnsurCentreFitOptions();
 
 // Fits the pooled means of the shared split's two files in `ansur_dir` with
-// a standard normal prior; `report` (optional) gets the fit.
-BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitSummary* report = nullptr);
+// a standard normal prior; `summary` (optional) gets the fit.
+BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitSummary* summary = nullptr);
 
 }  // namespace d3p

@@ -70,7 +70,7 @@ std::string AccuracyReport(const std::vector<SubjectFit>& men, const std::vector
   auto signed_residuals = [](const std::vector<SubjectFit>& fits, int m) {
     std::vector<double> r;
     for (const auto& f : fits) {
-      if (f.report.targets.mm[m]) r.push_back(f.report.fitted[m] - *f.report.targets.mm[m]);
+      if (f.fit.targets.mm[m]) r.push_back(f.fit.fitted[m] - *f.fit.targets.mm[m]);
     }
     return r;
   };
@@ -96,8 +96,8 @@ std::string AccuracyReport(const std::vector<SubjectFit>& men, const std::vector
   for (const auto& [name, fits] : {std::pair<const char*, const std::vector<SubjectFit>*>{"men", &men}, {"women", &women}, {"all", &all}}) {
     std::vector<double> per, seconds;
     for (const auto& f : *fits) {
-      per.push_back(f.report.mean_abs_residual_mm);
-      seconds.push_back(f.report.seconds);
+      per.push_back(f.fit.mean_abs_residual_mm);
+      seconds.push_back(f.fit.seconds);
     }
     s << "| " << name << " | " << per.size() << " | " << Percentile(per, 5) << " | " << Percentile(per, 25) << " | " << Percentile(per, 50)
       << " | " << Percentile(per, 75) << " | " << Percentile(per, 95) << " | " << Percentile(per, 100) << " | " << std::setprecision(2)

@@ -15,7 +15,7 @@ namespace d3p {
 
 struct SubjectFit {
   std::string id;
-  ShapeFitSummary report;
+  ShapeFitSummary fit;
 };
 
 // Fits each sheet with options.seed + its index as seed (so a subject's fit

@@ -53,7 +53,8 @@ PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& 
   }
   double value_at_stall_check = summary.best_value;
   int last_check = 0;
-  summary.stop_reason = "iteration limit";
+  summary.termination = Termination::kNoConvergence;
+  summary.message = "iteration limit";
   for (int it = 1; it <= options.max_iterations; ++it) {
     const double w = options.inertia_start +
                      (options.inertia_end - options.inertia_start) * (it - 1) / std::max(1, options.max_iterations - 1);
@@ -78,7 +79,8 @@ PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& 
     summary.iterations = it;
     if (it - last_check >= options.stall_iterations) {
       if (value_at_stall_check - summary.best_value <= options.stall_tolerance * std::abs(value_at_stall_check)) {
-        summary.stop_reason = "stalled: best improved by less than " + std::to_string(options.stall_tolerance) + " (relative) in " +
+        summary.termination = Termination::kConvergence;
+        summary.message = "stalled: best improved by less than " + std::to_string(options.stall_tolerance) + " (relative) in " +
                               std::to_string(options.stall_iterations) + " iterations";
         break;
       }
@@ -87,6 +89,11 @@ PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& 
     }
   }
   return summary;
+}
+
+std::string PsoSummary::BriefReport() const {
+  return "PSO: " + std::string(TerminationName(termination)) + " (" + message + ") after " + std::to_string(iterations) +
+         " iterations, " + std::to_string(evaluations) + " evaluations, best " + FormatDouble(best_value);
 }
 
 }  // namespace d3p

@@ -9,9 +9,12 @@
 // gives the same result.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "core/termination.h"
 
 namespace d3p {
 
@@ -33,7 +36,13 @@ struct PsoSummary {
   Eigen::VectorXd best;
   double best_value = 0;
   int iterations = 0, evaluations = 0;
-  std::string stop_reason;
+  // kConvergence: the swarm stalled (stall_tolerance); kNoConvergence: the
+  // iteration limit came first.
+  Termination termination = Termination::kNoConvergence;
+  std::string message;
+
+  bool IsSolutionUsable() const { return IsUsable(termination) && std::isfinite(best_value); }
+  std::string BriefReport() const;  // one line
 };
 
 // Minimises `f` over the box [lower, upper]. `starts` are placed in the first

@@ -46,9 +46,15 @@ double NloptObjective(unsigned n, const double* x, double* gradient, void* data)
   return (*static_cast<Objective*>(data))(Eigen::Map<const Eigen::VectorXd>(x, n));
 }
 
+// How one stage of the fit ended.
+struct StageEnd {
+  Termination termination;
+  std::string message;
+};
+
 // Runs an NLopt algorithm from `start`; the objective keeps the best point
 // seen, so a method that stops on round-off or its budget still counts.
-std::string RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eigen::VectorXd& start, double bound, int max_evaluations,
+StageEnd RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eigen::VectorXd& start, double bound, int max_evaluations,
                      double relative_tolerance, unsigned seed) {
   nlopt::srand(seed);
   nlopt::opt opt(algorithm, kDims);
@@ -70,15 +76,15 @@ std::string RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eig
   try {
     const nlopt::result r = opt.optimize(x, value);
     switch (r) {
-      case nlopt::MAXEVAL_REACHED: return "evaluation limit";
-      case nlopt::FTOL_REACHED: return "relative change of E below tolerance";
-      case nlopt::XTOL_REACHED: return "step below tolerance";
-      default: return "nlopt result " + std::to_string(static_cast<int>(r));
+      case nlopt::MAXEVAL_REACHED: return {Termination::kNoConvergence, "evaluation limit"};
+      case nlopt::FTOL_REACHED: return {Termination::kConvergence, "relative change of E below tolerance"};
+      case nlopt::XTOL_REACHED: return {Termination::kConvergence, "step below tolerance"};
+      default: return {Termination::kConvergence, "nlopt result " + std::to_string(static_cast<int>(r))};
     }
   } catch (const nlopt::roundoff_limited&) {
-    return "round-off limited (best point kept)";
+    return {Termination::kConvergence, "round-off limited (best point kept)"};
   } catch (const std::runtime_error& e) {
-    return std::string("nlopt stopped: ") + e.what();
+    return {Termination::kFailure, std::string("nlopt stopped: ") + e.what()};
   }
 }
 
@@ -87,7 +93,7 @@ std::string RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eig
 // the Mahalanobis residual of the mixture component most responsible for the
 // start. Numeric derivatives (the measurement functions have no analytic
 // Jacobian yet). Returns Ceres's one-line report.
-std::string RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& options, int max_iterations) {
+StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& options, int max_iterations) {
   const ShapePrior& prior = *objective->prior;
   const Eigen::VectorXd start = objective->best_z;
   const int component = prior.MostResponsibleComponent(start);
@@ -144,8 +150,11 @@ std::string RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& o
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
-  return std::string(ceres::TerminationTypeToString(summary.termination_type)) + " after " +
-         std::to_string(summary.iterations.size()) + " iterations";
+  const Termination t = summary.termination_type == ceres::CONVERGENCE      ? Termination::kConvergence
+                        : summary.termination_type == ceres::NO_CONVERGENCE ? Termination::kNoConvergence
+                                                                            : Termination::kFailure;
+  return {t, std::string(ceres::TerminationTypeToString(summary.termination_type)) + " after " +
+                 std::to_string(summary.iterations.size()) + " iterations"};
 }
 
 }  // namespace
@@ -215,25 +224,30 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, c
     // The prior's component means start the swarm, the rest is uniform in the box.
     const PsoSummary s = MinimizeWithPso([&](const Eigen::VectorXd& z) { return objective(z); }, Eigen::VectorXd::Constant(kDims, -options.bound),
                                          Eigen::VectorXd::Constant(kDims, options.bound), pso, prior.means());
-    report.stop_reason = "PSO: " + s.stop_reason + " after " + std::to_string(s.iterations) + " iterations";
+    report.termination = s.termination;
+    report.message = "PSO: " + s.message + " after " + std::to_string(s.iterations) + " iterations";
   } else {
     const nlopt::algorithm a = options.method == ShapeFitMethod::kCrs2   ? nlopt::GN_CRS2_LM
                                : options.method == ShapeFitMethod::kEsch ? nlopt::GN_ESCH
                                : options.method == ShapeFitMethod::kIsres ? nlopt::GN_ISRES
                                                                            : nlopt::GN_MLSL_LDS;
-    report.stop_reason = std::string(report.method) + ": " +
-                         RunNlopt(a, &objective, mean, options.bound, options.global_evaluations, 0.0, options.seed);
+    const StageEnd end = RunNlopt(a, &objective, mean, options.bound, options.global_evaluations, 0.0, options.seed);
+    report.termination = end.termination;
+    report.message = std::string(report.method) + ": " + end.message;
   }
   report.global_evaluations = objective.evaluations;
   if (options.refine) {
     // Derivative-free quadratic models stall on the kinks of Σ|r| in 34
     // dimensions: Levenberg–Marquardt on the smoothed energy first, then
     // BOBYQA polishes E itself from the best point.
+    // The fit ends as its last stage does (a failed middle stage leaves the best point so far).
     if (options.levenberg_marquardt_iterations > 0) {
-      report.stop_reason += "; LM: " + RunLevenbergMarquardt(&objective, options, options.levenberg_marquardt_iterations);
+      report.message += "; LM: " + RunLevenbergMarquardt(&objective, options, options.levenberg_marquardt_iterations).message;
     }
-    report.stop_reason += "; BOBYQA: " + RunNlopt(nlopt::LN_BOBYQA, &objective, objective.best_z, options.bound, options.local_evaluations,
-                                                   options.local_relative_tolerance, options.seed);
+    const StageEnd end = RunNlopt(nlopt::LN_BOBYQA, &objective, objective.best_z, options.bound, options.local_evaluations,
+                                  options.local_relative_tolerance, options.seed);
+    report.termination = end.termination;
+    report.message += "; BOBYQA: " + end.message;
   }
   report.local_evaluations = objective.evaluations - report.global_evaluations;
   report.shape = ShapeFromStandardised(model, objective.best_z);
@@ -250,7 +264,16 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, c
   }
   report.mean_abs_residual_mm /= n;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!std::isfinite(report.energy)) report.termination = Termination::kFailure;
   return report;
+}
+
+std::string ShapeFitSummary::BriefReport() const {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(2) << TerminationName(termination) << ": mean |residual| " << mean_abs_residual_mm
+      << " mm, largest " << max_abs_residual_mm << " mm; E = " << energy << " (prior " << prior_energy << "); "
+      << global_evaluations << " + " << local_evaluations << " evaluations in " << seconds << " s (" << message << ")";
+  return out.str();
 }
 
 }  // namespace d3p

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "body/body_evaluator.h"
+#include "core/termination.h"
 #include "shape_from_measurements/pso.h"
 #include "shape_from_measurements/shape_prior.h"
 #include "shape_from_measurements/tape_sheet.h"
@@ -62,8 +63,15 @@ struct ShapeFitSummary {
   double mean_abs_residual_mm = 0, max_abs_residual_mm = 0;
   int global_evaluations = 0, local_evaluations = 0;
   double seconds = 0;
-  std::string method, stop_reason;
+  std::string method;
   unsigned seed = 0;
+  // How the last stage ended (the global search's when there is no
+  // refinement), and each stage's end in words.
+  Termination termination = Termination::kFailure;
+  std::string message;
+
+  bool IsSolutionUsable() const { return IsUsable(termination); }
+  std::string BriefReport() const;  // one line: residuals, energy, evaluations, how it ended
 };
 
 // `model` and `measurer` as for ShapeMeasurementFunction; at least one

@@ -43,10 +43,10 @@ TEST_F(DefaultModelTest, IsAClosedManifoldOfTheRightSize) {
   EXPECT_GE(model_->num_vertices(), 20000);
   EXPECT_LE(model_->num_vertices(), 30000);
   const MeshTopologySummary t = AnalyzeTopology(model_->num_vertices(), model_->triangles);
-  EXPECT_TRUE(t.closed()) << t.Summary();
-  EXPECT_TRUE(t.manifold()) << t.Summary();
-  EXPECT_EQ(t.components, 1) << t.Summary();
-  EXPECT_EQ(t.genus(), 0) << t.Summary();
+  EXPECT_TRUE(t.closed()) << t.BriefReport();
+  EXPECT_TRUE(t.manifold()) << t.BriefReport();
+  EXPECT_EQ(t.components, 1) << t.BriefReport();
+  EXPECT_EQ(t.genus(), 0) << t.BriefReport();
 }
 
 TEST(QuadFans, FindsTheFansAndLeavesOtherTriangles) {

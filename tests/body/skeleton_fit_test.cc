@@ -44,7 +44,7 @@ TEST_F(SkeletonFitTest, RecoversTheJointPositionsOfRandomPoses) {
     const auto targets = Positions(truth);
     PoseVector pose = PoseVector::Zero();
     const SkeletonFitSummary summary = FitPoseToJointPositions(&kinematics, targets, weights, BoneScaleVector::Zero(), &pose);
-    EXPECT_TRUE(summary.converged) << summary.BriefReport();
+    EXPECT_EQ(summary.termination, Termination::kConvergence) << summary.BriefReport();
     EXPECT_LT(summary.rms_error_m, 1e-4) << "trial " << trial << ": " << summary.BriefReport();
     for (int k = kNumRootDofs; k < kNumPoseDofs; ++k) {
       EXPECT_GE(pose[k], skeleton.lower()[k] - 1e-12);

@@ -29,10 +29,10 @@ SubjectFit StatureFit(const std::string& id, double residual, double mean_abs_re
                       double seconds) {
   SubjectFit f;
   f.id = id;
-  f.report.targets.mm[0] = 1750.0;
-  f.report.fitted[0] = 1750.0 + residual;
-  f.report.mean_abs_residual_mm = mean_abs_residual;
-  f.report.seconds = seconds;
+  f.fit.targets.mm[0] = 1750.0;
+  f.fit.fitted[0] = 1750.0 + residual;
+  f.fit.mean_abs_residual_mm = mean_abs_residual;
+  f.fit.seconds = seconds;
   return f;
 }
 
@@ -152,7 +152,7 @@ TEST_F(BatchFit, EachSubjectIsFittedWithItsOwnSeedWhateverTheThreads) {
   BodyEvaluator evaluator(*model_);
   for (size_t i = 0; i < one.size(); ++i) {
     SCOPED_TRACE("subject " + std::to_string(i));
-    const auto& r = one[i].report;
+    const auto& r = one[i].fit;
     // In the subjects' order, with their ids and sheets, seeded by index.
     EXPECT_EQ(one[i].id, subjects_[i].first);
     EXPECT_EQ(r.targets.source, subjects_[i].second.source);
@@ -182,17 +182,17 @@ TEST_F(BatchFit, EachSubjectIsFittedWithItsOwnSeedWhateverTheThreads) {
   ASSERT_EQ(three.size(), one.size());
   for (size_t i = 0; i < one.size(); ++i) {
     EXPECT_EQ(three[i].id, one[i].id);
-    EXPECT_EQ(three[i].report.seed, one[i].report.seed);
-    EXPECT_EQ(three[i].report.shape.alpha, one[i].report.shape.alpha) << "subject " << i;
-    EXPECT_EQ(three[i].report.shape.beta, one[i].report.shape.beta) << "subject " << i;
-    EXPECT_EQ(three[i].report.fitted, one[i].report.fitted) << "subject " << i;
+    EXPECT_EQ(three[i].fit.seed, one[i].fit.seed);
+    EXPECT_EQ(three[i].fit.shape.alpha, one[i].fit.shape.alpha) << "subject " << i;
+    EXPECT_EQ(three[i].fit.shape.beta, one[i].fit.shape.beta) << "subject " << i;
+    EXPECT_EQ(three[i].fit.fitted, one[i].fit.fitted) << "subject " << i;
   }
   // And the same as fitting the subject alone with its seed.
   ShapeFitOptions alone = options;
   alone.seed = options.seed + 2;
   const auto direct = FitShape(*model_, *measurer_, subjects_[2].second, prior, alone);
-  EXPECT_EQ(direct.shape.beta, one[2].report.shape.beta);
-  EXPECT_EQ(direct.fitted, one[2].report.fitted);
+  EXPECT_EQ(direct.shape.beta, one[2].fit.shape.beta);
+  EXPECT_EQ(direct.fitted, one[2].fit.fitted);
 }
 
 TEST_F(BatchFit, TheFirstErrorStopsTheBatch) {
