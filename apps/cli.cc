@@ -137,6 +137,11 @@ std::vector<CLI::ConfigItem> JsonYamlConfig::from_config(std::istream& input) co
   return items;
 }
 
+CLI::Option* AddModelOption(CLI::App& app, std::string* path, std::string_view role) {
+  return app.add_option("--model", *path,
+                        std::string(role) + " (.d3pbody; default: $D3P_BODY_MODEL, else the built-in default model)");
+}
+
 Command::Command(std::string name, std::string summary)
     : name_(std::move(name)), app_(std::move(summary), "d3p " + name_) {
   app_.config_formatter(std::make_shared<JsonYamlConfig>());

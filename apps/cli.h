@@ -51,6 +51,10 @@ class Command {
   bool quiet_ = false;
 };
 
+// The --model option of every body command: a .d3pbody file, else the
+// default model (body/model_location.h). `role` says what the model is for.
+CLI::Option* AddModelOption(CLI::App& app, std::string* path, std::string_view role = "Body model");
+
 // Reads JSON or YAML (a superset of JSON) into CLI11 items; keys starting with
 // "d3p_" are metadata and skipped. Writes JSON.
 class JsonYamlConfig : public CLI::Config {

@@ -58,7 +58,7 @@ int RunBodyPreview(int argc, char** argv) {
   double sigmas = 3;
   BodyPreviewOptions options;
   CLI::App& app = command.app();
-  app.add_option("--model", model_path, "Model file (default: the built-in default model)");
+  AddModelOption(app, &model_path);
   app.add_option("--shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
   app.add_option("--bvh", bvh, "BVH clip to retarget (CMU cgspeed or CC_Base skeleton); default: showcase poses");
   app.add_option("--frames", frames, "Number of poses to show, spread over the clip")->capture_default_str()->check(CLI::Range(1, 64));
@@ -157,7 +157,7 @@ int RunBodyRetarget(int argc, char** argv) {
   options.max_frames = -1;
   CLI::App& app = command.app();
   app.add_option("bvh", bvh, "BVH clip (CMU cgspeed or CC_Base skeleton)")->required();
-  app.add_option("--model", model_path, "Body model whose skeleton to fit (default: the built-in default model)");
+  AddModelOption(app, &model_path, "Body model whose skeleton to fit");
   app.add_option("--first-frame", options.first_frame, "First BVH frame (frame 0 is often a T-pose)")->capture_default_str();
   app.add_option("--step", options.frame_step, "Keep every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--max-frames", options.max_frames, "At most this many frames (-1: all)")->capture_default_str();

@@ -51,7 +51,7 @@ int RunBodyInfo(int argc, char** argv) {
   Command command("body info", "Describe a body model: mesh checks, charts, DOF and shape tables, landmarks");
   std::string model_path;
   bool intersections = false;
-  command.app().add_option("--model", model_path, "Model file (default: the built-in default model)");
+  AddModelOption(command.app(), &model_path);
   command.app().add_flag("--self-intersections", intersections, "Also search the rest mesh for self-intersections");
   return command.Run(argc, argv, [&] {
     const BodyModel model = LoadBodyModel(model_path);
@@ -62,7 +62,7 @@ int RunBodyInfo(int argc, char** argv) {
 int RunBodyExport(int argc, char** argv) {
   Command command("body export", "Write a body (shape, pose) as OBJ, PLY or glTF binary (.glb)");
   std::string model_path, shape_path, pose_path, output;
-  command.app().add_option("--model", model_path, "Model file (default: the built-in default model)");
+  AddModelOption(command.app(), &model_path);
   command.app().add_option("--shape", shape_path, "Shape JSON: {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
   command.app().add_option("--pose", pose_path, "Pose JSON: {\"pose\": [45]} or a bare array of 45 (default: rest A-pose)");
   command.app().add_option("-o,--output", output, "Output file: .obj, .ply or .glb")->required();

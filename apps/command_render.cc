@@ -29,7 +29,7 @@ int RunRender(int argc, char** argv) {
   CLI::App& app = command.app();
   app.add_option("--cameras", cameras_path, "Calibration (any format d3p reads)")->required();
   app.add_option("--poses", poses_path, "poses.jsonl: one θ (45 numbers) per line, optionally {\"frame\": id, \"pose\": [...]}")->required();
-  app.add_option("--model", model_path, "Body model (default: the built-in default model)");
+  AddModelOption(app, &model_path);
   app.add_option("--shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]}");
   app.add_option("--out", out, "Output folder: one subfolder per camera")->required();
   app.add_option("--size", size, "Image size WxH (intrinsics scaled from the calibration's size)");

@@ -30,11 +30,6 @@
 
 namespace d3p::cli {
 
-std::filesystem::path DefaultShapePriorPath() {
-  if (const char* env = std::getenv("D3P_SHAPE_PRIOR"); env && *env) return env;
-  return InstalledSharePath("shape_prior.json");
-}
-
 // The shared split's two files, men first (--ansur-dir, else the configured data folder).
 std::array<std::filesystem::path, 2> AnsurFiles(const std::string& dir) {
   return AnsurSharedFiles(dir.empty() ? ConfiguredDataDir() / "ansur2" : std::filesystem::path(dir));
@@ -51,13 +46,6 @@ std::vector<std::pair<std::string, TapeSheet>> Subsample(std::vector<std::pair<s
   const double step = static_cast<double>(all.size()) / limit;
   for (int i = 0; i < limit; ++i) out.push_back(std::move(all[static_cast<size_t>((i + (midpoints ? 0.5 : 0.0)) * step)]));
   return out;
-}
-
-ShapePrior LoadShapePrior(const std::string& path) {
-  const std::filesystem::path p = path.empty() ? DefaultShapePriorPath() : std::filesystem::path(path);
-  if (!path.empty() || std::filesystem::exists(p)) return ShapePrior::Read(p);
-  D3P_LOG(kWarning) << "no shape prior at " << p << "; using a standard normal (run d3p shape learn-prior)";
-  return ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets);
 }
 
 // The fit's options, shared by fit, learn-prior and evaluate; `method` is parsed after CLI11 has run.
@@ -83,7 +71,7 @@ int RunShapeFit(int argc, char** argv) {
   app.add_option("--ansur", ansur_path, "An ANSUR II CSV file instead of a sheet (with --subject)");
   app.add_option("--subject", subject, "The subjectid of the --ansur row to fit");
   app.add_option("-o,--output", output, "Shape JSON to write (with the fit report)")->required();
-  app.add_option("--model", model_path, "Body model (default: the built-in default model)");
+  AddModelOption(app, &model_path);
   app.add_option("--prior", prior_path, "Shape prior (default: $D3P_SHAPE_PRIOR, else share/d3p/shape_prior.json beside the binary)");
   AddShapeFitOptions(app, &options, &method);
   app.add_flag("!--no-pictures", pictures, "Do not render <output>.png (front and side views)");
@@ -147,7 +135,7 @@ int RunShapeLearnPrior(int argc, char** argv) {
   CLI::App& app = command.app();
   app.add_option("--ansur-dir", ansur_dir, "Folder of the ANSUR II split (default: $D3P_DATA_DIR/ansur2)");
   app.add_option("-o,--output", output, "Prior file to write")->capture_default_str();
-  app.add_option("--model", model_path, "Body model (default: the built-in default model)");
+  AddModelOption(app, &model_path);
   app.add_option("--components", components, "Mixture components")->capture_default_str()->check(CLI::Range(1, 32));
   std::string method = "pso";
   AddShapeFitOptions(app, &options, &method);
@@ -193,7 +181,7 @@ int RunShapeEvaluate(int argc, char** argv) {
   CLI::App& app = command.app();
   app.add_option("--ansur-dir", ansur_dir, "Folder of the ANSUR II split (default: $D3P_DATA_DIR/ansur2)");
   app.add_option("-o,--output", output, "Markdown file to write")->capture_default_str();
-  app.add_option("--model", model_path, "Body model (default: the built-in default model)");
+  AddModelOption(app, &model_path);
   app.add_option("--prior", prior_path, "Shape prior (default: the installed one)");
   app.add_option("--per-sex", per_sex, "Subjects of each sex, evenly spaced through the file (between learn-prior's)")->capture_default_str();
   std::string method = "pso";
@@ -225,7 +213,7 @@ int RunShapePictures(int argc, char** argv) {
   Command command("shape pictures", "Draw each measurement's tape path or caliper points on a body: <dir>/measure_<name>.png");
   std::string shape_path, model_path, out = "docs/images";
   command.app().add_option("shape", shape_path, "Shape JSON (default: the mean shape)");
-  command.app().add_option("--model", model_path, "Body model (default: the built-in default model)");
+  AddModelOption(command.app(), &model_path);
   command.app().add_option("-o,--output", out, "Folder")->capture_default_str();
   return command.Run(argc, argv, [&] {
     const BodyModel model = LoadBodyModel(model_path);
@@ -269,7 +257,7 @@ int RunShapeMeasure(int argc, char** argv) {
   std::string shape_path, model_path;
   bool compare = false;
   command.app().add_option("shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: the mean shape)");
-  command.app().add_option("--model", model_path, "Body model (default: the built-in default model)");
+  AddModelOption(command.app(), &model_path);
   command.app().add_flag("--ansur", compare, "Also print the ANSUR II means of the shared data (both sexes pooled)");
   bool markdown = false;
   command.app().add_flag("--markdown", markdown, "Print a Markdown table with each measurement's definition (docs/measurements.md)");

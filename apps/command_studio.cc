@@ -54,7 +54,7 @@ int RunStudioSimulate(int argc, char** argv) {
   app.add_option("--frames", frames, "Frames to simulate")->capture_default_str()->check(CLI::Range(1, 100000));
   app.add_option("--fps", frame_rate, "Frame rate")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--bvh", bvh, "Drive the body model with this BVH clip (default: a kinematic walking figure)");
-  app.add_option("--model", model_path, "Body model for --bvh (default: the built-in default model)");
+  AddModelOption(app, &model_path, "Body model for --bvh");
   app.add_option("--seed", noise.seed, "Seed of the detection noise")->capture_default_str();
   app.add_option("--camera-seed", studio.seed, "Seed of the cameras' small differences")->capture_default_str();
   app.add_option("--sigma", noise.sigma_px, "Gaussian pixel noise (1σ)")->capture_default_str();

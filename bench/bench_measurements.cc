@@ -26,14 +26,8 @@ namespace {
 constexpr unsigned kSeed = 0;  // the shapes drawn from the prior
 
 // The learned prior the build installs beside the binaries, as `d3p shape fit` uses it.
-const std::filesystem::path& PriorPath() {
-  static const std::filesystem::path path = d3p::InstalledSharePath("shape_prior.json");
-  return path;
-}
 const d3p::ShapePrior& Prior() {
-  static const d3p::ShapePrior prior = std::filesystem::exists(PriorPath())
-                                           ? d3p::ShapePrior::Read(PriorPath())
-                                           : d3p::ShapePrior::StandardNormal(d3p::kNumBoneScales + d3p::kNumShapeOffsets);
+  static const d3p::ShapePrior prior = d3p::LoadShapePrior();
   return prior;
 }
 
@@ -145,7 +139,7 @@ void BM_FitShape(benchmark::State& state) {
   d3p::ShapeFitOptions options;
   options.method = *(methods.begin() + state.range(0));
   options.seed = kSeed + 1;
-  const bool learned = std::filesystem::exists(PriorPath());
+  const bool learned = std::filesystem::exists(d3p::DefaultShapePriorPath());
   const d3p::ShapePrior& prior = Prior();
   d3p::ShapeFitSummary r;
   for (auto _ : state) r = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);

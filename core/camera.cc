@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/enum_names.h"
 
 namespace d3p {
 
@@ -17,23 +18,16 @@ int NumDistortionParams(DistortionModel model) {
   return 0;
 }
 
-std::string_view DistortionModelName(DistortionModel model) {
-  switch (model) {
-    case DistortionModel::kNone: return "pinhole";
-    case DistortionModel::kOpenCV4: return "opencv4";
-    case DistortionModel::kOpenCV5: return "opencv5";
-    case DistortionModel::kOpenCV8: return "opencv8";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumNames<DistortionModel, 4> kDistortionModelNames{{{{DistortionModel::kNone, "pinhole"},
+                                                                 {DistortionModel::kOpenCV4, "opencv4"},
+                                                                 {DistortionModel::kOpenCV5, "opencv5"},
+                                                                 {DistortionModel::kOpenCV8, "opencv8"}}}};
+}  // namespace
 
-std::optional<DistortionModel> ParseDistortionModel(std::string_view name) {
-  for (DistortionModel m : {DistortionModel::kNone, DistortionModel::kOpenCV4,
-                            DistortionModel::kOpenCV5, DistortionModel::kOpenCV8}) {
-    if (DistortionModelName(m) == name) return m;
-  }
-  return std::nullopt;
-}
+std::string_view DistortionModelName(DistortionModel model) { return kDistortionModelNames.Name(model); }
+
+std::optional<DistortionModel> ParseDistortionModel(std::string_view name) { return kDistortionModelNames.Parse(name); }
 
 std::optional<DistortionModel> DistortionModelForCount(size_t count) {
   switch (count) {

@@ -9,28 +9,23 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/logging.h"
+#include "core/enum_names.h"
 
 namespace d3p {
 namespace fs = std::filesystem;
 
-std::string_view CameraFileFormatName(CameraFileFormat format) {
-  switch (format) {
-    case CameraFileFormat::kD3pJson: return "d3p";
-    case CameraFileFormat::kMrcal: return "mrcal";
-    case CameraFileFormat::kColmapText: return "colmap";
-    case CameraFileFormat::kOpenCvYaml: return "opencv-yaml";
-    case CameraFileFormat::kOpenCvXml: return "opencv-xml";
-    case CameraFileFormat::kPose2SimToml: return "pose2sim";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumNames<CameraFileFormat, 6> kCameraFileFormatNames{{{{CameraFileFormat::kD3pJson, "d3p"},
+                                                                   {CameraFileFormat::kMrcal, "mrcal"},
+                                                                   {CameraFileFormat::kColmapText, "colmap"},
+                                                                   {CameraFileFormat::kOpenCvYaml, "opencv-yaml"},
+                                                                   {CameraFileFormat::kOpenCvXml, "opencv-xml"},
+                                                                   {CameraFileFormat::kPose2SimToml, "pose2sim"}}}};
+}  // namespace
 
-std::optional<CameraFileFormat> ParseCameraFileFormat(std::string_view name) {
-  for (CameraFileFormat f : kAllCameraFileFormats) {
-    if (CameraFileFormatName(f) == name) return f;
-  }
-  return std::nullopt;
-}
+std::string_view CameraFileFormatName(CameraFileFormat format) { return kCameraFileFormatNames.Name(format); }
+
+std::optional<CameraFileFormat> ParseCameraFileFormat(std::string_view name) { return kCameraFileFormatNames.Parse(name); }
 
 size_t MaxCamerasInFormat(CameraFileFormat format) {
   switch (format) {

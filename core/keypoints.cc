@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/json_fields.h"
+#include "core/enum_names.h"
 
 namespace d3p {
 
@@ -57,24 +58,17 @@ const std::array<std::string_view, kNumKeypoints>& KeypointNames() {
   return names;
 }
 
-std::string_view KeypointLayoutName(KeypointLayout layout) {
-  switch (layout) {
-    case KeypointLayout::kCoco18: return "coco18";
-    case KeypointLayout::kBody25: return "body25";
-    case KeypointLayout::kBody25B: return "body25b";
-    case KeypointLayout::kHalpe26: return "halpe26";
-    case KeypointLayout::kCoco17: return "coco17";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumNames<KeypointLayout, 5> kKeypointLayoutNames{{{{KeypointLayout::kCoco18, "coco18"},
+                                                               {KeypointLayout::kBody25, "body25"},
+                                                               {KeypointLayout::kBody25B, "body25b"},
+                                                               {KeypointLayout::kHalpe26, "halpe26"},
+                                                               {KeypointLayout::kCoco17, "coco17"}}}};
+}  // namespace
 
-std::optional<KeypointLayout> ParseKeypointLayout(std::string_view name) {
-  for (KeypointLayout l : {KeypointLayout::kCoco18, KeypointLayout::kBody25, KeypointLayout::kBody25B,
-                           KeypointLayout::kHalpe26, KeypointLayout::kCoco17}) {
-    if (KeypointLayoutName(l) == name) return l;
-  }
-  return std::nullopt;
-}
+std::string_view KeypointLayoutName(KeypointLayout layout) { return kKeypointLayoutNames.Name(layout); }
+
+std::optional<KeypointLayout> ParseKeypointLayout(std::string_view name) { return kKeypointLayoutNames.Parse(name); }
 
 int NumLayoutKeypoints(KeypointLayout layout) {
   switch (layout) {

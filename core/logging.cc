@@ -1,4 +1,5 @@
 #include "core/logging.h"
+#include "core/enum_names.h"
 
 #include <atomic>
 #include <cstdio>
@@ -22,24 +23,17 @@ LogSink& Sink() {
 
 }  // namespace
 
-std::string_view LogLevelName(LogLevel level) {
-  switch (level) {
-    case LogLevel::kDebug: return "debug";
-    case LogLevel::kInfo: return "info";
-    case LogLevel::kWarning: return "warning";
-    case LogLevel::kError: return "error";
-    case LogLevel::kOff: return "off";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumNames<LogLevel, 5> kLogLevelNames{{{{LogLevel::kDebug, "debug"},
+                                                  {LogLevel::kInfo, "info"},
+                                                  {LogLevel::kWarning, "warning"},
+                                                  {LogLevel::kError, "error"},
+                                                  {LogLevel::kOff, "off"}}}};
+}  // namespace
 
-std::optional<LogLevel> ParseLogLevel(std::string_view name) {
-  for (LogLevel level : {LogLevel::kDebug, LogLevel::kInfo, LogLevel::kWarning, LogLevel::kError,
-                         LogLevel::kOff}) {
-    if (LogLevelName(level) == name) return level;
-  }
-  return std::nullopt;
-}
+std::string_view LogLevelName(LogLevel level) { return kLogLevelNames.Name(level); }
+
+std::optional<LogLevel> ParseLogLevel(std::string_view name) { return kLogLevelNames.Parse(name); }
 
 void SetLogLevel(LogLevel level) { g_level = level; }
 LogLevel GetLogLevel() { return g_level; }

@@ -6,6 +6,8 @@
 
 #include <string_view>
 
+#include "core/enum_names.h"
+
 namespace d3p {
 
 enum class Termination {
@@ -14,15 +16,11 @@ enum class Termination {
   kFailure,        // no usable result
 };
 
+inline constexpr EnumNames<Termination, 3> kTerminationNames{{{{Termination::kConvergence, "CONVERGENCE"},
+                                                               {Termination::kNoConvergence, "NO_CONVERGENCE"},
+                                                               {Termination::kFailure, "FAILURE"}}}};
 // "CONVERGENCE", "NO_CONVERGENCE", "FAILURE".
-constexpr std::string_view TerminationName(Termination t) {
-  switch (t) {
-    case Termination::kConvergence: return "CONVERGENCE";
-    case Termination::kNoConvergence: return "NO_CONVERGENCE";
-    case Termination::kFailure: return "FAILURE";
-  }
-  return "FAILURE";
-}
+constexpr std::string_view TerminationName(Termination t) { return kTerminationNames.Name(t); }
 
 // A converged or budget-limited run leaves a usable best point; a failure does not.
 constexpr bool IsUsable(Termination t) { return t != Termination::kFailure; }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/enum_names.h"
 
 namespace d3p {
 
@@ -21,17 +22,16 @@ bool CrossValidationOptions::Check(std::string* why) const {
 }
 
 namespace {
-constexpr std::string_view kStatusNames[kNumJointStatuses] = {"all_views", "subset", "previous_frame", "interpolated", "missing"};
-}
+constexpr EnumNames<JointStatus, kNumJointStatuses> kJointStatusNames{{{{JointStatus::kAllViews, "all_views"},
+                                                                         {JointStatus::kSubset, "subset"},
+                                                                         {JointStatus::kPreviousFrame, "previous_frame"},
+                                                                         {JointStatus::kInterpolated, "interpolated"},
+                                                                         {JointStatus::kMissing, "missing"}}}};
+}  // namespace
 
-std::string_view JointStatusName(JointStatus status) { return kStatusNames[static_cast<int>(status)]; }
+std::string_view JointStatusName(JointStatus status) { return kJointStatusNames.Name(status); }
 
-std::optional<JointStatus> ParseJointStatus(std::string_view name) {
-  for (int s = 0; s < kNumJointStatuses; ++s) {
-    if (kStatusNames[s] == name) return static_cast<JointStatus>(s);
-  }
-  return std::nullopt;
-}
+std::optional<JointStatus> ParseJointStatus(std::string_view name) { return kJointStatusNames.Parse(name); }
 
 int JointEstimate::num_views_used() const { return std::popcount(views_used); }
 

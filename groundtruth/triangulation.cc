@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "core/enum_names.h"
 
 namespace d3p {
 
@@ -20,16 +21,15 @@ bool TriangulationOptions::Check(std::string* why) const {
   return true;
 }
 
-std::string_view TriangulationStatusName(TriangulationStatus status) {
-  switch (status) {
-    case TriangulationStatus::kOk: return "ok";
-    case TriangulationStatus::kTooFewViews: return "too_few_views";
-    case TriangulationStatus::kNearParallel: return "near_parallel";
-    case TriangulationStatus::kBehindCamera: return "behind_camera";
-    case TriangulationStatus::kSingular: return "singular";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumNames<TriangulationStatus, 5> kTriangulationStatusNames{{{{TriangulationStatus::kOk, "ok"},
+                                                                         {TriangulationStatus::kTooFewViews, "too_few_views"},
+                                                                         {TriangulationStatus::kNearParallel, "near_parallel"},
+                                                                         {TriangulationStatus::kBehindCamera, "behind_camera"},
+                                                                         {TriangulationStatus::kSingular, "singular"}}}};
+}  // namespace
+
+std::string_view TriangulationStatusName(TriangulationStatus status) { return kTriangulationStatusNames.Name(status); }
 
 Triangulator::Triangulator(std::vector<Camera> cameras, const TriangulationOptions& options)
     : cameras_(std::move(cameras)), options_(options) {

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "shape_from_measurements/shape_function.h"
+#include "core/enum_names.h"
 
 namespace d3p {
 namespace {
@@ -159,22 +160,19 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
 
 }  // namespace
 
-const char* ShapeFitMethodName(ShapeFitMethod m) {
-  switch (m) {
-    case ShapeFitMethod::kPso: return "pso";
-    case ShapeFitMethod::kCrs2: return "crs2";
-    case ShapeFitMethod::kEsch: return "esch";
-    case ShapeFitMethod::kIsres: return "isres";
-    case ShapeFitMethod::kMlsl: return "mlsl";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumNames<ShapeFitMethod, 5> kShapeFitMethodNames{{{{ShapeFitMethod::kPso, "pso"},
+                                                               {ShapeFitMethod::kCrs2, "crs2"},
+                                                               {ShapeFitMethod::kEsch, "esch"},
+                                                               {ShapeFitMethod::kIsres, "isres"},
+                                                               {ShapeFitMethod::kMlsl, "mlsl"}}}};
+}  // namespace
+
+const char* ShapeFitMethodName(ShapeFitMethod m) { return kShapeFitMethodNames.Name(m).data(); }
 
 ShapeFitMethod ParseShapeFitMethod(const std::string& name) {
-  for (ShapeFitMethod m : {ShapeFitMethod::kPso, ShapeFitMethod::kCrs2, ShapeFitMethod::kEsch, ShapeFitMethod::kIsres, ShapeFitMethod::kMlsl}) {
-    if (name == ShapeFitMethodName(m)) return m;
-  }
-  ThrowInputError("--method", "", "unknown method (pso, crs2, esch, isres, mlsl)", name);
+  if (const auto m = kShapeFitMethodNames.Parse(name)) return *m;
+  ThrowInputError("--method", "", "unknown method (" + kShapeFitMethodNames.List() + ")", name);
 }
 
 bool ShapeFitOptions::Check(std::string* why) const {

@@ -2,11 +2,15 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "body/body_evaluator.h"
+#include "body/model_location.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/logging.h"
 
 namespace d3p {
 namespace {
@@ -197,6 +201,18 @@ ShapePrior ShapePrior::Read(const std::filesystem::path& path) {
   if (std::abs(total - 1) > 1e-6) ThrowInputError(source, "components", "weights must sum to 1", FormatDouble(total));
   p.Prepare();
   return p;
+}
+
+std::filesystem::path DefaultShapePriorPath() {
+  if (const char* env = std::getenv("D3P_SHAPE_PRIOR"); env && *env) return env;
+  return InstalledSharePath("shape_prior.json");
+}
+
+ShapePrior LoadShapePrior(const std::filesystem::path& path) {
+  const std::filesystem::path p = path.empty() ? DefaultShapePriorPath() : path;
+  if (!path.empty() || std::filesystem::exists(p)) return ShapePrior::Read(p);
+  D3P_LOG(kWarning) << "no shape prior at " << p << "; using a standard normal (run d3p shape learn-prior)";
+  return ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets);
 }
 
 }  // namespace d3p

@@ -57,4 +57,12 @@ class ShapePrior {
   double log_likelihood_ = 0;
 };
 
+// The learned prior d3p uses by default: $D3P_SHAPE_PRIOR, else
+// share/d3p/shape_prior.json beside the binary (the build installs the
+// committed data/shape_prior.json there).
+std::filesystem::path DefaultShapePriorPath();
+// Reads `path`; an empty path reads DefaultShapePriorPath(), and where that
+// file does not exist gives a standard normal over α and β (with a warning).
+ShapePrior LoadShapePrior(const std::filesystem::path& path = {});
+
 }  // namespace d3p

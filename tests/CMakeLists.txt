@@ -30,6 +30,7 @@ d3p_add_test(core_tests
     SOURCES core/rigid3_test.cc core/camera_test.cc core/camera_formats_test.cc
             core/bad_input_test.cc core/keypoints_test.cc core/session_test.cc core/file_io_test.cc
             core/logging_test.cc core/npy_test.cc core/error_test.cc core/python_literal_test.cc core/json_fields_test.cc
+            core/enum_names_test.cc
     DEPS opencv_calib3d)
 d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/body_model_test.cc DEPS d3p::body d3p::model_build d3p::simulation d3p_test_body)
 # The body tests read the default model built beside the binary, so the
