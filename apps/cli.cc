@@ -65,17 +65,19 @@ class ProgressDisplay {
       const int filled = static_cast<int>(fraction * kWidth);
       std::string bar(filled, '=');
       if (filled < kWidth) bar += '>' + std::string(kWidth - filled - 1, ' ');
-      std::fprintf(stderr, "\r%s [%s] %3.0f%% %lld/%lld%s", e.task.c_str(), bar.c_str(), 100 * fraction,
-                   static_cast<long long>(e.done), static_cast<long long>(e.total),
+      std::fprintf(stderr, "\r%s [%s] %3.0f%% %lld/%lld%s", e.task.c_str(), bar.c_str(),
+                   100 * fraction, static_cast<long long>(e.done), static_cast<long long>(e.total),
                    e.finished ? "\n" : "");
       std::fflush(stderr);
       return;
     }
     // Plain lines: at the start, every 10% or 5 s, and at the end.
     const int decile = static_cast<int>(fraction * 10);
-    if (e.finished || e.done == 0 || decile > last_decile_ || now - last_line_ > std::chrono::seconds(5)) {
-      std::fprintf(stderr, "%s: %lld/%lld (%.0f%%)%s\n", e.task.c_str(), static_cast<long long>(e.done),
-                   static_cast<long long>(e.total), 100 * fraction, e.finished ? " done" : "");
+    if (e.finished || e.done == 0 || decile > last_decile_ ||
+        now - last_line_ > std::chrono::seconds(5)) {
+      std::fprintf(stderr, "%s: %lld/%lld (%.0f%%)%s\n", e.task.c_str(),
+                   static_cast<long long>(e.done), static_cast<long long>(e.total), 100 * fraction,
+                   e.finished ? " done" : "");
       last_decile_ = decile;
       last_line_ = now;
     }
@@ -128,18 +130,21 @@ std::vector<CLI::ConfigItem> JsonYamlConfig::from_config(std::istream& input) co
   try {
     root = YAML::Load(input);
   } catch (const YAML::Exception& e) {
-    throw CLI::ConversionError("config file: invalid JSON/YAML at line " + std::to_string(e.mark.line + 1) +
-                               ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+    throw CLI::ConversionError("config file: invalid JSON/YAML at line " +
+                               std::to_string(e.mark.line + 1) + ", column " +
+                               std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   if (root.IsNull()) return items;
-  if (!root.IsMap()) throw CLI::ConversionError("config file: expected a mapping of option names to values");
+  if (!root.IsMap())
+    throw CLI::ConversionError("config file: expected a mapping of option names to values");
   CollectItems(root, {}, &items);
   return items;
 }
 
 CLI::Option* AddModelOption(CLI::App& app, std::string* path, std::string_view role) {
-  return app.add_option("--model", *path,
-                        std::string(role) + " (.d3pbody; default: $D3P_BODY_MODEL, else the built-in default model)");
+  return app.add_option(
+      "--model", *path,
+      std::string(role) + " (.d3pbody; default: $D3P_BODY_MODEL, else the built-in default model)");
 }
 
 Command::Command(std::string name, std::string summary)
@@ -200,8 +205,9 @@ int Command::Run(int argc, char** argv, const std::function<void()>& body) {
   } catch (const Error& e) {
     std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
   } catch (const InternalError& e) {
-    std::cerr << "d3p " << name_ << ": " << e.what() << "\n"
-              << "This is a bug in d3p, not in the input: please report it with the command line.\n";
+    std::cerr
+        << "d3p " << name_ << ": " << e.what() << "\n"
+        << "This is a bug in d3p, not in the input: please report it with the command line.\n";
     return kExitInternalError;
   } catch (const std::exception& e) {
     std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";

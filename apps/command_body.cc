@@ -5,23 +5,25 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
-#include "body/bvh_retarget.h"
 #include "body/body_files.h"
+#include "body/bvh_retarget.h"
 #include "body/model_location.h"
 #include "body/skeleton.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/image_files.h"
 #include "core/logging.h"
 #include "iuv_render/body_preview.h"
-#include "core/image_files.h"
 
 namespace d3p::cli {
 
 int RunBodySkeleton(int argc, char** argv) {
   Command command("body skeleton", "Print the 45-DOF skeleton: joints, DOFs, motions and limits");
   bool markdown = false;
-  command.app().add_flag("--markdown", markdown, "Print a markdown table (as in docs/body_model.md)");
-  return command.Run(argc, argv, [&] { std::cout << DescribeSkeleton(Skeleton::Default(), markdown); });
+  command.app().add_flag("--markdown", markdown,
+                         "Print a markdown table (as in docs/body_model.md)");
+  return command.Run(argc, argv,
+                     [&] { std::cout << DescribeSkeleton(Skeleton::Default(), markdown); });
 }
 
 namespace {
@@ -29,8 +31,9 @@ namespace {
 // The joint map for a BVH file's skeleton, told by its root joint.
 BvhJointMap JointMapFor(const BvhMotion& motion, const std::string& path) {
   if (auto map = JointMapForSkeleton(motion)) return *map;
-  ThrowInputError(path, "ROOT", "unknown BVH skeleton; d3p maps CMU's cgspeed skeleton (Hips, ...) and "
-                                "Reallusion's CC_Base skeleton (CC_Base_Hip, ...)",
+  ThrowInputError(path, "ROOT",
+                  "unknown BVH skeleton; d3p maps CMU's cgspeed skeleton (Hips, ...) and "
+                  "Reallusion's CC_Base skeleton (CC_Base_Hip, ...)",
                   motion.joints.empty() ? "" : motion.joints[0].name);
 }
 
@@ -50,7 +53,8 @@ std::vector<PoseVector> ShowcasePoses(const Skeleton& skeleton) {
 }  // namespace
 
 int RunBodyPreview(int argc, char** argv) {
-  Command command("body preview", "Render the body model in poses, views and shapes to a PNG contact sheet");
+  Command command("body preview",
+                  "Render the body model in poses, views and shapes to a PNG contact sheet");
   std::string model_path, shape_path, bvh, output;
   int frames = 6, first_frame = 1;
   std::vector<double> views = {45};
@@ -59,19 +63,33 @@ int RunBodyPreview(int argc, char** argv) {
   BodyPreviewOptions options;
   CLI::App& app = command.app();
   AddModelOption(app, &model_path);
-  app.add_option("--shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
-  app.add_option("--bvh", bvh, "BVH clip to retarget (CMU cgspeed or CC_Base skeleton); default: showcase poses");
-  app.add_option("--frames", frames, "Number of poses to show, spread over the clip")->capture_default_str()->check(CLI::Range(1, 64));
-  app.add_option("--first-frame", first_frame, "First BVH frame (frame 0 is often a T-pose)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  app.add_option("--views", views, "Camera headings in degrees (0 = in front, 90 = from the subject's left), one row each")
+  app.add_option("--shape", shape_path,
+                 "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
+  app.add_option("--bvh", bvh,
+                 "BVH clip to retarget (CMU cgspeed or CC_Base skeleton); default: showcase poses");
+  app.add_option("--frames", frames, "Number of poses to show, spread over the clip")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--first-frame", first_frame, "First BVH frame (frame 0 is often a T-pose)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option(
+         "--views", views,
+         "Camera headings in degrees (0 = in front, 90 = from the subject's left), one row each")
       ->capture_default_str();
-  app.add_option("--sigma-grid", sigma_grid, "Shape grid instead of poses: one row per named alpha/beta parameter at -s, 0, +s sigma");
+  app.add_option(
+      "--sigma-grid", sigma_grid,
+      "Shape grid instead of poses: one row per named alpha/beta parameter at -s, 0, +s sigma");
   app.add_option("--sigmas", sigmas, "s for --sigma-grid")->capture_default_str();
   std::string pose_set = "showcase";
-  app.add_option("--poses", pose_set, "Without --bvh: rest (A-pose), tpose or showcase (rest, T-pose, a step)")
-      ->capture_default_str()->check(CLI::IsMember({"rest", "tpose", "showcase"}));
+  app.add_option("--poses", pose_set,
+                 "Without --bvh: rest (A-pose), tpose or showcase (rest, T-pose, a step)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rest", "tpose", "showcase"}));
   app.add_flag("--charts", options.chart_colors, "Colour triangles by DensePose chart");
-  app.add_option("--tile", options.tile_width, "Tile width in pixels (height is 1.54x)")->capture_default_str()->check(CLI::Range(64, 2048));
+  app.add_option("--tile", options.tile_width, "Tile width in pixels (height is 1.54x)")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 2048));
   app.add_option("-o,--output", output, "PNG file to write")->required();
   return command.Run(argc, argv, [&] {
     const Skeleton& skeleton = Skeleton::Default();
@@ -99,7 +117,9 @@ int RunBodyPreview(int argc, char** argv) {
               found = true;
             }
           }
-          if (!found) ThrowInputError("--sigma-grid", sigma_grid[r], "not an alpha or beta name of model " + model.name);
+          if (!found)
+            ThrowInputError("--sigma-grid", sigma_grid[r],
+                            "not an alpha or beta name of model " + model.name);
           char label[96];
           std::snprintf(label, sizeof(label), "%s %+.0f sigma", sigma_grid[r].c_str(), s);
           f.label = label;
@@ -111,24 +131,31 @@ int RunBodyPreview(int argc, char** argv) {
     } else {
       std::vector<PoseVector> poses;
       if (bvh.empty()) {
-        if (pose_set == "rest") poses = {Skeleton::RestPose()};
-        else if (pose_set == "tpose") poses = {skeleton.TPose()};
-        else poses = ShowcasePoses(skeleton);
+        if (pose_set == "rest")
+          poses = {Skeleton::RestPose()};
+        else if (pose_set == "tpose")
+          poses = {skeleton.TPose()};
+        else
+          poses = ShowcasePoses(skeleton);
       } else {
         const BvhMotion motion = ReadBvh(bvh);
         if (first_frame >= motion.num_frames()) {
-          ThrowInputError(bvh, "--first-frame", "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
+          ThrowInputError(bvh, "--first-frame",
+                          "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
                           std::to_string(first_frame));
         }
         BvhRetargetOptions retarget;
         retarget.first_frame = first_frame;
-        retarget.frame_step = std::max(1, (motion.num_frames() - 1 - first_frame) / std::max(1, frames - 1));
+        retarget.frame_step =
+            std::max(1, (motion.num_frames() - 1 - first_frame) / std::max(1, frames - 1));
         retarget.max_frames = frames;
-        const RetargetedMotion motion_d3p = RetargetBvh(motion, JointMapFor(motion, bvh), skeleton, model.rest, retarget);
+        const RetargetedMotion motion_d3p =
+            RetargetBvh(motion, JointMapFor(motion, bvh), skeleton, model.rest, retarget);
         poses = motion_d3p.poses;
         double worst = 0;
         for (double e : motion_d3p.rms_error_m) worst = std::max(worst, e);
-        D3P_LOG(kInfo) << "retargeted " << poses.size() << " frames of " << bvh << " (worst RMS joint error " << worst * 1000 << " mm)";
+        D3P_LOG(kInfo) << "retargeted " << poses.size() << " frames of " << bvh
+                       << " (worst RMS joint error " << worst * 1000 << " mm)";
       }
       for (size_t v = 0; v < views.size(); ++v) {
         for (const PoseVector& pose : poses) {
@@ -145,7 +172,8 @@ int RunBodyPreview(int argc, char** argv) {
     const cv::Mat sheet = RenderBodyContactSheet(context.get(), model, sheet_frames, options);
     WritePng(output, sheet);
     command.WriteEffectiveConfigBeside(output);
-    std::cout << "wrote " << sheet_frames.size() << " tiles to " << output << " (" << sheet.cols << "x" << sheet.rows << ")\n";
+    std::cout << "wrote " << sheet_frames.size() << " tiles to " << output << " (" << sheet.cols
+              << "x" << sheet.rows << ")\n";
   });
 }
 
@@ -158,20 +186,28 @@ int RunBodyRetarget(int argc, char** argv) {
   CLI::App& app = command.app();
   app.add_option("bvh", bvh, "BVH clip (CMU cgspeed or CC_Base skeleton)")->required();
   AddModelOption(app, &model_path, "Body model whose skeleton to fit");
-  app.add_option("--first-frame", options.first_frame, "First BVH frame (frame 0 is often a T-pose)")->capture_default_str();
-  app.add_option("--step", options.frame_step, "Keep every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--max-frames", options.max_frames, "At most this many frames (-1: all)")->capture_default_str();
+  app.add_option("--first-frame", options.first_frame,
+                 "First BVH frame (frame 0 is often a T-pose)")
+      ->capture_default_str();
+  app.add_option("--step", options.frame_step, "Keep every n-th frame")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-frames", options.max_frames, "At most this many frames (-1: all)")
+      ->capture_default_str();
   bool keep_position = false;
-  app.add_flag("--keep-position", keep_position, "Keep the clip's own floor position (default: centre the motion on the origin)");
+  app.add_flag("--keep-position", keep_position,
+               "Keep the clip's own floor position (default: centre the motion on the origin)");
   app.add_option("-o,--output", output, "poses.jsonl to write")->required();
   return command.Run(argc, argv, [&] {
     const BodyModel model = LoadBodyModel(model_path);
     const BvhMotion motion = ReadBvh(bvh);
     if (options.first_frame >= motion.num_frames()) {
-      ThrowInputError(bvh, "--first-frame", "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
+      ThrowInputError(bvh, "--first-frame",
+                      "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
                       std::to_string(options.first_frame));
     }
-    RetargetedMotion retargeted = RetargetBvh(motion, JointMapFor(motion, bvh), Skeleton::Default(), model.rest, options);
+    RetargetedMotion retargeted =
+        RetargetBvh(motion, JointMapFor(motion, bvh), Skeleton::Default(), model.rest, options);
     if (!keep_position && !retargeted.poses.empty()) {
       // The middle of the root's floor track goes to the origin (the studio court's centre).
       Eigen::Vector2d lo = retargeted.poses[0].head<2>(), hi = lo;
@@ -185,14 +221,16 @@ int RunBodyRetarget(int argc, char** argv) {
     std::string text;
     for (size_t i = 0; i < retargeted.poses.size(); ++i) {
       char id[16];
-      std::snprintf(id, sizeof(id), "%06d", options.first_frame + static_cast<int>(i) * options.frame_step);
+      std::snprintf(id, sizeof(id), "%06d",
+                    options.first_frame + static_cast<int>(i) * options.frame_step);
       text += SerializePoseFrame({id, retargeted.poses[i]}) + "\n";
     }
     WriteFileAtomic(output, text);
     command.WriteEffectiveConfigBeside(output);
     double worst = 0;
     for (double e : retargeted.rms_error_m) worst = std::max(worst, e);
-    std::cout << "wrote " << retargeted.poses.size() << " poses to " << output << " (worst RMS joint error " << worst * 1000 << " mm)\n";
+    std::cout << "wrote " << retargeted.poses.size() << " poses to " << output
+              << " (worst RMS joint error " << worst * 1000 << " mm)\n";
   });
 }
 

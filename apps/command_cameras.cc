@@ -29,7 +29,8 @@ int RunCamerasConvert(int argc, char** argv) {
   std::string from, to;
   CLI::App& app = command.app();
   app.add_option("input", input, "Calibration to read (file, or COLMAP/mrcal folder)")->required();
-  app.add_option("output", output, "Calibration to write (file, or folder for COLMAP and several mrcal cameras)")
+  app.add_option("output", output,
+                 "Calibration to write (file, or folder for COLMAP and several mrcal cameras)")
       ->required();
   app.add_option("--from", from, std::string("Input format: ") + kFormatHelp)
       ->check(CLI::IsMember(FormatNames()));
@@ -56,8 +57,8 @@ int RunCamerasShow(int argc, char** argv) {
       ->check(CLI::IsMember(FormatNames()));
   return command.Run(argc, argv, [&] {
     const auto format = FormatFor(from, input);
-    std::cout << input << " (" << CameraFileFormatName(format) << "): "
-              << DescribeCameras(ReadCameras(input, format));
+    std::cout << input << " (" << CameraFileFormatName(format)
+              << "): " << DescribeCameras(ReadCameras(input, format));
   });
 }
 

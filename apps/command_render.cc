@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <iostream>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <thread>
-#include <opencv2/imgcodecs.hpp>
 
 #include "apps/cli.h"
 #include "apps/commands.h"
@@ -13,53 +13,82 @@
 #include "core/camera_formats.h"
 #include "core/error.h"
 #include "core/file_io.h"
-#include "core/logging.h"
 #include "core/image_files.h"
+#include "core/logging.h"
 #include "iuv_render/label_set.h"
 #include "iuv_render/label_writer.h"
 
 namespace d3p::cli {
 
 int RunRender(int argc, char** argv) {
-  Command command("render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB, face ids) for every camera and pose");
-  std::string cameras_path, poses_path, model_path, shape_path, out, size, labels = "all", pof_region = "charts", iuv_order = "rgb";
+  Command command(
+      "render",
+      "Render labels (IUV, mask, POF, heatmaps, depth, RGB, face ids) for every camera and pose");
+  std::string cameras_path, poses_path, model_path, shape_path, out, size,
+      labels = "all", pof_region = "charts", iuv_order = "rgb";
   std::string background;
   bool preview = false, chart_colors = false;
   LabelSetOptions options;
   CLI::App& app = command.app();
   app.add_option("--cameras", cameras_path, "Calibration (any format d3p reads)")->required();
-  app.add_option("--poses", poses_path, "poses.jsonl: one θ (45 numbers) per line, optionally {\"frame\": id, \"pose\": [...]}")->required();
+  app.add_option(
+         "--poses", poses_path,
+         "poses.jsonl: one θ (45 numbers) per line, optionally {\"frame\": id, \"pose\": [...]}")
+      ->required();
   AddModelOption(app, &model_path);
   app.add_option("--shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]}");
   app.add_option("--out", out, "Output folder: one subfolder per camera")->required();
   app.add_option("--size", size, "Image size WxH (intrinsics scaled from the calibration's size)");
-  app.add_option("--labels", labels, "Comma-separated: iuv, mask, pof, poflimbs, heatmaps, depth, rgb, faceid, all")->capture_default_str();
-  app.add_option("--sigma", options.heatmap_sigma_px, "Heatmap Gaussian sigma in pixels")->capture_default_str();
+  app.add_option("--labels", labels,
+                 "Comma-separated: iuv, mask, pof, poflimbs, heatmaps, depth, rgb, faceid, all")
+      ->capture_default_str();
+  app.add_option("--sigma", options.heatmap_sigma_px, "Heatmap Gaussian sigma in pixels")
+      ->capture_default_str();
   app.add_option("--pof-region", pof_region, "POF pixels: charts or radius (docs/labels.md)")
-      ->capture_default_str()->check(CLI::IsMember({"charts", "radius"}));
-  app.add_option("--iuv-order", iuv_order, "IUV PNG channels: rgb (R=I, G=U, B=V) or detectron (legacy _IUV.png: B=I, G=U, R=V)")
-      ->capture_default_str()->check(CLI::IsMember({"rgb", "detectron"}));
-  app.add_option("--oversample", options.render.oversample, "Distorted cameras: pinhole pixels per output pixel")->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"charts", "radius"}));
+  app.add_option(
+         "--iuv-order", iuv_order,
+         "IUV PNG channels: rgb (R=I, G=U, B=V) or detectron (legacy _IUV.png: B=I, G=U, R=V)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rgb", "detectron"}));
+  app.add_option("--oversample", options.render.oversample,
+                 "Distorted cameras: pinhole pixels per output pixel")
+      ->capture_default_str();
   app.add_flag("--chart-colors", chart_colors, "RGB: colour by chart instead of skin");
-  app.add_option("--background", background, "RGB: composite over this image (background replacement)");
+  app.add_option("--background", background,
+                 "RGB: composite over this image (background replacement)");
   std::string texture;
   double light_jitter_deg = 0;
   unsigned seed = 1;
-  app.add_option("--texture", texture, "RGB: texture in the DensePose atlas layout (6 x 4 tiles, e.g. 1200x800)");
-  app.add_option("--light-jitter", light_jitter_deg, "RGB: random light direction per label set, up to this many degrees off the camera axis")
-      ->capture_default_str()->check(CLI::Range(0.0, 89.0));
-  app.add_option("--seed", seed, "Seed of the light jitter (recorded in the effective configuration)")->capture_default_str();
+  app.add_option("--texture", texture,
+                 "RGB: texture in the DensePose atlas layout (6 x 4 tiles, e.g. 1200x800)");
+  app.add_option(
+         "--light-jitter", light_jitter_deg,
+         "RGB: random light direction per label set, up to this many degrees off the camera axis")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 89.0));
+  app.add_option("--seed", seed,
+                 "Seed of the light jitter (recorded in the effective configuration)")
+      ->capture_default_str();
   app.add_flag("--preview", preview, "Also write <out>/preview_<camera>.png for the first frame");
   std::string backend = "cpu";
-  app.add_option("--backend", backend, "Rasteriser: cpu (fast) or osmesa (OpenGL via llvmpipe); the same labels (docs/labels.md)")
-      ->capture_default_str()->check(CLI::IsMember({"cpu", "osmesa"}));
+  app.add_option(
+         "--backend", backend,
+         "Rasteriser: cpu (fast) or osmesa (OpenGL via llvmpipe); the same labels (docs/labels.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"cpu", "osmesa"}));
   int writers = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  app.add_option("--writers", writers, "Threads encoding and writing files while the next labels render (0: write in line)")
-      ->capture_default_str()->check(CLI::Range(0, 64));
+  app.add_option(
+         "--writers", writers,
+         "Threads encoding and writing files while the next labels render (0: write in line)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   return command.Run(argc, argv, [&] {
     options.kinds = ParseLabelKinds(labels);
     options.pof.region = pof_region == "radius" ? PofRegion::kRadius : PofRegion::kCharts;
-    options.iuv_order = iuv_order == "detectron" ? IuvChannelOrder::kDetectron : IuvChannelOrder::kRgb;
+    options.iuv_order =
+        iuv_order == "detectron" ? IuvChannelOrder::kDetectron : IuvChannelOrder::kRgb;
     options.shading.chart_colors = chart_colors;
     options.render.backend = backend == "osmesa" ? LabelBackend::kOsMesa : LabelBackend::kCpu;
     // The preview shows POF, heatmaps and RGB: computed for its frame, written only when asked for.
@@ -70,7 +99,8 @@ int RunRender(int argc, char** argv) {
     std::vector<Camera> cameras = ReadCameras(cameras_path);
     if (!size.empty()) {
       int w = 0, h = 0;
-      if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) {
+      if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 ||
+          h > 8192) {
         ThrowInputError("--size", size, "expected WxH, 16..8192 each");
       }
       for (Camera& c : cameras) {
@@ -85,7 +115,8 @@ int RunRender(int argc, char** argv) {
     }
     if (!texture.empty()) {
       options.shading.atlas = cv::imread(texture, cv::IMREAD_COLOR);
-      if (options.shading.atlas.empty()) ThrowInputError(texture, "", "not an image OpenCV can read");
+      if (options.shading.atlas.empty())
+        ThrowInputError(texture, "", "not an image OpenCV can read");
       if (!options.Check(&why)) ThrowInputError(texture, "", why);
     }
     std::mt19937 rng(seed);
@@ -99,12 +130,16 @@ int RunRender(int argc, char** argv) {
     if (!shape_path.empty()) ReadShapeFile(shape_path, &parameters);
     const std::vector<PoseFrame> frames = ReadPosesJsonl(poses_path);
     const Skeleton& skeleton = Skeleton::Default();
-    // The OpenGL context only where OSMesa renders (the preview's shading is computed from the labels).
-    auto context = options.render.backend == LabelBackend::kOsMesa ? OffscreenContext::Create(64, 64) : nullptr;
+    // The OpenGL context only where OSMesa renders (the preview's shading is computed from the
+    // labels).
+    auto context = options.render.backend == LabelBackend::kOsMesa
+                       ? OffscreenContext::Create(64, 64)
+                       : nullptr;
     LabelRenderer renderer(context.get());
     AsyncLabelWriter writer(writers);
     BodyEvaluator evaluator(model);
-    ProgressReporter progress(command.Progress(), "render", static_cast<int64_t>(frames.size() * cameras.size()));
+    ProgressReporter progress(command.Progress(), "render",
+                              static_cast<int64_t>(frames.size() * cameras.size()));
     int written = 0, skipped = 0, clamped = 0;
     for (size_t f = 0; f < frames.size(); ++f) {
       BodyParameters p = parameters;
@@ -125,23 +160,29 @@ int RunRender(int argc, char** argv) {
         }
         LabelSetOptions frame_options = want_preview ? preview_options : options;
         if (light_jitter_deg > 0) {
-          // Uniform over the cap of directions within the angle of the camera axis (toward the camera).
+          // Uniform over the cap of directions within the angle of the camera axis (toward the
+          // camera).
           std::uniform_real_distribution<double> unit(0, 1);
           const double cos_max = std::cos(light_jitter_deg * 3.14159265358979 / 180);
-          const double z = cos_max + (1 - cos_max) * unit(rng), phi = 2 * 3.14159265358979 * unit(rng);
+          const double z = cos_max + (1 - cos_max) * unit(rng),
+                       phi = 2 * 3.14159265358979 * unit(rng);
           const double r = std::sqrt(1 - z * z);
-          frame_options.shading.light_cam = Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), -z);
+          frame_options.shading.light_cam =
+              Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), -z);
         }
         std::unique_ptr<LabelSet> set = writer.FreeSet();
         ComputeLabelSet(&renderer, camera, model, evaluator, frame_options, set.get());
-        if (!background_image.empty() && !set->rgb.empty()) set->rgb = CompositeOverBackground(set->rgb, set->images.mask, background_image);
+        if (!background_image.empty() && !set->rgb.empty())
+          set->rgb = CompositeOverBackground(set->rgb, set->images.mask, background_image);
         if (want_preview) {
-          WritePng(std::filesystem::path(out) / ("preview_" + camera.name + ".png"), LabelPreview(*set));
+          WritePng(std::filesystem::path(out) / ("preview_" + camera.name + ".png"),
+                   LabelPreview(*set));
         }
         // Files of the asked-for kinds only (the preview's extra kinds are not written).
         LabelSetOptions write_options = options;
         write_options.shading = frame_options.shading;
-        writer.Write(std::move(set), {dir, frames[f].frame, frames[f].frame, camera, p, write_options});
+        writer.Write(std::move(set),
+                     {dir, frames[f].frame, frames[f].frame, camera, p, write_options});
         ++written;
         progress.Advance();
       }
@@ -150,10 +191,12 @@ int RunRender(int argc, char** argv) {
     progress.Finish();
     command.WriteEffectiveConfigBeside(out);
     if (clamped) {
-      D3P_LOG(kWarning) << clamped << " poses had joint angles outside the limits; they were clamped";
+      D3P_LOG(kWarning) << clamped
+                        << " poses had joint angles outside the limits; they were clamped";
     }
-    std::cout << "rendered " << written << " label sets (" << frames.size() << " frames x " << cameras.size() << " cameras), "
-              << skipped << " already complete, into " << out << "\n";
+    std::cout << "rendered " << written << " label sets (" << frames.size() << " frames x "
+              << cameras.size() << " cameras), " << skipped << " already complete, into " << out
+              << "\n";
   });
 }
 

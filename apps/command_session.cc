@@ -31,7 +31,8 @@ int RunSessionInit(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   return command.Run(argc, argv, [&] {
     Session session = Session::Create(root, options);
-    session.RecordCommand({command.name(), Arguments(argc, argv), command.EffectiveConfig(), "", ""});
+    session.RecordCommand(
+        {command.name(), Arguments(argc, argv), command.EffectiveConfig(), "", ""});
     std::cout << "created session '" << session.id() << "' in " << root << " with "
               << session.cameras().size() << " cameras at " << session.frame_rate() << " fps\n";
   });
@@ -59,7 +60,8 @@ int RunSessionInfo(int argc, char** argv) {
 }
 
 int RunSessionValidate(int argc, char** argv) {
-  Command command("session validate", "Check a session folder: manifest, layout, cameras, keypoints");
+  Command command("session validate",
+                  "Check a session folder: manifest, layout, cameras, keypoints");
   std::string root;
   command.app().add_option("folder", root, "Session folder")->required();
   return command.Run(argc, argv, [&] {

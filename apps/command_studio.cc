@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // The true joints as a joints3d.jsonl (every joint valid, no views).
-std::vector<FrameJoints> TruthFrames(const std::vector<simulation::Skeleton18>& subject, int num_views) {
+std::vector<FrameJoints> TruthFrames(const std::vector<simulation::Skeleton18>& subject,
+                                     int num_views) {
   std::vector<FrameJoints> out(subject.size());
   for (size_t f = 0; f < subject.size(); ++f) {
     out[f].frame = static_cast<int64_t>(f);
@@ -37,7 +38,9 @@ std::vector<FrameJoints> TruthFrames(const std::vector<simulation::Skeleton18>& 
 }  // namespace
 
 int RunStudioSimulate(int argc, char** argv) {
-  Command command("studio simulate", "Write a synthetic studio recording: cameras, noisy 2D detections and the true 3D joints");
+  Command command(
+      "studio simulate",
+      "Write a synthetic studio recording: cameras, noisy 2D detections and the true 3D joints");
   std::string output, bvh, model_path, layout = "session";
   simulation::StudioOptions studio;
   simulation::DetectionNoiseOptions noise;
@@ -47,25 +50,48 @@ int RunStudioSimulate(int argc, char** argv) {
   bool second_person = false;
   CLI::App& app = command.app();
   app.add_option("output", output, "Folder to create")->required();
-  app.add_option("--layout", layout, "session (d3p session folder) | pose2sim (Calib.toml + pose/camXX_json/, BODY_25)")
+  app.add_option("--layout", layout,
+                 "session (d3p session folder) | pose2sim (Calib.toml + pose/camXX_json/, BODY_25)")
       ->capture_default_str()
       ->check(CLI::IsMember({"session", "pose2sim"}));
-  app.add_option("--cameras", studio.num_cameras, "Cameras on the ring through the room's corners")->capture_default_str()->check(CLI::Range(2, 32));
-  app.add_option("--frames", frames, "Frames to simulate")->capture_default_str()->check(CLI::Range(1, 100000));
-  app.add_option("--fps", frame_rate, "Frame rate")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--bvh", bvh, "Drive the body model with this BVH clip (default: a kinematic walking figure)");
+  app.add_option("--cameras", studio.num_cameras, "Cameras on the ring through the room's corners")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 32));
+  app.add_option("--frames", frames, "Frames to simulate")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--fps", frame_rate, "Frame rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--bvh", bvh,
+                 "Drive the body model with this BVH clip (default: a kinematic walking figure)");
   AddModelOption(app, &model_path, "Body model for --bvh");
   app.add_option("--seed", noise.seed, "Seed of the detection noise")->capture_default_str();
-  app.add_option("--camera-seed", studio.seed, "Seed of the cameras' small differences")->capture_default_str();
+  app.add_option("--camera-seed", studio.seed, "Seed of the cameras' small differences")
+      ->capture_default_str();
   app.add_option("--sigma", noise.sigma_px, "Gaussian pixel noise (1σ)")->capture_default_str();
-  app.add_option("--outliers", noise.outlier_rate, "Share of keypoints moved 50-200 px")->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_option("--miss", noise.miss_rate, "Share of keypoints not detected")->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_option("--swap-view", noise.swap_view, "View whose detector swaps left and right (-1: none)")->capture_default_str();
-  app.add_option("--swap-rate", noise.swap_rate, "Share of that view's frames swapped")->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_option("--spurious", noise.spurious_rate, "Chance per view and frame of a person seen in that view only")->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_flag("--second-person", second_person, "A second real person walks the same path half a lap behind");
+  app.add_option("--outliers", noise.outlier_rate, "Share of keypoints moved 50-200 px")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--miss", noise.miss_rate, "Share of keypoints not detected")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--swap-view", noise.swap_view,
+                 "View whose detector swaps left and right (-1: none)")
+      ->capture_default_str();
+  app.add_option("--swap-rate", noise.swap_rate, "Share of that view's frames swapped")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--spurious", noise.spurious_rate,
+                 "Chance per view and frame of a person seen in that view only")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_flag("--second-person", second_person,
+               "A second real person walks the same path half a lap behind");
   return command.Run(argc, argv, [&] {
-    if (noise.swap_view >= studio.num_cameras) throw CLI::ValidationError("--swap-view " + std::to_string(noise.swap_view) + " of " + std::to_string(studio.num_cameras) + " cameras");
+    if (noise.swap_view >= studio.num_cameras)
+      throw CLI::ValidationError("--swap-view " + std::to_string(noise.swap_view) + " of " +
+                                 std::to_string(studio.num_cameras) + " cameras");
     const std::vector<Camera> cameras = simulation::StudioCameras(studio);
     std::vector<std::vector<simulation::Skeleton18>> people;
     if (bvh.empty()) {
@@ -77,7 +103,8 @@ int RunStudioSimulate(int argc, char** argv) {
     }
     if (second_person) people.push_back(simulation::WalkingFigure(frames, frame_rate, 3.14159));
     simulation::DetectionTruth truth;
-    const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, people, noise, &truth);
+    const std::vector<FrameDetections> detections =
+        simulation::SimulateDetections(cameras, people, noise, &truth);
 
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);
@@ -91,13 +118,15 @@ int RunStudioSimulate(int argc, char** argv) {
       for (const FrameDetections& f : detections) {
         for (size_t v = 0; v < cameras.size(); ++v) {
           OpenPoseFrame frame;
-          for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kCoco18));
+          for (const Keypoints18& k : f.views[v])
+            frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kCoco18));
           const fs::path path = session.KeypointsPath(names[v], f.frame);
           fs::create_directories(path.parent_path());
           WriteFileAtomic(path, SerializeOpenPoseJson(frame));
         }
       }
-      session.RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc), command.EffectiveConfig(), "", ""});
+      session.RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc),
+                             command.EffectiveConfig(), "", ""});
     } else {
       fs::create_directories(output);
       WriteCameras(fs::path(output) / "Calib.toml", cameras, CameraFileFormat::kPose2SimToml);
@@ -105,10 +134,12 @@ int RunStudioSimulate(int argc, char** argv) {
         for (size_t v = 0; v < cameras.size(); ++v) {
           OpenPoseFrame frame;
           frame.layout = KeypointLayout::kBody25;
-          for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kBody25));
+          for (const Keypoints18& k : f.views[v])
+            frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kBody25));
           char camera[32], file[96];
           std::snprintf(camera, sizeof(camera), "cam%02zu", v + 1);
-          std::snprintf(file, sizeof(file), "%s_%012lld_keypoints.json", camera, static_cast<long long>(f.frame));
+          std::snprintf(file, sizeof(file), "%s_%012lld_keypoints.json", camera,
+                        static_cast<long long>(f.frame));
           const fs::path dir = fs::path(output) / "pose" / (std::string(camera) + "_json");
           fs::create_directories(dir);
           WriteFileAtomic(dir / file, SerializeOpenPoseJson(frame));
@@ -116,7 +147,8 @@ int RunStudioSimulate(int argc, char** argv) {
       }
     }
     fs::create_directories(truth_dir);
-    WriteJoints3dJsonl(truth_dir / "joints3d.jsonl", TruthFrames(people[0], studio.num_cameras), names);
+    WriteJoints3dJsonl(truth_dir / "joints3d.jsonl", TruthFrames(people[0], studio.num_cameras),
+                       names);
     // What the noise did, so that a run can be scored.
     nlohmann::json applied;
     int outliers = 0, swaps = 0;
@@ -135,8 +167,9 @@ int RunStudioSimulate(int argc, char** argv) {
     applied["subject_index"] = truth.subject;
     WriteFileAtomic(truth_dir / "noise.json", applied.dump() + "\n");
     command.WriteEffectiveConfigBeside(truth_dir / "noise.json");
-    std::cout << "wrote " << frames << " frames of " << cameras.size() << " cameras to " << output << " (" << layout << " layout; "
-              << outliers << " outlier keypoints, " << swaps << " swapped view-frames; truth in " << truth_dir.string() << ")\n";
+    std::cout << "wrote " << frames << " frames of " << cameras.size() << " cameras to " << output
+              << " (" << layout << " layout; " << outliers << " outlier keypoints, " << swaps
+              << " swapped view-frames; truth in " << truth_dir.string() << ")\n";
   });
 }
 

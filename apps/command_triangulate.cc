@@ -1,8 +1,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <iostream>
+#include <map>
 
 #include "apps/cli.h"
 #include "apps/commands.h"
@@ -24,15 +24,20 @@ std::vector<Camera> SessionCameras(const Session& session) {
   const std::vector<Camera> calibrated = ReadCameras(session.CamerasPath());
   std::vector<Camera> out;
   for (const std::string& name : session.cameras()) {
-    const auto it = std::find_if(calibrated.begin(), calibrated.end(), [&](const Camera& c) { return c.name == name; });
-    if (it == calibrated.end()) ThrowInputError(session.CamerasPath().string(), "cameras", "has no camera of the session's name", name);
+    const auto it = std::find_if(calibrated.begin(), calibrated.end(),
+                                 [&](const Camera& c) { return c.name == name; });
+    if (it == calibrated.end())
+      ThrowInputError(session.CamerasPath().string(), "cameras",
+                      "has no camera of the session's name", name);
     out.push_back(*it);
   }
   return out;
 }
 
-// Mean and 95th-percentile 3D error of the valid joints, against the frames of `truth` with the same ids.
-std::string DescribeErrorAgainstTruth(const std::vector<FrameJoints>& joints, const std::vector<FrameJoints>& truth) {
+// Mean and 95th-percentile 3D error of the valid joints, against the frames of `truth` with the
+// same ids.
+std::string DescribeErrorAgainstTruth(const std::vector<FrameJoints>& joints,
+                                      const std::vector<FrameJoints>& truth) {
   std::map<int64_t, const FrameJoints*> by_frame;
   for (const FrameJoints& f : truth) by_frame[f.frame] = &f;
   std::vector<double> errors;
@@ -43,7 +48,8 @@ std::string DescribeErrorAgainstTruth(const std::vector<FrameJoints>& joints, co
     for (int k = 0; k < kNumKeypoints; ++k) {
       if (!it->second->joints[k].valid()) continue;
       ++compared;
-      if (f.joints[k].valid()) errors.push_back(1000 * (f.joints[k].point - it->second->joints[k].point).norm());
+      if (f.joints[k].valid())
+        errors.push_back(1000 * (f.joints[k].point - it->second->joints[k].point).norm());
     }
   }
   if (errors.empty()) return "against the truth: no frame in common\n";
@@ -51,44 +57,78 @@ std::string DescribeErrorAgainstTruth(const std::vector<FrameJoints>& joints, co
   for (double e : errors) sum += e;
   std::sort(errors.begin(), errors.end());
   char line[200];
-  std::snprintf(line, sizeof(line), "against the truth: mean 3D error %.2f mm, 95th percentile %.2f mm, %zu of %d joints estimated\n",
-                sum / static_cast<double>(errors.size()), errors[static_cast<size_t>(0.95 * static_cast<double>(errors.size() - 1))], errors.size(),
-                compared);
+  std::snprintf(line, sizeof(line),
+                "against the truth: mean 3D error %.2f mm, 95th percentile %.2f mm, %zu of %d "
+                "joints estimated\n",
+                sum / static_cast<double>(errors.size()),
+                errors[static_cast<size_t>(0.95 * static_cast<double>(errors.size() - 1))],
+                errors.size(), compared);
   return line;
 }
 
 }  // namespace
 
 int RunTriangulate(int argc, char** argv) {
-  Command command("triangulate", "Cross-validate and triangulate 2D joints of several calibrated views into 3D joints");
-  std::string cameras_path, keypoints_dir, output, session_dir, keypoint_layout, person_rule = "most-views", truth_path;
+  Command command(
+      "triangulate",
+      "Cross-validate and triangulate 2D joints of several calibrated views into 3D joints");
+  std::string cameras_path, keypoints_dir, output, session_dir, keypoint_layout,
+      person_rule = "most-views", truth_path;
   std::vector<double> near;
   double frame_rate = 50;
   Joints3dOptions options;
   KeypointFolderOptions folder;
   bool no_swaps = false;
   CLI::App& app = command.app();
-  app.add_option("--cameras", cameras_path, "Calibration: d3p JSON, mrcal, COLMAP, OpenCV or Pose2Sim TOML");
-  app.add_option("--keypoints", keypoints_dir, "Folder with one entry per camera: OpenPose JSON folders or COCO JSON files");
-  app.add_option("--layout", folder.layout, "Glob for the camera entries of the keypoint folder, e.g. 'cam*_json'")->capture_default_str();
-  app.add_option("--keypoint-layout", keypoint_layout, "coco18 | body25 | body25b | halpe26 (default: from the keypoint count)");
-  app.add_option("-o,--output", output, "Output folder: joints3d.jsonl, joints3d.trc, joints3d.csv, triangulation.png");
-  app.add_option("--session", session_dir, "Session folder: calib/cameras.json and keypoints2d/ in, groundtruth/ and reports/ out");
-  app.add_option("--fps", frame_rate, "Frame rate for the TRC and CSV times (default: the session's, else 50)")->check(CLI::PositiveNumber);
-  app.add_option("--threshold", options.cross_validation.threshold_px, "Cross-validation threshold (px)")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--min-confidence", options.min_confidence, "Detections below this confidence are not used")->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_option("--sigma", options.detection_sigma_px, "Detection noise at confidence 1 (px, 1σ)")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--cameras", cameras_path,
+                 "Calibration: d3p JSON, mrcal, COLMAP, OpenCV or Pose2Sim TOML");
+  app.add_option("--keypoints", keypoints_dir,
+                 "Folder with one entry per camera: OpenPose JSON folders or COCO JSON files");
+  app.add_option("--layout", folder.layout,
+                 "Glob for the camera entries of the keypoint folder, e.g. 'cam*_json'")
+      ->capture_default_str();
+  app.add_option("--keypoint-layout", keypoint_layout,
+                 "coco18 | body25 | body25b | halpe26 (default: from the keypoint count)");
+  app.add_option("-o,--output", output,
+                 "Output folder: joints3d.jsonl, joints3d.trc, joints3d.csv, triangulation.png");
+  app.add_option(
+      "--session", session_dir,
+      "Session folder: calib/cameras.json and keypoints2d/ in, groundtruth/ and reports/ out");
+  app.add_option("--fps", frame_rate,
+                 "Frame rate for the TRC and CSV times (default: the session's, else 50)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--threshold", options.cross_validation.threshold_px,
+                 "Cross-validation threshold (px)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--min-confidence", options.min_confidence,
+                 "Detections below this confidence are not used")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--sigma", options.detection_sigma_px, "Detection noise at confidence 1 (px, 1σ)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--max-previous-distance", options.cross_validation.max_previous_distance_m,
                  "The previous-frame fallback takes a pair only this near the previous joint (m)")
       ->capture_default_str();
-  app.add_option("--min-ray-angle", options.triangulation.min_ray_angle_deg, "Rays meeting at less than this are degenerate (deg)")->capture_default_str();
-  app.add_option("--max-gap", options.repair.max_gap_frames, "Interpolate gaps up to this many frames")->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--min-ray-angle", options.triangulation.min_ray_angle_deg,
+                 "Rays meeting at less than this are degenerate (deg)")
+      ->capture_default_str();
+  app.add_option("--max-gap", options.repair.max_gap_frames,
+                 "Interpolate gaps up to this many frames")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--no-swap-repair", no_swaps, "Do not repair left/right swaps");
-  app.add_option("--person", person_rule, "Which person is the subject: most-views | nearest (to --near)")
+  app.add_option("--person", person_rule,
+                 "Which person is the subject: most-views | nearest (to --near)")
       ->capture_default_str()
       ->check(CLI::IsMember({"most-views", "nearest"}));
-  app.add_option("--truth", truth_path, "True joints (joints3d.jsonl, as `d3p studio simulate` writes): print the 3D error");
-  app.add_option("--near", near, "Floor point X,Y (m) for --person nearest")->delimiter(',')->expected(2);
+  app.add_option(
+      "--truth", truth_path,
+      "True joints (joints3d.jsonl, as `d3p studio simulate` writes): print the 3D error");
+  app.add_option("--near", near, "Floor point X,Y (m) for --person nearest")
+      ->delimiter(',')
+      ->expected(2);
   return command.Run(argc, argv, [&] {
     const bool from_session = !session_dir.empty();
     if (from_session == !(cameras_path.empty() && keypoints_dir.empty())) {
@@ -99,7 +139,8 @@ int RunTriangulate(int argc, char** argv) {
     }
     if (!keypoint_layout.empty()) {
       folder.keypoint_layout = ParseKeypointLayout(keypoint_layout);
-      if (!folder.keypoint_layout) throw CLI::ValidationError("--keypoint-layout: unknown layout '" + keypoint_layout + "'");
+      if (!folder.keypoint_layout)
+        throw CLI::ValidationError("--keypoint-layout: unknown layout '" + keypoint_layout + "'");
     }
     options.repair.fix_swaps = !no_swaps;
     options.person.rule = person_rule == "nearest" ? PersonRule::kNearest : PersonRule::kMostViews;
@@ -123,25 +164,32 @@ int RunTriangulate(int argc, char** argv) {
       report_path = fs::path(output) / "triangulation.png";
     }
     const std::vector<FrameDetections> frames = ReadKeypointFolder(keypoints_dir, cameras, folder);
-    if (frames.empty()) ThrowInputError(keypoints_dir, "keypoints", "holds no frames", keypoints_dir);
-    const std::vector<FrameJoints> joints = TriangulateSequence(cameras, frames, options, command.Progress());
+    if (frames.empty())
+      ThrowInputError(keypoints_dir, "keypoints", "holds no frames", keypoints_dir);
+    const std::vector<FrameJoints> joints =
+        TriangulateSequence(cameras, frames, options, command.Progress());
 
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);
     fs::create_directories(joints_path.parent_path());
     fs::create_directories(report_path.parent_path());
     WriteJoints3dJsonl(joints_path, joints, names);
-    const fs::path trc = fs::path(joints_path).replace_extension(".trc"), csv = fs::path(joints_path).replace_extension(".csv");
+    const fs::path trc = fs::path(joints_path).replace_extension(".trc"),
+                   csv = fs::path(joints_path).replace_extension(".csv");
     WriteFileAtomic(trc, SerializeTrc(joints, frame_rate, trc.filename().string()));
     WriteFileAtomic(csv, SerializeJointsCsv(joints, frame_rate));
     WriteTriangulationPlot(report_path, joints, options.cross_validation.threshold_px);
     command.WriteEffectiveConfigBeside(joints_path);
-    if (session) session->RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc), command.EffectiveConfig(), "", ""});
+    if (session)
+      session->RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc),
+                              command.EffectiveConfig(), "", ""});
 
-    std::cout << cameras.size() << " cameras, " << joints.size() << " frames (" << frames.front().frame << "–" << frames.back().frame << ")\n"
-              << Summarize(joints).BriefReport() << "wrote " << joints_path.string() << ", " << trc.string() << ", " << csv.string() << " and "
-              << report_path.string() << "\n";
-    if (!truth_path.empty()) std::cout << DescribeErrorAgainstTruth(joints, ReadJoints3dJsonl(truth_path, names));
+    std::cout << cameras.size() << " cameras, " << joints.size() << " frames ("
+              << frames.front().frame << "–" << frames.back().frame << ")\n"
+              << Summarize(joints).BriefReport() << "wrote " << joints_path.string() << ", "
+              << trc.string() << ", " << csv.string() << " and " << report_path.string() << "\n";
+    if (!truth_path.empty())
+      std::cout << DescribeErrorAgainstTruth(joints, ReadJoints3dJsonl(truth_path, names));
   });
 }
 

@@ -30,19 +30,37 @@ constexpr CommandEntry kCommands[] = {
     {"session validate", "Check a session folder's manifest, layout and files",
      d3p::cli::RunSessionValidate},
     {"body skeleton", "Print the 45-DOF skeleton with its limits", d3p::cli::RunBodySkeleton},
-    {"body preview", "Render the body in mocap or showcase poses to a PNG", d3p::cli::RunBodyPreview},
-    {"body build-default", "Build the default body model from the shared data", d3p::cli::RunBodyBuildDefault},
-    {"body info", "Describe a body model: mesh checks, charts, shape space, landmarks", d3p::cli::RunBodyInfo},
+    {"body preview", "Render the body in mocap or showcase poses to a PNG",
+     d3p::cli::RunBodyPreview},
+    {"body build-default", "Build the default body model from the shared data",
+     d3p::cli::RunBodyBuildDefault},
+    {"body info", "Describe a body model: mesh checks, charts, shape space, landmarks",
+     d3p::cli::RunBodyInfo},
     {"body export", "Write a body as OBJ, PLY or glTF binary", d3p::cli::RunBodyExport},
-    {"body retarget", "Retarget a BVH clip to the 45 DOF, as poses.jsonl", d3p::cli::RunBodyRetarget},
-    {"shape fit", "Fit the body shape to tape measurements (a sheet or an ANSUR II row): PSO or NLopt, then BOBYQA", d3p::cli::RunShapeFit},
-    {"shape learn-prior", "Learn the shape prior: fit every ANSUR II subject, then a Gaussian mixture (EM)", d3p::cli::RunShapeLearnPrior},
-    {"shape evaluate", "Fit ANSUR II subjects of each sex and write the accuracy tables", d3p::cli::RunShapeEvaluate},
-    {"shape pictures", "Draw each measurement's tape path or caliper points on the body (docs/images/measure_*.png)", d3p::cli::RunShapePictures},
-    {"shape measure", "Print the 44 tape measurements of a body shape (mm, ANSUR II names)", d3p::cli::RunShapeMeasure},
-    {"studio simulate", "Write a synthetic studio recording (cameras, noisy 2D joints, true 3D joints)", d3p::cli::RunStudioSimulate},
-    {"triangulate", "Cross-validate (18 px rule) and triangulate 2D joints into 3D joints, TRC and CSV", d3p::cli::RunTriangulate},
-    {"render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB) for cameras and poses", d3p::cli::RunRender},
+    {"body retarget", "Retarget a BVH clip to the 45 DOF, as poses.jsonl",
+     d3p::cli::RunBodyRetarget},
+    {"shape fit",
+     "Fit the body shape to tape measurements (a sheet or an ANSUR II row): PSO or NLopt, then "
+     "BOBYQA",
+     d3p::cli::RunShapeFit},
+    {"shape learn-prior",
+     "Learn the shape prior: fit every ANSUR II subject, then a Gaussian mixture (EM)",
+     d3p::cli::RunShapeLearnPrior},
+    {"shape evaluate", "Fit ANSUR II subjects of each sex and write the accuracy tables",
+     d3p::cli::RunShapeEvaluate},
+    {"shape pictures",
+     "Draw each measurement's tape path or caliper points on the body (docs/images/measure_*.png)",
+     d3p::cli::RunShapePictures},
+    {"shape measure", "Print the 44 tape measurements of a body shape (mm, ANSUR II names)",
+     d3p::cli::RunShapeMeasure},
+    {"studio simulate",
+     "Write a synthetic studio recording (cameras, noisy 2D joints, true 3D joints)",
+     d3p::cli::RunStudioSimulate},
+    {"triangulate",
+     "Cross-validate (18 px rule) and triangulate 2D joints into 3D joints, TRC and CSV",
+     d3p::cli::RunTriangulate},
+    {"render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB) for cameras and poses",
+     d3p::cli::RunRender},
 };
 
 void PrintUsage(std::ostream& out) {
@@ -60,7 +78,8 @@ void PrintUsage(std::ostream& out) {
 bool IsGroup(std::string_view word) {
   for (const CommandEntry& c : kCommands) {
     const std::string_view name = c.name;
-    if (name.size() > word.size() && name.substr(0, word.size()) == word && name[word.size()] == ' ') {
+    if (name.size() > word.size() && name.substr(0, word.size()) == word &&
+        name[word.size()] == ' ') {
       return true;
     }
   }
@@ -87,10 +106,12 @@ int main(int argc, char** argv) {
     if (argc < 3 || argv[2][0] == '-') {
       std::cerr << "d3p " << first << ": which one? ";
       for (const CommandEntry& c : kCommands) {
-        if (std::string_view(c.name).rfind(first + " ", 0) == 0) std::cerr << "'d3p " << c.name << "' ";
+        if (std::string_view(c.name).rfind(first + " ", 0) == 0)
+          std::cerr << "'d3p " << c.name << "' ";
       }
       std::cerr << "\n";
-      const bool help = argc >= 3 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h");
+      const bool help =
+          argc >= 3 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h");
       return help ? d3p::cli::kExitOk : d3p::cli::kExitUsage;
     }
     name = first + " " + argv[2];
@@ -99,6 +120,7 @@ int main(int argc, char** argv) {
   for (const CommandEntry& c : kCommands) {
     if (name == c.name) return c.run(argc - consumed, argv + consumed);
   }
-  std::cerr << "d3p: unknown command '" << name << "'. Run 'd3p --help' for the list of commands.\n";
+  std::cerr << "d3p: unknown command '" << name
+            << "'. Run 'd3p --help' for the list of commands.\n";
   return d3p::cli::kExitUsage;
 }

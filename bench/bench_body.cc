@@ -39,7 +39,8 @@ const Body& GetBody() {
       b.model.rest = d3p::SkeletonRest::Proportional(skeleton);
       b.model.mesh = d3p::simulation::CapsuleBody(skeleton, b.model.rest, 1216, kSeed);
       b.description = "synthetic capsule body (no built default model)";
-      for (int k = 0; k < d3p::kNumKeypoints; ++k) b.model.keypoints[k].joints = {{k % skeleton.num_joints(), 1.0}};
+      for (int k = 0; k < d3p::kNumKeypoints; ++k)
+        b.model.keypoints[k].joints = {{k % skeleton.num_joints(), 1.0}};
     }
     b.description += ", " + std::to_string(b.model.num_vertices()) + " vertices";
     b.parameters.pose = skeleton.Clamp(d3p::PoseVector::Constant(0.3));
@@ -58,20 +59,23 @@ struct DenseBody {
     weights = Eigen::MatrixXd::Zero(n, joints);
     for (int i = 0; i < n; ++i) {
       for (int k = 0; k < d3p::kMaxInfluences; ++k) {
-        if (m.mesh.influence_joints[i][k] >= 0) weights(i, m.mesh.influence_joints[i][k]) = m.mesh.influence_weights[i][k];
+        if (m.mesh.influence_joints[i][k] >= 0)
+          weights(i, m.mesh.influence_joints[i][k]) = m.mesh.influence_weights[i][k];
       }
     }
     basis = m.mesh.shape_basis.ToDense(n);
   }
   // Vertex i posed, every joint visited.
-  Eigen::Vector3d Vertex(const d3p::BodyModel& m, const d3p::SkeletonKinematics& k, const d3p::ShapeOffsetVector& beta, int i) const {
+  Eigen::Vector3d Vertex(const d3p::BodyModel& m, const d3p::SkeletonKinematics& k,
+                         const d3p::ShapeOffsetVector& beta, int i) const {
     const Eigen::Vector3d shaped = m.mesh.rest_vertices[i] + basis.middleRows<3>(3 * i) * beta;
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
     for (int j = 0; j < weights.cols(); ++j) {
       const double w = weights(i, j);
       if (w == 0) continue;
       const Eigen::Isometry3d& frame = k.world_from_joint(j);
-      v += w * (frame.linear() * (k.SegmentScale(j) * (shaped - m.rest.joint_positions[j])) + frame.translation());
+      v += w * (frame.linear() * (k.SegmentScale(j) * (shaped - m.rest.joint_positions[j])) +
+                frame.translation());
     }
     return v;
   }
@@ -94,7 +98,8 @@ void BM_FullEvaluationDenseBaseline(benchmark::State& state) {
   std::vector<Eigen::Vector3d> out(b.model.num_vertices());
   for (auto _ : state) {
     kinematics.Evaluate(b.parameters.pose, b.parameters.alpha);
-    for (int i = 0; i < b.model.num_vertices(); ++i) out[i] = dense.Vertex(b.model, kinematics, b.parameters.beta, i);
+    for (int i = 0; i < b.model.num_vertices(); ++i)
+      out[i] = dense.Vertex(b.model, kinematics, b.parameters.beta, i);
     benchmark::DoNotOptimize(out.data());
   }
 }
@@ -121,12 +126,14 @@ void BM_KeypointsWithJacobiansDenseBaseline(benchmark::State& state) {
   const Body& b = GetBody();
   const DenseBody dense(b.model);
   d3p::SkeletonKinematics kinematics(d3p::Skeleton::Default(), b.model.rest);
-  auto keypoints = [&](const d3p::BodyParameters& p, std::array<Eigen::Vector3d, d3p::kNumKeypoints>* out) {
+  auto keypoints = [&](const d3p::BodyParameters& p,
+                       std::array<Eigen::Vector3d, d3p::kNumKeypoints>* out) {
     kinematics.Evaluate(p.pose, p.alpha);
     for (int k = 0; k < d3p::kNumKeypoints; ++k) {
       Eigen::Vector3d x = Eigen::Vector3d::Zero();
       for (const auto& [j, w] : b.model.keypoints[k].joints) x += w * kinematics.JointPosition(j);
-      for (const auto& [v, w] : b.model.keypoints[k].vertices) x += w * dense.Vertex(b.model, kinematics, p.beta, v);
+      for (const auto& [v, w] : b.model.keypoints[k].vertices)
+        x += w * dense.Vertex(b.model, kinematics, p.beta, v);
       (*out)[k] = x;
     }
   };
@@ -139,15 +146,19 @@ void BM_KeypointsWithJacobiansDenseBaseline(benchmark::State& state) {
     for (int c = 0; c < kParams; ++c) {
       d3p::BodyParameters p = b.parameters, q = b.parameters;
       auto bump = [&](d3p::BodyParameters* x, double d) {
-        if (c < d3p::kNumPoseDofs) x->pose[c] += d;
-        else if (c < d3p::kNumPoseDofs + d3p::kNumBoneScales) x->alpha[c - d3p::kNumPoseDofs] += d;
-        else x->beta[c - d3p::kNumPoseDofs - d3p::kNumBoneScales] += d;
+        if (c < d3p::kNumPoseDofs)
+          x->pose[c] += d;
+        else if (c < d3p::kNumPoseDofs + d3p::kNumBoneScales)
+          x->alpha[c - d3p::kNumPoseDofs] += d;
+        else
+          x->beta[c - d3p::kNumPoseDofs - d3p::kNumBoneScales] += d;
       };
       bump(&p, h);
       bump(&q, -h);
       keypoints(p, &plus);
       keypoints(q, &minus);
-      for (int k = 0; k < d3p::kNumKeypoints; ++k) jacobian.block<3, 1>(3 * k, c) = (plus[k] - minus[k]) / (2 * h);
+      for (int k = 0; k < d3p::kNumKeypoints; ++k)
+        jacobian.block<3, 1>(3 * k, c) = (plus[k] - minus[k]) / (2 * h);
     }
     benchmark::DoNotOptimize(jacobian.data());
   }
@@ -186,7 +197,8 @@ void BM_JointJacobiansFiniteDifferenceBaseline(benchmark::State& state) {
       for (int j = 0; j < joints; ++j) plus[j] = kinematics.JointPosition(j);
       x -= 2 * h;
       kinematics.Evaluate(pose, alpha);
-      for (int j = 0; j < joints; ++j) jacobian.block<3, 1>(3 * j, k) = (plus[j] - kinematics.JointPosition(j)) / (2 * h);
+      for (int j = 0; j < joints; ++j)
+        jacobian.block<3, 1>(3 * j, k) = (plus[j] - kinematics.JointPosition(j)) / (2 * h);
     }
     benchmark::DoNotOptimize(jacobian.data());
   }
@@ -202,8 +214,9 @@ BENCHMARK(BM_JointJacobiansFiniteDifferenceBaseline)->Unit(benchmark::kMicroseco
 }  // namespace
 
 int main(int argc, char** argv) {
-  return d3p::bench::RunBenchmarks(argc, argv, kSeed, GetBody().description,
-                                   "BM_FullEvaluation:BM_FullEvaluationDenseBaseline,"
-                                   "BM_KeypointsWithJacobians:BM_KeypointsWithJacobiansDenseBaseline,"
-                                   "BM_JointJacobiansAnalytic:BM_JointJacobiansFiniteDifferenceBaseline");
+  return d3p::bench::RunBenchmarks(
+      argc, argv, kSeed, GetBody().description,
+      "BM_FullEvaluation:BM_FullEvaluationDenseBaseline,"
+      "BM_KeypointsWithJacobians:BM_KeypointsWithJacobiansDenseBaseline,"
+      "BM_JointJacobiansAnalytic:BM_JointJacobiansFiniteDifferenceBaseline");
 }

@@ -11,10 +11,10 @@
 //   - BM_CpuRasterBaseline: face and depth on the CPU, per-pixel tests.
 
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
-#include <unistd.h>
 
 #include "bench/bench_main.h"
 #include "body/body_evaluator.h"
@@ -40,10 +40,12 @@ Scene& GetScene() {
   static Scene s = [] {
     Scene scene;
     if (std::filesystem::exists(d3p::DefaultBodyModelPath())) {
-      scene.model = d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
+      scene.model =
+          d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
       scene.description = "default model";
     } else {
-      throw std::runtime_error("bench_labels needs the built default model (" + d3p::DefaultBodyModelPath().string() + ")");
+      throw std::runtime_error("bench_labels needs the built default model (" +
+                               d3p::DefaultBodyModelPath().string() + ")");
     }
     scene.evaluator = std::make_unique<d3p::BodyEvaluator>(scene.model);
     d3p::BodyParameters p;
@@ -67,7 +69,8 @@ d3p::Camera CameraOfSize(int size) {
   c.width = c.height = size;
   c.fx = c.fy = 1.3 * size;
   c.cx = c.cy = (size - 1) / 2.0;
-  c.cam_from_world = d3p::CamFromWorldLookingAt(Eigen::Vector3d(3.0, 1.0, 1.2), Eigen::Vector3d(0, 0, 0.95));
+  c.cam_from_world =
+      d3p::CamFromWorldLookingAt(Eigen::Vector3d(3.0, 1.0, 1.2), Eigen::Vector3d(0, 0, 0.95));
   return c;
 }
 
@@ -77,7 +80,8 @@ void BM_LabelImages(benchmark::State& state) {
   d3p::LabelRenderOptions options;
   options.backend = BackendOf(state);
   for (auto _ : state) {
-    const d3p::LabelImages labels = s.renderer->Render(camera, s.model, s.evaluator->vertices(), options);
+    const d3p::LabelImages labels =
+        s.renderer->Render(camera, s.model, s.evaluator->vertices(), options);
     benchmark::DoNotOptimize(labels.face.data);
   }
   state.SetItemsProcessed(state.iterations());
@@ -104,7 +108,8 @@ void BM_EncodeLabelSet(benchmark::State& state) {
   d3p::ComputeLabelSet(s.renderer.get(), camera, s.model, *s.evaluator, options, &set);
   // Second argument: one label kind's bit (0 iuv … 7 poflimbs), or 8 for all of them.
   if (state.range(1) < 8) options.kinds = 1u << state.range(1);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("d3p_bench_labels_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("d3p_bench_labels_" + std::to_string(::getpid()));
   d3p::BodyParameters parameters;
   for (auto _ : state) {
     d3p::WriteLabelSet(dir, "frame", set, camera, parameters, "0", options);
@@ -117,25 +122,36 @@ void BM_CpuRasterBaseline(benchmark::State& state) {
   Scene& s = GetScene();
   const d3p::Camera camera = CameraOfSize(static_cast<int>(state.range(0)));
   for (auto _ : state) {
-    const d3p::simulation::CpuRaster raster = d3p::simulation::RasterizeOnCpu(camera, s.evaluator->vertices(), s.model.triangles);
+    const d3p::simulation::CpuRaster raster =
+        d3p::simulation::RasterizeOnCpu(camera, s.evaluator->vertices(), s.model.triangles);
     benchmark::DoNotOptimize(raster.face.data);
   }
   state.SetItemsProcessed(state.iterations());
 }
 
-BENCHMARK(BM_LabelImages)->ArgsProduct({{256, 512, 1024}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(1.0);
-BENCHMARK(BM_FullLabelSet)->ArgsProduct({{256, 512, 1024}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(1.0);
-BENCHMARK(BM_EncodeLabelSet)->ArgsProduct({{256, 512}, {8}})->ArgsProduct({{512}, {0, 1, 2, 3, 4, 5, 6, 7}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LabelImages)
+    ->ArgsProduct({{256, 512, 1024}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK(BM_FullLabelSet)
+    ->ArgsProduct({{256, 512, 1024}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK(BM_EncodeLabelSet)
+    ->ArgsProduct({{256, 512}, {8}})
+    ->ArgsProduct({{512}, {0, 1, 2, 3, 4, 5, 6, 7}})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CpuRasterBaseline)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  return d3p::bench::RunBenchmarks(argc, argv, kSeed, GetScene().description,
-                                   "BM_LabelImages/256/0/min_time:1.000:BM_CpuRasterBaseline/256,"
-                                   "BM_LabelImages/512/0/min_time:1.000:BM_CpuRasterBaseline/512,"
-                                   "BM_LabelImages/1024/0/min_time:1.000:BM_CpuRasterBaseline/1024,"
-                                   "BM_LabelImages/512/0/min_time:1.000:BM_LabelImages/512/1/min_time:1.000,"
-                                   "BM_FullLabelSet/512/0/min_time:1.000:BM_CpuRasterBaseline/512,"
-                                   "BM_FullLabelSet/512/0/min_time:1.000:BM_FullLabelSet/512/1/min_time:1.000");
+  return d3p::bench::RunBenchmarks(
+      argc, argv, kSeed, GetScene().description,
+      "BM_LabelImages/256/0/min_time:1.000:BM_CpuRasterBaseline/256,"
+      "BM_LabelImages/512/0/min_time:1.000:BM_CpuRasterBaseline/512,"
+      "BM_LabelImages/1024/0/min_time:1.000:BM_CpuRasterBaseline/1024,"
+      "BM_LabelImages/512/0/min_time:1.000:BM_LabelImages/512/1/min_time:1.000,"
+      "BM_FullLabelSet/512/0/min_time:1.000:BM_CpuRasterBaseline/512,"
+      "BM_FullLabelSet/512/0/min_time:1.000:BM_FullLabelSet/512/1/min_time:1.000");
 }

@@ -14,12 +14,12 @@
 
 #include "bench/bench_main.h"
 #include "body/model_location.h"
+#include "core/ansur.h"
+#include "model_build/proportioning.h"
 #include "shape_from_measurements/measurements.h"
 #include "shape_from_measurements/shape_fit.h"
 #include "shape_from_measurements/shape_function.h"
 #include "shape_from_measurements/tape_sheet.h"
-#include "core/ansur.h"
-#include "model_build/proportioning.h"
 
 namespace {
 
@@ -40,10 +40,13 @@ struct Scene {
 Scene& GetScene() {
   static Scene s = [] {
     Scene scene;
-    scene.model = d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
+    scene.model =
+        d3p::LoadDefaultBodyModel();  // the installed model (centred on the ANSUR II means)
     scene.measurer = std::make_unique<d3p::BodyMeasurer>(scene.model);
     std::mt19937 rng(kSeed);
-    for (int i = 0; i < 256; ++i) scene.shapes.push_back(d3p::ShapeFromStandardised(scene.model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
+    for (int i = 0; i < 256; ++i)
+      scene.shapes.push_back(d3p::ShapeFromStandardised(
+          scene.model, Prior().Sample(rng).cwiseMax(-4.0).cwiseMin(4.0)));
     return scene;
   }();
   return s;
@@ -56,7 +59,8 @@ Scene& GetScene() {
 // predictor learn its sections, and cycling through stored bodies without
 // the evaluator measures memory instead; docs/measurements.md has the
 // numbers.)
-void PoseNextShape(benchmark::State& state, const Scene& s, size_t* next, d3p::BodyEvaluator* e, std::vector<Eigen::Vector3d>* joints) {
+void PoseNextShape(benchmark::State& state, const Scene& s, size_t* next, d3p::BodyEvaluator* e,
+                   std::vector<Eigen::Vector3d>* joints) {
   state.PauseTiming();
   e->Evaluate(s.shapes[(*next)++ % s.shapes.size()]);
   joints->resize(d3p::Skeleton::Default().num_joints());
@@ -124,7 +128,8 @@ void BM_FullEvaluationThenMeasure(benchmark::State& state) {
   Scene& s = GetScene();
   d3p::BodyEvaluator e(s.model);
   size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(d3p::MeasureShape(*s.measurer, &e, s.shapes[i++ % s.shapes.size()]));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(d3p::MeasureShape(*s.measurer, &e, s.shapes[i++ % s.shapes.size()]));
 }
 
 // One fit of the first male subject of the shared ANSUR II split (all 44
@@ -133,8 +138,10 @@ void BM_FullEvaluationThenMeasure(benchmark::State& state) {
 // the evaluations spent.
 void BM_FitShape(benchmark::State& state) {
   Scene& s = GetScene();
-  static const auto subjects = d3p::ReadAnsurSubjects(d3p::AnsurSharedFiles(d3p::ConfiguredDataDir() / "ansur2")[0]);
-  const auto methods = {d3p::ShapeFitMethod::kPso, d3p::ShapeFitMethod::kCrs2, d3p::ShapeFitMethod::kEsch, d3p::ShapeFitMethod::kIsres,
+  static const auto subjects =
+      d3p::ReadAnsurSubjects(d3p::AnsurSharedFiles(d3p::ConfiguredDataDir() / "ansur2")[0]);
+  const auto methods = {d3p::ShapeFitMethod::kPso, d3p::ShapeFitMethod::kCrs2,
+                        d3p::ShapeFitMethod::kEsch, d3p::ShapeFitMethod::kIsres,
                         d3p::ShapeFitMethod::kMlsl};
   d3p::ShapeFitOptions options;
   options.method = *(methods.begin() + state.range(0));
@@ -143,13 +150,15 @@ void BM_FitShape(benchmark::State& state) {
   const d3p::ShapePrior& prior = Prior();
   d3p::ShapeFitSummary r;
   for (auto _ : state) r = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
-  state.SetLabel(std::string(d3p::ShapeFitMethodName(options.method)) + (learned ? ", learned prior" : ", standard normal prior"));
+  state.SetLabel(std::string(d3p::ShapeFitMethodName(options.method)) +
+                 (learned ? ", learned prior" : ", standard normal prior"));
   state.counters["residual_mm"] = r.mean_abs_residual_mm;
   state.counters["global_evals"] = r.global_evaluations;
   state.counters["local_evals"] = r.local_evaluations;
   // The global search alone, for the residual it reaches by itself.
   options.refine = false;
-  const d3p::ShapeFitSummary g = d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
+  const d3p::ShapeFitSummary g =
+      d3p::FitShape(s.model, *s.measurer, subjects[0].second, prior, options);
   state.counters["global_only_residual_mm"] = g.mean_abs_residual_mm;
 }
 
@@ -163,5 +172,9 @@ BENCHMARK(BM_ProportionMeasurementsBaseline)->Unit(benchmark::kMicrosecond)->Min
 }  // namespace
 
 int main(int argc, char** argv) {
-  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "default model, 26,758 vertices", "BM_Measure44:BM_ProportionMeasurementsBaseline,BM_Measure44InTheFit:BM_ProportionMeasurementsBaseline,BM_ShapeFunction:BM_FullEvaluationThenMeasure,BM_FitShape/1/iterations:1:BM_FitShape/0/iterations:1");
+  return d3p::bench::RunBenchmarks(
+      argc, argv, kSeed, "default model, 26,758 vertices",
+      "BM_Measure44:BM_ProportionMeasurementsBaseline,BM_Measure44InTheFit:BM_"
+      "ProportionMeasurementsBaseline,BM_ShapeFunction:BM_FullEvaluationThenMeasure,BM_FitShape/1/"
+      "iterations:1:BM_FitShape/0/iterations:1");
 }

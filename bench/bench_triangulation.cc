@@ -23,7 +23,8 @@ struct Scene {
     d3p::simulation::DetectionNoiseOptions noise;
     noise.seed = kSeed;
     noise.swap_view = 2;
-    frames = d3p::simulation::SimulateDetections(cameras, {d3p::simulation::WalkingFigure(500, 50)}, noise);
+    frames = d3p::simulation::SimulateDetections(cameras, {d3p::simulation::WalkingFigure(500, 50)},
+                                                 noise);
   }
 };
 const Scene& GetScene() {
@@ -31,14 +32,17 @@ const Scene& GetScene() {
   return scene;
 }
 
-// The rays of frame f's subject detections for joint k, as TriangulateSequence makes them with its default options.
-void Rays(const d3p::Triangulator& t, const d3p::FrameDetections& f, int k, std::vector<d3p::ViewRay>* rays) {
+// The rays of frame f's subject detections for joint k, as TriangulateSequence makes them with its
+// default options.
+void Rays(const d3p::Triangulator& t, const d3p::FrameDetections& f, int k,
+          std::vector<d3p::ViewRay>* rays) {
   static const d3p::Joints3dOptions options;
   rays->clear();
   for (int v = 0; v < t.num_views(); ++v) {
     if (f.views[v].empty()) continue;
     const d3p::Keypoint2D& d = f.views[v][0][k];
-    if (options.Uses(d)) rays->push_back(t.Ray(v, {d.x, d.y}, options.detection_sigma_px / std::sqrt(d.confidence)));
+    if (options.Uses(d))
+      rays->push_back(t.Ray(v, {d.x, d.y}, options.detection_sigma_px / std::sqrt(d.confidence)));
   }
 }
 
@@ -53,7 +57,8 @@ void BM_CrossValidateFrame(benchmark::State& state) {
     const d3p::FrameDetections& f = s.frames[i++ % s.frames.size()];
     for (int k = 0; k < d3p::kNumKeypoints; ++k) {
       Rays(t, f, k, &rays);
-      const std::optional<Eigen::Vector3d> previous = joints[k].valid() ? std::optional(joints[k].point) : std::nullopt;
+      const std::optional<Eigen::Vector3d> previous =
+          joints[k].valid() ? std::optional(joints[k].point) : std::nullopt;
       validator.Estimate(rays, previous, &joints[k]);
     }
     benchmark::DoNotOptimize(joints);
@@ -89,5 +94,6 @@ BENCHMARK(BM_TriangulateSequence)->Unit(benchmark::kMillisecond);
 }  // namespace
 
 int main(int argc, char** argv) {
-  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "18 joints x 4 views, 500 frames", "BM_CrossValidateFrame:BM_AllViewsDltFrameBaseline");
+  return d3p::bench::RunBenchmarks(argc, argv, kSeed, "18 joints x 4 views, 500 frames",
+                                   "BM_CrossValidateFrame:BM_AllViewsDltFrameBaseline");
 }

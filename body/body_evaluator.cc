@@ -35,7 +35,8 @@ void BodyEvaluator::JointJacobians(int joint, PoseJacobian* d_pose, AlphaJacobia
   skinning_.kinematics().JointJacobians(joint, d_pose, d_alpha);
 }
 
-void BodyEvaluator::VertexJacobians(int vertex, PoseJacobian* d_pose, AlphaJacobian* d_alpha, BetaJacobian* d_beta) const {
+void BodyEvaluator::VertexJacobians(int vertex, PoseJacobian* d_pose, AlphaJacobian* d_alpha,
+                                    BetaJacobian* d_beta) const {
   skinning_.VertexJacobians(vertex, d_pose, d_alpha, d_beta);
 }
 
@@ -60,13 +61,16 @@ void BodyEvaluator::KeypointJacobians(int keypoint, PoseJacobian* d_pose, AlphaJ
   }
 }
 
-void BodyEvaluator::LimbJacobians(int limb, PoseJacobian* d_pose, AlphaJacobian* d_alpha, BetaJacobian* d_beta) const {
+void BodyEvaluator::LimbJacobians(int limb, PoseJacobian* d_pose, AlphaJacobian* d_alpha,
+                                  BetaJacobian* d_beta) const {
   const int a = LimbKeypoints()[limb][0], b = LimbKeypoints()[limb][1];
   const Eigen::Vector3d d = keypoints_[b] - keypoints_[a];
   const double norm = d.norm();
   // d(d/|d|) = (I − u uᵀ) / |d| · d(d).
-  const Eigen::Matrix3d m = norm > 0 ? Eigen::Matrix3d((Eigen::Matrix3d::Identity() - limbs_[limb] * limbs_[limb].transpose()) / norm)
-                                     : Eigen::Matrix3d::Zero();
+  const Eigen::Matrix3d m =
+      norm > 0 ? Eigen::Matrix3d(
+                     (Eigen::Matrix3d::Identity() - limbs_[limb] * limbs_[limb].transpose()) / norm)
+               : Eigen::Matrix3d::Zero();
   PoseJacobian pa, pb;
   AlphaJacobian aa, ab;
   BetaJacobian ba, bb;

@@ -45,10 +45,13 @@ class BodyEvaluator {
   // Jacobians at the last evaluation; any output may be null. Joints do not
   // depend on β.
   void JointJacobians(int joint, PoseJacobian* d_pose, AlphaJacobian* d_alpha) const;
-  void VertexJacobians(int vertex, PoseJacobian* d_pose, AlphaJacobian* d_alpha, BetaJacobian* d_beta) const;
-  void KeypointJacobians(int keypoint, PoseJacobian* d_pose, AlphaJacobian* d_alpha, BetaJacobian* d_beta) const;
+  void VertexJacobians(int vertex, PoseJacobian* d_pose, AlphaJacobian* d_alpha,
+                       BetaJacobian* d_beta) const;
+  void KeypointJacobians(int keypoint, PoseJacobian* d_pose, AlphaJacobian* d_alpha,
+                         BetaJacobian* d_beta) const;
   // Of the unit limb direction.
-  void LimbJacobians(int limb, PoseJacobian* d_pose, AlphaJacobian* d_alpha, BetaJacobian* d_beta) const;
+  void LimbJacobians(int limb, PoseJacobian* d_pose, AlphaJacobian* d_alpha,
+                     BetaJacobian* d_beta) const;
 
  private:
   void UpdateKeypoints();

@@ -1,10 +1,10 @@
-#include "body/chart_flattening.h"
 #include "body/body_files.h"
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "body/chart_flattening.h"
 #include "body/mesh_topology.h"
 #include "core/error.h"
 #include "core/file_io.h"
@@ -14,12 +14,16 @@ namespace d3p {
 namespace {
 
 template <int N>
-Eigen::Matrix<double, N, 1> NumberArray(const nlohmann::json& j, const std::string& source, const std::string& field) {
-  if (!j.is_array() || j.size() != N) ThrowInputError(source, field, "expected an array of " + std::to_string(N) + " numbers", j.dump().substr(0, 60));
+Eigen::Matrix<double, N, 1> NumberArray(const nlohmann::json& j, const std::string& source,
+                                        const std::string& field) {
+  if (!j.is_array() || j.size() != N)
+    ThrowInputError(source, field, "expected an array of " + std::to_string(N) + " numbers",
+                    j.dump().substr(0, 60));
   Eigen::Matrix<double, N, 1> v;
   for (int i = 0; i < N; ++i) {
     if (!j[i].is_number() || !std::isfinite(j[i].get<double>())) {
-      ThrowInputError(source, field + "[" + std::to_string(i) + "]", "not a finite number", j[i].dump());
+      ThrowInputError(source, field + "[" + std::to_string(i) + "]", "not a finite number",
+                      j[i].dump());
     }
     v[i] = j[i].get<double>();
   }
@@ -39,13 +43,18 @@ nlohmann::json ParseFile(const std::filesystem::path& path) {
 void ReadShapeFile(const std::filesystem::path& path, BodyParameters* p) {
   const nlohmann::json j = ParseFile(path);
   if (!j.is_object()) ThrowInputError(path.string(), "", "expected an object with alpha and beta");
-  p->alpha = j.contains("alpha") ? NumberArray<kNumBoneScales>(j["alpha"], path.string(), "alpha") : BoneScaleVector::Zero();
-  p->beta = j.contains("beta") ? NumberArray<kNumShapeOffsets>(j["beta"], path.string(), "beta") : ShapeOffsetVector::Zero();
+  p->alpha = j.contains("alpha") ? NumberArray<kNumBoneScales>(j["alpha"], path.string(), "alpha")
+                                 : BoneScaleVector::Zero();
+  p->beta = j.contains("beta") ? NumberArray<kNumShapeOffsets>(j["beta"], path.string(), "beta")
+                               : ShapeOffsetVector::Zero();
 }
 
-void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p) { WriteShapeFile(path, p, nlohmann::json()); }
+void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p) {
+  WriteShapeFile(path, p, nlohmann::json());
+}
 
-void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p, const nlohmann::json& report) {
+void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p,
+                    const nlohmann::json& report) {
   nlohmann::json j;
   j["alpha"] = std::vector<double>(p.alpha.data(), p.alpha.data() + kNumBoneScales);
   j["beta"] = std::vector<double>(p.beta.data(), p.beta.data() + kNumShapeOffsets);
@@ -56,7 +65,8 @@ void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p, 
 PoseVector ReadPoseFile(const std::filesystem::path& path) {
   const nlohmann::json j = ParseFile(path);
   if (j.is_array()) return NumberArray<kNumPoseDofs>(j, path.string(), "");
-  if (!j.is_object() || !j.contains("pose")) ThrowInputError(path.string(), "pose", "missing (expected {\"pose\": [45 numbers]})");
+  if (!j.is_object() || !j.contains("pose"))
+    ThrowInputError(path.string(), "pose", "missing (expected {\"pose\": [45 numbers]})");
   return NumberArray<kNumPoseDofs>(j["pose"], path.string(), "pose");
 }
 
@@ -85,13 +95,18 @@ std::vector<PoseFrame> ReadPosesJsonl(const std::filesystem::path& path) {
     } else if (j.is_object() && j.contains("pose")) {
       f.pose = NumberArray<kNumPoseDofs>(j["pose"], where, "pose");
       if (j.contains("frame")) {
-        if (j["frame"].is_string()) f.frame = j["frame"].get<std::string>();
-        else if (j["frame"].is_number_integer()) f.frame = std::to_string(j["frame"].get<long long>());
-        else ThrowInputError(where, "frame", "must be a string or an integer", j["frame"].dump());
-        if (f.frame.empty() || f.frame.find_first_of("/\\") != std::string::npos) ThrowInputError(where, "frame", "not usable in a file name", f.frame);
+        if (j["frame"].is_string())
+          f.frame = j["frame"].get<std::string>();
+        else if (j["frame"].is_number_integer())
+          f.frame = std::to_string(j["frame"].get<long long>());
+        else
+          ThrowInputError(where, "frame", "must be a string or an integer", j["frame"].dump());
+        if (f.frame.empty() || f.frame.find_first_of("/\\") != std::string::npos)
+          ThrowInputError(where, "frame", "not usable in a file name", f.frame);
       }
     } else {
-      ThrowInputError(where, "", "expected [45 numbers] or {\"frame\": ..., \"pose\": [45 numbers]}");
+      ThrowInputError(where, "",
+                      "expected [45 numbers] or {\"frame\": ..., \"pose\": [45 numbers]}");
     }
     frames.push_back(f);
   }
@@ -100,7 +115,8 @@ std::vector<PoseFrame> ReadPosesJsonl(const std::filesystem::path& path) {
 }
 
 std::string SerializePoseFrame(const PoseFrame& f) {
-  nlohmann::json j = {{"frame", f.frame}, {"pose", std::vector<double>(f.pose.data(), f.pose.data() + kNumPoseDofs)}};
+  nlohmann::json j = {{"frame", f.frame},
+                      {"pose", std::vector<double>(f.pose.data(), f.pose.data() + kNumPoseDofs)}};
   return j.dump();
 }
 
@@ -112,7 +128,8 @@ std::string DescribeBodyModel(const BodyModel& m, bool search_self_intersections
   s << "mesh: " << topo.BriefReport() << "\n";
   if (search_self_intersections) {
     const auto hits = FindSelfIntersections(m.mesh.rest_vertices, m.triangles);
-    s << "self-intersections at rest: " << hits.size() << (hits.size() >= 100 ? " or more" : "") << " triangle pairs\n";
+    s << "self-intersections at rest: " << hits.size() << (hits.size() >= 100 ? " or more" : "")
+      << " triangle pairs\n";
   }
   int max_influences = 0;
   for (const auto& j : m.mesh.influence_joints) {
@@ -120,32 +137,40 @@ std::string DescribeBodyModel(const BodyModel& m, bool search_self_intersections
     for (int x : j) c += x >= 0;
     max_influences = std::max(max_influences, c);
   }
-  s << "skinning: at most " << max_influences << " joints per vertex; shape basis " << m.mesh.shape_basis.offset.size()
-    << " non-zero vertex offsets (" << FormatDouble(static_cast<double>(m.mesh.shape_basis.offset.size()) / m.num_vertices())
+  s << "skinning: at most " << max_influences << " joints per vertex; shape basis "
+    << m.mesh.shape_basis.offset.size() << " non-zero vertex offsets ("
+    << FormatDouble(static_cast<double>(m.mesh.shape_basis.offset.size()) / m.num_vertices())
     << " per vertex)\n\n";
-  s << "charts (UV area ratio: a triangle's share of the chart's UV area over its share of the 3D area)\n";
-  s << " #  name                    triangles  pieces  loops  flipped  area ratio p1..p99  in [1/4, 4]\n";
-  for (const ChartUvStats& c : MeasureCharts(m.mesh.rest_vertices, m.triangles, m.triangle_charts, m.corner_uvs)) {
-    std::snprintf(line, sizeof(line), "%2d  %-22s %10d %7d %6d %8d  %5.2f..%-7.2f %9.1f%%\n", c.chart,
-                  std::string(ChartName(c.chart)).c_str(), c.triangles, c.components, c.boundary_loops, c.flipped, c.area_ratio_p01,
-                  c.area_ratio_p99, 100 * c.within_factor_4);
+  s << "charts (UV area ratio: a triangle's share of the chart's UV area over its share of the 3D "
+       "area)\n";
+  s << " #  name                    triangles  pieces  loops  flipped  area ratio p1..p99  in "
+       "[1/4, 4]\n";
+  for (const ChartUvStats& c :
+       MeasureCharts(m.mesh.rest_vertices, m.triangles, m.triangle_charts, m.corner_uvs)) {
+    std::snprintf(line, sizeof(line), "%2d  %-22s %10d %7d %6d %8d  %5.2f..%-7.2f %9.1f%%\n",
+                  c.chart, std::string(ChartName(c.chart)).c_str(), c.triangles, c.components,
+                  c.boundary_loops, c.flipped, c.area_ratio_p01, c.area_ratio_p99,
+                  100 * c.within_factor_4);
     s << line;
   }
   s << "\n" << DescribeSkeleton(Skeleton::Default(), false) << "\n";
   s << "alpha (bone-scale groups; alpha = 0.05 lengthens by 5%)\n";
   for (int k = 0; k < kNumBoneScales; ++k) {
-    std::snprintf(line, sizeof(line), "%2d  %-16s sigma %.4f  %s\n", k, m.alpha[k].name.c_str(), m.alpha[k].sigma, m.alpha[k].description.c_str());
+    std::snprintf(line, sizeof(line), "%2d  %-16s sigma %.4f  %s\n", k, m.alpha[k].name.c_str(),
+                  m.alpha[k].sigma, m.alpha[k].description.c_str());
     s << line;
   }
   s << "\nbeta (vertex-offset directions)\n";
   for (int k = 0; k < kNumShapeOffsets; ++k) {
-    std::snprintf(line, sizeof(line), "%2d  %-18s sigma %.3f  %s\n", k, m.beta[k].name.c_str(), m.beta[k].sigma, m.beta[k].description.c_str());
+    std::snprintf(line, sizeof(line), "%2d  %-18s sigma %.3f  %s\n", k, m.beta[k].name.c_str(),
+                  m.beta[k].sigma, m.beta[k].description.c_str());
     s << line;
   }
   s << "\nlandmarks (rest position, m)\n";
   for (const Landmark& l : m.landmarks) {
     const Eigen::Vector3d& p = m.mesh.rest_vertices[l.vertex];
-    std::snprintf(line, sizeof(line), "  %-24s vertex %6d  (%.3f, %.3f, %.3f)\n", l.name.c_str(), l.vertex, p.x(), p.y(), p.z());
+    std::snprintf(line, sizeof(line), "  %-24s vertex %6d  (%.3f, %.3f, %.3f)\n", l.name.c_str(),
+                  l.vertex, p.x(), p.y(), p.z());
     s << line;
   }
   return s.str();

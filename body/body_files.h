@@ -18,7 +18,8 @@ namespace d3p {
 void ReadShapeFile(const std::filesystem::path& path, BodyParameters* parameters);
 void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& parameters);
 // The same with a "report" member (how the shape was made); readers ignore it.
-void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& parameters, const nlohmann::json& report);
+void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& parameters,
+                    const nlohmann::json& report);
 // {"pose": [45 numbers]} or a bare array of 45 (radians, metres; docs/body_model.md).
 PoseVector ReadPoseFile(const std::filesystem::path& path);
 

@@ -11,41 +11,58 @@ namespace d3p {
 
 const std::array<std::array<int, 2>, kNumLimbs>& LimbKeypoints() {
   static const std::array<std::array<int, 2>, kNumLimbs> limbs = {{{1, 2},
-                                                                    {2, 3},
-                                                                    {3, 4},
-                                                                    {1, 5},
-                                                                    {5, 6},
-                                                                    {6, 7},
-                                                                    {1, 8},
-                                                                    {8, 9},
-                                                                    {9, 10},
-                                                                    {1, 11},
-                                                                    {11, 12},
-                                                                    {12, 13},
-                                                                    {1, 0},
-                                                                    {0, 14},
-                                                                    {14, 16},
-                                                                    {0, 15},
-                                                                    {15, 17}}};
+                                                                   {2, 3},
+                                                                   {3, 4},
+                                                                   {1, 5},
+                                                                   {5, 6},
+                                                                   {6, 7},
+                                                                   {1, 8},
+                                                                   {8, 9},
+                                                                   {9, 10},
+                                                                   {1, 11},
+                                                                   {11, 12},
+                                                                   {12, 13},
+                                                                   {1, 0},
+                                                                   {0, 14},
+                                                                   {14, 16},
+                                                                   {0, 15},
+                                                                   {15, 17}}};
   return limbs;
 }
 
 std::string_view ChartName(int chart) {
-  static const std::array<std::string_view, kNumCharts + 1> names = {
-      "background",           "torso back",           "torso front",          "right hand",
-      "left hand",            "left foot",            "right foot",           "right upper leg back",
-      "left upper leg back",  "right upper leg front", "left upper leg front", "right lower leg back",
-      "left lower leg back",  "right lower leg front", "left lower leg front", "left upper arm front",
-      "right upper arm front", "left upper arm back",  "right upper arm back", "left lower arm front",
-      "right lower arm front", "left lower arm back",  "right lower arm back", "head right",
-      "head left"};
+  static const std::array<std::string_view, kNumCharts + 1> names = {"background",
+                                                                     "torso back",
+                                                                     "torso front",
+                                                                     "right hand",
+                                                                     "left hand",
+                                                                     "left foot",
+                                                                     "right foot",
+                                                                     "right upper leg back",
+                                                                     "left upper leg back",
+                                                                     "right upper leg front",
+                                                                     "left upper leg front",
+                                                                     "right lower leg back",
+                                                                     "left lower leg back",
+                                                                     "right lower leg front",
+                                                                     "left lower leg front",
+                                                                     "left upper arm front",
+                                                                     "right upper arm front",
+                                                                     "left upper arm back",
+                                                                     "right upper arm back",
+                                                                     "left lower arm front",
+                                                                     "right lower arm front",
+                                                                     "left lower arm back",
+                                                                     "right lower arm back",
+                                                                     "head right",
+                                                                     "head left"};
   D3P_REQUIRE(chart >= 0 && chart <= kNumCharts) << "chart " << chart;
   return names[chart];
 }
 
 int FlippedChart(int chart) {
-  static constexpr std::array<int, kNumCharts + 1> flip = {0,  1,  2,  4,  3,  6,  5,  8,  7,  10, 9,  12, 11,
-                                                            14, 13, 16, 15, 18, 17, 20, 19, 22, 21, 24, 23};
+  static constexpr std::array<int, kNumCharts + 1> flip = {
+      0, 1, 2, 4, 3, 6, 5, 8, 7, 10, 9, 12, 11, 14, 13, 16, 15, 18, 17, 20, 19, 22, 21, 24, 23};
   D3P_REQUIRE(chart >= 0 && chart <= kNumCharts) << "chart " << chart;
   return flip[chart];
 }
@@ -59,23 +76,29 @@ int BodyModel::FindLandmark(std::string_view name) const {
 
 int BodyModel::LandmarkVertex(std::string_view name) const {
   const int i = FindLandmark(name);
-  if (i < 0) throw Error("body model '" + this->name + "' has no landmark '" + std::string(name) + "'");
+  if (i < 0)
+    throw Error("body model '" + this->name + "' has no landmark '" + std::string(name) + "'");
   return landmarks[i].vertex;
 }
 
 namespace {
 template <size_t N>
-int ParameterIndex(const std::array<ShapeParameter, N>& table, std::string_view name, const char* kind,
-                   const std::string& model) {
+int ParameterIndex(const std::array<ShapeParameter, N>& table, std::string_view name,
+                   const char* kind, const std::string& model) {
   for (size_t k = 0; k < N; ++k) {
     if (table[k].name == name) return static_cast<int>(k);
   }
-  throw Error("body model '" + model + "' has no " + kind + " direction '" + std::string(name) + "'");
+  throw Error("body model '" + model + "' has no " + kind + " direction '" + std::string(name) +
+              "'");
 }
 }  // namespace
 
-int BodyModel::AlphaIndex(std::string_view name) const { return ParameterIndex(alpha, name, "alpha", this->name); }
-int BodyModel::BetaIndex(std::string_view name) const { return ParameterIndex(beta, name, "beta", this->name); }
+int BodyModel::AlphaIndex(std::string_view name) const {
+  return ParameterIndex(alpha, name, "alpha", this->name);
+}
+int BodyModel::BetaIndex(std::string_view name) const {
+  return ParameterIndex(beta, name, "beta", this->name);
+}
 
 bool BodyModel::Check(std::string* why) const {
   auto fail = [&](const std::string& text) {
@@ -94,46 +117,57 @@ bool BodyModel::Check(std::string* why) const {
   if (!mesh.Check(skeleton.num_joints(), &mesh_why)) return fail(mesh_why);
   const int n = num_vertices();
   if (corner_uvs.size() != triangles.size() || triangle_charts.size() != triangles.size()) {
-    return fail(std::to_string(triangles.size()) + " triangles but " + std::to_string(corner_uvs.size()) +
-                " UV triples and " + std::to_string(triangle_charts.size()) + " charts");
+    return fail(std::to_string(triangles.size()) + " triangles but " +
+                std::to_string(corner_uvs.size()) + " UV triples and " +
+                std::to_string(triangle_charts.size()) + " charts");
   }
   for (size_t t = 0; t < triangles.size(); ++t) {
     const auto& tri = triangles[t];
     for (int k = 0; k < 3; ++k) {
-      if (tri[k] < 0 || tri[k] >= n) return fail("triangle " + std::to_string(t) + ": vertex " + std::to_string(tri[k]));
+      if (tri[k] < 0 || tri[k] >= n)
+        return fail("triangle " + std::to_string(t) + ": vertex " + std::to_string(tri[k]));
       const Eigen::Vector2f& uv = corner_uvs[t][k];
       if (!(uv.x() >= 0 && uv.x() <= 1 && uv.y() >= 0 && uv.y() <= 1)) {
-        return fail("triangle " + std::to_string(t) + ": UV (" + FormatDouble(uv.x()) + ", " + FormatDouble(uv.y()) +
-                    ") outside [0,1]");
+        return fail("triangle " + std::to_string(t) + ": UV (" + FormatDouble(uv.x()) + ", " +
+                    FormatDouble(uv.y()) + ") outside [0,1]");
       }
     }
-    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) return fail("triangle " + std::to_string(t) + " is degenerate");
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2])
+      return fail("triangle " + std::to_string(t) + " is degenerate");
     if (triangle_charts[t] < 1 || triangle_charts[t] > kNumCharts) {
-      return fail("triangle " + std::to_string(t) + ": chart " + std::to_string(triangle_charts[t]));
+      return fail("triangle " + std::to_string(t) + ": chart " +
+                  std::to_string(triangle_charts[t]));
     }
   }
   for (const ShapeParameter& p : alpha) {
-    if (!(p.sigma > 0) || !std::isfinite(p.sigma)) return fail("alpha '" + p.name + "': sigma " + FormatDouble(p.sigma));
+    if (!(p.sigma > 0) || !std::isfinite(p.sigma))
+      return fail("alpha '" + p.name + "': sigma " + FormatDouble(p.sigma));
   }
   for (const ShapeParameter& p : beta) {
-    if (!(p.sigma > 0) || !std::isfinite(p.sigma)) return fail("beta '" + p.name + "': sigma " + FormatDouble(p.sigma));
+    if (!(p.sigma > 0) || !std::isfinite(p.sigma))
+      return fail("beta '" + p.name + "': sigma " + FormatDouble(p.sigma));
   }
   for (const Landmark& l : landmarks) {
-    if (l.vertex < 0 || l.vertex >= n) return fail("landmark '" + l.name + "': vertex " + std::to_string(l.vertex));
+    if (l.vertex < 0 || l.vertex >= n)
+      return fail("landmark '" + l.name + "': vertex " + std::to_string(l.vertex));
   }
   for (int k = 0; k < kNumKeypoints; ++k) {
     const KeypointDefinition& d = keypoints[k];
     double sum = 0;
     for (const auto& [j, w] : d.joints) {
-      if (j < 0 || j >= skeleton.num_joints()) return fail("keypoint " + std::string(KeypointNames()[k]) + ": joint " + std::to_string(j));
+      if (j < 0 || j >= skeleton.num_joints())
+        return fail("keypoint " + std::string(KeypointNames()[k]) + ": joint " + std::to_string(j));
       sum += w;
     }
     for (const auto& [v, w] : d.vertices) {
-      if (v < 0 || v >= n) return fail("keypoint " + std::string(KeypointNames()[k]) + ": vertex " + std::to_string(v));
+      if (v < 0 || v >= n)
+        return fail("keypoint " + std::string(KeypointNames()[k]) + ": vertex " +
+                    std::to_string(v));
       sum += w;
     }
     if (std::abs(sum - 1) > 1e-9) {
-      return fail("keypoint " + std::string(KeypointNames()[k]) + ": weights sum to " + FormatDouble(sum));
+      return fail("keypoint " + std::string(KeypointNames()[k]) + ": weights sum to " +
+                  FormatDouble(sum));
     }
   }
   return true;

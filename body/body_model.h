@@ -58,10 +58,18 @@ static_assert(kChartHeadLeft == kNumCharts);
 constexpr bool IsTorsoChart(int c) { return c == kChartTorsoBack || c == kChartTorsoFront; }
 constexpr bool IsHeadChart(int c) { return c == kChartHeadRight || c == kChartHeadLeft; }
 constexpr bool IsHandChart(int c) { return c == kChartRightHand || c == kChartLeftHand; }
-constexpr bool IsUpperArmChart(int c) { return c >= kChartLeftUpperArmFront && c <= kChartRightUpperArmBack; }
-constexpr bool IsLowerArmChart(int c) { return c >= kChartLeftLowerArmFront && c <= kChartRightLowerArmBack; }
-constexpr bool IsArmOrHandChart(int c) { return IsHandChart(c) || IsUpperArmChart(c) || IsLowerArmChart(c); }
-constexpr bool IsUpperLegChart(int c) { return c >= kChartRightUpperLegBack && c <= kChartLeftUpperLegFront; }
+constexpr bool IsUpperArmChart(int c) {
+  return c >= kChartLeftUpperArmFront && c <= kChartRightUpperArmBack;
+}
+constexpr bool IsLowerArmChart(int c) {
+  return c >= kChartLeftLowerArmFront && c <= kChartRightLowerArmBack;
+}
+constexpr bool IsArmOrHandChart(int c) {
+  return IsHandChart(c) || IsUpperArmChart(c) || IsLowerArmChart(c);
+}
+constexpr bool IsUpperLegChart(int c) {
+  return c >= kChartRightUpperLegBack && c <= kChartLeftUpperLegFront;
+}
 // The 17 limbs as (from, to) keypoint indices, in the order of
 // docs/body_model.md ("Keypoints and limbs"); a limb's direction is the unit
 // vector from its first keypoint to its second.
@@ -93,13 +101,13 @@ struct KeypointDefinition {
 };
 
 struct BodyModel {
-  std::string name;        // e.g. "d3p-default"
-  std::string provenance;  // how the model was made (command, data, seed)
-  SkeletonRest rest;       // Skeleton::Default()'s joints at rest, α = β = 0
-  SkinnedMesh mesh;        // rest vertices, weights, β basis
-  std::vector<std::array<int, 3>> triangles;           // counter-clockwise seen from outside
+  std::string name;                           // e.g. "d3p-default"
+  std::string provenance;                     // how the model was made (command, data, seed)
+  SkeletonRest rest;                          // Skeleton::Default()'s joints at rest, α = β = 0
+  SkinnedMesh mesh;                           // rest vertices, weights, β basis
+  std::vector<std::array<int, 3>> triangles;  // counter-clockwise seen from outside
   std::vector<std::array<Eigen::Vector2f, 3>> corner_uvs;  // per triangle corner, in [0,1]²
-  std::vector<std::uint8_t> triangle_charts;           // 1..24
+  std::vector<std::uint8_t> triangle_charts;               // 1..24
   std::array<ShapeParameter, kNumBoneScales> alpha;
   std::array<ShapeParameter, kNumShapeOffsets> beta;
   std::vector<Landmark> landmarks;
@@ -118,6 +126,5 @@ struct BodyModel {
   // [0,1], keypoint weights summing to 1. `why` gets the first problem.
   bool Check(std::string* why) const;
 };
-
 
 }  // namespace d3p

@@ -37,9 +37,13 @@ struct ArrayWriter {
   nlohmann::json sections = nlohmann::json::array();
 
   template <typename T>
-  void Add(const std::string& name, const char* dtype, std::vector<size_t> shape, const std::vector<T>& values) {
+  void Add(const std::string& name, const char* dtype, std::vector<size_t> shape,
+           const std::vector<T>& values) {
     while (blob.size() % 8 != 0) blob.push_back('\0');
-    sections.push_back({{"name", name}, {"dtype", dtype}, {"shape", shape}, {"offset", blob.size()},
+    sections.push_back({{"name", name},
+                        {"dtype", dtype},
+                        {"shape", shape},
+                        {"offset", blob.size()},
                         {"bytes", values.size() * sizeof(T)}});
     blob.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
   }
@@ -47,7 +51,8 @@ struct ArrayWriter {
 
 nlohmann::json ParametersJson(const auto& params) {
   nlohmann::json a = nlohmann::json::array();
-  for (const ShapeParameter& p : params) a.push_back({{"name", p.name}, {"description", p.description}, {"sigma", p.sigma}});
+  for (const ShapeParameter& p : params)
+    a.push_back({{"name", p.name}, {"description", p.description}, {"sigma", p.sigma}});
   return a;
 }
 
@@ -103,12 +108,16 @@ std::string SerializeBodyModel(const BodyModel& model) {
   header["alpha"] = ParametersJson(model.alpha);
   header["beta"] = ParametersJson(model.beta);
   nlohmann::json landmarks = nlohmann::json::array();
-  for (const Landmark& l : model.landmarks) landmarks.push_back({{"name", l.name}, {"vertex", l.vertex}});
+  for (const Landmark& l : model.landmarks)
+    landmarks.push_back({{"name", l.name}, {"vertex", l.vertex}});
   header["landmarks"] = landmarks;
   nlohmann::json keypoints = nlohmann::json::array();
   for (int k = 0; k < kNumKeypoints; ++k) {
-    nlohmann::json kp = {{"name", KeypointNames()[k]}, {"joints", nlohmann::json::array()}, {"vertices", nlohmann::json::array()}};
-    for (const auto& [j, wt] : model.keypoints[k].joints) kp["joints"].push_back({Skeleton::Default().joint(j).name, wt});
+    nlohmann::json kp = {{"name", KeypointNames()[k]},
+                         {"joints", nlohmann::json::array()},
+                         {"vertices", nlohmann::json::array()}};
+    for (const auto& [j, wt] : model.keypoints[k].joints)
+      kp["joints"].push_back({Skeleton::Default().joint(j).name, wt});
     for (const auto& [v, wt] : model.keypoints[k].vertices) kp["vertices"].push_back({v, wt});
     keypoints.push_back(kp);
   }
@@ -157,31 +166,39 @@ class SectionReader {
 
   // The section's values; checks dtype, element count against `shape` (−1 = any) and bounds.
   template <typename T>
-  std::vector<T> Get(const std::string& name, const char* dtype, std::vector<long long> shape) const {
+  std::vector<T> Get(const std::string& name, const char* dtype,
+                     std::vector<long long> shape) const {
     const nlohmann::json* s = Find(name);
     if (!s) ThrowInputError(source_, "sections", "missing section", name);
     const std::string field = "sections." + name;
     if (!Member(*s, "dtype").is_string() || Member(*s, "dtype").get<std::string>() != dtype) {
-      ThrowInputError(source_, field + ".dtype", std::string("expected ") + dtype, Member(*s, "dtype").dump());
+      ThrowInputError(source_, field + ".dtype", std::string("expected ") + dtype,
+                      Member(*s, "dtype").dump());
     }
     const nlohmann::json& got_shape = Member(*s, "shape");
-    if (!got_shape.is_array() || got_shape.size() != shape.size()) ThrowInputError(source_, field + ".shape", "wrong rank", got_shape.dump());
+    if (!got_shape.is_array() || got_shape.size() != shape.size())
+      ThrowInputError(source_, field + ".shape", "wrong rank", got_shape.dump());
     size_t count = 1;
     for (size_t k = 0; k < shape.size(); ++k) {
-      if (!got_shape[k].is_number_unsigned()) ThrowInputError(source_, field + ".shape", "not a size", got_shape.dump());
+      if (!got_shape[k].is_number_unsigned())
+        ThrowInputError(source_, field + ".shape", "not a size", got_shape.dump());
       const auto dim = got_shape[k].get<std::uint64_t>();
       if (shape[k] >= 0 && dim != static_cast<std::uint64_t>(shape[k])) {
-        ThrowInputError(source_, field + ".shape", "dimension " + std::to_string(k) + " should be " + std::to_string(shape[k]),
+        ThrowInputError(source_, field + ".shape",
+                        "dimension " + std::to_string(k) + " should be " + std::to_string(shape[k]),
                         got_shape.dump());
       }
-      if (dim > (1ull << 31)) ThrowInputError(source_, field + ".shape", "too large", got_shape.dump());
+      if (dim > (1ull << 31))
+        ThrowInputError(source_, field + ".shape", "too large", got_shape.dump());
       count *= dim;
     }
     if (!Member(*s, "offset").is_number_unsigned() || !Member(*s, "bytes").is_number_unsigned()) {
       ThrowInputError(source_, field, "offset and bytes must be sizes");
     }
-    const auto offset = Member(*s, "offset").get<std::uint64_t>(), bytes = Member(*s, "bytes").get<std::uint64_t>();
-    if (bytes != count * sizeof(T)) ThrowInputError(source_, field + ".bytes", "does not match the shape", std::to_string(bytes));
+    const auto offset = Member(*s, "offset").get<std::uint64_t>(),
+               bytes = Member(*s, "bytes").get<std::uint64_t>();
+    if (bytes != count * sizeof(T))
+      ThrowInputError(source_, field + ".bytes", "does not match the shape", std::to_string(bytes));
     if (offset > blob_.size() || bytes > blob_.size() - offset) {
       ThrowInputError(source_, field, "extends past the end of the file (truncated?)",
                       std::to_string(offset) + "+" + std::to_string(bytes));
@@ -192,7 +209,9 @@ class SectionReader {
   }
   long long Dim(const std::string& name, int k) const {
     const nlohmann::json* s = Find(name);
-    if (!s || !Member(*s, "shape").is_array() || Member(*s, "shape").size() <= static_cast<size_t>(k) || !Member(*s, "shape")[k].is_number_unsigned()) {
+    if (!s || !Member(*s, "shape").is_array() ||
+        Member(*s, "shape").size() <= static_cast<size_t>(k) ||
+        !Member(*s, "shape")[k].is_number_unsigned()) {
       ThrowInputError(source_, "sections." + name + ".shape", "missing or malformed");
     }
     return static_cast<long long>(Member(*s, "shape")[k].get<std::uint64_t>());
@@ -211,7 +230,8 @@ class SectionReader {
 };
 
 template <typename T>
-T Field(const nlohmann::json& j, const std::string& key, std::string_view source, const std::string& path) {
+T Field(const nlohmann::json& j, const std::string& key, std::string_view source,
+        const std::string& path) {
   if (!j.is_object() || !j.contains(key)) ThrowInputError(source, path + key, "missing");
   try {
     return j[key].get<T>();
@@ -224,7 +244,9 @@ template <size_t N>
 void ReadParameters(const nlohmann::json& header, const std::string& key, std::string_view source,
                     std::array<ShapeParameter, N>* out) {
   const auto& a = header.contains(key) ? header[key] : nlohmann::json();
-  if (!a.is_array() || a.size() != N) ThrowInputError(source, key, "expected an array of " + std::to_string(N), a.dump().substr(0, 80));
+  if (!a.is_array() || a.size() != N)
+    ThrowInputError(source, key, "expected an array of " + std::to_string(N),
+                    a.dump().substr(0, 80));
   for (size_t i = 0; i < N; ++i) {
     const std::string path = key + "[" + std::to_string(i) + "].";
     (*out)[i].name = Field<std::string>(a[i], "name", source, path);
@@ -237,15 +259,19 @@ void ReadParameters(const nlohmann::json& header, const std::string& key, std::s
 
 BodyModel ParseBodyModel(std::string_view bytes, std::string_view source) {
   if (bytes.size() < kPreamble || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
-    ThrowInputError(source, "magic", "not a d3p body model (expected a file starting with D3PBODY)");
+    ThrowInputError(source, "magic",
+                    "not a d3p body model (expected a file starting with D3PBODY)");
   }
   std::uint32_t version;
   std::uint64_t header_bytes;
   std::memcpy(&version, bytes.data() + 8, 4);
   std::memcpy(&header_bytes, bytes.data() + 16, 8);
-  if (version != kVersion) ThrowInputError(source, "version", "unsupported (this d3p reads version 1)", std::to_string(version));
+  if (version != kVersion)
+    ThrowInputError(source, "version", "unsupported (this d3p reads version 1)",
+                    std::to_string(version));
   if (header_bytes > bytes.size() - kPreamble) {
-    ThrowInputError(source, "header", "longer than the file (truncated?)", std::to_string(header_bytes));
+    ThrowInputError(source, "header", "longer than the file (truncated?)",
+                    std::to_string(header_bytes));
   }
   nlohmann::json header;
   try {
@@ -257,23 +283,29 @@ BodyModel ParseBodyModel(std::string_view bytes, std::string_view source) {
   const std::string_view blob = bytes.substr(kPreamble + header_bytes);
   const auto data_bytes = Field<std::uint64_t>(header, "data_bytes", source, "");
   if (blob.size() != data_bytes) {
-    ThrowInputError(source, "data_bytes", "the file holds " + std::to_string(blob.size()) + " data bytes (truncated or padded?)",
-                    std::to_string(data_bytes));
+    ThrowInputError(
+        source, "data_bytes",
+        "the file holds " + std::to_string(blob.size()) + " data bytes (truncated or padded?)",
+        std::to_string(data_bytes));
   }
   char hash[17];
   std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(Fnv1a64(blob)));
   const auto want_hash = Field<std::string>(header, "data_fnv1a64", source, "");
-  if (want_hash != hash) ThrowInputError(source, "data_fnv1a64", std::string("checksum mismatch, the data hashes to ") + hash, want_hash);
+  if (want_hash != hash)
+    ThrowInputError(source, "data_fnv1a64",
+                    std::string("checksum mismatch, the data hashes to ") + hash, want_hash);
 
   const Skeleton& skeleton = Skeleton::Default();
   const auto joint_names = Field<std::vector<std::string>>(header, "skeleton_joints", source, "");
   if (static_cast<int>(joint_names.size()) != skeleton.num_joints()) {
-    ThrowInputError(source, "skeleton_joints", "expected " + std::to_string(skeleton.num_joints()) + " joints",
+    ThrowInputError(source, "skeleton_joints",
+                    "expected " + std::to_string(skeleton.num_joints()) + " joints",
                     std::to_string(joint_names.size()));
   }
   for (int j = 0; j < skeleton.num_joints(); ++j) {
     if (joint_names[j] != skeleton.joint(j).name) {
-      ThrowInputError(source, "skeleton_joints[" + std::to_string(j) + "]", "expected " + skeleton.joint(j).name, joint_names[j]);
+      ThrowInputError(source, "skeleton_joints[" + std::to_string(j) + "]",
+                      "expected " + skeleton.joint(j).name, joint_names[j]);
     }
   }
   BodyModel model;
@@ -282,12 +314,15 @@ BodyModel ParseBodyModel(std::string_view bytes, std::string_view source) {
   ReadParameters(header, "alpha", source, &model.alpha);
   ReadParameters(header, "beta", source, &model.beta);
 
-  const SectionReader r(source, header.contains("sections") ? header["sections"] : nlohmann::json(), blob);
+  const SectionReader r(source, header.contains("sections") ? header["sections"] : nlohmann::json(),
+                        blob);
   const long long n = r.Dim("rest_vertices", 0), f = r.Dim("triangles", 0);
   const auto verts = r.Get<double>("rest_vertices", "f64", {n, 3});
-  for (long long i = 0; i < n; ++i) model.mesh.rest_vertices.emplace_back(verts[3 * i], verts[3 * i + 1], verts[3 * i + 2]);
+  for (long long i = 0; i < n; ++i)
+    model.mesh.rest_vertices.emplace_back(verts[3 * i], verts[3 * i + 1], verts[3 * i + 2]);
   const auto joints = r.Get<double>("rest_joints", "f64", {skeleton.num_joints(), 3});
-  for (int j = 0; j < skeleton.num_joints(); ++j) model.rest.joint_positions.emplace_back(joints[3 * j], joints[3 * j + 1], joints[3 * j + 2]);
+  for (int j = 0; j < skeleton.num_joints(); ++j)
+    model.rest.joint_positions.emplace_back(joints[3 * j], joints[3 * j + 1], joints[3 * j + 2]);
   const auto inf_j = r.Get<std::int32_t>("influence_joints", "i32", {n, kMaxInfluences});
   const auto inf_w = r.Get<double>("influence_weights", "f64", {n, kMaxInfluences});
   model.mesh.influence_joints.resize(n);
@@ -315,27 +350,33 @@ BodyModel ParseBodyModel(std::string_view bytes, std::string_view source) {
     b.vertex_start = r.Get<std::int32_t>("shape_basis_vertex_start", "i32", {n + 1});
     b.component = r.Get<std::int32_t>("shape_basis_component", "i32", {e});
     const auto offsets = r.Get<double>("shape_basis_offset", "f64", {e, 3});
-    for (long long k = 0; k < e; ++k) b.offset.emplace_back(offsets[3 * k], offsets[3 * k + 1], offsets[3 * k + 2]);
+    for (long long k = 0; k < e; ++k)
+      b.offset.emplace_back(offsets[3 * k], offsets[3 * k + 1], offsets[3 * k + 2]);
   }
   const auto& landmarks = header.contains("landmarks") ? header["landmarks"] : nlohmann::json();
   if (!landmarks.is_array()) ThrowInputError(source, "landmarks", "missing or not an array");
   for (size_t i = 0; i < landmarks.size(); ++i) {
     const std::string path = "landmarks[" + std::to_string(i) + "].";
-    model.landmarks.push_back({Field<std::string>(landmarks[i], "name", source, path), Field<int>(landmarks[i], "vertex", source, path)});
+    model.landmarks.push_back({Field<std::string>(landmarks[i], "name", source, path),
+                               Field<int>(landmarks[i], "vertex", source, path)});
   }
   const auto& keypoints = header.contains("keypoints") ? header["keypoints"] : nlohmann::json();
-  if (!keypoints.is_array() || keypoints.size() != kNumKeypoints) ThrowInputError(source, "keypoints", "expected an array of 18");
+  if (!keypoints.is_array() || keypoints.size() != kNumKeypoints)
+    ThrowInputError(source, "keypoints", "expected an array of 18");
   for (int k = 0; k < kNumKeypoints; ++k) {
     const std::string path = "keypoints[" + std::to_string(k) + "].";
     if (Field<std::string>(keypoints[k], "name", source, path) != KeypointNames()[k]) {
-      ThrowInputError(source, path + "name", "expected " + std::string(KeypointNames()[k]), keypoints[k]["name"].dump());
+      ThrowInputError(source, path + "name", "expected " + std::string(KeypointNames()[k]),
+                      keypoints[k]["name"].dump());
     }
-    for (const auto& [name, w] : Field<std::vector<std::pair<std::string, double>>>(keypoints[k], "joints", source, path)) {
+    for (const auto& [name, w] :
+         Field<std::vector<std::pair<std::string, double>>>(keypoints[k], "joints", source, path)) {
       const int j = skeleton.FindJoint(name);
       if (j < 0) ThrowInputError(source, path + "joints", "unknown joint", name);
       model.keypoints[k].joints.emplace_back(j, w);
     }
-    model.keypoints[k].vertices = Field<std::vector<std::pair<int, double>>>(keypoints[k], "vertices", source, path);
+    model.keypoints[k].vertices =
+        Field<std::vector<std::pair<int, double>>>(keypoints[k], "vertices", source, path);
   }
   std::string why;
   if (!model.Check(&why)) ThrowInputError(source, "", "inconsistent model: " + why);

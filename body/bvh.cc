@@ -46,7 +46,8 @@ class Tokenizer {
     const std::string_view token = Next();
     int64_t value = 0;
     const auto r = std::from_chars(token.data(), token.data() + token.size(), value);
-    if (r.ec != std::errc() || r.ptr != token.data() + token.size()) Fail("expected an integer", token);
+    if (r.ec != std::errc() || r.ptr != token.data() + token.size())
+      Fail("expected an integer", token);
     return value;
   }
   // The rest of the current line (joint names may contain spaces).
@@ -130,10 +131,14 @@ void ParseJointBody(Tokenizer& t, int index, BvhMotion* motion) {
 Eigen::Matrix3d AxisRotation(BvhChannel channel, double degrees) {
   const double radians = degrees * std::numbers::pi / 180.0;
   switch (channel) {
-    case BvhChannel::kXrotation: return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    case BvhChannel::kYrotation: return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    case BvhChannel::kZrotation: return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    default: return Eigen::Matrix3d::Identity();
+    case BvhChannel::kXrotation:
+      return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    case BvhChannel::kYrotation:
+      return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    case BvhChannel::kZrotation:
+      return Eigen::AngleAxisd(radians, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    default:
+      return Eigen::Matrix3d::Identity();
   }
 }
 
@@ -153,10 +158,18 @@ Eigen::Isometry3d BvhMotion::LocalTransform(int joint, int frame) const {
   for (size_t c = 0; c < j.channels.size(); ++c) {
     const double v = values(frame, j.first_channel + static_cast<int>(c));
     switch (j.channels[c]) {
-      case BvhChannel::kXposition: translation.x() += v; break;
-      case BvhChannel::kYposition: translation.y() += v; break;
-      case BvhChannel::kZposition: translation.z() += v; break;
-      default: rotation = rotation * AxisRotation(j.channels[c], v); break;
+      case BvhChannel::kXposition:
+        translation.x() += v;
+        break;
+      case BvhChannel::kYposition:
+        translation.y() += v;
+        break;
+      case BvhChannel::kZposition:
+        translation.z() += v;
+        break;
+      default:
+        rotation = rotation * AxisRotation(j.channels[c], v);
+        break;
     }
   }
   Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
@@ -192,7 +205,8 @@ BvhMotion ParseBvh(std::string_view text, std::string_view source) {
   t.Expect("Frame");
   t.Expect("Time:");
   motion.frame_time = t.Number();
-  if (!(motion.frame_time > 0)) t.Fail("Frame Time must be positive", FormatDouble(motion.frame_time));
+  if (!(motion.frame_time > 0))
+    t.Fail("Frame Time must be positive", FormatDouble(motion.frame_time));
   motion.values.resize(frames, motion.num_channels);
   for (int64_t f = 0; f < frames; ++f) {
     for (int c = 0; c < motion.num_channels; ++c) motion.values(f, c) = t.Number();
@@ -201,6 +215,8 @@ BvhMotion ParseBvh(std::string_view text, std::string_view source) {
   return motion;
 }
 
-BvhMotion ReadBvh(const std::filesystem::path& path) { return ParseBvh(ReadTextFile(path), path.string()); }
+BvhMotion ReadBvh(const std::filesystem::path& path) {
+  return ParseBvh(ReadTextFile(path), path.string());
+}
 
 }  // namespace d3p

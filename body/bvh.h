@@ -19,19 +19,20 @@ namespace d3p {
 enum class BvhChannel { kXposition, kYposition, kZposition, kXrotation, kYrotation, kZrotation };
 
 struct BvhJoint {
-  std::string name;            // "End Site" joints are named "<parent>_end"
-  int parent = -1;             // index into BvhMotion::joints, -1 for the root
+  std::string name;  // "End Site" joints are named "<parent>_end"
+  int parent = -1;   // index into BvhMotion::joints, -1 for the root
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // from the parent, file units
   std::vector<BvhChannel> channels;
-  int first_channel = 0;       // column of its first channel in `values`
+  int first_channel = 0;  // column of its first channel in `values`
   bool end_site = false;
 };
 
 struct BvhMotion {
   std::vector<BvhJoint> joints;  // parents come before their children
   int num_channels = 0;
-  double frame_time = 0;         // seconds
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> values;  // frames × channels, as in the file
+  double frame_time = 0;  // seconds
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>
+      values;  // frames × channels, as in the file
 
   int num_frames() const { return static_cast<int>(values.rows()); }
   // Index of the joint with this name, -1 if none.

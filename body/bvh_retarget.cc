@@ -32,22 +32,29 @@ BvhJointMap CmuCgspeedJointMap() {
                 {"knee", {"LeftLeg", "RightLeg"}},
                 {"ankle", {"LeftFoot", "RightFoot"}},
                 {"toe", {"LeftToeBase", "RightToeBase"}}},
-               {{"pelvis", "Hips"}, {"spine_lower", "Spine"}, {"spine_upper", "Spine1"}, {"neck", "Neck1"},
+               {{"pelvis", "Hips"},
+                {"spine_lower", "Spine"},
+                {"spine_upper", "Spine1"},
+                {"neck", "Neck1"},
                 {"head_top", "Head_end"}});
 }
 
 BvhJointMap CcBaseJointMap() {
-  return Sided({{"clavicle", {"CC_Base_L_Clavicle", "CC_Base_R_Clavicle"}},
-                {"shoulder", {"CC_Base_L_Upperarm", "CC_Base_R_Upperarm"}},
-                {"elbow", {"CC_Base_L_Forearm", "CC_Base_R_Forearm"}},
-                {"wrist", {"CC_Base_L_Hand", "CC_Base_R_Hand"}},
-                {"hand_end", {"CC_Base_L_Mid1", "CC_Base_R_Mid1"}},
-                {"hip", {"CC_Base_L_Thigh", "CC_Base_R_Thigh"}},
-                {"knee", {"CC_Base_L_Calf", "CC_Base_R_Calf"}},
-                {"ankle", {"CC_Base_L_Foot", "CC_Base_R_Foot"}},
-                {"toe", {"CC_Base_L_ToeBase", "CC_Base_R_ToeBase"}}},
-               {{"pelvis", "CC_Base_Hip"}, {"spine_lower", "CC_Base_Spine01"}, {"spine_upper", "CC_Base_Spine02"},
-                {"neck", "CC_Base_NeckTwist01"}});  // CC_Base_Head has no end site: the head follows the neck
+  return Sided(
+      {{"clavicle", {"CC_Base_L_Clavicle", "CC_Base_R_Clavicle"}},
+       {"shoulder", {"CC_Base_L_Upperarm", "CC_Base_R_Upperarm"}},
+       {"elbow", {"CC_Base_L_Forearm", "CC_Base_R_Forearm"}},
+       {"wrist", {"CC_Base_L_Hand", "CC_Base_R_Hand"}},
+       {"hand_end", {"CC_Base_L_Mid1", "CC_Base_R_Mid1"}},
+       {"hip", {"CC_Base_L_Thigh", "CC_Base_R_Thigh"}},
+       {"knee", {"CC_Base_L_Calf", "CC_Base_R_Calf"}},
+       {"ankle", {"CC_Base_L_Foot", "CC_Base_R_Foot"}},
+       {"toe", {"CC_Base_L_ToeBase", "CC_Base_R_ToeBase"}}},
+      {{"pelvis", "CC_Base_Hip"},
+       {"spine_lower", "CC_Base_Spine01"},
+       {"spine_upper", "CC_Base_Spine02"},
+       {"neck",
+        "CC_Base_NeckTwist01"}});  // CC_Base_Head has no end site: the head follows the neck
 }
 
 std::optional<BvhJointMap> JointMapForSkeleton(const BvhMotion& motion) {
@@ -64,12 +71,14 @@ bool BvhRetargetOptions::Check(std::string* why) const {
   return fit.Check(why);
 }
 
-RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_map, const Skeleton& skeleton,
-                             const SkeletonRest& rest, const BvhRetargetOptions& options) {
+RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_map,
+                             const Skeleton& skeleton, const SkeletonRest& rest,
+                             const BvhRetargetOptions& options) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << why;
   if (options.first_frame >= motion.num_frames()) {
-    ThrowInputError("BVH", "first_frame", "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
+    ThrowInputError("BVH", "first_frame",
+                    "beyond the clip's " + std::to_string(motion.num_frames()) + " frames",
                     std::to_string(options.first_frame));
   }
   const int n = skeleton.num_joints();
@@ -78,10 +87,12 @@ RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_m
     const auto it = joint_map.find(skeleton.joint(j).name);
     if (it == joint_map.end()) continue;
     bvh_joint[j] = motion.FindJoint(it->second);
-    if (bvh_joint[j] < 0) ThrowInputError("BVH", it->second, "joint not in the file (mapped to " + it->first + ")");
+    if (bvh_joint[j] < 0)
+      ThrowInputError("BVH", it->second, "joint not in the file (mapped to " + it->first + ")");
   }
   for (const char* needed : {"pelvis", "left_hip", "right_hip", "left_ankle", "spine_upper"}) {
-    if (bvh_joint[skeleton.FindJoint(needed)] < 0) ThrowInputError("joint map", needed, "must be mapped");
+    if (bvh_joint[skeleton.FindJoint(needed)] < 0)
+      ThrowInputError("joint map", needed, "must be mapped");
   }
   const int pelvis = skeleton.FindJoint("pelvis");
   RetargetedMotion out;
@@ -93,7 +104,8 @@ RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_m
   motion.ForwardKinematics(options.first_frame, &world);
   const int hip = skeleton.FindJoint("left_hip"), knee = skeleton.FindJoint("left_knee"),
             ankle = skeleton.FindJoint("left_ankle");
-  const double bvh_leg = (bvh_position(hip) - bvh_position(knee)).norm() + (bvh_position(knee) - bvh_position(ankle)).norm();
+  const double bvh_leg = (bvh_position(hip) - bvh_position(knee)).norm() +
+                         (bvh_position(knee) - bvh_position(ankle)).norm();
   const double our_leg = (rest.joint_positions[hip] - rest.joint_positions[knee]).norm() +
                          (rest.joint_positions[knee] - rest.joint_positions[ankle]).norm();
   if (!(bvh_leg > 0)) ThrowInputError("BVH", "left leg", "has zero length");
@@ -144,7 +156,9 @@ RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_m
     }
     if (first) {
       // Root orientation from the hips (left) and the spine (up).
-      const Eigen::Vector3d left = (bvh_position(skeleton.FindJoint("left_hip")) - bvh_position(skeleton.FindJoint("right_hip"))).normalized();
+      const Eigen::Vector3d left = (bvh_position(skeleton.FindJoint("left_hip")) -
+                                    bvh_position(skeleton.FindJoint("right_hip")))
+                                       .normalized();
       Eigen::Vector3d up = bvh_position(skeleton.FindJoint("spine_upper")) - bvh_position(pelvis);
       up = (up - up.dot(left) * left).normalized();
       Eigen::Matrix3d world_from_body;
@@ -153,8 +167,8 @@ RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_m
       pose.head<3>() = targets[pelvis] - rest.joint_positions[pelvis];
       first = false;
     }
-    const SkeletonFitSummary summary =
-        FitPoseToJointPositions(&kinematics, targets, weights, BoneScaleVector::Zero(), &pose, options.fit);
+    const SkeletonFitSummary summary = FitPoseToJointPositions(
+        &kinematics, targets, weights, BoneScaleVector::Zero(), &pose, options.fit);
     if ((f - options.first_frame) % options.frame_step != 0) continue;
     out.frames.push_back(f);
     out.poses.push_back(pose);

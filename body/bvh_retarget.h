@@ -31,7 +31,8 @@ std::optional<BvhJointMap> JointMapForSkeleton(const BvhMotion& motion);
 
 struct BvhRetargetOptions {
   int first_frame = 0;
-  int frame_step = 1;   // keep every n-th frame (the fit still tracks the frames between at ≥ 30 fps)
+  int frame_step =
+      1;  // keep every n-th frame (the fit still tracks the frames between at ≥ 30 fps)
   int max_frames = -1;  // −1: to the end
   SkeletonFitOptions fit;
 
@@ -39,15 +40,16 @@ struct BvhRetargetOptions {
 };
 
 struct RetargetedMotion {
-  std::vector<int> frames;              // BVH frame indices
+  std::vector<int> frames;  // BVH frame indices
   std::vector<PoseVector> poses;
-  std::vector<double> rms_error_m;      // per frame: joints vs their direction targets
-  double frame_time = 0;                // seconds between retargeted frames
-  double scale = 0;                     // metres per BVH unit
+  std::vector<double> rms_error_m;  // per frame: joints vs their direction targets
+  double frame_time = 0;            // seconds between retargeted frames
+  double scale = 0;                 // metres per BVH unit
 };
 
 // Throws d3p::Error naming the BVH joint when a mapped joint is missing.
-RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_map, const Skeleton& skeleton,
-                             const SkeletonRest& rest, const BvhRetargetOptions& options = {});
+RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_map,
+                             const Skeleton& skeleton, const SkeletonRest& rest,
+                             const BvhRetargetOptions& options = {});
 
 }  // namespace d3p

@@ -14,7 +14,10 @@ namespace {
 enum Part { kTorso, kHead, kUpperArm, kLowerArm, kHand, kUpperLeg, kLowerLeg, kFoot, kNumParts };
 
 Part PartOfJoint(const std::string& name) {
-  auto ends = [&](const char* s) { return name.size() >= std::strlen(s) && name.compare(name.size() - std::strlen(s), std::string::npos, s) == 0; };
+  auto ends = [&](const char* s) {
+    return name.size() >= std::strlen(s) &&
+           name.compare(name.size() - std::strlen(s), std::string::npos, s) == 0;
+  };
   if (name == "neck" || name == "head_top") return kHead;
   if (ends("shoulder")) return kUpperArm;
   if (ends("elbow") || ends("forearm_twist")) return kLowerArm;
@@ -28,15 +31,24 @@ Part PartOfJoint(const std::string& name) {
 // The chart of a part on the subject's left (y > 0) or centre, front or back.
 int LeftChart(Part part, bool front) {
   switch (part) {
-    case kTorso: return front ? kChartTorsoFront : kChartTorsoBack;
-    case kHead: return kChartHeadLeft;
-    case kUpperArm: return front ? kChartLeftUpperArmFront : kChartLeftUpperArmBack;
-    case kLowerArm: return front ? kChartLeftLowerArmFront : kChartLeftLowerArmBack;
-    case kHand: return kChartLeftHand;
-    case kUpperLeg: return front ? kChartLeftUpperLegFront : kChartLeftUpperLegBack;
-    case kLowerLeg: return front ? kChartLeftLowerLegFront : kChartLeftLowerLegBack;
-    case kFoot: return kChartLeftFoot;
-    default: return kChartBackground;
+    case kTorso:
+      return front ? kChartTorsoFront : kChartTorsoBack;
+    case kHead:
+      return kChartHeadLeft;
+    case kUpperArm:
+      return front ? kChartLeftUpperArmFront : kChartLeftUpperArmBack;
+    case kLowerArm:
+      return front ? kChartLeftLowerArmFront : kChartLeftLowerArmBack;
+    case kHand:
+      return kChartLeftHand;
+    case kUpperLeg:
+      return front ? kChartLeftUpperLegFront : kChartLeftUpperLegBack;
+    case kLowerLeg:
+      return front ? kChartLeftLowerLegFront : kChartLeftLowerLegBack;
+    case kFoot:
+      return kChartLeftFoot;
+    default:
+      return kChartBackground;
   }
 }
 
@@ -46,19 +58,22 @@ Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3d>& v, const std::array
 
 }  // namespace
 
-std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonRest& rest, const SkinnedMesh& mesh,
-                                       const Triangles& triangles, const std::vector<int>& triangle_mirror) {
+std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonRest& rest,
+                                       const SkinnedMesh& mesh, const Triangles& triangles,
+                                       const std::vector<int>& triangle_mirror) {
   const auto& v = mesh.rest_vertices;
   const int f = static_cast<int>(triangles.size());
   std::vector<Part> joint_part(skeleton.num_joints());
-  for (int j = 0; j < skeleton.num_joints(); ++j) joint_part[j] = PartOfJoint(skeleton.joint(j).name);
+  for (int j = 0; j < skeleton.num_joints(); ++j)
+    joint_part[j] = PartOfJoint(skeleton.joint(j).name);
   // The part of each triangle: the largest summed weight over its corners.
   std::vector<Part> part(f);
   for (int t = 0; t < f; ++t) {
     std::array<double, kNumParts> score{};
     for (int c : triangles[t]) {
       for (int k = 0; k < kMaxInfluences; ++k) {
-        if (mesh.influence_joints[c][k] >= 0) score[joint_part[mesh.influence_joints[c][k]]] += mesh.influence_weights[c][k];
+        if (mesh.influence_joints[c][k] >= 0)
+          score[joint_part[mesh.influence_joints[c][k]]] += mesh.influence_weights[c][k];
       }
     }
     part[t] = static_cast<Part>(std::max_element(score.begin(), score.end()) - score.begin());
@@ -87,7 +102,10 @@ std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonR
   };
   // A limb part's bone, on the left side: joint → child.
   auto bone = [&](Part p) -> std::pair<int, int> {
-    const char* name = p == kUpperArm ? "left_shoulder" : p == kLowerArm ? "left_elbow" : p == kUpperLeg ? "left_hip" : "left_knee";
+    const char* name = p == kUpperArm   ? "left_shoulder"
+                       : p == kLowerArm ? "left_elbow"
+                       : p == kUpperLeg ? "left_hip"
+                                        : "left_knee";
     const int j = skeleton.FindJoint(name);
     const int child = p == kLowerArm ? skeleton.FindJoint("left_wrist") : skeleton.joint(j).child;
     return {j, child};
@@ -98,17 +116,21 @@ std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonR
     c.y() = std::abs(c.y());  // label as if on the left; the right mirrors below
     bool front = false;
     switch (part[t]) {
-      case kTorso: front = c.x() > torso_centre_x(c.z()); break;
+      case kTorso:
+        front = c.x() > torso_centre_x(c.z());
+        break;
       case kUpperArm:
       case kLowerArm:
       case kUpperLeg:
       case kLowerLeg: {
         const auto [a, b] = bone(part[t]);
-        const Eigen::Vector3d pa = rest.joint_positions[a], d = (rest.joint_positions[b] - pa).normalized();
+        const Eigen::Vector3d pa = rest.joint_positions[a],
+                              d = (rest.joint_positions[b] - pa).normalized();
         front = c.x() > (pa + d * d.dot(c - pa)).x();
         break;
       }
-      default: break;
+      default:
+        break;
     }
     chart[t] = static_cast<std::uint8_t>(LeftChart(part[t], front));
   }
@@ -117,9 +139,12 @@ std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonR
     for (int t = 0; t < f; ++t) {
       if (Centroid(v, triangles[t]).y() < 0) {
         const int m = triangle_mirror[t];
-        if (m >= 0 && Centroid(v, triangles[m]).y() > 0) chart[t] = static_cast<std::uint8_t>(FlippedChart(chart[m]));
-        else if (chart[t] == kChartHeadLeft) chart[t] = kChartHeadRight;
-        else chart[t] = static_cast<std::uint8_t>(FlippedChart(chart[t]));
+        if (m >= 0 && Centroid(v, triangles[m]).y() > 0)
+          chart[t] = static_cast<std::uint8_t>(FlippedChart(chart[m]));
+        else if (chart[t] == kChartHeadLeft)
+          chart[t] = kChartHeadRight;
+        else
+          chart[t] = static_cast<std::uint8_t>(FlippedChart(chart[t]));
       } else if (chart[t] == kChartHeadRight) {
         chart[t] = kChartHeadLeft;
       }
@@ -165,7 +190,9 @@ std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonR
     }
     std::map<int, int> relabel;
     for (const auto& [island, counts] : votes) {
-      relabel[island] = std::max_element(counts.begin(), counts.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+      relabel[island] = std::max_element(counts.begin(), counts.end(), [](auto& a, auto& b) {
+                          return a.second < b.second;
+                        })->first;
     }
     for (int t = 0; t < f; ++t) {
       if (Centroid(v, triangles[t]).y() < 0) continue;  // the right side follows by mirroring

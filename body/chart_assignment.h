@@ -19,7 +19,8 @@
 
 namespace d3p {
 
-std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonRest& rest, const SkinnedMesh& mesh,
-                                       const Triangles& triangles, const std::vector<int>& triangle_mirror);
+std::vector<std::uint8_t> AssignCharts(const Skeleton& skeleton, const SkeletonRest& rest,
+                                       const SkinnedMesh& mesh, const Triangles& triangles,
+                                       const std::vector<int>& triangle_mirror);
 
 }  // namespace d3p

@@ -16,17 +16,21 @@ namespace d3p {
 namespace {
 
 struct ChartMesh {
-  std::vector<int> triangles;             // global triangle ids
-  std::vector<int> local_of;              // global vertex → local, −1
-  std::vector<int> global;                // local → global vertex
-  std::vector<std::vector<int>> loops;    // boundary loops, local vertex ids, in boundary-halfedge order
+  std::vector<int> triangles;  // global triangle ids
+  std::vector<int> local_of;   // global vertex → local, −1
+  std::vector<int> global;     // local → global vertex
+  std::vector<std::vector<int>>
+      loops;  // boundary loops, local vertex ids, in boundary-halfedge order
 };
 
-ChartMesh ExtractChart(int num_vertices, const Triangles& triangles, const std::vector<std::uint8_t>& charts, int chart) {
+ChartMesh ExtractChart(int num_vertices, const Triangles& triangles,
+                       const std::vector<std::uint8_t>& charts, int chart) {
   ChartMesh m;
   m.local_of.assign(num_vertices, -1);
   std::unordered_map<std::uint64_t, int> edge_count;
-  auto key = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
+  auto key = [](int a, int b) {
+    return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+  };
   for (size_t t = 0; t < triangles.size(); ++t) {
     if (charts[t] != chart) continue;
     m.triangles.push_back(static_cast<int>(t));
@@ -61,7 +65,8 @@ ChartMesh ExtractChart(int num_vertices, const Triangles& triangles, const std::
     }
     m.loops.push_back(loop);
   }
-  std::sort(m.loops.begin(), m.loops.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  std::sort(m.loops.begin(), m.loops.end(),
+            [](const auto& a, const auto& b) { return a.size() > b.size(); });
   return m;
 }
 
@@ -81,7 +86,8 @@ double SignedUvArea(const std::array<Eigen::Vector2f, 3>& uv) {
 // For a chart that is its own mirror image (`vertex_mirror` non-null), the
 // boundary starts on the midline, which makes the solution mirror-symmetric:
 // mirrored points get (u, 1 − v).
-std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v, const Triangles& triangles, const ChartMesh& m,
+std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
+                                          const Triangles& triangles, const ChartMesh& m,
                                           const std::vector<int>* vertex_mirror) {
   const int n = static_cast<int>(m.global.size());
   std::vector<Eigen::Vector2d> uv(n, Eigen::Vector2d::Zero());
@@ -89,17 +95,23 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
   const std::vector<int>& loop = m.loops[0];
   // Ellipse axes from the chart's area A and boundary length P as a rectangle a × b.
   double area = 0, perimeter = 0;
-  for (int t : m.triangles) area += 0.5 * (v[triangles[t][1]] - v[triangles[t][0]]).cross(v[triangles[t][2]] - v[triangles[t][0]]).norm();
-  for (size_t i = 0; i < loop.size(); ++i) perimeter += (v[m.global[loop[(i + 1) % loop.size()]]] - v[m.global[loop[i]]]).norm();
+  for (int t : m.triangles)
+    area += 0.5 * (v[triangles[t][1]] - v[triangles[t][0]])
+                      .cross(v[triangles[t][2]] - v[triangles[t][0]])
+                      .norm();
+  for (size_t i = 0; i < loop.size(); ++i)
+    perimeter += (v[m.global[loop[(i + 1) % loop.size()]]] - v[m.global[loop[i]]]).norm();
   const double half = perimeter / 2, disc = half * half - 4 * area;
-  const double a = disc > 0 ? (half + std::sqrt(disc)) / 2 : half / 2, b = std::max(disc > 0 ? (half - std::sqrt(disc)) / 2 : half / 2, 0.2 * a);
+  const double a = disc > 0 ? (half + std::sqrt(disc)) / 2 : half / 2,
+               b = std::max(disc > 0 ? (half - std::sqrt(disc)) / 2 : half / 2, 0.2 * a);
   // Start at the boundary vertex farthest along the chart's principal axis.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (int g : m.global) mean += v[g];
   mean /= n;
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (int g : m.global) cov += (v[g] - mean) * (v[g] - mean).transpose();
-  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+  const Eigen::Vector3d axis =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
   size_t start = loop.size();
   for (size_t i = 0; i < loop.size(); ++i) {
     const int g = m.global[loop[i]];
@@ -113,7 +125,10 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
   // An ellipse: strictly convex, as Tutte's theorem needs. (A superellipse
   // closer to a rectangle distorted more: the jagged chart ends crowd its corners.)
   auto point = [&](double phi) { return Eigen::Vector2d(a * std::cos(phi), b * std::sin(phi)); };
-  for (int s = 1; s <= kSamples; ++s) arc[s] = arc[s - 1] + (point(2 * std::numbers::pi * s / kSamples) - point(2 * std::numbers::pi * (s - 1) / kSamples)).norm();
+  for (int s = 1; s <= kSamples; ++s)
+    arc[s] = arc[s - 1] + (point(2 * std::numbers::pi * s / kSamples) -
+                           point(2 * std::numbers::pi * (s - 1) / kSamples))
+                              .norm();
   std::vector<bool> on_boundary(n, false);
   double walked = 0;
   for (size_t i = 0; i < loop.size(); ++i) {
@@ -135,11 +150,13 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
   std::vector<Term> terms;
   for (int t : m.triangles) {
     for (int k = 0; k < 3; ++k) {
-      const int gi = triangles[t][k], gj = triangles[t][(k + 1) % 3], gk = triangles[t][(k + 2) % 3];
+      const int gi = triangles[t][k], gj = triangles[t][(k + 1) % 3],
+                gk = triangles[t][(k + 2) % 3];
       const int i = m.local_of[gi];
       if (on_boundary[i]) continue;
       const double half_tan = std::tan(Angle(v[gi], v[gj], v[gk]) / 2);
-      for (const int gn : {gj, gk}) terms.push_back({i, m.local_of[gn], half_tan / (v[gn] - v[gi]).norm()});
+      for (const int gn : {gj, gk})
+        terms.push_back({i, m.local_of[gn], half_tan / (v[gn] - v[gi]).norm()});
     }
   }
   // Solves the convex-combination system for the current weights.
@@ -182,14 +199,18 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
     std::vector<double> num(n, 0.0), den(n, 0.0);
     double uv_area = 0, area = 0, sum = 0;
     for (int t : m.triangles) {
-      const int i0 = m.local_of[triangles[t][0]], i1 = m.local_of[triangles[t][1]], i2 = m.local_of[triangles[t][2]];
+      const int i0 = m.local_of[triangles[t][0]], i1 = m.local_of[triangles[t][1]],
+                i2 = m.local_of[triangles[t][2]];
       const Eigen::Vector2d &p0 = p[i0], &p1 = p[i1], &p2 = p[i2];
       const double a2 = (p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x();
-      const Eigen::Vector3d &q0 = v[triangles[t][0]], &q1 = v[triangles[t][1]], &q2 = v[triangles[t][2]];
+      const Eigen::Vector3d &q0 = v[triangles[t][0]], &q1 = v[triangles[t][1]],
+                            &q2 = v[triangles[t][2]];
       const double area3 = 0.5 * (q1 - q0).cross(q2 - q0).norm();
       if (std::abs(a2) < 1e-300) continue;
-      const Eigen::Vector3d ss = (q0 * (p1.y() - p2.y()) + q1 * (p2.y() - p0.y()) + q2 * (p0.y() - p1.y())) / a2;
-      const Eigen::Vector3d st = (q0 * (p2.x() - p1.x()) + q1 * (p0.x() - p2.x()) + q2 * (p1.x() - p0.x())) / a2;
+      const Eigen::Vector3d ss =
+          (q0 * (p1.y() - p2.y()) + q1 * (p2.y() - p0.y()) + q2 * (p0.y() - p1.y())) / a2;
+      const Eigen::Vector3d st =
+          (q0 * (p2.x() - p1.x()) + q1 * (p0.x() - p2.x()) + q2 * (p1.x() - p0.x())) / a2;
       const double l2 = 0.5 * (ss.squaredNorm() + st.squaredNorm());
       for (int i : {i0, i1, i2}) {
         num[i] += area3 * l2;
@@ -233,7 +254,8 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
 
 }  // namespace
 
-std::vector<ChartUvStats> MeasureCharts(const std::vector<Eigen::Vector3d>& v, const Triangles& triangles,
+std::vector<ChartUvStats> MeasureCharts(const std::vector<Eigen::Vector3d>& v,
+                                        const Triangles& triangles,
                                         const std::vector<std::uint8_t>& charts,
                                         const std::vector<std::array<Eigen::Vector2f, 3>>& uvs) {
   std::vector<ChartUvStats> stats;
@@ -268,7 +290,9 @@ std::vector<ChartUvStats> MeasureCharts(const std::vector<Eigen::Vector3d>& v, c
       const double su = SignedUvArea(uvs[t]);
       signed_total += su;
       uv_area.push_back(std::abs(su));
-      area.push_back(0.5 * (v[triangles[t][1]] - v[triangles[t][0]]).cross(v[triangles[t][2]] - v[triangles[t][0]]).norm());
+      area.push_back(0.5 * (v[triangles[t][1]] - v[triangles[t][0]])
+                               .cross(v[triangles[t][2]] - v[triangles[t][0]])
+                               .norm());
       uv_total += uv_area.back();
       area_total += area.back();
     }
@@ -282,19 +306,20 @@ std::vector<ChartUvStats> MeasureCharts(const std::vector<Eigen::Vector3d>& v, c
       std::sort(ratio.begin(), ratio.end());
       s.area_ratio_p01 = ratio[ratio.size() / 100];
       s.area_ratio_p99 = ratio[ratio.size() - 1 - ratio.size() / 100];
-      s.within_factor_4 = static_cast<double>(std::count_if(ratio.begin(), ratio.end(), [](double r) { return r >= 0.25 && r <= 4; })) /
-                          static_cast<double>(ratio.size());
+      s.within_factor_4 =
+          static_cast<double>(std::count_if(ratio.begin(), ratio.end(),
+                                            [](double r) { return r >= 0.25 && r <= 4; })) /
+          static_cast<double>(ratio.size());
     }
     stats.push_back(s);
   }
   return stats;
 }
 
-std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(const std::vector<Eigen::Vector3d>& v, const Triangles& triangles,
-                                                               const std::vector<std::uint8_t>& charts,
-                                                               const std::vector<int>& vertex_mirror,
-                                                               const std::vector<int>& triangle_mirror,
-                                                               std::vector<ChartUvStats>* stats) {
+std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(
+    const std::vector<Eigen::Vector3d>& v, const Triangles& triangles,
+    const std::vector<std::uint8_t>& charts, const std::vector<int>& vertex_mirror,
+    const std::vector<int>& triangle_mirror, std::vector<ChartUvStats>* stats) {
   const int nv = static_cast<int>(v.size());
   std::vector<std::array<Eigen::Vector2f, 3>> uvs(triangles.size());
   std::vector<bool> done(triangles.size(), false);
@@ -304,7 +329,8 @@ std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(const std::vector
     if (ChartName(c).find("right") != std::string_view::npos) continue;
     const ChartMesh m = ExtractChart(nv, triangles, charts, c);
     if (m.triangles.empty()) continue;
-    const std::vector<Eigen::Vector2d> local = FlattenChart(v, triangles, m, c == twin ? &vertex_mirror : nullptr);
+    const std::vector<Eigen::Vector2d> local =
+        FlattenChart(v, triangles, m, c == twin ? &vertex_mirror : nullptr);
     double signed_area = 0;
     for (int t : m.triangles) {
       for (int k = 0; k < 3; ++k) uvs[t][k] = local[m.local_of[triangles[t][k]]].cast<float>();
@@ -321,7 +347,8 @@ std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(const std::vector
   for (size_t t = 0; t < triangles.size(); ++t) {
     if (done[t]) continue;
     const int m = triangle_mirror[t];
-    D3P_CHECK(m >= 0 && done[m]) << "triangle " << t << " (chart " << int(charts[t]) << ") has no flattened mirror image";
+    D3P_CHECK(m >= 0 && done[m]) << "triangle " << t << " (chart " << int(charts[t])
+                                 << ") has no flattened mirror image";
     for (int k = 0; k < 3; ++k) {
       const int mv = vertex_mirror[triangles[t][k]];
       for (int q = 0; q < 3; ++q) {

@@ -29,16 +29,16 @@ struct ChartUvStats {
   double within_factor_4 = 0;  // share of triangles with a ratio in [1/4, 4]
 };
 
-// Per-corner UVs in [0,1]² (one triple per triangle). `stats` (optional) gets one entry per chart 1..24.
-std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(const std::vector<Eigen::Vector3d>& vertices,
-                                                               const Triangles& triangles,
-                                                               const std::vector<std::uint8_t>& charts,
-                                                               const std::vector<int>& vertex_mirror,
-                                                               const std::vector<int>& triangle_mirror,
-                                                               std::vector<ChartUvStats>* stats = nullptr);
+// Per-corner UVs in [0,1]² (one triple per triangle). `stats` (optional) gets one entry per
+// chart 1..24.
+std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(
+    const std::vector<Eigen::Vector3d>& vertices, const Triangles& triangles,
+    const std::vector<std::uint8_t>& charts, const std::vector<int>& vertex_mirror,
+    const std::vector<int>& triangle_mirror, std::vector<ChartUvStats>* stats = nullptr);
 
 // The statistics of given charts and UVs (as ParameterizeCharts reports them).
-std::vector<ChartUvStats> MeasureCharts(const std::vector<Eigen::Vector3d>& vertices, const Triangles& triangles,
+std::vector<ChartUvStats> MeasureCharts(const std::vector<Eigen::Vector3d>& vertices,
+                                        const Triangles& triangles,
                                         const std::vector<std::uint8_t>& charts,
                                         const std::vector<std::array<Eigen::Vector2f, 3>>& uvs);
 

@@ -46,7 +46,8 @@ class LineCursor {
     return v;
   }
   [[noreturn]] void Fail(const std::string& what, std::string_view got = {}) const {
-    ThrowInputError(source_, "line " + std::to_string(number_), what, std::string(got.substr(0, 40)));
+    ThrowInputError(source_, "line " + std::to_string(number_), what,
+                    std::string(got.substr(0, 40)));
   }
 
  private:
@@ -62,7 +63,8 @@ int ParseIndex(std::string_view text, int count, const LineCursor& cursor, const
   }
   const int index = value > 0 ? value - 1 : count + value;  // OBJ is 1-based; negatives count back
   if (index < 0 || index >= count) {
-    cursor.Fail(std::string(what) + " index out of range (" + std::to_string(count) + " so far)", text);
+    cursor.Fail(std::string(what) + " index out of range (" + std::to_string(count) + " so far)",
+                text);
   }
   return index;
 }
@@ -94,8 +96,8 @@ PolygonMesh ParseObj(std::string_view text, std::string_view source) {
       for (std::string_view corner = c.Word(); !corner.empty(); corner = c.Word()) {
         if (face.num_corners == 4) c.Fail("faces of more than 4 corners are not supported");
         const size_t slash = corner.find('/');
-        face.positions[face.num_corners] =
-            ParseIndex(corner.substr(0, slash), static_cast<int>(mesh.positions.size()), c, "vertex");
+        face.positions[face.num_corners] = ParseIndex(
+            corner.substr(0, slash), static_cast<int>(mesh.positions.size()), c, "vertex");
         if (slash != std::string_view::npos) {
           const std::string_view rest = corner.substr(slash + 1);
           const std::string_view vt = rest.substr(0, rest.find('/'));
@@ -106,7 +108,8 @@ PolygonMesh ParseObj(std::string_view text, std::string_view source) {
         }
         ++face.num_corners;
       }
-      if (face.num_corners < 3) c.Fail("a face needs at least 3 corners", std::to_string(face.num_corners));
+      if (face.num_corners < 3)
+        c.Fail("a face needs at least 3 corners", std::to_string(face.num_corners));
       mesh.faces.push_back(face);
     } else if (kind == "g") {
       const std::string name(c.Rest());
@@ -125,9 +128,12 @@ PolygonMesh ParseObj(std::string_view text, std::string_view source) {
   return mesh;
 }
 
-PolygonMesh ReadObj(const std::filesystem::path& path) { return ParseObj(ReadTextFile(path), path.string()); }
+PolygonMesh ReadObj(const std::filesystem::path& path) {
+  return ParseObj(ReadTextFile(path), path.string());
+}
 
-std::vector<VertexOffset> ParseMakeHumanTarget(std::string_view text, std::string_view source, int num_vertices) {
+std::vector<VertexOffset> ParseMakeHumanTarget(std::string_view text, std::string_view source,
+                                               int num_vertices) {
   std::vector<VertexOffset> offsets;
   LineCursor c(text, source);
   while (c.Next()) {
@@ -135,7 +141,8 @@ std::vector<VertexOffset> ParseMakeHumanTarget(std::string_view text, std::strin
     if (first.empty() || first[0] == '#') continue;
     int index = 0;
     const auto r = std::from_chars(first.data(), first.data() + first.size(), index);
-    if (r.ec != std::errc() || r.ptr != first.data() + first.size() || index < 0 || index >= num_vertices) {
+    if (r.ec != std::errc() || r.ptr != first.data() + first.size() || index < 0 ||
+        index >= num_vertices) {
       c.Fail("expected a vertex index below " + std::to_string(num_vertices), first);
     }
     VertexOffset o;
@@ -162,7 +169,8 @@ Eigen::Vector3d MakeHumanRig::JointPosition(const std::string& joint,
   return sum / static_cast<double>(it->second.size());
 }
 
-MakeHumanRig ParseMakeHumanSkeleton(std::string_view text, std::string_view source, int num_vertices) {
+MakeHumanRig ParseMakeHumanSkeleton(std::string_view text, std::string_view source,
+                                    int num_vertices) {
   const nlohmann::json doc = ParseJsonText(text, source);
   const JsonField root{std::string(source)};
   MakeHumanRig rig;
@@ -214,10 +222,12 @@ MakeHumanRig ParseMakeHumanSkeleton(std::string_view text, std::string_view sour
   return rig;
 }
 
-MakeHumanWeights ParseMakeHumanWeights(std::string_view text, std::string_view source, int num_vertices) {
+MakeHumanWeights ParseMakeHumanWeights(std::string_view text, std::string_view source,
+                                       int num_vertices) {
   const nlohmann::json doc = ParseJsonText(text, source);
   const JsonField root{std::string(source)};
-  const nlohmann::json& weights = RequireObject(RequireMember(doc, "weights", root), root["weights"]);
+  const nlohmann::json& weights =
+      RequireObject(RequireMember(doc, "weights", root), root["weights"]);
   MakeHumanWeights out;
   for (const auto& [bone, list] : weights.items()) {
     const JsonField at = root["weights"][bone];

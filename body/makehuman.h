@@ -43,25 +43,29 @@ struct VertexOffset {
   int vertex = 0;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
-std::vector<VertexOffset> ParseMakeHumanTarget(std::string_view text, std::string_view source, int num_vertices);
+std::vector<VertexOffset> ParseMakeHumanTarget(std::string_view text, std::string_view source,
+                                               int num_vertices);
 
 struct MakeHumanRig {
   struct Bone {
     std::string name;
-    int parent = -1;  // index into bones
+    int parent = -1;         // index into bones
     std::string head, tail;  // joint names
   };
-  std::vector<Bone> bones;                           // parents before children
-  std::map<std::string, std::vector<int>> joints;    // joint → vertices whose mean is its position
+  std::vector<Bone> bones;                         // parents before children
+  std::map<std::string, std::vector<int>> joints;  // joint → vertices whose mean is its position
 
   int FindBone(std::string_view name) const;
   // Mean of the joint's vertices.
-  Eigen::Vector3d JointPosition(const std::string& joint, const std::vector<Eigen::Vector3d>& positions) const;
+  Eigen::Vector3d JointPosition(const std::string& joint,
+                                const std::vector<Eigen::Vector3d>& positions) const;
 };
-MakeHumanRig ParseMakeHumanSkeleton(std::string_view text, std::string_view source, int num_vertices);
+MakeHumanRig ParseMakeHumanSkeleton(std::string_view text, std::string_view source,
+                                    int num_vertices);
 
 // bone name → (vertex, weight) list.
 using MakeHumanWeights = std::map<std::string, std::vector<std::pair<int, double>>>;
-MakeHumanWeights ParseMakeHumanWeights(std::string_view text, std::string_view source, int num_vertices);
+MakeHumanWeights ParseMakeHumanWeights(std::string_view text, std::string_view source,
+                                       int num_vertices);
 
 }  // namespace d3p

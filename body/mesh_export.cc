@@ -16,13 +16,14 @@ namespace {
 std::vector<int> TrianglesByChart(const BodyModel& m) {
   std::vector<int> order(m.num_triangles());
   for (int t = 0; t < m.num_triangles(); ++t) order[t] = t;
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return m.triangle_charts[a] < m.triangle_charts[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return m.triangle_charts[a] < m.triangle_charts[b]; });
   return order;
 }
 
 // Unique (vertex, UV) pairs: glTF and PLY-free viewers need one UV per vertex.
 struct SplitVertices {
-  std::vector<int> source;                  // split vertex → model vertex
+  std::vector<int> source;  // split vertex → model vertex
   std::vector<Eigen::Vector2f> uv;
   std::vector<std::array<int, 3>> triangles;
 };
@@ -32,7 +33,8 @@ SplitVertices SplitAtSeams(const BodyModel& m) {
   for (int t = 0; t < m.num_triangles(); ++t) {
     std::array<int, 3> tri;
     for (int k = 0; k < 3; ++k) {
-      const auto key = std::make_tuple(m.triangles[t][k], m.corner_uvs[t][k].x(), m.corner_uvs[t][k].y());
+      const auto key =
+          std::make_tuple(m.triangles[t][k], m.corner_uvs[t][k].x(), m.corner_uvs[t][k].y());
       auto it = index.find(key);
       if (it == index.end()) {
         it = index.emplace(key, static_cast<int>(s.source.size())).first;
@@ -73,7 +75,8 @@ std::string BodyToObj(const BodyModel& m, const std::vector<Eigen::Vector3d>& v)
 std::string BodyToPly(const BodyModel& m, const std::vector<Eigen::Vector3d>& v) {
   std::ostringstream s;
   s.precision(7);
-  s << "ply\nformat ascii 1.0\ncomment d3p body " << m.name << "; metres, z up; chart = DensePose chart 1..24\n"
+  s << "ply\nformat ascii 1.0\ncomment d3p body " << m.name
+    << "; metres, z up; chart = DensePose chart 1..24\n"
     << "element vertex " << v.size() << "\nproperty float x\nproperty float y\nproperty float z\n"
     << "element face " << m.num_triangles() << "\nproperty list uchar int vertex_indices\n"
     << "property list uchar float texcoord\nproperty uchar chart\nend_header\n";
@@ -108,7 +111,8 @@ std::string BodyToGlb(const BodyModel& m, const BodyParameters& p) {
   auto put_float = [&](float x) { bin.append(reinterpret_cast<const char*>(&x), 4); };
   nlohmann::json views = nlohmann::json::array(), accessors = nlohmann::json::array();
   auto add_view = [&](size_t start, int target) {
-    nlohmann::json view = {{"buffer", 0}, {"byteOffset", start}, {"byteLength", bin.size() - start}};
+    nlohmann::json view = {
+        {"buffer", 0}, {"byteOffset", start}, {"byteLength", bin.size() - start}};
     if (target) view["target"] = target;
     views.push_back(view);
     return static_cast<int>(views.size() - 1);
@@ -122,27 +126,42 @@ std::string BodyToGlb(const BodyModel& m, const BodyParameters& p) {
     hi = hi.cwiseMax(q);
     for (int k = 0; k < 3; ++k) put_float(q[k]);
   }
-  accessors.push_back({{"bufferView", add_view(start, 34962)}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"},
-                       {"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}});
+  accessors.push_back({{"bufferView", add_view(start, 34962)},
+                       {"componentType", 5126},
+                       {"count", n},
+                       {"type", "VEC3"},
+                       {"min", {lo.x(), lo.y(), lo.z()}},
+                       {"max", {hi.x(), hi.y(), hi.z()}}});
   start = bin.size();
   for (const auto& uv : split.uv) {
     put_float(uv.x());
     put_float(1.0f - uv.y());  // glTF's UV origin is the top-left
   }
-  accessors.push_back({{"bufferView", add_view(start, 34962)}, {"componentType", 5126}, {"count", n}, {"type", "VEC2"}});
+  accessors.push_back({{"bufferView", add_view(start, 34962)},
+                       {"componentType", 5126},
+                       {"count", n},
+                       {"type", "VEC2"}});
   start = bin.size();
   for (int src : split.source) {
     for (int k = 0; k < kMaxInfluences; ++k) {
-      const std::uint16_t j = static_cast<std::uint16_t>(std::max(0, m.mesh.influence_joints[src][k]));
+      const std::uint16_t j =
+          static_cast<std::uint16_t>(std::max(0, m.mesh.influence_joints[src][k]));
       bin.append(reinterpret_cast<const char*>(&j), 2);
     }
   }
-  accessors.push_back({{"bufferView", add_view(start, 34962)}, {"componentType", 5123}, {"count", n}, {"type", "VEC4"}});
+  accessors.push_back({{"bufferView", add_view(start, 34962)},
+                       {"componentType", 5123},
+                       {"count", n},
+                       {"type", "VEC4"}});
   start = bin.size();
   for (int src : split.source) {
-    for (int k = 0; k < kMaxInfluences; ++k) put_float(static_cast<float>(m.mesh.influence_weights[src][k]));
+    for (int k = 0; k < kMaxInfluences; ++k)
+      put_float(static_cast<float>(m.mesh.influence_weights[src][k]));
   }
-  accessors.push_back({{"bufferView", add_view(start, 34962)}, {"componentType", 5126}, {"count", n}, {"type", "VEC4"}});
+  accessors.push_back({{"bufferView", add_view(start, 34962)},
+                       {"componentType", 5126},
+                       {"count", n},
+                       {"type", "VEC4"}});
   start = bin.size();
   for (const auto& t : split.triangles) {
     for (int k = 0; k < 3; ++k) {
@@ -150,7 +169,9 @@ std::string BodyToGlb(const BodyModel& m, const BodyParameters& p) {
       bin.append(reinterpret_cast<const char*>(&i), 4);
     }
   }
-  accessors.push_back({{"bufferView", add_view(start, 34963)}, {"componentType", 5125}, {"count", 3 * split.triangles.size()},
+  accessors.push_back({{"bufferView", add_view(start, 34963)},
+                       {"componentType", 5125},
+                       {"count", 3 * split.triangles.size()},
                        {"type", "SCALAR"}});
   // Inverse bind matrices: the rest joint frames are axis-aligned in d3p, so the
   // inverse is a translation by −joint (in glTF axes). Column-major.
@@ -158,10 +179,14 @@ std::string BodyToGlb(const BodyModel& m, const BodyParameters& p) {
   start = bin.size();
   for (int j = 0; j < nj; ++j) {
     const Eigen::Vector3d r = to_gl * rest.Joint(j);
-    const float mat[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, float(-r.x()), float(-r.y()), float(-r.z()), 1};
+    const float mat[16] = {
+        1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, float(-r.x()), float(-r.y()), float(-r.z()), 1};
     for (float x : mat) put_float(x);
   }
-  accessors.push_back({{"bufferView", add_view(start, 0)}, {"componentType", 5126}, {"count", nj}, {"type", "MAT4"}});
+  accessors.push_back({{"bufferView", add_view(start, 0)},
+                       {"componentType", 5126},
+                       {"count", nj},
+                       {"type", "MAT4"}});
   // Nodes: one per joint, local transforms of the pose; the mesh node last.
   nlohmann::json nodes = nlohmann::json::array();
   for (int j = 0; j < nj; ++j) {
@@ -173,8 +198,10 @@ std::string BodyToGlb(const BodyModel& m, const BodyParameters& p) {
       r_parent = posed.kinematics().world_from_joint(parent).linear();
       o_parent = posed.kinematics().world_from_joint(parent).translation();
     }
-    const Eigen::Matrix3d local_r = to_gl * (r_parent.transpose() * world.linear()) * to_gl.transpose();
-    const Eigen::Vector3d local_t = to_gl * (r_parent.transpose() * (world.translation() - o_parent));
+    const Eigen::Matrix3d local_r =
+        to_gl * (r_parent.transpose() * world.linear()) * to_gl.transpose();
+    const Eigen::Vector3d local_t =
+        to_gl * (r_parent.transpose() * (world.translation() - o_parent));
     const Eigen::Quaterniond q(local_r);
     nlohmann::json node = {{"name", skeleton.joint(j).name},
                            {"translation", {local_t.x(), local_t.y(), local_t.z()}},
@@ -194,9 +221,12 @@ std::string BodyToGlb(const BodyModel& m, const BodyParameters& p) {
       {"scene", 0},
       {"scenes", {{{"nodes", {0, nj}}}}},
       {"nodes", nodes},
-      {"meshes", {{{"name", m.name},
-                   {"primitives", {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}, {"JOINTS_0", 2}, {"WEIGHTS_0", 3}}},
-                                    {"indices", 4}, {"mode", 4}}}}}}},
+      {"meshes",
+       {{{"name", m.name},
+         {"primitives",
+          {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 1}, {"JOINTS_0", 2}, {"WEIGHTS_0", 3}}},
+            {"indices", 4},
+            {"mode", 4}}}}}}},
       {"skins", {{{"joints", joints}, {"inverseBindMatrices", 5}, {"skeleton", 0}}}},
       {"accessors", accessors},
       {"bufferViews", views},
@@ -219,7 +249,8 @@ std::string BodyToGlb(const BodyModel& m, const BodyParameters& p) {
   return out;
 }
 
-void ExportBody(const BodyModel& model, const BodyParameters& parameters, const std::filesystem::path& path) {
+void ExportBody(const BodyModel& model, const BodyParameters& parameters,
+                const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
   if (ext == ".glb") {
     WriteFileAtomic(path, BodyToGlb(model, parameters));
@@ -227,9 +258,13 @@ void ExportBody(const BodyModel& model, const BodyParameters& parameters, const 
   }
   BodyEvaluator evaluator(model);
   evaluator.Evaluate(parameters);
-  if (ext == ".obj") WriteFileAtomic(path, BodyToObj(model, evaluator.vertices()));
-  else if (ext == ".ply") WriteFileAtomic(path, BodyToPly(model, evaluator.vertices()));
-  else ThrowInputError(path.string(), "extension", "unknown export format (use .obj, .ply or .glb)", ext);
+  if (ext == ".obj")
+    WriteFileAtomic(path, BodyToObj(model, evaluator.vertices()));
+  else if (ext == ".ply")
+    WriteFileAtomic(path, BodyToPly(model, evaluator.vertices()));
+  else
+    ThrowInputError(path.string(), "extension", "unknown export format (use .obj, .ply or .glb)",
+                    ext);
 }
 
 }  // namespace d3p

@@ -22,6 +22,7 @@ std::string BodyToPly(const BodyModel& model, const std::vector<Eigen::Vector3d>
 std::string BodyToGlb(const BodyModel& model, const BodyParameters& parameters);
 
 // By extension: .obj, .ply (both posed), .glb; throws d3p::Error for others.
-void ExportBody(const BodyModel& model, const BodyParameters& parameters, const std::filesystem::path& path);
+void ExportBody(const BodyModel& model, const BodyParameters& parameters,
+                const std::filesystem::path& path);
 
 }  // namespace d3p

@@ -15,7 +15,8 @@ namespace {
 using OmMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 
 std::uint64_t EdgeKey(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+         static_cast<std::uint32_t>(std::max(a, b));
 }
 
 }  // namespace
@@ -25,8 +26,9 @@ std::string MeshTopologySummary::BriefReport() const {
   s << vertices << " vertices, " << triangles << " triangles, " << edges << " edges; " << components
     << " component(s), Euler characteristic " << euler_characteristic << "; "
     << (closed() ? "closed" : std::to_string(boundary_edges) + " boundary edges") << ", "
-    << (manifold() ? "2-manifold" : std::to_string(rejected_faces) + " non-manifold faces, " +
-                                        std::to_string(unused_vertices) + " unused vertices");
+    << (manifold() ? "2-manifold"
+                   : std::to_string(rejected_faces) + " non-manifold faces, " +
+                         std::to_string(unused_vertices) + " unused vertices");
   if (closed() && manifold() && components == 1) s << ", genus " << genus();
   return s.str();
 }
@@ -41,7 +43,8 @@ MeshTopologySummary AnalyzeTopology(int num_vertices, const Triangles& triangles
   // OpenMesh prints a line for each refused face; the count is what matters here.
   omerr().disable();
   for (const auto& t : triangles) {
-    if (t[0] < 0 || t[1] < 0 || t[2] < 0 || t[0] >= num_vertices || t[1] >= num_vertices || t[2] >= num_vertices) {
+    if (t[0] < 0 || t[1] < 0 || t[2] < 0 || t[0] >= num_vertices || t[1] >= num_vertices ||
+        t[2] >= num_vertices) {
       ++r.rejected_faces;
       continue;
     }
@@ -73,16 +76,20 @@ MeshTopologySummary AnalyzeTopology(int num_vertices, const Triangles& triangles
     }
     ++r.components;
   }
-  r.euler_characteristic = (num_vertices - r.unused_vertices) - r.edges + static_cast<int>(mesh.n_faces());
+  r.euler_characteristic =
+      (num_vertices - r.unused_vertices) - r.edges + static_cast<int>(mesh.n_faces());
   return r;
 }
 
 std::vector<std::array<int, 3>> TriangleNeighbours(int num_vertices, const Triangles& triangles) {
   (void)num_vertices;
-  std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> edges;  // edge → (triangle, k)
+  std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>>
+      edges;  // edge → (triangle, k)
   edges.reserve(triangles.size() * 2);
   for (size_t t = 0; t < triangles.size(); ++t) {
-    for (int k = 0; k < 3; ++k) edges[EdgeKey(triangles[t][k], triangles[t][(k + 1) % 3])].emplace_back(static_cast<int>(t), k);
+    for (int k = 0; k < 3; ++k)
+      edges[EdgeKey(triangles[t][k], triangles[t][(k + 1) % 3])].emplace_back(static_cast<int>(t),
+                                                                              k);
   }
   std::vector<std::array<int, 3>> out(triangles.size(), {-1, -1, -1});
   for (const auto& [key, list] : edges) {
@@ -96,15 +103,18 @@ std::vector<std::array<int, 3>> TriangleNeighbours(int num_vertices, const Trian
 std::vector<int> MirrorVertexMap(const std::vector<Eigen::Vector3d>& vertices, double tolerance) {
   // Hash on a grid of cell `tolerance`; look in the neighbouring cells.
   auto cell = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / tolerance)), static_cast<int>(std::floor(p.y() / tolerance)),
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / tolerance)),
+                           static_cast<int>(std::floor(p.y() / tolerance)),
                            static_cast<int>(std::floor(p.z() / tolerance)));
   };
   auto key = [](const Eigen::Vector3i& c) {
-    return (static_cast<std::uint64_t>(c.x() & 0x1fffff) << 42) | (static_cast<std::uint64_t>(c.y() & 0x1fffff) << 21) |
+    return (static_cast<std::uint64_t>(c.x() & 0x1fffff) << 42) |
+           (static_cast<std::uint64_t>(c.y() & 0x1fffff) << 21) |
            static_cast<std::uint64_t>(c.z() & 0x1fffff);
   };
   std::unordered_map<std::uint64_t, std::vector<int>> grid;
-  for (size_t i = 0; i < vertices.size(); ++i) grid[key(cell(vertices[i]))].push_back(static_cast<int>(i));
+  for (size_t i = 0; i < vertices.size(); ++i)
+    grid[key(cell(vertices[i]))].push_back(static_cast<int>(i));
   std::vector<int> mirror(vertices.size(), -1);
   for (size_t i = 0; i < vertices.size(); ++i) {
     const Eigen::Vector3d m(vertices[i].x(), -vertices[i].y(), vertices[i].z());
@@ -129,7 +139,8 @@ std::vector<int> MirrorVertexMap(const std::vector<Eigen::Vector3d>& vertices, d
   return mirror;
 }
 
-std::vector<int> MirrorTriangleMap(const Triangles& triangles, const std::vector<int>& vertex_mirror) {
+std::vector<int> MirrorTriangleMap(const Triangles& triangles,
+                                   const std::vector<int>& vertex_mirror) {
   std::map<std::array<int, 3>, int> index;
   for (size_t t = 0; t < triangles.size(); ++t) {
     std::array<int, 3> s = triangles[t];
@@ -155,8 +166,9 @@ std::vector<int> MirrorTriangleMap(const Triangles& triangles, const std::vector
 namespace {
 
 // Whether segment pq crosses triangle abc (strictly inside, Möller–Trumbore).
-bool SegmentHitsTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& a,
-                         const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+bool SegmentHitsTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                         const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const Eigen::Vector3d& c) {
   const Eigen::Vector3d d = q - p, e1 = b - a, e2 = c - a;
   const Eigen::Vector3d h = d.cross(e2);
   const double det = e1.dot(h);
@@ -172,7 +184,8 @@ bool SegmentHitsTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, con
   return t > 0 && t < 1;
 }
 
-bool TrianglesIntersect(const std::array<Eigen::Vector3d, 3>& s, const std::array<Eigen::Vector3d, 3>& t) {
+bool TrianglesIntersect(const std::array<Eigen::Vector3d, 3>& s,
+                        const std::array<Eigen::Vector3d, 3>& t) {
   for (int k = 0; k < 3; ++k) {
     if (SegmentHitsTriangle(s[k], s[(k + 1) % 3], t[0], t[1], t[2])) return true;
     if (SegmentHitsTriangle(t[k], t[(k + 1) % 3], s[0], s[1], s[2])) return true;
@@ -183,7 +196,8 @@ bool TrianglesIntersect(const std::array<Eigen::Vector3d, 3>& s, const std::arra
 }  // namespace
 
 std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::Vector3d>& vertices,
-                                                       const Triangles& triangles, size_t max_pairs) {
+                                                       const Triangles& triangles,
+                                                       size_t max_pairs) {
   // Uniform grid over triangle bounding boxes; cell about twice the mean edge.
   double mean_edge = 0;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
@@ -200,10 +214,16 @@ std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::
   auto index = [&](const Eigen::Vector3d& p) { return ((p - lo) / cell).cast<int>().eval(); };
   const Eigen::Vector3i dims = index(hi) + Eigen::Vector3i::Ones();
   std::unordered_map<std::int64_t, std::vector<int>> grid;
-  auto key = [&](int x, int y, int z) { return (static_cast<std::int64_t>(z) * dims.y() + y) * dims.x() + x; };
+  auto key = [&](int x, int y, int z) {
+    return (static_cast<std::int64_t>(z) * dims.y() + y) * dims.x() + x;
+  };
   for (size_t t = 0; t < triangles.size(); ++t) {
-    Eigen::Vector3d a = vertices[triangles[t][0]].cwiseMin(vertices[triangles[t][1]]).cwiseMin(vertices[triangles[t][2]]);
-    Eigen::Vector3d b = vertices[triangles[t][0]].cwiseMax(vertices[triangles[t][1]]).cwiseMax(vertices[triangles[t][2]]);
+    Eigen::Vector3d a = vertices[triangles[t][0]]
+                            .cwiseMin(vertices[triangles[t][1]])
+                            .cwiseMin(vertices[triangles[t][2]]);
+    Eigen::Vector3d b = vertices[triangles[t][0]]
+                            .cwiseMax(vertices[triangles[t][1]])
+                            .cwiseMax(vertices[triangles[t][2]]);
     const Eigen::Vector3i i0 = index(a), i1 = index(b);
     for (int z = i0.z(); z <= i1.z(); ++z)
       for (int y = i0.y(); y <= i1.y(); ++y)
@@ -220,8 +240,10 @@ std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::
         if (shared) continue;
         const std::uint64_t pair = EdgeKey(s, t);
         if (!tested.emplace(pair, true).second) continue;
-        const std::array<Eigen::Vector3d, 3> ps = {vertices[triangles[s][0]], vertices[triangles[s][1]], vertices[triangles[s][2]]};
-        const std::array<Eigen::Vector3d, 3> pt = {vertices[triangles[t][0]], vertices[triangles[t][1]], vertices[triangles[t][2]]};
+        const std::array<Eigen::Vector3d, 3> ps = {
+            vertices[triangles[s][0]], vertices[triangles[s][1]], vertices[triangles[s][2]]};
+        const std::array<Eigen::Vector3d, 3> pt = {
+            vertices[triangles[t][0]], vertices[triangles[t][1]], vertices[triangles[t][2]]};
         if (TrianglesIntersect(ps, pt)) {
           hits.emplace_back(s, t);
           if (hits.size() >= max_pairs) return hits;
@@ -248,7 +270,8 @@ std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& tri
   return ring;
 }
 
-QuadFans FindQuadFans(int num_vertices, const Triangles& triangles, const std::vector<std::uint8_t>& labels) {
+QuadFans FindQuadFans(int num_vertices, const Triangles& triangles,
+                      const std::vector<std::uint8_t>& labels) {
   std::vector<int> uses(num_vertices, 0);
   for (const auto& t : triangles) {
     for (int i : t) ++uses[i];
@@ -261,11 +284,13 @@ QuadFans FindQuadFans(int num_vertices, const Triangles& triangles, const std::v
     bool fan = true;
     for (int k = 0; k < 4 && fan; ++k) {
       const auto& tk = triangles[t + k];
-      fan = tk[2] == c && tk[1] == triangles[t + (k + 1) % 4][0] && (labels.empty() || labels[t + k] == labels[t]);
+      fan = tk[2] == c && tk[1] == triangles[t + (k + 1) % 4][0] &&
+            (labels.empty() || labels[t + k] == labels[t]);
     }
     if (!fan) continue;
     const int q = static_cast<int>(fans.quads.size());
-    fans.quads.push_back({triangles[t][0], triangles[t + 1][0], triangles[t + 2][0], triangles[t + 3][0]});
+    fans.quads.push_back(
+        {triangles[t][0], triangles[t + 1][0], triangles[t + 2][0], triangles[t + 3][0]});
     fans.first_triangle.push_back(static_cast<int>(t));
     for (int k = 0; k < 4; ++k) fans.fan[t + k] = q;
     t += 3;
@@ -273,9 +298,11 @@ QuadFans FindQuadFans(int num_vertices, const Triangles& triangles, const std::v
   return fans;
 }
 
-std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices, const Triangles& triangles,
+std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices,
+                                                        const Triangles& triangles,
                                                         int max_rounds) {
-  const std::vector<std::vector<int>> ring = VertexRings(static_cast<int>(vertices->size()), triangles);
+  const std::vector<std::vector<int>> ring =
+      VertexRings(static_cast<int>(vertices->size()), triangles);
   auto hits = FindSelfIntersections(*vertices, triangles, 100000);
   for (int round = 0; round < max_rounds && !hits.empty(); ++round) {
     std::vector<int> region;

@@ -19,7 +19,8 @@ using Triangles = std::vector<std::array<int, 3>>;
 struct MeshTopologySummary {
   int vertices = 0, triangles = 0, edges = 0;
   int unused_vertices = 0;
-  int rejected_faces = 0;   // faces OpenMesh refused: non-manifold edge or vertex, or flipped orientation
+  int rejected_faces =
+      0;  // faces OpenMesh refused: non-manifold edge or vertex, or flipped orientation
   int boundary_edges = 0;
   int components = 0;
   int euler_characteristic = 0;  // V − E + F
@@ -38,11 +39,13 @@ std::vector<std::array<int, 3>> TriangleNeighbours(int num_vertices, const Trian
 // `tolerance`), −1 where there is none.
 std::vector<int> MirrorVertexMap(const std::vector<Eigen::Vector3d>& vertices, double tolerance);
 // mirror[t]: the triangle whose vertices mirror t's, −1 where there is none.
-std::vector<int> MirrorTriangleMap(const Triangles& triangles, const std::vector<int>& vertex_mirror);
+std::vector<int> MirrorTriangleMap(const Triangles& triangles,
+                                   const std::vector<int>& vertex_mirror);
 
 // Pairs of triangles sharing no vertex that intersect (up to `max_pairs`).
 std::vector<std::pair<int, int>> FindSelfIntersections(const std::vector<Eigen::Vector3d>& vertices,
-                                                       const Triangles& triangles, size_t max_pairs = 100);
+                                                       const Triangles& triangles,
+                                                       size_t max_pairs = 100);
 
 // Quads stored as fans (the default model's subdivision): four consecutive
 // triangles (q0, q1, c), (q1, q2, c), (q2, q3, c), (q3, q0, c) round a centre
@@ -54,7 +57,8 @@ struct QuadFans {
   std::vector<int> first_triangle;        // per quad, the fan's first triangle
   std::vector<int> fan;                   // per triangle
 };
-QuadFans FindQuadFans(int num_vertices, const Triangles& triangles, const std::vector<std::uint8_t>& labels = {});
+QuadFans FindQuadFans(int num_vertices, const Triangles& triangles,
+                      const std::vector<std::uint8_t>& labels = {});
 
 // Each vertex's 1-ring: the other corners of its triangles, sorted, once each.
 std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& triangles);
@@ -63,7 +67,8 @@ std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& tri
 // triangles and their rings are moved toward their neighbours' mean (uniform
 // Laplacian, λ = 0.5, three steps), then the search is repeated, up to
 // `max_rounds` times. Returns the pairs that remain (empty on success).
-std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices, const Triangles& triangles,
+std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices,
+                                                        const Triangles& triangles,
                                                         int max_rounds = 20);
 
 }  // namespace d3p

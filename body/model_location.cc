@@ -3,8 +3,8 @@
 #include <cstdlib>
 #include <system_error>
 
-#include "core/error.h"
 #include "body/body_model_file.h"
+#include "core/error.h"
 
 #ifndef D3P_CONFIGURED_DATA_DIR
 #define D3P_CONFIGURED_DATA_DIR ""
@@ -32,8 +32,10 @@ std::filesystem::path DefaultBodyModelPath() {
 BodyModel LoadDefaultBodyModel() {
   const std::filesystem::path path = DefaultBodyModelPath();
   if (!std::filesystem::exists(path)) {
-    throw Error("no body model: " + path.string() + " does not exist; pass --model, set D3P_BODY_MODEL, or run 'd3p body build-default -o " +
-                path.string() + "' (it needs the shared data: makehuman/ and ansur2/)");
+    throw Error(
+        "no body model: " + path.string() +
+        " does not exist; pass --model, set D3P_BODY_MODEL, or run 'd3p body build-default -o " +
+        path.string() + "' (it needs the shared data: makehuman/ and ansur2/)");
   }
   return ReadBodyModel(path);
 }

@@ -1,10 +1,9 @@
 #include "body/section_geometry.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <charconv>
-#include <Eigen/Geometry>
 #include <cmath>
-
 
 namespace d3p {
 namespace {
@@ -14,13 +13,17 @@ double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 // The order the monotone chain sorts by, and starts its hull at.
-bool LowerLeft(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); }
+bool LowerLeft(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+}
 
 }  // namespace
 
 std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& v,
-                                          const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include,
-                                          const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {
+                                          const std::vector<std::array<int, 3>>& triangles,
+                                          const std::vector<bool>& include,
+                                          const Eigen::Vector3d& point,
+                                          const Eigen::Vector3d& normal) {
   const Eigen::Vector3d e1 = normal.unitOrthogonal(), e2 = normal.cross(e1);
   std::vector<Eigen::Vector2d> points;
   for (size_t t = 0; t < triangles.size(); ++t) {
@@ -38,7 +41,8 @@ std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& v,
 }
 
 std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d>& v,
-                                               const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include, double z) {
+                                               const std::vector<std::array<int, 3>>& triangles,
+                                               const std::vector<bool>& include, double z) {
   return PlaneSection(v, triangles, include, Eigen::Vector3d(0, 0, z), Eigen::Vector3d::UnitZ());
 }
 
@@ -64,7 +68,8 @@ void ConvexHullInto(std::vector<Eigen::Vector2d>* points, std::vector<Eigen::Vec
   h.resize(k - 1);  // the last point repeats the first
 }
 
-void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::Vector2d>* hull, std::vector<Eigen::Vector2d>* scratch,
+void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::Vector2d>* hull,
+                        std::vector<Eigen::Vector2d>* scratch,
                         std::vector<Eigen::Vector2d>* passed_over) {
   if (n == 0) return;
   // The first two distinct points, widened to the extremes of any collinear
@@ -114,7 +119,8 @@ void AppendPolylineHull(const Eigen::Vector2d* p, size_t n, std::vector<Eigen::V
   hull->insert(hull->end(), q + bottom, q + top);
 }
 
-void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& inside, std::vector<size_t>* touched) {
+void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& inside,
+              std::vector<size_t>* touched) {
   touched->clear();
   // Which way the path bends round `inside`: the sign of its swept area.
   double around = 0;
@@ -123,7 +129,8 @@ void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& i
   // it to the next point passes on the body's side of it.
   std::vector<size_t>& t = *touched;
   for (size_t k = 0; k < path.size(); ++k) {
-    while (t.size() >= 2 && cross(path[t[t.size() - 2]], path[t.back()], path[k]) * around < 0) t.pop_back();
+    while (t.size() >= 2 && cross(path[t[t.size() - 2]], path[t.back()], path[k]) * around < 0)
+      t.pop_back();
     t.push_back(k);
   }
 }
@@ -136,7 +143,8 @@ bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vecto
   c /= static_cast<double>(h);
   // Left turns only, and once round c: one edge crosses the ray from c along +x.
   size_t crossings = 0;
-  for (size_t k = 0; k < h; ++k) {  // (indices wrapped by comparison: a division per vertex cost more than the test)
+  for (size_t k = 0; k < h;
+       ++k) {  // (indices wrapped by comparison: a division per vertex cost more than the test)
     const size_t k1 = k + 1 == h ? 0 : k + 1, k2 = k1 + 1 == h ? 0 : k1 + 1;
     const Eigen::Vector2d& a = hull[k];
     const Eigen::Vector2d& b = hull[k1];
@@ -148,7 +156,8 @@ bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vecto
   // A point may lie outside an edge by rounding: 1e-13 of the edge's length.
   thread_local std::vector<double> slack;
   slack.resize(h);
-  for (size_t k = 0; k < h; ++k) slack[k] = -1e-13 * (hull[k + 1 == h ? 0 : k + 1] - hull[k]).norm();
+  for (size_t k = 0; k < h; ++k)
+    slack[k] = -1e-13 * (hull[k + 1 == h ? 0 : k + 1] - hull[k]).norm();
   // Each point is tested against the edge of the sector (seen from the
   // centroid c) that it lies in; the sector moves little from one point to
   // the next, so it is searched from the last one.
@@ -176,11 +185,14 @@ std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> p) {
   return hull;
 }
 
-void StartAtLowerLeft(std::vector<Eigen::Vector2d>* hull) { std::rotate(hull->begin(), std::min_element(hull->begin(), hull->end(), LowerLeft), hull->end()); }
+void StartAtLowerLeft(std::vector<Eigen::Vector2d>* hull) {
+  std::rotate(hull->begin(), std::min_element(hull->begin(), hull->end(), LowerLeft), hull->end());
+}
 
 double HullPerimeter(const std::vector<Eigen::Vector2d>& hull) {
   double perimeter = 0;
-  for (size_t i = 0; i < hull.size(); ++i) perimeter += (hull[i + 1 == hull.size() ? 0 : i + 1] - hull[i]).norm();
+  for (size_t i = 0; i < hull.size(); ++i)
+    perimeter += (hull[i + 1 == hull.size() ? 0 : i + 1] - hull[i]).norm();
   return perimeter;
 }
 

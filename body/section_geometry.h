@@ -16,7 +16,8 @@ namespace d3p {
 // Where the plane cuts the edge from a to b, whose signed distances from the
 // plane are da and db (of opposite signs): interpolated from a. Every plane
 // section in d3p is made of these points.
-inline Eigen::Vector3d EdgeCut(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double da, double db) {
+inline Eigen::Vector3d EdgeCut(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double da,
+                               double db) {
   return a + da / (da - db) * (b - a);
 }
 
@@ -28,8 +29,10 @@ std::vector<Eigen::Vector2d> HorizontalSection(const std::vector<Eigen::Vector3d
 // The section by any plane (through `point`, unit `normal`), as 2D points in
 // an orthonormal basis of the plane.
 std::vector<Eigen::Vector2d> PlaneSection(const std::vector<Eigen::Vector3d>& vertices,
-                                          const std::vector<std::array<int, 3>>& triangles, const std::vector<bool>& include,
-                                          const Eigen::Vector3d& point, const Eigen::Vector3d& normal);
+                                          const std::vector<std::array<int, 3>>& triangles,
+                                          const std::vector<bool>& include,
+                                          const Eigen::Vector3d& point,
+                                          const Eigen::Vector3d& normal);
 double ConvexPerimeter(std::vector<Eigen::Vector2d> points);
 // The perimeter of a hull as the functions below give it (two points: there and back).
 double HullPerimeter(const std::vector<Eigen::Vector2d>& hull);
@@ -49,14 +52,16 @@ void StartAtLowerLeft(std::vector<Eigen::Vector2d>* hull);
 // passed over as inside can be missed (every other point it took in grows
 // the hull to the hull of the hull and that point), so these are appended
 // to `passed_over` (optional), for a check of them alone.
-void AppendPolylineHull(const Eigen::Vector2d* points, size_t count, std::vector<Eigen::Vector2d>* hull,
-                        std::vector<Eigen::Vector2d>* scratch, std::vector<Eigen::Vector2d>* passed_over = nullptr);
+void AppendPolylineHull(const Eigen::Vector2d* points, size_t count,
+                        std::vector<Eigen::Vector2d>* hull, std::vector<Eigen::Vector2d>* scratch,
+                        std::vector<Eigen::Vector2d>* passed_over = nullptr);
 // Whether `hull` is the convex hull of `points`, among which it lies: a
 // polygon turning left at every vertex, winding once, that contains every
 // point (to within 1e-13 of its edges' length units). In time linear in the
 // number of points when consecutive points lie close together, as along a
 // section's curve.
-bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d* points, size_t count);
+bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d* points,
+                    size_t count);
 
 // A tape pulled taut along a path over the skin, in the plane it lies in:
 // it bridges the path's hollows and touches only where the path bends round
@@ -64,7 +69,7 @@ bool IsConvexHullOf(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vecto
 // body's side of it (the path bends round it, overall). Gives the indices
 // of the points the tape touches, the ends always among them: the one-sided
 // hull of the path by a stack, in linear time.
-void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& inside, std::vector<size_t>* touched);
-
+void TautPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& inside,
+              std::vector<size_t>* touched);
 
 }  // namespace d3p

@@ -17,8 +17,10 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 enum Group { kOverall = 0, kTorso, kNeckHead, kShoulderWidth, kUpperArm, kForearm, kThigh, kShin };
 
 // Anatomical range [lower, upper] in degrees, minus the rest pose's own angle.
-DofSpec Dof(std::string name, DofMotion motion, double lower_deg, double upper_deg, double rest_deg = 0) {
-  return DofSpec{std::move(name), motion, (lower_deg - rest_deg) * kDeg, (upper_deg - rest_deg) * kDeg};
+DofSpec Dof(std::string name, DofMotion motion, double lower_deg, double upper_deg,
+            double rest_deg = 0) {
+  return DofSpec{std::move(name), motion, (lower_deg - rest_deg) * kDeg,
+                 (upper_deg - rest_deg) * kDeg};
 }
 
 void AddArm(Side side, int spine_upper, std::vector<JointSpec>* joints) {
@@ -27,20 +29,40 @@ void AddArm(Side side, int spine_upper, std::vector<JointSpec>* joints) {
   // Ranges: sternoclavicular motion after Ludewig et al. 2009; glenohumeral and
   // the rest after AAOS 1965 / Norkin & White 2016. The A-pose holds the arm
   // 45° abducted, so abduction limits are shifted by 45°.
-  joints->push_back({s + "clavicle", spine_upper, side, clavicle + 1, kShoulderWidth,
+  joints->push_back({s + "clavicle",
+                     spine_upper,
+                     side,
+                     clavicle + 1,
+                     kShoulderWidth,
                      {Dof(s + "clavicle_elevation", DofMotion::kUp, -10, 40),
                       Dof(s + "clavicle_protraction", DofMotion::kFlexForward, -25, 20)}});
-  joints->push_back({s + "shoulder", clavicle, side, clavicle + 2, kShoulderWidth,
+  joints->push_back({s + "shoulder",
+                     clavicle,
+                     side,
+                     clavicle + 2,
+                     kShoulderWidth,
                      {Dof(s + "shoulder_flexion", DofMotion::kFlexForward, -60, 180),
                       Dof(s + "shoulder_abduction", DofMotion::kToLateral, -30, 180, 45),
                       Dof(s + "shoulder_internal_rotation", DofMotion::kTwistInward, -90, 70)}});
-  joints->push_back({s + "elbow", clavicle + 1, side, clavicle + 4, kUpperArm,
+  joints->push_back({s + "elbow",
+                     clavicle + 1,
+                     side,
+                     clavicle + 4,
+                     kUpperArm,
                      {Dof(s + "elbow_flexion", DofMotion::kFlexForward, 0, 150)}});
   // The forearm's twist sits at the elbow (zero offset) so that skinning can
   // spread it along the forearm; neutral is thumb forward, palm toward the thigh.
-  joints->push_back({s + "forearm_twist", clavicle + 2, side, clavicle + 4, kOverall,
+  joints->push_back({s + "forearm_twist",
+                     clavicle + 2,
+                     side,
+                     clavicle + 4,
+                     kOverall,
                      {Dof(s + "forearm_pronation", DofMotion::kTwistInward, -80, 80)}});
-  joints->push_back({s + "wrist", clavicle + 3, side, clavicle + 5, kForearm,
+  joints->push_back({s + "wrist",
+                     clavicle + 3,
+                     side,
+                     clavicle + 5,
+                     kForearm,
                      {Dof(s + "wrist_flexion", DofMotion::kToMedial, -70, 80),
                       Dof(s + "wrist_radial_deviation", DofMotion::kFlexForward, -30, 20)}});
   joints->push_back({s + "hand_end", clavicle + 4, side, -1, kForearm, {}});
@@ -49,13 +71,25 @@ void AddArm(Side side, int spine_upper, std::vector<JointSpec>* joints) {
 void AddLeg(Side side, std::vector<JointSpec>* joints) {
   const std::string s = side == Side::kLeft ? "left_" : "right_";
   const int hip = static_cast<int>(joints->size());
-  joints->push_back({s + "hip", 0, side, hip + 1, kTorso,
+  joints->push_back({s + "hip",
+                     0,
+                     side,
+                     hip + 1,
+                     kTorso,
                      {Dof(s + "hip_flexion", DofMotion::kFlexForward, -30, 120),
                       Dof(s + "hip_abduction", DofMotion::kToLateral, -30, 45),
                       Dof(s + "hip_internal_rotation", DofMotion::kTwistInward, -45, 45)}});
-  joints->push_back({s + "knee", hip, side, hip + 2, kThigh,
+  joints->push_back({s + "knee",
+                     hip,
+                     side,
+                     hip + 2,
+                     kThigh,
                      {Dof(s + "knee_flexion", DofMotion::kFlexBackward, 0, 135)}});
-  joints->push_back({s + "ankle", hip + 1, side, hip + 3, kShin,
+  joints->push_back({s + "ankle",
+                     hip + 1,
+                     side,
+                     hip + 3,
+                     kShin,
                      {Dof(s + "ankle_dorsiflexion", DofMotion::kUp, -50, 20),
                       Dof(s + "ankle_inversion", DofMotion::kInvert, -15, 35)}});
   joints->push_back({s + "toe", hip + 2, side, -1, kShin, {}});
@@ -66,16 +100,28 @@ std::vector<JointSpec> DefaultJoints() {
   j.push_back({"pelvis", -1, Side::kCenter, 1, kOverall, {}});
   // Thoracolumbar totals (AAOS: flexion 80, extension 25, lateral bending 35,
   // rotation 45) split between lumbar and thoracic after White & Panjabi 1990.
-  j.push_back({"spine_lower", 0, Side::kCenter, 2, kTorso,
+  j.push_back({"spine_lower",
+               0,
+               Side::kCenter,
+               2,
+               kTorso,
                {Dof("spine_lower_flexion", DofMotion::kFlexForward, -15, 50),
                 Dof("spine_lower_bend_left", DofMotion::kBendLeft, -20, 20),
                 Dof("spine_lower_twist_left", DofMotion::kTwistLeft, -10, 10)}});
-  j.push_back({"spine_upper", 1, Side::kCenter, 3, kTorso,
+  j.push_back({"spine_upper",
+               1,
+               Side::kCenter,
+               3,
+               kTorso,
                {Dof("spine_upper_flexion", DofMotion::kFlexForward, -10, 30),
                 Dof("spine_upper_bend_left", DofMotion::kBendLeft, -15, 15),
                 Dof("spine_upper_twist_left", DofMotion::kTwistLeft, -35, 35)}});
   // Cervical (AAOS): flexion 45, extension 45, lateral bending 45, rotation 60.
-  j.push_back({"neck", 2, Side::kCenter, 4, kTorso,
+  j.push_back({"neck",
+               2,
+               Side::kCenter,
+               4,
+               kTorso,
                {Dof("neck_flexion", DofMotion::kFlexForward, -45, 45),
                 Dof("neck_bend_left", DofMotion::kBendLeft, -45, 45),
                 Dof("neck_twist_left", DofMotion::kTwistLeft, -60, 60)}});
@@ -89,17 +135,27 @@ std::vector<JointSpec> DefaultJoints() {
 
 // The left-side (or central) axis for a motion of a segment with rest direction d.
 Eigen::Vector3d MotionAxis(DofMotion motion, const Eigen::Vector3d& d) {
-  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
+                        z = Eigen::Vector3d::UnitZ();
   switch (motion) {
-    case DofMotion::kFlexForward: return d.cross(x);
-    case DofMotion::kFlexBackward: return -d.cross(x);
-    case DofMotion::kToLateral: return d.cross(y);
-    case DofMotion::kToMedial: return -d.cross(y);
-    case DofMotion::kUp: return d.cross(z);
-    case DofMotion::kTwistInward: return d;
-    case DofMotion::kInvert: return -d;
-    case DofMotion::kTwistLeft: return d;
-    case DofMotion::kBendLeft: return d.cross(y);
+    case DofMotion::kFlexForward:
+      return d.cross(x);
+    case DofMotion::kFlexBackward:
+      return -d.cross(x);
+    case DofMotion::kToLateral:
+      return d.cross(y);
+    case DofMotion::kToMedial:
+      return -d.cross(y);
+    case DofMotion::kUp:
+      return d.cross(z);
+    case DofMotion::kTwistInward:
+      return d;
+    case DofMotion::kInvert:
+      return -d;
+    case DofMotion::kTwistLeft:
+      return d;
+    case DofMotion::kBendLeft:
+      return d.cross(y);
   }
   return d;
 }
@@ -108,15 +164,24 @@ Eigen::Vector3d MotionAxis(DofMotion motion, const Eigen::Vector3d& d) {
 
 std::string_view DofMotionDescription(DofMotion motion) {
   switch (motion) {
-    case DofMotion::kFlexForward: return "distal end forward";
-    case DofMotion::kFlexBackward: return "distal end backward";
-    case DofMotion::kToLateral: return "away from the midline";
-    case DofMotion::kToMedial: return "toward the midline";
-    case DofMotion::kUp: return "distal end up";
-    case DofMotion::kTwistInward: return "front turns toward the midline";
-    case DofMotion::kInvert: return "sole turns toward the midline";
-    case DofMotion::kTwistLeft: return "front turns to the subject's left";
-    case DofMotion::kBendLeft: return "bends to the subject's left";
+    case DofMotion::kFlexForward:
+      return "distal end forward";
+    case DofMotion::kFlexBackward:
+      return "distal end backward";
+    case DofMotion::kToLateral:
+      return "away from the midline";
+    case DofMotion::kToMedial:
+      return "toward the midline";
+    case DofMotion::kUp:
+      return "distal end up";
+    case DofMotion::kTwistInward:
+      return "front turns toward the midline";
+    case DofMotion::kInvert:
+      return "sole turns toward the midline";
+    case DofMotion::kTwistLeft:
+      return "front turns to the subject's left";
+    case DofMotion::kBendLeft:
+      return "bends to the subject's left";
   }
   return "?";
 }
@@ -125,23 +190,26 @@ std::string DescribeSkeleton(const Skeleton& skeleton, bool markdown) {
   std::ostringstream s;
   char line[256];
   if (markdown) {
-    s << "| θ index | joint | DOF | positive angle | lower (°) | upper (°) |\n|---:|---|---|---|---:|---:|\n";
+    s << "| θ index | joint | DOF | positive angle | lower (°) | upper (°) "
+         "|\n|---:|---|---|---|---:|---:|\n";
     s << "| 0–2 | pelvis | root translation (world, m) | | | |\n";
     s << "| 3–5 | pelvis | root rotation (axis-angle, world_from_body) | | | |\n";
   } else {
-    s << skeleton.num_joints() << " joints, " << kNumPoseDofs << " DOF (0-5: root translation, rotation)\n";
+    s << skeleton.num_joints() << " joints, " << kNumPoseDofs
+      << " DOF (0-5: root translation, rotation)\n";
   }
   for (const JointSpec& j : skeleton.joints()) {
     for (size_t k = 0; k < j.dofs.size(); ++k) {
       const DofSpec& d = j.dofs[k];
       const int index = j.first_dof + static_cast<int>(k);
       if (markdown) {
-        std::snprintf(line, sizeof(line), "| %d | %s | %s | %s | %.0f | %.0f |\n", index, j.name.c_str(),
-                      d.name.c_str(), std::string(DofMotionDescription(d.motion)).c_str(),
-                      d.lower / kDeg, d.upper / kDeg);
+        std::snprintf(line, sizeof(line), "| %d | %s | %s | %s | %.0f | %.0f |\n", index,
+                      j.name.c_str(), d.name.c_str(),
+                      std::string(DofMotionDescription(d.motion)).c_str(), d.lower / kDeg,
+                      d.upper / kDeg);
       } else {
-        std::snprintf(line, sizeof(line), "%3d  %-18s %-32s %7.0f %7.0f  %s\n", index, j.name.c_str(),
-                      d.name.c_str(), d.lower / kDeg, d.upper / kDeg,
+        std::snprintf(line, sizeof(line), "%3d  %-18s %-32s %7.0f %7.0f  %s\n", index,
+                      j.name.c_str(), d.name.c_str(), d.lower / kDeg, d.upper / kDeg,
                       std::string(DofMotionDescription(d.motion)).c_str());
       }
       s << line;
@@ -156,7 +224,8 @@ const Skeleton& Skeleton::Default() {
 }
 
 Skeleton::Skeleton(std::vector<JointSpec> joints) : joints_(std::move(joints)) {
-  static constexpr const char* kRootNames[] = {"root_tx", "root_ty", "root_tz", "root_rx", "root_ry", "root_rz"};
+  static constexpr const char* kRootNames[] = {"root_tx", "root_ty", "root_tz",
+                                               "root_rx", "root_ry", "root_rz"};
   lower_.setConstant(-std::numeric_limits<double>::infinity());
   upper_.setConstant(std::numeric_limits<double>::infinity());
   for (int i = 0; i < kNumRootDofs; ++i) dof_names_[i] = kRootNames[i];
@@ -190,7 +259,8 @@ int Skeleton::FindDof(std::string_view name) const {
 
 PoseVector Skeleton::Clamp(const PoseVector& pose) const {
   PoseVector out = pose;
-  for (int i = kNumRootDofs; i < kNumPoseDofs; ++i) out[i] = std::clamp(pose[i], lower_[i], upper_[i]);
+  for (int i = kNumRootDofs; i < kNumPoseDofs; ++i)
+    out[i] = std::clamp(pose[i], lower_[i], upper_[i]);
   return out;
 }
 
@@ -208,9 +278,12 @@ PoseVector Skeleton::MirrorPose(const PoseVector& pose) const {
   out[5] = -pose[5];
   for (int d = kNumRootDofs; d < kNumPoseDofs; ++d) {
     const std::string& name = dof_names_[d];
-    if (name.starts_with("left_")) out[FindDof("right_" + name.substr(5))] = pose[d];
-    else if (name.starts_with("right_")) out[FindDof("left_" + name.substr(6))] = pose[d];
-    else if (name.ends_with("_bend_left") || name.ends_with("_twist_left")) out[d] = -pose[d];
+    if (name.starts_with("left_"))
+      out[FindDof("right_" + name.substr(5))] = pose[d];
+    else if (name.starts_with("right_"))
+      out[FindDof("left_" + name.substr(6))] = pose[d];
+    else if (name.ends_with("_bend_left") || name.ends_with("_twist_left"))
+      out[d] = -pose[d];
   }
   return out;
 }
@@ -260,10 +333,13 @@ SkeletonKinematics::SkeletonKinematics(const Skeleton& skeleton, const SkeletonR
   const Eigen::Matrix3d mirror = Eigen::Vector3d(1, -1, 1).asDiagonal();
   for (int j = 0; j < n; ++j) {
     const JointSpec& spec = skeleton.joint(j);
-    rest_offsets_[j] = spec.parent < 0 ? rest.joint_positions[j]
-                                       : Eigen::Vector3d(rest.joint_positions[j] - rest.joint_positions[spec.parent]);
+    rest_offsets_[j] =
+        spec.parent < 0
+            ? rest.joint_positions[j]
+            : Eigen::Vector3d(rest.joint_positions[j] - rest.joint_positions[spec.parent]);
     if (spec.dofs.empty()) continue;
-    D3P_REQUIRE(spec.child >= 0) << "joint " << spec.name << " has DOFs but no child to orient them";
+    D3P_REQUIRE(spec.child >= 0) << "joint " << spec.name
+                                 << " has DOFs but no child to orient them";
     Eigen::Vector3d d = rest.joint_positions[spec.child] - rest.joint_positions[j];
     D3P_REQUIRE(d.norm() > 1e-6) << "joint " << spec.name << " coincides with its child at rest";
     d.normalize();
@@ -277,7 +353,8 @@ SkeletonKinematics::SkeletonKinematics(const Skeleton& skeleton, const SkeletonR
       } else {
         axis = MotionAxis(spec.dofs[k].motion, d);
       }
-      D3P_REQUIRE(axis.norm() > 1e-6) << "DOF " << spec.dofs[k].name << " has no axis at rest (bone along a body axis)";
+      D3P_REQUIRE(axis.norm() > 1e-6)
+          << "DOF " << spec.dofs[k].name << " has no axis at rest (bone along a body axis)";
       dof_axes_[dof] = axis.normalized();
     }
   }
@@ -335,8 +412,8 @@ BoneScaleVector SkeletonKinematics::SegmentScaleGradient(int joint) const {
   return OffsetScaleGradient(child >= 0 ? child : joint);
 }
 
-void SkeletonKinematics::AttachedPointPoseJacobian(int joint, const Eigen::Vector3d& x,
-                                                   Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const {
+void SkeletonKinematics::AttachedPointPoseJacobian(
+    int joint, const Eigen::Vector3d& x, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const {
   d_pose->setZero();
   d_pose->leftCols<3>().setIdentity();
   const Eigen::Vector3d q = world_from_joint_[0].linear().transpose() * (x - JointPosition(0));
@@ -351,8 +428,9 @@ void SkeletonKinematics::AttachedPointPoseJacobian(int joint, const Eigen::Vecto
   }
 }
 
-void SkeletonKinematics::JointJacobians(int joint, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
-                                        Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales) const {
+void SkeletonKinematics::JointJacobians(
+    int joint, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
+    Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales) const {
   // A joint is rigidly attached to its own frame (its own angles leave it in place).
   if (d_pose) AttachedPointPoseJacobian(joint, JointPosition(joint), d_pose);
   if (!d_bone_scales) return;
@@ -361,7 +439,8 @@ void SkeletonKinematics::JointJacobians(int joint, Eigen::Matrix<double, 3, kNum
   for (int m = joint; m >= 0; m = skeleton_.joint(m).parent) {
     const int parent = skeleton_.joint(m).parent;
     const Eigen::Vector3d world_offset =
-        parent < 0 ? rest_offsets_[m] : Eigen::Vector3d(world_from_joint_[parent].linear() * rest_offsets_[m]);
+        parent < 0 ? rest_offsets_[m]
+                   : Eigen::Vector3d(world_from_joint_[parent].linear() * rest_offsets_[m]);
     *d_bone_scales += world_offset * OffsetScaleGradient(m).transpose();
   }
 }

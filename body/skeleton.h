@@ -31,24 +31,24 @@ using BoneScaleVector = Eigen::Matrix<double, kNumBoneScales, 1>;
 // What a positive angle does to the distal segment, relative to its rest
 // direction d: the rotation axis is derived from d and the body axes.
 enum class DofMotion {
-  kFlexForward,    // moves the distal end forward (+x): axis d × x
-  kFlexBackward,   // moves it backward: axis −(d × x) (knee)
-  kToLateral,      // moves it away from the midline (left side: +y): axis d × y
-  kToMedial,       // moves it toward the midline: axis −(d × y) (wrist flexion, palms in)
-  kUp,             // moves it up (+z): axis d × z (clavicle elevation, dorsiflexion)
-  kTwistInward,    // turns the front (+x) toward the midline: axis d (left side)
-  kInvert,         // turns the sole toward the midline: axis −d (left side; ankle inversion)
-  kTwistLeft,      // central joints: turns the front toward the subject's left: axis d
-  kBendLeft,       // central joints: bends toward the subject's left: axis d × y
+  kFlexForward,   // moves the distal end forward (+x): axis d × x
+  kFlexBackward,  // moves it backward: axis −(d × x) (knee)
+  kToLateral,     // moves it away from the midline (left side: +y): axis d × y
+  kToMedial,      // moves it toward the midline: axis −(d × y) (wrist flexion, palms in)
+  kUp,            // moves it up (+z): axis d × z (clavicle elevation, dorsiflexion)
+  kTwistInward,   // turns the front (+x) toward the midline: axis d (left side)
+  kInvert,        // turns the sole toward the midline: axis −d (left side; ankle inversion)
+  kTwistLeft,     // central joints: turns the front toward the subject's left: axis d
+  kBendLeft,      // central joints: bends toward the subject's left: axis d × y
 };
 
 // "flex forward", "to lateral", ...: what a positive angle does, for tables.
 std::string_view DofMotionDescription(DofMotion motion);
 
 struct DofSpec {
-  std::string name;     // e.g. "left_shoulder_flexion"
+  std::string name;  // e.g. "left_shoulder_flexion"
   DofMotion motion;
-  double lower = 0;     // radians, in joint coordinates (anatomical range − rest offset)
+  double lower = 0;  // radians, in joint coordinates (anatomical range − rest offset)
   double upper = 0;
 };
 
@@ -56,12 +56,12 @@ enum class Side { kCenter, kLeft, kRight };
 
 struct JointSpec {
   std::string name;
-  int parent = -1;           // -1 for the root (pelvis)
+  int parent = -1;  // -1 for the root (pelvis)
   Side side = Side::kCenter;
   int child = -1;            // joint whose rest position gives the bone direction d
   int bone_scale_group = 0;  // α index scaling the offset from the parent (0 = overall only)
   std::vector<DofSpec> dofs;
-  int first_dof = 0;         // index in θ
+  int first_dof = 0;  // index in θ
 };
 
 class Skeleton {
@@ -146,12 +146,12 @@ class SkeletonKinematics {
   BoneScaleVector OffsetScaleGradient(int joint) const;
 
   const Skeleton& skeleton_;
-  std::vector<Eigen::Vector3d> rest_offsets_;       // from the parent, body frame
+  std::vector<Eigen::Vector3d> rest_offsets_;  // from the parent, body frame
   std::array<Eigen::Vector3d, kNumPoseDofs> dof_axes_;
   // Per evaluation:
   std::vector<Eigen::Isometry3d> world_from_joint_;
   std::array<Eigen::Vector3d, kNumPoseDofs> world_axes_;  // each joint-angle axis in world
-  std::vector<double> scale_;                       // per-joint offset scale
+  std::vector<double> scale_;                             // per-joint offset scale
   BoneScaleVector bone_scales_ = BoneScaleVector::Zero();
   PoseVector pose_ = PoseVector::Zero();
 };

@@ -30,9 +30,9 @@ std::string SkeletonFitSummary::BriefReport() const {
 
 namespace {
 
-double Cost(const SkeletonKinematics& k, const std::vector<Eigen::Vector3d>& targets, const std::vector<double>& weights,
-            const PoseVector& pose, const PoseVector& start, double prior_weight, double* squared_error,
-            double* weight_sum) {
+double Cost(const SkeletonKinematics& k, const std::vector<Eigen::Vector3d>& targets,
+            const std::vector<double>& weights, const PoseVector& pose, const PoseVector& start,
+            double prior_weight, double* squared_error, double* weight_sum) {
   double error = 0, total = 0;
   for (size_t j = 0; j < targets.size(); ++j) {
     if (weights[j] <= 0) continue;
@@ -46,22 +46,27 @@ double Cost(const SkeletonKinematics& k, const std::vector<Eigen::Vector3d>& tar
 
 }  // namespace
 
-SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics, const std::vector<Eigen::Vector3d>& targets,
-                                           const std::vector<double>& weights, const BoneScaleVector& bone_scales,
-                                           PoseVector* pose, const SkeletonFitOptions& options) {
+SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics,
+                                           const std::vector<Eigen::Vector3d>& targets,
+                                           const std::vector<double>& weights,
+                                           const BoneScaleVector& bone_scales, PoseVector* pose,
+                                           const SkeletonFitOptions& options) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << why;
   const Skeleton& skeleton = kinematics->skeleton();
   D3P_REQUIRE(static_cast<int>(targets.size()) == skeleton.num_joints() &&
-            static_cast<int>(weights.size()) == skeleton.num_joints())
+              static_cast<int>(weights.size()) == skeleton.num_joints())
       << "need one target and weight per joint (" << skeleton.num_joints() << ")";
-  auto project = [&](const PoseVector& p) { return options.respect_limits ? skeleton.Clamp(p) : p; };
+  auto project = [&](const PoseVector& p) {
+    return options.respect_limits ? skeleton.Clamp(p) : p;
+  };
   const PoseVector start = project(*pose);
   PoseVector current = start;
   kinematics->Evaluate(current, bone_scales);
   SkeletonFitSummary summary;
   double squared_error = 0, weight_sum = 0;
-  double cost = Cost(*kinematics, targets, weights, current, start, options.prior_weight, &squared_error, &weight_sum);
+  double cost = Cost(*kinematics, targets, weights, current, start, options.prior_weight,
+                     &squared_error, &weight_sum);
   summary.initial_cost = cost;
   double lambda = options.initial_damping;
   Eigen::Matrix<double, 3, kNumPoseDofs> jacobian;
@@ -95,8 +100,8 @@ SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics, const
       const PoseVector step = damped.ldlt().solve(-jtr);
       const PoseVector candidate = project(current + step);
       kinematics->Evaluate(candidate, bone_scales);
-      const double candidate_cost =
-          Cost(*kinematics, targets, weights, candidate, start, options.prior_weight, &squared_error, &weight_sum);
+      const double candidate_cost = Cost(*kinematics, targets, weights, candidate, start,
+                                         options.prior_weight, &squared_error, &weight_sum);
       if (candidate_cost < cost) {
         const double decrease = cost - candidate_cost;
         current = candidate;
@@ -114,14 +119,16 @@ SkeletonFitSummary FitPoseToJointPositions(SkeletonKinematics* kinematics, const
       }
     }
     if (!improved) {
-      summary.termination = Termination::kConvergence;  // no step reduces the cost: a (constrained) minimum
+      summary.termination =
+          Termination::kConvergence;  // no step reduces the cost: a (constrained) minimum
       summary.message = "no further decrease";
       break;
     }
     if (summary.termination == Termination::kConvergence) break;
   }
   kinematics->Evaluate(current, bone_scales);
-  cost = Cost(*kinematics, targets, weights, current, start, options.prior_weight, &squared_error, &weight_sum);
+  cost = Cost(*kinematics, targets, weights, current, start, options.prior_weight, &squared_error,
+              &weight_sum);
   summary.final_cost = cost;
   summary.rms_error_m = weight_sum > 0 ? std::sqrt(squared_error / weight_sum) : 0;
   if (!std::isfinite(cost)) {

@@ -17,11 +17,13 @@ namespace d3p {
 
 struct SkeletonFitOptions {
   int max_iterations = 100;
-  double function_tolerance = 1e-9;   // stop when a step lowers the cost by less than this (relative)
-  double initial_damping = 1e-3;      // λ, relative to the normal matrix' diagonal
-  double prior_weight = 1e-6;         // ε, per radian² (m² units of the cost)
-  bool respect_limits = true;         // false: joint angles may leave their limits (e.g. to change the rest pose)
-  bool fix_root = false;              // keep the root translation and rotation as given
+  double function_tolerance =
+      1e-9;                       // stop when a step lowers the cost by less than this (relative)
+  double initial_damping = 1e-3;  // λ, relative to the normal matrix' diagonal
+  double prior_weight = 1e-6;     // ε, per radian² (m² units of the cost)
+  bool respect_limits =
+      true;  // false: joint angles may leave their limits (e.g. to change the rest pose)
+  bool fix_root = false;  // keep the root translation and rotation as given
 
   bool Check(std::string* why) const;
 };

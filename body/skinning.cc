@@ -9,7 +9,8 @@
 namespace d3p {
 
 ShapeBasis ShapeBasis::FromDense(const Eigen::MatrixXd& dense, double drop_below) {
-  D3P_REQUIRE(dense.cols() == kNumShapeOffsets && dense.rows() % 3 == 0) << "dense basis " << dense.rows() << "x" << dense.cols();
+  D3P_REQUIRE(dense.cols() == kNumShapeOffsets && dense.rows() % 3 == 0)
+      << "dense basis " << dense.rows() << "x" << dense.cols();
   ShapeBasis b;
   const int n = static_cast<int>(dense.rows() / 3);
   b.vertex_start.push_back(0);
@@ -30,16 +31,20 @@ Eigen::MatrixXd ShapeBasis::ToDense(int num_vertices) const {
   Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(3 * num_vertices, kNumShapeOffsets);
   if (empty()) return dense;
   for (int i = 0; i < num_vertices; ++i) {
-    for (int e = vertex_start[i]; e < vertex_start[i + 1]; ++e) dense.block<3, 1>(3 * i, component[e]) += offset[e];
+    for (int e = vertex_start[i]; e < vertex_start[i + 1]; ++e)
+      dense.block<3, 1>(3 * i, component[e]) += offset[e];
   }
   return dense;
 }
 
-int KeepLargestInfluences(const std::map<int, double>& weights, std::array<int, kMaxInfluences>* joints,
-                          std::array<double, kMaxInfluences>* values, const std::function<int(int)>& tie_rank) {
+int KeepLargestInfluences(const std::map<int, double>& weights,
+                          std::array<int, kMaxInfluences>* joints,
+                          std::array<double, kMaxInfluences>* values,
+                          const std::function<int(int)>& tie_rank) {
   D3P_REQUIRE(!weights.empty()) << "no influences to keep";
   std::vector<std::tuple<double, int, int>> sorted;  // (weight, rank, joint), largest first
-  for (const auto& [joint, w] : weights) sorted.emplace_back(w, tie_rank ? tie_rank(joint) : joint, joint);
+  for (const auto& [joint, w] : weights)
+    sorted.emplace_back(w, tie_rank ? tie_rank(joint) : joint, joint);
   std::sort(sorted.begin(), sorted.end(), std::greater<>());
   const int dropped = std::max(0, static_cast<int>(sorted.size()) - kMaxInfluences);
   sorted.resize(std::min<size_t>(sorted.size(), kMaxInfluences));
@@ -61,45 +66,55 @@ bool SkinnedMesh::Check(int num_joints, std::string* why) const {
   };
   const size_t n = rest_vertices.size();
   if (influence_joints.size() != n || influence_weights.size() != n) {
-    return fail("influences for " + std::to_string(influence_joints.size()) + " vertices, mesh has " +
-                std::to_string(n));
+    return fail("influences for " + std::to_string(influence_joints.size()) +
+                " vertices, mesh has " + std::to_string(n));
   }
   if (!shape_basis.empty()) {
     const ShapeBasis& b = shape_basis;
     if (b.vertex_start.size() != n + 1 || b.vertex_start.front() != 0 ||
-        b.vertex_start.back() != static_cast<int>(b.component.size()) || b.component.size() != b.offset.size()) {
+        b.vertex_start.back() != static_cast<int>(b.component.size()) ||
+        b.component.size() != b.offset.size()) {
       return fail("shape basis has " + std::to_string(b.vertex_start.size()) + " row starts and " +
-                  std::to_string(b.component.size()) + " entries for " + std::to_string(n) + " vertices");
+                  std::to_string(b.component.size()) + " entries for " + std::to_string(n) +
+                  " vertices");
     }
     for (size_t i = 0; i < n; ++i) {
-      if (b.vertex_start[i + 1] < b.vertex_start[i]) return fail("shape basis row starts decrease at vertex " + std::to_string(i));
+      if (b.vertex_start[i + 1] < b.vertex_start[i])
+        return fail("shape basis row starts decrease at vertex " + std::to_string(i));
     }
     for (size_t e = 0; e < b.component.size(); ++e) {
       if (b.component[e] < 0 || b.component[e] >= kNumShapeOffsets) {
-        return fail("shape basis entry " + std::to_string(e) + ": component " + std::to_string(b.component[e]));
+        return fail("shape basis entry " + std::to_string(e) + ": component " +
+                    std::to_string(b.component[e]));
       }
-      if (!b.offset[e].allFinite()) return fail("shape basis entry " + std::to_string(e) + " is not finite");
+      if (!b.offset[e].allFinite())
+        return fail("shape basis entry " + std::to_string(e) + " is not finite");
     }
   }
   for (size_t i = 0; i < n; ++i) {
-    if (!rest_vertices[i].allFinite()) return fail("vertex " + std::to_string(i) + " is not finite");
+    if (!rest_vertices[i].allFinite())
+      return fail("vertex " + std::to_string(i) + " is not finite");
     double sum = 0;
     for (int k = 0; k < kMaxInfluences; ++k) {
       const int j = influence_joints[i][k];
       const double w = influence_weights[i][k];
-      if (!(w >= 0) || !std::isfinite(w)) return fail("vertex " + std::to_string(i) + ": weight " + FormatDouble(w));
-      if (j < -1 || j >= num_joints) return fail("vertex " + std::to_string(i) + ": joint " + std::to_string(j));
+      if (!(w >= 0) || !std::isfinite(w))
+        return fail("vertex " + std::to_string(i) + ": weight " + FormatDouble(w));
+      if (j < -1 || j >= num_joints)
+        return fail("vertex " + std::to_string(i) + ": joint " + std::to_string(j));
       if (j == -1 && w != 0) return fail("vertex " + std::to_string(i) + ": weight on no joint");
       sum += w;
     }
     if (std::abs(sum - 1) > 1e-6) {
-      return fail("vertex " + std::to_string(i) + ": weights sum to " + FormatDouble(sum) + ", not 1");
+      return fail("vertex " + std::to_string(i) + ": weights sum to " + FormatDouble(sum) +
+                  ", not 1");
     }
   }
   return true;
 }
 
-SkinningEvaluator::SkinningEvaluator(const Skeleton& skeleton, const SkeletonRest& rest, const SkinnedMesh& mesh)
+SkinningEvaluator::SkinningEvaluator(const Skeleton& skeleton, const SkeletonRest& rest,
+                                     const SkinnedMesh& mesh)
     : kinematics_(skeleton, rest),
       joints_(mesh.influence_joints),
       weights_(mesh.influence_weights),
@@ -117,7 +132,8 @@ SkinningEvaluator::SkinningEvaluator(const Skeleton& skeleton, const SkeletonRes
 }
 
 Eigen::Vector3d SkinningEvaluator::LocalOffset(int vertex, int slot) const {
-  return rest_vertices_[vertex] + shape_basis_.Delta(vertex, shape_offsets_) - rest_joints_[joints_[vertex][slot]];
+  return rest_vertices_[vertex] + shape_basis_.Delta(vertex, shape_offsets_) -
+         rest_joints_[joints_[vertex][slot]];
 }
 
 Eigen::Vector3d SkinningEvaluator::Vertex(int i) const {
@@ -152,9 +168,10 @@ void SkinningEvaluator::EvaluateSkeleton(const PoseVector& pose, const BoneScale
   }
 }
 
-void SkinningEvaluator::VertexJacobians(int vertex, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
-                                        Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales,
-                                        Eigen::Matrix<double, 3, kNumShapeOffsets>* d_shape_offsets) const {
+void SkinningEvaluator::VertexJacobians(
+    int vertex, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
+    Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales,
+    Eigen::Matrix<double, 3, kNumShapeOffsets>* d_shape_offsets) const {
   if (d_pose) d_pose->setZero();
   if (d_bone_scales) d_bone_scales->setZero();
   if (d_shape_offsets) d_shape_offsets->setZero();
@@ -174,11 +191,13 @@ void SkinningEvaluator::VertexJacobians(int vertex, Eigen::Matrix<double, 3, kNu
     }
     if (d_bone_scales) {
       kinematics_.JointJacobians(j, nullptr, &d_origin);
-      *d_bone_scales += w * (d_origin + (frame.linear() * local) * kinematics_.SegmentScaleGradient(j).transpose());
+      *d_bone_scales += w * (d_origin + (frame.linear() * local) *
+                                            kinematics_.SegmentScaleGradient(j).transpose());
     }
     if (d_shape_offsets && !shape_basis_.empty()) {
       const Eigen::Matrix3d m = (w * segment_scale_[j]) * frame.linear();
-      for (int e = shape_basis_.vertex_start[vertex]; e < shape_basis_.vertex_start[vertex + 1]; ++e) {
+      for (int e = shape_basis_.vertex_start[vertex]; e < shape_basis_.vertex_start[vertex + 1];
+           ++e) {
         d_shape_offsets->col(shape_basis_.component[e]) += m * shape_basis_.offset[e];
       }
     }

@@ -34,7 +34,8 @@ struct ShapeBasis {
   Eigen::Vector3d Delta(int vertex, const ShapeOffsetVector& beta) const {
     Eigen::Vector3d d = Eigen::Vector3d::Zero();
     if (empty()) return d;
-    for (int e = vertex_start[vertex]; e < vertex_start[vertex + 1]; ++e) d += beta[component[e]] * offset[e];
+    for (int e = vertex_start[vertex]; e < vertex_start[vertex + 1]; ++e)
+      d += beta[component[e]] * offset[e];
     return d;
   }
   // From a dense 3N × 26 matrix (rows 3i..3i+2 are vertex i); entries whose
@@ -47,8 +48,10 @@ struct ShapeBasis {
 // to sum to 1, into one vertex's influence slots (unused: joint −1, weight 0).
 // Ties go to the larger `tie_rank(joint)` (default: the joint index), then the
 // larger joint. Returns how many influences were dropped.
-int KeepLargestInfluences(const std::map<int, double>& weights, std::array<int, kMaxInfluences>* joints,
-                          std::array<double, kMaxInfluences>* values, const std::function<int(int)>& tie_rank = {});
+int KeepLargestInfluences(const std::map<int, double>& weights,
+                          std::array<int, kMaxInfluences>* joints,
+                          std::array<double, kMaxInfluences>* values,
+                          const std::function<int(int)>& tie_rank = {});
 
 struct SkinnedMesh {
   std::vector<Eigen::Vector3d> rest_vertices;  // body frame, metres, A-pose, α = β = 0
@@ -103,7 +106,7 @@ class SkinningEvaluator {
   ShapeBasis shape_basis_;
   ShapeOffsetVector shape_offsets_ = ShapeOffsetVector::Zero();
   std::vector<Eigen::Vector3d> posed_;
-  std::vector<double> segment_scale_;          // S_j(α) per joint
+  std::vector<double> segment_scale_;  // S_j(α) per joint
 };
 
 }  // namespace d3p

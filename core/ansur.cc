@@ -28,9 +28,12 @@ std::string Lower(std::string_view s) {
 // Pooled means of the shared ANSUR II split (4,045 subjects, mm; `d3p shape
 // measure --ansur` prints them; a test reads them back from the data).
 constexpr std::pair<const char*, double> kAnsurMeanLandmarkHeights[] = {
-    {"stature", 1714.3},          {"cervicaleheight", 1477.4},
-    {"suprasternaleheight", 1402.9}, {"axillaheight", 1299.7},
-    {"tenthribheight", 1099.5},   {"iliocristaleheight", 1040.0},
+    {"stature", 1714.3},
+    {"cervicaleheight", 1477.4},
+    {"suprasternaleheight", 1402.9},
+    {"axillaheight", 1299.7},
+    {"tenthribheight", 1099.5},
+    {"iliocristaleheight", 1040.0},
     {"trochanterionheight", 882.5},
 };
 
@@ -121,7 +124,8 @@ std::map<std::string, double> AnsurPooledMeans(const std::vector<std::filesystem
   }
   if (count == 0) throw Error("ANSUR II: no subjects in the given files");
   std::map<std::string, double> means;
-  for (size_t c = 0; c < columns.size(); ++c) means[columns[c]] = sum[c] / static_cast<double>(count);
+  for (size_t c = 0; c < columns.size(); ++c)
+    means[columns[c]] = sum[c] / static_cast<double>(count);
   if (subjects) *subjects = static_cast<int>(count);
   return means;
 }

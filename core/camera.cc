@@ -3,39 +3,53 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/error.h"
 #include "core/enum_names.h"
+#include "core/error.h"
 
 namespace d3p {
 
 int NumDistortionParams(DistortionModel model) {
   switch (model) {
-    case DistortionModel::kNone: return 0;
-    case DistortionModel::kOpenCV4: return 4;
-    case DistortionModel::kOpenCV5: return 5;
-    case DistortionModel::kOpenCV8: return 8;
+    case DistortionModel::kNone:
+      return 0;
+    case DistortionModel::kOpenCV4:
+      return 4;
+    case DistortionModel::kOpenCV5:
+      return 5;
+    case DistortionModel::kOpenCV8:
+      return 8;
   }
   return 0;
 }
 
 namespace {
-constexpr EnumNames<DistortionModel, 4> kDistortionModelNames{{{{DistortionModel::kNone, "pinhole"},
-                                                                 {DistortionModel::kOpenCV4, "opencv4"},
-                                                                 {DistortionModel::kOpenCV5, "opencv5"},
-                                                                 {DistortionModel::kOpenCV8, "opencv8"}}}};
+constexpr EnumNames<DistortionModel, 4> kDistortionModelNames{
+    {{{DistortionModel::kNone, "pinhole"},
+      {DistortionModel::kOpenCV4, "opencv4"},
+      {DistortionModel::kOpenCV5, "opencv5"},
+      {DistortionModel::kOpenCV8, "opencv8"}}}};
 }  // namespace
 
-std::string_view DistortionModelName(DistortionModel model) { return kDistortionModelNames.Name(model); }
+std::string_view DistortionModelName(DistortionModel model) {
+  return kDistortionModelNames.Name(model);
+}
 
-std::optional<DistortionModel> ParseDistortionModel(std::string_view name) { return kDistortionModelNames.Parse(name); }
+std::optional<DistortionModel> ParseDistortionModel(std::string_view name) {
+  return kDistortionModelNames.Parse(name);
+}
 
 std::optional<DistortionModel> DistortionModelForCount(size_t count) {
   switch (count) {
-    case 0: return DistortionModel::kNone;
-    case 4: return DistortionModel::kOpenCV4;
-    case 5: return DistortionModel::kOpenCV5;
-    case 8: return DistortionModel::kOpenCV8;
-    default: return std::nullopt;
+    case 0:
+      return DistortionModel::kNone;
+    case 4:
+      return DistortionModel::kOpenCV4;
+    case 5:
+      return DistortionModel::kOpenCV5;
+    case 8:
+      return DistortionModel::kOpenCV8;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -49,7 +63,7 @@ Eigen::VectorXd Camera::DistortionVector() const {
 void Camera::SetDistortion(const Eigen::VectorXd& coefficients) {
   const auto m = DistortionModelForCount(coefficients.size());
   D3P_REQUIRE(m.has_value()) << "distortion must have 0, 4, 5 or 8 coefficients, got "
-                           << coefficients.size();
+                             << coefficients.size();
   model = *m;
   distortion.fill(0.0);
   for (int i = 0; i < coefficients.size(); ++i) distortion[i] = coefficients[i];
@@ -68,8 +82,10 @@ bool Camera::Check(std::string* why) const {
   };
   if (width <= 0) return fail("width", "must be a positive number of pixels", width);
   if (height <= 0) return fail("height", "must be a positive number of pixels", height);
-  if (!std::isfinite(fx) || fx <= 0) return fail("fx", "focal length must be positive and finite", fx);
-  if (!std::isfinite(fy) || fy <= 0) return fail("fy", "focal length must be positive and finite", fy);
+  if (!std::isfinite(fx) || fx <= 0)
+    return fail("fx", "focal length must be positive and finite", fx);
+  if (!std::isfinite(fy) || fy <= 0)
+    return fail("fy", "focal length must be positive and finite", fy);
   if (!std::isfinite(cx)) return fail("cx", "must be finite", cx);
   if (!std::isfinite(cy)) return fail("cy", "must be finite", cy);
   static constexpr const char* kNames[] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
@@ -146,14 +162,22 @@ Eigen::Vector2d Distort(const Camera& camera, const Eigen::Vector2d& normalized,
     const double inv_b = 1.0 / b;
     const double c = radial * inv_b;  // a / b²
     auto& j = *d_coefficients;
-    j(0, 0) = x * r2 * inv_b;  j(1, 0) = y * r2 * inv_b;    // k1
-    j(0, 1) = x * r4 * inv_b;  j(1, 1) = y * r4 * inv_b;    // k2
-    j(0, 2) = 2 * xy;          j(1, 2) = r2 + 2 * y * y;    // p1
-    j(0, 3) = r2 + 2 * x * x;  j(1, 3) = 2 * xy;            // p2
-    j(0, 4) = x * r6 * inv_b;  j(1, 4) = y * r6 * inv_b;    // k3
-    j(0, 5) = -x * r2 * c;     j(1, 5) = -y * r2 * c;       // k4
-    j(0, 6) = -x * r4 * c;     j(1, 6) = -y * r4 * c;       // k5
-    j(0, 7) = -x * r6 * c;     j(1, 7) = -y * r6 * c;       // k6
+    j(0, 0) = x * r2 * inv_b;
+    j(1, 0) = y * r2 * inv_b;  // k1
+    j(0, 1) = x * r4 * inv_b;
+    j(1, 1) = y * r4 * inv_b;  // k2
+    j(0, 2) = 2 * xy;
+    j(1, 2) = r2 + 2 * y * y;  // p1
+    j(0, 3) = r2 + 2 * x * x;
+    j(1, 3) = 2 * xy;  // p2
+    j(0, 4) = x * r6 * inv_b;
+    j(1, 4) = y * r6 * inv_b;  // k3
+    j(0, 5) = -x * r2 * c;
+    j(1, 5) = -y * r2 * c;  // k4
+    j(0, 6) = -x * r4 * c;
+    j(1, 6) = -y * r4 * c;  // k5
+    j(0, 7) = -x * r6 * c;
+    j(1, 7) = -y * r6 * c;  // k6
   }
   return out;
 }
@@ -166,8 +190,9 @@ Eigen::Vector2d ProjectCameraPoint(const Camera& camera, const Eigen::Vector3d& 
   Eigen::Matrix2d d_distorted;
   Eigen::Matrix<double, 2, kMaxDistortionParams> d_coefficients;
   const bool want_jacobian = d_point_cam || d_intrinsics;
-  const Eigen::Vector2d distorted = Distort(camera, normalized, want_jacobian ? &d_distorted : nullptr,
-                                            d_intrinsics ? &d_coefficients : nullptr);
+  const Eigen::Vector2d distorted =
+      Distort(camera, normalized, want_jacobian ? &d_distorted : nullptr,
+              d_intrinsics ? &d_coefficients : nullptr);
   const Eigen::Vector2d pixel(camera.fx * distorted.x() + camera.cx,
                               camera.fy * distorted.y() + camera.cy);
   if (d_point_cam) {
@@ -192,7 +217,8 @@ Eigen::Vector2d ProjectCameraPoint(const Camera& camera, const Eigen::Vector3d& 
 
 CameraProjector::CameraProjector(const Camera& camera)
     : camera_(camera), rotation_(camera.cam_from_world.RotationMatrix()) {
-  rotation_times_right_jacobian_ = rotation_ * AngleAxisRightJacobian(camera.cam_from_world.AngleAxis());
+  rotation_times_right_jacobian_ =
+      rotation_ * AngleAxisRightJacobian(camera.cam_from_world.AngleAxis());
 }
 
 Eigen::Vector2d CameraProjector::Project(const Eigen::Vector3d& point_world,
@@ -200,11 +226,13 @@ Eigen::Vector2d CameraProjector::Project(const Eigen::Vector3d& point_world,
   const Eigen::Vector3d point_cam = rotation_ * point_world + camera_.cam_from_world.translation;
   if (!jacobians) return ProjectCameraPoint(camera_, point_cam);
   Eigen::Matrix<double, 2, 3> d_point_cam;
-  const Eigen::Vector2d pixel = ProjectCameraPoint(camera_, point_cam, &d_point_cam, &jacobians->intrinsics);
+  const Eigen::Vector2d pixel =
+      ProjectCameraPoint(camera_, point_cam, &d_point_cam, &jacobians->intrinsics);
   jacobians->point = d_point_cam * rotation_;
   // d(R p)/dr = −R [p]x J_r = −(R [p]x Rᵀ) R J_r = −[R p]x (R J_r).
   const Eigen::Vector3d rotated = rotation_ * point_world;
-  jacobians->pose.leftCols<3>() = -d_point_cam * SkewMatrix(rotated) * rotation_times_right_jacobian_;
+  jacobians->pose.leftCols<3>() =
+      -d_point_cam * SkewMatrix(rotated) * rotation_times_right_jacobian_;
   jacobians->pose.rightCols<3>() = d_point_cam;
   return pixel;
 }

@@ -73,9 +73,10 @@ Eigen::Vector2d Distort(const Camera& camera, const Eigen::Vector2d& normalized,
 
 // Camera-frame point → pixel. Points with z <= 0 give a meaningless pixel;
 // see IsInFront(). Allocation-free.
-Eigen::Vector2d ProjectCameraPoint(const Camera& camera, const Eigen::Vector3d& point_cam,
-                                   Eigen::Matrix<double, 2, 3>* d_point_cam = nullptr,
-                                   Eigen::Matrix<double, 2, kMaxIntrinsics>* d_intrinsics = nullptr);
+Eigen::Vector2d ProjectCameraPoint(
+    const Camera& camera, const Eigen::Vector3d& point_cam,
+    Eigen::Matrix<double, 2, 3>* d_point_cam = nullptr,
+    Eigen::Matrix<double, 2, kMaxIntrinsics>* d_intrinsics = nullptr);
 
 // Projects many points through one camera: the pose's rotation matrix and its
 // axis-angle right Jacobian are computed once. Holds a reference to `camera`,
@@ -84,7 +85,8 @@ class CameraProjector {
  public:
   explicit CameraProjector(const Camera& camera);
   // World point → pixel, with all Jacobians on request.
-  Eigen::Vector2d Project(const Eigen::Vector3d& point_world, ProjectionJacobians* jacobians = nullptr) const;
+  Eigen::Vector2d Project(const Eigen::Vector3d& point_world,
+                          ProjectionJacobians* jacobians = nullptr) const;
 
  private:
   const Camera& camera_;
@@ -107,9 +109,9 @@ struct UnprojectOptions {
 };
 
 struct UnprojectResult {
-  Eigen::Vector2d normalized = Eigen::Vector2d::Zero();  // undistorted (x/z, y/z)
-  Eigen::Vector3d ray_cam = Eigen::Vector3d::UnitZ();    // unit direction, camera frame
-  Eigen::Vector3d ray_world = Eigen::Vector3d::UnitZ();  // unit direction, world frame
+  Eigen::Vector2d normalized = Eigen::Vector2d::Zero();    // undistorted (x/z, y/z)
+  Eigen::Vector3d ray_cam = Eigen::Vector3d::UnitZ();      // unit direction, camera frame
+  Eigen::Vector3d ray_world = Eigen::Vector3d::UnitZ();    // unit direction, world frame
   Eigen::Vector3d origin_world = Eigen::Vector3d::Zero();  // camera centre
   bool converged = false;
   int iterations = 0;

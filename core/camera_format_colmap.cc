@@ -92,8 +92,8 @@ struct ModelSpec {
 
 // Distortion parameter order of each model maps onto d3p's k1 k2 p1 p2 k3 k4 k5 k6.
 constexpr ModelSpec kModels[] = {
-    {"SIMPLE_PINHOLE", 3, true, 0}, {"PINHOLE", 4, false, 0},      {"SIMPLE_RADIAL", 4, true, 1},
-    {"RADIAL", 5, true, 2},         {"OPENCV", 8, false, 4},       {"FULL_OPENCV", 12, false, 8},
+    {"SIMPLE_PINHOLE", 3, true, 0}, {"PINHOLE", 4, false, 0}, {"SIMPLE_RADIAL", 4, true, 1},
+    {"RADIAL", 5, true, 2},         {"OPENCV", 8, false, 4},  {"FULL_OPENCV", 12, false, 8},
 };
 
 const ModelSpec* FindModel(const std::string& name) {
@@ -167,8 +167,8 @@ std::vector<Camera> ParseColmapText(std::string_view cameras_txt, std::string_vi
   while (cam_reader.NextDataLine(&line)) {
     const auto w = SplitWords(line.text);
     if (w.size() < 4) {
-      ThrowInputError(Where(cam_reader, line), "", "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS...",
-                      line.text.substr(0, 60));
+      ThrowInputError(Where(cam_reader, line), "",
+                      "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS...", line.text.substr(0, 60));
     }
     const int64_t id = ParseId(w[0], cam_reader, line, "CAMERA_ID");
     const ModelSpec* m = FindModel(w[1]);
@@ -179,13 +179,16 @@ std::vector<Camera> ParseColmapText(std::string_view cameras_txt, std::string_vi
                       w[1].substr(0, 40));
     }
     if (static_cast<int>(w.size()) != 4 + m->num_params) {
-      ThrowInputError(Where(cam_reader, line), "PARAMS",
-                      std::string(m->name) + " takes " + std::to_string(m->num_params) + " parameters",
-                      std::to_string(w.size() - 4) + " given");
+      ThrowInputError(
+          Where(cam_reader, line), "PARAMS",
+          std::string(m->name) + " takes " + std::to_string(m->num_params) + " parameters",
+          std::to_string(w.size() - 4) + " given");
     }
     Camera c;
-    c.width = CheckedImageSize(ParseNumber(w[2], cam_reader, line, "WIDTH"), Where(cam_reader, line), "WIDTH");
-    c.height = CheckedImageSize(ParseNumber(w[3], cam_reader, line, "HEIGHT"), Where(cam_reader, line), "HEIGHT");
+    c.width = CheckedImageSize(ParseNumber(w[2], cam_reader, line, "WIDTH"),
+                               Where(cam_reader, line), "WIDTH");
+    c.height = CheckedImageSize(ParseNumber(w[3], cam_reader, line, "HEIGHT"),
+                                Where(cam_reader, line), "HEIGHT");
     std::vector<double> p;
     for (size_t k = 4; k < w.size(); ++k) {
       p.push_back(ParseNumber(w[k], cam_reader, line, "PARAMS[" + std::to_string(k - 4) + "]"));
@@ -217,7 +220,8 @@ std::vector<Camera> ParseColmapText(std::string_view cameras_txt, std::string_vi
     const auto w = SplitWords(line.text);
     if (w.size() < 10) {
       ThrowInputError(Where(image_reader, line), "",
-                      "expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME", line.text.substr(0, 60));
+                      "expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME",
+                      line.text.substr(0, 60));
     }
     static constexpr const char* kFields[] = {"QW", "QX", "QY", "QZ", "TX", "TY", "TZ"};
     double v[7];
@@ -225,7 +229,8 @@ std::vector<Camera> ParseColmapText(std::string_view cameras_txt, std::string_vi
     const int64_t camera_id = ParseId(w[8], image_reader, line, "CAMERA_ID");
     const auto it = intrinsics.find(camera_id);
     if (it == intrinsics.end()) {
-      ThrowInputError(Where(image_reader, line), "CAMERA_ID", "no such camera in cameras.txt", w[8]);
+      ThrowInputError(Where(image_reader, line), "CAMERA_ID", "no such camera in cameras.txt",
+                      w[8]);
     }
     Camera c = it->second;
     // Image names may contain spaces: the name is the rest of the line.

@@ -31,10 +31,10 @@ std::string SerializeCamerasJson(const std::vector<Camera>& cameras) {
                                    c.distortion.begin() + NumDistortionParams(c.model));
     cam["distortion"] = distortion;
     const Eigen::Quaterniond& q = c.cam_from_world.rotation;
-    cam["cam_from_world"] = {
-        {"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}},
-        {"translation", {c.cam_from_world.translation.x(), c.cam_from_world.translation.y(),
-                         c.cam_from_world.translation.z()}}};
+    cam["cam_from_world"] = {{"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+                             {"translation",
+                              {c.cam_from_world.translation.x(), c.cam_from_world.translation.y(),
+                               c.cam_from_world.translation.z()}}};
     out["cameras"].push_back(cam);
   }
   return out.dump(2) + "\n";
@@ -45,7 +45,8 @@ std::vector<Camera> ParseCamerasJson(std::string_view text, std::string_view sou
   const JsonField root{std::string(source)};
   RequireObject(doc, root);
   const std::string tag = ReadString(RequireMember(doc, "format", root), root["format"]);
-  if (tag != kFormatTag) root["format"].Fail(std::string("expected \"") + kFormatTag + "\"", &doc["format"]);
+  if (tag != kFormatTag)
+    root["format"].Fail(std::string("expected \"") + kFormatTag + "\"", &doc["format"]);
   const int64_t version = ReadInteger(RequireMember(doc, "version", root), root["version"]);
   if (version != kFormatVersion) {
     root["version"].Fail("unsupported version (this d3p reads version 1)", &doc["version"]);
@@ -65,9 +66,11 @@ std::vector<Camera> ParseCamerasJson(std::string_view text, std::string_view sou
     c.height = CheckedImageSize(size[1], source, at["image_size"][1].path());
     const std::string model_name = ReadString(RequireMember(j, "model", at), at["model"]);
     const auto model = ParseDistortionModel(model_name);
-    if (!model) at["model"].Fail("unknown model; expected pinhole, opencv4, opencv5 or opencv8", &j["model"]);
+    if (!model)
+      at["model"].Fail("unknown model; expected pinhole, opencv4, opencv5 or opencv8", &j["model"]);
     const auto focal = ReadDoubleArray(RequireMember(j, "focal", at), at["focal"], 2);
-    const auto pp = ReadDoubleArray(RequireMember(j, "principal_point", at), at["principal_point"], 2);
+    const auto pp =
+        ReadDoubleArray(RequireMember(j, "principal_point", at), at["principal_point"], 2);
     c.fx = focal[0];
     c.fy = focal[1];
     c.cx = pp[0];
@@ -77,14 +80,16 @@ std::vector<Camera> ParseCamerasJson(std::string_view text, std::string_view sou
     SetDistortionChecked(distortion, source, at["distortion"].path(), &c);
     const JsonField pose_at = at["cam_from_world"];
     const json& pose = RequireObject(RequireMember(j, "cam_from_world", at), pose_at);
-    const auto q = ReadDoubleArray(RequireMember(pose, "rotation_wxyz", pose_at),
-                                   pose_at["rotation_wxyz"], 4);
-    const auto t = ReadDoubleArray(RequireMember(pose, "translation", pose_at), pose_at["translation"], 3);
+    const auto q =
+        ReadDoubleArray(RequireMember(pose, "rotation_wxyz", pose_at), pose_at["rotation_wxyz"], 4);
+    const auto t =
+        ReadDoubleArray(RequireMember(pose, "translation", pose_at), pose_at["translation"], 3);
     const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
     const double norm = rotation.norm();
     if (std::abs(norm - 1.0) > 1e-6) {
-      pose_at["rotation_wxyz"].Fail("quaternion must have unit norm (norm " + FormatDouble(norm) + ")",
-                                    &pose["rotation_wxyz"]);
+      pose_at["rotation_wxyz"].Fail(
+          "quaternion must have unit norm (norm " + FormatDouble(norm) + ")",
+          &pose["rotation_wxyz"]);
     }
     c.cam_from_world.rotation = rotation.normalized();
     c.cam_from_world.translation = Eigen::Vector3d(t[0], t[1], t[2]);

@@ -15,10 +15,14 @@ namespace {
 
 std::string_view MrcalLensModel(DistortionModel model) {
   switch (model) {
-    case DistortionModel::kNone: return "LENSMODEL_PINHOLE";
-    case DistortionModel::kOpenCV4: return "LENSMODEL_OPENCV4";
-    case DistortionModel::kOpenCV5: return "LENSMODEL_OPENCV5";
-    case DistortionModel::kOpenCV8: return "LENSMODEL_OPENCV8";
+    case DistortionModel::kNone:
+      return "LENSMODEL_PINHOLE";
+    case DistortionModel::kOpenCV4:
+      return "LENSMODEL_OPENCV4";
+    case DistortionModel::kOpenCV5:
+      return "LENSMODEL_OPENCV5";
+    case DistortionModel::kOpenCV8:
+      return "LENSMODEL_OPENCV8";
   }
   return "?";
 }
@@ -38,7 +42,8 @@ std::string SerializeMrcalCameraModel(const Camera& camera) {
   s << "    'lensmodel':  '" << MrcalLensModel(camera.model) << "',\n";
   s << "    # intrinsics are fx,fy,cx,cy,distortion0,distortion1,....\n";
   double intrinsics[kMaxIntrinsics] = {camera.fx, camera.fy, camera.cx, camera.cy};
-  for (int i = 0; i < NumDistortionParams(camera.model); ++i) intrinsics[4 + i] = camera.distortion[i];
+  for (int i = 0; i < NumDistortionParams(camera.model); ++i)
+    intrinsics[4 + i] = camera.distortion[i];
   s << "    'intrinsics': ";
   AppendList(s, intrinsics, camera.NumIntrinsics());
   s << ",\n";
@@ -60,7 +65,8 @@ Camera ParseMrcalCameraModel(std::string_view text, std::string_view source, std
   RequireObject(doc, root);
   Camera c;
   c.name = std::move(name);
-  const std::string lensmodel = ReadString(RequireMember(doc, "lensmodel", root), root["lensmodel"]);
+  const std::string lensmodel =
+      ReadString(RequireMember(doc, "lensmodel", root), root["lensmodel"]);
   std::optional<DistortionModel> model;
   for (DistortionModel m : {DistortionModel::kNone, DistortionModel::kOpenCV4,
                             DistortionModel::kOpenCV5, DistortionModel::kOpenCV8}) {
@@ -72,7 +78,8 @@ Camera ParseMrcalCameraModel(std::string_view text, std::string_view source, std
         &doc["lensmodel"]);
   }
   const size_t n = 4 + NumDistortionParams(*model);
-  const auto intrinsics = ReadDoubleArray(RequireMember(doc, "intrinsics", root), root["intrinsics"], n);
+  const auto intrinsics =
+      ReadDoubleArray(RequireMember(doc, "intrinsics", root), root["intrinsics"], n);
   c.fx = intrinsics[0];
   c.fy = intrinsics[1];
   c.cx = intrinsics[2];

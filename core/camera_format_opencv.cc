@@ -6,11 +6,11 @@
 //    (R, T) maps camera-1 points into camera 2 (+ image_width/height, and d3p's
 //    optional camera_names, cam1_from_world_R/T, image_width2/height2).
 
-#include "core/camera_formats.h"  // Eigen first: opencv2/core/eigen.hpp needs it
-
+#include <Eigen/Core>  // before opencv2/core/eigen.hpp, which needs it
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "core/camera_formats.h"
 #include "core/error.h"
 #include "core/json_fields.h"
 #include "core/opencv_storage_tree.h"
@@ -21,7 +21,8 @@ namespace {
 // Field access on the parsed tree; errors name the file and the key.
 class StorageReader {
  public:
-  StorageReader(nlohmann::json tree, std::string source) : tree_(std::move(tree)), root_(std::move(source)) {}
+  StorageReader(nlohmann::json tree, std::string source)
+      : tree_(std::move(tree)), root_(std::move(source)) {}
 
   bool Has(const std::string& key) const { return tree_.contains(key); }
 
@@ -37,7 +38,8 @@ class StorageReader {
       if (!node.is_object()) at.Fail("expected an opencv-matrix", &node);
       const int64_t r = ReadInteger(RequireMember(node, "rows", at), at["rows"]);
       const int64_t c = ReadInteger(RequireMember(node, "cols", at), at["cols"]);
-      if (r < 0 || c < 0 || r > 1024 || c > 1024 || r * c > 1024) at.Fail("matrix size out of range", &node);
+      if (r < 0 || c < 0 || r > 1024 || c > 1024 || r * c > 1024)
+        at.Fail("matrix size out of range", &node);
       nlohmann::json data = RequireMember(node, "data", at);
       if (!data.is_array()) data = nlohmann::json::array({data});
       const auto values = ReadDoubleArray(data, at["data"], static_cast<size_t>(r * c));
@@ -46,8 +48,8 @@ class StorageReader {
     }
     if (m.size() == 0) at.Fail("matrix is empty");
     if (rows > 0 && (m.rows() != rows || m.cols() != cols)) {
-      at.Fail("expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, found " +
-              std::to_string(m.rows()) + "x" + std::to_string(m.cols()));
+      at.Fail("expected a " + std::to_string(rows) + "x" + std::to_string(cols) +
+              " matrix, found " + std::to_string(m.rows()) + "x" + std::to_string(m.cols()));
     }
     return m;
   }
@@ -91,8 +93,10 @@ class StorageReader {
   Rigid3d Pose(const std::string& r_key, const std::string& t_key) const {
     const Eigen::Matrix3d r = Matrix(r_key, 3, 3);
     const std::vector<double> t = Vector(t_key);
-    if (t.size() != 3) root_[t_key].Fail("expected a 3-vector, found " + std::to_string(t.size()) + " numbers");
-    return Rigid3d::FromMatrix(CheckedRotation(r, source(), r_key), Eigen::Vector3d(t[0], t[1], t[2]));
+    if (t.size() != 3)
+      root_[t_key].Fail("expected a 3-vector, found " + std::to_string(t.size()) + " numbers");
+    return Rigid3d::FromMatrix(CheckedRotation(r, source(), r_key),
+                               Eigen::Vector3d(t[0], t[1], t[2]));
   }
 
   const std::string& source() const { return root_.source(); }
@@ -123,11 +127,13 @@ bool IsIdentity(const Rigid3d& t) {
 std::vector<Camera> ParseOpenCvStorage(std::string_view text, std::string_view source) {
   const std::string src(source);
   nlohmann::json tree = ParseOpenCvStorageTree(text, source);
-  if (!tree.is_object()) ThrowInputError(src, "", "expected an OpenCV FileStorage mapping of names to values");
+  if (!tree.is_object())
+    ThrowInputError(src, "", "expected an OpenCV FileStorage mapping of names to values");
   const StorageReader reader(std::move(tree), src);
   std::vector<Camera> cameras;
   if (reader.Has("camera_matrix")) {
-    Camera c = reader.Intrinsics("camera_matrix", "distortion_coefficients", "image_width", "image_height");
+    Camera c = reader.Intrinsics("camera_matrix", "distortion_coefficients", "image_width",
+                                 "image_height");
     c.name = reader.String("camera_name").value_or("cam0");
     if (reader.Has("cam_from_world_R") || reader.Has("cam_from_world_T")) {
       c.cam_from_world = reader.Pose("cam_from_world_R", "cam_from_world_T");
@@ -177,7 +183,8 @@ std::string SerializeOpenCvStorage(const std::vector<Camera>& cameras, bool xml)
     if (c2.width != c1.width || c2.height != c1.height) {
       fs << "image_width2" << c2.width << "image_height2" << c2.height;
     }
-    fs << "camera_names" << "[" << c1.name << c2.name << "]";
+    fs << "camera_names"
+       << "[" << c1.name << c2.name << "]";
     fs << "M1" << ToMat(c1.K()) << "D1" << DistortionMat(c1);
     fs << "M2" << ToMat(c2.K()) << "D2" << DistortionMat(c2);
     const Rigid3d cam2_from_cam1 = c2.cam_from_world * c1.cam_from_world.Inverse();

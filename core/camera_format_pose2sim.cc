@@ -2,8 +2,9 @@
 // [w, h], matrix (3x3), distortions (k1 k2 p1 p2 [k3 [k4 k5 k6]]), rotation
 // (Rodrigues, world to camera), translation (m) and fisheye; plus [metadata].
 
-#include <sstream>
 #include <toml++/toml.h>
+
+#include <sstream>
 
 #include "core/camera_formats.h"
 #include "core/error.h"
@@ -26,7 +27,8 @@ class TableReader {
 
   double Number(const toml::node& node, const std::string& field) const {
     if (const auto* v = node.as_floating_point()) {
-      if (!std::isfinite(v->get())) ThrowInputError(source_, field, "must be finite", FormatDouble(v->get()));
+      if (!std::isfinite(v->get()))
+        ThrowInputError(source_, field, "must be finite", FormatDouble(v->get()));
       return v->get();
     }
     if (const auto* v = node.as_integer()) return static_cast<double>(v->get());
@@ -104,7 +106,8 @@ std::vector<Camera> ParsePose2SimToml(std::string_view text, std::string_view so
   } catch (const toml::parse_error& e) {
     ThrowInputError(src, "",
                     "invalid TOML at line " + std::to_string(e.source().begin.line) + ", column " +
-                        std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
+                        std::to_string(e.source().begin.column) + ": " +
+                        std::string(e.description()));
   }
   std::vector<Camera> cameras;
   for (const auto& [key, node] : doc) {
@@ -115,7 +118,8 @@ std::vector<Camera> ParsePose2SimToml(std::string_view text, std::string_view so
     const TableReader r(*table, src, section);
     Camera c;
     if (const toml::node* name = table->get("name")) {
-      if (!name->is_string()) ThrowInputError(src, r.Field("name"), "expected a string", r.Describe(*name));
+      if (!name->is_string())
+        ThrowInputError(src, r.Field("name"), "expected a string", r.Describe(*name));
       c.name = name->as_string()->get();
     } else {
       c.name = section;
@@ -128,10 +132,12 @@ std::vector<Camera> ParsePose2SimToml(std::string_view text, std::string_view so
                          /*zeros_mean_pinhole=*/true);
     const auto rotation = r.Numbers("rotation", 3);
     const auto translation = r.Numbers("translation", 3);
-    c.cam_from_world = Rigid3d::FromAngleAxis(Eigen::Vector3d(rotation[0], rotation[1], rotation[2]),
-                                              Eigen::Vector3d(translation[0], translation[1], translation[2]));
+    c.cam_from_world =
+        Rigid3d::FromAngleAxis(Eigen::Vector3d(rotation[0], rotation[1], rotation[2]),
+                               Eigen::Vector3d(translation[0], translation[1], translation[2]));
     if (const toml::node* fisheye = table->get("fisheye")) {
-      if (!fisheye->is_boolean()) ThrowInputError(src, r.Field("fisheye"), "expected true or false", r.Describe(*fisheye));
+      if (!fisheye->is_boolean())
+        ThrowInputError(src, r.Field("fisheye"), "expected true or false", r.Describe(*fisheye));
       if (fisheye->as_boolean()->get()) {
         ThrowInputError(src, r.Field("fisheye"), "fisheye cameras are not supported", "true");
       }
@@ -150,7 +156,8 @@ std::string SerializePose2SimToml(const std::vector<Camera>& cameras) {
     char section[32];
     std::snprintf(section, sizeof(section), "cam_%02zu", i + 1);
     const double size[2] = {static_cast<double>(c.width), static_cast<double>(c.height)};
-    const double row0[3] = {c.fx, 0.0, c.cx}, row1[3] = {0.0, c.fy, c.cy}, row2[3] = {0.0, 0.0, 1.0};
+    const double row0[3] = {c.fx, 0.0, c.cx}, row1[3] = {0.0, c.fy, c.cy},
+                 row2[3] = {0.0, 0.0, 1.0};
     const Eigen::VectorXd d = c.DistortionVector();
     const double zeros[4] = {0, 0, 0, 0};
     const Eigen::Vector3d r = c.cam_from_world.AngleAxis();
@@ -160,7 +167,8 @@ std::string SerializePose2SimToml(const std::vector<Camera>& cameras) {
     s << "size = " << NumberList(size, 2) << "\n";
     s << "matrix = [ " << NumberList(row0, 3) << ", " << NumberList(row1, 3) << ", "
       << NumberList(row2, 3) << "]\n";
-    s << "distortions = " << (d.size() ? NumberList(d.data(), d.size()) : NumberList(zeros, 4)) << "\n";
+    s << "distortions = " << (d.size() ? NumberList(d.data(), d.size()) : NumberList(zeros, 4))
+      << "\n";
     s << "rotation = " << NumberList(r.data(), 3) << "\n";
     s << "translation = " << NumberList(t.data(), 3) << "\n";
     s << "fisheye = false\n\n";

@@ -6,32 +6,39 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/enum_names.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/logging.h"
-#include "core/enum_names.h"
 
 namespace d3p {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr EnumNames<CameraFileFormat, 6> kCameraFileFormatNames{{{{CameraFileFormat::kD3pJson, "d3p"},
-                                                                   {CameraFileFormat::kMrcal, "mrcal"},
-                                                                   {CameraFileFormat::kColmapText, "colmap"},
-                                                                   {CameraFileFormat::kOpenCvYaml, "opencv-yaml"},
-                                                                   {CameraFileFormat::kOpenCvXml, "opencv-xml"},
-                                                                   {CameraFileFormat::kPose2SimToml, "pose2sim"}}}};
+constexpr EnumNames<CameraFileFormat, 6> kCameraFileFormatNames{
+    {{{CameraFileFormat::kD3pJson, "d3p"},
+      {CameraFileFormat::kMrcal, "mrcal"},
+      {CameraFileFormat::kColmapText, "colmap"},
+      {CameraFileFormat::kOpenCvYaml, "opencv-yaml"},
+      {CameraFileFormat::kOpenCvXml, "opencv-xml"},
+      {CameraFileFormat::kPose2SimToml, "pose2sim"}}}};
 }  // namespace
 
-std::string_view CameraFileFormatName(CameraFileFormat format) { return kCameraFileFormatNames.Name(format); }
+std::string_view CameraFileFormatName(CameraFileFormat format) {
+  return kCameraFileFormatNames.Name(format);
+}
 
-std::optional<CameraFileFormat> ParseCameraFileFormat(std::string_view name) { return kCameraFileFormatNames.Parse(name); }
+std::optional<CameraFileFormat> ParseCameraFileFormat(std::string_view name) {
+  return kCameraFileFormatNames.Parse(name);
+}
 
 size_t MaxCamerasInFormat(CameraFileFormat format) {
   switch (format) {
     case CameraFileFormat::kOpenCvYaml:
-    case CameraFileFormat::kOpenCvXml: return 2;
-    default: return static_cast<size_t>(-1);
+    case CameraFileFormat::kOpenCvXml:
+      return 2;
+    default:
+      return static_cast<size_t>(-1);
   }
 }
 
@@ -86,7 +93,8 @@ std::vector<Camera> ReadMrcal(const fs::path& path) {
   }
   std::vector<Camera> cameras;
   for (const fs::path& file : files) {
-    cameras.push_back(ParseMrcalCameraModel(ReadTextFile(file), file.string(), file.stem().string()));
+    cameras.push_back(
+        ParseMrcalCameraModel(ReadTextFile(file), file.string(), file.stem().string()));
   }
   return cameras;
 }
@@ -117,8 +125,12 @@ std::vector<Camera> ReadCameras(const fs::path& path, std::optional<CameraFileFo
     case CameraFileFormat::kD3pJson:
       cameras = ParseCamerasJson(ReadTextFile(path), path.string());
       break;
-    case CameraFileFormat::kMrcal: cameras = ReadMrcal(path); break;
-    case CameraFileFormat::kColmapText: cameras = ReadColmapFolder(path); break;
+    case CameraFileFormat::kMrcal:
+      cameras = ReadMrcal(path);
+      break;
+    case CameraFileFormat::kColmapText:
+      cameras = ReadColmapFolder(path);
+      break;
     case CameraFileFormat::kOpenCvYaml:
     case CameraFileFormat::kOpenCvXml:
       cameras = ParseOpenCvStorage(ReadTextFile(path), path.string());
@@ -145,8 +157,12 @@ void WriteCameras(const fs::path& path, const std::vector<Camera>& cameras,
   }
   for (const Camera& camera : cameras) CheckCameraOrThrow(camera, path.string());
   switch (f) {
-    case CameraFileFormat::kD3pJson: WriteFileAtomic(path, SerializeCamerasJson(cameras)); break;
-    case CameraFileFormat::kMrcal: WriteMrcal(path, cameras); break;
+    case CameraFileFormat::kD3pJson:
+      WriteFileAtomic(path, SerializeCamerasJson(cameras));
+      break;
+    case CameraFileFormat::kMrcal:
+      WriteMrcal(path, cameras);
+      break;
     case CameraFileFormat::kColmapText: {
       const ColmapTextModel model = SerializeColmapText(cameras);
       const fs::path folder = path.filename() == "cameras.txt" ? path.parent_path() : path;
@@ -155,9 +171,15 @@ void WriteCameras(const fs::path& path, const std::vector<Camera>& cameras,
       WriteFileAtomic(folder / "points3D.txt", model.points3d_txt);
       break;
     }
-    case CameraFileFormat::kOpenCvYaml: WriteFileAtomic(path, SerializeOpenCvStorage(cameras, false)); break;
-    case CameraFileFormat::kOpenCvXml: WriteFileAtomic(path, SerializeOpenCvStorage(cameras, true)); break;
-    case CameraFileFormat::kPose2SimToml: WriteFileAtomic(path, SerializePose2SimToml(cameras)); break;
+    case CameraFileFormat::kOpenCvYaml:
+      WriteFileAtomic(path, SerializeOpenCvStorage(cameras, false));
+      break;
+    case CameraFileFormat::kOpenCvXml:
+      WriteFileAtomic(path, SerializeOpenCvStorage(cameras, true));
+      break;
+    case CameraFileFormat::kPose2SimToml:
+      WriteFileAtomic(path, SerializePose2SimToml(cameras));
+      break;
   }
   D3P_LOG(kDebug) << "wrote " << cameras.size() << " cameras to " << path.string() << " ("
                   << CameraFileFormatName(f) << ")";
@@ -186,22 +208,26 @@ std::string DescribeCameras(const std::vector<Camera>& cameras) {
     const Eigen::Vector3d centre = clean(c.cam_from_world.InverseTranslation());
     const Eigen::Vector3d r = clean(c.cam_from_world.AngleAxis());
     const Eigen::Vector3d t = clean(c.cam_from_world.translation);
-    const Eigen::Vector3d optical_axis = clean(c.cam_from_world.rotation.conjugate() * Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d optical_axis =
+        clean(c.cam_from_world.rotation.conjugate() * Eigen::Vector3d::UnitZ());
     s << "\n" << c.name << "\n" << std::setprecision(6) << std::fixed;
     s << "  image       " << c.width << " x " << c.height << " px, model "
       << DistortionModelName(c.model) << "\n";
-    s << "  focal       fx " << c.fx << "  fy " << c.fy << " px  (field of view " << std::setprecision(1)
-      << hfov << " x " << vfov << " deg)\n" << std::setprecision(6);
+    s << "  focal       fx " << c.fx << "  fy " << c.fy << " px  (field of view "
+      << std::setprecision(1) << hfov << " x " << vfov << " deg)\n"
+      << std::setprecision(6);
     s << "  centre      cx " << c.cx << "  cy " << c.cy << " px\n";
     if (c.model != DistortionModel::kNone) {
       s << "  distortion ";
       for (int i = 0; i < NumDistortionParams(c.model); ++i) {
-        s << " " << kNames[i] << " " << std::defaultfloat << std::setprecision(8) << c.distortion[i];
+        s << " " << kNames[i] << " " << std::defaultfloat << std::setprecision(8)
+          << c.distortion[i];
       }
       s << std::fixed << std::setprecision(6) << "\n";
     }
     s << "  rotation    axis-angle [" << r.x() << ", " << r.y() << ", " << r.z() << "] ("
-      << std::setprecision(3) << r.norm() * rad_to_deg << " deg)\n" << std::setprecision(6);
+      << std::setprecision(3) << r.norm() * rad_to_deg << " deg)\n"
+      << std::setprecision(6);
     s << "  translation [" << t.x() << ", " << t.y() << ", " << t.z() << "] m\n";
     s << "  centre      [" << centre.x() << ", " << centre.y() << ", " << centre.z()
       << "] m in world, looking along [" << std::setprecision(3) << optical_axis.x() << ", "
@@ -215,7 +241,8 @@ Eigen::Matrix3d CheckedRotation(const Eigen::Matrix3d& rotation, std::string_vie
   std::string why;
   if (!IsRotationMatrix(rotation, 1e-6, &why)) {
     std::ostringstream value;
-    value << std::setprecision(6) << rotation.format(Eigen::IOFormat(6, 0, ", ", "; ", "", "", "[", "]"));
+    value << std::setprecision(6)
+          << rotation.format(Eigen::IOFormat(6, 0, ", ", "; ", "", "", "[", "]"));
     ThrowInputError(source, field, "not a rotation matrix: " + why, value.str());
   }
   return rotation;
@@ -242,13 +269,15 @@ void SetDistortionChecked(const std::vector<double>& coefficients, std::string_v
                           std::string_view field, Camera* camera, bool zeros_mean_pinhole) {
   std::vector<double> c = coefficients;
   for (double v : c) {
-    if (!std::isfinite(v)) ThrowInputError(source, field, "distortion must be finite", FormatDouble(v));
+    if (!std::isfinite(v))
+      ThrowInputError(source, field, "distortion must be finite", FormatDouble(v));
   }
   if ((c.size() == 12 || c.size() == 14) &&
       std::all_of(c.begin() + 8, c.end(), [](double v) { return v == 0.0; })) {
     c.resize(8);  // thin-prism / tilt terms present but zero
   }
-  if (zeros_mean_pinhole && std::all_of(c.begin(), c.end(), [](double v) { return v == 0.0; })) c.clear();
+  if (zeros_mean_pinhole && std::all_of(c.begin(), c.end(), [](double v) { return v == 0.0; }))
+    c.clear();
   if (!DistortionModelForCount(c.size())) {
     ThrowInputError(source, field,
                     "distortion must have 0, 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]])",

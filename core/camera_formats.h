@@ -20,11 +20,11 @@
 namespace d3p {
 
 enum class CameraFileFormat {
-  kD3pJson,       // d3p cameras.json (docs/formats.md)
-  kMrcal,         // mrcal .cameramodel: one file per camera, or a folder of them
-  kColmapText,    // COLMAP text model folder: cameras.txt + images.txt (+ points3D.txt)
-  kOpenCvYaml,    // OpenCV FileStorage YAML: camera_matrix/distortion_coefficients or M1 D1 M2 D2 R T
-  kOpenCvXml,     // the same in FileStorage XML
+  kD3pJson,     // d3p cameras.json (docs/formats.md)
+  kMrcal,       // mrcal .cameramodel: one file per camera, or a folder of them
+  kColmapText,  // COLMAP text model folder: cameras.txt + images.txt (+ points3D.txt)
+  kOpenCvYaml,  // OpenCV FileStorage YAML: camera_matrix/distortion_coefficients or M1 D1 M2 D2 R T
+  kOpenCvXml,   // the same in FileStorage XML
   kPose2SimToml,  // Pose2Sim calibration TOML ([cam_xx] tables)
 };
 

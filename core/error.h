@@ -54,11 +54,11 @@ enum class CheckKind { kRequire, kInvariant };
 // d3p::InternalError (with file:line) when cond is false.
 #define D3P_CHECK(condition) D3P_CHECK_WITH_KIND_(kInvariant, condition)
 
-#define D3P_CHECK_WITH_KIND_(kind, condition)                                              \
-  if (condition) {                                                                         \
-  } else                                                                                   \
-    ::d3p::internal::CheckMessage(::d3p::internal::CheckKind::kind, __FILE__, __LINE__,    \
-                                  #condition)                                              \
+#define D3P_CHECK_WITH_KIND_(kind, condition)                                           \
+  if (condition) {                                                                      \
+  } else                                                                                \
+    ::d3p::internal::CheckMessage(::d3p::internal::CheckKind::kind, __FILE__, __LINE__, \
+                                  #condition)                                           \
         .stream()
 
 namespace d3p::internal {

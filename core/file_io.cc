@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 std::string ReadTextFile(const fs::path& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) ThrowInputError(path.string(), "", "is a folder, expected a file");
+  if (fs::is_directory(path, ec))
+    ThrowInputError(path.string(), "", "is a folder, expected a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowInputError(path.string(), "", std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream buffer;
@@ -32,9 +33,11 @@ AtomicFileWriter::AtomicFileWriter(fs::path path) : path_(std::move(path)) {
   fs::create_directories(parent, ec);
   if (ec) ThrowInputError(parent.string(), "", "cannot create folder: " + ec.message());
   // Hidden name beside the target (same file system, so rename is atomic).
-  temporary_ = parent / ("." + path_.filename().string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++));
+  temporary_ = parent / ("." + path_.filename().string() + ".tmp." + std::to_string(::getpid()) +
+                         "." + std::to_string(counter++));
   fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) ThrowInputError(temporary_.string(), "", std::string("cannot create: ") + std::strerror(errno));
+  if (fd_ < 0)
+    ThrowInputError(temporary_.string(), "", std::string("cannot create: ") + std::strerror(errno));
 }
 
 AtomicFileWriter::~AtomicFileWriter() {

@@ -28,8 +28,9 @@ nlohmann::json ParseJsonText(std::string_view text, std::string_view source) {
     // Drop nlohmann's "[json.exception.parse_error.101] parse error at ... :" prefix.
     const size_t colon = what.find(": ", what.find("parse error"));
     if (colon != std::string::npos) what = what.substr(colon + 2);
-    ThrowInputError(source, "", "invalid JSON at " + DescribeTextPosition(text, e.byte > 0 ? e.byte - 1 : 0) +
-                                    ": " + what);
+    ThrowInputError(
+        source, "",
+        "invalid JSON at " + DescribeTextPosition(text, e.byte > 0 ? e.byte - 1 : 0) + ": " + what);
   } catch (const nlohmann::json::exception& e) {
     // e.g. out_of_range for numbers beyond double's range.
     ThrowInputError(source, "", std::string("invalid JSON: ") + e.what());
@@ -37,7 +38,8 @@ nlohmann::json ParseJsonText(std::string_view text, std::string_view source) {
 }
 
 std::string DescribeJsonValue(const nlohmann::json& value) {
-  if (value.is_number_float() && !std::isfinite(value.get<double>())) return FormatDouble(value.get<double>());
+  if (value.is_number_float() && !std::isfinite(value.get<double>()))
+    return FormatDouble(value.get<double>());
   std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (text.size() > 60) text = text.substr(0, 57) + "...";
   return text;
@@ -75,13 +77,15 @@ double ReadFiniteDouble(const nlohmann::json& value, const JsonField& where) {
 }
 
 int64_t ReadInteger(const nlohmann::json& value, const JsonField& where) {
-  if (value.is_number_unsigned() && value.get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
+  if (value.is_number_unsigned() &&
+      value.get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
     where.Fail("integer out of range", &value);
   }
   if (value.is_number_integer()) return value.get<int64_t>();
   if (value.is_number_float()) {
     const double v = value.get<double>();
-    if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 9e15) return static_cast<int64_t>(v);
+    if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 9e15)
+      return static_cast<int64_t>(v);
   }
   where.Fail("expected an integer", &value);
 }

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <map>
 
+#include "core/enum_names.h"
 #include "core/error.h"
 #include "core/json_fields.h"
-#include "core/enum_names.h"
 
 namespace d3p {
 
@@ -16,30 +16,36 @@ namespace {
 constexpr int kNone = -1;
 
 // For each d3p keypoint, its index in the layout (kNone: derived or absent).
-constexpr std::array<int, kNumKeypoints> kFromCoco18 = {0, 1, 2, 3, 4, 5, 6, 7, 8,
+constexpr std::array<int, kNumKeypoints> kFromCoco18 = {0, 1,  2,  3,  4,  5,  6,  7,  8,
                                                         9, 10, 11, 12, 13, 14, 15, 16, 17};
-constexpr std::array<int, kNumKeypoints> kFromBody25 = {0, 1, 2, 3, 4, 5, 6, 7, 9,
+constexpr std::array<int, kNumKeypoints> kFromBody25 = {0,  1,  2,  3,  4,  5,  6,  7,  9,
                                                         10, 11, 12, 13, 14, 15, 16, 17, 18};
 // BODY_25B, HALPE_26 and COCO-17 share COCO-17's first 17 keypoints.
-constexpr std::array<int, kNumKeypoints> kFromCoco17 = {0, kNone, 6, 8, 10, 5, 7, 9, 12,
-                                                        14, 16, 11, 13, 15, 2, 1, 4, 3};
+constexpr std::array<int, kNumKeypoints> kFromCoco17 = {0,  kNone, 6,  8,  10, 5, 7, 9, 12,
+                                                        14, 16,    11, 13, 15, 2, 1, 4, 3};
 constexpr int kHalpeNeck = 18;
 constexpr int kBody25MidHip = 8;
 
 const std::array<int, kNumKeypoints>& MapFor(KeypointLayout layout) {
   switch (layout) {
-    case KeypointLayout::kCoco18: return kFromCoco18;
-    case KeypointLayout::kBody25: return kFromBody25;
-    default: return kFromCoco17;
+    case KeypointLayout::kCoco18:
+      return kFromCoco18;
+    case KeypointLayout::kBody25:
+      return kFromBody25;
+    default:
+      return kFromCoco17;
   }
 }
 
 int NeckIndex(KeypointLayout layout) {
   switch (layout) {
     case KeypointLayout::kCoco18:
-    case KeypointLayout::kBody25: return 1;
-    case KeypointLayout::kHalpe26: return kHalpeNeck;
-    default: return kNone;
+    case KeypointLayout::kBody25:
+      return 1;
+    case KeypointLayout::kHalpe26:
+      return kHalpeNeck;
+    default:
+      return kNone;
   }
 }
 
@@ -52,42 +58,56 @@ Keypoint2D Midpoint(const Keypoint2D& a, const Keypoint2D& b) {
 
 const std::array<std::string_view, kNumKeypoints>& KeypointNames() {
   static const std::array<std::string_view, kNumKeypoints> names = {
-      "nose",       "neck",      "right_shoulder", "right_elbow", "right_wrist", "left_shoulder",
-      "left_elbow", "left_wrist", "right_hip",     "right_knee",  "right_ankle", "left_hip",
-      "left_knee",  "left_ankle", "right_eye",     "left_eye",    "right_ear",   "left_ear"};
+      "nose",       "neck",       "right_shoulder", "right_elbow", "right_wrist", "left_shoulder",
+      "left_elbow", "left_wrist", "right_hip",      "right_knee",  "right_ankle", "left_hip",
+      "left_knee",  "left_ankle", "right_eye",      "left_eye",    "right_ear",   "left_ear"};
   return names;
 }
 
 namespace {
-constexpr EnumNames<KeypointLayout, 5> kKeypointLayoutNames{{{{KeypointLayout::kCoco18, "coco18"},
-                                                               {KeypointLayout::kBody25, "body25"},
-                                                               {KeypointLayout::kBody25B, "body25b"},
-                                                               {KeypointLayout::kHalpe26, "halpe26"},
-                                                               {KeypointLayout::kCoco17, "coco17"}}}};
+constexpr EnumNames<KeypointLayout, 5> kKeypointLayoutNames{
+    {{{KeypointLayout::kCoco18, "coco18"},
+      {KeypointLayout::kBody25, "body25"},
+      {KeypointLayout::kBody25B, "body25b"},
+      {KeypointLayout::kHalpe26, "halpe26"},
+      {KeypointLayout::kCoco17, "coco17"}}}};
 }  // namespace
 
-std::string_view KeypointLayoutName(KeypointLayout layout) { return kKeypointLayoutNames.Name(layout); }
+std::string_view KeypointLayoutName(KeypointLayout layout) {
+  return kKeypointLayoutNames.Name(layout);
+}
 
-std::optional<KeypointLayout> ParseKeypointLayout(std::string_view name) { return kKeypointLayoutNames.Parse(name); }
+std::optional<KeypointLayout> ParseKeypointLayout(std::string_view name) {
+  return kKeypointLayoutNames.Parse(name);
+}
 
 int NumLayoutKeypoints(KeypointLayout layout) {
   switch (layout) {
-    case KeypointLayout::kCoco18: return 18;
+    case KeypointLayout::kCoco18:
+      return 18;
     case KeypointLayout::kBody25:
-    case KeypointLayout::kBody25B: return 25;
-    case KeypointLayout::kHalpe26: return 26;
-    case KeypointLayout::kCoco17: return 17;
+    case KeypointLayout::kBody25B:
+      return 25;
+    case KeypointLayout::kHalpe26:
+      return 26;
+    case KeypointLayout::kCoco17:
+      return 17;
   }
   return 0;
 }
 
 std::optional<KeypointLayout> LayoutForCount(int count) {
   switch (count) {
-    case 17: return KeypointLayout::kCoco17;
-    case 18: return KeypointLayout::kCoco18;
-    case 25: return KeypointLayout::kBody25;
-    case 26: return KeypointLayout::kHalpe26;
-    default: return std::nullopt;
+    case 17:
+      return KeypointLayout::kCoco17;
+    case 18:
+      return KeypointLayout::kCoco18;
+    case 25:
+      return KeypointLayout::kBody25;
+    case 26:
+      return KeypointLayout::kHalpe26;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -133,7 +153,8 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
   for (size_t i = 0; i < people.size(); ++i) {
     const JsonField at = root["people"][i];
     const json& p = RequireObject(people[i], at);
-    const auto values = ReadDoubleArray(RequireMember(p, "pose_keypoints_2d", at), at["pose_keypoints_2d"]);
+    const auto values =
+        ReadDoubleArray(RequireMember(p, "pose_keypoints_2d", at), at["pose_keypoints_2d"]);
     if (values.size() % 3 != 0) {
       at["pose_keypoints_2d"].Fail("length must be a multiple of 3 (x, y, confidence)",
                                    &p["pose_keypoints_2d"]);
@@ -147,9 +168,9 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
       }
     }
     if (count != NumLayoutKeypoints(*found)) {
-      at["pose_keypoints_2d"].Fail("expected " + std::to_string(NumLayoutKeypoints(*found)) +
-                                   " keypoints for layout " + std::string(KeypointLayoutName(*found)) +
-                                   ", found " + std::to_string(count));
+      at["pose_keypoints_2d"].Fail(
+          "expected " + std::to_string(NumLayoutKeypoints(*found)) + " keypoints for layout " +
+          std::string(KeypointLayoutName(*found)) + ", found " + std::to_string(count));
     }
     PersonKeypoints person;
     if (const json* id = FindMember(p, "person_id", at)) {
@@ -206,10 +227,13 @@ PersonKeypoints ReadCocoAnnotation(const json& a, const JsonField& at) {
   double score = 1.0;
   if (const json* s = FindMember(a, "score", at)) score = ReadFiniteDouble(*s, at["score"]);
   PersonKeypoints person;
-  if (const json* id = FindMember(a, "id", at)) person.id = static_cast<int>(ReadInteger(*id, at["id"]));
+  if (const json* id = FindMember(a, "id", at))
+    person.id = static_cast<int>(ReadInteger(*id, at["id"]));
   for (int k = 0; k < 17; ++k) {
     const double v = values[3 * k + 2];
-    if (v < 0) at["keypoints"][3 * k + 2].Fail("visibility must not be negative", &a["keypoints"][3 * k + 2]);
+    if (v < 0)
+      at["keypoints"][3 * k + 2].Fail("visibility must not be negative",
+                                      &a["keypoints"][3 * k + 2]);
     person.keypoints.push_back({values[3 * k], values[3 * k + 1], v > 0 ? score : 0.0});
   }
   return person;
@@ -243,9 +267,12 @@ std::vector<CocoImageKeypoints> ParseCocoKeypointsJson(std::string_view text,
         const JsonField at = root["images"][i];
         const json& im = RequireObject((*list)[i], at);
         CocoImageKeypoints& entry = image(ReadInteger(RequireMember(im, "id", at), at["id"]));
-        if (const json* f = FindMember(im, "file_name", at)) entry.file_name = ReadString(*f, at["file_name"]);
-        if (const json* w = FindMember(im, "width", at)) entry.width = static_cast<int>(ReadInteger(*w, at["width"]));
-        if (const json* h = FindMember(im, "height", at)) entry.height = static_cast<int>(ReadInteger(*h, at["height"]));
+        if (const json* f = FindMember(im, "file_name", at))
+          entry.file_name = ReadString(*f, at["file_name"]);
+        if (const json* w = FindMember(im, "width", at))
+          entry.width = static_cast<int>(ReadInteger(*w, at["width"]));
+        if (const json* h = FindMember(im, "height", at))
+          entry.height = static_cast<int>(ReadInteger(*h, at["height"]));
       }
     }
     annotations = &RequireMember(doc, "annotations", root);
@@ -269,18 +296,21 @@ std::vector<CocoImageKeypoints> ParseCocoKeypointsJson(std::string_view text,
 
 std::string SerializeCocoKeypointsJson(const std::vector<CocoImageKeypoints>& images) {
   static constexpr const char* kCoco17Names[] = {
-      "nose",       "left_eye",       "right_eye",  "left_ear",   "right_ear",  "left_shoulder",
+      "nose",           "left_eye",   "right_eye",   "left_ear",   "right_ear",   "left_shoulder",
       "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hip",
-      "right_hip",  "left_knee",      "right_knee", "left_ankle", "right_ankle"};
+      "right_hip",      "left_knee",  "right_knee",  "left_ankle", "right_ankle"};
   json doc;
   doc["images"] = json::array();
   doc["annotations"] = json::array();
   int64_t annotation_id = 1;
   for (const CocoImageKeypoints& im : images) {
-    doc["images"].push_back(
-        {{"id", im.image_id}, {"file_name", im.file_name}, {"width", im.width}, {"height", im.height}});
+    doc["images"].push_back({{"id", im.image_id},
+                             {"file_name", im.file_name},
+                             {"width", im.width},
+                             {"height", im.height}});
     for (const PersonKeypoints& p : im.people) {
-      D3P_REQUIRE(p.keypoints.size() == 17) << "COCO people have 17 keypoints, got " << p.keypoints.size();
+      D3P_REQUIRE(p.keypoints.size() == 17)
+          << "COCO people have 17 keypoints, got " << p.keypoints.size();
       std::vector<double> values;
       int visible = 0;
       double score = 0;
@@ -301,7 +331,8 @@ std::string SerializeCocoKeypointsJson(const std::vector<CocoImageKeypoints>& im
   }
   json names = json::array();
   for (const char* n : kCoco17Names) names.push_back(n);
-  doc["categories"] = {{{"id", 1}, {"name", "person"}, {"supercategory", "person"}, {"keypoints", names}}};
+  doc["categories"] = {
+      {{"id", 1}, {"name", "person"}, {"supercategory", "person"}, {"keypoints", names}}};
   return doc.dump(1) + "\n";
 }
 

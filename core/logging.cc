@@ -1,9 +1,10 @@
 #include "core/logging.h"
-#include "core/enum_names.h"
 
 #include <atomic>
 #include <cstdio>
 #include <mutex>
+
+#include "core/enum_names.h"
 
 namespace d3p {
 namespace {

@@ -46,7 +46,7 @@ class LogMessage {
 }  // namespace d3p
 
 // D3P_LOG(kInfo) << "calibrated " << n << " cameras";
-#define D3P_LOG(level)                                 \
-  if (!::d3p::LogEnabled(::d3p::LogLevel::level)) {    \
-  } else                                               \
+#define D3P_LOG(level)                              \
+  if (!::d3p::LogEnabled(::d3p::LogLevel::level)) { \
+  } else                                            \
     ::d3p::internal::LogMessage(::d3p::LogLevel::level).stream()

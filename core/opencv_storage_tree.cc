@@ -26,7 +26,8 @@ nlohmann::json ScalarToJson(const std::string& text, bool quoted) {
     auto rd = std::from_chars(start, end, number);
     if (start != end && rd.ec == std::errc() && rd.ptr == end) return number;
     std::string lower;
-    for (char c : text) lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+    for (char c : text)
+      lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
     if (lower == ".nan") return std::numeric_limits<double>::quiet_NaN();
     if (lower == ".inf" || lower == "+.inf") return std::numeric_limits<double>::infinity();
     if (lower == "-.inf") return -std::numeric_limits<double>::infinity();
@@ -45,7 +46,8 @@ nlohmann::json YamlToJson(const YAML::Node& node, int depth, std::string_view so
       nlohmann::json object = nlohmann::json::object();
       for (const auto& entry : node) {
         if (!entry.first.IsScalar()) ThrowInputError(source, "", "map keys must be plain names");
-        object[std::string(ScalarToJson(entry.first.Scalar(), true))] = YamlToJson(entry.second, depth + 1, source);
+        object[std::string(ScalarToJson(entry.first.Scalar(), true))] =
+            YamlToJson(entry.second, depth + 1, source);
       }
       return object;
     }
@@ -54,8 +56,10 @@ nlohmann::json YamlToJson(const YAML::Node& node, int depth, std::string_view so
       for (const auto& element : node) array.push_back(YamlToJson(element, depth + 1, source));
       return array;
     }
-    case YAML::NodeType::Scalar: return ScalarToJson(node.Scalar(), node.Tag() == "!");
-    default: return nullptr;
+    case YAML::NodeType::Scalar:
+      return ScalarToJson(node.Scalar(), node.Tag() == "!");
+    default:
+      return nullptr;
   }
 }
 
@@ -68,8 +72,9 @@ nlohmann::json ParseYaml(std::string text, std::string_view source) {
   try {
     return YamlToJson(YAML::Load(text), 0, source);
   } catch (const YAML::Exception& e) {
-    ThrowInputError(source, "", "invalid YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
-                                    std::to_string(e.mark.column + 1) + ": " + e.msg);
+    ThrowInputError(source, "",
+                    "invalid YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                        std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
 }
 
@@ -107,7 +112,8 @@ nlohmann::json XmlToJson(const tinyxml2::XMLElement* element, int depth, std::st
   // OpenCV writes sequence elements as <_>.
   if (std::string_view(child->Name()) == "_") {
     nlohmann::json array = nlohmann::json::array();
-    for (; child; child = child->NextSiblingElement()) array.push_back(XmlToJson(child, depth + 1, source));
+    for (; child; child = child->NextSiblingElement())
+      array.push_back(XmlToJson(child, depth + 1, source));
     return array;
   }
   nlohmann::json object = nlohmann::json::object();
@@ -120,8 +126,9 @@ nlohmann::json XmlToJson(const tinyxml2::XMLElement* element, int depth, std::st
 nlohmann::json ParseXml(std::string_view text, std::string_view source) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
-    ThrowInputError(source, "", "invalid XML at line " + std::to_string(doc.ErrorLineNum()) + ": " +
-                                    std::string(doc.ErrorName()));
+    ThrowInputError(source, "",
+                    "invalid XML at line " + std::to_string(doc.ErrorLineNum()) + ": " +
+                        std::string(doc.ErrorName()));
   }
   const tinyxml2::XMLElement* root = doc.RootElement();
   if (!root || std::string_view(root->Name()) != "opencv_storage") {

@@ -12,9 +12,9 @@
 namespace d3p {
 
 struct ProgressEvent {
-  std::string task;     // what is being done, e.g. "validate keypoints"
-  int64_t done = 0;     // units finished so far
-  int64_t total = 0;    // units in all; 0 when unknown
+  std::string task;   // what is being done, e.g. "validate keypoints"
+  int64_t done = 0;   // units finished so far
+  int64_t total = 0;  // units in all; 0 when unknown
   bool finished = false;
 };
 

@@ -26,8 +26,8 @@ class Parser {
 
  private:
   [[noreturn]] void Fail(const std::string& what) const {
-    ThrowInputError(source_, "", "invalid Python literal at " + DescribeTextPosition(text_, pos_) +
-                                     ": " + what);
+    ThrowInputError(source_, "",
+                    "invalid Python literal at " + DescribeTextPosition(text_, pos_) + ": " + what);
   }
 
   void SkipSpace() {
@@ -120,11 +120,23 @@ class Parser {
       if (pos_ >= text_.size()) Fail("unterminated string");
       const char e = text_[pos_++];
       switch (e) {
-        case 'n': out.push_back('\n'); break;
-        case 't': out.push_back('\t'); break;
-        case 'r': out.push_back('\r'); break;
-        case '0': out.push_back('\0'); break;
-        case '\\': case '\'': case '"': out.push_back(e); break;
+        case 'n':
+          out.push_back('\n');
+          break;
+        case 't':
+          out.push_back('\t');
+          break;
+        case 'r':
+          out.push_back('\r');
+          break;
+        case '0':
+          out.push_back('\0');
+          break;
+        case '\\':
+        case '\'':
+        case '"':
+          out.push_back(e);
+          break;
         case 'x': {
           if (pos_ + 2 > text_.size()) Fail("bad \\x escape");
           int value = 0;
@@ -134,7 +146,10 @@ class Parser {
           pos_ += 2;
           break;
         }
-        default: out.push_back('\\'); out.push_back(e); break;
+        default:
+          out.push_back('\\');
+          out.push_back(e);
+          break;
       }
     }
     // Keep the tree valid UTF-8 for nlohmann: replace other bytes by '?'.
@@ -146,7 +161,9 @@ class Parser {
 
   nlohmann::json ParseName() {
     const size_t start = pos_;
-    while (pos_ < text_.size() && (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '_')) ++pos_;
+    while (pos_ < text_.size() &&
+           (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '_'))
+      ++pos_;
     const std::string_view name = text_.substr(start, pos_ - start);
     if (name == "True") return true;
     if (name == "False") return false;
@@ -166,7 +183,9 @@ class Parser {
       } else if (c == '.' || c == 'e' || c == 'E') {
         is_float = true;
         ++pos_;
-        if ((c == 'e' || c == 'E') && pos_ < text_.size() && (text_[pos_] == '-' || text_[pos_] == '+')) ++pos_;
+        if ((c == 'e' || c == 'E') && pos_ < text_.size() &&
+            (text_[pos_] == '-' || text_[pos_] == '+'))
+          ++pos_;
       } else {
         break;
       }

@@ -87,7 +87,8 @@ Eigen::Matrix3d AngleAxisRightJacobian(const Eigen::Vector3d& angle_axis) {
 
 Eigen::Matrix3d AngleAxisRotatePointJacobian(const Eigen::Vector3d& angle_axis,
                                              const Eigen::Vector3d& point) {
-  return -AngleAxisToRotationMatrix(angle_axis) * SkewMatrix(point) * AngleAxisRightJacobian(angle_axis);
+  return -AngleAxisToRotationMatrix(angle_axis) * SkewMatrix(point) *
+         AngleAxisRightJacobian(angle_axis);
 }
 
 bool IsRotationMatrix(const Eigen::Matrix3d& rotation, double tolerance, std::string* why) {

@@ -21,8 +21,8 @@ constexpr const char* kManifestTag = "d3p.session";
 constexpr int kManifestVersion = 1;
 // Folders a session may hold, each with per-camera subfolders where noted.
 // "truth": what a simulated session (d3p studio simulate) knows to be true.
-const std::set<std::string> kKnownEntries = {"session.json", "raw",    "calib",      "subject",
-                                             "keypoints2d",  "masks",  "groundtruth", "labels",
+const std::set<std::string> kKnownEntries = {"session.json", "raw",   "calib",       "subject",
+                                             "keypoints2d",  "masks", "groundtruth", "labels",
                                              "reports",      "truth"};
 const char* const kPerCameraFolders[] = {"raw", "keypoints2d", "masks", "labels"};
 
@@ -60,11 +60,13 @@ bool SessionOptions::Check(std::string* why) const {
   }
   std::set<std::string> seen;
   for (const std::string& name : cameras) {
-    if (!ValidCameraName(name)) return fail("camera name '" + name + "' must be 1-64 letters, digits, '_' or '-'");
+    if (!ValidCameraName(name))
+      return fail("camera name '" + name + "' must be 1-64 letters, digits, '_' or '-'");
     if (!seen.insert(name).second) return fail("camera name '" + name + "' is given twice");
   }
   if (!std::isfinite(frame_rate) || frame_rate <= 0 || frame_rate > 10000) {
-    return fail("frame_rate must be in (0, 10000] frames per second, got " + FormatDouble(frame_rate));
+    return fail("frame_rate must be in (0, 10000] frames per second, got " +
+                FormatDouble(frame_rate));
   }
   if (!id.empty() && id.find_first_of("/\\\n") != std::string::npos) {
     return fail("id must not contain slashes or newlines, got '" + id + "'");
@@ -89,7 +91,8 @@ Session Session::Create(const fs::path& root, const SessionOptions& options) {
   }
   Session s;
   s.root_ = root;
-  s.id_ = options.id.empty() ? fs::absolute(root).lexically_normal().filename().string() : options.id;
+  s.id_ =
+      options.id.empty() ? fs::absolute(root).lexically_normal().filename().string() : options.id;
   if (s.id_.empty()) s.id_ = "session";
   s.created_ = UtcTimestamp();
   s.tool_version_ = kVersion;
@@ -111,7 +114,8 @@ Session Session::Create(const fs::path& root, const SessionOptions& options) {
 Session Session::Open(const fs::path& root) {
   const fs::path manifest = root / "session.json";
   if (!fs::exists(manifest)) {
-    ThrowInputError(manifest.string(), "", "no session manifest here; create one with 'd3p session init'");
+    ThrowInputError(manifest.string(), "",
+                    "no session manifest here; create one with 'd3p session init'");
   }
   return FromManifestText(root, ReadTextFile(manifest));
 }
@@ -124,7 +128,8 @@ Session Session::FromManifest(const fs::path& root, const json& doc) {
   const JsonField at{(root / "session.json").string()};
   RequireObject(doc, at);
   const std::string tag = ReadString(RequireMember(doc, "format", at), at["format"]);
-  if (tag != kManifestTag) at["format"].Fail(std::string("expected \"") + kManifestTag + "\"", &doc["format"]);
+  if (tag != kManifestTag)
+    at["format"].Fail(std::string("expected \"") + kManifestTag + "\"", &doc["format"]);
   if (ReadInteger(RequireMember(doc, "version", at), at["version"]) != kManifestVersion) {
     at["version"].Fail("unsupported manifest version (this d3p reads version 1)", &doc["version"]);
   }
@@ -139,7 +144,8 @@ Session Session::FromManifest(const fs::path& root, const json& doc) {
   std::set<std::string> seen;
   for (size_t i = 0; i < cameras.size(); ++i) {
     std::string name = ReadString(cameras[i], at["cameras"][i]);
-    if (!ValidCameraName(name)) at["cameras"][i].Fail("camera names are 1-64 letters, digits, '_' or '-'", &cameras[i]);
+    if (!ValidCameraName(name))
+      at["cameras"][i].Fail("camera names are 1-64 letters, digits, '_' or '-'", &cameras[i]);
     if (!seen.insert(name).second) at["cameras"][i].Fail("duplicate camera name", &cameras[i]);
     s.cameras_.push_back(std::move(name));
   }
@@ -153,7 +159,8 @@ Session Session::FromManifest(const fs::path& root, const json& doc) {
     record.time = ReadString(RequireMember(entry, "time", h), h["time"]);
     record.tool_version = ReadString(RequireMember(entry, "tool_version", h), h["tool_version"]);
     const json& args = RequireArray(RequireMember(entry, "arguments", h), h["arguments"]);
-    for (size_t j = 0; j < args.size(); ++j) record.arguments.push_back(ReadString(args[j], h["arguments"][j]));
+    for (size_t j = 0; j < args.size(); ++j)
+      record.arguments.push_back(ReadString(args[j], h["arguments"][j]));
     if (const json* config = FindMember(entry, "config", h)) record.config = *config;
     s.history_.push_back(std::move(record));
   }
@@ -203,13 +210,15 @@ SessionValidationSummary Session::Validate(const ProgressCallback& progress) con
   for (const auto& entry : fs::directory_iterator(root_, ec)) {
     const std::string name = entry.path().filename().string();
     if (name.find(".tmp.") != std::string::npos) {
-      v.warnings.push_back(entry.path().string() + ": leftover temporary file from an interrupted write");
+      v.warnings.push_back(entry.path().string() +
+                           ": leftover temporary file from an interrupted write");
     } else if (!kKnownEntries.count(name)) {
       v.warnings.push_back(entry.path().string() + ": not part of the session layout");
     }
   }
   for (const std::string& camera : cameras_) {
-    if (!fs::is_directory(RawDir(camera))) v.warnings.push_back(RawDir(camera).string() + ": missing");
+    if (!fs::is_directory(RawDir(camera)))
+      v.warnings.push_back(RawDir(camera).string() + ": missing");
   }
   std::vector<fs::path> keypoint_files;
   for (const char* folder : kPerCameraFolders) {
@@ -234,14 +243,16 @@ SessionValidationSummary Session::Validate(const ProgressCallback& progress) con
       std::set<std::string> calib_names;
       for (const Camera& c : calib) calib_names.insert(c.name);
       if (calib_names != known_cameras) {
-        v.errors.push_back(CamerasPath().string() + ": its cameras differ from the manifest's cameras");
+        v.errors.push_back(CamerasPath().string() +
+                           ": its cameras differ from the manifest's cameras");
       }
     } catch (const Error& e) {
       v.errors.push_back(e.what());
     }
   }
   std::sort(keypoint_files.begin(), keypoint_files.end());
-  ProgressReporter reporter(progress, "validate keypoints", static_cast<int64_t>(keypoint_files.size()));
+  ProgressReporter reporter(progress, "validate keypoints",
+                            static_cast<int64_t>(keypoint_files.size()));
   for (const fs::path& file : keypoint_files) {
     ++v.files_checked;
     try {

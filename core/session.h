@@ -25,11 +25,11 @@ struct SessionOptions {
 };
 
 struct CommandRecord {
-  std::string command;             // e.g. "cameras convert"
+  std::string command;  // e.g. "cameras convert"
   std::vector<std::string> arguments;
-  nlohmann::json config;           // effective configuration
-  std::string time;                // UTC, ISO 8601 (filled in when empty)
-  std::string tool_version;        // filled in when empty
+  nlohmann::json config;     // effective configuration
+  std::string time;          // UTC, ISO 8601 (filled in when empty)
+  std::string tool_version;  // filled in when empty
 };
 
 struct SessionValidationSummary {
@@ -65,7 +65,9 @@ class Session {
   std::filesystem::path MaskPath(const std::string& camera, int64_t frame) const;
   std::filesystem::path Joints3dPath() const { return root_ / "groundtruth" / "joints3d.jsonl"; }
   std::filesystem::path PosesPath() const { return root_ / "groundtruth" / "poses.jsonl"; }
-  std::filesystem::path LabelsDir(const std::string& camera) const { return root_ / "labels" / camera; }
+  std::filesystem::path LabelsDir(const std::string& camera) const {
+    return root_ / "labels" / camera;
+  }
   std::filesystem::path ReportsDir() const { return root_ / "reports"; }
 
   // Appends to the history and rewrites the manifest atomically.

@@ -16,9 +16,10 @@ enum class Termination {
   kFailure,        // no usable result
 };
 
-inline constexpr EnumNames<Termination, 3> kTerminationNames{{{{Termination::kConvergence, "CONVERGENCE"},
-                                                               {Termination::kNoConvergence, "NO_CONVERGENCE"},
-                                                               {Termination::kFailure, "FAILURE"}}}};
+inline constexpr EnumNames<Termination, 3> kTerminationNames{
+    {{{Termination::kConvergence, "CONVERGENCE"},
+      {Termination::kNoConvergence, "NO_CONVERGENCE"},
+      {Termination::kFailure, "FAILURE"}}}};
 // "CONVERGENCE", "NO_CONVERGENCE", "FAILURE".
 constexpr std::string_view TerminationName(Termination t) { return kTerminationNames.Name(t); }
 

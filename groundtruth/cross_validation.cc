@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
 #include "core/enum_names.h"
+#include "core/error.h"
 
 namespace d3p {
 
@@ -15,34 +15,42 @@ bool CrossValidationOptions::Check(std::string* why) const {
     return false;
   }
   if (!(max_previous_distance_m >= 0)) {
-    if (why) *why = "max_previous_distance_m must be non-negative, got " + FormatDouble(max_previous_distance_m);
+    if (why)
+      *why = "max_previous_distance_m must be non-negative, got " +
+             FormatDouble(max_previous_distance_m);
     return false;
   }
   return true;
 }
 
 namespace {
-constexpr EnumNames<JointStatus, kNumJointStatuses> kJointStatusNames{{{{JointStatus::kAllViews, "all_views"},
-                                                                         {JointStatus::kSubset, "subset"},
-                                                                         {JointStatus::kPreviousFrame, "previous_frame"},
-                                                                         {JointStatus::kInterpolated, "interpolated"},
-                                                                         {JointStatus::kMissing, "missing"}}}};
+constexpr EnumNames<JointStatus, kNumJointStatuses> kJointStatusNames{
+    {{{JointStatus::kAllViews, "all_views"},
+      {JointStatus::kSubset, "subset"},
+      {JointStatus::kPreviousFrame, "previous_frame"},
+      {JointStatus::kInterpolated, "interpolated"},
+      {JointStatus::kMissing, "missing"}}}};
 }  // namespace
 
 std::string_view JointStatusName(JointStatus status) { return kJointStatusNames.Name(status); }
 
-std::optional<JointStatus> ParseJointStatus(std::string_view name) { return kJointStatusNames.Parse(name); }
+std::optional<JointStatus> ParseJointStatus(std::string_view name) {
+  return kJointStatusNames.Parse(name);
+}
 
 int JointEstimate::num_views_used() const { return std::popcount(views_used); }
 
-CrossValidator::CrossValidator(const Triangulator& triangulator, const CrossValidationOptions& options)
+CrossValidator::CrossValidator(const Triangulator& triangulator,
+                               const CrossValidationOptions& options)
     : triangulator_(triangulator), options_(options) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << "cross-validation options: " << why;
-  D3P_REQUIRE(triangulator.num_views() <= kMaxViews) << triangulator.num_views() << " cameras; at most " << kMaxViews;
+  D3P_REQUIRE(triangulator.num_views() <= kMaxViews)
+      << triangulator.num_views() << " cameras; at most " << kMaxViews;
 }
 
-JointEstimate CrossValidator::Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous) const {
+JointEstimate CrossValidator::Estimate(std::span<const ViewRay> detections,
+                                       const std::optional<Eigen::Vector3d>& previous) const {
   JointEstimate out;
   Estimate(detections, previous, &out);
   return out;
@@ -60,7 +68,8 @@ size_t RaysOf(std::span<const ViewRay> detections, ViewMask mask, ViewRay* rays)
 }
 
 // Fills the estimate from a triangulation of `mask`'s rays.
-void Finish(const Triangulator& triangulator, std::span<const ViewRay> detections, ViewMask mask, JointStatus status, JointEstimate* out) {
+void Finish(const Triangulator& triangulator, std::span<const ViewRay> detections, ViewMask mask,
+            JointStatus status, JointEstimate* out) {
   ViewRay rays[kMaxViews];
   const size_t n = RaysOf(detections, mask, rays);
   const TriangulatedPoint p = triangulator.Triangulate(std::span<const ViewRay>(rays, n));
@@ -70,12 +79,15 @@ void Finish(const Triangulator& triangulator, std::span<const ViewRay> detection
   out->point = p.point;
   out->covariance = p.covariance;
   out->views_used = mask;
-  for (const ViewRay& r : detections) out->reprojection_error_px[r.view] = triangulator.ReprojectionError(r, p.point);
+  for (const ViewRay& r : detections)
+    out->reprojection_error_px[r.view] = triangulator.ReprojectionError(r, p.point);
 }
 
 }  // namespace
 
-void CrossValidator::Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous, JointEstimate* out) const {
+void CrossValidator::Estimate(std::span<const ViewRay> detections,
+                              const std::optional<Eigen::Vector3d>& previous,
+                              JointEstimate* out) const {
   const int num_cameras = triangulator_.num_views();
   out->status = JointStatus::kMissing;
   out->point.setZero();
@@ -86,7 +98,8 @@ void CrossValidator::Estimate(std::span<const ViewRay> detections, const std::op
   out->reprojection_error_px.assign(num_cameras, std::numeric_limits<double>::quiet_NaN());
   for (const ViewRay& r : detections) {
     D3P_REQUIRE(r.view >= 0 && r.view < num_cameras && !(out->views_detected >> r.view & 1))
-        << "detection of view " << r.view << " (" << num_cameras << " cameras, one detection per view)";
+        << "detection of view " << r.view << " (" << num_cameras
+        << " cameras, one detection per view)";
     out->views_detected |= ViewMask{1} << r.view;
   }
   const size_t n = detections.size();
@@ -113,7 +126,8 @@ void CrossValidator::Estimate(std::span<const ViewRay> detections, const std::op
         failure = p.status;
         continue;
       }
-      const double ea = triangulator_.ReprojectionError(two[0], p.point), eb = triangulator_.ReprojectionError(two[1], p.point);
+      const double ea = triangulator_.ReprojectionError(two[0], p.point),
+                   eb = triangulator_.ReprojectionError(two[1], p.point);
       if (ea > threshold || eb > threshold) continue;  // the two rays themselves miss each other
       Pair pair{(ViewMask{1} << two[0].view) | (ViewMask{1} << two[1].view), 2, ea + eb, p.point};
       for (size_t c = 0; c < n; ++c) {
@@ -131,10 +145,12 @@ void CrossValidator::Estimate(std::span<const ViewRay> detections, const std::op
   // The largest agreeing set; among equals, the smallest summed error.
   const Pair* best = nullptr;
   for (const Pair& p : pairs) {
-    if (!best || p.count > best->count || (p.count == best->count && p.error < best->error)) best = &p;
+    if (!best || p.count > best->count || (p.count == best->count && p.error < best->error))
+      best = &p;
   }
   if (best && (best->count >= 3 || num_cameras == 2)) {
-    Finish(triangulator_, detections, best->mask, best->count == num_cameras ? JointStatus::kAllViews : JointStatus::kSubset, out);
+    Finish(triangulator_, detections, best->mask,
+           best->count == num_cameras ? JointStatus::kAllViews : JointStatus::kSubset, out);
     return;
   }
   // No three views agree: the pair closest to the previous frame's joint.
@@ -160,15 +176,19 @@ void CrossValidator::Estimate(std::span<const ViewRay> detections, const std::op
 
 JointEstimate AllViewsDlt(const Triangulator& triangulator, std::span<const ViewRay> detections) {
   JointEstimate out;
-  out.reprojection_error_px.assign(triangulator.num_views(), std::numeric_limits<double>::quiet_NaN());
+  out.reprojection_error_px.assign(triangulator.num_views(),
+                                   std::numeric_limits<double>::quiet_NaN());
   for (const ViewRay& r : detections) out.views_detected |= ViewMask{1} << r.view;
   const TriangulatedPoint p = triangulator.Linear(detections);
   out.geometry = p.status;
   if (!p.ok()) return out;
-  out.status = detections.size() == static_cast<size_t>(triangulator.num_views()) ? JointStatus::kAllViews : JointStatus::kSubset;
+  out.status = detections.size() == static_cast<size_t>(triangulator.num_views())
+                   ? JointStatus::kAllViews
+                   : JointStatus::kSubset;
   out.point = p.point;
   out.views_used = out.views_detected;
-  for (const ViewRay& r : detections) out.reprojection_error_px[r.view] = triangulator.ReprojectionError(r, p.point);
+  for (const ViewRay& r : detections)
+    out.reprojection_error_px[r.view] = triangulator.ReprojectionError(r, p.point);
   return out;
 }
 

@@ -27,7 +27,8 @@
 namespace d3p {
 
 struct CrossValidationOptions {
-  double threshold_px = 18;  // a view agrees when its detection lies within this of the reprojection
+  double threshold_px =
+      18;  // a view agrees when its detection lies within this of the reprojection
   // The previous-frame fallback uses a pair only when its point lies within
   // this of the previous frame's joint (m); the paper takes the closest pair
   // however far: set it to infinity for that.
@@ -69,9 +70,11 @@ class CrossValidator {
   // `triangulator` must outlive the validator.
   CrossValidator(const Triangulator& triangulator, const CrossValidationOptions& options = {});
 
-  JointEstimate Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous) const;
+  JointEstimate Estimate(std::span<const ViewRay> detections,
+                         const std::optional<Eigen::Vector3d>& previous) const;
   // The same into `out` (its vector reused).
-  void Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous, JointEstimate* out) const;
+  void Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous,
+                JointEstimate* out) const;
 
   const Triangulator& triangulator() const { return triangulator_; }
   const CrossValidationOptions& options() const { return options_; }

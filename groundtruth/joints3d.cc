@@ -38,7 +38,8 @@ double Median(std::vector<double>& values) {
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
   const double upper = values[mid];
   if (n % 2) return upper;
-  return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid)));
+  return 0.5 * (upper + *std::max_element(values.begin(),
+                                          values.begin() + static_cast<std::ptrdiff_t>(mid)));
 }
 
 // The keypoints of a swap group.
@@ -59,24 +60,38 @@ std::vector<int> GroupKeypoints(unsigned char group) {
 }  // namespace
 
 bool PersonOptions::Check(std::string* why) const {
-  if (!(gate_px > 0)) return Fail(why, "person.gate_px must be positive, got " + FormatDouble(gate_px));
-  if (max_lost_frames < 0) return Fail(why, "person.max_lost_frames must be non-negative, got " + std::to_string(max_lost_frames));
-  if (min_joints < 1 || min_joints > kNumKeypoints) return Fail(why, "person.min_joints must be in [1, 18], got " + std::to_string(min_joints));
+  if (!(gate_px > 0))
+    return Fail(why, "person.gate_px must be positive, got " + FormatDouble(gate_px));
+  if (max_lost_frames < 0)
+    return Fail(
+        why, "person.max_lost_frames must be non-negative, got " + std::to_string(max_lost_frames));
+  if (min_joints < 1 || min_joints > kNumKeypoints)
+    return Fail(why, "person.min_joints must be in [1, 18], got " + std::to_string(min_joints));
   if (!near_xy.allFinite()) return Fail(why, "person.near_xy must be finite");
   return true;
 }
 
 bool RepairOptions::Check(std::string* why) const {
-  if (!(swap_ratio > 0 && swap_ratio <= 1)) return Fail(why, "repair.swap_ratio must be in (0, 1], got " + FormatDouble(swap_ratio));
-  if (max_gap_frames < 0) return Fail(why, "repair.max_gap_frames must be non-negative, got " + std::to_string(max_gap_frames));
+  if (!(swap_ratio > 0 && swap_ratio <= 1))
+    return Fail(why, "repair.swap_ratio must be in (0, 1], got " + FormatDouble(swap_ratio));
+  if (max_gap_frames < 0)
+    return Fail(
+        why, "repair.max_gap_frames must be non-negative, got " + std::to_string(max_gap_frames));
   return true;
 }
 
 bool Joints3dOptions::Check(std::string* why) const {
-  if (!cross_validation.Check(why) || !triangulation.Check(why) || !person.Check(why) || !repair.Check(why)) return false;
-  if (!(min_confidence >= 0 && min_confidence <= 1)) return Fail(why, "min_confidence must be in [0, 1], got " + FormatDouble(min_confidence));
-  if (!(detection_sigma_px > 0)) return Fail(why, "detection_sigma_px must be positive, got " + FormatDouble(detection_sigma_px));
-  if (max_previous_age_frames < 1) return Fail(why, "max_previous_age_frames must be at least 1, got " + std::to_string(max_previous_age_frames));
+  if (!cross_validation.Check(why) || !triangulation.Check(why) || !person.Check(why) ||
+      !repair.Check(why))
+    return false;
+  if (!(min_confidence >= 0 && min_confidence <= 1))
+    return Fail(why, "min_confidence must be in [0, 1], got " + FormatDouble(min_confidence));
+  if (!(detection_sigma_px > 0))
+    return Fail(why,
+                "detection_sigma_px must be positive, got " + FormatDouble(detection_sigma_px));
+  if (max_previous_age_frames < 1)
+    return Fail(why, "max_previous_age_frames must be at least 1, got " +
+                         std::to_string(max_previous_age_frames));
   return true;
 }
 
@@ -99,12 +114,15 @@ namespace {
 class SequenceTriangulator {
  public:
   SequenceTriangulator(const std::vector<Camera>& cameras, const Joints3dOptions& options)
-      : options_(options), triangulator_(cameras, options.triangulation), validator_(triangulator_, options.cross_validation) {}
+      : options_(options),
+        triangulator_(cameras, options.triangulation),
+        validator_(triangulator_, options.cross_validation) {}
 
   FrameJoints Run(const FrameDetections& frame) {
     const int num_views = triangulator_.num_views();
     D3P_REQUIRE(static_cast<int>(frame.views.size()) == num_views)
-        << "frame " << frame.frame << ": detections for " << frame.views.size() << " views, " << num_views << " cameras";
+        << "frame " << frame.frame << ": detections for " << frame.views.size() << " views, "
+        << num_views << " cameras";
     FrameJoints out;
     out.frame = frame.frame;
     out.person = ChoosePeople(frame);
@@ -135,7 +153,8 @@ class SequenceTriangulator {
       last_[k] = {frame.frame, out.joints[k].point};
       ++valid;
     }
-    const int views = static_cast<int>(std::count_if(out.person.begin(), out.person.end(), [](int p) { return p >= 0; }));
+    const int views = static_cast<int>(
+        std::count_if(out.person.begin(), out.person.end(), [](int p) { return p >= 0; }));
     lost_ = views >= 2 && valid >= 3 ? 0 : lost_ + 1;
     return out;
   }
@@ -149,7 +168,8 @@ class SequenceTriangulator {
         if (last_[k]) subject[k] = last_[k]->second;
       }
       std::vector<int> followed = FollowSubject(triangulator_, frame, subject, options_);
-      if (std::count_if(followed.begin(), followed.end(), [](int p) { return p >= 0; }) >= 2) return followed;
+      if (std::count_if(followed.begin(), followed.end(), [](int p) { return p >= 0; }) >= 2)
+        return followed;
     }
     const std::vector<PersonHypothesis> people = FindPeople(triangulator_, frame, options_);
     const int s = ChooseSubject(people, options_.person);
@@ -157,7 +177,8 @@ class SequenceTriangulator {
     return people[s].person;
   }
 
-  void EstimateJoints(int64_t frame, const std::vector<std::optional<Keypoints18>>& keypoints, FrameJoints* out) {
+  void EstimateJoints(int64_t frame, const std::vector<std::optional<Keypoints18>>& keypoints,
+                      FrameJoints* out) {
     std::vector<ViewRay>& rays = rays_;
     for (int k = 0; k < kNumKeypoints; ++k) {
       rays.clear();
@@ -165,7 +186,8 @@ class SequenceTriangulator {
         if (!keypoints[v]) continue;
         const Keypoint2D& d = (*keypoints[v])[k];
         if (!options_.Uses(d)) continue;
-        rays.push_back(triangulator_.Ray(v, {d.x, d.y}, options_.detection_sigma_px / std::sqrt(d.confidence)));
+        rays.push_back(triangulator_.Ray(v, {d.x, d.y},
+                                         options_.detection_sigma_px / std::sqrt(d.confidence)));
       }
       validator_.Estimate(rays, Recent(k, frame), &out->joints[k]);
     }
@@ -174,7 +196,8 @@ class SequenceTriangulator {
   // The swap groups of view v whose swapped keypoints fit the other views'
   // joints much better. Each joint is compared with this frame's estimate,
   // else the last one (a swapped view can leave a joint without three views).
-  unsigned char SwapsToRepair(int v, const Keypoints18& keypoints, const FrameJoints& joints) const {
+  unsigned char SwapsToRepair(int v, const Keypoints18& keypoints,
+                              const FrameJoints& joints) const {
     // Medians, so that an outlier among the group's keypoints does not decide.
     unsigned char repair = 0;
     thread_local std::vector<double> original, swapped;
@@ -183,7 +206,8 @@ class SequenceTriangulator {
       swapped.clear();
       for (int k : GroupKeypoints(group)) {
         const JointEstimate& j = joints.joints[k];
-        const std::optional<Eigen::Vector3d> reference = j.valid() ? std::optional(j.point) : Recent(k, joints.frame);
+        const std::optional<Eigen::Vector3d> reference =
+            j.valid() ? std::optional(j.point) : Recent(k, joints.frame);
         if (!reference || triangulator_.Depth(v, *reference) <= 0) continue;
         const Eigen::Vector2d x = triangulator_.Project(v, *reference);
         const Keypoint2D& d = keypoints[k];
@@ -193,14 +217,16 @@ class SequenceTriangulator {
       }
       if (original.size() < 2 || swapped.size() < 2) continue;
       const double o = Median(original), s = Median(swapped);
-      if (s < options_.repair.swap_ratio * o && s <= options_.cross_validation.threshold_px) repair |= group;
+      if (s < options_.repair.swap_ratio * o && s <= options_.cross_validation.threshold_px)
+        repair |= group;
     }
     return repair;
   }
 
   // Joint k's last point, if from at most max_previous_age_frames before `frame`.
   std::optional<Eigen::Vector3d> Recent(int k, int64_t frame) const {
-    if (last_[k] && frame - last_[k]->first <= options_.max_previous_age_frames) return last_[k]->second;
+    if (last_[k] && frame - last_[k]->first <= options_.max_previous_age_frames)
+      return last_[k]->second;
     return std::nullopt;
   }
 
@@ -226,10 +252,12 @@ void InterpolateGaps(int max_gap_frames, std::vector<FrameJoints>* frames) {
         if (b.frame - a.frame - 1 <= max_gap_frames) {
           const JointEstimate& ja = a.joints[k];
           const JointEstimate& jb = b.joints[k];
-          const Eigen::Matrix3d& larger = ja.covariance.trace() > jb.covariance.trace() ? ja.covariance : jb.covariance;
+          const Eigen::Matrix3d& larger =
+              ja.covariance.trace() > jb.covariance.trace() ? ja.covariance : jb.covariance;
           for (size_t m = *before + 1; m < i; ++m) {
             JointEstimate& g = (*frames)[m].joints[k];
-            const double t = static_cast<double>((*frames)[m].frame - a.frame) / static_cast<double>(b.frame - a.frame);
+            const double t = static_cast<double>((*frames)[m].frame - a.frame) /
+                             static_cast<double>(b.frame - a.frame);
             g.status = JointStatus::kInterpolated;
             g.point = (1 - t) * ja.point + t * jb.point;
             g.covariance = larger;
@@ -244,13 +272,16 @@ void InterpolateGaps(int max_gap_frames, std::vector<FrameJoints>* frames) {
 
 }  // namespace
 
-std::vector<FrameJoints> TriangulateSequence(const std::vector<Camera>& cameras, const std::vector<FrameDetections>& frames,
-                                             const Joints3dOptions& options, const ProgressCallback& progress) {
+std::vector<FrameJoints> TriangulateSequence(const std::vector<Camera>& cameras,
+                                             const std::vector<FrameDetections>& frames,
+                                             const Joints3dOptions& options,
+                                             const ProgressCallback& progress) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << "triangulation options: " << why;
   D3P_REQUIRE(cameras.size() >= 2) << cameras.size() << " cameras; triangulation needs at least 2";
   for (size_t i = 1; i < frames.size(); ++i) {
-    D3P_REQUIRE(frames[i].frame > frames[i - 1].frame) << "frames out of order: " << frames[i - 1].frame << " then " << frames[i].frame;
+    D3P_REQUIRE(frames[i].frame > frames[i - 1].frame)
+        << "frames out of order: " << frames[i - 1].frame << " then " << frames[i].frame;
   }
   SequenceTriangulator sequence(cameras, options);
   ProgressReporter reporter(progress, "triangulate", static_cast<int64_t>(frames.size()));
@@ -283,7 +314,10 @@ Joints3dSummary Summarize(const std::vector<FrameJoints>& frames) {
       for (size_t v = 0; v < j.reprojection_error_px.size(); ++v) {
         if (j.views_used >> v & 1) errors.push_back(j.reprojection_error_px[v]);
       }
-      sigma += std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(j.covariance, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff()));
+      sigma += std::sqrt(std::max(
+          0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(j.covariance, Eigen::EigenvaluesOnly)
+                   .eigenvalues()
+                   .maxCoeff()));
       ++measured;
     }
     for (double& x : joint.share) x /= std::max(1, s.frames);
@@ -291,7 +325,9 @@ Joints3dSummary Summarize(const std::vector<FrameJoints>& frames) {
       double sum = 0;
       for (double e : errors) sum += e;
       joint.mean_error_px = sum / static_cast<double>(errors.size());
-      const auto p95 = errors.begin() + static_cast<std::ptrdiff_t>(std::ceil(0.95 * static_cast<double>(errors.size())) - 1);
+      const auto p95 =
+          errors.begin() +
+          static_cast<std::ptrdiff_t>(std::ceil(0.95 * static_cast<double>(errors.size())) - 1);
       std::nth_element(errors.begin(), p95, errors.end());
       joint.p95_error_px = *p95;
     }
@@ -304,14 +340,17 @@ std::string Joints3dSummary::BriefReport() const {
   std::ostringstream o;
   o << frames << " frames, " << swaps_repaired << " view-frames with a left/right swap repaired\n";
   o << std::left << std::setw(16) << "joint" << std::right;
-  for (int st = 0; st < kNumJointStatuses; ++st) o << std::setw(15) << JointStatusName(static_cast<JointStatus>(st));
-  o << std::setw(11) << "mean px" << std::setw(9) << "p95 px" << std::setw(11) << "sigma mm" << "\n";
+  for (int st = 0; st < kNumJointStatuses; ++st)
+    o << std::setw(15) << JointStatusName(static_cast<JointStatus>(st));
+  o << std::setw(11) << "mean px" << std::setw(9) << "p95 px" << std::setw(11) << "sigma mm"
+    << "\n";
   o << std::fixed;
   for (int k = 0; k < kNumKeypoints; ++k) {
     const Joint& j = joints[k];
     o << std::left << std::setw(16) << KeypointNames()[k] << std::right;
     for (double share : j.share) o << std::setw(14) << std::setprecision(1) << 100 * share << "%";
-    o << std::setw(11) << std::setprecision(2) << j.mean_error_px << std::setw(9) << j.p95_error_px << std::setw(11) << j.mean_sigma_mm << "\n";
+    o << std::setw(11) << std::setprecision(2) << j.mean_error_px << std::setw(9) << j.p95_error_px
+      << std::setw(11) << j.mean_sigma_mm << "\n";
   }
   return o.str();
 }

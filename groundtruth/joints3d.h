@@ -38,7 +38,8 @@ struct PersonOptions {
   // A view's person follows the subject when the median distance of its
   // keypoints to the subject's reprojected joints is below this (pixels).
   double gate_px = 60;
-  // After this many frames without the subject in at least two views, it is chosen anew by the rule.
+  // After this many frames without the subject in at least two views, it is chosen anew by the
+  // rule.
   int max_lost_frames = 10;
   // A person seen in several views needs this many joints triangulated from two views that agree.
   int min_joints = 5;
@@ -62,7 +63,7 @@ struct RepairOptions {
 struct Joints3dOptions {
   CrossValidationOptions cross_validation;
   TriangulationOptions triangulation;
-  double min_confidence = 0.2;      // detections below are not used
+  double min_confidence = 0.2;  // detections below are not used
   // 1σ noise of a detection of confidence 1 (pixels); σ = detection_sigma_px / √confidence.
   double detection_sigma_px = 2.0;
   // The previous-frame fallback looks back at most this many frames for the joint.
@@ -72,13 +73,16 @@ struct Joints3dOptions {
 
   bool Check(std::string* why) const;
   // Whether a detection is used: detected, and at least min_confidence.
-  bool Uses(const Keypoint2D& k) const { return k.confidence > 0 && k.confidence >= min_confidence; }
+  bool Uses(const Keypoint2D& k) const {
+    return k.confidence > 0 && k.confidence >= min_confidence;
+  }
 };
 
 // Limb groups whose left and right keypoints a detector can swap.
 enum SwapGroup : unsigned char { kSwapArms = 1, kSwapLegs = 2, kSwapFace = 4 };
 inline constexpr int kNumSwapGroups = 3;
-// The keypoint a swap of `group` exchanges with `keypoint` (itself when the group does not hold it).
+// The keypoint a swap of `group` exchanges with `keypoint` (itself when the group does not hold
+// it).
 int SwappedKeypoint(int keypoint, unsigned char groups);
 // The keypoints with the groups' left and right exchanged.
 Keypoints18 SwapLeftRight(const Keypoints18& keypoints, unsigned char groups);
@@ -86,15 +90,17 @@ Keypoints18 SwapLeftRight(const Keypoints18& keypoints, unsigned char groups);
 struct FrameJoints {
   int64_t frame = 0;
   std::array<JointEstimate, kNumKeypoints> joints;
-  std::vector<int> person;              // per view: the index of the detection used, −1 for none
-  std::vector<unsigned char> swapped;   // per view: the SwapGroup bits repaired
+  std::vector<int> person;             // per view: the index of the detection used, −1 for none
+  std::vector<unsigned char> swapped;  // per view: the SwapGroup bits repaired
 };
 
 // Runs association, cross-validation, swap repair and gap filling over a
 // sequence (frames in time order). Throws d3p::Error when a frame's view
 // count differs from the cameras'.
-std::vector<FrameJoints> TriangulateSequence(const std::vector<Camera>& cameras, const std::vector<FrameDetections>& frames,
-                                             const Joints3dOptions& options, const ProgressCallback& progress = {});
+std::vector<FrameJoints> TriangulateSequence(const std::vector<Camera>& cameras,
+                                             const std::vector<FrameDetections>& frames,
+                                             const Joints3dOptions& options,
+                                             const ProgressCallback& progress = {});
 
 // Per joint: share of frames per status, reprojection error of the views used
 // (mean and 95th percentile, px), and mean 3D uncertainty (√ of the
@@ -107,7 +113,7 @@ struct Joints3dSummary {
   };
   std::array<Joint, kNumKeypoints> joints;
   int frames = 0;
-  int swaps_repaired = 0;  // view-frames with a swap repaired
+  int swaps_repaired = 0;           // view-frames with a swap repaired
   std::string BriefReport() const;  // a table, one row per joint
 };
 Joints3dSummary Summarize(const std::vector<FrameJoints>& frames);

@@ -32,7 +32,8 @@ std::optional<int64_t> FrameNumberOf(const fs::path& file) {
 }
 
 // One camera's detections by frame.
-std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entry, const KeypointFolderOptions& options) {
+std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entry,
+                                                            const KeypointFolderOptions& options) {
   std::map<int64_t, std::vector<Keypoints18>> frames;
   if (fs::is_directory(entry)) {
     std::vector<fs::path> files;
@@ -42,41 +43,58 @@ std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entr
     std::sort(files.begin(), files.end());
     for (const fs::path& file : files) {
       const std::optional<int64_t> frame = FrameNumberOf(file);
-      if (!frame) ThrowInputError(file.string(), "file name", "holds no frame number", file.filename().string());
+      if (!frame)
+        ThrowInputError(file.string(), "file name", "holds no frame number",
+                        file.filename().string());
       auto [it, added] = frames.emplace(*frame, std::vector<Keypoints18>{});
-      if (!added) ThrowInputError(file.string(), "file name", "frame " + std::to_string(*frame) + " appears twice in " + entry.string(), file.filename().string());
+      if (!added)
+        ThrowInputError(file.string(), "file name",
+                        "frame " + std::to_string(*frame) + " appears twice in " + entry.string(),
+                        file.filename().string());
       // OpenPose ({"people": ...}), else COCO keypoints for this one frame.
       const std::string text = ReadTextFile(file);
       const json doc = ParseJsonText(text, file.string());
       if (!doc.is_object() || doc.contains("people")) {
-        const OpenPoseFrame parsed = ParseOpenPoseJson(text, file.string(), options.keypoint_layout);
-        for (const PersonKeypoints& p : parsed.people) it->second.push_back(ToD3pKeypoints(p, parsed.layout));
+        const OpenPoseFrame parsed =
+            ParseOpenPoseJson(text, file.string(), options.keypoint_layout);
+        for (const PersonKeypoints& p : parsed.people)
+          it->second.push_back(ToD3pKeypoints(p, parsed.layout));
       } else {
         for (const CocoImageKeypoints& image : ParseCocoKeypointsJson(text, file.string())) {
-          for (const PersonKeypoints& p : image.people) it->second.push_back(ToD3pKeypoints(p, KeypointLayout::kCoco17));
+          for (const PersonKeypoints& p : image.people)
+            it->second.push_back(ToD3pKeypoints(p, KeypointLayout::kCoco17));
         }
       }
     }
-    if (files.empty()) ThrowInputError(entry.string(), "folder", "holds no .json keypoint files", entry.string());
+    if (files.empty())
+      ThrowInputError(entry.string(), "folder", "holds no .json keypoint files", entry.string());
   } else if (entry.extension() == ".json") {
-    for (const CocoImageKeypoints& image : ParseCocoKeypointsJson(ReadTextFile(entry), entry.string())) {
+    for (const CocoImageKeypoints& image :
+         ParseCocoKeypointsJson(ReadTextFile(entry), entry.string())) {
       std::vector<Keypoints18>& people = frames[image.image_id];
-      for (const PersonKeypoints& p : image.people) people.push_back(ToD3pKeypoints(p, KeypointLayout::kCoco17));
+      for (const PersonKeypoints& p : image.people)
+        people.push_back(ToD3pKeypoints(p, KeypointLayout::kCoco17));
     }
   } else {
-    ThrowInputError(entry.string(), "entry", "is neither a folder of OpenPose JSON nor a COCO .json file", entry.filename().string());
+    ThrowInputError(entry.string(), "entry",
+                    "is neither a folder of OpenPose JSON nor a COCO .json file",
+                    entry.filename().string());
   }
   return frames;
 }
 
 }  // namespace
 
-std::vector<fs::path> MatchCameraEntries(const fs::path& folder, const std::vector<Camera>& cameras, const std::string& layout) {
-  if (!fs::is_directory(folder)) ThrowInputError(folder.string(), "keypoints", "is not a folder", folder.string());
+std::vector<fs::path> MatchCameraEntries(const fs::path& folder, const std::vector<Camera>& cameras,
+                                         const std::string& layout) {
+  if (!fs::is_directory(folder))
+    ThrowInputError(folder.string(), "keypoints", "is not a folder", folder.string());
   std::vector<fs::path> entries;
   for (const auto& e : fs::directory_iterator(folder)) {
     const std::string name = e.path().filename().string();
-    if (name.empty() || name[0] == '.' || name.ends_with(".config.json") || name == "d3p-config.json") continue;
+    if (name.empty() || name[0] == '.' || name.ends_with(".config.json") ||
+        name == "d3p-config.json")
+      continue;
     if (fnmatch(layout.c_str(), name.c_str(), 0) == 0) entries.push_back(e.path());
   }
   std::sort(entries.begin(), entries.end());
@@ -85,23 +103,30 @@ std::vector<fs::path> MatchCameraEntries(const fs::path& folder, const std::vect
   for (const Camera& c : cameras) {
     std::vector<fs::path> hits;
     for (const fs::path& e : entries) {
-      if (!c.name.empty() && e.filename().string().find(c.name) != std::string::npos) hits.push_back(e);
+      if (!c.name.empty() && e.filename().string().find(c.name) != std::string::npos)
+        hits.push_back(e);
     }
     if (hits.size() != 1) break;
     by_name.push_back(hits[0]);
   }
   std::vector<fs::path> distinct = by_name;
   std::sort(distinct.begin(), distinct.end());
-  if (by_name.size() == cameras.size() && std::adjacent_find(distinct.begin(), distinct.end()) == distinct.end()) return by_name;
+  if (by_name.size() == cameras.size() &&
+      std::adjacent_find(distinct.begin(), distinct.end()) == distinct.end())
+    return by_name;
   if (entries.size() != cameras.size()) {
-    ThrowInputError(folder.string(), "--layout", std::to_string(entries.size()) + " entries match, for " + std::to_string(cameras.size()) +
-                                                     " cameras (and the cameras' names do not pick one entry each)",
+    ThrowInputError(folder.string(), "--layout",
+                    std::to_string(entries.size()) + " entries match, for " +
+                        std::to_string(cameras.size()) +
+                        " cameras (and the cameras' names do not pick one entry each)",
                     layout);
   }
   return entries;
 }
 
-std::vector<FrameDetections> ReadKeypointFolder(const fs::path& folder, const std::vector<Camera>& cameras, const KeypointFolderOptions& options) {
+std::vector<FrameDetections> ReadKeypointFolder(const fs::path& folder,
+                                                const std::vector<Camera>& cameras,
+                                                const KeypointFolderOptions& options) {
   const std::vector<fs::path> entries = MatchCameraEntries(folder, cameras, options.layout);
   std::map<int64_t, FrameDetections> frames;
   for (size_t v = 0; v < entries.size(); ++v) {
@@ -119,13 +144,15 @@ std::vector<FrameDetections> ReadKeypointFolder(const fs::path& folder, const st
 
 namespace {
 
-constexpr std::pair<unsigned char, const char*> kSwapGroupNames[] = {{kSwapArms, "arms"}, {kSwapLegs, "legs"}, {kSwapFace, "face"}};
+constexpr std::pair<unsigned char, const char*> kSwapGroupNames[] = {
+    {kSwapArms, "arms"}, {kSwapLegs, "legs"}, {kSwapFace, "face"}};
 
 json NumberOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 }  // namespace
 
-std::string SerializeJoints3dJsonl(const std::vector<FrameJoints>& frames, const std::vector<std::string>& camera_names) {
+std::string SerializeJoints3dJsonl(const std::vector<FrameJoints>& frames,
+                                   const std::vector<std::string>& camera_names) {
   std::string out;
   for (const FrameJoints& f : frames) {
     json line;
@@ -149,9 +176,12 @@ std::string SerializeJoints3dJsonl(const std::vector<FrameJoints>& frames, const
       }
       o["views"] = views;
       json errors = json::array();
-      for (size_t v = 0; v < camera_names.size(); ++v) errors.push_back(NumberOrNull(v < j.reprojection_error_px.size() ? j.reprojection_error_px[v] : NAN));
+      for (size_t v = 0; v < camera_names.size(); ++v)
+        errors.push_back(
+            NumberOrNull(v < j.reprojection_error_px.size() ? j.reprojection_error_px[v] : NAN));
       o["reprojection_error_px"] = errors;
-      if (!j.valid() && j.geometry != TriangulationStatus::kOk) o["geometry"] = TriangulationStatusName(j.geometry);
+      if (!j.valid() && j.geometry != TriangulationStatus::kOk)
+        o["geometry"] = TriangulationStatusName(j.geometry);
       joints.push_back(o);
     }
     line["joints"] = joints;
@@ -171,7 +201,8 @@ std::string SerializeJoints3dJsonl(const std::vector<FrameJoints>& frames, const
   return out;
 }
 
-std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_view source, const std::vector<std::string>& camera_names) {
+std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_view source,
+                                            const std::vector<std::string>& camera_names) {
   std::vector<FrameJoints> frames;
   size_t line_number = 0, begin = 0;
   const size_t num_views = camera_names.size();
@@ -196,34 +227,44 @@ std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_v
     RequireObject(doc, root);
     FrameJoints f;
     f.frame = ReadInteger(RequireMember(doc, "frame", root), root["frame"]);
-    if (!frames.empty() && f.frame <= frames.back().frame) root["frame"].Fail("is not after the previous line's frame", &doc["frame"]);
+    if (!frames.empty() && f.frame <= frames.back().frame)
+      root["frame"].Fail("is not after the previous line's frame", &doc["frame"]);
     const json& joints = RequireArray(RequireMember(doc, "joints", root), root["joints"]);
     if (joints.size() != kNumKeypoints) root["joints"].Fail("must hold 18 joints");
     for (int k = 0; k < kNumKeypoints; ++k) {
       const JsonField at = root["joints"][static_cast<size_t>(k)];
       const json& o = RequireObject(joints[k], at);
       const std::string name = ReadString(RequireMember(o, "name", at), at["name"]);
-      if (name != KeypointNames()[k]) at["name"].Fail("is not the joint expected here (" + std::string(KeypointNames()[k]) + ")", &o["name"]);
+      if (name != KeypointNames()[k])
+        at["name"].Fail("is not the joint expected here (" + std::string(KeypointNames()[k]) + ")",
+                        &o["name"]);
       JointEstimate& j = f.joints[k];
       const std::string status = ReadString(RequireMember(o, "status", at), at["status"]);
       const std::optional<JointStatus> parsed = ParseJointStatus(status);
-      if (!parsed) at["status"].Fail("is not all_views, subset, previous_frame, interpolated or missing", &o["status"]);
+      if (!parsed)
+        at["status"].Fail("is not all_views, subset, previous_frame, interpolated or missing",
+                          &o["status"]);
       j.status = *parsed;
       const json& position = RequireMember(o, "position", at);
       if (j.valid()) {
         const std::vector<double> p = ReadDoubleArray(position, at["position"], 3);
         j.point = {p[0], p[1], p[2]};
-        const std::vector<double> c = ReadDoubleArray(RequireMember(o, "covariance", at), at["covariance"], 6);
+        const std::vector<double> c =
+            ReadDoubleArray(RequireMember(o, "covariance", at), at["covariance"], 6);
         j.covariance << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
       } else if (!position.is_null()) {
         at["position"].Fail("must be null for a missing joint", &position);
       }
       const json& views = RequireArray(RequireMember(o, "views", at), at["views"]);
       for (size_t i = 0; i < views.size(); ++i) {
-        j.views_used |= ViewMask{1} << view_index(ReadString(views[i], at["views"][i]), at["views"][i]);
+        j.views_used |= ViewMask{1}
+                        << view_index(ReadString(views[i], at["views"][i]), at["views"][i]);
       }
-      const json& errors = RequireArray(RequireMember(o, "reprojection_error_px", at), at["reprojection_error_px"]);
-      if (errors.size() != num_views) at["reprojection_error_px"].Fail("must hold one value per camera (" + std::to_string(num_views) + ")");
+      const json& errors =
+          RequireArray(RequireMember(o, "reprojection_error_px", at), at["reprojection_error_px"]);
+      if (errors.size() != num_views)
+        at["reprojection_error_px"].Fail("must hold one value per camera (" +
+                                         std::to_string(num_views) + ")");
       j.reprojection_error_px.assign(num_views, std::numeric_limits<double>::quiet_NaN());
       for (size_t v = 0; v < num_views; ++v) {
         if (errors[v].is_null()) continue;
@@ -232,8 +273,10 @@ std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_v
       }
     }
     const json& people = RequireArray(RequireMember(doc, "people", root), root["people"]);
-    if (people.size() != num_views) root["people"].Fail("must hold one value per camera (" + std::to_string(num_views) + ")");
-    for (size_t v = 0; v < num_views; ++v) f.person.push_back(static_cast<int>(ReadInteger(people[v], root["people"][v])));
+    if (people.size() != num_views)
+      root["people"].Fail("must hold one value per camera (" + std::to_string(num_views) + ")");
+    for (size_t v = 0; v < num_views; ++v)
+      f.person.push_back(static_cast<int>(ReadInteger(people[v], root["people"][v])));
     f.swapped.assign(num_views, 0);
     if (const json* swaps = FindMember(doc, "swaps_repaired", root)) {
       for (const auto& [camera, groups] : RequireObject(*swaps, root["swaps_repaired"]).items()) {
@@ -257,23 +300,28 @@ std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_v
   return frames;
 }
 
-void WriteJoints3dJsonl(const fs::path& path, const std::vector<FrameJoints>& frames, const std::vector<std::string>& camera_names) {
+void WriteJoints3dJsonl(const fs::path& path, const std::vector<FrameJoints>& frames,
+                        const std::vector<std::string>& camera_names) {
   WriteFileAtomic(path, SerializeJoints3dJsonl(frames, camera_names));
 }
 
-std::vector<FrameJoints> ReadJoints3dJsonl(const fs::path& path, const std::vector<std::string>& camera_names) {
+std::vector<FrameJoints> ReadJoints3dJsonl(const fs::path& path,
+                                           const std::vector<std::string>& camera_names) {
   return ParseJoints3dJsonl(ReadTextFile(path), path.string(), camera_names);
 }
 
-std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_rate, const std::string& file_name) {
+std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_rate,
+                         const std::string& file_name) {
   D3P_REQUIRE(frame_rate > 0) << "frame rate " << frame_rate;
   std::ostringstream o;
   o.precision(9);
   const size_t n = frames.size();
   const int64_t first = n ? frames.front().frame : 0;
   o << "PathFileType\t4\t(X/Y/Z)\t" << file_name << "\n";
-  o << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
-  o << frame_rate << "\t" << frame_rate << "\t" << n << "\t" << kNumKeypoints << "\tm\t" << frame_rate << "\t" << first << "\t" << n << "\n";
+  o << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigN"
+       "umFrames\n";
+  o << frame_rate << "\t" << frame_rate << "\t" << n << "\t" << kNumKeypoints << "\tm\t"
+    << frame_rate << "\t" << first << "\t" << n << "\n";
   o << "Frame#\tTime";
   for (int k = 0; k < kNumKeypoints; ++k) o << "\t" << KeypointNames()[k] << "\t\t";
   o << "\n\t";

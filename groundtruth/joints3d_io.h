@@ -31,25 +31,31 @@ struct KeypointFolderOptions {
 // Reads every camera's detections; frames are the union of the frame ids
 // (OpenPose: the last number in the file name; COCO: image_id), in order;
 // a camera without a file for a frame has no detections in it.
-std::vector<FrameDetections> ReadKeypointFolder(const std::filesystem::path& folder, const std::vector<Camera>& cameras,
+std::vector<FrameDetections> ReadKeypointFolder(const std::filesystem::path& folder,
+                                                const std::vector<Camera>& cameras,
                                                 const KeypointFolderOptions& options = {});
 
 // The camera entries ReadKeypointFolder pairs with `cameras`, in camera order.
-std::vector<std::filesystem::path> MatchCameraEntries(const std::filesystem::path& folder, const std::vector<Camera>& cameras,
+std::vector<std::filesystem::path> MatchCameraEntries(const std::filesystem::path& folder,
+                                                      const std::vector<Camera>& cameras,
                                                       const std::string& layout);
 
 // joints3d.jsonl: {"frame", "joints": [{"name", "status", "position", "covariance",
 // "views", "reprojection_error_px", "geometry"}], "people", "swaps_repaired"} per line.
-std::string SerializeJoints3dJsonl(const std::vector<FrameJoints>& frames, const std::vector<std::string>& camera_names);
-std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_view source, const std::vector<std::string>& camera_names);
-void WriteJoints3dJsonl(const std::filesystem::path& path, const std::vector<FrameJoints>& frames, const std::vector<std::string>& camera_names);
-std::vector<FrameJoints> ReadJoints3dJsonl(const std::filesystem::path& path, const std::vector<std::string>& camera_names);
+std::string SerializeJoints3dJsonl(const std::vector<FrameJoints>& frames,
+                                   const std::vector<std::string>& camera_names);
+std::vector<FrameJoints> ParseJoints3dJsonl(std::string_view text, std::string_view source,
+                                            const std::vector<std::string>& camera_names);
+void WriteJoints3dJsonl(const std::filesystem::path& path, const std::vector<FrameJoints>& frames,
+                        const std::vector<std::string>& camera_names);
+std::vector<FrameJoints> ReadJoints3dJsonl(const std::filesystem::path& path,
+                                           const std::vector<std::string>& camera_names);
 
 // TRC markers (metres) in OpenSim's Y-up frame, as Pose2Sim writes them:
 // (X, Y, Z)_trc = (y, z, x)_world. Missing joints are empty fields.
-std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_rate, const std::string& file_name);
+std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_rate,
+                         const std::string& file_name);
 // CSV: frame, time, then per joint x, y, z (m, world), status and views used.
 std::string SerializeJointsCsv(const std::vector<FrameJoints>& frames, double frame_rate);
-
 
 }  // namespace d3p

@@ -17,7 +17,9 @@ double UpperMedian(std::vector<double>& values) {
 
 }  // namespace
 
-std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator, const FrameDetections& frame, const Joints3dOptions& options) {
+std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator,
+                                         const FrameDetections& frame,
+                                         const Joints3dOptions& options) {
   const int num_views = triangulator.num_views();
   const double threshold = options.cross_validation.threshold_px;
   std::vector<PersonHypothesis> candidates;
@@ -33,7 +35,8 @@ std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator, const
           Eigen::Vector3d sum = Eigen::Vector3d::Zero();
           for (int k = 0; k < kNumKeypoints; ++k) {
             if (!options.Uses(ka[k]) || !options.Uses(kb[k])) continue;
-            const ViewRay two[2] = {triangulator.Ray(a, {ka[k].x, ka[k].y}, 1), triangulator.Ray(b, {kb[k].x, kb[k].y}, 1)};
+            const ViewRay two[2] = {triangulator.Ray(a, {ka[k].x, ka[k].y}, 1),
+                                    triangulator.Ray(b, {kb[k].x, kb[k].y}, 1)};
             const TriangulatedPoint p = triangulator.Linear(two);
             if (!p.ok() || triangulator.ReprojectionError(two[0], p.point) > threshold ||
                 triangulator.ReprojectionError(two[1], p.point) > threshold) {
@@ -62,9 +65,11 @@ std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator, const
                 if (!points[k]) continue;
                 const Eigen::Vector2d x = triangulator.Project(c, *points[k]);
                 const Keypoint2D& d = frame.views[c][q][k];
-                const Keypoint2D& s = frame.views[c][q][SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
+                const Keypoint2D& s =
+                    frame.views[c][q][SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
                 agreeing += options.Uses(d) && (x - Eigen::Vector2d(d.x, d.y)).norm() <= threshold;
-                agreeing_swapped += options.Uses(s) && (x - Eigen::Vector2d(s.x, s.y)).norm() <= threshold;
+                agreeing_swapped +=
+                    options.Uses(s) && (x - Eigen::Vector2d(s.x, s.y)).norm() <= threshold;
               }
               agreeing = std::max(agreeing, agreeing_swapped);
               if (agreeing > best_agreeing) {
@@ -84,9 +89,10 @@ std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator, const
     }
   }
   // Best first; then greedily the sets that share no detection with a better one.
-  std::stable_sort(candidates.begin(), candidates.end(), [](const PersonHypothesis& x, const PersonHypothesis& y) {
-    return x.views != y.views ? x.views > y.views : x.agreeing > y.agreeing;
-  });
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const PersonHypothesis& x, const PersonHypothesis& y) {
+                     return x.views != y.views ? x.views > y.views : x.agreeing > y.agreeing;
+                   });
   std::vector<PersonHypothesis> people;
   std::vector<std::vector<bool>> taken(num_views);
   for (int v = 0; v < num_views; ++v) taken[v].assign(frame.views[v].size(), false);
@@ -117,8 +123,10 @@ int ChooseSubject(const std::vector<PersonHypothesis>& people, const PersonOptio
   return best;
 }
 
-std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDetections& frame,
-                               const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& subject, const Joints3dOptions& options) {
+std::vector<int> FollowSubject(
+    const Triangulator& triangulator, const FrameDetections& frame,
+    const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& subject,
+    const Joints3dOptions& options) {
   const int num_views = triangulator.num_views();
   std::vector<int> chosen(num_views, -1);
   std::vector<double> distances, swapped;
@@ -126,7 +134,8 @@ std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDete
     // The subject's joints in front of this camera, projected.
     std::array<std::optional<Eigen::Vector2d>, kNumKeypoints> projected;
     for (int k = 0; k < kNumKeypoints; ++k) {
-      if (subject[k] && triangulator.Depth(v, *subject[k]) > 0) projected[k] = triangulator.Project(v, *subject[k]);
+      if (subject[k] && triangulator.Depth(v, *subject[k]) > 0)
+        projected[k] = triangulator.Project(v, *subject[k]);
     }
     double best = options.person.gate_px;
     for (size_t q = 0; q < frame.views[v].size(); ++q) {
@@ -135,7 +144,8 @@ std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDete
       swapped.clear();
       for (int k = 0; k < kNumKeypoints; ++k) {
         if (!projected[k]) continue;
-        if (options.Uses(d[k])) distances.push_back((*projected[k] - Eigen::Vector2d(d[k].x, d[k].y)).norm());
+        if (options.Uses(d[k]))
+          distances.push_back((*projected[k] - Eigen::Vector2d(d[k].x, d[k].y)).norm());
         const Keypoint2D& s = d[SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
         if (options.Uses(s)) swapped.push_back((*projected[k] - Eigen::Vector2d(s.x, s.y)).norm());
       }

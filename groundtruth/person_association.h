@@ -21,15 +21,20 @@ struct PersonHypothesis {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // mean of the pair-triangulated joints (m)
 };
 
-// Every person found in the frame's views, disjoint, best first (most views, then most agreeing joints).
-std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator, const FrameDetections& frame, const Joints3dOptions& options);
+// Every person found in the frame's views, disjoint, best first (most views, then most agreeing
+// joints).
+std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator,
+                                         const FrameDetections& frame,
+                                         const Joints3dOptions& options);
 
 // The subject among `people` by options.person.rule; −1 when empty.
 int ChooseSubject(const std::vector<PersonHypothesis>& people, const PersonOptions& options);
 
 // Per view, the detection that follows the subject's last joints (−1 where
 // none lies within the gate); left/right swapped detections count as near.
-std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDetections& frame,
-                               const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& subject, const Joints3dOptions& options);
+std::vector<int> FollowSubject(
+    const Triangulator& triangulator, const FrameDetections& frame,
+    const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& subject,
+    const Joints3dOptions& options);
 
 }  // namespace d3p

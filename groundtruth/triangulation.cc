@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/error.h"
 #include "core/enum_names.h"
+#include "core/error.h"
 
 namespace d3p {
 
@@ -14,22 +14,29 @@ bool TriangulationOptions::Check(std::string* why) const {
     if (why) *why = message;
     return false;
   };
-  if (!(min_ray_angle_deg >= 0 && min_ray_angle_deg < 90)) return fail("min_ray_angle_deg must be in [0, 90), got " + FormatDouble(min_ray_angle_deg));
-  if (!(min_depth_m >= 0)) return fail("min_depth_m must be non-negative, got " + FormatDouble(min_depth_m));
-  if (max_iterations < 0) return fail("max_iterations must be non-negative, got " + std::to_string(max_iterations));
-  if (!(step_tolerance_m > 0)) return fail("step_tolerance_m must be positive, got " + FormatDouble(step_tolerance_m));
+  if (!(min_ray_angle_deg >= 0 && min_ray_angle_deg < 90))
+    return fail("min_ray_angle_deg must be in [0, 90), got " + FormatDouble(min_ray_angle_deg));
+  if (!(min_depth_m >= 0))
+    return fail("min_depth_m must be non-negative, got " + FormatDouble(min_depth_m));
+  if (max_iterations < 0)
+    return fail("max_iterations must be non-negative, got " + std::to_string(max_iterations));
+  if (!(step_tolerance_m > 0))
+    return fail("step_tolerance_m must be positive, got " + FormatDouble(step_tolerance_m));
   return true;
 }
 
 namespace {
-constexpr EnumNames<TriangulationStatus, 5> kTriangulationStatusNames{{{{TriangulationStatus::kOk, "ok"},
-                                                                         {TriangulationStatus::kTooFewViews, "too_few_views"},
-                                                                         {TriangulationStatus::kNearParallel, "near_parallel"},
-                                                                         {TriangulationStatus::kBehindCamera, "behind_camera"},
-                                                                         {TriangulationStatus::kSingular, "singular"}}}};
+constexpr EnumNames<TriangulationStatus, 5> kTriangulationStatusNames{
+    {{{TriangulationStatus::kOk, "ok"},
+      {TriangulationStatus::kTooFewViews, "too_few_views"},
+      {TriangulationStatus::kNearParallel, "near_parallel"},
+      {TriangulationStatus::kBehindCamera, "behind_camera"},
+      {TriangulationStatus::kSingular, "singular"}}}};
 }  // namespace
 
-std::string_view TriangulationStatusName(TriangulationStatus status) { return kTriangulationStatusNames.Name(status); }
+std::string_view TriangulationStatusName(TriangulationStatus status) {
+  return kTriangulationStatusNames.Name(status);
+}
 
 Triangulator::Triangulator(std::vector<Camera> cameras, const TriangulationOptions& options)
     : cameras_(std::move(cameras)), options_(options) {
@@ -44,13 +51,15 @@ Triangulator::Triangulator(std::vector<Camera> cameras, const TriangulationOptio
 }
 
 ViewRay Triangulator::Ray(int view, const Eigen::Vector2d& pixel, double sigma_px) const {
-  D3P_REQUIRE(view >= 0 && view < num_views()) << "view " << view << " of " << num_views() << " cameras";
+  D3P_REQUIRE(view >= 0 && view < num_views())
+      << "view " << view << " of " << num_views() << " cameras";
   D3P_REQUIRE(sigma_px > 0) << "detection sigma " << sigma_px << " px";
   return {view, pixel, UnprojectPixel(cameras_[view], pixel).normalized, sigma_px};
 }
 
 Eigen::Vector2d Triangulator::Project(int view, const Eigen::Vector3d& point) const {
-  return ProjectCameraPoint(cameras_[view], rotations_[view] * point + cameras_[view].cam_from_world.translation);
+  return ProjectCameraPoint(cameras_[view],
+                            rotations_[view] * point + cameras_[view].cam_from_world.translation);
 }
 
 double Triangulator::ReprojectionError(const ViewRay& ray, const Eigen::Vector3d& point) const {
@@ -64,9 +73,11 @@ double Triangulator::Depth(int view, const Eigen::Vector3d& point) const {
 double Triangulator::MinRayCosine(std::span<const ViewRay> rays) const {
   double min_cos = 1;
   for (size_t i = 0; i < rays.size(); ++i) {
-    const Eigen::Vector3d di = (rotations_[rays[i].view].transpose() * rays[i].normalized.homogeneous()).normalized();
+    const Eigen::Vector3d di =
+        (rotations_[rays[i].view].transpose() * rays[i].normalized.homogeneous()).normalized();
     for (size_t j = i + 1; j < rays.size(); ++j) {
-      const Eigen::Vector3d dj = (rotations_[rays[j].view].transpose() * rays[j].normalized.homogeneous()).normalized();
+      const Eigen::Vector3d dj =
+          (rotations_[rays[j].view].transpose() * rays[j].normalized.homogeneous()).normalized();
       min_cos = std::min(min_cos, di.dot(dj));
     }
   }
@@ -95,7 +106,9 @@ TriangulatedPoint Triangulator::Linear(std::span<const ViewRay> rays) const {
       const Eigen::Vector3d& t = cameras_[r.view].cam_from_world.translation;
       const Camera& c = cameras_[r.view];
       double w = 0.5 * (c.fx + c.fy) / r.sigma_px;
-      if (previous) w /= std::max(Depth(r.view, *previous), options_.min_depth_m > 0 ? options_.min_depth_m : 1e-3);
+      if (previous)
+        w /= std::max(Depth(r.view, *previous),
+                      options_.min_depth_m > 0 ? options_.min_depth_m : 1e-3);
       const double w2 = w * w;
       for (int k = 0; k < 2; ++k) {
         const Eigen::Vector3d a = r.normalized[k] * R.row(2).transpose() - R.row(k).transpose();
@@ -107,7 +120,8 @@ TriangulatedPoint Triangulator::Linear(std::span<const ViewRay> rays) const {
     bool invertible = false;
     Eigen::Matrix3d inverse;
     double determinant = 0;
-    h.computeInverseAndDetWithCheck(inverse, determinant, invertible, 1e-12 * h.squaredNorm() * std::sqrt(h.squaredNorm()));
+    h.computeInverseAndDetWithCheck(inverse, determinant, invertible,
+                                    1e-12 * h.squaredNorm() * std::sqrt(h.squaredNorm()));
     if (!invertible) return false;
     *x = inverse * g;
     return x->allFinite();
@@ -126,7 +140,8 @@ TriangulatedPoint Triangulator::Linear(std::span<const ViewRay> rays) const {
   }
   Eigen::Vector3d second;
   if (InFrontOfAll(rays, first) && solve(&first, &second)) out.point = second;
-  out.status = InFrontOfAll(rays, out.point) ? TriangulationStatus::kOk : TriangulationStatus::kBehindCamera;
+  out.status =
+      InFrontOfAll(rays, out.point) ? TriangulationStatus::kOk : TriangulationStatus::kBehindCamera;
   return out;
 }
 
@@ -139,9 +154,11 @@ TriangulatedPoint Triangulator::Triangulate(std::span<const ViewRay> rays) const
     if (h) h->setZero();
     if (g) g->setZero();
     for (const ViewRay& r : rays) {
-      const Eigen::Vector3d pc = rotations_[r.view] * x + cameras_[r.view].cam_from_world.translation;
+      const Eigen::Vector3d pc =
+          rotations_[r.view] * x + cameras_[r.view].cam_from_world.translation;
       Eigen::Matrix<double, 2, 3> d_pc;
-      const Eigen::Vector2d e = ProjectCameraPoint(cameras_[r.view], pc, h ? &d_pc : nullptr) - r.pixel;
+      const Eigen::Vector2d e =
+          ProjectCameraPoint(cameras_[r.view], pc, h ? &d_pc : nullptr) - r.pixel;
       const double w = 1 / (r.sigma_px * r.sigma_px);
       cost += w * e.squaredNorm();
       if (h) {
@@ -185,7 +202,8 @@ TriangulatedPoint Triangulator::Triangulate(std::span<const ViewRay> rays) const
   double determinant = 0;
   h.computeInverseAndDetWithCheck(out.covariance, determinant, invertible, 0.0);
   if (!invertible || !out.covariance.allFinite()) out.status = TriangulationStatus::kSingular;
-  out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();  // exactly symmetric, as stored
+  out.covariance =
+      0.5 * (out.covariance + out.covariance.transpose()).eval();  // exactly symmetric, as stored
   return out;
 }
 

@@ -25,15 +25,15 @@ struct ViewRay {
   int view = -1;                                         // index into the Triangulator's cameras
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();       // as detected
   Eigen::Vector2d normalized = Eigen::Vector2d::Zero();  // undistorted (x/z, y/z)
-  double sigma_px = 1;                                   // the detection's noise, 1σ per axis (pixels)
+  double sigma_px = 1;  // the detection's noise, 1σ per axis (pixels)
 };
 
 struct TriangulationOptions {
   // The widest angle between two of the rays used must reach this (degrees):
   // below it depth is unobservable and the point is not returned.
   double min_ray_angle_deg = 2.0;
-  double min_depth_m = 0.05;     // the point must lie this far in front of every camera used
-  int max_iterations = 10;       // Gauss-Newton steps after the DLT
+  double min_depth_m = 0.05;  // the point must lie this far in front of every camera used
+  int max_iterations = 10;    // Gauss-Newton steps after the DLT
   double step_tolerance_m = 1e-9;
 
   bool Check(std::string* why) const;
@@ -45,10 +45,11 @@ std::string_view TriangulationStatusName(TriangulationStatus status);
 
 struct TriangulatedPoint {
   TriangulationStatus status = TriangulationStatus::kTooFewViews;
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();       // world (m); meaningful when ok()
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // m², from the rays' sigma_px (refined points only)
-  double max_ray_angle_deg = 0;                          // between the two rays furthest apart
-  int iterations = 0;                                    // Gauss-Newton steps taken
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // world (m); meaningful when ok()
+  Eigen::Matrix3d covariance =
+      Eigen::Matrix3d::Zero();   // m², from the rays' sigma_px (refined points only)
+  double max_ray_angle_deg = 0;  // between the two rays furthest apart
+  int iterations = 0;            // Gauss-Newton steps taken
   bool ok() const { return status == TriangulationStatus::kOk; }
 };
 

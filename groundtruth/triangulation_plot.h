@@ -11,6 +11,7 @@ namespace d3p {
 
 // Reprojection error (mean and max over joints of the views used, px) over
 // time, above a strip per joint coloured by status.
-void WriteTriangulationPlot(const std::filesystem::path& path, const std::vector<FrameJoints>& frames, double threshold_px);
+void WriteTriangulationPlot(const std::filesystem::path& path,
+                            const std::vector<FrameJoints>& frames, double threshold_px);
 
 }  // namespace d3p

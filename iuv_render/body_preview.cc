@@ -29,17 +29,30 @@ Eigen::Vector3f ChartColor(int chart) {
   const float c = v * s, x = c * (1 - std::abs(std::fmod(hue, 2.0f) - 1)), m = v - c;
   Eigen::Vector3f rgb;
   switch (static_cast<int>(hue)) {
-    case 0: rgb = {c, x, 0}; break;
-    case 1: rgb = {x, c, 0}; break;
-    case 2: rgb = {0, c, x}; break;
-    case 3: rgb = {0, x, c}; break;
-    case 4: rgb = {x, 0, c}; break;
-    default: rgb = {c, 0, x}; break;
+    case 0:
+      rgb = {c, x, 0};
+      break;
+    case 1:
+      rgb = {x, c, 0};
+      break;
+    case 2:
+      rgb = {0, c, x};
+      break;
+    case 3:
+      rgb = {0, x, c};
+      break;
+    case 4:
+      rgb = {x, 0, c};
+      break;
+    default:
+      rgb = {c, 0, x};
+      break;
   }
   return rgb + Eigen::Vector3f::Constant(m);
 }
 
-cv::Mat RenderBodyContactSheet(OffscreenContext* context, const BodyModel& model, const std::vector<PreviewFrame>& frames,
+cv::Mat RenderBodyContactSheet(OffscreenContext* context, const BodyModel& model,
+                               const std::vector<PreviewFrame>& frames,
                                const BodyPreviewOptions& options) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << why;
@@ -63,19 +76,26 @@ cv::Mat RenderBodyContactSheet(OffscreenContext* context, const BodyModel& model
     const double azimuth = f.azimuth_deg * std::numbers::pi / 180;
     Eigen::Vector3d target = evaluator.Joint(0);
     target.z() = 0.85;
-    const Eigen::Vector3d centre = target + Eigen::Vector3d(options.distance_m * std::cos(azimuth), options.distance_m * std::sin(azimuth), 0) +
+    const Eigen::Vector3d centre = target +
+                                   Eigen::Vector3d(options.distance_m * std::cos(azimuth),
+                                                   options.distance_m * std::sin(azimuth), 0) +
                                    Eigen::Vector3d(0, 0, options.height_m - target.z());
     camera.cam_from_world = CamFromWorldLookingAt(centre, target);
-    cv::Mat tile = renderer.Render(camera, evaluator.vertices(), model.triangles, colors, options.shading);
+    cv::Mat tile =
+        renderer.Render(camera, evaluator.vertices(), model.triangles, colors, options.shading);
     if (f.overlay) f.overlay(tile, camera);
-    if (!f.label.empty()) cv::putText(tile, f.label, {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {40, 40, 40}, 1, cv::LINE_AA);
+    if (!f.label.empty())
+      cv::putText(tile, f.label, {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {40, 40, 40}, 1,
+                  cv::LINE_AA);
     rows[f.row].push_back(tile);
   }
   size_t widest = 0;
   for (const auto& [r, tiles] : rows) widest = std::max(widest, tiles.size());
   std::vector<cv::Mat> lines;
   for (auto& [r, tiles] : rows) {
-    while (tiles.size() < widest) tiles.push_back(cv::Mat(options.tile_height, options.tile_width, CV_8UC3, cv::Scalar(255, 255, 255)));
+    while (tiles.size() < widest)
+      tiles.push_back(
+          cv::Mat(options.tile_height, options.tile_width, CV_8UC3, cv::Scalar(255, 255, 255)));
     cv::Mat line;
     cv::hconcat(tiles, line);
     lines.push_back(line);

@@ -29,11 +29,14 @@ bool OwnsEdge(std::int64_t dx, std::int64_t dy) { return dy > 0 || (dy == 0 && d
 
 }  // namespace
 
-CpuRasterStats CpuLabelRaster::Rasterize(const Camera& camera, const std::vector<Eigen::Vector3d>& vertices,
-                                         const std::vector<std::array<int, 3>>& triangles, double near_m, double far_m,
-                                         bool cull_back_faces, cv::Mat* face, cv::Mat* depth, cv::Mat* weights) {
+CpuRasterStats CpuLabelRaster::Rasterize(const Camera& camera,
+                                         const std::vector<Eigen::Vector3d>& vertices,
+                                         const std::vector<std::array<int, 3>>& triangles,
+                                         double near_m, double far_m, bool cull_back_faces,
+                                         cv::Mat* face, cv::Mat* depth, cv::Mat* weights) {
   const int w = camera.width, h = camera.height;
-  D3P_REQUIRE(w > 0 && h > 0 && near_m > 0 && far_m > near_m) << "CPU raster: image " << w << "x" << h << ", depth range " << near_m << ".." << far_m;
+  D3P_REQUIRE(w > 0 && h > 0 && near_m > 0 && far_m > near_m)
+      << "CPU raster: image " << w << "x" << h << ", depth range " << near_m << ".." << far_m;
   CpuRasterStats stats;
   const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
   camera_points_.resize(vertices.size());
@@ -41,11 +44,13 @@ CpuRasterStats CpuLabelRaster::Rasterize(const Camera& camera, const std::vector
   for (size_t i = 0; i < vertices.size(); ++i) {
     const Eigen::Vector3d p = r * vertices[i] + camera.cam_from_world.translation;
     camera_points_[i] = p;
-    const double x = camera.fx * p.x() / p.z() + camera.cx, y = camera.fy * p.y() / p.z() + camera.cy;
+    const double x = camera.fx * p.x() / p.z() + camera.cx,
+                 y = camera.fy * p.y() / p.z() + camera.cy;
     const bool representable = p.z() > 0 && std::abs(x) < kMaxPixel && std::abs(y) < kMaxPixel;
     // Unrepresentable points are marked by INT64_MIN and their faces skipped.
-    fixed_[i] = representable ? std::array<std::int64_t, 2>{std::llround(x * kOne), std::llround(y * kOne)}
-                              : std::array<std::int64_t, 2>{INT64_MIN, INT64_MIN};
+    fixed_[i] = representable
+                    ? std::array<std::int64_t, 2>{std::llround(x * kOne), std::llround(y * kOne)}
+                    : std::array<std::int64_t, 2>{INT64_MIN, INT64_MIN};
   }
   planes_.resize(triangles.size());
   face->create(h, w, CV_32S);
@@ -54,7 +59,8 @@ CpuRasterStats CpuLabelRaster::Rasterize(const Camera& camera, const std::vector
   inverse_depth_.setTo(static_cast<float>(1.0 / far_m));
   for (size_t t = 0; t < triangles.size(); ++t) {
     std::array<int, 3> tri = triangles[t];
-    const Eigen::Vector3d &p0 = camera_points_[tri[0]], &p1 = camera_points_[tri[1]], &p2 = camera_points_[tri[2]];
+    const Eigen::Vector3d &p0 = camera_points_[tri[0]], &p1 = camera_points_[tri[1]],
+                          &p2 = camera_points_[tri[2]];
     if (p0.z() > far_m && p1.z() > far_m && p2.z() > far_m) continue;
     if (p0.z() < near_m || p1.z() < near_m || p2.z() < near_m || fixed_[tri[0]][0] == INT64_MIN ||
         fixed_[tri[1]][0] == INT64_MIN || fixed_[tri[2]][0] == INT64_MIN) {
@@ -62,15 +68,20 @@ CpuRasterStats CpuLabelRaster::Rasterize(const Camera& camera, const std::vector
       continue;
     }
     const auto *a = &fixed_[tri[0]], *b = &fixed_[tri[1]], *c = &fixed_[tri[2]];
-    const std::int64_t area = ((*b)[0] - (*a)[0]) * ((*c)[1] - (*a)[1]) - ((*b)[1] - (*a)[1]) * ((*c)[0] - (*a)[0]);
+    const std::int64_t area =
+        ((*b)[0] - (*a)[0]) * ((*c)[1] - (*a)[1]) - ((*b)[1] - (*a)[1]) * ((*c)[0] - (*a)[0]);
     if (area == 0) continue;
     // In the image (y down) a face turned toward the camera winds clockwise: negative area.
     if (cull_back_faces && area > 0) continue;
     if (area < 0) std::swap(b, c);  // edge functions below expect positive area
-    const std::int64_t x_lo = std::max<std::int64_t>(0, CeilDiv(std::min({(*a)[0], (*b)[0], (*c)[0]})));
-    const std::int64_t x_hi = std::min<std::int64_t>(w - 1, FloorDiv(std::max({(*a)[0], (*b)[0], (*c)[0]})));
-    const std::int64_t y_lo = std::max<std::int64_t>(0, CeilDiv(std::min({(*a)[1], (*b)[1], (*c)[1]})));
-    const std::int64_t y_hi = std::min<std::int64_t>(h - 1, FloorDiv(std::max({(*a)[1], (*b)[1], (*c)[1]})));
+    const std::int64_t x_lo =
+        std::max<std::int64_t>(0, CeilDiv(std::min({(*a)[0], (*b)[0], (*c)[0]})));
+    const std::int64_t x_hi =
+        std::min<std::int64_t>(w - 1, FloorDiv(std::max({(*a)[0], (*b)[0], (*c)[0]})));
+    const std::int64_t y_lo =
+        std::max<std::int64_t>(0, CeilDiv(std::min({(*a)[1], (*b)[1], (*c)[1]})));
+    const std::int64_t y_hi =
+        std::min<std::int64_t>(h - 1, FloorDiv(std::max({(*a)[1], (*b)[1], (*c)[1]})));
     if (x_lo > x_hi || y_lo > y_hi) continue;
     ++stats.front_faces;
     // The face's ray-intersection coefficients (Möller–Trumbore, camera frame).
@@ -81,7 +92,8 @@ CpuRasterStats CpuLabelRaster::Rasterize(const Camera& camera, const std::vector
     RayDotCoefficients(s.cross(e1), camera, plane.v);
     plane.t_num = e2.dot(s.cross(e1));
     // 1/z = det / t_num, affine in the image.
-    const float iz_x = static_cast<float>(plane.det[0] / plane.t_num), iz_y = static_cast<float>(plane.det[1] / plane.t_num),
+    const float iz_x = static_cast<float>(plane.det[0] / plane.t_num),
+                iz_y = static_cast<float>(plane.det[1] / plane.t_num),
                 iz_c = static_cast<float>(plane.det[2] / plane.t_num);
     // Edge functions E = (q − p) × (pixel − p) for the edges a→b, b→c, c→a at
     // the box's first pixel centre, and their steps per pixel.
@@ -135,7 +147,8 @@ CpuRasterStats CpuLabelRaster::Rasterize(const Camera& camera, const std::vector
       ++stats.covered_pixels;
       const FacePlane& p = planes_[f - 1];
       const double det = p.det[0] * x + p.det[1] * y + p.det[2];
-      const double u = (p.u[0] * x + p.u[1] * y + p.u[2]) / det, v = (p.v[0] * x + p.v[1] * y + p.v[2]) / det;
+      const double u = (p.u[0] * x + p.u[1] * y + p.u[2]) / det,
+                   v = (p.v[0] * x + p.v[1] * y + p.v[2]) / det;
       depth_row[x] = static_cast<float>(p.t_num / det);
       weight_row[x] = cv::Vec2f(static_cast<float>(1 - u - v), static_cast<float>(u));
     }

@@ -24,8 +24,8 @@
 namespace d3p {
 
 struct CpuRasterStats {
-  int front_faces = 0;    // faces left after back-face and frustum culling
-  int near_skipped = 0;   // faces skipped for crossing the near plane
+  int front_faces = 0;   // faces left after back-face and frustum culling
+  int near_skipped = 0;  // faces skipped for crossing the near plane
   int covered_pixels = 0;
 };
 
@@ -36,8 +36,9 @@ class CpuLabelRaster {
   // depth (CV_32F camera z, 0 background) and weights (CV_32FC2, the first two
   // barycentric weights), top row first. Buffers are reused between calls.
   CpuRasterStats Rasterize(const Camera& camera, const std::vector<Eigen::Vector3d>& vertices,
-                           const std::vector<std::array<int, 3>>& triangles, double near_m, double far_m, bool cull_back_faces,
-                           cv::Mat* face, cv::Mat* depth, cv::Mat* weights);
+                           const std::vector<std::array<int, 3>>& triangles, double near_m,
+                           double far_m, bool cull_back_faces, cv::Mat* face, cv::Mat* depth,
+                           cv::Mat* weights);
 
  private:
   // For a face, with the pixel's ray d(x, y) = ((x − cx)/fx, (y − cy)/fy, 1):

@@ -28,7 +28,8 @@ GLuint Compile(GLenum type, const char* source, std::string_view what) {
 
 }  // namespace
 
-unsigned LinkShaderProgram(const char* vertex_source, const char* fragment_source, std::string_view what) {
+unsigned LinkShaderProgram(const char* vertex_source, const char* fragment_source,
+                           std::string_view what) {
   const GLuint vs = Compile(GL_VERTEX_SHADER, vertex_source, what);
   const GLuint fs = Compile(GL_FRAGMENT_SHADER, fragment_source, what);
   const GLuint program = glCreateProgram();

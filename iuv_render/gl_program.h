@@ -7,6 +7,7 @@
 
 namespace d3p {
 
-unsigned LinkShaderProgram(const char* vertex_source, const char* fragment_source, std::string_view what);
+unsigned LinkShaderProgram(const char* vertex_source, const char* fragment_source,
+                           std::string_view what);
 
 }  // namespace d3p

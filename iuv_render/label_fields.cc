@@ -8,7 +8,8 @@
 namespace d3p {
 namespace {
 
-double SegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+double SegmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                       const Eigen::Vector3d& b) {
   const Eigen::Vector3d d = b - a;
   const double len2 = d.squaredNorm();
   const double t = len2 > 0 ? std::clamp(d.dot(p - a) / len2, 0.0, 1.0) : 0.0;
@@ -46,8 +47,10 @@ bool PofOptions::Check(std::string* why) const {
   return true;
 }
 
-cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                     const std::array<Eigen::Vector3d, kNumKeypoints>& kp, const PofOptions& options) {
+cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model,
+                     const std::vector<Eigen::Vector3d>& vertices,
+                     const std::array<Eigen::Vector3d, kNumKeypoints>& kp,
+                     const PofOptions& options) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << why;
   cv::Mat index(labels.face.size(), CV_8S, cv::Scalar(-1));
@@ -60,8 +63,9 @@ cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const st
     for (int x = 0; x < index.cols; ++x) {
       if (!labels.face.at<int>(y, x)) continue;
       const Eigen::Vector3d p = LabelSurfacePoint(labels, model, vertices, x, y);
-      const std::vector<int>& candidates =
-          options.region == PofRegion::kCharts ? ChartLimbs(labels.chart.at<std::uint8_t>(y, x)) : all_limbs;
+      const std::vector<int>& candidates = options.region == PofRegion::kCharts
+                                               ? ChartLimbs(labels.chart.at<std::uint8_t>(y, x))
+                                               : all_limbs;
       int best = -1;
       double best_d = 1e300;
       for (int l : candidates) {
@@ -78,8 +82,8 @@ cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const st
   return index;
 }
 
-std::array<Eigen::Vector3f, kNumLimbs> LimbDirectionsInCamera(const Camera& camera,
-                                                             const std::array<Eigen::Vector3d, kNumLimbs>& directions_world) {
+std::array<Eigen::Vector3f, kNumLimbs> LimbDirectionsInCamera(
+    const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world) {
   const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
   std::array<Eigen::Vector3f, kNumLimbs> cam;
   for (int l = 0; l < kNumLimbs; ++l) cam[l] = (r * directions_world[l]).cast<float>();
@@ -87,7 +91,8 @@ std::array<Eigen::Vector3f, kNumLimbs> LimbDirectionsInCamera(const Camera& came
 }
 
 template <typename T>
-void PofFieldRow(const cv::Mat& limb_index, int y, const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam, T* row) {
+void PofFieldRow(const cv::Mat& limb_index, int y,
+                 const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam, T* row) {
   const std::int8_t* limbs = limb_index.ptr<std::int8_t>(y);
   for (int x = 0; x < limb_index.cols; ++x) {
     const int l = limbs[x];
@@ -95,19 +100,25 @@ void PofFieldRow(const cv::Mat& limb_index, int y, const std::array<Eigen::Vecto
     for (int c = 0; c < 3; ++c) row[3 * kNumLimbs * x + 3 * l + c] = T(directions_cam[l][c]);
   }
 }
-template void PofFieldRow<float>(const cv::Mat&, int, const std::array<Eigen::Vector3f, kNumLimbs>&, float*);
-template void PofFieldRow<cv::float16_t>(const cv::Mat&, int, const std::array<Eigen::Vector3f, kNumLimbs>&, cv::float16_t*);
+template void PofFieldRow<float>(const cv::Mat&, int, const std::array<Eigen::Vector3f, kNumLimbs>&,
+                                 float*);
+template void PofFieldRow<cv::float16_t>(const cv::Mat&, int,
+                                         const std::array<Eigen::Vector3f, kNumLimbs>&,
+                                         cv::float16_t*);
 
-void PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world,
-              cv::Mat* out) {
-  const std::array<Eigen::Vector3f, kNumLimbs> cam = LimbDirectionsInCamera(camera, directions_world);
+void PofField(const cv::Mat& limb_index, const Camera& camera,
+              const std::array<Eigen::Vector3d, kNumLimbs>& directions_world, cv::Mat* out) {
+  const std::array<Eigen::Vector3f, kNumLimbs> cam =
+      LimbDirectionsInCamera(camera, directions_world);
   out->create(limb_index.size(), CV_32FC(3 * kNumLimbs));
   std::memset(out->data, 0, out->total() * out->elemSize());
   for (int y = 0; y < out->rows; ++y) PofFieldRow(limb_index, y, cam, out->ptr<float>(y));
 }
 
-KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, const BodyModel& model,
-                              const std::array<Eigen::Vector3d, kNumKeypoints>& kp, const VisibilityOptions& options) {
+KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels,
+                              const BodyModel& model,
+                              const std::array<Eigen::Vector3d, kNumKeypoints>& kp,
+                              const VisibilityOptions& options) {
   KeypointLabels out;
   const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
   for (int k = 0; k < kNumKeypoints; ++k) {
@@ -119,7 +130,8 @@ KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, c
     out.visible[k] = false;
     if (!out.in_image[k]) continue;
     const float surface = labels.depth.at<float>(static_cast<int>(y), static_cast<int>(x));
-    const double tolerance = model.keypoints[k].vertices.empty() ? options.joint_tolerance_m : options.surface_tolerance_m;
+    const double tolerance = model.keypoints[k].vertices.empty() ? options.joint_tolerance_m
+                                                                 : options.surface_tolerance_m;
     out.visible[k] = surface == 0 || surface >= c.z() - tolerance;
   }
   return out;
@@ -133,17 +145,20 @@ void HeatmapRow(const KeypointLabels& kp, int width, int y, double sigma_px, T* 
     const Eigen::Vector2d& c = kp.pixel[k];
     // The square window of ±4σ around the keypoint.
     if (y < std::floor(c.y() - cutoff) || y > std::ceil(c.y() + cutoff)) continue;
-    const int x0 = std::max(0, static_cast<int>(std::floor(c.x() - cutoff))), x1 = std::min(width - 1, static_cast<int>(std::ceil(c.x() + cutoff)));
+    const int x0 = std::max(0, static_cast<int>(std::floor(c.x() - cutoff))),
+              x1 = std::min(width - 1, static_cast<int>(std::ceil(c.x() + cutoff)));
     for (int x = x0; x <= x1; ++x) {
       const double d2 = (x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y());
-      row[kNumKeypoints * x + k] = T(static_cast<float>(std::exp(-0.5 * d2 / (sigma_px * sigma_px))));
+      row[kNumKeypoints * x + k] =
+          T(static_cast<float>(std::exp(-0.5 * d2 / (sigma_px * sigma_px))));
     }
   }
 }
 template void HeatmapRow<float>(const KeypointLabels&, int, int, double, float*);
 template void HeatmapRow<cv::float16_t>(const KeypointLabels&, int, int, double, cv::float16_t*);
 
-void KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double sigma_px, cv::Mat* out) {
+void KeypointHeatmaps(const KeypointLabels& kp, int width, int height, double sigma_px,
+                      cv::Mat* out) {
   D3P_REQUIRE(sigma_px > 0) << "heatmap sigma " << sigma_px;
   out->create(height, width, CV_32FC(kNumKeypoints));
   std::memset(out->data, 0, out->total() * out->elemSize());

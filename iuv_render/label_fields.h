@@ -35,27 +35,31 @@ struct PofOptions {
 };
 
 // Per pixel: the index of its limb (0..16), −1 where none.
-cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                     const std::array<Eigen::Vector3d, kNumKeypoints>& keypoints_world, const PofOptions& options = {});
+cv::Mat PofLimbIndex(const LabelImages& labels, const BodyModel& model,
+                     const std::vector<Eigen::Vector3d>& vertices,
+                     const std::array<Eigen::Vector3d, kNumKeypoints>& keypoints_world,
+                     const PofOptions& options = {});
 // The limbs' unit directions in camera coordinates.
-std::array<Eigen::Vector3f, kNumLimbs> LimbDirectionsInCamera(const Camera& camera,
-                                                             const std::array<Eigen::Vector3d, kNumLimbs>& directions_world);
+std::array<Eigen::Vector3f, kNumLimbs> LimbDirectionsInCamera(
+    const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world);
 // The 51-channel field (CV_32FC(51)): channels 3l..3l+2 hold limb l's unit
 // direction in camera coordinates on its pixels, zero elsewhere. `field` is
 // reused when it already has the size (big buffers: page faults cost more
 // than the work on a virtual machine).
-void PofField(const cv::Mat& limb_index, const Camera& camera, const std::array<Eigen::Vector3d, kNumLimbs>& directions_world,
-              cv::Mat* field);
+void PofField(const cv::Mat& limb_index, const Camera& camera,
+              const std::array<Eigen::Vector3d, kNumLimbs>& directions_world, cv::Mat* field);
 // Row y of that field into `row` (width × 51 values, zeroed by the caller);
 // T is float or cv::float16_t. The writer streams the field this way.
 template <typename T>
-void PofFieldRow(const cv::Mat& limb_index, int y, const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam, T* row);
+void PofFieldRow(const cv::Mat& limb_index, int y,
+                 const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam, T* row);
 
 struct KeypointLabels {
-  std::array<Eigen::Vector2d, kNumKeypoints> pixel;  // through the camera model (distortion included)
-  std::array<double, kNumKeypoints> depth_m;         // camera z
+  std::array<Eigen::Vector2d, kNumKeypoints>
+      pixel;                                  // through the camera model (distortion included)
+  std::array<double, kNumKeypoints> depth_m;  // camera z
   std::array<bool, kNumKeypoints> in_image;
-  std::array<bool, kNumKeypoints> visible;           // in the image and not hidden by the body
+  std::array<bool, kNumKeypoints> visible;  // in the image and not hidden by the body
 };
 
 struct VisibilityOptions {
@@ -65,14 +69,16 @@ struct VisibilityOptions {
   double surface_tolerance_m = 0.02;
 };
 
-KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels, const BodyModel& model,
+KeypointLabels LabelKeypoints(const Camera& camera, const LabelImages& labels,
+                              const BodyModel& model,
                               const std::array<Eigen::Vector3d, kNumKeypoints>& keypoints_world,
                               const VisibilityOptions& options = {});
 
 // 18 Gaussian confidence maps (CV_32FC(18)), exp(−d²/2σ²) around each
 // keypoint's pixel, for keypoints in front of the camera (CPM-style).
 // `maps` is reused when it already has the size.
-void KeypointHeatmaps(const KeypointLabels& keypoints, int width, int height, double sigma_px, cv::Mat* maps);
+void KeypointHeatmaps(const KeypointLabels& keypoints, int width, int height, double sigma_px,
+                      cv::Mat* maps);
 // Row y of those maps into `row` (width × 18 values, zeroed by the caller);
 // T is float or cv::float16_t.
 template <typename T>

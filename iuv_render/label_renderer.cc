@@ -92,7 +92,8 @@ struct LabelRenderer::Targets {
     for (int i = 0; i < 3; ++i) {
       glBindRenderbuffer(GL_RENDERBUFFER, color[i]);
       glRenderbufferStorage(GL_RENDERBUFFER, formats[i], w, h);
-      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + i, GL_RENDERBUFFER, color[i]);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + i, GL_RENDERBUFFER,
+                                color[i]);
     }
     glGenRenderbuffers(1, &depth);
     glBindRenderbuffer(GL_RENDERBUFFER, depth);
@@ -100,8 +101,8 @@ struct LabelRenderer::Targets {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
-      throw Error("label renderer: framebuffer " + std::to_string(w) + "x" + std::to_string(h) + " is incomplete (status " +
-                  std::to_string(status) + ")");
+      throw Error("label renderer: framebuffer " + std::to_string(w) + "x" + std::to_string(h) +
+                  " is incomplete (status " + std::to_string(status) + ")");
     }
   }
   void Release() {
@@ -121,7 +122,8 @@ struct LabelRenderer::Remap {
   std::vector<int> source;
 };
 
-LabelRenderer::LabelRenderer(OffscreenContext* context) : context_(context), targets_(std::make_unique<Targets>()) {
+LabelRenderer::LabelRenderer(OffscreenContext* context)
+    : context_(context), targets_(std::make_unique<Targets>()) {
   if (!context_) return;  // CPU backend only
   context_->MakeCurrent(context_->width(), context_->height());
   program_ = LinkShaderProgram(kVertexShader, kFragmentShader, "label renderer");
@@ -151,7 +153,8 @@ LabelRenderer::~LabelRenderer() {
   if (program_) glDeleteProgram(program_);
 }
 
-void LabelRenderer::DrawWithOpenGl(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+void LabelRenderer::DrawWithOpenGl(const Camera& camera, const BodyModel& model,
+                                   const std::vector<Eigen::Vector3d>& vertices,
                                    const LabelRenderOptions& options) {
   if (!context_) throw Error("label renderer: the osmesa backend needs an OpenGL context");
   context_->MakeCurrent(context_->width(), context_->height());
@@ -171,7 +174,8 @@ void LabelRenderer::DrawWithOpenGl(const Camera& camera, const BodyModel& model,
   glDisable(GL_DITHER);
   // A closed, consistently oriented mesh seen from outside shows only front
   // faces; culling the back ones halves llvmpipe's per-triangle setup, its main
-  // cost. (The projection flips both y and the depth sense, so the winding seen by GL is the model's own.)
+  // cost. (The projection flips both y and the depth sense, so the winding seen by GL is the
+  // model's own.)
   if (options.cull_back_faces) {
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);
@@ -190,21 +194,27 @@ void LabelRenderer::DrawWithOpenGl(const Camera& camera, const BodyModel& model,
   glClearBufferfv(GL_DEPTH, 0, &far_depth);
   glUseProgram(program_);
   SetCameraUniforms(program_, camera, options.near_m, options.far_m);
-  glUniform4f(glGetUniformLocation(program_, "intrinsics"), static_cast<float>(camera.fx), static_cast<float>(camera.fy),
-              static_cast<float>(camera.cx), static_cast<float>(camera.cy));
+  glUniform4f(glGetUniformLocation(program_, "intrinsics"), static_cast<float>(camera.fx),
+              static_cast<float>(camera.fy), static_cast<float>(camera.cx),
+              static_cast<float>(camera.cy));
   glUniform1f(glGetUniformLocation(program_, "image_height"), static_cast<float>(camera.height));
   glUniform1i(glGetUniformLocation(program_, "positions"), 0);
   glUniform1i(glGetUniformLocation(program_, "corners"), 1);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions_.size() * sizeof(float)), positions_.data(), GL_STREAM_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions_.size() * sizeof(float)),
+               positions_.data(), GL_STREAM_DRAW);
   if (indexed_triangles_ != &model.triangles || indexed_count_ != model.triangles.size()) {
     // The model's triangles change rarely: upload them once per model.
     std::vector<std::uint32_t> indices;
     indices.reserve(3 * model.triangles.size());
-    for (const auto& t : model.triangles) indices.insert(indices.end(), {std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
+    for (const auto& t : model.triangles)
+      indices.insert(indices.end(),
+                     {std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo_);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(std::uint32_t)), indices.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 static_cast<GLsizeiptr>(indices.size() * sizeof(std::uint32_t)), indices.data(),
+                 GL_STATIC_DRAW);
     indexed_triangles_ = &model.triangles;
     indexed_count_ = model.triangles.size();
   }
@@ -212,7 +222,8 @@ void LabelRenderer::DrawWithOpenGl(const Camera& camera, const BodyModel& model,
   glBindTexture(GL_TEXTURE_BUFFER, textures_[0]);
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_BUFFER, textures_[1]);
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * model.triangles.size()), GL_UNSIGNED_INT, nullptr);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * model.triangles.size()), GL_UNSIGNED_INT,
+                 nullptr);
   glActiveTexture(GL_TEXTURE0);
   // Read back; OpenGL's first row is the bottom one.
   const int w = camera.width, h = camera.height;
@@ -244,7 +255,8 @@ void CreateLabelImages(int w, int h, LabelImages* out) {
 
 }  // namespace
 
-void LabelRenderer::Rasterize(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+void LabelRenderer::Rasterize(const Camera& camera, const BodyModel& model,
+                              const std::vector<Eigen::Vector3d>& vertices,
                               const LabelRenderOptions& options) {
   D3P_REQUIRE(static_cast<int>(vertices.size()) == model.num_vertices())
       << vertices.size() << " vertices for a model of " << model.num_vertices();
@@ -253,12 +265,13 @@ void LabelRenderer::Rasterize(const Camera& camera, const BodyModel& model, cons
   if (raster_bottom_up_) {
     DrawWithOpenGl(camera, model, vertices, options);
   } else {
-    cpu_raster_.Rasterize(camera, vertices, model.triangles, options.near_m, options.far_m, options.cull_back_faces, &face_, &depth_,
-                          &weights_);
+    cpu_raster_.Rasterize(camera, vertices, model.triangles, options.near_m, options.far_m,
+                          options.cull_back_faces, &face_, &depth_, &weights_);
   }
 }
 
-void LabelRenderer::DeriveLabels(const BodyModel& model, const std::vector<int>* source, int w, int h, LabelImages* labels) const {
+void LabelRenderer::DeriveLabels(const BodyModel& model, const std::vector<int>* source, int w,
+                                 int h, LabelImages* labels) const {
   CreateLabelImages(w, h, labels);
   LabelImages& out = *labels;
   const int raster_w = face_.cols, raster_h = face_.rows;
@@ -288,7 +301,8 @@ void LabelRenderer::DeriveLabels(const BodyModel& model, const std::vector<int>*
       const float b0 = weights_in[s][0], b1 = weights_in[s][1];
       const cv::Vec3f b(b0, b1, 1 - b0 - b1);
       const auto& c = model.corner_uvs[f - 1];
-      uv_out[x] = cv::Vec2f(b[0] * c[0].x() + b[1] * c[1].x() + b[2] * c[2].x(), b[0] * c[0].y() + b[1] * c[1].y() + b[2] * c[2].y());
+      uv_out[x] = cv::Vec2f(b[0] * c[0].x() + b[1] * c[1].x() + b[2] * c[2].x(),
+                            b[0] * c[0].y() + b[1] * c[1].y() + b[2] * c[2].y());
       depth_out[x] = depth_in[s];
       bary_out[x] = b;
       chart_out[x] = model.triangle_charts[f - 1];
@@ -297,12 +311,15 @@ void LabelRenderer::DeriveLabels(const BodyModel& model, const std::vector<int>*
   }
 }
 
-const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera, const LabelRenderOptions& options) {
+const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera,
+                                                    const LabelRenderOptions& options) {
   char key[512];
-  std::snprintf(key, sizeof(key), "%d %d %.17g %.17g %.17g %.17g %d", camera.width, camera.height, camera.fx, camera.fy, camera.cx,
-                camera.cy, options.oversample);
+  std::snprintf(key, sizeof(key), "%d %d %.17g %.17g %.17g %.17g %d", camera.width, camera.height,
+                camera.fx, camera.fy, camera.cx, camera.cy, options.oversample);
   std::string k = key;
-  for (double d : camera.distortion) {  // full precision: cameras differing in the 7th digit need their own map
+  for (double d :
+       camera
+           .distortion) {  // full precision: cameras differing in the 7th digit need their own map
     std::snprintf(key, sizeof(key), " %.17g", d);
     k += key;
   }
@@ -313,7 +330,8 @@ const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera, const 
   // The undistorted extent of the image: the rays of every border pixel.
   Camera centred = camera;
   centred.cam_from_world = Rigid3d();
-  std::vector<Eigen::Vector2d> rays(static_cast<size_t>(camera.width) * camera.height, Eigen::Vector2d::Constant(NAN));
+  std::vector<Eigen::Vector2d> rays(static_cast<size_t>(camera.width) * camera.height,
+                                    Eigen::Vector2d::Constant(NAN));
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (int y = 0; y < camera.height; ++y) {
     for (int x = 0; x < camera.width; ++x) {
@@ -338,26 +356,31 @@ const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera, const 
   p.width = static_cast<int>(std::ceil((x1 - x0) * p.fx)) + 3;
   p.height = static_cast<int>(std::ceil((y1 - y0) * p.fy)) + 3;
   if (p.width > 8192 || p.height > 8192) {
-    throw Error("camera " + camera.name + ": the undistorted view needs a " + std::to_string(p.width) + "x" +
-                std::to_string(p.height) + " image; lower --oversample");
+    throw Error("camera " + camera.name + ": the undistorted view needs a " +
+                std::to_string(p.width) + "x" + std::to_string(p.height) +
+                " image; lower --oversample");
   }
   remap->source.assign(rays.size(), -1);
   for (size_t i = 0; i < rays.size(); ++i) {
     if (!std::isfinite(rays[i].x())) continue;
-    const long u = std::lround(p.fx * rays[i].x() + p.cx), v = std::lround(p.fy * rays[i].y() + p.cy);
-    if (u >= 0 && v >= 0 && u < p.width && v < p.height) remap->source[i] = static_cast<int>(v * p.width + u);
+    const long u = std::lround(p.fx * rays[i].x() + p.cx),
+               v = std::lround(p.fy * rays[i].y() + p.cy);
+    if (u >= 0 && v >= 0 && u < p.width && v < p.height)
+      remap->source[i] = static_cast<int>(v * p.width + u);
   }
   return *remaps_.emplace(k, std::move(remap)).first->second;
 }
 
-LabelImages LabelRenderer::Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+LabelImages LabelRenderer::Render(const Camera& camera, const BodyModel& model,
+                                  const std::vector<Eigen::Vector3d>& vertices,
                                   const LabelRenderOptions& options) {
   LabelImages out;
   Render(camera, model, vertices, options, &out);
   return out;
 }
 
-void LabelRenderer::Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+void LabelRenderer::Render(const Camera& camera, const BodyModel& model,
+                           const std::vector<Eigen::Vector3d>& vertices,
                            const LabelRenderOptions& options, LabelImages* labels) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << why;
@@ -372,8 +395,8 @@ void LabelRenderer::Render(const Camera& camera, const BodyModel& model, const s
   DeriveLabels(model, &remap.source, camera.width, camera.height, labels);
 }
 
-Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                                  int x, int y) {
+Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model,
+                                  const std::vector<Eigen::Vector3d>& vertices, int x, int y) {
   const int f = labels.face.at<int>(y, x);
   D3P_REQUIRE(f > 0) << "pixel (" << x << ", " << y << ") is background";
   const cv::Vec3f b = labels.barycentric.at<cv::Vec3f>(y, x);

@@ -37,8 +37,9 @@ enum class LabelBackend { kCpu, kOsMesa };
 struct LabelRenderOptions {
   LabelBackend backend = LabelBackend::kCpu;
   double near_m = 0.05, far_m = 50.0;  // depth range (metres)
-  int oversample = 2;                  // distorted cameras: pinhole pixels per output pixel, per axis
-  bool cull_back_faces = true;         // for closed meshes with outward (counter-clockwise) faces, as body models are
+  int oversample = 2;  // distorted cameras: pinhole pixels per output pixel, per axis
+  bool cull_back_faces =
+      true;  // for closed meshes with outward (counter-clockwise) faces, as body models are
 
   bool Check(std::string* why) const;
 };
@@ -62,24 +63,28 @@ class LabelRenderer {
   LabelRenderer& operator=(const LabelRenderer&) = delete;
 
   // Labels of `model`'s mesh with posed world `vertices` seen by `camera`.
-  LabelImages Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+  LabelImages Render(const Camera& camera, const BodyModel& model,
+                     const std::vector<Eigen::Vector3d>& vertices,
                      const LabelRenderOptions& options = {});
   // The same into `out`, reusing its buffers when they have the size (frame
   // after frame this saves the page faults of fresh images).
-  void Render(const Camera& camera, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-              const LabelRenderOptions& options, LabelImages* out);
+  void Render(const Camera& camera, const BodyModel& model,
+              const std::vector<Eigen::Vector3d>& vertices, const LabelRenderOptions& options,
+              LabelImages* out);
 
  private:
   struct Targets;
   struct Remap;
   // Rasterises a pinhole camera with the chosen backend into face_, depth_, weights_.
-  void Rasterize(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                 const LabelRenderOptions& options);
+  void Rasterize(const Camera& pinhole, const BodyModel& model,
+                 const std::vector<Eigen::Vector3d>& vertices, const LabelRenderOptions& options);
   // The w × h labels from the raster: output pixel i takes raster pixel
   // (*source)[i] (−1: background), or pixel i itself when source is null.
-  void DeriveLabels(const BodyModel& model, const std::vector<int>* source, int w, int h, LabelImages* out) const;
+  void DeriveLabels(const BodyModel& model, const std::vector<int>* source, int w, int h,
+                    LabelImages* out) const;
   // The OpenGL pass into the targets, read back into face_, depth_, weights_ (bottom row first).
-  void DrawWithOpenGl(const Camera& pinhole, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
+  void DrawWithOpenGl(const Camera& pinhole, const BodyModel& model,
+                      const std::vector<Eigen::Vector3d>& vertices,
                       const LabelRenderOptions& options);
   const Remap& RemapFor(const Camera& camera, const LabelRenderOptions& options);
 
@@ -87,18 +92,18 @@ class LabelRenderer {
   unsigned program_ = 0, vao_ = 0, vbo_ = 0, ibo_ = 0;
   unsigned textures_[2] = {0, 0};  // buffer textures over vbo_ (positions) and ibo_ (corners)
   std::unique_ptr<Targets> targets_;
-  std::vector<float> positions_;   // xyz1 per vertex
+  std::vector<float> positions_;             // xyz1 per vertex
   const void* indexed_triangles_ = nullptr;  // the triangles now in ibo_
   size_t indexed_count_ = 0;
   CpuLabelRaster cpu_raster_;
-  cv::Mat face_, depth_, weights_;  // raster output before labels are derived
-  bool raster_bottom_up_ = false;   // OpenGL's rows: bottom first
+  cv::Mat face_, depth_, weights_;                        // raster output before labels are derived
+  bool raster_bottom_up_ = false;                         // OpenGL's rows: bottom first
   std::map<std::string, std::unique_ptr<Remap>> remaps_;  // by camera parameters
 };
 
 // The surface point (world) under a labelled pixel: the face's corners
 // blended by the pixel's barycentric coordinates. For tests and consumers.
-Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                                  int x, int y);
+Eigen::Vector3d LabelSurfacePoint(const LabelImages& labels, const BodyModel& model,
+                                  const std::vector<Eigen::Vector3d>& vertices, int x, int y);
 
 }  // namespace d3p

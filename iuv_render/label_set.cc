@@ -1,15 +1,15 @@
 #include "iuv_render/label_set.h"
 
+#include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <algorithm>
 #include <sstream>
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/image_files.h"
 #include "core/npy.h"
 #include "iuv_render/body_preview.h"  // ChartColor
-#include "core/image_files.h"
 
 namespace d3p {
 namespace {
@@ -28,16 +28,19 @@ cv::Mat ToHalf(const cv::Mat& m) {
 }  // namespace
 
 unsigned ParseLabelKinds(const std::string& list) {
-  static const std::map<std::string, unsigned> names = {{"iuv", kLabelIuv},     {"mask", kLabelMask}, {"pof", kLabelPof},
-                                                        {"heatmaps", kLabelHeatmaps}, {"depth", kLabelDepth}, {"rgb", kLabelRgb},
-                                                        {"faceid", kLabelFaceId}, {"poflimbs", kLabelPofLimbs},
-                                                        {"all", kAllLabels}};
+  static const std::map<std::string, unsigned> names = {
+      {"iuv", kLabelIuv},           {"mask", kLabelMask},         {"pof", kLabelPof},
+      {"heatmaps", kLabelHeatmaps}, {"depth", kLabelDepth},       {"rgb", kLabelRgb},
+      {"faceid", kLabelFaceId},     {"poflimbs", kLabelPofLimbs}, {"all", kAllLabels}};
   unsigned kinds = 0;
   std::stringstream s(list);
   std::string item;
   while (std::getline(s, item, ',')) {
     const auto it = names.find(item);
-    if (it == names.end()) ThrowInputError("--labels", item, "unknown label kind (iuv, mask, pof, poflimbs, heatmaps, depth, rgb, faceid, all)");
+    if (it == names.end())
+      ThrowInputError(
+          "--labels", item,
+          "unknown label kind (iuv, mask, pof, poflimbs, heatmaps, depth, rgb, faceid, all)");
     kinds |= it->second;
   }
   if (!kinds) ThrowInputError("--labels", list, "no label kind given");
@@ -46,7 +49,8 @@ unsigned ParseLabelKinds(const std::string& list) {
 
 bool LabelSetOptions::Check(std::string* why) const {
   if (!render.Check(why) || !pof.Check(why)) return false;
-  if (!shading.atlas.empty() && (shading.atlas.type() != CV_8UC3 || shading.atlas.cols < 6 || shading.atlas.rows < 4)) {
+  if (!shading.atlas.empty() &&
+      (shading.atlas.type() != CV_8UC3 || shading.atlas.cols < 6 || shading.atlas.rows < 4)) {
     if (why) *why = "the texture atlas must be an 8-bit colour image of 6 x 4 tiles";
     return false;
   }
@@ -64,19 +68,24 @@ bool LabelSetOptions::Check(std::string* why) const {
 Eigen::Vector3f SampleAtlas(const cv::Mat& atlas, int chart, float u, float v) {
   const int tile_w = atlas.cols / 6, tile_h = atlas.rows / 4;
   const int row = (chart - 1) / 6, col = (chart - 1) % 6;
-  const int x = col * tile_w + static_cast<int>(std::lround(std::clamp(u, 0.0f, 1.0f) * static_cast<float>(tile_w - 1)));
-  const int y = row * tile_h + static_cast<int>(std::lround((1 - std::clamp(v, 0.0f, 1.0f)) * static_cast<float>(tile_h - 1)));
+  const int x =
+      col * tile_w +
+      static_cast<int>(std::lround(std::clamp(u, 0.0f, 1.0f) * static_cast<float>(tile_w - 1)));
+  const int y = row * tile_h + static_cast<int>(std::lround((1 - std::clamp(v, 0.0f, 1.0f)) *
+                                                            static_cast<float>(tile_h - 1)));
   const cv::Vec3b& c = atlas.at<cv::Vec3b>(y, x);
   return Eigen::Vector3f(c[2], c[1], c[0]) / 255.0f;  // RGB
 }
 
-cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                        const Camera& camera, const ShadingOptions& options) {
+cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model,
+                        const std::vector<Eigen::Vector3d>& vertices, const Camera& camera,
+                        const ShadingOptions& options) {
   // Vertex normals (area-weighted) in camera coordinates.
   const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
   std::vector<Eigen::Vector3d> normals(vertices.size(), Eigen::Vector3d::Zero());
   for (const auto& t : model.triangles) {
-    const Eigen::Vector3d n = (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
+    const Eigen::Vector3d n =
+        (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
     for (int v : t) normals[v] += n;
   }
   const Eigen::Vector3d light = options.light_cam.normalized();
@@ -87,7 +96,8 @@ cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const
       if (!f) continue;
       const cv::Vec3f b = images.barycentric.at<cv::Vec3f>(y, x);
       const auto& t = model.triangles[f - 1];
-      const Eigen::Vector3d n = (r * (b[0] * normals[t[0]] + b[1] * normals[t[1]] + b[2] * normals[t[2]])).normalized();
+      const Eigen::Vector3d n =
+          (r * (b[0] * normals[t[0]] + b[1] * normals[t[1]] + b[2] * normals[t[2]])).normalized();
       const float lambert = static_cast<float>(std::abs(n.dot(-light)));
       const int chart = model.triangle_charts[f - 1];
       Eigen::Vector3f albedo = options.chart_colors ? ChartColor(chart) : options.color;
@@ -96,14 +106,16 @@ cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const
         albedo = SampleAtlas(options.atlas, chart, uv[0], uv[1]);
       }
       const Eigen::Vector3f c = albedo * (options.ambient + (1 - options.ambient) * lambert);
-      out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * c.z()), cv::saturate_cast<uchar>(255 * c.y()),
-                                          cv::saturate_cast<uchar>(255 * c.x()));
+      out.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uchar>(255 * c.z()), cv::saturate_cast<uchar>(255 * c.y()),
+                    cv::saturate_cast<uchar>(255 * c.x()));
     }
   }
   return out;
 }
 
-cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask, const cv::Mat& background) {
+cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask,
+                                const cv::Mat& background) {
   cv::Mat out;
   cv::resize(background, out, rgb.size(), 0, 0, cv::INTER_AREA);
   if (out.channels() == 1) cv::cvtColor(out, out, cv::COLOR_GRAY2BGR);
@@ -111,23 +123,28 @@ cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask, const c
   return out;
 }
 
-void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model, const BodyEvaluator& evaluator,
-                     const LabelSetOptions& options, LabelSet* out) {
+void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model,
+                     const BodyEvaluator& evaluator, const LabelSetOptions& options,
+                     LabelSet* out) {
   std::string why;
   if (!options.Check(&why)) throw Error("label options: " + why);
   LabelSet& set = *out;
   renderer->Render(camera, model, evaluator.vertices(), options.render, &set.images);
   set.keypoints_world = evaluator.keypoints();
-  set.keypoints = LabelKeypoints(camera, set.images, model, set.keypoints_world, options.visibility);
+  set.keypoints =
+      LabelKeypoints(camera, set.images, model, set.keypoints_world, options.visibility);
   if (options.kinds & (kLabelPof | kLabelPofLimbs)) {
-    set.pof_limb = PofLimbIndex(set.images, model, evaluator.vertices(), set.keypoints_world, options.pof);
+    set.pof_limb =
+        PofLimbIndex(set.images, model, evaluator.vertices(), set.keypoints_world, options.pof);
   } else {
     set.pof_limb.release();
   }
   set.pof_directions_cam = LimbDirectionsInCamera(camera, evaluator.limb_directions());
   set.heatmap_sigma_px = (options.kinds & kLabelHeatmaps) ? options.heatmap_sigma_px : 0;
-  if (options.kinds & kLabelRgb) set.rgb = ShadeFromLabels(set.images, model, evaluator.vertices(), camera, options.shading);
-  else set.rgb.release();
+  if (options.kinds & kLabelRgb)
+    set.rgb = ShadeFromLabels(set.images, model, evaluator.vertices(), camera, options.shading);
+  else
+    set.rgb.release();
 }
 
 cv::Mat EncodeIuv(const LabelImages& images, IuvChannelOrder order) {
@@ -136,9 +153,11 @@ cv::Mat EncodeIuv(const LabelImages& images, IuvChannelOrder order) {
     for (int x = 0; x < out.cols; ++x) {
       const uchar i = images.chart.at<std::uint8_t>(y, x);
       const cv::Vec2f uv = images.uv.at<cv::Vec2f>(y, x);
-      const uchar u = i ? cv::saturate_cast<uchar>(uv[0] * 255) : 0, v = i ? cv::saturate_cast<uchar>(uv[1] * 255) : 0;
+      const uchar u = i ? cv::saturate_cast<uchar>(uv[0] * 255) : 0,
+                  v = i ? cv::saturate_cast<uchar>(uv[1] * 255) : 0;
       // OpenCV stores B, G, R.
-      out.at<cv::Vec3b>(y, x) = order == IuvChannelOrder::kRgb ? cv::Vec3b(v, u, i) : cv::Vec3b(i, u, v);
+      out.at<cv::Vec3b>(y, x) =
+          order == IuvChannelOrder::kRgb ? cv::Vec3b(v, u, i) : cv::Vec3b(i, u, v);
     }
   }
   return out;
@@ -152,16 +171,20 @@ cv::Mat IuvColorView(const LabelImages& images) {
       if (!i) continue;
       const cv::Vec2f uv = images.uv.at<cv::Vec2f>(y, x);
       // Chart colour, striped by U and V so the parameterisation shows.
-      const float stripes = 0.65f + 0.35f * static_cast<float>((static_cast<int>(uv[0] * 10) + static_cast<int>(uv[1] * 10)) % 2);
+      const float stripes =
+          0.65f + 0.35f * static_cast<float>(
+                              (static_cast<int>(uv[0] * 10) + static_cast<int>(uv[1] * 10)) % 2);
       const Eigen::Vector3f c = ChartColor(i) * stripes;
-      out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(255 * c.z()), cv::saturate_cast<uchar>(255 * c.y()),
-                                          cv::saturate_cast<uchar>(255 * c.x()));
+      out.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uchar>(255 * c.z()), cv::saturate_cast<uchar>(255 * c.y()),
+                    cv::saturate_cast<uchar>(255 * c.x()));
     }
   }
   return out;
 }
 
-cv::Mat PofColorView(const cv::Mat& pof_limb, const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam) {
+cv::Mat PofColorView(const cv::Mat& pof_limb,
+                     const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam) {
   cv::Mat out(pof_limb.size(), CV_8UC3, cv::Scalar(255, 255, 255));
   for (int y = 0; y < out.rows; ++y) {
     for (int x = 0; x < out.cols; ++x) {
@@ -169,7 +192,8 @@ cv::Mat PofColorView(const cv::Mat& pof_limb, const std::array<Eigen::Vector3f, 
       if (l < 0) continue;
       const Eigen::Vector3f& d = directions_cam[l];
       // Direction (x, y, z) ∈ [−1, 1]³ → (R, G, B).
-      out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(127.5f * (d[2] + 1)), cv::saturate_cast<uchar>(127.5f * (d[1] + 1)),
+      out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(127.5f * (d[2] + 1)),
+                                          cv::saturate_cast<uchar>(127.5f * (d[1] + 1)),
                                           cv::saturate_cast<uchar>(127.5f * (d[0] + 1)));
     }
   }
@@ -185,7 +209,8 @@ cv::Mat HeatmapOverlay(const KeypointLabels& keypoints, double sigma_px, const c
     std::fill(row.begin(), row.end(), 0.0f);
     HeatmapRow(keypoints, image.cols, y, sigma_px, row.data());
     for (int x = 0; x < out.cols; ++x) {
-      peak.at<float>(y, x) = *std::max_element(row.begin() + kNumKeypoints * x, row.begin() + kNumKeypoints * (x + 1));
+      peak.at<float>(y, x) =
+          *std::max_element(row.begin() + kNumKeypoints * x, row.begin() + kNumKeypoints * (x + 1));
     }
   }
   cv::Mat peak8, colour;
@@ -202,7 +227,8 @@ cv::Mat HeatmapOverlay(const KeypointLabels& keypoints, double sigma_px, const c
   return out;
 }
 
-nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const BodyParameters& p, const std::string& frame) {
+nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const BodyParameters& p,
+                           const std::string& frame) {
   nlohmann::json j;
   j["frame"] = frame;
   j["camera"] = camera.name;
@@ -229,13 +255,15 @@ nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const Body
   for (const Eigen::Vector3f& d : set.pof_directions_cam) limbs.push_back({d.x(), d.y(), d.z()});
   j["limb_directions_camera"] = limbs;
   const cv::Rect box = cv::boundingRect(set.images.mask);
-  j["bbox_xywh"] = box.area() > 0 ? nlohmann::json({box.x, box.y, box.width, box.height}) : nlohmann::json();
+  j["bbox_xywh"] =
+      box.area() > 0 ? nlohmann::json({box.x, box.y, box.width, box.height}) : nlohmann::json();
   j["foreground_pixels"] = cv::countNonZero(set.images.mask);
   return j;
 }
 
-void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set, const Camera& camera,
-                   const BodyParameters& parameters, const std::string& frame, const LabelSetOptions& options) {
+void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set,
+                   const Camera& camera, const BodyParameters& parameters, const std::string& frame,
+                   const LabelSetOptions& options) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) ThrowInputError(dir.string(), "", "cannot create the label folder: " + ec.message());
@@ -246,7 +274,8 @@ void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, co
     files[kind] = name;
     return dir / name;
   };
-  if (options.kinds & kLabelIuv) WritePng(file("iuv", "_iuv.png"), EncodeIuv(set.images, options.iuv_order));
+  if (options.kinds & kLabelIuv)
+    WritePng(file("iuv", "_iuv.png"), EncodeIuv(set.images, options.iuv_order));
   if (options.kinds & kLabelMask) WritePng(file("mask", "_mask.png"), set.images.mask);
   const int w = camera.width, h = camera.height;
   if (options.kinds & kLabelPof) {
@@ -263,9 +292,10 @@ void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, co
   }
   if (options.kinds & kLabelHeatmaps) {
     D3P_REQUIRE(set.heatmap_sigma_px > 0) << "the label set was computed without heatmaps";
-    WriteNpyByRows(file("heatmaps", "_heatmaps.npy"), CV_16F, h, w, kNumKeypoints, [&](int y, void* row) {
-      HeatmapRow(set.keypoints, w, y, set.heatmap_sigma_px, static_cast<cv::float16_t*>(row));
-    });
+    WriteNpyByRows(
+        file("heatmaps", "_heatmaps.npy"), CV_16F, h, w, kNumKeypoints, [&](int y, void* row) {
+          HeatmapRow(set.keypoints, w, y, set.heatmap_sigma_px, static_cast<cv::float16_t*>(row));
+        });
   }
   if (options.kinds & kLabelDepth) WriteNpy(file("depth", "_depth.npy"), set.images.depth);
   if (options.kinds & kLabelRgb) WritePng(file("rgb", "_rgb.png"), set.rgb);
@@ -274,7 +304,9 @@ void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, co
     WriteNpy(file("barycentric", "_bary.npy"), ToHalf(set.images.barycentric));
   }
   record["files"] = files;
-  record["iuv_channel_order"] = options.iuv_order == IuvChannelOrder::kRgb ? "rgb: R=I, G=U*255, B=V*255" : "detectron: B=I, G=U, R=V";
+  record["iuv_channel_order"] = options.iuv_order == IuvChannelOrder::kRgb
+                                    ? "rgb: R=I, G=U*255, B=V*255"
+                                    : "detectron: B=I, G=U, R=V";
   WriteFileAtomic(LabelRecordPath(dir, stem), record.dump(1) + "\n");
 }
 
@@ -287,9 +319,11 @@ cv::Mat LabelPreview(const LabelSet& set) {
   cv::Mat mask;
   cv::cvtColor(255 - set.images.mask, mask, cv::COLOR_GRAY2BGR);
   cv::Mat sheet;
-  const cv::Mat pof = set.pof_limb.empty() ? cv::Mat(shaded.size(), CV_8UC3, cv::Scalar(255, 255, 255))
-                                            : PofColorView(set.pof_limb, set.pof_directions_cam);
-  cv::hconcat(std::vector<cv::Mat>{shaded, IuvColorView(set.images), mask, pof, HeatmapOverlay(set.keypoints, set.heatmap_sigma_px, shaded)},
+  const cv::Mat pof = set.pof_limb.empty()
+                          ? cv::Mat(shaded.size(), CV_8UC3, cv::Scalar(255, 255, 255))
+                          : PofColorView(set.pof_limb, set.pof_directions_cam);
+  cv::hconcat(std::vector<cv::Mat>{shaded, IuvColorView(set.images), mask, pof,
+                                   HeatmapOverlay(set.keypoints, set.heatmap_sigma_px, shaded)},
               sheet);
   return sheet;
 }

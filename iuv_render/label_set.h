@@ -23,13 +23,15 @@ enum LabelKind : unsigned {
   kLabelHeatmaps = 1u << 3,  // <stem>_heatmaps.npy, float16 H×W×18
   kLabelDepth = 1u << 4,     // <stem>_depth.npy, float32 H×W (metres, 0 = background)
   kLabelRgb = 1u << 5,       // <stem>_rgb.png, shaded synthetic image
-  kLabelFaceId = 1u << 6,    // <stem>_faceid.npy, int32 H×W (triangle + 1) and <stem>_bary.npy, float16 H×W×3
+  kLabelFaceId =
+      1u << 6,  // <stem>_faceid.npy, int32 H×W (triangle + 1) and <stem>_bary.npy, float16 H×W×3
   // <stem>_poflimbs.png, 8-bit H×W: limb + 1 (0 = none); with the directions in
   // labels.json it holds the whole POF: 3.3 kB against 26.7 MB of .npy for a 512² demo frame.
   kLabelPofLimbs = 1u << 7,
   kAllLabels = (1u << 8) - 1,
 };
-// "iuv,mask,pof,poflimbs,heatmaps,depth,rgb,faceid" ↔ bits; throws d3p::Error naming an unknown kind.
+// "iuv,mask,pof,poflimbs,heatmaps,depth,rgb,faceid" ↔ bits; throws d3p::Error naming an unknown
+// kind.
 unsigned ParseLabelKinds(const std::string& list);
 
 // IUV PNG channel order. kRgb: red = I, green = U·255, blue = V·255 (d3p's
@@ -43,10 +45,11 @@ enum class IuvChannelOrder { kRgb, kDetectron };
 Eigen::Vector3f SampleAtlas(const cv::Mat& atlas_bgr, int chart, float u, float v);
 
 struct ShadingOptions {
-  bool chart_colors = false;                 // per-chart colours instead of one skin colour
-  cv::Mat atlas;                             // BGR texture in the DensePose atlas layout; wins over both colours
+  bool chart_colors = false;  // per-chart colours instead of one skin colour
+  cv::Mat atlas;              // BGR texture in the DensePose atlas layout; wins over both colours
   Eigen::Vector3f color{0.80f, 0.68f, 0.60f};  // RGB
-  Eigen::Vector3d light_cam{0, 0, -1};       // direction the light comes from (camera frame; toward the camera)
+  Eigen::Vector3d light_cam{
+      0, 0, -1};  // direction the light comes from (camera frame; toward the camera)
   float ambient = 0.3f;
 };
 
@@ -68,39 +71,43 @@ struct LabelSetOptions {
 // PofField and KeypointHeatmaps for consumers that want them in memory.
 struct LabelSet {
   LabelImages images;
-  cv::Mat pof_limb;   // CV_8S limb index per pixel, −1 none; empty unless POF was asked for
+  cv::Mat pof_limb;  // CV_8S limb index per pixel, −1 none; empty unless POF was asked for
   std::array<Eigen::Vector3f, kNumLimbs> pof_directions_cam;  // unit limb directions, camera frame
-  double heatmap_sigma_px = 0;  // 0 unless heatmaps were asked for
-  cv::Mat rgb;        // CV_8UC3 BGR, empty unless rgb was asked for
+  double heatmap_sigma_px = 0;                                // 0 unless heatmaps were asked for
+  cv::Mat rgb;  // CV_8UC3 BGR, empty unless rgb was asked for
   KeypointLabels keypoints;
   std::array<Eigen::Vector3d, kNumKeypoints> keypoints_world;
 };
 
 // Labels for `evaluator`'s last full Evaluate() of `model`, seen by `camera`,
 // into `set` (its big buffers are reused frame to frame).
-void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model, const BodyEvaluator& evaluator,
-                     const LabelSetOptions& options, LabelSet* set);
+void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model,
+                     const BodyEvaluator& evaluator, const LabelSetOptions& options, LabelSet* set);
 
 // Flat-or-smooth Lambert shading computed from the labels (exact under any lens).
-cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices,
-                        const Camera& camera, const ShadingOptions& options);
+cv::Mat ShadeFromLabels(const LabelImages& images, const BodyModel& model,
+                        const std::vector<Eigen::Vector3d>& vertices, const Camera& camera,
+                        const ShadingOptions& options);
 // The shaded body over `background` (resized to fit) by the mask: background replacement.
 cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask, const cv::Mat& background);
 
 cv::Mat EncodeIuv(const LabelImages& images, IuvChannelOrder order);  // CV_8UC3, as written to PNG
 // Colour views for people: chart colours shaded by U; POF direction as RGB.
 cv::Mat IuvColorView(const LabelImages& images);
-cv::Mat PofColorView(const cv::Mat& pof_limb, const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam);
+cv::Mat PofColorView(const cv::Mat& pof_limb,
+                     const std::array<Eigen::Vector3f, kNumLimbs>& directions_cam);
 // The strongest of the 18 heatmaps over `image` (nothing when sigma_px is 0).
 cv::Mat HeatmapOverlay(const KeypointLabels& keypoints, double sigma_px, const cv::Mat& image);
 
 // The per-frame record (camera, shape, pose, keypoints 2D/3D, visibility, box).
-nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const BodyParameters& parameters, const std::string& frame);
+nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera,
+                           const BodyParameters& parameters, const std::string& frame);
 
 // Writes the asked-for files as <dir>/<stem>_<kind>.<ext>, each atomically,
 // and <stem>_labels.json last (so its presence means the frame is complete).
-void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set, const Camera& camera,
-                   const BodyParameters& parameters, const std::string& frame, const LabelSetOptions& options);
+void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set,
+                   const Camera& camera, const BodyParameters& parameters, const std::string& frame,
+                   const LabelSetOptions& options);
 bool LabelSetComplete(const std::filesystem::path& dir, const std::string& stem);
 
 // shaded | IUV | mask | POF | heatmaps over the shaded image, side by side.

@@ -20,9 +20,17 @@ std::unique_ptr<OffscreenContext> OffscreenContext::Create(int width, int height
   D3P_REQUIRE(width > 0 && height > 0) << "framebuffer size " << width << "x" << height;
   std::unique_ptr<OffscreenContext> c(new OffscreenContext);
   c->impl_ = std::make_unique<Impl>();
-  const int attributes[] = {OSMESA_FORMAT,      OSMESA_RGBA,         OSMESA_DEPTH_BITS, 24,
-                            OSMESA_PROFILE,     OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                            OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attributes[] = {OSMESA_FORMAT,
+                            OSMESA_RGBA,
+                            OSMESA_DEPTH_BITS,
+                            24,
+                            OSMESA_PROFILE,
+                            OSMESA_CORE_PROFILE,
+                            OSMESA_CONTEXT_MAJOR_VERSION,
+                            3,
+                            OSMESA_CONTEXT_MINOR_VERSION,
+                            3,
+                            0};
   c->impl_->context = OSMesaCreateContextAttribs(attributes, nullptr);
   if (!c->impl_->context) throw Error("OSMesa: cannot create an OpenGL 3.3 core-profile context");
   c->MakeCurrent(width, height);
@@ -42,7 +50,8 @@ void OffscreenContext::MakeCurrent(int width, int height) {
     height_ = height;
   }
   if (!OSMesaMakeCurrent(impl_->context, impl_->buffer.data(), GL_UNSIGNED_BYTE, width, height)) {
-    throw Error("OSMesa: cannot make the context current at " + std::to_string(width) + "x" + std::to_string(height));
+    throw Error("OSMesa: cannot make the context current at " + std::to_string(width) + "x" +
+                std::to_string(height));
   }
 }
 

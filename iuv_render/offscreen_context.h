@@ -21,8 +21,10 @@ class OffscreenContext {
   void MakeCurrent(int width, int height);
   int width() const { return width_; }
   int height() const { return height_; }
-  const std::string& renderer() const { return renderer_; }  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
-  const std::string& version() const { return version_; }    // GL_VERSION
+  const std::string& renderer() const {
+    return renderer_;
+  }  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  const std::string& version() const { return version_; }  // GL_VERSION
 
  private:
   OffscreenContext() = default;

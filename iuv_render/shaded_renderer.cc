@@ -46,11 +46,12 @@ void main() {
 }
 )";
 
-
 }  // namespace
 
 bool ShadedRenderOptions::Check(std::string* why) const {
-  auto in_unit = [](const Eigen::Vector3f& c) { return (c.array() >= 0).all() && (c.array() <= 1).all(); };
+  auto in_unit = [](const Eigen::Vector3f& c) {
+    return (c.array() >= 0).all() && (c.array() <= 1).all();
+  };
   if (!in_unit(color) || !in_unit(background)) {
     if (why) *why = "colours must lie in [0, 1]";
     return false;
@@ -84,7 +85,8 @@ void SetCameraUniforms(unsigned program, const Camera& camera, double near_m, do
   cam_from_world.topLeftCorner<3, 3>() = camera.cam_from_world.RotationMatrix().cast<float>();
   cam_from_world.topRightCorner<3, 1>() = camera.cam_from_world.translation.cast<float>();
   const Eigen::Matrix4f projection = GlProjection(camera, near_m, far_m);
-  glUniformMatrix4fv(glGetUniformLocation(program, "cam_from_world"), 1, GL_FALSE, cam_from_world.data());
+  glUniformMatrix4fv(glGetUniformLocation(program, "cam_from_world"), 1, GL_FALSE,
+                     cam_from_world.data());
   glUniformMatrix4fv(glGetUniformLocation(program, "projection"), 1, GL_FALSE, projection.data());
 }
 
@@ -97,8 +99,10 @@ ShadedRenderer::ShadedRenderer(OffscreenContext* context) : context_(context) {
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float), nullptr);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
-  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float), reinterpret_cast<void*>(6 * sizeof(float)));
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float),
+                        reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 9 * sizeof(float),
+                        reinterpret_cast<void*>(6 * sizeof(float)));
   glEnableVertexAttribArray(0);
   glEnableVertexAttribArray(1);
   glEnableVertexAttribArray(2);
@@ -123,14 +127,16 @@ cv::Mat ShadedRenderer::Render(const Camera& camera, const std::vector<Eigen::Ve
   for (size_t t = 0; t < triangles.size(); ++t) {
     for (int k = 0; k < 3; ++k) {
       const int v = triangles[t][k];
-      D3P_REQUIRE(v >= 0 && v < static_cast<int>(vertices.size())) << "triangle " << t << " names vertex " << v;
+      D3P_REQUIRE(v >= 0 && v < static_cast<int>(vertices.size()))
+          << "triangle " << t << " names vertex " << v;
     }
   }
   // Area-weighted vertex normals (for smooth shading).
   normals_.assign(vertices.size(), Eigen::Vector3f::Zero());
   if (options.smooth) {
     for (const auto& t : triangles) {
-      const Eigen::Vector3d n = (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
+      const Eigen::Vector3d n =
+          (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
       for (int v : t) normals_[v] += n.cast<float>();
     }
     for (auto& n : normals_) n.normalize();
@@ -143,7 +149,8 @@ cv::Mat ShadedRenderer::Render(const Camera& camera, const std::vector<Eigen::Ve
       const int v = triangles[t][k];
       const Eigen::Vector3f p = vertices[v].cast<float>();
       const Eigen::Vector3f& n = normals_[v];
-      interleaved_.insert(interleaved_.end(), {p.x(), p.y(), p.z(), color.x(), color.y(), color.z(), n.x(), n.y(), n.z()});
+      interleaved_.insert(interleaved_.end(), {p.x(), p.y(), p.z(), color.x(), color.y(), color.z(),
+                                               n.x(), n.y(), n.z()});
     }
   }
   glViewport(0, 0, camera.width, camera.height);
@@ -157,8 +164,8 @@ cv::Mat ShadedRenderer::Render(const Camera& camera, const std::vector<Eigen::Ve
   glUniform1i(glGetUniformLocation(program_, "smooth_shading"), options.smooth ? 1 : 0);
   glBindVertexArray(vao_);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved_.size() * sizeof(float)), interleaved_.data(),
-               GL_STREAM_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved_.size() * sizeof(float)),
+               interleaved_.data(), GL_STREAM_DRAW);
   glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(triangles.size() * 3));
   cv::Mat rgba(camera.height, camera.width, CV_8UC4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);

@@ -3,8 +3,8 @@
 // A minimal shaded mesh renderer on OSMesa, for previews and documentation
 // pictures: one mesh, a pinhole camera (distortion ignored; label_renderer.h
 // handles real lenses), Lambert shading with a light at the camera,
-// optional per-triangle colours, smooth (vertex normals) or flat shading. Pixels follow d3p's convention: the centre of
-// the top-left pixel is (0, 0), so a vertex projecting to (u, v) lands in
+// optional per-triangle colours, smooth (vertex normals) or flat shading. Pixels follow d3p's
+// convention: the centre of the top-left pixel is (0, 0), so a vertex projecting to (u, v) lands in
 // pixel (round(u), round(v)).
 
 #include <Eigen/Core>
@@ -20,11 +20,11 @@
 namespace d3p {
 
 struct ShadedRenderOptions {
-  Eigen::Vector3f color{0.80f, 0.68f, 0.60f};       // RGB in [0, 1] where no per-triangle colour
+  Eigen::Vector3f color{0.80f, 0.68f, 0.60f};  // RGB in [0, 1] where no per-triangle colour
   Eigen::Vector3f background{1.0f, 1.0f, 1.0f};
-  float ambient = 0.25f;                            // share of light that does not depend on the normal
-  bool smooth = true;                               // interpolated vertex normals; false: flat, faceted
-  double near_m = 0.05, far_m = 100.0;              // depth range (metres)
+  float ambient = 0.25f;                // share of light that does not depend on the normal
+  bool smooth = true;                   // interpolated vertex normals; false: flat, faceted
+  double near_m = 0.05, far_m = 100.0;  // depth range (metres)
 
   bool Check(std::string* why) const;
 };

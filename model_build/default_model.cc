@@ -1,5 +1,3 @@
-#include "body/chart_flattening.h"
-#include "body/chart_assignment.h"
 #include "model_build/default_model.h"
 
 #include <algorithm>
@@ -7,6 +5,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "body/chart_assignment.h"
+#include "body/chart_flattening.h"
 #include "body/mesh_topology.h"
 #include "body/skinning.h"
 #include "core/ansur.h"
@@ -29,23 +29,27 @@ void Bake(BodyModel* m, const BoneScaleVector& alpha, const ShapeOffsetVector& b
   for (const auto& p : e.vertices()) floor = std::min(floor, p.z());
   const Eigen::Vector3d lift(0, 0, -floor);
   for (int i = 0; i < m->num_vertices(); ++i) m->mesh.rest_vertices[i] = e.vertices()[i] + lift;
-  for (int j = 0; j < Skeleton::Default().num_joints(); ++j) m->rest.joint_positions[j] = e.kinematics().JointPosition(j) + lift;
+  for (int j = 0; j < Skeleton::Default().num_joints(); ++j)
+    m->rest.joint_positions[j] = e.kinematics().JointPosition(j) + lift;
 }
 
 // Bake, then make the body exactly symmetric again and smooth apart what
 // the bake pressed into itself (MakeHuman's mixed sex targets press some
 // toes into each other).
-void BakeSymmetric(BodyModel* m, const BoneScaleVector& alpha, const ShapeOffsetVector& beta, const std::vector<int>& vertex_mirror) {
+void BakeSymmetric(BodyModel* m, const BoneScaleVector& alpha, const ShapeOffsetVector& beta,
+                   const std::vector<int>& vertex_mirror) {
   Bake(m, alpha, beta);
   Symmetrize(m, vertex_mirror);  // removes rounding differences between the sides
   const auto left = RelaxSelfIntersections(&m->mesh.rest_vertices, m->triangles);
-  if (!left.empty()) throw Error("build-default: " + std::to_string(left.size()) + " self-intersections remain at rest");
+  if (!left.empty())
+    throw Error("build-default: " + std::to_string(left.size()) +
+                " self-intersections remain at rest");
   Symmetrize(m, vertex_mirror);
 }
 
 // Step 1: the population's sex ratio and the eight proportioning means.
-std::string ReadPopulation(const std::filesystem::path& male_csv, const std::filesystem::path& female_csv,
-                           DefaultModelSummary* r) {
+std::string ReadPopulation(const std::filesystem::path& male_csv,
+                           const std::filesystem::path& female_csv, DefaultModelSummary* r) {
   int male = 0, female = 0;
   AnsurPooledMeans({male_csv}, {"stature"}, &male);
   AnsurPooledMeans({female_csv}, {"stature"}, &female);
@@ -58,7 +62,8 @@ std::string ReadPopulation(const std::filesystem::path& male_csv, const std::fil
 // (golden section on [0, 1]; each step keeps one interior point and its
 // value: one new evaluation per step).
 double FitWeightTarget(const MakeHumanAssets& assets, const MakeHumanMix& mix, const BodyModel& m,
-                       const std::vector<int>& vertex_mirror, const std::map<std::string, double>& targets_mm) {
+                       const std::vector<int>& vertex_mirror,
+                       const std::map<std::string, double>& targets_mm) {
   auto girth_error = [&](double weight) {
     BodyModel trial = BuildTemplateBody(assets, mix.Offsets(weight)).model;
     Symmetrize(&trial, vertex_mirror);
@@ -104,14 +109,16 @@ std::string ProportionToMeans(BodyModel* model, const std::map<std::string, doub
   m.mesh.shape_basis = BuildShapeBasis(m, ShapeDirections::kCentring);
   // The eight unknowns: five bone-scale groups (no overall scale: it would
   // trade off against the groups) and the trunk's breadth and depth at three heights.
-  const std::vector<std::vector<int>> alpha_of = {{m.AlphaIndex("torso")},
-                                                  {m.AlphaIndex("neck_head")},
-                                                  {m.AlphaIndex("shoulder_width")},
-                                                  {m.AlphaIndex("upper_arm"), m.AlphaIndex("forearm")},
-                                                  {m.AlphaIndex("thigh"), m.AlphaIndex("shin")}};
-  const std::vector<std::vector<int>> beta_of = {{m.BetaIndex("chest_breadth"), m.BetaIndex("chest_depth")},
-                                                 {m.BetaIndex("waist_breadth"), m.BetaIndex("waist_depth")},
-                                                 {m.BetaIndex("hip_breadth"), m.BetaIndex("hip_depth")}};
+  const std::vector<std::vector<int>> alpha_of = {
+      {m.AlphaIndex("torso")},
+      {m.AlphaIndex("neck_head")},
+      {m.AlphaIndex("shoulder_width")},
+      {m.AlphaIndex("upper_arm"), m.AlphaIndex("forearm")},
+      {m.AlphaIndex("thigh"), m.AlphaIndex("shin")}};
+  const std::vector<std::vector<int>> beta_of = {
+      {m.BetaIndex("chest_breadth"), m.BetaIndex("chest_depth")},
+      {m.BetaIndex("waist_breadth"), m.BetaIndex("waist_depth")},
+      {m.BetaIndex("hip_breadth"), m.BetaIndex("hip_depth")}};
   auto unpack = [&](const Eigen::VectorXd& x, BoneScaleVector* a, ShapeOffsetVector* b) {
     a->setZero();
     b->setZero();
@@ -130,7 +137,8 @@ std::string ProportionToMeans(BodyModel* model, const std::map<std::string, doub
     evaluator.Evaluate(PoseVector::Zero(), a, b);
     const auto got = ProportionMeasurements(m, evaluator.vertices());
     Eigen::VectorXd res(ProportionColumns().size());
-    for (size_t i = 0; i < ProportionColumns().size(); ++i) res[i] = got.at(ProportionColumns()[i]) / targets_mm.at(ProportionColumns()[i]) - 1;
+    for (size_t i = 0; i < ProportionColumns().size(); ++i)
+      res[i] = got.at(ProportionColumns()[i]) / targets_mm.at(ProportionColumns()[i]) - 1;
     return res;
   };
   Eigen::VectorXd x = Eigen::VectorXd::Zero(8);
@@ -143,7 +151,8 @@ std::string ProportionToMeans(BodyModel* model, const std::map<std::string, doub
       xp[k] += 1e-4;
       jac.col(k) = (residual(xp) - f0) / 1e-4;
     }
-    const Eigen::MatrixXd jtj = jac.transpose() * jac + 1e-6 * Eigen::MatrixXd::Identity(x.size(), x.size());
+    const Eigen::MatrixXd jtj =
+        jac.transpose() * jac + 1e-6 * Eigen::MatrixXd::Identity(x.size(), x.size());
     x -= jtj.ldlt().solve(jac.transpose() * f0);
   }
   BoneScaleVector a;
@@ -151,7 +160,8 @@ std::string ProportionToMeans(BodyModel* model, const std::map<std::string, doub
   unpack(x, &a, &b);
   BakeSymmetric(&m, a, b, vertex_mirror);
   std::ostringstream s;
-  s << "proportioned: alpha " << a.transpose() << ", beta chest/waist/hips " << x[5] << " " << x[6] << " " << x[7];
+  s << "proportioned: alpha " << a.transpose() << ", beta chest/waist/hips " << x[5] << " " << x[6]
+    << " " << x[7];
   return s.str();
 }
 
@@ -166,7 +176,8 @@ void CentreOnPopulation(BodyModel* m, const std::filesystem::path& ansur_dir, in
     BakeSymmetric(m, c.alpha, c.beta, vertex_mirror);
     m->mesh.shape_basis = BuildShapeBasis(*m, ShapeDirections::kCentring);
     std::ostringstream s;
-    s << "centred (round " << round + 1 << "): alpha " << c.alpha.transpose() << ", beta " << c.beta.transpose();
+    s << "centred (round " << round + 1 << "): alpha " << c.alpha.transpose() << ", beta "
+      << c.beta.transpose();
     r->log.push_back(s.str());
     D3P_LOG(kDebug) << s.str();
   }
@@ -187,8 +198,9 @@ std::string DefaultModelSummary::BriefReport() const {
   out << "measurement                 ANSUR II mean (mm)   model (mm)   difference\n";
   for (const auto& [name, target] : targets_mm) {
     const double got = model_mm.at(name);
-    out << std::left << std::setw(28) << name << std::right << std::setw(10) << std::fixed << std::setprecision(1) << target
-        << std::setw(16) << got << std::setw(11) << std::setprecision(2) << 100 * (got / target - 1) << " %\n";
+    out << std::left << std::setw(28) << name << std::right << std::setw(10) << std::fixed
+        << std::setprecision(1) << target << std::setw(16) << got << std::setw(11)
+        << std::setprecision(2) << 100 * (got / target - 1) << " %\n";
   }
   return out.str();
 }
@@ -198,10 +210,13 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   if (!options.Check(&why)) throw Error("build-default: " + why);
   DefaultModelSummary local;
   DefaultModelSummary& r = summary ? *summary : local;
-  const std::filesystem::path mh = options.data_dir / "makehuman", ansur = options.data_dir / "ansur2";
+  const std::filesystem::path mh = options.data_dir / "makehuman",
+                              ansur = options.data_dir / "ansur2";
   const auto [male_csv, female_csv] = AnsurSharedFiles(ansur);
   for (const auto& p : {mh / "3dobjs/base.obj", male_csv, female_csv}) {
-    if (!std::filesystem::exists(p)) throw Error("build-default: missing " + p.string() + " (the shared data folder is " + options.data_dir.string() + ")");
+    if (!std::filesystem::exists(p))
+      throw Error("build-default: missing " + p.string() + " (the shared data folder is " +
+                  options.data_dir.string() + ")");
   }
   const bool centred = options.centre_rounds > 0;
   ProgressReporter progress(options.progress, "build default body model", centred ? 7 : 6);
@@ -212,7 +227,8 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   };
   // 1. The population.
   step(ReadPopulation(male_csv, female_csv, &r));
-  // 2. MakeHuman at the population's sex ratio, A-pose, subdivided, symmetric; charts and landmarks.
+  // 2. MakeHuman at the population's sex ratio, A-pose, subdivided, symmetric; charts and
+  // landmarks.
   const MakeHumanAssets assets = LoadMakeHumanAssets(mh);
   const MakeHumanMix mix(assets, mh, r.male_share);
   const auto rulers = ReadMakeHumanRulers(mh / "measurement_rulers.json");
@@ -221,9 +237,11 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   const std::vector<int> vertex_mirror = TemplateVertexMirror(assets, raw);
   const std::vector<int> triangle_mirror = MirrorTriangleMap(m.triangles, vertex_mirror);
   Symmetrize(&m, vertex_mirror);
-  m.triangle_charts = AssignCharts(Skeleton::Default(), m.rest, m.mesh, m.triangles, triangle_mirror);
+  m.triangle_charts =
+      AssignCharts(Skeleton::Default(), m.rest, m.mesh, m.triangles, triangle_mirror);
   m.landmarks = FindTemplateLandmarks(m, rulers, vertex_mirror);
-  step("MakeHuman mixed, A-pose, " + std::to_string(m.num_vertices()) + " vertices, charts and landmarks");
+  step("MakeHuman mixed, A-pose, " + std::to_string(m.num_vertices()) +
+       " vertices, charts and landmarks");
   // 3. The weight-target amount.
   r.weight_target = FitWeightTarget(assets, mix, m, vertex_mirror, r.targets_mm);
   {
@@ -250,16 +268,22 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   if (centred) step("centred on the population");
   // 7. UVs, keypoints.
   std::vector<ChartUvStats> stats;
-  m.corner_uvs = ParameterizeCharts(m.mesh.rest_vertices, m.triangles, m.triangle_charts, vertex_mirror, triangle_mirror, &stats);
+  m.corner_uvs = ParameterizeCharts(m.mesh.rest_vertices, m.triangles, m.triangle_charts,
+                                    vertex_mirror, triangle_mirror, &stats);
   step("charts flattened");
   m.keypoints = DefineKeypoints(m);
   r.model_mm = ProportionMeasurements(m, m.mesh.rest_vertices);
   m.name = "d3p-default";
-  m.provenance = "d3p body build-default (deterministic" + std::string(centred ? "; the centring's shape fit is seeded" : ", no random choices") +
-                 ") from MakeHuman 1.x CC0 hm08 base mesh, default skeleton weights and macro targets, and the ANSUR II pooled means of " +
-                 std::to_string(r.ansur_subjects) + " subjects (shared 2/3 split); male share " + FormatDouble(r.male_share) +
-                 ", weight target " + FormatDouble(r.weight_target) +
-                 (centred ? "; centred on the shape fit to the means of all 44 tape measurements (" + std::to_string(options.centre_rounds) + " rounds)" : "");
+  m.provenance =
+      "d3p body build-default (deterministic" +
+      std::string(centred ? "; the centring's shape fit is seeded" : ", no random choices") +
+      ") from MakeHuman 1.x CC0 hm08 base mesh, default skeleton weights and macro targets, and "
+      "the ANSUR II pooled means of " +
+      std::to_string(r.ansur_subjects) + " subjects (shared 2/3 split); male share " +
+      FormatDouble(r.male_share) + ", weight target " + FormatDouble(r.weight_target) +
+      (centred ? "; centred on the shape fit to the means of all 44 tape measurements (" +
+                     std::to_string(options.centre_rounds) + " rounds)"
+               : "");
   if (!m.Check(&why)) throw Error("build-default produced an invalid model: " + why);
   step("done");
   progress.Finish();

@@ -51,20 +51,21 @@ struct DefaultModelOptions {
 };
 
 struct DefaultModelSummary {
-  double male_share = 0;         // of the ANSUR II subjects
-  double weight_target = 0;      // the fitted MakeHuman weight-target amount
+  double male_share = 0;     // of the ANSUR II subjects
+  double weight_target = 0;  // the fitted MakeHuman weight-target amount
   int ansur_subjects = 0;
-  std::map<std::string, double> targets_mm;   // ANSUR II pooled means of the eight
-  std::map<std::string, double> model_mm;     // the built model at α = β = 0
-  BodyParameters centre;                      // the sum of the rounds' centres (zero without rounds)
-  ShapeFitSummary last_centre_fit;            // the last round's fit (before its bake)
-  std::vector<std::string> log;               // one line per step
+  std::map<std::string, double> targets_mm;  // ANSUR II pooled means of the eight
+  std::map<std::string, double> model_mm;    // the built model at α = β = 0
+  BodyParameters centre;                     // the sum of the rounds' centres (zero without rounds)
+  ShapeFitSummary last_centre_fit;           // the last round's fit (before its bake)
+  std::vector<std::string> log;              // one line per step
 
   // The eight proportioning measurements, target against model, one per line.
   std::string BriefReport() const;
 };
 
 // Throws d3p::Error naming the missing file or the failed step.
-BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModelSummary* summary = nullptr);
+BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options,
+                                DefaultModelSummary* summary = nullptr);
 
 }  // namespace d3p

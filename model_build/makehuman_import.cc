@@ -10,12 +10,14 @@
 namespace d3p {
 namespace {
 
-constexpr int kBodyVertices = 13380;     // hm08: body vertices first, helpers after
-constexpr double kMetresPerUnit = 0.1;   // MakeHuman meshes are in decimetres
+constexpr int kBodyVertices = 13380;    // hm08: body vertices first, helpers after
+constexpr double kMetresPerUnit = 0.1;  // MakeHuman meshes are in decimetres
 
 // MakeHuman (x left, y up, z forward) → d3p body frame (x forward, y left, z up):
 // a cyclic permutation of the axes, so a proper rotation.
-Eigen::Vector3d ToBodyFrame(const Eigen::Vector3d& p) { return kMetresPerUnit * Eigen::Vector3d(p.z(), p.x(), p.y()); }
+Eigen::Vector3d ToBodyFrame(const Eigen::Vector3d& p) {
+  return kMetresPerUnit * Eigen::Vector3d(p.z(), p.x(), p.y());
+}
 
 // MakeHuman bones that start a d3p segment; their descendants follow them.
 const std::map<std::string, std::string>& BoneTable() {
@@ -24,7 +26,8 @@ const std::map<std::string, std::string>& BoneTable() {
                                             {"spine04", "spine_lower"}, {"spine03", "spine_lower"},
                                             {"spine02", "spine_upper"}, {"spine01", "spine_upper"},
                                             {"neck01", "neck"}};
-    for (const auto& [mh, d3p] : std::map<std::string, std::string>{{".L", "left_"}, {".R", "right_"}}) {
+    for (const auto& [mh, d3p] :
+         std::map<std::string, std::string>{{".L", "left_"}, {".R", "right_"}}) {
       t["pelvis" + mh] = "pelvis";
       t["clavicle" + mh] = d3p + "clavicle";
       t["shoulder01" + mh] = d3p + "clavicle";
@@ -50,10 +53,13 @@ struct JointSource {
   bool tail = false;
 };
 std::map<std::string, JointSource> JointSources() {
-  std::map<std::string, JointSource> s = {{"pelvis", {"spine05", false}},    {"spine_lower", {"spine04", false}},
-                                          {"spine_upper", {"spine02", false}}, {"neck", {"neck01", false}},
+  std::map<std::string, JointSource> s = {{"pelvis", {"spine05", false}},
+                                          {"spine_lower", {"spine04", false}},
+                                          {"spine_upper", {"spine02", false}},
+                                          {"neck", {"neck01", false}},
                                           {"head_top", {"head", true}}};
-  for (const auto& [mh, d3p] : std::map<std::string, std::string>{{".L", "left_"}, {".R", "right_"}}) {
+  for (const auto& [mh, d3p] :
+       std::map<std::string, std::string>{{".L", "left_"}, {".R", "right_"}}) {
     s[d3p + "clavicle"] = {"clavicle" + mh, false};
     s[d3p + "shoulder"] = {"upperarm01" + mh, false};
     s[d3p + "elbow"] = {"lowerarm01" + mh, false};
@@ -76,7 +82,8 @@ std::string D3pJointForMakeHumanBone(const MakeHumanRig& rig, int bone) {
     const auto it = table.find(rig.bones[b].name);
     if (it != table.end()) return it->second;
   }
-  ThrowInputError("default.mhskel", rig.bones[bone].name, "bone has no d3p segment among its ancestors");
+  ThrowInputError("default.mhskel", rig.bones[bone].name,
+                  "bone has no d3p segment among its ancestors");
 }
 
 MakeHumanAssets LoadMakeHumanAssets(const std::filesystem::path& dir) {
@@ -84,8 +91,10 @@ MakeHumanAssets LoadMakeHumanAssets(const std::filesystem::path& dir) {
   a.dir = dir;
   a.base = ReadObj(dir / "3dobjs/base.obj");
   const int n_all = static_cast<int>(a.base.positions.size());
-  if (n_all < kBodyVertices) ThrowInputError((dir / "3dobjs/base.obj").string(), "", "fewer vertices than hm08's body");
-  a.rig = ParseMakeHumanSkeleton(ReadTextFile(dir / "rigs/default.mhskel"), (dir / "rigs/default.mhskel").string(), n_all);
+  if (n_all < kBodyVertices)
+    ThrowInputError((dir / "3dobjs/base.obj").string(), "", "fewer vertices than hm08's body");
+  a.rig = ParseMakeHumanSkeleton(ReadTextFile(dir / "rigs/default.mhskel"),
+                                 (dir / "rigs/default.mhskel").string(), n_all);
   a.weights = ParseMakeHumanWeights(ReadTextFile(dir / "rigs/default_weights.mhw"),
                                     (dir / "rigs/default_weights.mhw").string(), n_all);
   return a;
@@ -108,22 +117,26 @@ ImportedBody ImportMakeHumanBody(const MakeHumanAssets& assets, const Skeleton& 
   ImportedBody body;
   // Vertices, with the feet put on the floor.
   double floor = 1e300;
-  for (int i = 0; i < kBodyVertices; ++i) floor = std::min(floor, ToBodyFrame(obj.positions[i]).z());
+  for (int i = 0; i < kBodyVertices; ++i)
+    floor = std::min(floor, ToBodyFrame(obj.positions[i]).z());
   const Eigen::Vector3d lift(0, 0, -floor);
-  for (int i = 0; i < kBodyVertices; ++i) body.mesh.rest_vertices.push_back(ToBodyFrame(obj.positions[i]) + lift);
+  for (int i = 0; i < kBodyVertices; ++i)
+    body.mesh.rest_vertices.push_back(ToBodyFrame(obj.positions[i]) + lift);
   // Triangles of the body group (each quad split along its 0-2 diagonal).
   const int group = obj.FindGroup("body");
   if (group < 0) ThrowInputError((dir / "3dobjs/base.obj").string(), "g body", "missing");
   for (const PolygonMesh::Face& f : obj.faces) {
     if (f.group != group) continue;
-    if (f.num_corners == 4) body.quads.push_back({f.positions[0], f.positions[1], f.positions[2], f.positions[3]});
+    if (f.num_corners == 4)
+      body.quads.push_back({f.positions[0], f.positions[1], f.positions[2], f.positions[3]});
     for (int t = 0; t + 2 < f.num_corners; ++t) {
       const int corners[3] = {0, t + 1, t + 2};
       std::array<int, 3> tri;
       std::array<Eigen::Vector2d, 3> uv;
       for (int k = 0; k < 3; ++k) {
         tri[k] = f.positions[corners[k]];
-        uv[k] = f.texcoords[corners[k]] >= 0 ? obj.texcoords[f.texcoords[corners[k]]] : Eigen::Vector2d::Zero();
+        uv[k] = f.texcoords[corners[k]] >= 0 ? obj.texcoords[f.texcoords[corners[k]]]
+                                             : Eigen::Vector2d::Zero();
       }
       body.triangles.push_back(tri);
       body.triangle_uvs.push_back(uv);
@@ -153,9 +166,10 @@ ImportedBody ImportMakeHumanBody(const MakeHumanAssets& assets, const Skeleton& 
   body.mesh.influence_joints.resize(kBodyVertices);
   body.mesh.influence_weights.resize(kBodyVertices);
   for (int i = 0; i < kBodyVertices; ++i) {
-    if (per_vertex[i].empty()) ThrowInputError("default_weights.mhw", "vertex " + std::to_string(i), "has no weights");
-    body.pruned_influences +=
-        KeepLargestInfluences(per_vertex[i], &body.mesh.influence_joints[i], &body.mesh.influence_weights[i]);
+    if (per_vertex[i].empty())
+      ThrowInputError("default_weights.mhw", "vertex " + std::to_string(i), "has no weights");
+    body.pruned_influences += KeepLargestInfluences(per_vertex[i], &body.mesh.influence_joints[i],
+                                                    &body.mesh.influence_weights[i]);
   }
   return body;
 }

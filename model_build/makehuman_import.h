@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "body/skeleton.h"
 #include "body/makehuman.h"
+#include "body/skeleton.h"
 #include "body/skinning.h"
 
 namespace d3p {
@@ -25,7 +25,7 @@ struct ImportedBody {
   std::vector<std::array<int, 3>> triangles;
   std::vector<std::array<Eigen::Vector2d, 3>> triangle_uvs;
   std::vector<std::array<int, 4>> quads;  // the body's faces as MakeHuman has them (all quads)
-  int pruned_influences = 0;  // vertex-bone weights dropped to keep four per vertex
+  int pruned_influences = 0;              // vertex-bone weights dropped to keep four per vertex
 };
 
 // The parsed MakeHuman files the import needs.
@@ -43,7 +43,8 @@ MakeHumanAssets LoadMakeHumanAssets(const std::filesystem::path& makehuman_dir);
 // joints too, as in MakeHuman.
 ImportedBody ImportMakeHumanBody(const MakeHumanAssets& assets, const Skeleton& skeleton,
                                  const std::vector<Eigen::Vector3d>& base_offsets = {});
-ImportedBody ImportMakeHumanBody(const std::filesystem::path& makehuman_dir, const Skeleton& skeleton);
+ImportedBody ImportMakeHumanBody(const std::filesystem::path& makehuman_dir,
+                                 const Skeleton& skeleton);
 
 // d3p joint name for a MakeHuman bone (by the bone or its nearest listed
 // ancestor), e.g. "lowerarm02.L" → "left_forearm_twist".

@@ -19,10 +19,13 @@ ShapeFitOptions AnsurCentreFitOptions() {
   return o;
 }
 
-BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitSummary* summary) {
+BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir,
+                              ShapeFitSummary* summary) {
   const TapeSheet sheet = AnsurMeanSheet(ansur_dir);
   const BodyMeasurer measurer(model);
-  ShapeFitSummary fit = FitShape(model, measurer, sheet, ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets), AnsurCentreFitOptions());
+  ShapeFitSummary fit = FitShape(model, measurer, sheet,
+                                 ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets),
+                                 AnsurCentreFitOptions());
   BodyParameters centre;
   centre.alpha = fit.shape.alpha;
   centre.beta = fit.shape.beta;

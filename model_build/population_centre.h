@@ -22,6 +22,7 @@ ShapeFitOptions AnsurCentreFitOptions();
 
 // Fits the pooled means of the shared split's two files in `ansur_dir` with
 // a standard normal prior; `summary` (optional) gets the fit.
-BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir, ShapeFitSummary* summary = nullptr);
+BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir,
+                              ShapeFitSummary* summary = nullptr);
 
 }  // namespace d3p

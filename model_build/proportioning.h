@@ -25,7 +25,8 @@ std::vector<bool> TrunkAndLegTriangles(const BodyModel& model);
 // waistcircumference, buttockcircumference. Uses the landmarks
 // crotch, left/right_acromion, left_radiale, left_stylion, bust_point,
 // omphalion, buttock_point.
-std::map<std::string, double> ProportionMeasurements(const BodyModel& model, const std::vector<Eigen::Vector3d>& vertices);
+std::map<std::string, double> ProportionMeasurements(const BodyModel& model,
+                                                     const std::vector<Eigen::Vector3d>& vertices);
 
 // Their ANSUR II column names.
 const std::vector<std::string>& ProportionColumns();

@@ -28,7 +28,8 @@ struct RebasedBody {
 std::map<std::string, Eigen::Vector3d> MeasurementAPoseDirections();
 
 // Throws d3p::Error when a named joint is unknown or has no child segment.
-RebasedBody RebaseRestPose(const Skeleton& skeleton, const SkeletonRest& rest, const SkinnedMesh& mesh,
+RebasedBody RebaseRestPose(const Skeleton& skeleton, const SkeletonRest& rest,
+                           const SkinnedMesh& mesh,
                            const std::map<std::string, Eigen::Vector3d>& segment_directions);
 
 }  // namespace d3p

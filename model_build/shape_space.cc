@@ -7,19 +7,30 @@
 #include <vector>
 
 #include "body/mesh_topology.h"
-#include "core/error.h"
 #include "core/ansur.h"
+#include "core/error.h"
 
 namespace d3p {
 namespace {
 
-enum Offset { kRadial, kLateral, kSagittal, kUniform, kBumpForward, kBumpBackward, kBumpUp, kShift, kFloorUniform };
+enum Offset {
+  kRadial,
+  kLateral,
+  kSagittal,
+  kUniform,
+  kBumpForward,
+  kBumpBackward,
+  kBumpUp,
+  kShift,
+  kFloorUniform
+};
 
 struct Direction {
   const char* name;
   const char* description;
   Offset offset;
-  double sigma = 1;  // 1σ in its own units where no survey column gives one (SetShapeSigmasFromAnsur)
+  double sigma =
+      1;  // 1σ in its own units where no survey column gives one (SetShapeSigmasFromAnsur)
 };
 
 // The 26 directions, in β order.
@@ -27,10 +38,13 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"chest_breadth", "breadth of the chest at bust height (lateral scaling)", kLateral},
     {"chest_depth", "depth of the chest at bust height (sagittal scaling)", kSagittal},
     {"bust_height", "raises the trunk's skin at bust height (chest height)", kShift, 0.5},
-    {"chest_corners", "radial push at the chest section's four diagonals: girth without breadth or depth", kRadial},
+    {"chest_corners",
+     "radial push at the chest section's four diagonals: girth without breadth or depth", kRadial},
     {"waist_breadth", "breadth at the navel (lateral scaling)", kLateral},
     {"waist_depth", "depth at the navel (sagittal scaling)", kSagittal},
-    {"flank_height", "raises the skin of the flanks, not the midlines, between the iliac crest and the tenth rib", kShift, 0.5},
+    {"flank_height",
+     "raises the skin of the flanks, not the midlines, between the iliac crest and the tenth rib",
+     kShift, 0.5},
     {"hip_breadth", "breadth at the hip joints (lateral scaling)", kLateral},
     {"hip_depth", "depth at the hip joints (sagittal scaling)", kSagittal},
     {"buttocks", "backward bump at both buttocks", kBumpBackward},
@@ -40,15 +54,21 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"neck_base_girth", "girth at the base of the neck (radial)", kRadial},
     {"deltoid", "girth over the deltoids (radial about the upper arm)", kRadial},
     {"upper_arm_girth", "girth of the upper arm at mid-length", kRadial},
-    {"acromion_breadth", "moves both shoulder tips outward (shoulder length, biacromial breadth)", kShift},
-    {"crotch_depth", "lowers the skin of trunk and thighs at crotch height (crotch height and lengths, vertical trunk)", kShift, 0.5},
+    {"acromion_breadth", "moves both shoulder tips outward (shoulder length, biacromial breadth)",
+     kShift},
+    {"crotch_depth",
+     "lowers the skin of trunk and thighs at crotch height (crotch height and lengths, vertical "
+     "trunk)",
+     kShift, 0.5},
     {"thigh_girth", "girth of the upper thigh", kRadial},
     {"lower_thigh_girth", "girth of the thigh above the knee", kRadial},
-    {"hip_corners", "radial push at the hip section's four diagonals: girth without breadth or depth", kRadial},
+    {"hip_corners",
+     "radial push at the hip section's four diagonals: girth without breadth or depth", kRadial},
     {"calf_girth", "girth of the calf", kRadial},
     {"ankle_girth", "girth above the ankle", kRadial},
     {"head_size", "size of the head (uniform scaling about its centre)", kUniform},
-    {"trochanter_height", "raises the skin of trunk and thighs at the greater trochanters' height", kShift, 0.5},
+    {"trochanter_height", "raises the skin of trunk and thighs at the greater trochanters' height",
+     kShift, 0.5},
     {"foot_size", "size of the feet (uniform scaling about the heel on the floor)", kFloorUniform},
 }};
 
@@ -62,16 +82,19 @@ consteval int Beta(std::string_view name) {
 
 // The direction the template's centring uses in kCentringSlot instead.
 constexpr int kCentringSlot = Beta("flank_height");
-constexpr Direction kCentringDirection = {
-    "neck_base_depth", "depth at the base of the neck (sagittal scaling about the neck axis): its width against its girth", kSagittal, 0.5};
+constexpr Direction kCentringDirection = {"neck_base_depth",
+                                          "depth at the base of the neck (sagittal scaling about "
+                                          "the neck axis): its width against its girth",
+                                          kSagittal, 0.5};
 
-constexpr double kRelative = 0.10;  // β = 1: 10% of the local radius at the peak
-constexpr double kBump = 0.02;      // β = 1: a 2 cm bump at the peak
+constexpr double kRelative = 0.10;                    // β = 1: 10% of the local radius at the peak
+constexpr double kBump = 0.02;                        // β = 1: a 2 cm bump at the peak
 constexpr double kSlabFlat = 0.03, kSlabFall = 0.08;  // slab shifts (m)
-constexpr int kSmoothingSteps = 10;                  // of the trunk directions' offsets over the mesh
+constexpr int kSmoothingSteps = 10;  // of the trunk directions' offsets over the mesh
 // chest and waist breadth and depth, chest corners, hip breadth and depth, hip corners
-constexpr int kSmoothed[] = {Beta("chest_breadth"), Beta("chest_depth"),  Beta("chest_corners"), Beta("waist_breadth"),
-                             Beta("waist_depth"),   Beta("hip_breadth"),  Beta("hip_depth"),     Beta("hip_corners")};
+constexpr int kSmoothed[] = {Beta("chest_breadth"), Beta("chest_depth"), Beta("chest_corners"),
+                             Beta("waist_breadth"), Beta("waist_depth"), Beta("hip_breadth"),
+                             Beta("hip_depth"),     Beta("hip_corners")};
 
 // Raised cosine: 1 at 0, 0 beyond ±half_width.
 double Window(double s, double half_width) {
@@ -95,7 +118,9 @@ std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable() {
 std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(ShapeDirections which) {
   std::array<ShapeParameter, kNumShapeOffsets> t;
   for (int k = 0; k < kNumShapeOffsets; ++k) {
-    const Direction& d = which == ShapeDirections::kCentring && k == kCentringSlot ? kCentringDirection : kDirections[k];
+    const Direction& d = which == ShapeDirections::kCentring && k == kCentringSlot
+                             ? kCentringDirection
+                             : kDirections[k];
     t[k] = {d.name, d.description, d.sigma};
   }
   return t;
@@ -131,11 +156,13 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     for (const auto& p : v) top = std::max(top, p.z());
     return top;
   }();
-  // The trunk's vertical axis: x of the torso section centre ≈ between the hip joints and shoulders.
+  // The trunk's vertical axis: x of the torso section centre ≈ between the hip joints and
+  // shoulders.
   const double trunk_x = 0.5 * (joint("pelvis").x() + joint("spine_upper").x());
   const double z_bust = landmark("bust_point").z(), z_navel = landmark("omphalion").z();
   const double z_hip = joint("left_hip").z();
-  const double z_tenth_rib = AnsurMeanHeightRatio("tenthribheight") * stature, z_iliac = AnsurMeanHeightRatio("iliocristaleheight") * stature;
+  const double z_tenth_rib = AnsurMeanHeightRatio("tenthribheight") * stature,
+               z_iliac = AnsurMeanHeightRatio("iliocristaleheight") * stature;
   const double h = stature;
 
   // The trunk section's extents from its axis (front, back, side), in 1 cm
@@ -148,7 +175,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
   std::vector<Extent> extents(bins);
   auto bin_of = [&](double z) { return std::clamp(static_cast<int>(z / kBin), 0, bins - 1); };
   for (int i = 0; i < n; ++i) {
-    if ((1 - weight_on(i, {"shoulder", "elbow", "forearm", "wrist", "hand", "neck", "head"})) < 0.5) continue;
+    if ((1 - weight_on(i, {"shoulder", "elbow", "forearm", "wrist", "hand", "neck", "head"})) < 0.5)
+      continue;
     Extent& e = extents[bin_of(v[i].z())];
     e.front = std::max(e.front, v[i].x() - trunk_x);
     e.back = std::max(e.back, trunk_x - v[i].x());
@@ -169,7 +197,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     const int b0 = std::min(static_cast<int>(f), bins - 2);
     const double t = f - b0;
     const Extent &a = smoothed[b0], &c = smoothed[b0 + 1];
-    return Extent{(1 - t) * a.front + t * c.front, (1 - t) * a.back + t * c.back, (1 - t) * a.side + t * c.side};
+    return Extent{(1 - t) * a.front + t * c.front, (1 - t) * a.back + t * c.back,
+                  (1 - t) * a.side + t * c.side};
   };
 
   // The last column: kCentringDirection.
@@ -200,12 +229,14 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
       const double w = trunk * Window(p.z() - z0, half);
       if (w == 0) return;
       const Extent e = extent_at(p.z());
-      const double s = trunk_radial.x() > 0 ? trunk_radial.x() / e.front : -trunk_radial.x() / e.back;
+      const double s =
+          trunk_radial.x() > 0 ? trunk_radial.x() / e.front : -trunk_radial.x() / e.back;
       const double t = std::abs(trunk_radial.y()) / e.side;
       // 1 on the diagonal of the section's bounding box, 0 at its extremes
       // and on the axis (the crotch and armpits, where the legs and arms
       // meet the trunk, must not tear).
-      const double corner = std::max(0.0, 1 - s * s) * std::max(0.0, 1 - t * t) * std::min(1.0, s * s + t * t);
+      const double corner =
+          std::max(0.0, 1 - s * s) * std::max(0.0, 1 - t * t) * std::min(1.0, s * s + t * t);
       add(k, i, w * kRelative * 4 * corner * trunk_radial);
     };
     trunk_corners(Beta("chest_corners"), z_bust, 0.07 * h);
@@ -215,7 +246,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     trunk_scale(Beta("hip_breadth"), z_hip, 0.08 * h, kLateral);
     trunk_scale(Beta("hip_depth"), z_hip, 0.08 * h, kSagittal);
     // Bumps: Gaussian around points, on the front or back half only.
-    auto bump = [&](int k, const Eigen::Vector3d& centre, double sigma, const Eigen::Vector3d& dir, double side_weight) {
+    auto bump = [&](int k, const Eigen::Vector3d& centre, double sigma, const Eigen::Vector3d& dir,
+                    double side_weight) {
       const double r2 = (p - centre).squaredNorm();
       const double w = side_weight * std::exp(-0.5 * r2 / (sigma * sigma));
       if (w > 1e-4) add(k, i, kBump * w * dir);
@@ -230,7 +262,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     // from person to person (the survey's heights vary more independently
     // than bone lengths allow), while every horizontal section keeps its
     // shape, so a measuring plane through the landmark cuts the same skin.
-    const double trunk_or_thigh = not_arm * (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
+    const double trunk_or_thigh =
+        not_arm * (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
     // Flat within 3 cm of the landmark (the skin there moves as one), then
     // fading over 8 cm: at 4σ the steepest slope is 0.8, so no fold.
     auto slab = [&](int k, double z0, double sign, double flat = kSlabFlat, double gate = 1.0) {
@@ -247,40 +280,48 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     // the navel, the trochanter and each other more than the midline's skin
     // shows. Nothing within 6 cm of the midline moves; from there the shift
     // grows to its full size 14 cm out.
-    slab(Beta("flank_height"), 0.5 * (z_tenth_rib + z_iliac), 1, 0.5 * (z_tenth_rib - z_iliac) + 0.01, std::clamp((std::abs(p.y()) - 0.06) / 0.08, 0.0, 1.0));
+    slab(Beta("flank_height"), 0.5 * (z_tenth_rib + z_iliac), 1,
+         0.5 * (z_tenth_rib - z_iliac) + 0.01,
+         std::clamp((std::abs(p.y()) - 0.06) / 0.08, 0.0, 1.0));
     // The shoulder tips: outward, fading toward the neck and down the arm.
     for (const char* side : {"left_acromion", "right_acromion"}) {
       const Eigen::Vector3d a = landmark(side);
-      bump(Beta("acromion_breadth"), a, 0.05, Eigen::Vector3d(0, a.y() > 0 ? 1 : -1, 0), 1 - weight_on(i, {"neck", "head", "elbow", "forearm", "wrist", "hand"}));
+      bump(Beta("acromion_breadth"), a, 0.05, Eigen::Vector3d(0, a.y() > 0 ? 1 : -1, 0),
+           1 - weight_on(i, {"neck", "head", "elbow", "forearm", "wrist", "hand"}));
     }
     Eigen::Vector3d butt_l = landmark("buttock_point");
     butt_l.y() = std::abs(butt_l.y());
     const Eigen::Vector3d butt_r(butt_l.x(), -butt_l.y(), butt_l.z());
     bump(Beta("buttocks"), butt_l, 0.06, -Eigen::Vector3d::UnitX(), back);
     bump(Beta("buttocks"), butt_r, 0.06, -Eigen::Vector3d::UnitX(), back);
-    const Eigen::Vector3d blade_l(trunk_x - 0.08, 0.08, joint("spine_upper").z() + 0.06), blade_r(blade_l.x(), -blade_l.y(), blade_l.z());
+    const Eigen::Vector3d blade_l(trunk_x - 0.08, 0.08, joint("spine_upper").z() + 0.06),
+        blade_r(blade_l.x(), -blade_l.y(), blade_l.z());
     bump(Beta("upper_back"), blade_l, 0.07, -Eigen::Vector3d::UnitX(), back);
     bump(Beta("upper_back"), blade_r, 0.07, -Eigen::Vector3d::UnitX(), back);
     // Shoulder tops: up, strongest over the acromion, fading toward the neck.
     for (const char* side : {"left_acromion", "right_acromion"}) {
       const Eigen::Vector3d a = landmark(side);
-      const double w = std::exp(-0.5 * (p - a).squaredNorm() / (0.06 * 0.06)) * (1 - weight_on(i, {"elbow", "forearm", "wrist", "hand"}));
+      const double w = std::exp(-0.5 * (p - a).squaredNorm() / (0.06 * 0.06)) *
+                       (1 - weight_on(i, {"elbow", "forearm", "wrist", "hand"}));
       if (w > 1e-4) add(Beta("shoulder_slope"), i, kBump * w * Eigen::Vector3d::UnitZ());
     }
     // Limb girths: radial about a bone, windowed along it (t = 0 at the
     // joint, 1 at the child), on the limb's vertices only.
-    auto limb = [&](int k, const char* from, const char* to, double t0, double half, std::initializer_list<const char*> parts) {
+    auto limb = [&](int k, const char* from, const char* to, double t0, double half,
+                    std::initializer_list<const char*> parts) {
       const double region = weight_on(i, parts);
       if (region == 0) return;
       for (const char* side : {"left_", "right_"}) {
-        const Eigen::Vector3d a = joint(std::string(side) + from), b = joint(std::string(side) + to);
+        const Eigen::Vector3d a = joint(std::string(side) + from),
+                              b = joint(std::string(side) + to);
         const Eigen::Vector3d d = b - a;
         const double t = d.dot(p - a) / d.squaredNorm();
         const Eigen::Vector3d radial = p - (a + t * d);
         if ((side[0] == 'l') != (p.y() > 0)) continue;
         // Near the midline the two thighs' radial pushes point at each
         // other: fading them there keeps the crotch from tearing.
-        const double midline = k == Beta("thigh_girth") ? std::clamp(std::abs(p.y()) / 0.04, 0.0, 1.0) : 1.0;
+        const double midline =
+            k == Beta("thigh_girth") ? std::clamp(std::abs(p.y()) / 0.04, 0.0, 1.0) : 1.0;
         const double w = region * Window(t - t0, half) * kRelative * midline;
         if (w > 0) add(k, i, w * radial);
       }
@@ -331,7 +372,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
       for (int i = 0; i < n; ++i) {
         Eigen::Vector3d mean = Eigen::Vector3d::Zero();
         for (int j : ring[i]) mean += column.segment<3>(3 * j);
-        next.segment<3>(3 * i) = 0.5 * column.segment<3>(3 * i) + (0.5 / static_cast<double>(ring[i].size())) * mean;
+        next.segment<3>(3 * i) =
+            0.5 * column.segment<3>(3 * i) + (0.5 / static_cast<double>(ring[i].size())) * mean;
       }
       column.swap(next);
     }

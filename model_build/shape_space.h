@@ -33,12 +33,14 @@ enum class ShapeDirections { kShapes, kCentring };
 // that an ANSUR II column matches, from the survey's spread; the other β
 // keep the table's.
 std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable();
-std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(ShapeDirections which = ShapeDirections::kShapes);
+std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(
+    ShapeDirections which = ShapeDirections::kShapes);
 
 // The β basis for `model`'s rest mesh (uses rest joints, skinning weights,
 // the landmarks bust_point, omphalion, buttock_point, crotch,
 // left_trochanterion and left/right_acromion, and the flanks' mean height
 // ratios of core/ansur.h).
-ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which = ShapeDirections::kShapes);
+ShapeBasis BuildShapeBasis(const BodyModel& model,
+                           ShapeDirections which = ShapeDirections::kShapes);
 
 }  // namespace d3p

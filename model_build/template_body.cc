@@ -13,7 +13,8 @@
 
 namespace d3p {
 
-std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& path, int num_vertices) {
+std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& path,
+                                                 int num_vertices) {
   std::filesystem::path p = path;
   std::string text = ReadTextFile(p);
   for (int hop = 0; hop < 4; ++hop) {
@@ -24,19 +25,21 @@ std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& pa
     text = ReadTextFile(p);
   }
   std::vector<Eigen::Vector3d> offsets(num_vertices, Eigen::Vector3d::Zero());
-  for (const VertexOffset& o : ParseMakeHumanTarget(text, p.string(), num_vertices)) offsets[o.vertex] = o.offset;
+  for (const VertexOffset& o : ParseMakeHumanTarget(text, p.string(), num_vertices))
+    offsets[o.vertex] = o.offset;
   return offsets;
 }
 
-
-MakeHumanMix::MakeHumanMix(const MakeHumanAssets& assets, const std::filesystem::path& makehuman_dir, double male_share)
+MakeHumanMix::MakeHumanMix(const MakeHumanAssets& assets,
+                           const std::filesystem::path& makehuman_dir, double male_share)
     : male_share_(male_share) {
   const int nb = static_cast<int>(assets.base.positions.size());
   const std::filesystem::path macro = makehuman_dir / "targets/macrodetails";
   sex_m_ = ReadMakeHumanTarget(macro / "caucasian-male-young.target", nb);
   sex_f_ = ReadMakeHumanTarget(macro / "caucasian-female-young.target", nb);
   heavy_m_ = ReadMakeHumanTarget(macro / "universal-male-young-averagemuscle-maxweight.target", nb);
-  heavy_f_ = ReadMakeHumanTarget(macro / "universal-female-young-averagemuscle-maxweight.target", nb);
+  heavy_f_ =
+      ReadMakeHumanTarget(macro / "universal-female-young-averagemuscle-maxweight.target", nb);
   foot_.assign(nb, 0.0);
   for (const auto& [bone_name, list] : assets.weights) {
     const int bone = assets.rig.FindBone(bone_name);
@@ -52,7 +55,8 @@ std::vector<Eigen::Vector3d> MakeHumanMix::Offsets(double weight) const {
   std::vector<Eigen::Vector3d> o(nb);
   for (size_t i = 0; i < nb; ++i) {
     const double w = weight * (1 - std::min(foot_[i], 1.0));
-    o[i] = male_share_ * (sex_m_[i] + w * heavy_m_[i]) + (1 - male_share_) * (sex_f_[i] + w * heavy_f_[i]);
+    o[i] = male_share_ * (sex_m_[i] + w * heavy_m_[i]) +
+           (1 - male_share_) * (sex_f_[i] + w * heavy_f_[i]);
   }
   return o;
 }
@@ -83,7 +87,8 @@ void Symmetrize(BodyModel* m, const std::vector<int>& mirror) {
     std::map<int, double> w;
     for (int k = 0; k < kMaxInfluences; ++k) {
       if (old_joints[i][k] >= 0) w[old_joints[i][k]] += 0.5 * old_weights[i][k];
-      if (old_joints[mirror[i]][k] >= 0) w[twin[old_joints[mirror[i]][k]]] += 0.5 * old_weights[mirror[i]][k];
+      if (old_joints[mirror[i]][k] >= 0)
+        w[twin[old_joints[mirror[i]][k]]] += 0.5 * old_weights[mirror[i]][k];
     }
     // Ties broken by the joint's side-free rank so that twins pick alike.
     KeepLargestInfluences(w, &m->mesh.influence_joints[i], &m->mesh.influence_weights[i],
@@ -91,10 +96,12 @@ void Symmetrize(BodyModel* m, const std::vector<int>& mirror) {
   }
 }
 
-TemplateBody BuildTemplateBody(const MakeHumanAssets& assets, const std::vector<Eigen::Vector3d>& offsets) {
+TemplateBody BuildTemplateBody(const MakeHumanAssets& assets,
+                               const std::vector<Eigen::Vector3d>& offsets) {
   const Skeleton& skeleton = Skeleton::Default();
   const ImportedBody imported = ImportMakeHumanBody(assets, skeleton, offsets);
-  const RebasedBody rebased = RebaseRestPose(skeleton, imported.rest, imported.mesh, MeasurementAPoseDirections());
+  const RebasedBody rebased =
+      RebaseRestPose(skeleton, imported.rest, imported.mesh, MeasurementAPoseDirections());
   TemplateBody raw;
   raw.quads = imported.quads;
   BodyModel& m = raw.model;
@@ -108,7 +115,8 @@ TemplateBody BuildTemplateBody(const MakeHumanAssets& assets, const std::vector<
     for (int c : q) {
       p += 0.25 * m.mesh.rest_vertices[c];
       for (int k = 0; k < kMaxInfluences; ++k) {
-        if (m.mesh.influence_joints[c][k] >= 0) w[m.mesh.influence_joints[c][k]] += 0.25 * m.mesh.influence_weights[c][k];
+        if (m.mesh.influence_joints[c][k] >= 0)
+          w[m.mesh.influence_joints[c][k]] += 0.25 * m.mesh.influence_weights[c][k];
       }
     }
     std::array<int, kMaxInfluences> joints;
@@ -121,7 +129,6 @@ TemplateBody BuildTemplateBody(const MakeHumanAssets& assets, const std::vector<
   }
   return raw;
 }
-
 
 std::vector<int> TemplateVertexMirror(const MakeHumanAssets& assets, const TemplateBody& raw) {
   const BodyModel& m = raw.model;
@@ -143,10 +150,13 @@ std::vector<int> TemplateVertexMirror(const MakeHumanAssets& assets, const Templ
     for (int& x : c) x = vertex_mirror[x];
     std::sort(c.begin(), c.end());
     const auto it = quad_index.find(c);
-    if (it != quad_index.end()) vertex_mirror[kTemplateBaseVertices + q] = kTemplateBaseVertices + it->second;
+    if (it != quad_index.end())
+      vertex_mirror[kTemplateBaseVertices + q] = kTemplateBaseVertices + it->second;
   }
   for (size_t i = 0; i < vertex_mirror.size(); ++i) {
-    if (vertex_mirror[i] < 0) throw Error("build-default: the base mesh is not left/right symmetric at vertex " + std::to_string(i));
+    if (vertex_mirror[i] < 0)
+      throw Error("build-default: the base mesh is not left/right symmetric at vertex " +
+                  std::to_string(i));
   }
   return vertex_mirror;
 }
@@ -154,9 +164,9 @@ std::vector<int> TemplateVertexMirror(const MakeHumanAssets& assets, const Templ
 std::map<std::string, std::vector<int>> ReadMakeHumanRulers(const std::filesystem::path& path) {
   const nlohmann::json j = nlohmann::json::parse(ReadTextFile(path));
   std::map<std::string, std::vector<int>> rulers;
-  for (const auto& r : j.at("measurements")) rulers[r.at("name").get<std::string>()] = r.at("vertex_indices").get<std::vector<int>>();
+  for (const auto& r : j.at("measurements"))
+    rulers[r.at("name").get<std::string>()] = r.at("vertex_indices").get<std::vector<int>>();
   return rulers;
 }
-
 
 }  // namespace d3p

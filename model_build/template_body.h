@@ -23,7 +23,8 @@ inline constexpr int kTemplateBaseVertices = 13380;
 // A MakeHuman target as offsets for every base-mesh vertex. Targets stored as
 // a one-line relative path are symbolic links checked out as text (git with
 // core.symlinks=false); they are followed.
-std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& path, int num_vertices);
+std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& path,
+                                                 int num_vertices);
 
 // MakeHuman's macro targets mixed to a population: the young caucasian male
 // and female targets by the male share, plus an amount of each sex's weight
@@ -31,7 +32,8 @@ std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& pa
 // each other).
 class MakeHumanMix {
  public:
-  MakeHumanMix(const MakeHumanAssets& assets, const std::filesystem::path& makehuman_dir, double male_share);
+  MakeHumanMix(const MakeHumanAssets& assets, const std::filesystem::path& makehuman_dir,
+               double male_share);
   // Offsets of the base-mesh vertices with `weight` (0..1) of the weight targets.
   std::vector<Eigen::Vector3d> Offsets(double weight) const;
 
@@ -47,7 +49,8 @@ struct TemplateBody {
 };
 
 // MakeHuman with `offsets`, rebased to the measurement A-pose, subdivided.
-TemplateBody BuildTemplateBody(const MakeHumanAssets& assets, const std::vector<Eigen::Vector3d>& offsets);
+TemplateBody BuildTemplateBody(const MakeHumanAssets& assets,
+                               const std::vector<Eigen::Vector3d>& offsets);
 
 // The left/right mirror image of every vertex of `body` (the base mesh is
 // exactly symmetric, MakeHuman's targets only nearly so, so it comes from the

@@ -30,8 +30,9 @@ double Mean(const std::vector<double>& v) {
 }  // namespace
 
 std::vector<SubjectFit> FitSubjects(const BodyModel& model, const BodyMeasurer& measurer,
-                                    const std::vector<std::pair<std::string, TapeSheet>>& subjects, const ShapePrior& prior,
-                                    const ShapeFitOptions& options, int threads, const std::function<void()>& progress) {
+                                    const std::vector<std::pair<std::string, TapeSheet>>& subjects,
+                                    const ShapePrior& prior, const ShapeFitOptions& options,
+                                    int threads, const std::function<void()>& progress) {
   std::vector<SubjectFit> out(subjects.size());
   std::atomic<size_t> next{0};
   std::mutex mutex;
@@ -64,7 +65,8 @@ std::vector<SubjectFit> FitSubjects(const BodyModel& model, const BodyMeasurer& 
   return out;
 }
 
-std::string AccuracyReport(const std::vector<SubjectFit>& men, const std::vector<SubjectFit>& women, const std::string& how) {
+std::string AccuracyReport(const std::vector<SubjectFit>& men, const std::vector<SubjectFit>& women,
+                           const std::string& how) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(1);
   auto signed_residuals = [](const std::vector<SubjectFit>& fits, int m) {
@@ -82,26 +84,34 @@ std::string AccuracyReport(const std::vector<SubjectFit>& men, const std::vector
   std::vector<SubjectFit> all = men;
   all.insert(all.end(), women.begin(), women.end());
   s << how << "\n\n";
-  s << "Absolute residuals, and in the last column the mean signed residual (fitted − measured), which shows what the model misses systematically.\n\n";
-  s << "| measurement | men: mean | men: 95th pct | women: mean | women: 95th pct | all: mean | all: 95th pct | all: mean signed |\n";
+  s << "Absolute residuals, and in the last column the mean signed residual (fitted − measured), "
+       "which shows what the model misses systematically.\n\n";
+  s << "| measurement | men: mean | men: 95th pct | women: mean | women: 95th pct | all: mean | "
+       "all: 95th pct | all: mean signed |\n";
   s << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (int m = 0; m < kNumMeasurements; ++m) {
     const auto a = residuals(men, m), b = residuals(women, m), c = residuals(all, m);
-    s << "| " << Measurements()[m].name << " | " << Mean(a) << " | " << Percentile(a, 95) << " | " << Mean(b) << " | " << Percentile(b, 95)
-      << " | " << Mean(c) << " | " << Percentile(c, 95) << " | " << std::showpos << Mean(signed_residuals(all, m)) << std::noshowpos << " |\n";
+    s << "| " << Measurements()[m].name << " | " << Mean(a) << " | " << Percentile(a, 95) << " | "
+      << Mean(b) << " | " << Percentile(b, 95) << " | " << Mean(c) << " | " << Percentile(c, 95)
+      << " | " << std::showpos << Mean(signed_residuals(all, m)) << std::noshowpos << " |\n";
   }
   s << "\nPer-subject mean absolute residual (mm), over the subject's measurements:\n\n";
-  s << "| group | subjects | 5th pct | 25th pct | median | 75th pct | 95th pct | max | mean fit time (s) |\n";
+  s << "| group | subjects | 5th pct | 25th pct | median | 75th pct | 95th pct | max | mean fit "
+       "time (s) |\n";
   s << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const auto& [name, fits] : {std::pair<const char*, const std::vector<SubjectFit>*>{"men", &men}, {"women", &women}, {"all", &all}}) {
+  for (const auto& [name, fits] :
+       {std::pair<const char*, const std::vector<SubjectFit>*>{"men", &men},
+        {"women", &women},
+        {"all", &all}}) {
     std::vector<double> per, seconds;
     for (const auto& f : *fits) {
       per.push_back(f.fit.mean_abs_residual_mm);
       seconds.push_back(f.fit.seconds);
     }
-    s << "| " << name << " | " << per.size() << " | " << Percentile(per, 5) << " | " << Percentile(per, 25) << " | " << Percentile(per, 50)
-      << " | " << Percentile(per, 75) << " | " << Percentile(per, 95) << " | " << Percentile(per, 100) << " | " << std::setprecision(2)
-      << Mean(seconds) << std::setprecision(1) << " |\n";
+    s << "| " << name << " | " << per.size() << " | " << Percentile(per, 5) << " | "
+      << Percentile(per, 25) << " | " << Percentile(per, 50) << " | " << Percentile(per, 75)
+      << " | " << Percentile(per, 95) << " | " << Percentile(per, 100) << " | "
+      << std::setprecision(2) << Mean(seconds) << std::setprecision(1) << " |\n";
   }
   return s.str();
 }

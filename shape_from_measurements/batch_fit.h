@@ -22,12 +22,14 @@ struct SubjectFit {
 // does not depend on the thread count); `progress` is called once per
 // finished subject from the worker threads (serialised).
 std::vector<SubjectFit> FitSubjects(const BodyModel& model, const BodyMeasurer& measurer,
-                                    const std::vector<std::pair<std::string, TapeSheet>>& subjects, const ShapePrior& prior,
-                                    const ShapeFitOptions& options, int threads, const std::function<void()>& progress = {});
+                                    const std::vector<std::pair<std::string, TapeSheet>>& subjects,
+                                    const ShapePrior& prior, const ShapeFitOptions& options,
+                                    int threads, const std::function<void()>& progress = {});
 
 // Markdown: per measurement, mean and 95th-percentile absolute residual (mm)
 // by sex and pooled; the distribution of the per-subject mean absolute
 // residual (percentiles); how it was made.
-std::string AccuracyReport(const std::vector<SubjectFit>& men, const std::vector<SubjectFit>& women, const std::string& how);
+std::string AccuracyReport(const std::vector<SubjectFit>& men, const std::vector<SubjectFit>& women,
+                           const std::string& how);
 
 }  // namespace d3p

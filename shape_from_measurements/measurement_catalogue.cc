@@ -2,7 +2,9 @@
 
 namespace d3p {
 
-const std::array<MeasurementInfo, kNumMeasurements>& Measurements() { return kMeasurementCatalogue; }
+const std::array<MeasurementInfo, kNumMeasurements>& Measurements() {
+  return kMeasurementCatalogue;
+}
 
 int FindMeasurement(std::string_view name) {
   for (int i = 0; i < kNumMeasurements; ++i) {

@@ -12,44 +12,99 @@
 #include <unordered_map>
 
 #include "body/mesh_topology.h"
-#include "body/skeleton.h"
-#include "core/error.h"
 #include "body/section_geometry.h"
-#include "shape_from_measurements/measuring_band.h"
+#include "body/skeleton.h"
 #include "core/ansur.h"
+#include "core/error.h"
+#include "shape_from_measurements/measuring_band.h"
 
 namespace d3p {
 namespace {
 
-
-
-
 // Internal landmark slots.
 enum Landmark {
-  kHeadVertex, kAcromion, kRightAcromion, kAxilla, kCervicale, kBust, kCrotch, kIliocristale, kPatella, kMalleolus,
-  kSuprasternale, kTenthRib, kTrochanterion, kOmphalion, kStylion, kRadiale, kButtock, kNeckSide, kBackWaist, kOlecranon,
-  kEye, kNose, kNeckBaseBack, kNeckBaseFront, kNumLandmarkSlots
+  kHeadVertex,
+  kAcromion,
+  kRightAcromion,
+  kAxilla,
+  kCervicale,
+  kBust,
+  kCrotch,
+  kIliocristale,
+  kPatella,
+  kMalleolus,
+  kSuprasternale,
+  kTenthRib,
+  kTrochanterion,
+  kOmphalion,
+  kStylion,
+  kRadiale,
+  kButtock,
+  kNeckSide,
+  kBackWaist,
+  kOlecranon,
+  kEye,
+  kNose,
+  kNeckBaseBack,
+  kNeckBaseFront,
+  kNumLandmarkSlots
 };
 // Measuring planes.
 enum PlaneId {
-  kHeadPlane, kNeckPlane, kNeckBasePlane, kShoulderPlane, kChestPlane, kWaistPlane, kButtockPlane, kThighPlane,
-  kLowerThighPlane, kCalfPlane, kAnklePlane, kWristPlane, kVerticalTrunkPlane, kHipPlane, kNumPlanes
+  kHeadPlane,
+  kNeckPlane,
+  kNeckBasePlane,
+  kShoulderPlane,
+  kChestPlane,
+  kWaistPlane,
+  kButtockPlane,
+  kThighPlane,
+  kLowerThighPlane,
+  kCalfPlane,
+  kAnklePlane,
+  kWristPlane,
+  kVerticalTrunkPlane,
+  kHipPlane,
+  kNumPlanes
 };
 static_assert(BodyMeasurer::kPlanes == kNumPlanes);
 
 // The girth each plane measures (−1: the plane serves only calipers).
-constexpr int kGirthOfPlane[kNumPlanes] = {
-    MeasurementIndex("headcircumference"),       MeasurementIndex("neckcircumference"),    MeasurementIndex("neckcircumferencebase"),
-    MeasurementIndex("shouldercircumference"),   MeasurementIndex("chestcircumference"),   MeasurementIndex("waistcircumference"),
-    MeasurementIndex("buttockcircumference"),    MeasurementIndex("thighcircumference"),   MeasurementIndex("lowerthighcircumference"),
-    MeasurementIndex("calfcircumference"),       MeasurementIndex("anklecircumference"),   MeasurementIndex("wristcircumference"),
-    MeasurementIndex("verticaltrunkcircumferenceusa"), -1};
+constexpr int kGirthOfPlane[kNumPlanes] = {MeasurementIndex("headcircumference"),
+                                           MeasurementIndex("neckcircumference"),
+                                           MeasurementIndex("neckcircumferencebase"),
+                                           MeasurementIndex("shouldercircumference"),
+                                           MeasurementIndex("chestcircumference"),
+                                           MeasurementIndex("waistcircumference"),
+                                           MeasurementIndex("buttockcircumference"),
+                                           MeasurementIndex("thighcircumference"),
+                                           MeasurementIndex("lowerthighcircumference"),
+                                           MeasurementIndex("calfcircumference"),
+                                           MeasurementIndex("anklecircumference"),
+                                           MeasurementIndex("wristcircumference"),
+                                           MeasurementIndex("verticaltrunkcircumferenceusa"),
+                                           -1};
 // The planes whose sections' extents give breadths and depths.
 constexpr bool IsCaliperPlane(int p) {
-  return p == kShoulderPlane || p == kChestPlane || p == kWaistPlane || p == kButtockPlane || p == kHipPlane;
+  return p == kShoulderPlane || p == kChestPlane || p == kWaistPlane || p == kButtockPlane ||
+         p == kHipPlane;
 }
-enum Chain { kNeckToAcromion, kCervicaleToAcromion, kCervicaleToBackWaist, kOmphalionToCrotch, kCrotchToBackWaist, kNumChains };
-enum JointSlot { kShoulderJoint, kElbowJoint, kWristJoint, kNeckJoint, kHeadTopJoint, kNumJointSlots };
+enum Chain {
+  kNeckToAcromion,
+  kCervicaleToAcromion,
+  kCervicaleToBackWaist,
+  kOmphalionToCrotch,
+  kCrotchToBackWaist,
+  kNumChains
+};
+enum JointSlot {
+  kShoulderJoint,
+  kElbowJoint,
+  kWristJoint,
+  kNeckJoint,
+  kHeadTopJoint,
+  kNumJointSlots
+};
 
 bool IsLeftUpperArm(int c) { return c == kChartLeftUpperArmFront || c == kChartLeftUpperArmBack; }
 bool IsLeftLowerArm(int c) { return c == kChartLeftLowerArmFront || c == kChartLeftLowerArmBack; }
@@ -59,21 +114,33 @@ bool IsLeftLowerLeg(int c) { return c == kChartLeftLowerLegBack || c == kChartLe
 // Charts each plane's section may use.
 bool PlaneChart(int plane, int c) {
   switch (plane) {
-    case kHeadPlane: return IsHeadChart(c);
+    case kHeadPlane:
+      return IsHeadChart(c);
     case kNeckPlane:
-    case kNeckBasePlane: return IsTorsoChart(c) || IsHeadChart(c);
-    case kShoulderPlane: return IsTorsoChart(c) || IsUpperArmChart(c);
+    case kNeckBasePlane:
+      return IsTorsoChart(c) || IsHeadChart(c);
+    case kShoulderPlane:
+      return IsTorsoChart(c) || IsUpperArmChart(c);
     case kChestPlane:
-    case kWaistPlane: return IsTorsoChart(c);
-    case kVerticalTrunkPlane: return IsTorsoChart(c) || IsUpperLegChart(c);  // the torso charts end above the crotch
+    case kWaistPlane:
+      return IsTorsoChart(c);
+    case kVerticalTrunkPlane:
+      return IsTorsoChart(c) || IsUpperLegChart(c);  // the torso charts end above the crotch
     case kButtockPlane:
-    case kHipPlane: return !IsArmOrHandChart(c);
-    case kThighPlane: return IsLeftUpperLeg(c);
-    case kLowerThighPlane: return IsLeftUpperLeg(c) || IsLeftLowerLeg(c);
-    case kCalfPlane: return IsLeftLowerLeg(c);
-    case kAnklePlane: return IsLeftLowerLeg(c) || c == kChartLeftFoot;
-    case kWristPlane: return IsLeftLowerArm(c) || c == kChartLeftHand;
-    default: return false;
+    case kHipPlane:
+      return !IsArmOrHandChart(c);
+    case kThighPlane:
+      return IsLeftUpperLeg(c);
+    case kLowerThighPlane:
+      return IsLeftUpperLeg(c) || IsLeftLowerLeg(c);
+    case kCalfPlane:
+      return IsLeftLowerLeg(c);
+    case kAnklePlane:
+      return IsLeftLowerLeg(c) || c == kChartLeftFoot;
+    case kWristPlane:
+      return IsLeftLowerArm(c) || c == kChartLeftHand;
+    default:
+      return false;
   }
 }
 
@@ -84,7 +151,8 @@ const double kSleeveElbowFlexion = 150 * M_PI / 180;
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range, and for the
 // skin to slide through it (the waist's: the flanks' slab, 2 cm per unit).
-constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.035, 0.045, 0.015, 0.045, 0.025, 0.02, 0.02, 0.015, 0.055, 0.015};
+constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.035, 0.045, 0.015,
+                                      0.045, 0.025, 0.02,  0.02,  0.015, 0.055, 0.015};
 // The widest bands (4 cm and more: neck base, shoulder, waist, thigh, vertical
 // trunk) have a 2 cm band inside them, cut first and kept when its own rim
 // stays put, as it does for most shapes of the prior with a fraction of the
@@ -93,10 +161,10 @@ constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.035, 0.045, 
 // outside a narrower band and touches none of its rim corners.
 constexpr double kInnerBand = 0.02;
 
-
-
 // Shortest edge path between two vertices over the rest mesh (Dijkstra).
-std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const std::vector<std::vector<int>>& neighbours, int from, int to) {
+std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v,
+                                  const std::vector<std::vector<int>>& neighbours, int from,
+                                  int to) {
   std::vector<double> distance(v.size(), 1e300);
   std::vector<int> previous(v.size(), -1);
   using Item = std::pair<double, int>;
@@ -117,7 +185,8 @@ std::vector<int> ShortestEdgePath(const std::vector<Eigen::Vector3d>& v, const s
       }
     }
   }
-  D3P_REQUIRE(previous[to] >= 0 || from == to) << "no skin path between vertices " << from << " and " << to;
+  D3P_REQUIRE(previous[to] >= 0 || from == to)
+      << "no skin path between vertices " << from << " and " << to;
   std::vector<int> path;
   for (int i = to; i >= 0; i = previous[i]) path.push_back(i);
   std::reverse(path.begin(), path.end());
@@ -144,29 +213,35 @@ struct BodyMeasurer::Impl {
   std::vector<int> ChartCells(int p) const;
   // Plane p's section from all the cells of its charts, built at first use.
   const Band& WholeChartBand(int p) const;
-  MeasurementVector MeasureWith(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
-                                std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only, bool* complete) const;
+  MeasurementVector MeasureWith(const std::vector<Eigen::Vector3d>& v,
+                                const std::vector<Eigen::Vector3d>& joints,
+                                std::array<MeasurementGeometry, kNumMeasurements>* geometry,
+                                bool required_only, bool* complete) const;
   // The planes of the girth-like measurements, from landmarks and joints.
-  std::array<Plane, kPlanes> Planes(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const;
-  double PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v, std::vector<Eigen::Vector3d>* points) const;
+  std::array<Plane, kPlanes> Planes(const std::vector<Eigen::Vector3d>& v,
+                                    const std::vector<Eigen::Vector3d>& joints) const;
+  double PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v,
+                    std::vector<Eigen::Vector3d>* points) const;
 
   const BodyModel& model_;
-  std::vector<std::array<int, 4>> cells_;  // the mesh's quads and other triangles (corner 0 repeated), in the order of their first triangle
+  std::vector<std::array<int, 4>> cells_;  // the mesh's quads and other triangles (corner 0
+                                           // repeated), in the order of their first triangle
   std::vector<int> cell_chart_;
-  std::vector<Band> bands_;                 // by plane index
-  std::vector<Band> inner_bands_;           // narrower, tried first (none where the band is narrow already)
+  std::vector<Band> bands_;        // by plane index
+  std::vector<Band> inner_bands_;  // narrower, tried first (none where the band is narrow already)
   std::array<Plane, kPlanes> rest_planes_;
   struct WholeChartBands;
   std::shared_ptr<WholeChartBands> whole_;
-  std::vector<int> sole_;                   // vertices that can be the lowest
-  std::vector<int> landmarks_;              // by the Landmark enum
-  std::vector<std::vector<int>> chains_;    // skin paths, by the Chain enum
-  std::vector<int> joints_;                 // skeleton joint ids used
+  std::vector<int> sole_;                        // vertices that can be the lowest
+  std::vector<int> landmarks_;                   // by the Landmark enum
+  std::vector<std::vector<int>> chains_;         // skin paths, by the Chain enum
+  std::vector<int> joints_;                      // skeleton joint ids used
   double calf_level_ = 0.5, ankle_level_ = 0.2;  // between malleolus and knee, found at rest
   std::vector<int> required_;
 };
 
-BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale) : impl_(std::make_shared<const Impl>(model, band_scale)) {}
+BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale)
+    : impl_(std::make_shared<const Impl>(model, band_scale)) {}
 
 const std::vector<int>& BodyMeasurer::required_vertices() const { return impl_->required_; }
 
@@ -178,7 +253,8 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
   // (a tape passes by the centre vertices, which only subdivide the quads),
   // every other triangle as itself.
   {
-    const QuadFans fans = FindQuadFans(static_cast<int>(v.size()), triangles, model.triangle_charts);
+    const QuadFans fans =
+        FindQuadFans(static_cast<int>(v.size()), triangles, model.triangle_charts);
     for (size_t t = 0; t < triangles.size(); ++t) {
       const int q = fans.fan[t];
       if (q < 0) {
@@ -199,7 +275,8 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
   joints_[kNeckJoint] = skeleton.FindJoint("neck");
   joints_[kHeadTopJoint] = skeleton.FindJoint("head_top");
   for (int j : joints_) D3P_REQUIRE(j >= 0) << "skeleton joint missing";
-  std::vector<Eigen::Vector3d> rest_joints(model.rest.joint_positions.begin(), model.rest.joint_positions.end());
+  std::vector<Eigen::Vector3d> rest_joints(model.rest.joint_positions.begin(),
+                                           model.rest.joint_positions.end());
 
   // Per vertex: the charts of its triangles, and its neighbours.
   std::vector<std::uint32_t> vertex_charts(v.size(), 0);
@@ -263,40 +340,61 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
     return z;
   }();
   const double stature = v[landmarks_[kHeadVertex]].z() - floor_z;
-  auto mean_height = [&](const char* measurement) { return floor_z + AnsurMeanHeightRatio(measurement) * stature; };
+  auto mean_height = [&](const char* measurement) {
+    return floor_z + AnsurMeanHeightRatio(measurement) * stature;
+  };
   // The vertex of `allowed` nearest the height, scored by `score` among those within 3 mm of it.
   auto at_height = [&](double z, auto&& score, auto&& allowed, const char* what) {
-    return best([&](int i) { return score(i) - 1e3 * std::max(0.0, std::abs(v[i].z() - z) - 0.003); }, allowed, what);
+    return best(
+        [&](int i) { return score(i) - 1e3 * std::max(0.0, std::abs(v[i].z() - z) - 0.003); },
+        allowed, what);
   };
   const double midline = 0.003;
   // C7 can sit where the neck is in the head charts; of the back midline at
   // its height, the neck's skin, not the skull's overhang behind it.
   const double neck_x = rest_joints[joints_[kNeckJoint]].x();
-  landmarks_[kCervicale] = at_height(mean_height("cervicaleheight"), [&](int i) { return v[i].x(); },
-                                     [&](int i) {
-                                       return std::abs(v[i].y()) < midline && v[i].x() < neck_x && (has_chart(i, IsTorsoChart) || has_chart(i, IsHeadChart));
-                                     },
-                                     "cervicale");
-  landmarks_[kSuprasternale] = at_height(mean_height("suprasternaleheight"), [&](int i) { return v[i].x(); },
-                                         [&](int i) { return std::abs(v[i].y()) < midline && has_chart(i, IsTorsoChart); }, "suprasternale");
+  landmarks_[kCervicale] = at_height(
+      mean_height("cervicaleheight"), [&](int i) { return v[i].x(); },
+      [&](int i) {
+        return std::abs(v[i].y()) < midline && v[i].x() < neck_x &&
+               (has_chart(i, IsTorsoChart) || has_chart(i, IsHeadChart));
+      },
+      "cervicale");
+  landmarks_[kSuprasternale] = at_height(
+      mean_height("suprasternaleheight"), [&](int i) { return v[i].x(); },
+      [&](int i) { return std::abs(v[i].y()) < midline && has_chart(i, IsTorsoChart); },
+      "suprasternale");
   auto flank = [&](const char* measurement, auto&& charts) {
-    return at_height(mean_height(measurement), [&](int i) { return v[i].y(); }, [&](int i) { return v[i].y() > 0 && has_chart(i, charts); },
-                     measurement);
+    return at_height(
+        mean_height(measurement), [&](int i) { return v[i].y(); },
+        [&](int i) { return v[i].y() > 0 && has_chart(i, charts); }, measurement);
   };
   landmarks_[kTenthRib] = flank("tenthribheight", IsTorsoChart);
   landmarks_[kIliocristale] = flank("iliocristaleheight", IsTorsoChart);
-  landmarks_[kTrochanterion] = flank("trochanterionheight", [](int c) { return IsTorsoChart(c) || IsLeftUpperLeg(c); });
-  landmarks_[kAxilla] = at_height(mean_height("axillaheight"), [&](int i) { return -v[i].x(); },
-                                  [&](int i) { return v[i].y() > 0 && has_chart(i, IsTorsoChart) && has_chart(i, IsLeftUpperArm); }, "axilla");
+  landmarks_[kTrochanterion] =
+      flank("trochanterionheight", [](int c) { return IsTorsoChart(c) || IsLeftUpperLeg(c); });
+  landmarks_[kAxilla] = at_height(
+      mean_height("axillaheight"), [&](int i) { return -v[i].x(); },
+      [&](int i) {
+        return v[i].y() > 0 && has_chart(i, IsTorsoChart) && has_chart(i, IsLeftUpperArm);
+      },
+      "axilla");
   const Eigen::Vector3d omphalion = v[landmarks_[kOmphalion]];
   landmarks_[kBackWaist] = best([&](int i) { return -v[i].x(); },
-                                [&](int i) { return std::abs(v[i].y()) < midline && std::abs(v[i].z() - omphalion.z()) < 0.008 && has_chart(i, IsTorsoChart); },
+                                [&](int i) {
+                                  return std::abs(v[i].y()) < midline &&
+                                         std::abs(v[i].z() - omphalion.z()) < 0.008 &&
+                                         has_chart(i, IsTorsoChart);
+                                },
                                 "back waist");
   {
-    const Eigen::Vector3d el = rest_joints[joints_[kElbowJoint]], wr = rest_joints[joints_[kWristJoint]];
+    const Eigen::Vector3d el = rest_joints[joints_[kElbowJoint]],
+                          wr = rest_joints[joints_[kWristJoint]];
     const Eigen::Vector3d arm = (wr - el).normalized();
-    landmarks_[kOlecranon] = best([&](int i) { return -v[i].x(); },
-                                  [&](int i) { return std::abs(arm.dot(v[i] - el)) < 0.008 && (v[i] - el).norm() < 0.08; }, "olecranon");
+    landmarks_[kOlecranon] = best(
+        [&](int i) { return -v[i].x(); },
+        [&](int i) { return std::abs(arm.dot(v[i] - el)) < 0.008 && (v[i] - el).norm() < 0.08; },
+        "olecranon");
   }
   // Calf and ankle levels: the largest and the smallest girth at rest between malleolus and knee.
   {
@@ -330,24 +428,29 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
   // into the plane).
   whole_ = std::make_shared<WholeChartBands>();
   {
-    landmarks_[kNeckSide] = landmarks_[kNeckBaseFront];  // provisional: Planes() reads it only for the vertical trunk plane
+    landmarks_[kNeckSide] = landmarks_[kNeckBaseFront];  // provisional: Planes() reads it only for
+                                                         // the vertical trunk plane
     rest_planes_ = Planes(v, rest_joints);
     const Plane& base = rest_planes_[kNeckBasePlane];  // the same plane with the final neck side
     Section section, around;
     CutBand(WholeChartBand(kNeckBasePlane), v, base, &section);
     const Eigen::Vector3d e1 = base.normal.unitOrthogonal(), e2 = base.normal.cross(e1);
-    D3P_REQUIRE(CurvesAroundThePoint(section, base, e1, e2, &around)) << "the neck-base plane's section has no curve round the neck";
-    const Eigen::Vector3d side = *std::max_element(around.points.begin(), around.points.end(),
-                                                   [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
+    D3P_REQUIRE(CurvesAroundThePoint(section, base, e1, e2, &around))
+        << "the neck-base plane's section has no curve round the neck";
+    const Eigen::Vector3d side = *std::max_element(
+        around.points.begin(), around.points.end(),
+        [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
     landmarks_[kNeckSide] = best([&](int i) { return -(v[i] - side).norm(); },
                                  [&](int i) {
-                                   return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 && (has_chart(i, IsTorsoChart) || has_chart(i, IsHeadChart));
+                                   return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 &&
+                                          (has_chart(i, IsTorsoChart) || has_chart(i, IsHeadChart));
                                  },
                                  "neck side");
     rest_planes_ = Planes(v, rest_joints);
   }
   // Bands of cells near each measuring plane at rest.
-  const double crotch_z = v[landmarks_[kCrotch]].z(), shoulder_rise = v[landmarks_[kAcromion]].z() - crotch_z;
+  const double crotch_z = v[landmarks_[kCrotch]].z(),
+               shoulder_rise = v[landmarks_[kAcromion]].z() - crotch_z;
   auto band_of = [&](int p, double width) {
     std::vector<int> band_cells, left_out;
     for (int cell : ChartCells(p)) {
@@ -358,22 +461,28 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
         // there and widens to its full width halfway up to the acromion
         // (1,291 corners against 1,707 at full width throughout).
         const Eigen::Vector3d& q = v[cells_[cell][k]];
-        const double taper = p == kVerticalTrunkPlane ? std::clamp(0.5 + (q.z() - crotch_z) / shoulder_rise, 0.5, 1.0) : 1.0;
-        near |= std::abs(rest_planes_[p].normal.dot(q - rest_planes_[p].point)) < band_scale * width * taper;
+        const double taper = p == kVerticalTrunkPlane
+                                 ? std::clamp(0.5 + (q.z() - crotch_z) / shoulder_rise, 0.5, 1.0)
+                                 : 1.0;
+        near |= std::abs(rest_planes_[p].normal.dot(q - rest_planes_[p].point)) <
+                band_scale * width * taper;
       }
       (near ? band_cells : left_out).push_back(cell);
     }
     D3P_REQUIRE(!band_cells.empty()) << "measuring plane " << p << " cuts no cell of the rest mesh";
     Band band = MakeBand(band_cells, rest_planes_[p].normal);
     std::unordered_map<int, int> corner;
-    for (size_t k = 0; k < band.vertices.size(); ++k) corner.emplace(band.vertices[k], static_cast<int>(k));
+    for (size_t k = 0; k < band.vertices.size(); ++k)
+      corner.emplace(band.vertices[k], static_cast<int>(k));
     std::set<int> rim;
     for (int cell : left_out) {
       for (int i : cells_[cell]) {
         if (auto it = corner.find(i); it != corner.end()) rim.insert(it->second);
       }
     }
-    for (int k : rim) band.rim_side[k] = 1 | (rest_planes_[p].normal.dot(v[band.vertices[k]] - rest_planes_[p].point) < 0) << 1;
+    for (int k : rim)
+      band.rim_side[k] =
+          1 | (rest_planes_[p].normal.dot(v[band.vertices[k]] - rest_planes_[p].point) < 0) << 1;
     // A boundary edge between two rim corners on one side at rest is cut
     // only when a rim corner has changed side, and then the band's section
     // is not used: no seed.
@@ -391,11 +500,16 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
   }
   // Skin paths.
   chains_.resize(kNumChains);
-  chains_[kNeckToAcromion] = ShortestEdgePath(v, neighbours, landmarks_[kNeckSide], landmarks_[kAcromion]);
-  chains_[kCervicaleToAcromion] = ShortestEdgePath(v, neighbours, landmarks_[kCervicale], landmarks_[kAcromion]);
-  chains_[kCervicaleToBackWaist] = ShortestEdgePath(v, neighbours, landmarks_[kCervicale], landmarks_[kBackWaist]);
-  chains_[kOmphalionToCrotch] = ShortestEdgePath(v, neighbours, landmarks_[kOmphalion], landmarks_[kCrotch]);
-  chains_[kCrotchToBackWaist] = ShortestEdgePath(v, neighbours, landmarks_[kCrotch], landmarks_[kBackWaist]);
+  chains_[kNeckToAcromion] =
+      ShortestEdgePath(v, neighbours, landmarks_[kNeckSide], landmarks_[kAcromion]);
+  chains_[kCervicaleToAcromion] =
+      ShortestEdgePath(v, neighbours, landmarks_[kCervicale], landmarks_[kAcromion]);
+  chains_[kCervicaleToBackWaist] =
+      ShortestEdgePath(v, neighbours, landmarks_[kCervicale], landmarks_[kBackWaist]);
+  chains_[kOmphalionToCrotch] =
+      ShortestEdgePath(v, neighbours, landmarks_[kOmphalion], landmarks_[kCrotch]);
+  chains_[kCrotchToBackWaist] =
+      ShortestEdgePath(v, neighbours, landmarks_[kCrotch], landmarks_[kBackWaist]);
   // The floor: any vertex within 2 cm of the lowest one at rest can be the lowest.
   for (int i = 0; i < static_cast<int>(v.size()); ++i) {
     if (v[i].z() < floor_z + 0.02) sole_.push_back(i);
@@ -427,30 +541,30 @@ std::vector<int> BodyMeasurer::Impl::ChartCells(int p) const {
     if (!PlaneChart(p, cell_chart_[c])) continue;
     // Planes of the head and neck also stay close to their point (the head
     // charts reach the shoulders' height nowhere, but the trunk does).
-    if ((p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane) && (v[cells_[c][0]] - rest_planes_[p].point).norm() >= 0.15) continue;
+    if ((p == kNeckPlane || p == kNeckBasePlane || p == kWristPlane) &&
+        (v[cells_[c][0]] - rest_planes_[p].point).norm() >= 0.15)
+      continue;
     out.push_back(static_cast<int>(c));
   }
   return out;
 }
 
 const MeasuringBand& BodyMeasurer::Impl::WholeChartBand(int p) const {
-  std::call_once(whole_->once[p], [&] { whole_->bands[p] = MakeBand(ChartCells(p), rest_planes_[p].normal); });
+  std::call_once(whole_->once[p],
+                 [&] { whole_->bands[p] = MakeBand(ChartCells(p), rest_planes_[p].normal); });
   return whole_->bands[p];
 }
 
-
-
-
-
-std::array<MeasuringPlane, BodyMeasurer::kPlanes> BodyMeasurer::Impl::Planes(const std::vector<Eigen::Vector3d>& v,
-                                                                          const std::vector<Eigen::Vector3d>& joints) const {
+std::array<MeasuringPlane, BodyMeasurer::kPlanes> BodyMeasurer::Impl::Planes(
+    const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const {
   auto at = [&](int slot) { return v[landmarks_[slot]]; };
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   auto horizontal = [&](double z) { return Plane{Eigen::Vector3d(0, 0, z), up}; };
   std::array<Plane, kNumPlanes> p;
   p[kHeadPlane] = horizontal(at(kEye).z() + 0.02);
   {
-    const Eigen::Vector3d axis = (joints[joints_[kHeadTopJoint]] - joints[joints_[kNeckJoint]]).normalized();
+    const Eigen::Vector3d axis =
+        (joints[joints_[kHeadTopJoint]] - joints[joints_[kNeckJoint]]).normalized();
     const double z = at(kNeckBaseFront).z() + 0.35 * (at(kNose).z() - at(kNeckBaseFront).z());
     const Eigen::Vector3d n = joints[joints_[kNeckJoint]];
     p[kNeckPlane] = {n + (z - n.z()) / axis.z() * axis, axis};
@@ -469,18 +583,23 @@ std::array<MeasuringPlane, BodyMeasurer::kPlanes> BodyMeasurer::Impl::Planes(con
   const double z0 = at(kMalleolus).z(), z1 = at(kPatella).z();
   p[kCalfPlane] = horizontal(z0 + calf_level_ * (z1 - z0));
   p[kAnklePlane] = horizontal(z0 + ankle_level_ * (z1 - z0));
-  p[kWristPlane] = {at(kStylion), (joints[joints_[kWristJoint]] - joints[joints_[kElbowJoint]]).normalized()};
+  p[kWristPlane] = {at(kStylion),
+                    (joints[joints_[kWristJoint]] - joints[joints_[kElbowJoint]]).normalized()};
   {
     const Eigen::Vector3d mid_shoulder = 0.5 * (at(kNeckSide) + at(kAcromion));
-    const Eigen::Vector3d normal = Eigen::Vector3d::UnitX().cross(mid_shoulder - at(kCrotch)).normalized();
-    p[kVerticalTrunkPlane] = {at(kCrotch), normal, at(kCrotch).z()};  // the tape passes through the crotch, not round a thigh
+    const Eigen::Vector3d normal =
+        Eigen::Vector3d::UnitX().cross(mid_shoulder - at(kCrotch)).normalized();
+    p[kVerticalTrunkPlane] = {
+        at(kCrotch), normal,
+        at(kCrotch).z()};  // the tape passes through the crotch, not round a thigh
   }
   p[kHipPlane] = horizontal(at(kTrochanterion).z());
   return p;
 }
 
-double BodyMeasurer::Impl::PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v,
-                                std::vector<Eigen::Vector3d>* points) const {
+double BodyMeasurer::Impl::PathLength(const std::vector<int>& chain,
+                                      const std::vector<Eigen::Vector3d>& v,
+                                      std::vector<Eigen::Vector3d>* points) const {
   // Every 4th vertex of the edge chain: chords of a smooth skin curve, which
   // cut the edge path's zig-zag (about 1 cm edges) and stay on the skin.
   double length = 0;
@@ -496,16 +615,19 @@ double BodyMeasurer::Impl::PathLength(const std::vector<int>& chain, const std::
   return length;
 }
 
-MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints) const {
+MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v,
+                                        const std::vector<Eigen::Vector3d>& joints) const {
   return Measure(v, joints, nullptr);
 }
 
-MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
-                                        std::array<MeasurementGeometry, kNumMeasurements>* geometry) const {
+MeasurementVector BodyMeasurer::Measure(
+    const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
+    std::array<MeasurementGeometry, kNumMeasurements>* geometry) const {
   return impl_->MeasureWith(v, joints, geometry, false, nullptr);
 }
 
-bool BodyMeasurer::MeasureFromRequired(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
+bool BodyMeasurer::MeasureFromRequired(const std::vector<Eigen::Vector3d>& v,
+                                       const std::vector<Eigen::Vector3d>& joints,
                                        MeasurementVector* m) const {
   bool complete = true;
   const MeasurementVector values = impl_->MeasureWith(v, joints, nullptr, true, &complete);
@@ -513,15 +635,18 @@ bool BodyMeasurer::MeasureFromRequired(const std::vector<Eigen::Vector3d>& v, co
   return complete;
 }
 
-MeasurementVector BodyMeasurer::Impl::MeasureWith(const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
-                                            std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only,
-                                            bool* complete) const {
-  D3P_REQUIRE(v.size() == model_.mesh.rest_vertices.size()) << v.size() << " vertices for a model of " << model_.mesh.rest_vertices.size();
+MeasurementVector BodyMeasurer::Impl::MeasureWith(
+    const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
+    std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only,
+    bool* complete) const {
+  D3P_REQUIRE(v.size() == model_.mesh.rest_vertices.size())
+      << v.size() << " vertices for a model of " << model_.mesh.rest_vertices.size();
   MeasurementVector m{};
   auto at = [&](int slot) { return v[landmarks_[slot]]; };
   double floor = 1e300;
   for (int i : sole_) floor = std::min(floor, v[i].z());
-  auto record = [&](int index, MeasurementGeometry::Kind kind, std::initializer_list<Eigen::Vector3d> points) {
+  auto record = [&](int index, MeasurementGeometry::Kind kind,
+                    std::initializer_list<Eigen::Vector3d> points) {
     if (geometry) (*geometry)[index] = {kind, std::vector<Eigen::Vector3d>(points)};
   };
   auto height = [&](int i, const Eigen::Vector3d& p) {
@@ -561,8 +686,10 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(const std::vector<Eigen::Vecto
   thread_local std::vector<Eigen::Vector2d> hull;
   for (int p = 0; p < kNumPlanes; ++p) {
     const Plane& plane = planes[p];
-    // Most shapes' sections lie within the inner band; it is exact when its rim stays put, as the band's is.
-    const bool inner = !inner_bands_[p].cells.empty() && CutBand(inner_bands_[p], v, plane, &section);
+    // Most shapes' sections lie within the inner band; it is exact when its rim stays put, as the
+    // band's is.
+    const bool inner =
+        !inner_bands_[p].cells.empty() && CutBand(inner_bands_[p], v, plane, &section);
     if (!inner && !CutBand(bands_[p], v, plane, &section)) {
       // The section may reach past the band: all the cells of its charts.
       if (required_only) {
@@ -577,7 +704,9 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(const std::vector<Eigen::Vecto
     // The neck's tape goes round the neck only: where the plane also cuts the
     // shoulders (shapes far from the population), the curves round its point.
     const bool neck = p == kNeckPlane || p == kNeckBasePlane;
-    const Section& kept = neck && CurvesAroundThePoint(section, plane, e1, e2, &neck_section) ? neck_section : section;
+    const Section& kept = neck && CurvesAroundThePoint(section, plane, e1, e2, &neck_section)
+                              ? neck_section
+                              : section;
     const std::vector<Eigen::Vector3d>& points = kept.points;
     if (IsCaliperPlane(p)) {
       r.min_x = r.max_x = r.min_y = r.max_y = points[0];
@@ -605,9 +734,11 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(const std::vector<Eigen::Vecto
     double length = 0;
     for (auto q = points.begin() + 1; q < points.end(); ++q) length += (*q - *(q - 1)).norm();
     m[i] = length;
-    record(i, points.size() == 2 ? MeasurementGeometry::kCaliper : MeasurementGeometry::kPath, points);
+    record(i, points.size() == 2 ? MeasurementGeometry::kCaliper : MeasurementGeometry::kPath,
+           points);
   };
-  auto skin = [&](int i, std::initializer_list<int> chains, std::initializer_list<Eigen::Vector3d> tail = {}) {
+  auto skin = [&](int i, std::initializer_list<int> chains,
+                  std::initializer_list<Eigen::Vector3d> tail = {}) {
     std::vector<Eigen::Vector3d>* drawn = geometry ? &(*geometry)[i].points : nullptr;
     if (geometry) (*geometry)[i] = {MeasurementGeometry::kPath, {}};
     double length = 0;
@@ -631,13 +762,17 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(const std::vector<Eigen::Vecto
     // the tape runs from the tip to the stylion.
     const Eigen::Vector3d elbow = joints[joints_[kElbowJoint]];
     const Eigen::Vector3d axis = (elbow - joints[joints_[kShoulderJoint]]).normalized();
-    const Eigen::Vector3d joint = at(kAcromion) + axis.dot(elbow - at(kAcromion)) * axis;  // the elbow on the humerus line
+    const Eigen::Vector3d joint =
+        at(kAcromion) + axis.dot(elbow - at(kAcromion)) * axis;  // the elbow on the humerus line
     const Eigen::Vector3d tip = joint + (at(kOlecranon) - elbow).norm() * axis;
     const Eigen::Vector3d forearm = (joints[joints_[kWristJoint]] - elbow).normalized();
-    const Eigen::Vector3d forward = (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(axis) * axis).normalized();
-    const Eigen::Vector3d folded = std::cos(kSleeveElbowFlexion) * axis + std::sin(kSleeveElbowFlexion) * forward;
+    const Eigen::Vector3d forward =
+        (Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(axis) * axis).normalized();
+    const Eigen::Vector3d folded =
+        std::cos(kSleeveElbowFlexion) * axis + std::sin(kSleeveElbowFlexion) * forward;
     straight(MeasurementIndex("shoulderelbowlength"), {at(kAcromion), tip});
-    skin(MeasurementIndex("sleevelengthspinewrist"), {kCervicaleToAcromion}, {tip, joint + forearm.dot(at(kStylion) - elbow) * folded});
+    skin(MeasurementIndex("sleevelengthspinewrist"), {kCervicaleToAcromion},
+         {tip, joint + forearm.dot(at(kStylion) - elbow) * folded});
   }
   skin(MeasurementIndex("shoulderlength"), {kNeckToAcromion});
   straight(MeasurementIndex("sleeveoutseam"), {at(kAcromion), at(kRadiale), at(kStylion)});
@@ -659,7 +794,8 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(const std::vector<Eigen::Vecto
     }
     TautPath(sagittal, {inside.x(), inside.z()}, &touched);
     double length = 0;
-    for (size_t k = 1; k < touched.size(); ++k) length += (path[touched[k]] - path[touched[k - 1]]).norm();
+    for (size_t k = 1; k < touched.size(); ++k)
+      length += (path[touched[k]] - path[touched[k - 1]]).norm();
     m[i] = length;
     if (geometry) {
       (*geometry)[i] = {MeasurementGeometry::kPath, {}};
@@ -671,7 +807,8 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(const std::vector<Eigen::Vecto
   taut(MeasurementIndex("crotchlengthposterioromphalion"), {kCrotchToBackWaist});
 
   straight(MeasurementIndex("biacromialbreadth"), {at(kAcromion), at(kRightAcromion)});
-  // Caliper extents, drawn between the two points that reach them (at their mean depth or breadth and height).
+  // Caliper extents, drawn between the two points that reach them (at their mean depth or breadth
+  // and height).
   auto extent = [&](int i, int plane, bool along_y) {
     const SectionResult& r = sections[plane];
     const Eigen::Vector3d& a = along_y ? r.min_y : r.min_x;
@@ -692,7 +829,8 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(const std::vector<Eigen::Vecto
   return m;
 }
 
-MeasurementVector MeasureShape(const BodyMeasurer& measurer, BodyEvaluator* evaluator, const BodyParameters& shape,
+MeasurementVector MeasureShape(const BodyMeasurer& measurer, BodyEvaluator* evaluator,
+                               const BodyParameters& shape,
                                std::array<MeasurementGeometry, kNumMeasurements>* geometry) {
   BodyParameters rest = shape;
   rest.pose.setZero();

@@ -40,17 +40,19 @@ class BodyMeasurer {
   // All 44 of a rest-pose body: `vertices` and `joints` (skeleton joint
   // positions) as BodyEvaluator gives them for θ = 0; only
   // required_vertices() of `vertices` are read.
-  MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3d>& joints) const;
+  MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices,
+                            const std::vector<Eigen::Vector3d>& joints) const;
   // The same, with each measurement's geometry.
-  MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3d>& joints,
+  MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices,
+                            const std::vector<Eigen::Vector3d>& joints,
                             std::array<MeasurementGeometry, kNumMeasurements>* geometry) const;
 
   // The same from vertices of which only required_vertices() are current
   // (as the fit poses them): false, and `m` unset, when a section may leave
   // its band (a shape far outside the population); Measure() then needs
   // all the vertices.
-  bool MeasureFromRequired(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3d>& joints,
-                           MeasurementVector* m) const;
+  bool MeasureFromRequired(const std::vector<Eigen::Vector3d>& vertices,
+                           const std::vector<Eigen::Vector3d>& joints, MeasurementVector* m) const;
 
   const std::vector<int>& required_vertices() const;
 
@@ -63,7 +65,8 @@ class BodyMeasurer {
 
 // Poses `evaluator` (of the measurer's model) at rest with `shape`'s α and β
 // (its pose is ignored) and measures it.
-MeasurementVector MeasureShape(const BodyMeasurer& measurer, BodyEvaluator* evaluator, const BodyParameters& shape,
-                               std::array<MeasurementGeometry, kNumMeasurements>* geometry = nullptr);
+MeasurementVector MeasureShape(
+    const BodyMeasurer& measurer, BodyEvaluator* evaluator, const BodyParameters& shape,
+    std::array<MeasurementGeometry, kNumMeasurements>* geometry = nullptr);
 
 }  // namespace d3p

@@ -41,7 +41,8 @@ constexpr std::array<std::array<CellExit, 4>, 16> kCellExits = [] {
 
 }  // namespace
 
-MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cells, const std::vector<Eigen::Vector3d>& rest,
+MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cells,
+                                const std::vector<Eigen::Vector3d>& rest,
                                 const std::vector<int>& band_cells, const Eigen::Vector3d& across) {
   // The cells in Morton order of their rest centroids (10 bits an axis over the band's box).
   auto centroid = [&](int c) {
@@ -54,23 +55,26 @@ MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cell
     high = high.cwiseMax(centroid(c));
   }
   auto morton = [&](int c) {
-    const Eigen::Vector3d f = (centroid(c) - low).cwiseQuotient((high - low).cwiseMax(1e-9)) * 1023.0;
+    const Eigen::Vector3d f =
+        (centroid(c) - low).cwiseQuotient((high - low).cwiseMax(1e-9)) * 1023.0;
     std::uint64_t code = 0;
     for (int bit = 9; bit >= 0; --bit) {
-      for (int axis = 0; axis < 3; ++axis) code = code << 1 | ((static_cast<std::uint64_t>(f[axis]) >> bit) & 1);
+      for (int axis = 0; axis < 3; ++axis)
+        code = code << 1 | ((static_cast<std::uint64_t>(f[axis]) >> bit) & 1);
     }
     return code;
   };
   std::vector<std::pair<std::uint64_t, int>> order;
   for (int c : band_cells) order.emplace_back(morton(c), c);
   std::sort(order.begin(), order.end());
-  D3P_CHECK(order.size() < MeasuringBand::kNone) << "a measuring band of " << order.size() << " cells";
+  D3P_CHECK(order.size() < MeasuringBand::kNone)
+      << "a measuring band of " << order.size() << " cells";
 
   MeasuringBand band;
   std::unordered_map<int, int> slot;  // mesh vertex → corner
   struct Edge {
-    int a, b;                             // as the mesh's lowest-numbered cell on it runs it
-    int first_cell;                       // that cell (numbered as mesh_cells)
+    int a, b;                                    // as the mesh's lowest-numbered cell on it runs it
+    int first_cell;                              // that cell (numbered as mesh_cells)
     int cells[2] = {-1, -1}, slots[2] = {0, 0};  // band cells on it, and its slot in each
   };
   std::vector<Edge> edges;
@@ -93,12 +97,14 @@ MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cell
       const int from = c[k], to = c[(k + 1) % 4];
       mine[k] = -1;
       if (from == to) continue;
-      const auto [it, added] = edge_of_corners.emplace(std::make_pair(std::min(from, to), std::max(from, to)), static_cast<int>(edges.size()));
+      const auto [it, added] = edge_of_corners.emplace(
+          std::make_pair(std::min(from, to), std::max(from, to)), static_cast<int>(edges.size()));
       if (added) edges.push_back({from, to, order[t].second});
       Edge& edge = edges[it->second];
       const int side = edge.cells[0] < 0 ? 0 : 1;
-      D3P_REQUIRE(edge.cells[side] < 0) << "mesh edge between vertices " << band.vertices[from] << " and " << band.vertices[to]
-                                      << " has more than two faces";
+      D3P_REQUIRE(edge.cells[side] < 0)
+          << "mesh edge between vertices " << band.vertices[from] << " and " << band.vertices[to]
+          << " has more than two faces";
       edge.cells[side] = static_cast<int>(t);
       edge.slots[side] = k;
       if (order[t].second < edge.first_cell) {
@@ -111,14 +117,16 @@ MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cell
     band.cells.push_back(cell);
     cell_edges.push_back(mine);
   }
-  D3P_CHECK(band.vertices.size() < MeasuringBand::kNone) << "a measuring band of " << band.vertices.size() << " corners";
+  D3P_CHECK(band.vertices.size() < MeasuringBand::kNone)
+      << "a measuring band of " << band.vertices.size() << " corners";
   for (size_t t = 0; t < band.cells.size(); ++t) {
     MeasuringBand::Cell& cell = band.cells[t];
     for (int k = 0; k < 4; ++k) {
       if (cell_edges[t][k] < 0) continue;
       const Edge& edge = edges[cell_edges[t][k]];
       const int side = edge.cells[0] == static_cast<int>(t) ? 1 : 0;
-      cell.next[k] = edge.cells[side] < 0 ? MeasuringBand::kNone : static_cast<std::uint16_t>(edge.cells[side]);
+      cell.next[k] = edge.cells[side] < 0 ? MeasuringBand::kNone
+                                          : static_cast<std::uint16_t>(edge.cells[side]);
       cell.entry[k] = static_cast<unsigned char>(edge.slots[side]);
       if (edge.a != cell.corners[k]) cell.reversed |= 1 << k;
     }
@@ -129,11 +137,13 @@ MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cell
   const int n = static_cast<int>(band.vertices.size());
   std::vector<double> rise(edges.size());
   for (size_t e = 0; e < edges.size(); ++e) {
-    rise[e] = std::abs(across.dot(rest[band.vertices[edges[e].b]] - rest[band.vertices[edges[e].a]]));
+    rise[e] =
+        std::abs(across.dot(rest[band.vertices[edges[e].b]] - rest[band.vertices[edges[e].a]]));
   }
   std::vector<size_t> by_rise(edges.size());
   std::iota(by_rise.begin(), by_rise.end(), size_t{0});
-  std::stable_sort(by_rise.begin(), by_rise.end(), [&](size_t x, size_t y) { return rise[x] < rise[y]; });
+  std::stable_sort(by_rise.begin(), by_rise.end(),
+                   [&](size_t x, size_t y) { return rise[x] < rise[y]; });
   std::vector<int> tree(n);
   std::iota(tree.begin(), tree.end(), 0);
   auto root = [&](int k) {  // union–find with path halving (no recursion, however long a chain)
@@ -148,8 +158,11 @@ MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cell
     forest[edges[e].a].push_back(e);
     forest[edges[e].b].push_back(e);
   }
-  // Each tree hung from its lowest-numbered corner: a corner's parent and the seed of its edge to it.
-  auto seed_of = [&](size_t e) { return MeasuringBand::Seed{edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]}; };
+  // Each tree hung from its lowest-numbered corner: a corner's parent and the seed of its edge to
+  // it.
+  auto seed_of = [&](size_t e) {
+    return MeasuringBand::Seed{edges[e].a, edges[e].b, edges[e].cells[0], edges[e].slots[0]};
+  };
   band.parent.assign(n, -1);
   band.corner_seeds.resize(n);
   std::vector<int> stack;
@@ -177,7 +190,8 @@ MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cell
   return band;
 }
 
-bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v, const MeasuringPlane& plane, BandSection* section) {
+bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v,
+             const MeasuringPlane& plane, BandSection* section) {
   // Which side of the plane each corner is on.
   thread_local std::vector<double> distance;
   thread_local std::vector<unsigned char> below;
@@ -190,7 +204,8 @@ bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v, c
   // the fit, posing the vertices has just pushed the cells out of the
   // nearer caches. Fetched ahead here, they arrive during the corners' passes.
   const char* const cell_bytes = reinterpret_cast<const char*>(band.cells.data());
-  for (size_t b = 0; b < band.cells.size() * sizeof(MeasuringBand::Cell); b += 64) __builtin_prefetch(cell_bytes + b);
+  for (size_t b = 0; b < band.cells.size() * sizeof(MeasuringBand::Cell); b += 64)
+    __builtin_prefetch(cell_bytes + b);
   // Two passes over the corners, without a branch per corner (about one in
   // ten is cut, in no pattern a predictor could learn): each one's distance
   // and side (no dependency from corner to corner), then whether a rim
@@ -267,7 +282,8 @@ bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v, c
     const CellExit exit = exit_of(w->t, w->s);
     unsigned& mark = stamped[2 * w->t + exit.curve];
     if (mark == generation) {
-      --w->n;  // into a cell curve the other walk (or this one) left: its cut point is there already
+      --w->n;  // into a cell curve the other walk (or this one) left: its cut point is there
+               // already
       return kMet;
     }
     mark = generation;
@@ -299,7 +315,8 @@ bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v, c
     const MeasuringBand::Seed& seed = *cut[k];
     if (stamped[2 * seed.cell + exit_of(seed.cell, seed.slot).curve] == generation) continue;
     const MeasuringBand::Cell& first = cells[seed.cell];
-    Walk ahead{seed.cell, seed.slot, forward.data(), 0}, back{first.next[seed.slot], first.entry[seed.slot], backward.data(), 0};
+    Walk ahead{seed.cell, seed.slot, forward.data(), 0},
+        back{first.next[seed.slot], first.entry[seed.slot], backward.data(), 0};
     Step a = kOn, b = kOn;
     while (a == kOn || b == kOn) {
       if (a == kOn) a = step(&ahead);
@@ -310,7 +327,8 @@ bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v, c
     const bool closed = a == kMet || b == kMet;
     const size_t start = floored ? 0 : out->size();
     if (floored) out->clear();
-    out->insert(out->end(), std::make_reverse_iterator(backward.data() + back.n), std::make_reverse_iterator(backward.data()));
+    out->insert(out->end(), std::make_reverse_iterator(backward.data() + back.n),
+                std::make_reverse_iterator(backward.data()));
     out->push_back(cut_point(seed.a, seed.b));
     out->insert(out->end(), forward.data(), forward.data() + ahead.n);
     if (!floored) {
@@ -330,25 +348,30 @@ bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v, c
       section->points.push_back(q);
     }
     // A closed curve stays closed unless the floor cut it.
-    section->closed.resize(section->curve_start.size(), closed && section->curve_start.size() == curves + 1);
+    section->closed.resize(section->curve_start.size(),
+                           closed && section->curve_start.size() == curves + 1);
   }
   section->curve_start.push_back(static_cast<int>(section->points.size()));
   return !moved;
 }
 
-bool CurvesAroundThePoint(const BandSection& section, const MeasuringPlane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
-                                        BandSection* around) {
+bool CurvesAroundThePoint(const BandSection& section, const MeasuringPlane& plane,
+                          const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                          BandSection* around) {
   around->points.clear();
   around->curve_start.clear();
   around->closed.clear();
-  auto flat = [&](const Eigen::Vector3d& q) { return Eigen::Vector2d(e1.dot(q - plane.point), e2.dot(q - plane.point)); };
+  auto flat = [&](const Eigen::Vector3d& q) {
+    return Eigen::Vector2d(e1.dot(q - plane.point), e2.dot(q - plane.point));
+  };
   for (size_t c = 0; c + 1 < section.curve_start.size(); ++c) {
     if (!section.closed[c]) continue;
     // Its winding number about the point: signed crossings of the ray along e1.
     const int begin = section.curve_start[c], end = section.curve_start[c + 1];
     int winding = 0;
     for (int i = begin; i < end; ++i) {
-      const Eigen::Vector2d a = flat(section.points[i]), b = flat(section.points[i + 1 < end ? i + 1 : begin]);
+      const Eigen::Vector2d a = flat(section.points[i]),
+                            b = flat(section.points[i + 1 < end ? i + 1 : begin]);
       const double side = a.x() * b.y() - a.y() * b.x();  // > 0: the origin is left of a → b
       if (a.y() <= 0 && b.y() > 0 && side > 0) ++winding;
       if (a.y() > 0 && b.y() <= 0 && side < 0) --winding;
@@ -356,15 +379,16 @@ bool CurvesAroundThePoint(const BandSection& section, const MeasuringPlane& plan
     if (winding == 0) continue;
     around->curve_start.push_back(static_cast<int>(around->points.size()));
     around->closed.push_back(1);
-    around->points.insert(around->points.end(), section.points.begin() + begin, section.points.begin() + end);
+    around->points.insert(around->points.end(), section.points.begin() + begin,
+                          section.points.begin() + end);
   }
   if (around->points.empty()) return false;
   around->curve_start.push_back(static_cast<int>(around->points.size()));
   return true;
 }
 
-void SectionHull(const BandSection& section, const MeasuringPlane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
-                               std::vector<Eigen::Vector2d>* hull) {
+void SectionHull(const BandSection& section, const MeasuringPlane& plane, const Eigen::Vector3d& e1,
+                 const Eigen::Vector3d& e2, std::vector<Eigen::Vector2d>* hull) {
   thread_local std::vector<Eigen::Vector2d> flat, scratch, merged, passed_over;
   flat.resize(section.points.size());
   for (size_t k = 0; k < flat.size(); ++k) {
@@ -376,7 +400,8 @@ void SectionHull(const BandSection& section, const MeasuringPlane& plane, const 
   out->clear();
   passed_over.clear();
   for (size_t c = 0; c < curves; ++c) {
-    AppendPolylineHull(flat.data() + section.curve_start[c], section.curve_start[c + 1] - section.curve_start[c], out, &scratch,
+    AppendPolylineHull(flat.data() + section.curve_start[c],
+                       section.curve_start[c + 1] - section.curve_start[c], out, &scratch,
                        &passed_over);
   }
   // Several curves: the hull of their hulls.

@@ -27,9 +27,10 @@ struct MeasuringBand {
   // 16-bit numbers (a band has fewer corners and cells than that): 24 bytes a cell.
   static constexpr std::uint16_t kNone = 0xffff;
   struct Cell {
-    std::uint16_t corners[4];  // indices into `vertices`; a triangle repeats corners[0] as corners[3]
-    std::uint16_t next[4];     // the band cell across each slot (kNone: none)
-    unsigned char entry[4];   // that cell's slot for the same edge
+    std::uint16_t
+        corners[4];          // indices into `vertices`; a triangle repeats corners[0] as corners[3]
+    std::uint16_t next[4];   // the band cell across each slot (kNone: none)
+    unsigned char entry[4];  // that cell's slot for the same edge
     // Bit s: slot s's cut point is interpolated from corners[s + 1], as the
     // mesh's lowest-numbered cell on the edge runs it (which fixes its rounding).
     unsigned char reversed;
@@ -68,20 +69,23 @@ struct BandSection {
 // The band of `band_cells` (indices into `mesh_cells`: quads, a triangle
 // repeating corner 0 as corner 3) with its corners, edges and adjacency at
 // the `rest` positions; its forest follows the plane with normal `across`.
-MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cells, const std::vector<Eigen::Vector3d>& rest,
+MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cells,
+                                const std::vector<Eigen::Vector3d>& rest,
                                 const std::vector<int>& band_cells, const Eigen::Vector3d& across);
 
 // Where `plane` cuts the band's edges at positions `v`, curve by curve;
 // false when a rim corner changed side (the section may reach past the band).
-bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v, const MeasuringPlane& plane, BandSection* section);
+bool CutBand(const MeasuringBand& band, const std::vector<Eigen::Vector3d>& v,
+             const MeasuringPlane& plane, BandSection* section);
 
 // The closed curves of `section` that go round the plane's point, as a tape
 // round the neck does; false (and `around` unset) when none does.
-bool CurvesAroundThePoint(const BandSection& section, const MeasuringPlane& plane, const Eigen::Vector3d& e1,
-                          const Eigen::Vector3d& e2, BandSection* around);
+bool CurvesAroundThePoint(const BandSection& section, const MeasuringPlane& plane,
+                          const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                          BandSection* around);
 
 // The section's convex hull in the plane's basis (e1, e2), counter-clockwise.
-void SectionHull(const BandSection& section, const MeasuringPlane& plane, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
-                 std::vector<Eigen::Vector2d>* hull);
+void SectionHull(const BandSection& section, const MeasuringPlane& plane, const Eigen::Vector3d& e1,
+                 const Eigen::Vector3d& e2, std::vector<Eigen::Vector2d>* hull);
 
 }  // namespace d3p

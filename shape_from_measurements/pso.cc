@@ -14,19 +14,24 @@ bool PsoOptions::Check(std::string* why) const {
   };
   if (swarm_size < 2) return fail("PSO needs at least 2 particles");
   if (max_iterations < 1) return fail("PSO needs at least 1 iteration");
-  if (!(inertia_start >= 0 && inertia_end >= 0 && inertia_start < 1.5 && inertia_end < 1.5)) return fail("PSO inertia must be in [0, 1.5)");
-  if (!(cognitive >= 0 && social >= 0)) return fail("PSO acceleration constants must be non-negative");
+  if (!(inertia_start >= 0 && inertia_end >= 0 && inertia_start < 1.5 && inertia_end < 1.5))
+    return fail("PSO inertia must be in [0, 1.5)");
+  if (!(cognitive >= 0 && social >= 0))
+    return fail("PSO acceleration constants must be non-negative");
   if (!(max_velocity > 0 && max_velocity <= 1)) return fail("PSO max_velocity must be in (0, 1]");
-  if (stall_iterations < 1 || !(stall_tolerance >= 0)) return fail("PSO stall rule must be positive");
+  if (stall_iterations < 1 || !(stall_tolerance >= 0))
+    return fail("PSO stall rule must be positive");
   return true;
 }
 
-PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& lower,
-                           const Eigen::VectorXd& upper, const PsoOptions& options, const std::vector<Eigen::VectorXd>& starts) {
+PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& f,
+                           const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                           const PsoOptions& options, const std::vector<Eigen::VectorXd>& starts) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << why;
   const int n = static_cast<int>(lower.size());
-  D3P_REQUIRE(upper.size() == n && (upper.array() > lower.array()).all()) << "PSO needs lower < upper in every coordinate";
+  D3P_REQUIRE(upper.size() == n && (upper.array() > lower.array()).all())
+      << "PSO needs lower < upper in every coordinate";
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Eigen::VectorXd range = upper - lower, v_max = options.max_velocity * range;
@@ -56,8 +61,8 @@ PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& 
   summary.termination = Termination::kNoConvergence;
   summary.message = "iteration limit";
   for (int it = 1; it <= options.max_iterations; ++it) {
-    const double w = options.inertia_start +
-                     (options.inertia_end - options.inertia_start) * (it - 1) / std::max(1, options.max_iterations - 1);
+    const double w = options.inertia_start + (options.inertia_end - options.inertia_start) *
+                                                 (it - 1) / std::max(1, options.max_iterations - 1);
     for (int i = 0; i < m; ++i) {
       for (int k = 0; k < n; ++k) {
         const double vk = w * v[i][k] + options.cognitive * unit(rng) * (best[i][k] - x[i][k]) +
@@ -78,10 +83,12 @@ PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& 
     }
     summary.iterations = it;
     if (it - last_check >= options.stall_iterations) {
-      if (value_at_stall_check - summary.best_value <= options.stall_tolerance * std::abs(value_at_stall_check)) {
+      if (value_at_stall_check - summary.best_value <=
+          options.stall_tolerance * std::abs(value_at_stall_check)) {
         summary.termination = Termination::kConvergence;
-        summary.message = "stalled: best improved by less than " + std::to_string(options.stall_tolerance) + " (relative) in " +
-                              std::to_string(options.stall_iterations) + " iterations";
+        summary.message = "stalled: best improved by less than " +
+                          std::to_string(options.stall_tolerance) + " (relative) in " +
+                          std::to_string(options.stall_iterations) + " iterations";
         break;
       }
       value_at_stall_check = summary.best_value;
@@ -92,8 +99,9 @@ PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& 
 }
 
 std::string PsoSummary::BriefReport() const {
-  return "PSO: " + std::string(TerminationName(termination)) + " (" + message + ") after " + std::to_string(iterations) +
-         " iterations, " + std::to_string(evaluations) + " evaluations, best " + FormatDouble(best_value);
+  return "PSO: " + std::string(TerminationName(termination)) + " (" + message + ") after " +
+         std::to_string(iterations) + " iterations, " + std::to_string(evaluations) +
+         " evaluations, best " + FormatDouble(best_value);
 }
 
 }  // namespace d3p

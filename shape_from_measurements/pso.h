@@ -47,7 +47,9 @@ struct PsoSummary {
 
 // Minimises `f` over the box [lower, upper]. `starts` are placed in the first
 // particles (clamped to the box); the rest start uniformly in the box.
-PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& lower,
-                           const Eigen::VectorXd& upper, const PsoOptions& options, const std::vector<Eigen::VectorXd>& starts = {});
+PsoSummary MinimizeWithPso(const std::function<double(const Eigen::VectorXd&)>& f,
+                           const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                           const PsoOptions& options,
+                           const std::vector<Eigen::VectorXd>& starts = {});
 
 }  // namespace d3p

@@ -1,13 +1,14 @@
 #include "shape_from_measurements/shape_fit.h"
 
+#include <ceres/ceres.h>
+
 #include <chrono>
 #include <cmath>
-#include <ceres/ceres.h>
 #include <nlopt.hpp>
 
+#include "core/enum_names.h"
 #include "core/error.h"
 #include "shape_from_measurements/shape_function.h"
-#include "core/enum_names.h"
 
 namespace d3p {
 namespace {
@@ -55,8 +56,8 @@ struct StageEnd {
 
 // Runs an NLopt algorithm from `start`; the objective keeps the best point
 // seen, so a method that stops on round-off or its budget still counts.
-StageEnd RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eigen::VectorXd& start, double bound, int max_evaluations,
-                     double relative_tolerance, unsigned seed) {
+StageEnd RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eigen::VectorXd& start,
+                  double bound, int max_evaluations, double relative_tolerance, unsigned seed) {
   nlopt::srand(seed);
   nlopt::opt opt(algorithm, kDims);
   opt.set_lower_bounds(std::vector<double>(kDims, -bound));
@@ -77,10 +78,14 @@ StageEnd RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eigen:
   try {
     const nlopt::result r = opt.optimize(x, value);
     switch (r) {
-      case nlopt::MAXEVAL_REACHED: return {Termination::kNoConvergence, "evaluation limit"};
-      case nlopt::FTOL_REACHED: return {Termination::kConvergence, "relative change of E below tolerance"};
-      case nlopt::XTOL_REACHED: return {Termination::kConvergence, "step below tolerance"};
-      default: return {Termination::kConvergence, "nlopt result " + std::to_string(static_cast<int>(r))};
+      case nlopt::MAXEVAL_REACHED:
+        return {Termination::kNoConvergence, "evaluation limit"};
+      case nlopt::FTOL_REACHED:
+        return {Termination::kConvergence, "relative change of E below tolerance"};
+      case nlopt::XTOL_REACHED:
+        return {Termination::kConvergence, "step below tolerance"};
+      default:
+        return {Termination::kConvergence, "nlopt result " + std::to_string(static_cast<int>(r))};
     }
   } catch (const nlopt::roundoff_limited&) {
     return {Termination::kConvergence, "round-off limited (best point kept)"};
@@ -94,7 +99,8 @@ StageEnd RunNlopt(nlopt::algorithm algorithm, Objective* objective, const Eigen:
 // the Mahalanobis residual of the mixture component most responsible for the
 // start. Numeric derivatives (the measurement functions have no analytic
 // Jacobian yet). Returns Ceres's one-line report.
-StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& options, int max_iterations) {
+StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& options,
+                               int max_iterations) {
   const ShapePrior& prior = *objective->prior;
   const Eigen::VectorXd start = objective->best_z;
   const int component = prior.MostResponsibleComponent(start);
@@ -111,7 +117,8 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
       const Eigen::Map<const Eigen::VectorXd> z(parameters[0], kDims);
       (*objective)(z);  // keeps the best point by E
       const MeasurementVector m = objective->last;
-      for (size_t k = 0; k < given->size(); ++k) residuals[k] = m[(*given)[k]] - *objective->targets->mm[(*given)[k]];
+      for (size_t k = 0; k < given->size(); ++k)
+        residuals[k] = m[(*given)[k]] - *objective->targets->mm[(*given)[k]];
       return true;
     }
   };
@@ -121,7 +128,8 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
     double weight;
     bool operator()(double const* const* parameters, double* residuals) const {
       const Eigen::Map<const Eigen::VectorXd> z(parameters[0], kDims);
-      Eigen::Map<Eigen::VectorXd>(residuals, kDims) = std::sqrt(weight) * inverse_factor * (z - mean);
+      Eigen::Map<Eigen::VectorXd>(residuals, kDims) =
+          std::sqrt(weight) * inverse_factor * (z - mean);
       return true;
     }
   };
@@ -129,13 +137,17 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
   ceres::Problem problem;
   ceres::NumericDiffOptions diff;
   diff.relative_step_size = 1e-4;
-  auto* measurements = new ceres::DynamicNumericDiffCostFunction<Residuals, ceres::FORWARD>(new Residuals{objective, &given}, ceres::TAKE_OWNERSHIP, diff);
+  auto* measurements = new ceres::DynamicNumericDiffCostFunction<Residuals, ceres::FORWARD>(
+      new Residuals{objective, &given}, ceres::TAKE_OWNERSHIP, diff);
   measurements->AddParameterBlock(kDims);
   measurements->SetNumResiduals(static_cast<int>(given.size()));
-  problem.AddResidualBlock(measurements, new ceres::ScaledLoss(new ceres::SoftLOneLoss(1.0), options.measurement_weight, ceres::TAKE_OWNERSHIP),
+  problem.AddResidualBlock(measurements,
+                           new ceres::ScaledLoss(new ceres::SoftLOneLoss(1.0),
+                                                 options.measurement_weight, ceres::TAKE_OWNERSHIP),
                            z.data());
   auto* prior_cost = new ceres::DynamicNumericDiffCostFunction<PriorResidual, ceres::FORWARD>(
-      new PriorResidual{inverse_factor, prior_mean, options.prior_weight}, ceres::TAKE_OWNERSHIP, diff);
+      new PriorResidual{inverse_factor, prior_mean, options.prior_weight}, ceres::TAKE_OWNERSHIP,
+      diff);
   prior_cost->AddParameterBlock(kDims);
   prior_cost->SetNumResiduals(kDims);
   problem.AddResidualBlock(prior_cost, nullptr, z.data());
@@ -151,9 +163,10 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
-  const Termination t = summary.termination_type == ceres::CONVERGENCE      ? Termination::kConvergence
-                        : summary.termination_type == ceres::NO_CONVERGENCE ? Termination::kNoConvergence
-                                                                            : Termination::kFailure;
+  const Termination t = summary.termination_type == ceres::CONVERGENCE ? Termination::kConvergence
+                        : summary.termination_type == ceres::NO_CONVERGENCE
+                            ? Termination::kNoConvergence
+                            : Termination::kFailure;
   return {t, std::string(ceres::TerminationTypeToString(summary.termination_type)) + " after " +
                  std::to_string(summary.iterations.size()) + " iterations"};
 }
@@ -162,10 +175,10 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
 
 namespace {
 constexpr EnumNames<ShapeFitMethod, 5> kShapeFitMethodNames{{{{ShapeFitMethod::kPso, "pso"},
-                                                               {ShapeFitMethod::kCrs2, "crs2"},
-                                                               {ShapeFitMethod::kEsch, "esch"},
-                                                               {ShapeFitMethod::kIsres, "isres"},
-                                                               {ShapeFitMethod::kMlsl, "mlsl"}}}};
+                                                              {ShapeFitMethod::kCrs2, "crs2"},
+                                                              {ShapeFitMethod::kEsch, "esch"},
+                                                              {ShapeFitMethod::kIsres, "isres"},
+                                                              {ShapeFitMethod::kMlsl, "mlsl"}}}};
 }  // namespace
 
 const char* ShapeFitMethodName(ShapeFitMethod m) { return kShapeFitMethodNames.Name(m).data(); }
@@ -182,35 +195,43 @@ bool ShapeFitOptions::Check(std::string* why) const {
   };
   if (!(measurement_weight > 0) || !(prior_weight >= 0)) return fail("weights: w1 > 0, w2 >= 0");
   if (!(bound > 0 && bound <= 10)) return fail("bound must be in (0, 10] standard deviations");
-  if (global_evaluations < 10 || local_evaluations < 10) return fail("evaluation budgets must be at least 10");
+  if (global_evaluations < 10 || local_evaluations < 10)
+    return fail("evaluation budgets must be at least 10");
   return pso.Check(why);
 }
 
 BodyParameters ShapeFromStandardised(const BodyModel& model, const Eigen::VectorXd& z) {
   BodyParameters p;
   for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = z[i] * model.alpha[i].sigma;
-  for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = z[kNumBoneScales + i] * model.beta[i].sigma;
+  for (int i = 0; i < kNumShapeOffsets; ++i)
+    p.beta[i] = z[kNumBoneScales + i] * model.beta[i].sigma;
   return p;
 }
 
 Eigen::VectorXd StandardisedFromShape(const BodyModel& model, const BodyParameters& shape) {
   Eigen::VectorXd z(kDims);
   for (int i = 0; i < kNumBoneScales; ++i) z[i] = shape.alpha[i] / model.alpha[i].sigma;
-  for (int i = 0; i < kNumShapeOffsets; ++i) z[kNumBoneScales + i] = shape.beta[i] / model.beta[i].sigma;
+  for (int i = 0; i < kNumShapeOffsets; ++i)
+    z[kNumBoneScales + i] = shape.beta[i] / model.beta[i].sigma;
   return z;
 }
 
-ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, const TapeSheet& targets, const ShapePrior& prior,
-                        const ShapeFitOptions& options) {
+ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
+                         const TapeSheet& targets, const ShapePrior& prior,
+                         const ShapeFitOptions& options) {
   std::string why;
   if (!options.Check(&why)) throw Error("shape fit options: " + why);
   if (targets.count() == 0) ThrowInputError(targets.source, "measurements", "no measurement given");
-  D3P_REQUIRE(prior.dimensions() == kDims) << "shape prior of " << prior.dimensions() << " dimensions; the model has " << kDims;
-  for (const auto& a : model.alpha) D3P_REQUIRE(a.sigma > 0) << "model parameter " << a.name << " has no sigma";
-  for (const auto& b : model.beta) D3P_REQUIRE(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
+  D3P_REQUIRE(prior.dimensions() == kDims)
+      << "shape prior of " << prior.dimensions() << " dimensions; the model has " << kDims;
+  for (const auto& a : model.alpha)
+    D3P_REQUIRE(a.sigma > 0) << "model parameter " << a.name << " has no sigma";
+  for (const auto& b : model.beta)
+    D3P_REQUIRE(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
   const auto start = std::chrono::steady_clock::now();
   ShapeMeasurementFunction f(model, measurer);
-  Objective objective{&f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims), {}};
+  Objective objective{
+      &f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims), {}};
   ShapeFitSummary report;
   report.targets = targets;
   report.method = ShapeFitMethodName(options.method);
@@ -220,16 +241,19 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, c
     PsoOptions pso = options.pso;
     pso.seed = options.seed;
     // The prior's component means start the swarm, the rest is uniform in the box.
-    const PsoSummary s = MinimizeWithPso([&](const Eigen::VectorXd& z) { return objective(z); }, Eigen::VectorXd::Constant(kDims, -options.bound),
-                                         Eigen::VectorXd::Constant(kDims, options.bound), pso, prior.means());
+    const PsoSummary s =
+        MinimizeWithPso([&](const Eigen::VectorXd& z) { return objective(z); },
+                        Eigen::VectorXd::Constant(kDims, -options.bound),
+                        Eigen::VectorXd::Constant(kDims, options.bound), pso, prior.means());
     report.termination = s.termination;
     report.message = "PSO: " + s.message + " after " + std::to_string(s.iterations) + " iterations";
   } else {
-    const nlopt::algorithm a = options.method == ShapeFitMethod::kCrs2   ? nlopt::GN_CRS2_LM
-                               : options.method == ShapeFitMethod::kEsch ? nlopt::GN_ESCH
+    const nlopt::algorithm a = options.method == ShapeFitMethod::kCrs2    ? nlopt::GN_CRS2_LM
+                               : options.method == ShapeFitMethod::kEsch  ? nlopt::GN_ESCH
                                : options.method == ShapeFitMethod::kIsres ? nlopt::GN_ISRES
-                                                                           : nlopt::GN_MLSL_LDS;
-    const StageEnd end = RunNlopt(a, &objective, mean, options.bound, options.global_evaluations, 0.0, options.seed);
+                                                                          : nlopt::GN_MLSL_LDS;
+    const StageEnd end =
+        RunNlopt(a, &objective, mean, options.bound, options.global_evaluations, 0.0, options.seed);
     report.termination = end.termination;
     report.message = std::string(report.method) + ": " + end.message;
   }
@@ -240,10 +264,13 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, c
     // BOBYQA polishes E itself from the best point.
     // The fit ends as its last stage does (a failed middle stage leaves the best point so far).
     if (options.levenberg_marquardt_iterations > 0) {
-      report.message += "; LM: " + RunLevenbergMarquardt(&objective, options, options.levenberg_marquardt_iterations).message;
+      report.message += "; LM: " + RunLevenbergMarquardt(&objective, options,
+                                                         options.levenberg_marquardt_iterations)
+                                       .message;
     }
-    const StageEnd end = RunNlopt(nlopt::LN_BOBYQA, &objective, objective.best_z, options.bound, options.local_evaluations,
-                                  options.local_relative_tolerance, options.seed);
+    const StageEnd end =
+        RunNlopt(nlopt::LN_BOBYQA, &objective, objective.best_z, options.bound,
+                 options.local_evaluations, options.local_relative_tolerance, options.seed);
     report.termination = end.termination;
     report.message += "; BOBYQA: " + end.message;
   }
@@ -268,9 +295,10 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, c
 
 std::string ShapeFitSummary::BriefReport() const {
   std::ostringstream out;
-  out << std::fixed << std::setprecision(2) << TerminationName(termination) << ": mean |residual| " << mean_abs_residual_mm
-      << " mm, largest " << max_abs_residual_mm << " mm; E = " << energy << " (prior " << prior_energy << "); "
-      << global_evaluations << " + " << local_evaluations << " evaluations in " << seconds << " s (" << message << ")";
+  out << std::fixed << std::setprecision(2) << TerminationName(termination) << ": mean |residual| "
+      << mean_abs_residual_mm << " mm, largest " << max_abs_residual_mm << " mm; E = " << energy
+      << " (prior " << prior_energy << "); " << global_evaluations << " + " << local_evaluations
+      << " evaluations in " << seconds << " s (" << message << ")";
   return out.str();
 }
 

@@ -23,8 +23,8 @@
 namespace d3p {
 
 enum class ShapeFitMethod { kPso, kCrs2, kEsch, kIsres, kMlsl };
-const char* ShapeFitMethodName(ShapeFitMethod method);                 // "pso", "crs2", …
-ShapeFitMethod ParseShapeFitMethod(const std::string& name);           // throws naming the valid ones
+const char* ShapeFitMethodName(ShapeFitMethod method);        // "pso", "crs2", …
+ShapeFitMethod ParseShapeFitMethod(const std::string& name);  // throws naming the valid ones
 
 // The fit's swarm: 24 particles, 40 iterations (the local stages do the
 // rest; more buys nothing on the ANSUR II subjects, docs/measurements.md),
@@ -42,12 +42,12 @@ inline PsoOptions DefaultShapePso() {
 
 struct ShapeFitOptions {
   ShapeFitMethod method = ShapeFitMethod::kPso;
-  double measurement_weight = 8.0;  // w₁, per mm
-  double prior_weight = 0.8;        // w₂
-  double bound = 4.0;               // |zᵢ| ≤ bound
-  PsoOptions pso = DefaultShapePso();  // its seed is replaced by `seed`
-  int global_evaluations = 4000;    // budget of the NLopt global methods
-  bool refine = true;               // LM, then LN_BOBYQA, from the global best
+  double measurement_weight = 8.0;          // w₁, per mm
+  double prior_weight = 0.8;                // w₂
+  double bound = 4.0;                       // |zᵢ| ≤ bound
+  PsoOptions pso = DefaultShapePso();       // its seed is replaced by `seed`
+  int global_evaluations = 4000;            // budget of the NLopt global methods
+  bool refine = true;                       // LM, then LN_BOBYQA, from the global best
   int levenberg_marquardt_iterations = 30;  // 0: BOBYQA only
   int local_evaluations = 1000;
   double local_relative_tolerance = 1e-7;  // on E
@@ -76,8 +76,9 @@ struct ShapeFitSummary {
 
 // `model` and `measurer` as for ShapeMeasurementFunction; at least one
 // measurement must be given.
-ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer, const TapeSheet& targets, const ShapePrior& prior,
-                        const ShapeFitOptions& options);
+ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
+                         const TapeSheet& targets, const ShapePrior& prior,
+                         const ShapeFitOptions& options);
 
 // z ↔ (α, β) with the model's parameter sigmas.
 BodyParameters ShapeFromStandardised(const BodyModel& model, const Eigen::VectorXd& z);

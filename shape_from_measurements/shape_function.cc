@@ -4,7 +4,8 @@
 
 namespace d3p {
 
-ShapeMeasurementFunction::ShapeMeasurementFunction(const BodyModel& model, const BodyMeasurer& measurer)
+ShapeMeasurementFunction::ShapeMeasurementFunction(const BodyModel& model,
+                                                   const BodyMeasurer& measurer)
     : measurer_(measurer),
       evaluator_(model),
       vertices_(model.mesh.rest_vertices),

@@ -24,7 +24,9 @@ class ShapeMeasurementFunction {
   // stays stale), then measures them (false where a section may leave its
   // band; operator() then measures the whole body).
   void PoseRequired(const BodyParameters& shape);
-  bool MeasurePosed(MeasurementVector* m) const { return measurer_.MeasureFromRequired(vertices_, joints_, m); }
+  bool MeasurePosed(MeasurementVector* m) const {
+    return measurer_.MeasureFromRequired(vertices_, joints_, m);
+  }
 
  private:
   const BodyMeasurer& measurer_;

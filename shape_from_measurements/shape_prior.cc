@@ -43,12 +43,15 @@ void ShapePrior::Prepare() {
   log_p_max_ = -INFINITY;
   for (size_t k = 0; k < weights_.size(); ++k) {
     const Eigen::LLT<Eigen::MatrixXd> llt(covariances_[k]);
-    D3P_REQUIRE(llt.info() == Eigen::Success) << "shape prior: covariance " << k << " is not positive definite";
+    D3P_REQUIRE(llt.info() == Eigen::Success)
+        << "shape prior: covariance " << k << " is not positive definite";
     const Eigen::MatrixXd l = llt.matrixL();
-    inverse_factors_.push_back(l.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(l.rows(), l.cols())));
+    inverse_factors_.push_back(
+        l.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(l.rows(), l.cols())));
     factors_.push_back(l);
     const double log_det = 2 * l.diagonal().array().log().sum();
-    log_normalisers_.push_back(std::log(weights_[k]) - 0.5 * (log_det + l.rows() * std::log(2 * M_PI)));
+    log_normalisers_.push_back(std::log(weights_[k]) -
+                               0.5 * (log_det + l.rows() * std::log(2 * M_PI)));
     log_p_max_ = std::max(log_p_max_, log_normalisers_.back());
   }
 }
@@ -81,10 +84,11 @@ double ShapePrior::Energy(const Eigen::VectorXd& z) const {
   return log_p_max_ - LogSumExp(terms);
 }
 
-ShapePrior ShapePrior::Fit(const std::vector<Eigen::VectorXd>& samples, int components, unsigned seed, int max_iterations,
-                           double regularization) {
+ShapePrior ShapePrior::Fit(const std::vector<Eigen::VectorXd>& samples, int components,
+                           unsigned seed, int max_iterations, double regularization) {
   const int n = static_cast<int>(samples.size());
-  D3P_REQUIRE(n > components && components >= 1) << "shape prior: " << n << " samples for " << components << " components";
+  D3P_REQUIRE(n > components && components >= 1)
+      << "shape prior: " << n << " samples for " << components << " components";
   const int d = static_cast<int>(samples[0].size());
   std::mt19937_64 rng(seed);
   // k-means++ seeding of the means.
@@ -124,7 +128,8 @@ ShapePrior ShapePrior::Fit(const std::vector<Eigen::VectorXd>& samples, int comp
       for (int i = 0; i < n; ++i) mk += resp(i, k) * samples[i];
       mk /= nk;
       Eigen::MatrixXd ck = regularization * Eigen::MatrixXd::Identity(d, d);
-      for (int i = 0; i < n; ++i) ck += resp(i, k) / nk * (samples[i] - mk) * (samples[i] - mk).transpose();
+      for (int i = 0; i < n; ++i)
+        ck += resp(i, k) / nk * (samples[i] - mk) * (samples[i] - mk).transpose();
       p.weights_[k] = nk / n;
       p.means_[k] = mk;
       p.covariances_[k] = ck;
@@ -149,9 +154,10 @@ void ShapePrior::Write(const std::filesystem::path& path) const {
     for (int r = 0; r < dimensions(); ++r) {
       for (int c = 0; c < dimensions(); ++c) cov[r][c] = covariances_[k](r, c);
     }
-    comps.push_back({{"weight", weights_[k]},
-                     {"mean", std::vector<double>(means_[k].data(), means_[k].data() + dimensions())},
-                     {"covariance", cov}});
+    comps.push_back(
+        {{"weight", weights_[k]},
+         {"mean", std::vector<double>(means_[k].data(), means_[k].data() + dimensions())},
+         {"covariance", cov}});
   }
   j["components"] = comps;
   WriteFileAtomic(path, j.dump(1) + "\n");
@@ -165,7 +171,8 @@ ShapePrior ShapePrior::Read(const std::filesystem::path& path) {
   } catch (const nlohmann::json::parse_error& e) {
     ThrowInputError(source, "", std::string("not JSON: ") + e.what());
   }
-  if (!j.is_object() || j.value("format", "") != "d3p.shape_prior") ThrowInputError(source, "format", "expected \"d3p.shape_prior\"");
+  if (!j.is_object() || j.value("format", "") != "d3p.shape_prior")
+    ThrowInputError(source, "format", "expected \"d3p.shape_prior\"");
   if (!j.contains("components") || !j["components"].is_array() || j["components"].empty()) {
     ThrowInputError(source, "components", "expected a non-empty array");
   }
@@ -182,14 +189,18 @@ ShapePrior ShapePrior::Read(const std::filesystem::path& path) {
       const auto cov = c.at("covariance").get<std::vector<std::vector<double>>>();
       const double w = c.at("weight").get<double>();
       if (d < 0) d = static_cast<int>(mean.size());
-      if (static_cast<int>(mean.size()) != d || static_cast<int>(cov.size()) != d) ThrowInputError(source, field, "inconsistent sizes");
-      if (!(w > 0) || !std::isfinite(w)) ThrowInputError(source, field + ".weight", "must be positive", FormatDouble(w));
+      if (static_cast<int>(mean.size()) != d || static_cast<int>(cov.size()) != d)
+        ThrowInputError(source, field, "inconsistent sizes");
+      if (!(w > 0) || !std::isfinite(w))
+        ThrowInputError(source, field + ".weight", "must be positive", FormatDouble(w));
       Eigen::MatrixXd m(d, d);
       for (int r = 0; r < d; ++r) {
-        if (static_cast<int>(cov[r].size()) != d) ThrowInputError(source, field + ".covariance", "not square");
+        if (static_cast<int>(cov[r].size()) != d)
+          ThrowInputError(source, field + ".covariance", "not square");
         for (int col = 0; col < d; ++col) m(r, col) = cov[r][col];
       }
-      if (Eigen::LLT<Eigen::MatrixXd>(m).info() != Eigen::Success) ThrowInputError(source, field + ".covariance", "not positive definite");
+      if (Eigen::LLT<Eigen::MatrixXd>(m).info() != Eigen::Success)
+        ThrowInputError(source, field + ".covariance", "not positive definite");
       p.weights_.push_back(w);
       p.means_.push_back(Eigen::Map<const Eigen::VectorXd>(mean.data(), d));
       p.covariances_.push_back(m);
@@ -198,7 +209,8 @@ ShapePrior ShapePrior::Read(const std::filesystem::path& path) {
       ThrowInputError(source, field, std::string("bad component: ") + e.what());
     }
   }
-  if (std::abs(total - 1) > 1e-6) ThrowInputError(source, "components", "weights must sum to 1", FormatDouble(total));
+  if (std::abs(total - 1) > 1e-6)
+    ThrowInputError(source, "components", "weights must sum to 1", FormatDouble(total));
   p.Prepare();
   return p;
 }
@@ -211,7 +223,8 @@ std::filesystem::path DefaultShapePriorPath() {
 ShapePrior LoadShapePrior(const std::filesystem::path& path) {
   const std::filesystem::path p = path.empty() ? DefaultShapePriorPath() : path;
   if (!path.empty() || std::filesystem::exists(p)) return ShapePrior::Read(p);
-  D3P_LOG(kWarning) << "no shape prior at " << p << "; using a standard normal (run d3p shape learn-prior)";
+  D3P_LOG(kWarning) << "no shape prior at " << p
+                    << "; using a standard normal (run d3p shape learn-prior)";
   return ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets);
 }
 

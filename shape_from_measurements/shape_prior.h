@@ -20,8 +20,8 @@ class ShapePrior {
   static ShapePrior StandardNormal(int dimensions);
   // EM on `samples` (k-means++ seeding from `seed`); `regularization` is added
   // to each covariance's diagonal (standardised units²).
-  static ShapePrior Fit(const std::vector<Eigen::VectorXd>& samples, int components, unsigned seed, int max_iterations = 200,
-                        double regularization = 1e-3);
+  static ShapePrior Fit(const std::vector<Eigen::VectorXd>& samples, int components, unsigned seed,
+                        int max_iterations = 200, double regularization = 1e-3);
 
   double Energy(const Eigen::VectorXd& z) const;  // E_prior
   int dimensions() const { return means_.empty() ? 0 : static_cast<int>(means_[0].size()); }
@@ -35,11 +35,14 @@ class ShapePrior {
   // The component with the largest weighted density at z.
   int MostResponsibleComponent(const Eigen::VectorXd& z) const;
   // L⁻¹ with Σ_k = L Lᵀ: component k's Mahalanobis residual is L⁻¹(z − μ_k).
-  const Eigen::MatrixXd& inverse_factor(int k) const { return inverse_factors_[k]; }  // of the samples it was fitted to (mean per sample)
+  const Eigen::MatrixXd& inverse_factor(int k) const {
+    return inverse_factors_[k];
+  }  // of the samples it was fitted to (mean per sample)
 
   std::string provenance;  // how it was made (command, data, seed)
 
-  // JSON (docs/formats.md); reading checks sizes, weights and positive-definite covariances, and names the file.
+  // JSON (docs/formats.md); reading checks sizes, weights and positive-definite covariances, and
+  // names the file.
   void Write(const std::filesystem::path& path) const;
   static ShapePrior Read(const std::filesystem::path& path);
 

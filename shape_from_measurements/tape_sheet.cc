@@ -35,23 +35,29 @@ std::vector<std::string> SplitCells(std::string_view line) {
 double ParseNumber(const std::string& cell, std::string_view source, std::string_view field) {
   double x = 0;
   const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), x);
-  if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size()) ThrowInputError(source, field, "not a number", cell);
+  if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size())
+    ThrowInputError(source, field, "not a number", cell);
   return x;
 }
 
 // Checks and stores one measurement given in `unit`.
-void Store(TapeSheet* sheet, const std::string& name, double value, double mm_per_unit, std::string_view field) {
+void Store(TapeSheet* sheet, const std::string& name, double value, double mm_per_unit,
+           std::string_view field) {
   const int i = FindMeasurement(Lower(name));
-  if (i < 0) ThrowInputError(sheet->source, field, "unknown measurement (valid: " + MeasurementNameList() + ")", name);
+  if (i < 0)
+    ThrowInputError(sheet->source, field,
+                    "unknown measurement (valid: " + MeasurementNameList() + ")", name);
   if (sheet->mm[i]) ThrowInputError(sheet->source, field, "given twice", name);
   const MeasurementInfo& info = Measurements()[i];
   const double mm = value * mm_per_unit;
-  if (!std::isfinite(mm)) ThrowInputError(sheet->source, field, "not a finite number", FormatDouble(value));
+  if (!std::isfinite(mm))
+    ThrowInputError(sheet->source, field, "not a finite number", FormatDouble(value));
   if (mm <= 0) ThrowInputError(sheet->source, field, "must be positive", FormatDouble(value));
   const double lo = 0.75 * info.ansur_min, hi = 1.25 * info.ansur_max;
   if (mm < lo || mm > hi) {
     std::ostringstream why;
-    why << "outside the humanly possible range " << lo << "-" << hi << " mm (ANSUR II extremes widened by 25%)";
+    why << "outside the humanly possible range " << lo << "-" << hi
+        << " mm (ANSUR II extremes widened by 25%)";
     ThrowInputError(sheet->source, field, why.str(), FormatDouble(mm) + " mm");
   }
   sheet->mm[i] = mm;
@@ -60,7 +66,8 @@ void Store(TapeSheet* sheet, const std::string& name, double value, double mm_pe
 }  // namespace
 
 int TapeSheet::count() const {
-  return static_cast<int>(std::count_if(mm.begin(), mm.end(), [](const auto& v) { return v.has_value(); }));
+  return static_cast<int>(
+      std::count_if(mm.begin(), mm.end(), [](const auto& v) { return v.has_value(); }));
 }
 
 std::vector<std::string> TapeSheet::MissingNames() const {
@@ -89,7 +96,8 @@ TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source) {
   TapeSheet sheet;
   sheet.source = source;
   if (!j.is_object() || !j.contains("measurements") || !j["measurements"].is_object()) {
-    ThrowInputError(source, "measurements", "expected an object {\"units\": ..., \"measurements\": {name: value}}");
+    ThrowInputError(source, "measurements",
+                    "expected an object {\"units\": ..., \"measurements\": {name: value}}");
   }
   std::optional<double> sheet_unit;
   if (j.contains("units")) {
@@ -100,7 +108,9 @@ TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source) {
     const std::string field = "measurements." + name;
     double value = 0, per = 0;
     if (entry.is_number()) {
-      if (!sheet_unit) ThrowInputError(source, field, "no units: give \"units\" for the sheet or {\"value\": v, \"units\": u}");
+      if (!sheet_unit)
+        ThrowInputError(source, field,
+                        "no units: give \"units\" for the sheet or {\"value\": v, \"units\": u}");
       value = entry.get<double>();
       per = *sheet_unit;
     } else if (entry.is_object() && entry.contains("value") && entry["value"].is_number()) {
@@ -113,7 +123,8 @@ TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source) {
         ThrowInputError(source, field, "no units");
       }
     } else {
-      ThrowInputError(source, field, "expected a number or {\"value\": v, \"units\": u}", entry.dump());
+      ThrowInputError(source, field, "expected a number or {\"value\": v, \"units\": u}",
+                      entry.dump());
     }
     Store(&sheet, name, value, per, field);
   }
@@ -124,18 +135,24 @@ TapeSheet ParseTapeSheetCsv(std::string_view text, const std::string& source) {
   TapeSheet sheet;
   sheet.source = source;
   const auto lines = SplitLines(text);
-  if (lines.empty() || Trim(lines[0]).empty()) ThrowInputError(source, "line 1", "empty file; expected the header measurement,value,units");
+  if (lines.empty() || Trim(lines[0]).empty())
+    ThrowInputError(source, "line 1", "empty file; expected the header measurement,value,units");
   const auto header = SplitCells(lines[0]);
-  if (header.size() != 3 || Lower(header[0]) != "measurement" || Lower(header[1]) != "value" || Lower(header[2]) != "units") {
-    ThrowInputError(source, "line 1", "expected the header measurement,value,units", std::string(lines[0]));
+  if (header.size() != 3 || Lower(header[0]) != "measurement" || Lower(header[1]) != "value" ||
+      Lower(header[2]) != "units") {
+    ThrowInputError(source, "line 1", "expected the header measurement,value,units",
+                    std::string(lines[0]));
   }
   for (size_t r = 1; r < lines.size(); ++r) {
     if (Trim(lines[r]).empty()) continue;
     const std::string field = "line " + std::to_string(r + 1);
     const auto cells = SplitCells(lines[r]);
-    if (cells.size() != 3) ThrowInputError(source, field, "expected 3 cells: measurement,value,units", std::string(lines[r]));
+    if (cells.size() != 3)
+      ThrowInputError(source, field, "expected 3 cells: measurement,value,units",
+                      std::string(lines[r]));
     const double per = MillimetresPer(cells[2], source, field + ", units");
-    const double value = Lower(cells[1]) == "nan" ? NAN : ParseNumber(cells[1], source, field + ", " + cells[0]);
+    const double value =
+        Lower(cells[1]) == "nan" ? NAN : ParseNumber(cells[1], source, field + ", " + cells[0]);
     Store(&sheet, cells[0], value, per, field + ", " + cells[0]);
   }
   return sheet;
@@ -186,7 +203,8 @@ TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir) {
   int subjects = 0;
   const auto means = AnsurPooledMeans({files[0], files[1]}, columns, &subjects);
   TapeSheet sheet;
-  sheet.source = "ANSUR II pooled means of " + std::to_string(subjects) + " subjects (" + ansur_dir.string() + ")";
+  sheet.source = "ANSUR II pooled means of " + std::to_string(subjects) + " subjects (" +
+                 ansur_dir.string() + ")";
   for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = means.at(columns[i]);
   return sheet;
 }

@@ -22,7 +22,7 @@
 namespace d3p {
 
 struct TapeSheet {
-  std::string source;  // the file (and subject) it came from
+  std::string source;                                      // the file (and subject) it came from
   std::array<std::optional<double>, kNumMeasurements> mm;  // by Measurements() index
   int count() const;
   std::vector<std::string> MissingNames() const;

@@ -25,9 +25,11 @@ CpuRaster RasterizeOnCpu(const Camera& camera, const std::vector<Eigen::Vector3d
     const double area = (p1 - p0).x() * (p2 - p0).y() - (p1 - p0).y() * (p2 - p0).x();
     if (area == 0) continue;
     const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.x(), p1.x(), p2.x()})))),
-              x1 = std::min(camera.width - 1, static_cast<int>(std::floor(std::max({p0.x(), p1.x(), p2.x()})))),
+              x1 = std::min(camera.width - 1,
+                            static_cast<int>(std::floor(std::max({p0.x(), p1.x(), p2.x()})))),
               y0 = std::max(0, static_cast<int>(std::ceil(std::min({p0.y(), p1.y(), p2.y()})))),
-              y1 = std::min(camera.height - 1, static_cast<int>(std::floor(std::max({p0.y(), p1.y(), p2.y()}))));
+              y1 = std::min(camera.height - 1,
+                            static_cast<int>(std::floor(std::max({p0.y(), p1.y(), p2.y()}))));
     for (int y = y0; y <= y1; ++y) {
       for (int x = x0; x <= x1; ++x) {
         // Barycentric weights in the image.
@@ -36,7 +38,8 @@ CpuRaster RasterizeOnCpu(const Camera& camera, const std::vector<Eigen::Vector3d
         const double w2 = 1 - w0 - w1;
         if (w0 < 0 || w1 < 0 || w2 < 0) continue;
         // Perspective-correct depth: 1/z is affine in the image.
-        const float depth = static_cast<float>(1.0 / (w0 / z[tri[0]] + w1 / z[tri[1]] + w2 / z[tri[2]]));
+        const float depth =
+            static_cast<float>(1.0 / (w0 / z[tri[0]] + w1 / z[tri[1]] + w2 / z[tri[2]]));
         float& d = out.depth.at<float>(y, x);
         if (d == 0 || depth < d) {
           d = depth;

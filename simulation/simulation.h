@@ -9,16 +9,16 @@
 //
 // What is simulated, and what seeds it:
 //
-// | unit                | simulates                                                        | seed                          |
-// |---------------------|------------------------------------------------------------------|-------------------------------|
-// | studio.h            | N cameras on a ring round a 4 m room (intrinsics and distortion  | StudioOptions::seed (1)       |
-// |                     | varied per camera)                                               |                               |
-// | studio.h            | a walking kinematic figure, or the body model driven by a BVH    | none (deterministic paths)    |
-// | studio.h            | 2D detections: Gaussian noise, outliers, misses, left/right      | DetectionNoiseOptions::seed   |
-// |                     | swaps in one view, spurious people; what was done is returned    | (7)                           |
-// | synthetic_body.h    | a skinned capsule body round any skeleton, random sparse basis   | CapsuleBody's `seed`          |
-// | cpu_raster.h        | a plain z-buffer rasteriser through the full camera model (the   | none                          |
-// |                     | label renderer's truth and benchmark baseline)                   |                               |
+// - studio.h: N cameras on a ring round a 4 m room, intrinsics and distortion
+//   varied per camera (StudioOptions::seed, 1); a walking kinematic figure, or
+//   the body model driven by a BVH clip (no randomness); 2D detections with
+//   Gaussian noise, outliers, misses, left/right swaps in one view and
+//   spurious people, what was done returned as truth (DetectionNoiseOptions::
+//   seed, 7).
+// - synthetic_body.h: a skinned capsule body round any skeleton with a
+//   random sparse shape basis (CapsuleBody's `seed`).
+// - cpu_raster.h: a plain z-buffer rasteriser through the full camera model,
+//   the label renderer's truth and benchmark baseline (no randomness).
 //
 // Units and frames follow docs/conventions.md: metres, world z up with the
 // floor at z = 0, pixels with (0, 0) the centre of the top-left pixel.

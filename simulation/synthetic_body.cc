@@ -6,7 +6,8 @@
 
 namespace d3p::simulation {
 
-SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int points_per_bone, unsigned seed) {
+SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int points_per_bone,
+                        unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   SkinnedMesh mesh;
@@ -19,7 +20,8 @@ SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int 
     const Eigen::Vector3d side = axis.unitOrthogonal(), other = axis.cross(side);
     for (int s = 0; s < points_per_bone; ++s) {
       const double t = u(rng), phi = 2 * std::numbers::pi * u(rng), radius = 0.04;
-      mesh.rest_vertices.push_back(a + t * (b - a) + radius * (std::cos(phi) * side + std::sin(phi) * other));
+      mesh.rest_vertices.push_back(a + t * (b - a) +
+                                   radius * (std::cos(phi) * side + std::sin(phi) * other));
       // Segment parent→j belongs to `parent`; near j it blends toward j, near
       // the parent toward the grandparent.
       std::array<int, kMaxInfluences> joints = {parent, -1, -1, -1};

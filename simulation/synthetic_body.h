@@ -9,6 +9,7 @@
 
 namespace d3p::simulation {
 
-SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int points_per_bone, unsigned seed);
+SkinnedMesh CapsuleBody(const Skeleton& skeleton, const SkeletonRest& rest, int points_per_bone,
+                        unsigned seed);
 
 }  // namespace d3p::simulation

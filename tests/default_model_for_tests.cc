@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <memory>
 
+#include "body/body_model_file.h"
 #include "body/model_location.h"
 #include "tests/test_support.h"
-#include "body/body_model_file.h"
 
 namespace d3p::test {
 

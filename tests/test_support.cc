@@ -1,13 +1,13 @@
 #include "tests/test_support.h"
 
-#include "core/error.h"
-
 #include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
+
+#include "core/error.h"
 
 namespace d3p::test {
 namespace fs = std::filesystem;
@@ -44,12 +44,13 @@ Camera RandomCamera(std::mt19937& rng, DistortionModel model, const std::string&
   c.cx = c.width / 2.0 + 20 * u(rng);
   c.cy = c.height / 2.0 + 20 * u(rng);
   const double k[8] = {-0.25 + 0.05 * u(rng), 0.08 + 0.02 * u(rng), 1e-3 * u(rng), 1e-3 * u(rng),
-                       -0.02 + 0.01 * u(rng), 0.05 * u(rng),       0.01 * u(rng), 0.002 * u(rng)};
+                       -0.02 + 0.01 * u(rng), 0.05 * u(rng),        0.01 * u(rng), 0.002 * u(rng)};
   c.model = model;
   for (int i = 0; i < NumDistortionParams(model); ++i) c.distortion[i] = k[i];
   // Camera centre on a ring, looking at the origin, z up in the world.
   const double azimuth = std::numbers::pi * u(rng);
-  const Eigen::Vector3d centre(3.5 * std::cos(azimuth), 3.5 * std::sin(azimuth), 1.5 + 0.5 * u(rng));
+  const Eigen::Vector3d centre(3.5 * std::cos(azimuth), 3.5 * std::sin(azimuth),
+                               1.5 + 0.5 * u(rng));
   // Draws in sequence (argument evaluation order is unspecified): same cameras with every compiler.
   const double target_x = 0.1 * u(rng), target_y = 0.1 * u(rng);
   c.cam_from_world = CamFromWorldLookingAt(centre, Eigen::Vector3d(target_x, target_y, 1.0));
@@ -60,14 +61,16 @@ std::vector<Camera> RandomRig(std::mt19937& rng, int count) {
   constexpr DistortionModel kModels[] = {DistortionModel::kOpenCV8, DistortionModel::kOpenCV5,
                                          DistortionModel::kOpenCV4, DistortionModel::kNone};
   std::vector<Camera> rig;
-  for (int i = 0; i < count; ++i) rig.push_back(RandomCamera(rng, kModels[i % 4], "cam" + std::to_string(i)));
+  for (int i = 0; i < count; ++i)
+    rig.push_back(RandomCamera(rng, kModels[i % 4], "cam" + std::to_string(i)));
   return rig;
 }
 
 Eigen::Vector3d RandomVisiblePoint(std::mt19937& rng, const Camera& camera) {
   std::uniform_real_distribution<double> u(0.05, 0.95), depth(1.0, 6.0);
   const double su = u(rng), sv = u(rng), z = depth(rng);  // in sequence, for every compiler
-  const Eigen::Vector3d ray((su * camera.width - camera.cx) / camera.fx, (sv * camera.height - camera.cy) / camera.fy, 1.0);
+  const Eigen::Vector3d ray((su * camera.width - camera.cx) / camera.fx,
+                            (sv * camera.height - camera.cy) / camera.fy, 1.0);
   return camera.cam_from_world.Inverse() * (ray * z);
 }
 
@@ -77,7 +80,8 @@ CommandResult RunShell(const std::string& command) {
   if (!pipe) return result;
   std::array<char, 4096> buffer;
   size_t n;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.output.append(buffer.data(), n);
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;

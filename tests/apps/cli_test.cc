@@ -3,11 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <iomanip>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <sstream>
 
 #include "core/camera_formats.h"
 #include "core/file_io.h"
@@ -19,12 +18,15 @@ namespace {
 namespace fs = std::filesystem;
 using test::RunD3p;
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 TEST(Cli, HelpListsEveryCommand) {
   const auto r = RunD3p("--help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* c : {"version", "cameras convert", "cameras show", "session init", "session validate", "triangulate", "studio simulate"}) {
+  for (const char* c : {"version", "cameras convert", "cameras show", "session init",
+                        "session validate", "triangulate", "studio simulate"}) {
     EXPECT_TRUE(Contains(r.output, c)) << c << "\n" << r.output;
   }
   const auto sub = RunD3p("cameras convert --help");
@@ -88,7 +90,8 @@ TEST(Cli, ConvertShowAndEffectiveConfig) {
   EXPECT_TRUE(Contains(r.output, "converted 4 cameras")) << r.output;
   EXPECT_FALSE(Contains(r.output, "[debug]")) << r.output;
   const auto verbose = RunD3p("cameras convert rig.json rig2.toml --verbose", dir.path());
-  EXPECT_TRUE(Contains(verbose.output, "[debug] read 4 cameras from rig.json (d3p)")) << verbose.output;
+  EXPECT_TRUE(Contains(verbose.output, "[debug] read 4 cameras from rig.json (d3p)"))
+      << verbose.output;
   EXPECT_EQ(ReadCameras(dir / "rig.toml").size(), 4u);
   const auto config = nlohmann::json::parse(ReadTextFile(dir / "rig.toml.config.json"));
   EXPECT_EQ(config["input"], "rig.json");
@@ -141,7 +144,8 @@ TEST(Cli, SessionInitInfoValidate) {
   auto r = RunD3p("session init actor7 --cameras 4 --fps 60", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(Contains(r.output, "[debug]")) << r.output;
-  EXPECT_TRUE(Contains(RunD3p("session init verbose7 --verbose", dir.path()).output, "[debug] created session"));
+  EXPECT_TRUE(Contains(RunD3p("session init verbose7 --verbose", dir.path()).output,
+                       "[debug] created session"));
   EXPECT_TRUE(Contains(r.output, "4 cameras at 60 fps")) << r.output;
   r = RunD3p("session info actor7", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -157,7 +161,8 @@ TEST(Cli, SessionInitInfoValidate) {
   r = RunD3p("session validate actor7", dir.path());
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(Contains(r.output, "000001.json")) << r.output;
-  EXPECT_TRUE(Contains(r.output, "validate keypoints: 1/1")) << r.output;  // plain progress lines off a terminal
+  EXPECT_TRUE(Contains(r.output, "validate keypoints: 1/1"))
+      << r.output;  // plain progress lines off a terminal
   r = RunD3p("session init actor7", dir.path());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(Contains(r.output, "already exists")) << r.output;
@@ -169,7 +174,8 @@ TEST(Cli, BodySkeletonTableMatchesTheDocs) {
   EXPECT_TRUE(Contains(r.output, "left_elbow_flexion")) << r.output;
   // docs/body_model.md carries this table verbatim: regenerate it when the skeleton changes.
   const std::string docs = ReadTextFile(fs::path(D3P_SOURCE_DIR) / "docs" / "body_model.md");
-  EXPECT_TRUE(Contains(docs, r.output)) << "docs/body_model.md is out of date; paste 'd3p body skeleton --markdown'";
+  EXPECT_TRUE(Contains(docs, r.output))
+      << "docs/body_model.md is out of date; paste 'd3p body skeleton --markdown'";
   const auto text = RunD3p("body skeleton");
   EXPECT_EQ(text.exit_code, 0);
   EXPECT_TRUE(Contains(text.output, "45 DOF")) << text.output;
@@ -177,13 +183,15 @@ TEST(Cli, BodySkeletonTableMatchesTheDocs) {
 
 TEST(Cli, BodyPreviewRendersMocapToPng) {
   const auto data = test::DataDir();
-  if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj") || !fs::exists(*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh")) {
+  if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj") ||
+      !fs::exists(*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh")) {
     GTEST_SKIP() << "shared MakeHuman assets or CMU clips absent";
   }
   test::ScratchDir dir;
-  const auto r = RunD3p("body preview --bvh '" + (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() +
-                            "' --frames 4 --views 0 90 -o walk.png",
-                        dir.path());
+  const auto r =
+      RunD3p("body preview --bvh '" + (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() +
+                 "' --frames 4 --views 0 90 -o walk.png",
+             dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "wrote 8 tiles")) << r.output;
   const cv::Mat image = cv::imread((dir / "walk.png").string());
@@ -202,7 +210,8 @@ TEST(Cli, BodyBuildDefaultInfoExport) {
     GTEST_SKIP() << "shared MakeHuman / ANSUR II data absent";
   }
   test::ScratchDir dir;
-  const auto built = RunD3p("body build-default --data '" + data->string() + "' -o model.d3pbody", dir.path());
+  const auto built =
+      RunD3p("body build-default --data '" + data->string() + "' -o model.d3pbody", dir.path());
   ASSERT_EQ(built.exit_code, 0) << built.output;
   EXPECT_TRUE(Contains(built.output, "stature")) << built.output;
   const auto info = RunD3p("body info --model model.d3pbody", dir.path());
@@ -215,7 +224,11 @@ TEST(Cli, BodyBuildDefaultInfoExport) {
   for (int i = 1; i < 45; ++i) pose += i == 20 ? ", 1.2" : ", 0";
   WriteFileAtomic(dir / "pose.json", pose + "]}");
   for (const char* ext : {"obj", "ply", "glb"}) {
-    const auto r = RunD3p(std::string("body export --model model.d3pbody --shape shape.json --pose pose.json -o body.") + ext, dir.path());
+    const auto r = RunD3p(
+        std::string(
+            "body export --model model.d3pbody --shape shape.json --pose pose.json -o body.") +
+            ext,
+        dir.path());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_GT(fs::file_size(dir / (std::string("body.") + ext)), 100000u) << ext;
   }
@@ -223,27 +236,35 @@ TEST(Cli, BodyBuildDefaultInfoExport) {
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_TRUE(Contains(bad.output, ".stl")) << bad.output;
   WriteFileAtomic(dir / "short.json", R"({"pose": [1, 2, 3]})");
-  const auto short_pose = RunD3p("body export --model model.d3pbody --pose short.json -o x.obj", dir.path());
+  const auto short_pose =
+      RunD3p("body export --model model.d3pbody --pose short.json -o x.obj", dir.path());
   EXPECT_EQ(short_pose.exit_code, 1);
-  EXPECT_TRUE(Contains(short_pose.output, "short.json") && Contains(short_pose.output, "45")) << short_pose.output;
+  EXPECT_TRUE(Contains(short_pose.output, "short.json") && Contains(short_pose.output, "45"))
+      << short_pose.output;
 }
 
 TEST(Cli, RenderWritesEveryLabelAndResumes) {
   const auto data = test::DataDir();
-  if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj") || !fs::exists(*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh")) {
+  if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj") ||
+      !fs::exists(*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh")) {
     GTEST_SKIP() << "shared MakeHuman / CMU data absent";
   }
   test::ScratchDir dir;
   const std::string cameras = (fs::path(D3P_SOURCE_DIR) / "data/demo/studio_cameras.json").string();
-  const auto poses = RunD3p("body retarget '" + (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() +
-                                "' --step 40 --max-frames 2 -o poses.jsonl", dir.path());
+  const auto poses =
+      RunD3p("body retarget '" + (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() +
+                 "' --step 40 --max-frames 2 -o poses.jsonl",
+             dir.path());
   ASSERT_EQ(poses.exit_code, 0) << poses.output;
-  const auto r = RunD3p("render --cameras '" + cameras + "' --poses poses.jsonl --out out --size 160x120 --preview", dir.path());
+  const auto r = RunD3p(
+      "render --cameras '" + cameras + "' --poses poses.jsonl --out out --size 160x120 --preview",
+      dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "rendered 8 label sets")) << r.output;
   const fs::path cam0 = dir / "out" / "cam0";
-  for (const char* suffix : {"_iuv.png", "_mask.png", "_pof.npy", "_poflimbs.png", "_heatmaps.npy", "_depth.npy", "_rgb.png", "_faceid.npy", "_bary.npy",
-                             "_labels.json"}) {
+  for (const char* suffix :
+       {"_iuv.png", "_mask.png", "_pof.npy", "_poflimbs.png", "_heatmaps.npy", "_depth.npy",
+        "_rgb.png", "_faceid.npy", "_bary.npy", "_labels.json"}) {
     EXPECT_TRUE(fs::exists(cam0 / (std::string("000001") + suffix))) << suffix;
   }
   EXPECT_TRUE(fs::exists(dir / "out" / "preview_cam0.png"));
@@ -265,15 +286,20 @@ TEST(Cli, RenderWritesEveryLabelAndResumes) {
   EXPECT_GT(cv::countNonZero(mask), 200);
   // A rerun skips finished frames; removing one frame's record redoes just it.
   fs::remove(dir / "out" / "cam2" / "000041_labels.json");
-  const auto again = RunD3p("render --cameras '" + cameras + "' --poses poses.jsonl --out out --size 160x120", dir.path());
+  const auto again =
+      RunD3p("render --cameras '" + cameras + "' --poses poses.jsonl --out out --size 160x120",
+             dir.path());
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_TRUE(Contains(again.output, "rendered 1 label sets")) << again.output;
   EXPECT_TRUE(Contains(again.output, "7 already complete")) << again.output;
   WriteFileAtomic(dir / "bad.jsonl", "[1, 2]\n");
-  const auto bad = RunD3p("render --cameras '" + cameras + "' --poses bad.jsonl --out out2", dir.path());
+  const auto bad =
+      RunD3p("render --cameras '" + cameras + "' --poses bad.jsonl --out out2", dir.path());
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_TRUE(Contains(bad.output, "bad.jsonl:1")) << bad.output;
-  const auto kinds = RunD3p("render --cameras '" + cameras + "' --poses poses.jsonl --out out3 --labels iuv,normals", dir.path());
+  const auto kinds = RunD3p(
+      "render --cameras '" + cameras + "' --poses poses.jsonl --out out3 --labels iuv,normals",
+      dir.path());
   EXPECT_EQ(kinds.exit_code, 1);
   EXPECT_TRUE(Contains(kinds.output, "normals")) << kinds.output;
 }
@@ -281,12 +307,15 @@ TEST(Cli, RenderWritesEveryLabelAndResumes) {
 TEST(Cli, ShapeFitFromAnAnsurRowAndASheet) {
   const auto data = test::DataDir();
   const auto csv = data ? *data / "ansur2/ANSUR_II_FEMALE_Public.shared.csv" : fs::path();
-  if (!data || !fs::exists(csv) || !fs::exists(*data / "makehuman")) GTEST_SKIP() << "shared ANSUR II / MakeHuman data absent";
+  if (!data || !fs::exists(csv) || !fs::exists(*data / "makehuman"))
+    GTEST_SKIP() << "shared ANSUR II / MakeHuman data absent";
   test::ScratchDir dir;
   const std::string text = ReadTextFile(csv);
   const size_t line2 = text.find('\n') + 1;
   const std::string id = text.substr(line2, text.find(',', line2) - line2);
-  const auto r = RunD3p("shape fit --ansur '" + csv.string() + "' --subject " + id + " -o fit/shape.json --seed 4", dir.path());
+  const auto r = RunD3p(
+      "shape fit --ansur '" + csv.string() + "' --subject " + id + " -o fit/shape.json --seed 4",
+      dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "waistcircumference")) << r.output;
   EXPECT_TRUE(Contains(r.output, "mean |residual|")) << r.output;
@@ -299,17 +328,21 @@ TEST(Cli, ShapeFitFromAnAnsurRowAndASheet) {
   const auto m = RunD3p("shape measure fit/shape.json", dir.path());
   ASSERT_EQ(m.exit_code, 0) << m.output;
   std::ostringstream stature;
-  stature << std::fixed << std::setprecision(1) << shape["report"]["measurements"][0]["fitted_mm"].get<double>();
+  stature << std::fixed << std::setprecision(1)
+          << shape["report"]["measurements"][0]["fitted_mm"].get<double>();
   EXPECT_TRUE(Contains(m.output, stature.str())) << m.output << " vs " << stature.str();
   // A sheet with a subset, in centimetres; an unknown name is an error listing the valid ones.
-  WriteFileAtomic(dir / "sheet.json", R"({"units": "cm", "measurements": {"stature": 168, "chestcircumference": 92, "waistcircumference": 78}})");
+  WriteFileAtomic(
+      dir / "sheet.json",
+      R"({"units": "cm", "measurements": {"stature": 168, "chestcircumference": 92, "waistcircumference": 78}})");
   const auto sheet = RunD3p("shape fit sheet.json -o s.json --no-pictures", dir.path());
   ASSERT_EQ(sheet.exit_code, 0) << sheet.output;
   EXPECT_TRUE(Contains(sheet.output, "41 of 44 measurements not given")) << sheet.output;
   WriteFileAtomic(dir / "bad.json", R"({"units": "cm", "measurements": {"inseam": 80}})");
   const auto bad = RunD3p("shape fit bad.json -o b.json", dir.path());
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_TRUE(Contains(bad.output, "inseam") && Contains(bad.output, "stature, acromialheight")) << bad.output;
+  EXPECT_TRUE(Contains(bad.output, "inseam") && Contains(bad.output, "stature, acromialheight"))
+      << bad.output;
   EXPECT_FALSE(fs::exists(dir / "b.json"));
 }
 
@@ -325,7 +358,8 @@ TEST(Cli, TriangulateASimulatedSession) {
   const size_t at = r.output.find("mean 3D error ");
   ASSERT_NE(at, std::string::npos) << r.output;
   EXPECT_LT(std::stod(r.output.substr(at + 14)), 10.0) << r.output;
-  for (const char* file : {"groundtruth/joints3d.jsonl", "groundtruth/joints3d.trc", "groundtruth/joints3d.csv", "reports/triangulation.png"}) {
+  for (const char* file : {"groundtruth/joints3d.jsonl", "groundtruth/joints3d.trc",
+                           "groundtruth/joints3d.csv", "reports/triangulation.png"}) {
     EXPECT_TRUE(fs::exists(dir / "studio" / file)) << file;
   }
   EXPECT_FALSE(cv::imread((dir / "studio" / "reports" / "triangulation.png").string()).empty());
@@ -339,16 +373,22 @@ TEST(Cli, TriangulatePose2SimStyleFolders) {
   test::ScratchDir dir;
   auto r = RunD3p("studio simulate p2s --layout pose2sim --frames 40 --second-person", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(fs::exists(dir / "p2s" / "pose" / "cam02_json" / "cam02_000000000039_keypoints.json"));
-  r = RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose --layout 'cam*_json' -o out --truth p2s/truth/joints3d.jsonl", dir.path());
+  EXPECT_TRUE(
+      fs::exists(dir / "p2s" / "pose" / "cam02_json" / "cam02_000000000039_keypoints.json"));
+  r = RunD3p(
+      "triangulate --cameras p2s/Calib.toml --keypoints p2s/pose --layout 'cam*_json' -o out "
+      "--truth p2s/truth/joints3d.jsonl",
+      dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "4 cameras, 40 frames")) << r.output;
   EXPECT_TRUE(fs::exists(dir / "out" / "joints3d.trc"));
   EXPECT_TRUE(fs::exists(dir / "out" / "joints3d.jsonl.config.json"));
   // Usage and input errors.
   EXPECT_EQ(RunD3p("triangulate", dir.path()).exit_code, 2);
-  EXPECT_EQ(RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose", dir.path()).exit_code, 2);
-  r = RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose --layout 'nope*' -o out2", dir.path());
+  EXPECT_EQ(
+      RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose", dir.path()).exit_code, 2);
+  r = RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose --layout 'nope*' -o out2",
+             dir.path());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(Contains(r.output, "--layout") && Contains(r.output, "nope*")) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out2" / "joints3d.jsonl"));

@@ -4,6 +4,8 @@
 // (skipped where there is none; that building it gives the same bytes is
 // tests/model_build/default_model_test.cc).
 
+#include "body/body_model.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -11,19 +13,18 @@
 #include <random>
 #include <set>
 
-#include "body/chart_flattening.h"
 #include "body/body_evaluator.h"
-#include "body/body_model.h"
-#include "body/model_location.h"
+#include "body/body_model_file.h"
+#include "body/chart_flattening.h"
 #include "body/mesh_export.h"
 #include "body/mesh_topology.h"
-#include "core/error.h"
-#include "tests/default_model_for_tests.h"
-#include "tests/test_support.h"
+#include "body/model_location.h"
 #include "body/section_geometry.h"
 #include "core/ansur.h"
+#include "core/error.h"
 #include "model_build/proportioning.h"
-#include "body/body_model_file.h"
+#include "tests/default_model_for_tests.h"
+#include "tests/test_support.h"
 
 namespace d3p {
 namespace {
@@ -53,11 +54,12 @@ TEST(QuadFans, FindsTheFansAndLeavesOtherTriangles) {
   // Two quads as fans round centres 6 and 7, then a lone triangle, then four
   // triangles round vertex 8 that do not close into a fan, and a fan whose
   // centre another triangle also uses.
-  const Triangles triangles = {{0, 1, 6}, {1, 4, 6}, {4, 3, 6}, {3, 0, 6},   // quad 0 1 4 3
-                               {1, 2, 7}, {2, 5, 7}, {5, 4, 7}, {4, 1, 7},   // quad 1 2 5 4
-                               {0, 3, 9},                                    // a triangle
-                               {0, 1, 8}, {1, 2, 8}, {2, 5, 8}, {3, 4, 8},   // not a fan: 5 → 3 does not follow
-                               {0, 1, 9}, {1, 2, 9}, {2, 3, 9}, {3, 0, 9}};  // centre 9 also in the lone triangle
+  const Triangles triangles = {
+      {0, 1, 6}, {1, 4, 6}, {4, 3, 6}, {3, 0, 6},   // quad 0 1 4 3
+      {1, 2, 7}, {2, 5, 7}, {5, 4, 7}, {4, 1, 7},   // quad 1 2 5 4
+      {0, 3, 9},                                    // a triangle
+      {0, 1, 8}, {1, 2, 8}, {2, 5, 8}, {3, 4, 8},   // not a fan: 5 → 3 does not follow
+      {0, 1, 9}, {1, 2, 9}, {2, 3, 9}, {3, 0, 9}};  // centre 9 also in the lone triangle
   const QuadFans fans = FindQuadFans(10, triangles);
   ASSERT_EQ(fans.quads.size(), 2u);
   EXPECT_EQ(fans.quads[0], (std::array<int, 4>{0, 1, 4, 3}));
@@ -84,7 +86,8 @@ TEST_F(DefaultModelTest, IsQuadFansAsBuilt) {
 TEST_F(DefaultModelTest, HasNoSelfIntersectionsAtRest) {
   const auto hits = FindSelfIntersections(model_->mesh.rest_vertices, model_->triangles, 10);
   for (const auto& [a, b] : hits) {
-    ADD_FAILURE() << "charts " << int(model_->triangle_charts[a]) << " and " << int(model_->triangle_charts[b]) << " intersect at "
+    ADD_FAILURE() << "charts " << int(model_->triangle_charts[a]) << " and "
+                  << int(model_->triangle_charts[b]) << " intersect at "
                   << model_->mesh.rest_vertices[model_->triangles[a][0]].transpose();
   }
 }
@@ -111,7 +114,8 @@ TEST_F(DefaultModelTest, ChartsAreSingleDisksWithFoldFreeUvs) {
     }
   }
   EXPECT_EQ(seams_inside, 0);
-  for (const ChartUvStats& s : MeasureCharts(model_->mesh.rest_vertices, model_->triangles, model_->triangle_charts, model_->corner_uvs)) {
+  for (const ChartUvStats& s : MeasureCharts(model_->mesh.rest_vertices, model_->triangles,
+                                             model_->triangle_charts, model_->corner_uvs)) {
     SCOPED_TRACE(std::string(ChartName(s.chart)));
     EXPECT_GT(s.triangles, 100);
     EXPECT_EQ(s.components, 1);
@@ -131,7 +135,8 @@ TEST_F(DefaultModelTest, ChartAdjacencyFollowsTheBody) {
   const auto neighbours = TriangleNeighbours(model_->num_vertices(), model_->triangles);
   std::map<int, std::set<int>> touches;
   for (int t = 0; t < model_->num_triangles(); ++t) {
-    for (int n : neighbours[t]) touches[model_->triangle_charts[t]].insert(model_->triangle_charts[n]);
+    for (int n : neighbours[t])
+      touches[model_->triangle_charts[t]].insert(model_->triangle_charts[n]);
   }
   // Hands touch only their own forearm charts; feet only their lower legs.
   EXPECT_EQ(touches[4], (std::set<int>{4, 19, 21}));
@@ -140,7 +145,8 @@ TEST_F(DefaultModelTest, ChartAdjacencyFollowsTheBody) {
   EXPECT_EQ(touches[6], (std::set<int>{6, 11, 13}));
   // Left and right never touch except through the torso and head.
   for (int c : {4, 5, 8, 10, 12, 14, 15, 17, 19, 21}) {
-    for (int d : touches[c]) EXPECT_NE(d, FlippedChart(c)) << ChartName(c) << " touches " << ChartName(d);
+    for (int d : touches[c])
+      EXPECT_NE(d, FlippedChart(c)) << ChartName(c) << " touches " << ChartName(d);
   }
 }
 
@@ -170,7 +176,9 @@ TEST_F(DefaultModelTest, LeftIsTheSubjectsLeftAndTheFlipMapHolds) {
           const int c = model_->triangle_charts[t];
           Eigen::Vector2f want = model_->corner_uvs[m][q];
           if (c == FlippedChart(c)) want.y() = 1 - want.y();  // torso: symmetric about its midline
-          EXPECT_NEAR((model_->corner_uvs[t][k] - want).norm(), 0.0, 1e-5) << "triangle " << t << " chart " << int(model_->triangle_charts[t]) << " mirror " << m;
+          EXPECT_NEAR((model_->corner_uvs[t][k] - want).norm(), 0.0, 1e-5)
+              << "triangle " << t << " chart " << int(model_->triangle_charts[t]) << " mirror "
+              << m;
         }
       }
     }
@@ -179,7 +187,8 @@ TEST_F(DefaultModelTest, LeftIsTheSubjectsLeftAndTheFlipMapHolds) {
   EXPECT_GT(checked, 7000);
 }
 
-double Volume(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& triangles) {
+double Volume(const std::vector<Eigen::Vector3d>& v,
+              const std::vector<std::array<int, 3>>& triangles) {
   double s = 0;
   for (const auto& t : triangles) s += v[t[0]].dot(v[t[1]].cross(v[t[2]]));
   return s / 6;
@@ -192,12 +201,17 @@ TEST_F(DefaultModelTest, SkinningHasNoSpikesOrCollapseInsideTheLimits) {
   const double rest_volume = Volume(model_->mesh.rest_vertices, model_->triangles);
   double rest_longest = 0;
   for (const auto& t : model_->triangles) {
-    for (int k = 0; k < 3; ++k) rest_longest = std::max(rest_longest, (model_->mesh.rest_vertices[t[k]] - model_->mesh.rest_vertices[t[(k + 1) % 3]]).norm());
+    for (int k = 0; k < 3; ++k)
+      rest_longest = std::max(
+          rest_longest,
+          (model_->mesh.rest_vertices[t[k]] - model_->mesh.rest_vertices[t[(k + 1) % 3]]).norm());
   }
   std::mt19937 rng(5);
   for (int trial = 0; trial < 12; ++trial) {
     BodyParameters p;
-    for (int i = kNumRootDofs; i < kNumPoseDofs; ++i) p.pose[i] = std::uniform_real_distribution<double>(skeleton.lower()[i], skeleton.upper()[i])(rng);
+    for (int i = kNumRootDofs; i < kNumPoseDofs; ++i)
+      p.pose[i] =
+          std::uniform_real_distribution<double>(skeleton.lower()[i], skeleton.upper()[i])(rng);
     e.Evaluate(p);
     double longest = 0;
     std::vector<double> ratio;
@@ -205,13 +219,15 @@ TEST_F(DefaultModelTest, SkinningHasNoSpikesOrCollapseInsideTheLimits) {
       for (int k = 0; k < 3; ++k) {
         const double posed = (e.vertices()[t[k]] - e.vertices()[t[(k + 1) % 3]]).norm();
         longest = std::max(longest, posed);
-        ratio.push_back(posed / (model_->mesh.rest_vertices[t[k]] - model_->mesh.rest_vertices[t[(k + 1) % 3]]).norm());
+        ratio.push_back(
+            posed /
+            (model_->mesh.rest_vertices[t[k]] - model_->mesh.rest_vertices[t[(k + 1) % 3]]).norm());
       }
     }
     std::sort(ratio.begin(), ratio.end());
     SCOPED_TRACE("pose " + std::to_string(trial));
-    EXPECT_LT(longest, 1.5 * rest_longest);                    // no spikes
-    EXPECT_GT(ratio[ratio.size() / 1000], 0.25);               // no collapse (99.9% of edges)
+    EXPECT_LT(longest, 1.5 * rest_longest);       // no spikes
+    EXPECT_GT(ratio[ratio.size() / 1000], 0.25);  // no collapse (99.9% of edges)
     EXPECT_LT(ratio[ratio.size() - 1 - ratio.size() / 1000], 4.0);
     const double volume = Volume(e.vertices(), model_->triangles) / rest_volume;
     EXPECT_GT(volume, 0.85);
@@ -223,17 +239,21 @@ TEST_F(DefaultModelTest, ForearmTwistKeepsTheForearmRound) {
   // Candy-wrapper check: full pronation keeps the mid-forearm girth.
   const Skeleton& skeleton = Skeleton::Default();
   std::vector<bool> forearm(model_->triangles.size());
-  for (size_t t = 0; t < forearm.size(); ++t) forearm[t] = model_->triangle_charts[t] == 19 || model_->triangle_charts[t] == 21;
+  for (size_t t = 0; t < forearm.size(); ++t)
+    forearm[t] = model_->triangle_charts[t] == 19 || model_->triangle_charts[t] == 21;
   auto girth = [&](const PoseVector& pose) {
     BodyParameters p;
     p.pose = pose;
     BodyEvaluator e(*model_);
     e.Evaluate(p);
-    const Eigen::Vector3d elbow = e.Joint(skeleton.FindJoint("left_elbow")), wrist = e.Joint(skeleton.FindJoint("left_wrist"));
-    return ConvexPerimeter(PlaneSection(e.vertices(), model_->triangles, forearm, 0.5 * (elbow + wrist), (wrist - elbow).normalized()));
+    const Eigen::Vector3d elbow = e.Joint(skeleton.FindJoint("left_elbow")),
+                          wrist = e.Joint(skeleton.FindJoint("left_wrist"));
+    return ConvexPerimeter(PlaneSection(e.vertices(), model_->triangles, forearm,
+                                        0.5 * (elbow + wrist), (wrist - elbow).normalized()));
   };
   const double rest = girth(PoseVector::Zero());
-  for (const double limit : {skeleton.lower()[skeleton.FindDof("left_forearm_pronation")], skeleton.upper()[skeleton.FindDof("left_forearm_pronation")]}) {
+  for (const double limit : {skeleton.lower()[skeleton.FindDof("left_forearm_pronation")],
+                             skeleton.upper()[skeleton.FindDof("left_forearm_pronation")]}) {
     PoseVector pose = PoseVector::Zero();
     pose[skeleton.FindDof("left_forearm_pronation")] = limit;
     // Linear blending loses cos(θ/2) of the radius where two bones share a vertex
@@ -251,10 +271,13 @@ TEST_F(DefaultModelTest, ShapeSpaceSpansBothSexesFirstToNinetyNinthPercentile) {
   // women's 99th). At ±3σ the buttock girth falls a little short of the
   // women's 1st percentile (docs/body_model.md, "β: shape directions").
   const std::filesystem::path ansur = *test::DataDir() / "ansur2";
-  const std::vector<std::string> columns = {"stature", "chestcircumference", "waistcircumference", "buttockcircumference"};
+  const std::vector<std::string> columns = {"stature", "chestcircumference", "waistcircumference",
+                                            "buttockcircumference"};
   std::map<std::string, double> low, high;
-  for (const char* file : {"ANSUR_II_MALE_Public.shared.csv", "ANSUR_II_FEMALE_Public.shared.csv"}) {
-    const auto p1 = AnsurPercentiles(ansur / file, columns, 1), p99 = AnsurPercentiles(ansur / file, columns, 99);
+  for (const char* file :
+       {"ANSUR_II_MALE_Public.shared.csv", "ANSUR_II_FEMALE_Public.shared.csv"}) {
+    const auto p1 = AnsurPercentiles(ansur / file, columns, 1),
+               p99 = AnsurPercentiles(ansur / file, columns, 99);
     for (const auto& c : columns) {
       low[c] = low.count(c) ? std::min(low[c], p1.at(c)) : p1.at(c);
       high[c] = std::max(high[c], p99.at(c));
@@ -284,7 +307,8 @@ TEST_F(DefaultModelTest, RestPoseReproducesTheRestMesh) {
   BodyEvaluator e(*model_);
   e.Evaluate({});
   double worst = 0;
-  for (int i = 0; i < model_->num_vertices(); ++i) worst = std::max(worst, (e.vertices()[i] - model_->mesh.rest_vertices[i]).norm());
+  for (int i = 0; i < model_->num_vertices(); ++i)
+    worst = std::max(worst, (e.vertices()[i] - model_->mesh.rest_vertices[i]).norm());
   EXPECT_LT(worst, 1e-12);
 }
 
@@ -310,7 +334,8 @@ TEST_F(DefaultModelTest, JacobiansMatchFiniteDifferences) {
       f.Evaluate(minus);
       const Eigen::Vector3d vm = value(f);
       const Eigen::Vector3d numeric = (vp - vm) / (2 * h);
-      EXPECT_LT((numeric - analytic.col(i)).norm(), 1e-6 * (1 + numeric.norm())) << what << " column " << i;
+      EXPECT_LT((numeric - analytic.col(i)).norm(), 1e-6 * (1 + numeric.norm()))
+          << what << " column " << i;
     }
   };
   auto d_pose = [](BodyParameters* q, int i, double d) { q->pose[i] += d; };
@@ -327,17 +352,22 @@ TEST_F(DefaultModelTest, JacobiansMatchFiniteDifferences) {
     check(value, jb, kNumShapeOffsets, d_beta, (what + "/beta").c_str());
   };
   for (int k : {0, 1, 4, 7, 10, 15, 17}) {
-    check_all("keypoint " + std::to_string(k), [&](auto* p, auto* a, auto* b) { e.KeypointJacobians(k, p, a, b); },
-              [k](const BodyEvaluator& x) { return x.keypoints()[k]; });
+    check_all(
+        "keypoint " + std::to_string(k),
+        [&](auto* p, auto* a, auto* b) { e.KeypointJacobians(k, p, a, b); },
+        [k](const BodyEvaluator& x) { return x.keypoints()[k]; });
   }
   for (int l : {2, 8, 12, 16}) {
-    check_all("limb " + std::to_string(l), [&](auto* p, auto* a, auto* b) { e.LimbJacobians(l, p, a, b); },
-              [l](const BodyEvaluator& x) { return x.limb_directions()[l]; });
+    check_all(
+        "limb " + std::to_string(l),
+        [&](auto* p, auto* a, auto* b) { e.LimbJacobians(l, p, a, b); },
+        [l](const BodyEvaluator& x) { return x.limb_directions()[l]; });
   }
   for (const char* landmark : {"bust_point", "left_radiale", "crotch", "left_mid_patella"}) {
     const int v = model_->LandmarkVertex(landmark);
-    check_all(landmark, [&](auto* p, auto* a, auto* b) { e.VertexJacobians(v, p, a, b); },
-              [v](const BodyEvaluator& x) { return x.Vertex(v); });
+    check_all(
+        landmark, [&](auto* p, auto* a, auto* b) { e.VertexJacobians(v, p, a, b); },
+        [v](const BodyEvaluator& x) { return x.Vertex(v); });
   }
 }
 
@@ -348,7 +378,8 @@ TEST_F(DefaultModelTest, KeypointEvaluationAgreesWithFullEvaluation) {
   BodyEvaluator full(*model_), fast(*model_);
   full.Evaluate(p);
   fast.EvaluateKeypoints(p);
-  for (int k = 0; k < kNumKeypoints; ++k) EXPECT_LT((full.keypoints()[k] - fast.keypoints()[k]).norm(), 1e-12);
+  for (int k = 0; k < kNumKeypoints; ++k)
+    EXPECT_LT((full.keypoints()[k] - fast.keypoints()[k]).norm(), 1e-12);
   for (int v : {0, 5000, 20000}) EXPECT_LT((full.vertices()[v] - fast.Vertex(v)).norm(), 1e-12);
 }
 
@@ -392,7 +423,8 @@ TEST_F(DefaultModelTest, ExportsCarryChartsUvsAndSkin) {
   BodyEvaluator e(*model_);
   e.Evaluate(p);
   const std::string obj = BodyToObj(*model_, e.vertices());
-  for (int c = 1; c <= kNumCharts; ++c) EXPECT_NE(obj.find("\ng chart_" + std::to_string(c) + "\n"), std::string::npos) << c;
+  for (int c = 1; c <= kNumCharts; ++c)
+    EXPECT_NE(obj.find("\ng chart_" + std::to_string(c) + "\n"), std::string::npos) << c;
   size_t vt = 0;
   for (size_t at = obj.find("\nvt "); at != std::string::npos; at = obj.find("\nvt ", at + 1)) ++vt;
   EXPECT_EQ(vt, 3u * model_->num_triangles());
@@ -435,7 +467,8 @@ TEST_F(DefaultModelTest, GltfSkinningReproducesThePosedBody) {
   std::vector<int> parent(nj, -1);
   for (int j = 0; j < nj; ++j) {
     const auto& node = gltf["nodes"][j];
-    const Eigen::Quaterniond q(node["rotation"][3].get<double>(), node["rotation"][0].get<double>(), node["rotation"][1].get<double>(),
+    const Eigen::Quaterniond q(node["rotation"][3].get<double>(), node["rotation"][0].get<double>(),
+                               node["rotation"][1].get<double>(),
                                node["rotation"][2].get<double>());
     local[j] = Eigen::Matrix4d::Identity();
     local[j].topLeftCorner<3, 3>() = q.toRotationMatrix();
@@ -444,7 +477,9 @@ TEST_F(DefaultModelTest, GltfSkinningReproducesThePosedBody) {
       for (const auto& c : node["children"]) parent[c.get<int>()] = j;
     }
   }
-  for (int j = 0; j < nj; ++j) world[j] = parent[j] < 0 ? local[j] : Eigen::Matrix4d(world[parent[j]] * local[j]);  // parents first
+  for (int j = 0; j < nj; ++j)
+    world[j] =
+        parent[j] < 0 ? local[j] : Eigen::Matrix4d(world[parent[j]] * local[j]);  // parents first
   const auto [pos, n] = accessor(0);
   const auto [joints, nj_count] = accessor(2);
   const auto [weights, nw] = accessor(3);

@@ -17,7 +17,8 @@ class BvhRetargetTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto data = test::DataDir();
-    if (!data || !fs::exists(*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh")) GTEST_SKIP() << "shared CMU clips absent";
+    if (!data || !fs::exists(*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh"))
+      GTEST_SKIP() << "shared CMU clips absent";
     dir_ = *data / "cmu_mocap";
   }
   const Skeleton& skeleton = Skeleton::Default();
@@ -29,7 +30,8 @@ class BvhRetargetTest : public ::testing::Test {
 // follows the mocap bone directions closely.
 void ExpectWalk(const RetargetedMotion& m, const Skeleton& skeleton, double max_rms_m) {
   ASSERT_GT(m.poses.size(), 20u);
-  const int left_knee = skeleton.FindDof("left_knee_flexion"), right_knee = skeleton.FindDof("right_knee_flexion");
+  const int left_knee = skeleton.FindDof("left_knee_flexion"),
+            right_knee = skeleton.FindDof("right_knee_flexion");
   double max_left = 0, max_right = 0, worst = 0;
   for (size_t i = 0; i < m.poses.size(); ++i) {
     max_left = std::max(max_left, m.poses[i][left_knee]);
@@ -49,8 +51,8 @@ void ExpectWalk(const RetargetedMotion& m, const Skeleton& skeleton, double max_
   }
   EXPECT_LT(worst, max_rms_m);
   const Eigen::Vector3d travel = m.poses.back().head<3>() - m.poses.front().head<3>();
-  EXPECT_GT(travel.head<2>().norm(), 1.0);         // walked more than a metre
-  EXPECT_LT(std::abs(travel.z()), 0.15);            // on level ground
+  EXPECT_GT(travel.head<2>().norm(), 1.0);  // walked more than a metre
+  EXPECT_LT(std::abs(travel.z()), 0.15);    // on level ground
   for (const PoseVector& p : m.poses) EXPECT_EQ(skeleton.Clamp(p), p);
 }
 
@@ -83,7 +85,8 @@ TEST_F(BvhRetargetTest, SparseFramesMatchDenseOnes) {
   ASSERT_EQ(b.frames.size(), 6u);
   for (size_t i = 0; i < b.frames.size(); ++i) {
     ASSERT_EQ(a.frames[17 * i], b.frames[i]);
-    EXPECT_LT((a.poses[17 * i] - b.poses[i]).cwiseAbs().maxCoeff(), 1e-6) << "frame " << b.frames[i];
+    EXPECT_LT((a.poses[17 * i] - b.poses[i]).cwiseAbs().maxCoeff(), 1e-6)
+        << "frame " << b.frames[i];
   }
 }
 

@@ -88,7 +88,8 @@ Frame Time: 1
 
 TEST(Bvh, ReadsTheSharedCmuClipsWithRigidBones) {
   const auto data = test::DataDir();
-  if (!data || !fs::exists(*data / "cmu_mocap/clips.csv")) GTEST_SKIP() << "shared CMU clips absent";
+  if (!data || !fs::exists(*data / "cmu_mocap/clips.csv"))
+    GTEST_SKIP() << "shared CMU clips absent";
   std::ifstream csv(*data / "cmu_mocap/clips.csv");
   std::string line;
   std::getline(csv, line);  // header
@@ -119,7 +120,8 @@ TEST(Bvh, ReadsTheSharedCmuClipsWithRigidBones) {
         const BvhJoint& j = m.joints[i];
         if (!j.channels.empty() && j.channels.size() != 3) continue;  // translating joints
         const double length = (world[i].translation() - world[j.parent].translation()).norm();
-        ASSERT_NEAR(length, j.offset.norm(), 1e-9 * std::max(1.0, j.offset.norm())) << j.name << " frame " << f;
+        ASSERT_NEAR(length, j.offset.norm(), 1e-9 * std::max(1.0, j.offset.norm()))
+            << j.name << " frame " << f;
       }
     }
     ++checked;
@@ -147,7 +149,8 @@ TEST(Bvh, BadInputNamesLineAndValue) {
       {replace("1 2 3", "1 nan 3"), "nan"},
       {good + "7\n", "more values"},
       {replace("CHANNELS 3", "CHANNELS 9"), "0 to 6 channels"},
-      {replace("Frames: 2", "Frames: 3976854140916829752"), "frame count out of range"},  // found by fuzz.bvh
+      {replace("Frames: 2", "Frames: 3976854140916829752"),
+       "frame count out of range"},  // found by fuzz.bvh
       {"", "unexpected end of file"},
   };
   for (const Case& c : cases) {

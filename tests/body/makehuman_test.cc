@@ -18,14 +18,16 @@ class MakeHumanData : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto data = test::DataDir();
-    if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj")) GTEST_SKIP() << "shared MakeHuman assets absent";
+    if (!data || !fs::exists(*data / "makehuman/3dobjs/base.obj"))
+      GTEST_SKIP() << "shared MakeHuman assets absent";
     dir_ = *data / "makehuman";
   }
   // Sum of distances along a ruler's vertex polyline, in centimetres (mesh in dm).
   static double RulerCm(const nlohmann::json& ruler, const std::vector<Eigen::Vector3d>& v) {
     double sum = 0;
     const auto& idx = ruler["vertex_indices"];
-    for (size_t i = 1; i < idx.size(); ++i) sum += (v[idx[i].get<int>()] - v[idx[i - 1].get<int>()]).norm();
+    for (size_t i = 1; i < idx.size(); ++i)
+      sum += (v[idx[i].get<int>()] - v[idx[i - 1].get<int>()]).norm();
     return 10 * sum;
   }
   fs::path dir_;
@@ -61,21 +63,25 @@ TEST_F(MakeHumanData, BaseMeshHasTheDocumentedCounts) {
 
 TEST_F(MakeHumanData, RulersAndTargetsMeasureAsDocumented) {
   const PolygonMesh mesh = ReadObj(dir_ / "3dobjs/base.obj");
-  const auto rulers = nlohmann::json::parse(ReadTextFile(dir_ / "measurement_rulers.json"))["measurements"];
+  const auto rulers =
+      nlohmann::json::parse(ReadTextFile(dir_ / "measurement_rulers.json"))["measurements"];
   // SOURCE.md's values on the neutral mesh (cm).
-  const std::map<std::string, double> expected = {{"neck-circ", 30.6}, {"waist-circ", 75.1}, {"hips-circ", 97.4},
-                                                  {"thigh-circ", 52.9}, {"calf-circ", 35.6}, {"wrist-circ", 12.9}};
+  const std::map<std::string, double> expected = {{"neck-circ", 30.6}, {"waist-circ", 75.1},
+                                                  {"hips-circ", 97.4}, {"thigh-circ", 52.9},
+                                                  {"calf-circ", 35.6}, {"wrist-circ", 12.9}};
   int found = 0;
   for (const auto& r : rulers) {
     const auto it = expected.find(r["name"].get<std::string>());
     if (it == expected.end()) continue;
-    EXPECT_NEAR(RulerCm(r, mesh.positions), it->second, 0.06) << it->first;  // SOURCE.md rounds to 1 mm
+    EXPECT_NEAR(RulerCm(r, mesh.positions), it->second, 0.06)
+        << it->first;  // SOURCE.md rounds to 1 mm
     ++found;
     if (it->first != "waist-circ") continue;
     // The waist's "incr" target makes the waist larger.
     std::vector<Eigen::Vector3d> moved = mesh.positions;
-    const auto offsets = ParseMakeHumanTarget(ReadTextFile(dir_ / "targets/measure/measure-waist-circ-incr.target"),
-                                              "waist-incr", static_cast<int>(moved.size()));
+    const auto offsets =
+        ParseMakeHumanTarget(ReadTextFile(dir_ / "targets/measure/measure-waist-circ-incr.target"),
+                             "waist-incr", static_cast<int>(moved.size()));
     ASSERT_GT(offsets.size(), 100u);
     for (const VertexOffset& o : offsets) moved[o.vertex] += o.offset;
     EXPECT_GT(RulerCm(r, moved), it->second + 2.0);
@@ -86,7 +92,8 @@ TEST_F(MakeHumanData, RulersAndTargetsMeasureAsDocumented) {
 TEST_F(MakeHumanData, SkeletonAndWeights) {
   const PolygonMesh mesh = ReadObj(dir_ / "3dobjs/base.obj");
   const int n = static_cast<int>(mesh.positions.size());
-  const MakeHumanRig rig = ParseMakeHumanSkeleton(ReadTextFile(dir_ / "rigs/default.mhskel"), "default.mhskel", n);
+  const MakeHumanRig rig =
+      ParseMakeHumanSkeleton(ReadTextFile(dir_ / "rigs/default.mhskel"), "default.mhskel", n);
   EXPECT_EQ(rig.bones.size(), 163u);
   for (size_t i = 0; i < rig.bones.size(); ++i) EXPECT_LT(rig.bones[i].parent, static_cast<int>(i));
   EXPECT_EQ(rig.bones[0].parent, -1);
@@ -94,7 +101,8 @@ TEST_F(MakeHumanData, SkeletonAndWeights) {
   ASSERT_GE(upperarm, 0);
   // MakeHuman's model faces +z with y up: its left (".L") arm lies at +x.
   EXPECT_GT(rig.JointPosition(rig.bones[upperarm].tail, mesh.positions).x(), 1.0);
-  const MakeHumanWeights weights = ParseMakeHumanWeights(ReadTextFile(dir_ / "rigs/default_weights.mhw"), "w.mhw", n);
+  const MakeHumanWeights weights =
+      ParseMakeHumanWeights(ReadTextFile(dir_ / "rigs/default_weights.mhw"), "w.mhw", n);
   std::vector<double> total(n, 0.0);
   for (const auto& [bone, list] : weights) {
     EXPECT_GE(rig.FindBone(bone), 0) << bone;
@@ -140,8 +148,16 @@ TEST(MakeHumanReaders, BadInputNamesLineAndValue) {
   EXPECT_THROW(ParseMakeHumanTarget("5 0.1 0.2 0.3\n", "t.target", 3), Error);
   EXPECT_THROW(ParseMakeHumanTarget("1 0.1 0.2\n", "t.target", 3), Error);
   EXPECT_EQ(ParseMakeHumanTarget("# c\n1 0.1 0.2 0.3\n", "t.target", 3)[0].offset.y(), 0.2);
-  EXPECT_THROW(ParseMakeHumanSkeleton(R"({"joints": {"a": [0]}, "bones": {"b": {"head": "a", "tail": "z", "parent": null}}})", "s", 3), Error);
-  EXPECT_THROW(ParseMakeHumanSkeleton(R"({"joints": {"a": [0]}, "bones": {"b": {"head": "a", "tail": "a", "parent": "c"}, "c": {"head": "a", "tail": "a", "parent": "b"}}})", "s", 3), Error);
+  EXPECT_THROW(
+      ParseMakeHumanSkeleton(
+          R"({"joints": {"a": [0]}, "bones": {"b": {"head": "a", "tail": "z", "parent": null}}})",
+          "s", 3),
+      Error);
+  EXPECT_THROW(
+      ParseMakeHumanSkeleton(
+          R"({"joints": {"a": [0]}, "bones": {"b": {"head": "a", "tail": "a", "parent": "c"}, "c": {"head": "a", "tail": "a", "parent": "b"}}})",
+          "s", 3),
+      Error);
   EXPECT_THROW(ParseMakeHumanWeights(R"({"weights": {"b": [[7, 0.5]]}})", "w", 3), Error);
 }
 

@@ -43,7 +43,8 @@ TEST_F(SkeletonFitTest, RecoversTheJointPositionsOfRandomPoses) {
     const PoseVector truth = RandomPose(rng, 0.3);
     const auto targets = Positions(truth);
     PoseVector pose = PoseVector::Zero();
-    const SkeletonFitSummary summary = FitPoseToJointPositions(&kinematics, targets, weights, BoneScaleVector::Zero(), &pose);
+    const SkeletonFitSummary summary =
+        FitPoseToJointPositions(&kinematics, targets, weights, BoneScaleVector::Zero(), &pose);
     EXPECT_EQ(summary.termination, Termination::kConvergence) << summary.BriefReport();
     EXPECT_LT(summary.rms_error_m, 1e-4) << "trial " << trial << ": " << summary.BriefReport();
     for (int k = kNumRootDofs; k < kNumPoseDofs; ++k) {
@@ -63,8 +64,9 @@ TEST_F(SkeletonFitTest, StopsAtTheLimits) {
   std::vector<Eigen::Vector3d> targets;
   for (int j = 0; j < skeleton.num_joints(); ++j) targets.push_back(kinematics.JointPosition(j));
   PoseVector pose = PoseVector::Zero();
-  const auto summary = FitPoseToJointPositions(&kinematics, targets, std::vector<double>(skeleton.num_joints(), 1.0),
-                                               BoneScaleVector::Zero(), &pose);
+  const auto summary =
+      FitPoseToJointPositions(&kinematics, targets, std::vector<double>(skeleton.num_joints(), 1.0),
+                              BoneScaleVector::Zero(), &pose);
   EXPECT_NEAR(pose[knee], 0.0, 1e-9) << summary.BriefReport();
   EXPECT_GT(summary.rms_error_m, 1e-3);
   // Without limits the fit reaches the hyperextended knee; with the root fixed it stays put.
@@ -76,8 +78,9 @@ TEST_F(SkeletonFitTest, StopsAtTheLimits) {
   bent[0] = 0.01;
   kinematics.Evaluate(bent, BoneScaleVector::Zero());
   for (int j = 0; j < skeleton.num_joints(); ++j) targets[j] = kinematics.JointPosition(j);
-  const auto unlimited = FitPoseToJointPositions(&kinematics, targets, std::vector<double>(skeleton.num_joints(), 1.0),
-                                                 BoneScaleVector::Zero(), &pose, free);
+  const auto unlimited =
+      FitPoseToJointPositions(&kinematics, targets, std::vector<double>(skeleton.num_joints(), 1.0),
+                              BoneScaleVector::Zero(), &pose, free);
   EXPECT_NEAR(pose[knee], -0.5, 1e-4) << unlimited.BriefReport();
   EXPECT_EQ(pose[0], 0.01);
   EXPECT_TRUE(pose.segment<5>(1).isZero(0));
@@ -92,7 +95,8 @@ TEST_F(SkeletonFitTest, ZeroWeightsIgnoreJointsAndOptionsAreChecked) {
   targets[wrist] += Eigen::Vector3d(5, 5, 5);  // a wild outlier, ignored
   weights[wrist] = 0;
   PoseVector pose = PoseVector::Zero();
-  const auto summary = FitPoseToJointPositions(&kinematics, targets, weights, BoneScaleVector::Zero(), &pose);
+  const auto summary =
+      FitPoseToJointPositions(&kinematics, targets, weights, BoneScaleVector::Zero(), &pose);
   EXPECT_LT(summary.rms_error_m, 2e-3) << summary.BriefReport();
   SkeletonFitOptions bad;
   bad.max_iterations = 0;

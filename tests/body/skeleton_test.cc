@@ -17,7 +17,9 @@ class SkeletonTest : public ::testing::Test {
   SkeletonRest rest = SkeletonRest::Proportional(skeleton);
   SkeletonKinematics kinematics{skeleton, rest};
 
-  Eigen::Vector3d Position(const std::string& joint) const { return kinematics.JointPosition(skeleton.FindJoint(joint)); }
+  Eigen::Vector3d Position(const std::string& joint) const {
+    return kinematics.JointPosition(skeleton.FindJoint(joint));
+  }
   // Where `joint` moves when `dof` alone turns by `degrees` from rest.
   Eigen::Vector3d Displacement(const std::string& dof, double degrees, const std::string& joint) {
     kinematics.Evaluate(PoseVector::Zero(), BoneScaleVector::Zero());
@@ -43,11 +45,13 @@ TEST_F(SkeletonTest, HasFortyFiveNamedDofsWithLimits) {
   EXPECT_EQ(joint_dofs, 39);
   for (int i = kNumRootDofs; i < kNumPoseDofs; ++i) {
     EXPECT_LT(skeleton.lower()[i], skeleton.upper()[i]) << skeleton.DofName(i);
-    EXPECT_LE(skeleton.lower()[i], 0) << skeleton.DofName(i) << ": the rest pose lies inside the limits";
+    EXPECT_LE(skeleton.lower()[i], 0)
+        << skeleton.DofName(i) << ": the rest pose lies inside the limits";
     EXPECT_GE(skeleton.upper()[i], 0) << skeleton.DofName(i);
   }
   EXPECT_NEAR(skeleton.upper()[skeleton.FindDof("left_elbow_flexion")], 150 * kDeg, 1e-12);
-  EXPECT_NEAR(skeleton.upper()[skeleton.FindDof("right_shoulder_abduction")], (180 - 45) * kDeg, 1e-12);
+  EXPECT_NEAR(skeleton.upper()[skeleton.FindDof("right_shoulder_abduction")], (180 - 45) * kDeg,
+              1e-12);
 }
 
 TEST_F(SkeletonTest, ClampKeepsAnglesInsideLimitsAndLeavesTheRoot) {
@@ -61,13 +65,15 @@ TEST_F(SkeletonTest, ClampKeepsAnglesInsideLimitsAndLeavesTheRoot) {
 TEST_F(SkeletonTest, RestPoseReproducesTheRestJoints) {
   kinematics.Evaluate(Skeleton::RestPose(), BoneScaleVector::Zero());
   for (int j = 0; j < skeleton.num_joints(); ++j) {
-    EXPECT_LT((kinematics.JointPosition(j) - rest.joint_positions[j]).norm(), 1e-12) << skeleton.joint(j).name;
+    EXPECT_LT((kinematics.JointPosition(j) - rest.joint_positions[j]).norm(), 1e-12)
+        << skeleton.joint(j).name;
     EXPECT_TRUE(kinematics.world_from_joint(j).linear().isIdentity(1e-12));
   }
 }
 
 TEST_F(SkeletonTest, PositiveAnglesAreTheNamedAnatomicalMotions) {
-  const Eigen::Vector3d forward = Eigen::Vector3d::UnitX(), left = Eigen::Vector3d::UnitY(), up = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d forward = Eigen::Vector3d::UnitX(), left = Eigen::Vector3d::UnitY(),
+                        up = Eigen::Vector3d::UnitZ();
   struct Case {
     std::string dof, joint;
     Eigen::Vector3d direction;
@@ -84,7 +90,7 @@ TEST_F(SkeletonTest, PositiveAnglesAreTheNamedAnatomicalMotions) {
       {"left_clavicle_elevation", "left_shoulder", up},
       {"right_clavicle_elevation", "right_shoulder", up},
       {"left_clavicle_protraction", "left_shoulder", forward},
-      {"left_wrist_flexion", "left_hand_end", -left},   // palm faces the thigh at rest
+      {"left_wrist_flexion", "left_hand_end", -left},  // palm faces the thigh at rest
       {"right_wrist_flexion", "right_hand_end", left},
       {"left_wrist_radial_deviation", "left_hand_end", forward},  // thumb forward
       {"left_hip_flexion", "left_knee", forward},
@@ -100,17 +106,19 @@ TEST_F(SkeletonTest, PositiveAnglesAreTheNamedAnatomicalMotions) {
       {"spine_lower_bend_left", "neck", left},
       {"neck_flexion", "head_top", forward},
       {"neck_bend_left", "head_top", left},
-      {"left_hip_internal_rotation", "left_toe", -left},   // toes turn in
+      {"left_hip_internal_rotation", "left_toe", -left},  // toes turn in
       {"right_hip_internal_rotation", "right_toe", left},
   };
   for (const Case& c : cases) {
     const Eigen::Vector3d moved = Displacement(c.dof, 10, c.joint);
-    EXPECT_GT(moved.dot(c.direction), 1e-4) << c.dof << " moves " << c.joint << " by " << moved.transpose();
+    EXPECT_GT(moved.dot(c.direction), 1e-4)
+        << c.dof << " moves " << c.joint << " by " << moved.transpose();
   }
   // Twists turn the segment's own front (+x) toward the subject's left.
   for (const char* dof : {"neck_twist_left", "spine_upper_twist_left", "spine_lower_twist_left"}) {
     Displacement(dof, 10, "neck");
-    const int joint = skeleton.FindJoint(std::string(dof).substr(0, std::string(dof).find("_twist")));
+    const int joint =
+        skeleton.FindJoint(std::string(dof).substr(0, std::string(dof).find("_twist")));
     const Eigen::Vector3d front = kinematics.world_from_joint(joint).linear() * forward;
     EXPECT_GT(front.y(), 0.1) << dof;
   }
@@ -124,7 +132,8 @@ TEST_F(SkeletonTest, LeftAndRightMirror) {
     if (j.side != Side::kLeft) continue;
     const std::string right = "right_" + j.name.substr(5);
     const JointSpec& r = skeleton.joint(skeleton.FindJoint(right));
-    for (size_t k = 0; k < j.dofs.size(); ++k) pose[j.first_dof + k] = pose[r.first_dof + k] = u(rng);
+    for (size_t k = 0; k < j.dofs.size(); ++k)
+      pose[j.first_dof + k] = pose[r.first_dof + k] = u(rng);
   }
   kinematics.Evaluate(pose, BoneScaleVector::Zero());
   for (const JointSpec& j : skeleton.joints()) {
@@ -146,13 +155,15 @@ TEST_F(SkeletonTest, BoneScalesStretchTheirSegments) {
   BoneScaleVector alpha = BoneScaleVector::Zero();
   alpha[0] = 0.1;
   kinematics.Evaluate(PoseVector::Zero(), alpha);
-  EXPECT_NEAR(Position("head_top").z(), 1.1 * rest.joint_positions[skeleton.FindJoint("head_top")].z(), 1e-12);
+  EXPECT_NEAR(Position("head_top").z(),
+              1.1 * rest.joint_positions[skeleton.FindJoint("head_top")].z(), 1e-12);
   alpha.setZero();
   alpha[7] = 0.2;  // shin
   kinematics.Evaluate(PoseVector::Zero(), alpha);
   const double shin = (Position("left_knee") - Position("left_ankle")).norm();
   const double rest_shin = (rest.joint_positions[skeleton.FindJoint("left_knee")] -
-                            rest.joint_positions[skeleton.FindJoint("left_ankle")]).norm();
+                            rest.joint_positions[skeleton.FindJoint("left_ankle")])
+                               .norm();
   EXPECT_NEAR(shin, 1.2 * rest_shin, 1e-12);
 }
 
@@ -168,7 +179,8 @@ TEST_F(SkeletonTest, JacobiansMatchFiniteDifferences) {
     kinematics.Evaluate(pose, alpha);
     std::vector<Eigen::Matrix<double, 3, kNumPoseDofs>> d_pose(skeleton.num_joints());
     std::vector<Eigen::Matrix<double, 3, kNumBoneScales>> d_alpha(skeleton.num_joints());
-    for (int j = 0; j < skeleton.num_joints(); ++j) kinematics.JointJacobians(j, &d_pose[j], &d_alpha[j]);
+    for (int j = 0; j < skeleton.num_joints(); ++j)
+      kinematics.JointJacobians(j, &d_pose[j], &d_alpha[j]);
     // Central differences of every joint position, one parameter at a time.
     const double h = 1e-6;
     auto expect_columns = [&](int count, auto evaluate_at, auto analytic, const std::string& what) {
@@ -179,15 +191,26 @@ TEST_F(SkeletonTest, JacobiansMatchFiniteDifferences) {
         evaluate_at(k, -h);
         for (int j = 0; j < skeleton.num_joints(); ++j) {
           const Eigen::Vector3d numeric = (plus[j] - kinematics.JointPosition(j)) / (2 * h);
-          EXPECT_LT((analytic(j, k) - numeric).norm(), 1e-7) << skeleton.joint(j).name << " / " << what << " " << k;
+          EXPECT_LT((analytic(j, k) - numeric).norm(), 1e-7)
+              << skeleton.joint(j).name << " / " << what << " " << k;
         }
       }
     };
     expect_columns(
-        kNumPoseDofs, [&](int k, double d) { PoseVector q = pose; q[k] += d; kinematics.Evaluate(q, alpha); },
+        kNumPoseDofs,
+        [&](int k, double d) {
+          PoseVector q = pose;
+          q[k] += d;
+          kinematics.Evaluate(q, alpha);
+        },
         [&](int j, int k) { return Eigen::Vector3d(d_pose[j].col(k)); }, "theta");
     expect_columns(
-        kNumBoneScales, [&](int k, double d) { BoneScaleVector a = alpha; a[k] += d; kinematics.Evaluate(pose, a); },
+        kNumBoneScales,
+        [&](int k, double d) {
+          BoneScaleVector a = alpha;
+          a[k] += d;
+          kinematics.Evaluate(pose, a);
+        },
         [&](int j, int k) { return Eigen::Vector3d(d_alpha[j].col(k)); }, "alpha");
   }
 }
@@ -203,7 +226,8 @@ TEST(SkeletonMirror, MirroredPosePlacesMirroredJoints) {
   const SkeletonRest rest = SkeletonRest::Proportional(s);
   std::mt19937 rng(4);
   PoseVector pose;
-  for (int i = 0; i < kNumPoseDofs; ++i) pose[i] = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
+  for (int i = 0; i < kNumPoseDofs; ++i)
+    pose[i] = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
   pose = s.Clamp(pose);
   const PoseVector mirrored = s.MirrorPose(pose);
   EXPECT_LT((s.MirrorPose(mirrored) - pose).norm(), 1e-15);
@@ -212,8 +236,10 @@ TEST(SkeletonMirror, MirroredPosePlacesMirroredJoints) {
   b.Evaluate(mirrored, BoneScaleVector::Zero());
   for (int j = 0; j < s.num_joints(); ++j) {
     std::string name = s.joint(j).name;
-    if (name.starts_with("left_")) name = "right_" + name.substr(5);
-    else if (name.starts_with("right_")) name = "left_" + name.substr(6);
+    if (name.starts_with("left_"))
+      name = "right_" + name.substr(5);
+    else if (name.starts_with("right_"))
+      name = "left_" + name.substr(6);
     const Eigen::Vector3d p = a.JointPosition(j), q = b.JointPosition(s.FindJoint(name));
     EXPECT_LT((Eigen::Vector3d(p.x(), -p.y(), p.z()) - q).norm(), 1e-12) << s.joint(j).name;
   }

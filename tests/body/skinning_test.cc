@@ -1,7 +1,5 @@
 #include "body/skinning.h"
 
-#include "body/body_evaluator.h"
-
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -10,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "body/body_evaluator.h"
 #include "core/error.h"
 #include "simulation/synthetic_body.h"
 
@@ -57,7 +56,10 @@ TEST_F(SkinningTest, RigidlyBoundVerticesFollowTheirJoint) {
     if (mesh.influence_weights[i][0] != 1.0) continue;
     const int j = mesh.influence_joints[i][0];
     const Eigen::Isometry3d& frame = evaluator.kinematics().world_from_joint(j);
-    EXPECT_LT((frame.inverse() * evaluator.vertices()[i] - (mesh.rest_vertices[i] - rest.joint_positions[j])).norm(), 1e-12);
+    EXPECT_LT((frame.inverse() * evaluator.vertices()[i] -
+               (mesh.rest_vertices[i] - rest.joint_positions[j]))
+                  .norm(),
+              1e-12);
     ++checked;
   }
   EXPECT_GT(checked, 100);
@@ -79,7 +81,8 @@ TEST_F(SkinningTest, JacobiansMatchFiniteDifferences) {
   std::vector<Eigen::Matrix<double, 3, kNumPoseDofs>> jp(probe.size());
   std::vector<Eigen::Matrix<double, 3, kNumBoneScales>> ja(probe.size());
   std::vector<Eigen::Matrix<double, 3, kNumShapeOffsets>> jb(probe.size());
-  for (size_t p = 0; p < probe.size(); ++p) evaluator.VertexJacobians(probe[p], &jp[p], &ja[p], &jb[p]);
+  for (size_t p = 0; p < probe.size(); ++p)
+    evaluator.VertexJacobians(probe[p], &jp[p], &ja[p], &jb[p]);
   const double h = 1e-6;
   auto check = [&](auto perturb, auto column, const std::string& what, int count) {
     for (int k = 0; k < count; ++k) {
@@ -89,16 +92,32 @@ TEST_F(SkinningTest, JacobiansMatchFiniteDifferences) {
       perturb(k, -h);
       for (size_t p = 0; p < probe.size(); ++p) {
         const Eigen::Vector3d numeric = (plus[p] - evaluator.vertices()[probe[p]]) / (2 * h);
-        ASSERT_LT((column(p, k) - numeric).norm(), 1e-7) << what << " " << k << " vertex " << probe[p];
+        ASSERT_LT((column(p, k) - numeric).norm(), 1e-7)
+            << what << " " << k << " vertex " << probe[p];
       }
     }
   };
-  check([&](int k, double d) { PoseVector q = pose; q[k] += d; evaluator.Evaluate(q, alpha, beta); },
-        [&](size_t p, int k) { return Eigen::Vector3d(jp[p].col(k)); }, "theta", kNumPoseDofs);
-  check([&](int k, double d) { BoneScaleVector a = alpha; a[k] += d; evaluator.Evaluate(pose, a, beta); },
-        [&](size_t p, int k) { return Eigen::Vector3d(ja[p].col(k)); }, "alpha", kNumBoneScales);
-  check([&](int k, double d) { ShapeOffsetVector b = beta; b[k] += d; evaluator.Evaluate(pose, alpha, b); },
-        [&](size_t p, int k) { return Eigen::Vector3d(jb[p].col(k)); }, "beta", kNumShapeOffsets);
+  check(
+      [&](int k, double d) {
+        PoseVector q = pose;
+        q[k] += d;
+        evaluator.Evaluate(q, alpha, beta);
+      },
+      [&](size_t p, int k) { return Eigen::Vector3d(jp[p].col(k)); }, "theta", kNumPoseDofs);
+  check(
+      [&](int k, double d) {
+        BoneScaleVector a = alpha;
+        a[k] += d;
+        evaluator.Evaluate(pose, a, beta);
+      },
+      [&](size_t p, int k) { return Eigen::Vector3d(ja[p].col(k)); }, "alpha", kNumBoneScales);
+  check(
+      [&](int k, double d) {
+        ShapeOffsetVector b = beta;
+        b[k] += d;
+        evaluator.Evaluate(pose, alpha, b);
+      },
+      [&](size_t p, int k) { return Eigen::Vector3d(jb[p].col(k)); }, "beta", kNumShapeOffsets);
 }
 
 TEST_F(SkinningTest, EvaluationAllocatesNothing) {
@@ -123,8 +142,11 @@ TEST_F(SkinningTest, BodyEvaluatorAllocatesNothing) {
   model.rest = rest;
   model.mesh = mesh;
   for (int k = 0; k < kNumKeypoints; ++k) {
-    if (k % 3 == 0) model.keypoints[k].vertices = {{(37 * k) % mesh.num_vertices(), 0.5}, {(91 * k + 5) % mesh.num_vertices(), 0.5}};
-    else model.keypoints[k].joints = {{k % skeleton.num_joints(), 1.0}};
+    if (k % 3 == 0)
+      model.keypoints[k].vertices = {{(37 * k) % mesh.num_vertices(), 0.5},
+                                     {(91 * k + 5) % mesh.num_vertices(), 0.5}};
+    else
+      model.keypoints[k].joints = {{k % skeleton.num_joints(), 1.0}};
   }
   BodyEvaluator body(model);
   BodyParameters p;

@@ -70,11 +70,19 @@ TEST(BadInput, CamerasJson) {
       {"truncated", good.substr(0, good.size() / 2), {"cams.json", "invalid JSON", "line"}},
       {"empty", "", {"cams.json"}},
       {"negative focal", Replace(good, "1400.5", "-1400.5"), {"cams.json", "fx", "-1400.5"}},
-      {"wrong type", Replace(good, "1400.5", "\"big\""), {"cams.json", "cameras[0].focal[0]", "\"big\""}},
-      {"missing field", Replace(good, "\"principal_point\"", "\"pp\""), {"cams.json", "cameras[0].principal_point", "missing"}},
-      {"wrong size", Replace(good, "\"image_size\": [\n        1920,", "\"image_size\": ["), {"cameras[0].image_size", "expected 2 numbers"}},
+      {"wrong type",
+       Replace(good, "1400.5", "\"big\""),
+       {"cams.json", "cameras[0].focal[0]", "\"big\""}},
+      {"missing field",
+       Replace(good, "\"principal_point\"", "\"pp\""),
+       {"cams.json", "cameras[0].principal_point", "missing"}},
+      {"wrong size",
+       Replace(good, "\"image_size\": [\n        1920,", "\"image_size\": ["),
+       {"cameras[0].image_size", "expected 2 numbers"}},
       {"bad model", Replace(good, "\"opencv5\"", "\"fisheye9\""), {"cameras[0].model", "fisheye9"}},
-      {"not a unit quaternion", Replace(good, "\"rotation_wxyz\": [\n          ", "\"rotation_wxyz\": [\n          7"), {"rotation_wxyz", "unit norm"}},
+      {"not a unit quaternion",
+       Replace(good, "\"rotation_wxyz\": [\n          ", "\"rotation_wxyz\": [\n          7"),
+       {"rotation_wxyz", "unit norm"}},
       {"fractional size", Replace(good, "1920", "1920.5"), {"image_size[0]", "1920.5"}},
       {"wrong tag", Replace(good, "d3p.cameras", "d3p.poses"), {"format", "d3p.poses"}},
   };
@@ -93,8 +101,12 @@ TEST(BadInput, MrcalCameraModel) {
   ASSERT_NO_THROW(ParseMrcalCameraModel(good, "c.cameramodel", "c"));
   const std::vector<BadCase> cases = {
       {"truncated", good.substr(0, good.size() / 2), {"c.cameramodel", "line"}},
-      {"negative focal", Replace(good, "[ 1400.5", "[ -1400.5"), {"c.cameramodel", "fx", "-1400.5"}},
-      {"unknown lens", Replace(good, "LENSMODEL_OPENCV5", "LENSMODEL_CAHVOR"), {"lensmodel", "LENSMODEL_CAHVOR"}},
+      {"negative focal",
+       Replace(good, "[ 1400.5", "[ -1400.5"),
+       {"c.cameramodel", "fx", "-1400.5"}},
+      {"unknown lens",
+       Replace(good, "LENSMODEL_OPENCV5", "LENSMODEL_CAHVOR"),
+       {"lensmodel", "LENSMODEL_CAHVOR"}},
       {"wrong count", Replace(good, "[ 1400.5,", "["), {"intrinsics", "expected 9 numbers"}},
       {"nan", Replace(good, "1400.5", "nan"), {"c.cameramodel", "nan"}},
       {"inf", Replace(good, "1400.5", "1e999"), {"intrinsics[0]", "finite"}},
@@ -102,26 +114,39 @@ TEST(BadInput, MrcalCameraModel) {
       {"string for number", Replace(good, "[ 1400.5", "[ 'x'"), {"intrinsics[0]", "\"x\""}},
       {"deep nesting", std::string(100, '['), {"c.cameramodel", "nesting"}},
   };
-  ExpectAllRejected(cases, [](const std::string& t) { ParseMrcalCameraModel(t, "c.cameramodel", "c"); });
+  ExpectAllRejected(cases,
+                    [](const std::string& t) { ParseMrcalCameraModel(t, "c.cameramodel", "c"); });
 }
 
 TEST(BadInput, ColmapText) {
   const ColmapTextModel good = SerializeColmapText(OneCamera());
   ASSERT_NO_THROW(ParseColmapText(good.cameras_txt, good.images_txt, "model"));
   const std::vector<BadCase> camera_cases = {
-      {"unknown model", Replace(good.cameras_txt, "FULL_OPENCV", "FISHEYE"), {"model/cameras.txt:4", "MODEL", "FISHEYE"}},
-      {"negative focal", Replace(good.cameras_txt, " 1400.5 ", " -1400.5 "), {"cameras.txt:4", "fx", "-1400.5"}},
-      {"not a number", Replace(good.cameras_txt, " 1400.5 ", " abc "), {"cameras.txt:4", "PARAMS[0]", "abc"}},
+      {"unknown model",
+       Replace(good.cameras_txt, "FULL_OPENCV", "FISHEYE"),
+       {"model/cameras.txt:4", "MODEL", "FISHEYE"}},
+      {"negative focal",
+       Replace(good.cameras_txt, " 1400.5 ", " -1400.5 "),
+       {"cameras.txt:4", "fx", "-1400.5"}},
+      {"not a number",
+       Replace(good.cameras_txt, " 1400.5 ", " abc "),
+       {"cameras.txt:4", "PARAMS[0]", "abc"}},
       {"nan", Replace(good.cameras_txt, " 1400.5 ", " nan "), {"cameras.txt:4", "nan"}},
-      {"truncated line", good.cameras_txt.substr(0, good.cameras_txt.size() - 30), {"cameras.txt:4", "parameters"}},
+      {"truncated line",
+       good.cameras_txt.substr(0, good.cameras_txt.size() - 30),
+       {"cameras.txt:4", "parameters"}},
   };
-  ExpectAllRejected(camera_cases, [&](const std::string& t) { ParseColmapText(t, good.images_txt, "model"); });
+  ExpectAllRejected(camera_cases,
+                    [&](const std::string& t) { ParseColmapText(t, good.images_txt, "model"); });
   const std::vector<BadCase> image_cases = {
-      {"unknown camera id", Replace(good.images_txt, " 1 cam0", " 7 cam0"), {"images.txt:5", "CAMERA_ID", "7"}},
+      {"unknown camera id",
+       Replace(good.images_txt, " 1 cam0", " 7 cam0"),
+       {"images.txt:5", "CAMERA_ID", "7"}},
       {"not a quaternion", Replace(good.images_txt, "1 0.", "1 5."), {"images.txt:5", "unit norm"}},
       {"truncated", good.images_txt.substr(0, good.images_txt.size() - 12), {"images.txt:5"}},
   };
-  ExpectAllRejected(image_cases, [&](const std::string& t) { ParseColmapText(good.cameras_txt, t, "model"); });
+  ExpectAllRejected(image_cases,
+                    [&](const std::string& t) { ParseColmapText(good.cameras_txt, t, "model"); });
 }
 
 TEST(BadInput, OpenCvStorage) {
@@ -131,14 +156,27 @@ TEST(BadInput, OpenCvStorage) {
     ASSERT_NO_THROW(ParseOpenCvStorage(good, "c.yml"));
     std::vector<BadCase> cases = {
         {"truncated", good.substr(0, good.size() / 2), {"c.yml"}},
-        {"missing matrix", ReplaceAll(good, "camera_matrix", "camera_matrx"), {"c.yml", "camera_matrix", "missing"}},
-        {"negative focal", Replace(good, "1.4005000000000000e+03", "-1.4005000000000000e+03"), {"c.yml", "camera_matrix", "fx", "-1400.5"}},
-        {"missing size", ReplaceAll(good, "image_width", "image_wide"), {"c.yml", "image_width", "missing"}},
+        {"missing matrix",
+         ReplaceAll(good, "camera_matrix", "camera_matrx"),
+         {"c.yml", "camera_matrix", "missing"}},
+        {"negative focal",
+         Replace(good, "1.4005000000000000e+03", "-1.4005000000000000e+03"),
+         {"c.yml", "camera_matrix", "fx", "-1400.5"}},
+        {"missing size",
+         ReplaceAll(good, "image_width", "image_wide"),
+         {"c.yml", "image_width", "missing"}},
     };
     if (!xml) {
-      cases.push_back({"wrong matrix size", Replace(good, "rows: 3\n   cols: 3", "rows: 1\n   cols: 9"), {"c.yml", "camera_matrix", "3x3", "1x9"}});
-      cases.push_back({"wrong distortion count", Replace(good, "rows: 1\n   cols: 5", "rows: 1\n   cols: 3"), {"c.yml"}});
-      cases.push_back({"huge matrix", Replace(good, "rows: 3\n   cols: 3", "rows: 4294967296\n   cols: 4294967296"), {"c.yml", "camera_matrix", "out of range"}});
+      cases.push_back({"wrong matrix size",
+                       Replace(good, "rows: 3\n   cols: 3", "rows: 1\n   cols: 9"),
+                       {"c.yml", "camera_matrix", "3x3", "1x9"}});
+      cases.push_back({"wrong distortion count",
+                       Replace(good, "rows: 1\n   cols: 5", "rows: 1\n   cols: 3"),
+                       {"c.yml"}});
+      cases.push_back(
+          {"huge matrix",
+           Replace(good, "rows: 3\n   cols: 3", "rows: 4294967296\n   cols: 4294967296"),
+           {"c.yml", "camera_matrix", "out of range"}});
     }
     ExpectAllRejected(cases, [](const std::string& t) { ParseOpenCvStorage(t, "c.yml"); });
   }
@@ -160,14 +198,24 @@ TEST(BadInput, Pose2SimToml) {
   ASSERT_NO_THROW(ParsePose2SimToml(good, "Calib.toml"));
   const std::vector<BadCase> cases = {
       {"truncated", good.substr(0, good.find("matrix") + 12), {"Calib.toml", "line"}},
-      {"negative focal", Replace(good, "[ 1400.5", "[ -1400.5"), {"Calib.toml", "cam_01.matrix", "fx", "-1400.5"}},
-      {"missing rotation", Replace(good, "rotation =", "rot ="), {"Calib.toml", "cam_01.rotation", "missing"}},
-      {"wrong matrix size", Replace(good, "[ 0, 0, 1]]", "[ 0, 0]]"), {"cam_01.matrix[2]", "expected 3 numbers"}},
+      {"negative focal",
+       Replace(good, "[ 1400.5", "[ -1400.5"),
+       {"Calib.toml", "cam_01.matrix", "fx", "-1400.5"}},
+      {"missing rotation",
+       Replace(good, "rotation =", "rot ="),
+       {"Calib.toml", "cam_01.rotation", "missing"}},
+      {"wrong matrix size",
+       Replace(good, "[ 0, 0, 1]]", "[ 0, 0]]"),
+       {"cam_01.matrix[2]", "expected 3 numbers"}},
       {"nan", Replace(good, "[ 1400.5", "[ nan"), {"Calib.toml", "cam_01.matrix[0][0]", "finite"}},
       {"inf", Replace(good, "[ 1400.5", "[ inf"), {"cam_01.matrix[0][0]", "inf"}},
       {"wrong type", Replace(good, "size = [", "size = \"big\" #"), {"cam_01.size", "big"}},
-      {"fisheye", Replace(good, "fisheye = false", "fisheye = true"), {"cam_01.fisheye", "not supported"}},
-      {"bad distortion count", Replace(good, "distortions = [ ", "distortions = [ 0.1, "), {"cam_01.distortions", "6 coefficients"}},
+      {"fisheye",
+       Replace(good, "fisheye = false", "fisheye = true"),
+       {"cam_01.fisheye", "not supported"}},
+      {"bad distortion count",
+       Replace(good, "distortions = [ ", "distortions = [ 0.1, "),
+       {"cam_01.distortions", "6 coefficients"}},
       {"skew", Replace(good, "[ 1400.5, 0,", "[ 1400.5, 0.5,"), {"cam_01.matrix", "skew", "0.5"}},
   };
   ExpectAllRejected(cases, [](const std::string& t) { ParsePose2SimToml(t, "Calib.toml"); });
@@ -181,14 +229,21 @@ TEST(BadInput, OpenPoseJson) {
   ASSERT_NO_THROW(ParseOpenPoseJson(good, "000001.json"));
   const std::vector<BadCase> cases = {
       {"truncated", good.substr(0, good.size() / 2), {"000001.json", "invalid JSON"}},
-      {"no people", Replace(good, "\"people\"", "\"persons\""), {"000001.json", "people", "missing"}},
-      {"not a multiple of 3", Replace(good, "[100.5,", "["), {"people[0].pose_keypoints_2d", "multiple of 3"}},
+      {"no people",
+       Replace(good, "\"people\"", "\"persons\""),
+       {"000001.json", "people", "missing"}},
+      {"not a multiple of 3",
+       Replace(good, "[100.5,", "["),
+       {"people[0].pose_keypoints_2d", "multiple of 3"}},
       {"wrong type", Replace(good, "100.5", "\"a\""), {"people[0].pose_keypoints_2d[0]", "\"a\""}},
-      {"negative confidence", Replace(good, "0.75", "-0.75"), {"people[0].pose_keypoints_2d[2]", "-0.75"}},
+      {"negative confidence",
+       Replace(good, "0.75", "-0.75"),
+       {"people[0].pose_keypoints_2d[2]", "-0.75"}},
   };
   ExpectAllRejected(cases, [](const std::string& t) { ParseOpenPoseJson(t, "000001.json"); });
-  ExpectAllRejected({{"wrong layout", good, {"expected 18 keypoints", "coco18"}}},
-                    [](const std::string& t) { ParseOpenPoseJson(t, "000001.json", KeypointLayout::kCoco18); });
+  ExpectAllRejected(
+      {{"wrong layout", good, {"expected 18 keypoints", "coco18"}}},
+      [](const std::string& t) { ParseOpenPoseJson(t, "000001.json", KeypointLayout::kCoco18); });
 }
 
 TEST(BadInput, CocoKeypointsJson) {
@@ -200,8 +255,12 @@ TEST(BadInput, CocoKeypointsJson) {
   ASSERT_NO_THROW(ParseCocoKeypointsJson(good, "coco.json"));
   const std::vector<BadCase> cases = {
       {"truncated", good.substr(0, good.size() - 10), {"coco.json", "invalid JSON"}},
-      {"wrong count", Replace(good, "10.5,", ""), {"annotations[0].keypoints", "expected 51 numbers"}},
-      {"missing image id", Replace(good, "\"image_id\"", "\"img\""), {"annotations[0].image_id", "missing"}},
+      {"wrong count",
+       Replace(good, "10.5,", ""),
+       {"annotations[0].keypoints", "expected 51 numbers"}},
+      {"missing image id",
+       Replace(good, "\"image_id\"", "\"img\""),
+       {"annotations[0].image_id", "missing"}},
   };
   ExpectAllRejected(cases, [](const std::string& t) { ParseCocoKeypointsJson(t, "coco.json"); });
 }
@@ -212,9 +271,15 @@ TEST(BadInput, SessionManifest) {
   const std::string good = ReadTextFile(dir / "s" / "session.json");
   const std::vector<BadCase> cases = {
       {"truncated", good.substr(0, good.size() / 2), {"session.json", "invalid JSON"}},
-      {"bad frame rate", Replace(good, "\"frame_rate\": 50.0", "\"frame_rate\": -5"), {"session.json", "frame_rate", "-5"}},
-      {"duplicate camera", Replace(good, "\"cam1\"", "\"cam0\""), {"session.json", "cameras[1]", "duplicate"}},
-      {"missing history", Replace(good, "\"history\"", "\"hist\""), {"session.json", "history", "missing"}},
+      {"bad frame rate",
+       Replace(good, "\"frame_rate\": 50.0", "\"frame_rate\": -5"),
+       {"session.json", "frame_rate", "-5"}},
+      {"duplicate camera",
+       Replace(good, "\"cam1\"", "\"cam0\""),
+       {"session.json", "cameras[1]", "duplicate"}},
+      {"missing history",
+       Replace(good, "\"history\"", "\"hist\""),
+       {"session.json", "history", "missing"}},
   };
   ExpectAllRejected(cases, [&](const std::string& t) {
     WriteFileAtomic(dir / "bad" / "session.json", t);

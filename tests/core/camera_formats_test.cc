@@ -16,15 +16,19 @@ namespace {
 namespace fs = std::filesystem;
 
 // Relative closeness of two numbers: |a − b| ≤ tol · max(|a|, |b|).
-::testing::AssertionResult RelativelyClose(double a, double b, double tol, const std::string& what) {
-  if (std::abs(a - b) <= tol * std::max(std::abs(a), std::abs(b))) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << what << ": " << a << " vs " << b << " (diff " << a - b << ")";
+::testing::AssertionResult RelativelyClose(double a, double b, double tol,
+                                           const std::string& what) {
+  if (std::abs(a - b) <= tol * std::max(std::abs(a), std::abs(b)))
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << what << ": " << a << " vs " << b << " (diff " << a - b << ")";
 }
 
 // Every number of the calibration is kept: intrinsics and sizes to 1e-12
 // relative, rotations to 1e-12 rad, translations to 1e-12 of their length;
 // and the distortion model.
-void ExpectSameCameras(const std::vector<Camera>& a, const std::vector<Camera>& b, const std::string& route) {
+void ExpectSameCameras(const std::vector<Camera>& a, const std::vector<Camera>& b,
+                       const std::string& route) {
   ASSERT_EQ(a.size(), b.size()) << route;
   for (size_t i = 0; i < a.size(); ++i) {
     SCOPED_TRACE(route + " camera " + a[i].name);
@@ -37,7 +41,8 @@ void ExpectSameCameras(const std::vector<Camera>& a, const std::vector<Camera>& 
     EXPECT_TRUE(RelativelyClose(a[i].cy, b[i].cy, 1e-12, "cy"));
     EXPECT_EQ(b[i].model, a[i].model);  // readers undo the writers' padding
     for (int k = 0; k < kMaxDistortionParams; ++k) {
-      EXPECT_TRUE(RelativelyClose(a[i].distortion[k], b[i].distortion[k], 1e-12, "distortion " + std::to_string(k)));
+      EXPECT_TRUE(RelativelyClose(a[i].distortion[k], b[i].distortion[k], 1e-12,
+                                  "distortion " + std::to_string(k)));
     }
     const double angle = a[i].cam_from_world.rotation.angularDistance(b[i].cam_from_world.rotation);
     EXPECT_LT(angle, 1e-12);
@@ -46,7 +51,8 @@ void ExpectSameCameras(const std::vector<Camera>& a, const std::vector<Camera>& 
   }
 }
 
-void ExpectSameProjections(const std::vector<Camera>& a, const std::vector<Camera>& b, const std::string& route) {
+void ExpectSameProjections(const std::vector<Camera>& a, const std::vector<Camera>& b,
+                           const std::string& route) {
   std::mt19937 rng(99);
   for (size_t i = 0; i < a.size(); ++i) {
     for (int j = 0; j < 20; ++j) {
@@ -58,12 +64,18 @@ void ExpectSameProjections(const std::vector<Camera>& a, const std::vector<Camer
 
 fs::path PathFor(const fs::path& dir, CameraFileFormat format, const std::string& stem) {
   switch (format) {
-    case CameraFileFormat::kD3pJson: return dir / (stem + ".json");
-    case CameraFileFormat::kMrcal: return dir / (stem + "_mrcal");
-    case CameraFileFormat::kColmapText: return dir / (stem + "_colmap");
-    case CameraFileFormat::kOpenCvYaml: return dir / (stem + ".yml");
-    case CameraFileFormat::kOpenCvXml: return dir / (stem + ".xml");
-    case CameraFileFormat::kPose2SimToml: return dir / (stem + ".toml");
+    case CameraFileFormat::kD3pJson:
+      return dir / (stem + ".json");
+    case CameraFileFormat::kMrcal:
+      return dir / (stem + "_mrcal");
+    case CameraFileFormat::kColmapText:
+      return dir / (stem + "_colmap");
+    case CameraFileFormat::kOpenCvYaml:
+      return dir / (stem + ".yml");
+    case CameraFileFormat::kOpenCvXml:
+      return dir / (stem + ".xml");
+    case CameraFileFormat::kPose2SimToml:
+      return dir / (stem + ".toml");
   }
   return {};
 }
@@ -87,8 +99,9 @@ TEST(CameraFormats, EveryPairOfFormatsRoundTripsARig) {
         const std::string route = std::string(CameraFileFormatName(a)) + " → " +
                                   std::string(CameraFileFormatName(b)) + " → " +
                                   std::string(CameraFileFormatName(a));
-        const std::string stem = std::to_string(rig_size) + "_" + std::string(CameraFileFormatName(a)) +
-                                 "_" + std::string(CameraFileFormatName(b));
+        const std::string stem = std::to_string(rig_size) + "_" +
+                                 std::string(CameraFileFormatName(a)) + "_" +
+                                 std::string(CameraFileFormatName(b));
         const auto in_a = ThroughFormat(rig, a, dir.path(), stem + "_1");
         const auto in_b = ThroughFormat(in_a, b, dir.path(), stem + "_2");
         const auto back = ThroughFormat(in_b, a, dir.path(), stem + "_3");
@@ -130,7 +143,8 @@ TEST(CameraFormats, OpenCvSampleCalibrationSurvivesEveryFormatExactly) {
     EXPECT_EQ(back[0].width, original[0].width);
     EXPECT_EQ(back[0].height, original[0].height);
     EXPECT_EQ(back[0].cam_from_world.translation, original[0].cam_from_world.translation);
-    EXPECT_EQ(back[0].cam_from_world.rotation.coeffs(), original[0].cam_from_world.rotation.coeffs());
+    EXPECT_EQ(back[0].cam_from_world.rotation.coeffs(),
+              original[0].cam_from_world.rotation.coeffs());
     EXPECT_EQ(back[0].model, original[0].model);
   }
   const std::string summary = DescribeCameras(original);
@@ -171,7 +185,8 @@ TEST(CameraFormats, StereoLayoutUsesOpenCvsRelativePose) {
   const Eigen::Vector3d p2 = rig[1].cam_from_world * world;
   Eigen::Vector3d mapped;
   for (int i = 0; i < 3; ++i) {
-    mapped[i] = r.at<double>(i, 0) * p1.x() + r.at<double>(i, 1) * p1.y() + r.at<double>(i, 2) * p1.z() + t.at<double>(i);
+    mapped[i] = r.at<double>(i, 0) * p1.x() + r.at<double>(i, 1) * p1.y() +
+                r.at<double>(i, 2) * p1.z() + t.at<double>(i);
   }
   EXPECT_LT((mapped - p2).norm(), 1e-12);
 }
@@ -183,7 +198,8 @@ TEST(CameraFormats, ColmapShiftsThePrincipalPointByHalfAPixel) {
   const ColmapTextModel model = SerializeColmapText(rig);
   std::istringstream lines(model.cameras_txt);
   std::string line;
-  while (std::getline(lines, line) && line[0] == '#') {}
+  while (std::getline(lines, line) && line[0] == '#') {
+  }
   std::istringstream words(line);
   std::string id, name;
   int w, h;
@@ -195,22 +211,24 @@ TEST(CameraFormats, ColmapShiftsThePrincipalPointByHalfAPixel) {
 }
 
 TEST(CameraFormats, ColmapAcceptsAndRewritesOurModel) {
-  if (!test::HaveProgram("colmap")) GTEST_SKIP() << "colmap not installed (scripts/setup installs it)";
+  if (!test::HaveProgram("colmap"))
+    GTEST_SKIP() << "colmap not installed (scripts/setup installs it)";
   std::mt19937 rng(31);
   const std::vector<Camera> rig = test::RandomRig(rng, 4);
   test::ScratchDir dir;
   WriteCameras(dir / "ours", rig, CameraFileFormat::kColmapText);
   fs::create_directories(dir / "bin");
   fs::create_directories(dir / "txt");
-  const auto to_bin = test::RunShell("QT_QPA_PLATFORM=offscreen colmap model_converter --input_path '" +
-                                     (dir / "ours").string() + "' --output_path '" + (dir / "bin").string() +
-                                     "' --output_type BIN");
+  const auto to_bin = test::RunShell(
+      "QT_QPA_PLATFORM=offscreen colmap model_converter --input_path '" + (dir / "ours").string() +
+      "' --output_path '" + (dir / "bin").string() + "' --output_type BIN");
   ASSERT_EQ(to_bin.exit_code, 0) << to_bin.output;
-  const auto to_txt = test::RunShell("QT_QPA_PLATFORM=offscreen colmap model_converter --input_path '" +
-                                     (dir / "bin").string() + "' --output_path '" + (dir / "txt").string() +
-                                     "' --output_type TXT");
+  const auto to_txt = test::RunShell(
+      "QT_QPA_PLATFORM=offscreen colmap model_converter --input_path '" + (dir / "bin").string() +
+      "' --output_path '" + (dir / "txt").string() + "' --output_type TXT");
   ASSERT_EQ(to_txt.exit_code, 0) << to_txt.output;
-  ExpectSameCameras(rig, ReadCameras(dir / "txt", CameraFileFormat::kColmapText), "colmap model_converter");
+  ExpectSameCameras(rig, ReadCameras(dir / "txt", CameraFileFormat::kColmapText),
+                    "colmap model_converter");
 }
 
 TEST(CameraFormats, MrcalProjectsOurModelsLikeWeDo) {
@@ -228,14 +246,20 @@ TEST(CameraFormats, MrcalProjectsOurModelsLikeWeDo) {
     std::vector<Eigen::Vector3d> world;
     for (int j = 0; j < 10; ++j) {
       world.push_back(test::RandomVisiblePoint(rng, camera));
-      points << (j ? "," : "") << "[" << world.back().x() << "," << world.back().y() << "," << world.back().z() << "]";
+      points << (j ? "," : "") << "[" << world.back().x() << "," << world.back().y() << ","
+             << world.back().z() << "]";
     }
     // mrcal maps reference (world) points into the camera with extrinsics, then projects.
     const std::string script =
         "import mrcal, numpy as np\n"
-        "m = mrcal.cameramodel('" + (dir / "models" / (camera.name + ".cameramodel")).string() + "')\n"
-        "p = np.array([" + points.str() + "], dtype=float)\n"
-        "q = mrcal.project(mrcal.transform_point_rt(m.extrinsics_rt_fromref(), p), *m.intrinsics())\n"
+        "m = mrcal.cameramodel('" +
+        (dir / "models" / (camera.name + ".cameramodel")).string() +
+        "')\n"
+        "p = np.array([" +
+        points.str() +
+        "], dtype=float)\n"
+        "q = mrcal.project(mrcal.transform_point_rt(m.extrinsics_rt_fromref(), p), "
+        "*m.intrinsics())\n"
         "print(' '.join(repr(float(v)) for v in q.ravel()))\n";
     WriteFileAtomic(dir / "project.py", script);
     const auto result = test::RunShell("/usr/bin/python3 '" + (dir / "project.py").string() + "'");
@@ -244,7 +268,8 @@ TEST(CameraFormats, MrcalProjectsOurModelsLikeWeDo) {
     for (const Eigen::Vector3d& p : world) {
       Eigen::Vector2d q;
       in >> q.x() >> q.y();
-      EXPECT_LT((ProjectWorldPoint(camera, p) - q).norm(), 1e-9) << camera.name << " " << DistortionModelName(camera.model);
+      EXPECT_LT((ProjectWorldPoint(camera, p) - q).norm(), 1e-9)
+          << camera.name << " " << DistortionModelName(camera.model);
     }
   }
 }
@@ -256,9 +281,11 @@ TEST(CameraFormats, ReadsAModelWrittenByMrcal) {
   test::ScratchDir dir;
   const fs::path path = dir / "cam.cameramodel";
   const auto result = test::RunShell(
-      "/usr/bin/python3 -c \"import mrcal, numpy as np; m = mrcal.cameramodel(intrinsics=('LENSMODEL_OPENCV8', "
+      "/usr/bin/python3 -c \"import mrcal, numpy as np; m = "
+      "mrcal.cameramodel(intrinsics=('LENSMODEL_OPENCV8', "
       "np.array([1000., 1001., 639.5, 479.5, -0.2, 0.05, 1e-3, -2e-3, 0.01, 0.02, 0.003, 0.004])), "
-      "imagersize=(1280, 960), extrinsics_rt_fromref=np.array([0.1, -0.2, 0.3, 1.0, 2.0, 3.0])); m.write('" +
+      "imagersize=(1280, 960), extrinsics_rt_fromref=np.array([0.1, -0.2, 0.3, 1.0, 2.0, 3.0])); "
+      "m.write('" +
       path.string() + "')\"");
   ASSERT_EQ(result.exit_code, 0) << result.output;
   const auto cameras = ReadCameras(path);

@@ -64,7 +64,8 @@ TEST(Camera, JacobiansMatchFiniteDifferences) {
         Eigen::Vector3d pp = p, pm = p;
         pp[k] += h;
         pm[k] -= h;
-        const Eigen::Vector2d numeric = (ProjectWorldPoint(camera, pp) - ProjectWorldPoint(camera, pm)) / (2 * h);
+        const Eigen::Vector2d numeric =
+            (ProjectWorldPoint(camera, pp) - ProjectWorldPoint(camera, pm)) / (2 * h);
         EXPECT_LT((j.point.col(k) - numeric).norm(), 1e-4 * std::max(1.0, numeric.norm()));
       }
       // Pose: axis-angle then translation.
@@ -81,8 +82,10 @@ TEST(Camera, JacobiansMatchFiniteDifferences) {
         }
         plus.cam_from_world = Rigid3d::FromAngleAxis(rp, tp);
         minus.cam_from_world = Rigid3d::FromAngleAxis(rm, tm);
-        const Eigen::Vector2d numeric = (ProjectWorldPoint(plus, p) - ProjectWorldPoint(minus, p)) / (2 * h);
-        EXPECT_LT((j.pose.col(k) - numeric).norm(), 1e-4 * std::max(1.0, numeric.norm())) << "pose " << k;
+        const Eigen::Vector2d numeric =
+            (ProjectWorldPoint(plus, p) - ProjectWorldPoint(minus, p)) / (2 * h);
+        EXPECT_LT((j.pose.col(k) - numeric).norm(), 1e-4 * std::max(1.0, numeric.norm()))
+            << "pose " << k;
       }
       // Intrinsics: fx fy cx cy then distortion coefficients.
       for (int k = 0; k < camera.NumIntrinsics(); ++k) {
@@ -97,11 +100,13 @@ TEST(Camera, JacobiansMatchFiniteDifferences) {
           plus.distortion[k - 4] += step;
           minus.distortion[k - 4] -= step;
         }
-        const Eigen::Vector2d numeric = (ProjectWorldPoint(plus, p) - ProjectWorldPoint(minus, p)) / (2 * step);
+        const Eigen::Vector2d numeric =
+            (ProjectWorldPoint(plus, p) - ProjectWorldPoint(minus, p)) / (2 * step);
         EXPECT_LT((j.intrinsics.col(k) - numeric).norm(), 1e-5 * std::max(1.0, numeric.norm()))
             << DistortionModelName(model) << " intrinsic " << k;
       }
-      for (int k = camera.NumIntrinsics(); k < kMaxIntrinsics; ++k) EXPECT_EQ(j.intrinsics.col(k).norm(), 0.0);
+      for (int k = camera.NumIntrinsics(); k < kMaxIntrinsics; ++k)
+        EXPECT_EQ(j.intrinsics.col(k).norm(), 0.0);
     }
   }
 }
@@ -109,7 +114,8 @@ TEST(Camera, JacobiansMatchFiniteDifferences) {
 TEST(Camera, JacobiansAgreeWithOpenCv) {
   // OpenCV's Jacobian columns: rvec(3) tvec(3) fx fy cx cy dist(k1 k2 p1 p2 [k3 [k4 k5 k6]]).
   std::mt19937 rng(5);
-  for (DistortionModel model : {DistortionModel::kOpenCV4, DistortionModel::kOpenCV5, DistortionModel::kOpenCV8}) {
+  for (DistortionModel model :
+       {DistortionModel::kOpenCV4, DistortionModel::kOpenCV5, DistortionModel::kOpenCV8}) {
     const Camera camera = test::RandomCamera(rng, model, "cam");
     const Eigen::Vector3d p = test::RandomVisiblePoint(rng, camera);
     ProjectionJacobians j;
@@ -117,9 +123,12 @@ TEST(Camera, JacobiansAgreeWithOpenCv) {
     cv::Mat cv_j;
     CvProject(camera, p, &cv_j);
     for (int row = 0; row < 2; ++row) {
-      for (int k = 0; k < 6; ++k) EXPECT_NEAR(j.pose(row, k), cv_j.at<double>(row, k), 1e-6 * std::abs(cv_j.at<double>(row, k)) + 1e-6);
+      for (int k = 0; k < 6; ++k)
+        EXPECT_NEAR(j.pose(row, k), cv_j.at<double>(row, k),
+                    1e-6 * std::abs(cv_j.at<double>(row, k)) + 1e-6);
       for (int k = 0; k < camera.NumIntrinsics(); ++k) {
-        EXPECT_NEAR(j.intrinsics(row, k), cv_j.at<double>(row, 6 + k), 1e-6 * std::abs(cv_j.at<double>(row, 6 + k)) + 1e-6);
+        EXPECT_NEAR(j.intrinsics(row, k), cv_j.at<double>(row, 6 + k),
+                    1e-6 * std::abs(cv_j.at<double>(row, 6 + k)) + 1e-6);
       }
     }
   }
@@ -136,7 +145,8 @@ TEST(Camera, DistortionJacobianMatchesFiniteDifferences) {
     Eigen::Vector2d xp = x, xm = x;
     xp[k] += h;
     xm[k] -= h;
-    EXPECT_LT((analytic.col(k) - (Distort(camera, xp) - Distort(camera, xm)) / (2 * h)).norm(), 1e-7);
+    EXPECT_LT((analytic.col(k) - (Distort(camera, xp) - Distort(camera, xm)) / (2 * h)).norm(),
+              1e-7);
   }
 }
 

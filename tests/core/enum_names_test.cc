@@ -36,15 +36,17 @@ void ExpectRoundTrip(std::initializer_list<Enum> values, auto name, auto parse) 
 }
 
 TEST(EnumNames, TheLibrarysTablesRoundTrip) {
-  ExpectRoundTrip({DistortionModel::kNone, DistortionModel::kOpenCV4, DistortionModel::kOpenCV5, DistortionModel::kOpenCV8},
+  ExpectRoundTrip({DistortionModel::kNone, DistortionModel::kOpenCV4, DistortionModel::kOpenCV5,
+                   DistortionModel::kOpenCV8},
                   DistortionModelName, ParseDistortionModel);
-  ExpectRoundTrip({KeypointLayout::kCoco18, KeypointLayout::kBody25, KeypointLayout::kBody25B, KeypointLayout::kHalpe26,
-                   KeypointLayout::kCoco17},
+  ExpectRoundTrip({KeypointLayout::kCoco18, KeypointLayout::kBody25, KeypointLayout::kBody25B,
+                   KeypointLayout::kHalpe26, KeypointLayout::kCoco17},
                   KeypointLayoutName, ParseKeypointLayout);
-  ExpectRoundTrip({LogLevel::kDebug, LogLevel::kInfo, LogLevel::kWarning, LogLevel::kError, LogLevel::kOff}, LogLevelName,
-                  ParseLogLevel);
-  ExpectRoundTrip({Termination::kConvergence, Termination::kNoConvergence, Termination::kFailure}, TerminationName,
-                  [](std::string_view n) { return kTerminationNames.Parse(n); });
+  ExpectRoundTrip(
+      {LogLevel::kDebug, LogLevel::kInfo, LogLevel::kWarning, LogLevel::kError, LogLevel::kOff},
+      LogLevelName, ParseLogLevel);
+  ExpectRoundTrip({Termination::kConvergence, Termination::kNoConvergence, Termination::kFailure},
+                  TerminationName, [](std::string_view n) { return kTerminationNames.Parse(n); });
   for (CameraFileFormat f : kAllCameraFileFormats) {
     EXPECT_EQ(ParseCameraFileFormat(CameraFileFormatName(f)), f);
   }

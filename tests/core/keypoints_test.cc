@@ -21,7 +21,8 @@ constexpr KeypointLayout kLayouts[] = {KeypointLayout::kCoco18, KeypointLayout::
                                        KeypointLayout::kCoco17};
 
 bool HasOwnNeck(KeypointLayout l) {
-  return l == KeypointLayout::kCoco18 || l == KeypointLayout::kBody25 || l == KeypointLayout::kHalpe26;
+  return l == KeypointLayout::kCoco18 || l == KeypointLayout::kBody25 ||
+         l == KeypointLayout::kHalpe26;
 }
 
 TEST(Keypoints, EveryLayoutKeepsTheEighteenThroughAFileRoundTrip) {
@@ -29,11 +30,13 @@ TEST(Keypoints, EveryLayoutKeepsTheEighteenThroughAFileRoundTrip) {
   for (KeypointLayout layout : kLayouts) {
     SCOPED_TRACE(std::string(KeypointLayoutName(layout)));
     auto truth = RandomKeypoints(rng);
-    if (!HasOwnNeck(layout)) truth[1] = {(truth[2].x + truth[5].x) / 2, (truth[2].y + truth[5].y) / 2,
-                                         std::min(truth[2].confidence, truth[5].confidence)};
+    if (!HasOwnNeck(layout))
+      truth[1] = {(truth[2].x + truth[5].x) / 2, (truth[2].y + truth[5].y) / 2,
+                  std::min(truth[2].confidence, truth[5].confidence)};
     OpenPoseFrame frame;
     frame.layout = layout;
-    frame.people = {FromD3pKeypoints(truth, layout, 0), FromD3pKeypoints(RandomKeypoints(rng), layout, 1)};
+    frame.people = {FromD3pKeypoints(truth, layout, 0),
+                    FromD3pKeypoints(RandomKeypoints(rng), layout, 1)};
     const OpenPoseFrame back = ParseOpenPoseJson(SerializeOpenPoseJson(frame), "f.json", layout);
     ASSERT_EQ(back.people.size(), 2u);
     EXPECT_EQ(back.people[1].id, 1);
@@ -66,11 +69,11 @@ TEST(Keypoints, Coco17OrderAndDerivedNeck) {
   for (int i = 0; i < 17; ++i) p.keypoints.push_back({10.0 * i, 1.0, 1});
   p.keypoints[5].confidence = 0.5;
   const auto k = ToD3pKeypoints(p, KeypointLayout::kCoco17);
-  EXPECT_EQ(k[15].x, 10);   // left eye
-  EXPECT_EQ(k[14].x, 20);   // right eye
-  EXPECT_EQ(k[2].x, 60);    // right shoulder
-  EXPECT_EQ(k[10].x, 160);  // right ankle
-  EXPECT_DOUBLE_EQ(k[1].x, 55);         // neck between the shoulders
+  EXPECT_EQ(k[15].x, 10);                  // left eye
+  EXPECT_EQ(k[14].x, 20);                  // right eye
+  EXPECT_EQ(k[2].x, 60);                   // right shoulder
+  EXPECT_EQ(k[10].x, 160);                 // right ankle
+  EXPECT_DOUBLE_EQ(k[1].x, 55);            // neck between the shoulders
   EXPECT_DOUBLE_EQ(k[1].confidence, 0.5);  // the weaker shoulder
   p.keypoints[6].confidence = 0;
   EXPECT_EQ(ToD3pKeypoints(p, KeypointLayout::kCoco17)[1].confidence, 0);  // unseen

@@ -12,7 +12,8 @@ namespace {
 
 TEST(Logging, LevelsFilterAndSinkReceives) {
   std::vector<std::pair<LogLevel, std::string>> seen;
-  LogSink old = SetLogSink([&](LogLevel l, std::string_view m) { seen.emplace_back(l, std::string(m)); });
+  LogSink old =
+      SetLogSink([&](LogLevel l, std::string_view m) { seen.emplace_back(l, std::string(m)); });
   const LogLevel old_level = GetLogLevel();
   SetLogLevel(LogLevel::kWarning);
   D3P_LOG(kInfo) << "hidden";

@@ -21,8 +21,10 @@ TEST(Rigid3, AngleAxisRoundTripsThroughMatrixAndQuaternion) {
     const double scale = i % 3 == 0 ? 1e-9 : (i % 3 == 1 ? 1.0 : 3.1);
     Eigen::Vector3d r = RandomVector(rng, scale);
     if (r.norm() > 3.14) r *= 3.14 / r.norm();
-    EXPECT_LT((RotationMatrixToAngleAxis(AngleAxisToRotationMatrix(r)) - r).norm(), 1e-12 * std::max(1.0, r.norm()));
-    EXPECT_LT((QuaternionToAngleAxis(AngleAxisToQuaternion(r)) - r).norm(), 1e-14 * std::max(1.0, r.norm()));
+    EXPECT_LT((RotationMatrixToAngleAxis(AngleAxisToRotationMatrix(r)) - r).norm(),
+              1e-12 * std::max(1.0, r.norm()));
+    EXPECT_LT((QuaternionToAngleAxis(AngleAxisToQuaternion(r)) - r).norm(),
+              1e-14 * std::max(1.0, r.norm()));
   }
 }
 
@@ -58,7 +60,8 @@ TEST(Rigid3, RotatePointJacobianMatchesFiniteDifferences) {
         Eigen::Vector3d rp = r, rm = r;
         rp[k] += h;
         rm[k] -= h;
-        numeric.col(k) = (AngleAxisToRotationMatrix(rp) * p - AngleAxisToRotationMatrix(rm) * p) / (2 * h);
+        numeric.col(k) =
+            (AngleAxisToRotationMatrix(rp) * p - AngleAxisToRotationMatrix(rm) * p) / (2 * h);
       }
       EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-8) << "r = " << r.transpose();
     }

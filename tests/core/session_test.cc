@@ -31,7 +31,8 @@ TEST(Session, CreateOpenAndRecordHistory) {
   EXPECT_EQ(reopened.history()[0].arguments[1], "b.json");
   EXPECT_EQ(reopened.history()[0].config["input"], "a.yml");
   EXPECT_FALSE(reopened.history()[0].time.empty());
-  EXPECT_EQ(reopened.KeypointsPath("cam1", 12), dir / "actor1" / "keypoints2d" / "cam1" / "000012.json");
+  EXPECT_EQ(reopened.KeypointsPath("cam1", 12),
+            dir / "actor1" / "keypoints2d" / "cam1" / "000012.json");
   EXPECT_EQ(reopened.CamerasPath(), dir / "actor1" / "calib" / "cameras.json");
   // No temporary files left behind by the atomic writes.
   for (const auto& e : fs::directory_iterator(dir / "actor1")) {
@@ -63,7 +64,8 @@ TEST(Session, ValidateFindsProblems) {
   WriteCameras(s.CamerasPath(), test::RandomRig(rng, 4));
   OpenPoseFrame frame;
   frame.people = {FromD3pKeypoints({}, KeypointLayout::kCoco18)};
-  for (int f = 0; f < 5; ++f) WriteFileAtomic(s.KeypointsPath("cam0", f), SerializeOpenPoseJson(frame));
+  for (int f = 0; f < 5; ++f)
+    WriteFileAtomic(s.KeypointsPath("cam0", f), SerializeOpenPoseJson(frame));
   std::vector<ProgressEvent> events;
   SessionValidationSummary v = s.Validate([&](const ProgressEvent& e) { events.push_back(e); });
   EXPECT_TRUE(v.ok()) << v.BriefReport();

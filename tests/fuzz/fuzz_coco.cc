@@ -3,6 +3,7 @@
 
 D3P_FUZZ_READER({
   for (const auto& image : d3p::ParseCocoKeypointsJson(text, "fuzz.json")) {
-    for (const auto& person : image.people) d3p::ToD3pKeypoints(person, d3p::KeypointLayout::kCoco17);
+    for (const auto& person : image.people)
+      d3p::ToD3pKeypoints(person, d3p::KeypointLayout::kCoco17);
   }
 })

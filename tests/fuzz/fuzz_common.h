@@ -9,12 +9,12 @@
 
 #include "core/error.h"
 
-#define D3P_FUZZ_READER(body)                                                        \
-  extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {           \
-    const std::string_view text(reinterpret_cast<const char*>(data), size);          \
-    try {                                                                            \
-      body;                                                                          \
-    } catch (const d3p::Error&) {                                                    \
-    }                                                                                \
-    return 0;                                                                        \
+#define D3P_FUZZ_READER(body)                                               \
+  extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) { \
+    const std::string_view text(reinterpret_cast<const char*>(data), size); \
+    try {                                                                   \
+      body;                                                                 \
+    } catch (const d3p::Error&) {                                           \
+    }                                                                       \
+    return 0;                                                               \
   }

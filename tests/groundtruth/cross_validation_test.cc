@@ -19,7 +19,8 @@ class CrossValidation : public ::testing::Test {
   CrossValidation() : triangulator_(simulation::StudioCameras()), validator_(triangulator_) {}
 
   // The exact detection of x in every view, view v moved by `shift` pixels.
-  std::vector<ViewRay> Detections(const Eigen::Vector3d& x, std::vector<std::pair<int, Eigen::Vector2d>> shifts = {}) const {
+  std::vector<ViewRay> Detections(const Eigen::Vector3d& x,
+                                  std::vector<std::pair<int, Eigen::Vector2d>> shifts = {}) const {
     std::vector<ViewRay> rays;
     for (int v = 0; v < triangulator_.num_views(); ++v) {
       Eigen::Vector2d u = triangulator_.Project(v, x);
@@ -61,7 +62,10 @@ TEST_F(CrossValidation, ThreeConsistentViewsLeaveTheFourthOut) {
   // The threshold is an option: at 70 px the same view agrees.
   CrossValidationOptions wide;
   wide.threshold_px = 70;
-  EXPECT_EQ(CrossValidator(triangulator_, wide).Estimate(Detections(x_, {{2, {60, 0}}}), std::nullopt).status, JointStatus::kAllViews);
+  EXPECT_EQ(CrossValidator(triangulator_, wide)
+                .Estimate(Detections(x_, {{2, {60, 0}}}), std::nullopt)
+                .status,
+            JointStatus::kAllViews);
 }
 
 TEST_F(CrossValidation, ThePairRuleLetsAModerateErrorThrough) {
@@ -92,14 +96,16 @@ TEST_F(CrossValidation, OnlyAPairAgreesSoThePreviousFrameDecides) {
   EXPECT_EQ(j.views_used, 0b0011u);
   EXPECT_LT((j.point - x_).norm(), 1e-9);
   // A previous joint further than max_previous_distance_m does not vouch for any pair.
-  EXPECT_EQ(validator_.Estimate(rays, x_ + Eigen::Vector3d(0.5, 0, 0)).status, JointStatus::kMissing);
+  EXPECT_EQ(validator_.Estimate(rays, x_ + Eigen::Vector3d(0.5, 0, 0)).status,
+            JointStatus::kMissing);
 }
 
 TEST_F(CrossValidation, ThePairClosestToThePreviousFrameWins) {
   // Views 0, 1 see x; views 2, 3 see y: two consistent pairs, no triple.
   const Eigen::Vector3d y = x_ + Eigen::Vector3d(0.5, 0.6, -0.3);
   std::vector<ViewRay> rays;
-  for (int v = 0; v < 4; ++v) rays.push_back(triangulator_.Ray(v, triangulator_.Project(v, v < 2 ? x_ : y), 2.0));
+  for (int v = 0; v < 4; ++v)
+    rays.push_back(triangulator_.Ray(v, triangulator_.Project(v, v < 2 ? x_ : y), 2.0));
   const JointEstimate near_x = validator_.Estimate(rays, x_ + Eigen::Vector3d(0, 0, 0.05));
   EXPECT_EQ(near_x.status, JointStatus::kPreviousFrame);
   EXPECT_EQ(near_x.views_used, 0b0011u);
@@ -124,7 +130,9 @@ TEST(CrossValidationN, SixCamerasKeepTheLargestConsistentSet) {
   const CrossValidator validator(t);
   const Eigen::Vector3d x(-0.3, 0.4, 0.8);
   std::vector<ViewRay> rays;
-  for (int v = 0; v < 6; ++v) rays.push_back(t.Ray(v, t.Project(v, x) + Eigen::Vector2d(v == 1 ? 80 : 0, v == 4 ? -90 : 0), 2));
+  for (int v = 0; v < 6; ++v)
+    rays.push_back(
+        t.Ray(v, t.Project(v, x) + Eigen::Vector2d(v == 1 ? 80 : 0, v == 4 ? -90 : 0), 2));
   const JointEstimate j = validator.Estimate(rays, std::nullopt);
   EXPECT_EQ(j.status, JointStatus::kSubset);
   EXPECT_EQ(j.views_used, 0b101101u);
@@ -136,7 +144,8 @@ TEST(CrossValidationN, TheBaselineUsesEveryViewUnchecked) {
   const Triangulator t(simulation::StudioCameras());
   const Eigen::Vector3d x(0, 0, 1);
   std::vector<ViewRay> rays;
-  for (int v = 0; v < 4; ++v) rays.push_back(t.Ray(v, t.Project(v, x) + Eigen::Vector2d(v == 0 ? 100 : 0, 0), 2));
+  for (int v = 0; v < 4; ++v)
+    rays.push_back(t.Ray(v, t.Project(v, x) + Eigen::Vector2d(v == 0 ? 100 : 0, 0), 2));
   const JointEstimate dlt = AllViewsDlt(t, rays);
   EXPECT_EQ(dlt.views_used, kAll4);
   EXPECT_GT((dlt.point - x).norm(), 0.01);  // the outlier pulls it
@@ -144,7 +153,9 @@ TEST(CrossValidationN, TheBaselineUsesEveryViewUnchecked) {
 }
 
 TEST(CrossValidationN, StatusNamesRoundTrip) {
-  for (int s = 0; s < kNumJointStatuses; ++s) EXPECT_EQ(ParseJointStatus(JointStatusName(static_cast<JointStatus>(s))), static_cast<JointStatus>(s));
+  for (int s = 0; s < kNumJointStatuses; ++s)
+    EXPECT_EQ(ParseJointStatus(JointStatusName(static_cast<JointStatus>(s))),
+              static_cast<JointStatus>(s));
   EXPECT_FALSE(ParseJointStatus("fine"));
 }
 

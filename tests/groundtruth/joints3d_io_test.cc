@@ -10,9 +10,9 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "groundtruth/triangulation_plot.h"
 #include "simulation/studio.h"
 #include "tests/test_support.h"
-#include "groundtruth/triangulation_plot.h"
 
 namespace d3p {
 namespace {

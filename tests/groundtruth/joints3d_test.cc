@@ -4,14 +4,13 @@
 
 #include "groundtruth/joints3d.h"
 
-#include "core/error.h"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "tests/default_model_for_tests.h"
+#include "core/error.h"
 #include "simulation/studio.h"
+#include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
 
 namespace d3p {
@@ -25,11 +24,15 @@ struct Scores {
   int associated = 0, association_errors = 0;
   double error_mm = 0, dlt_error_mm = 0;
   int valid = 0, joints = 0, dlt_points = 0;
-  double exclusion() const { return outliers ? 1 - static_cast<double>(outliers_used) / outliers : 1; }
+  double exclusion() const {
+    return outliers ? 1 - static_cast<double>(outliers_used) / outliers : 1;
+  }
 };
 
-Scores Score(const std::vector<Camera>& cameras, const std::vector<Skeleton18>& subject, const std::vector<FrameDetections>& detections,
-             const simulation::DetectionTruth& truth, const std::vector<FrameJoints>& out, const Joints3dOptions& options) {
+Scores Score(const std::vector<Camera>& cameras, const std::vector<Skeleton18>& subject,
+             const std::vector<FrameDetections>& detections,
+             const simulation::DetectionTruth& truth, const std::vector<FrameJoints>& out,
+             const Joints3dOptions& options) {
   Scores s;
   const Triangulator triangulator(cameras);
   const unsigned char limbs = kSwapArms | kSwapLegs;
@@ -53,7 +56,8 @@ Scores Score(const std::vector<Camera>& cameras, const std::vector<Skeleton18>& 
         for (int k = 0; k < kNumKeypoints; ++k) {
           const int partner = SwappedKeypoint(k, group);
           if (partner <= k) continue;
-          const Eigen::Vector2d a = ProjectWorldPoint(cameras[v], subject[f][k]), b = ProjectWorldPoint(cameras[v], subject[f][partner]);
+          const Eigen::Vector2d a = ProjectWorldPoint(cameras[v], subject[f][k]),
+                                b = ProjectWorldPoint(cameras[v], subject[f][partner]);
           apart += (a - b).norm() > 2 * options.cross_validation.threshold_px;
         }
         if (apart >= 2) visible |= group;
@@ -61,12 +65,14 @@ Scores Score(const std::vector<Camera>& cameras, const std::vector<Skeleton18>& 
       if (visible) {
         ++s.swaps;
         const unsigned char repaired = out[f].swapped[v] & limbs;
-        s.swaps_repaired += (repaired & visible) == visible && (repaired & ~truth.swapped[f][v]) == 0;
+        s.swaps_repaired +=
+            (repaired & visible) == visible && (repaired & ~truth.swapped[f][v]) == 0;
       }
       if (!truth.swapped[f][v]) s.false_repairs += out[f].swapped[v] != 0;
       // The outlier bits, moved with any swap repaired.
       std::uint32_t outliers = 0;
-      for (int k = 0; k < kNumKeypoints; ++k) outliers |= ((truth.outliers[f][v] >> SwappedKeypoint(k, out[f].swapped[v])) & 1u) << k;
+      for (int k = 0; k < kNumKeypoints; ++k)
+        outliers |= ((truth.outliers[f][v] >> SwappedKeypoint(k, out[f].swapped[v])) & 1u) << k;
       for (int k = 0; k < kNumKeypoints; ++k) {
         if (!(outliers >> k & 1)) continue;
         ++s.outliers;
@@ -104,14 +110,18 @@ void ExpectTheIssuesAims(const std::vector<Skeleton18>& subject, const char* wha
   simulation::DetectionNoiseOptions noise;  // σ 2 px, 10% outliers of 50-200 px, 5% missed
   noise.swap_view = 2;
   simulation::DetectionTruth truth;
-  const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {subject}, noise, &truth);
+  const std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {subject}, noise, &truth);
   const Joints3dOptions options;
   const std::vector<FrameJoints> out = TriangulateSequence(cameras, detections, options);
   const Scores s = Score(cameras, subject, detections, truth, out, options);
-  std::printf("%s: %d frames; outliers excluded %.1f%% (%d of %d); swaps repaired %d of %d, false %d; joints valid %.1f%%; "
-              "mean 3D error %.2f mm, plain all-views DLT %.2f mm\n",
-              what, static_cast<int>(out.size()), 100 * s.exclusion(), s.outliers - s.outliers_used, s.outliers, s.swaps_repaired, s.swaps,
-              s.false_repairs, 100.0 * s.valid / s.joints, s.error_mm, s.dlt_error_mm);
+  std::printf(
+      "%s: %d frames; outliers excluded %.1f%% (%d of %d); swaps repaired %d of %d, false %d; "
+      "joints valid %.1f%%; "
+      "mean 3D error %.2f mm, plain all-views DLT %.2f mm\n",
+      what, static_cast<int>(out.size()), 100 * s.exclusion(), s.outliers - s.outliers_used,
+      s.outliers, s.swaps_repaired, s.swaps, s.false_repairs, 100.0 * s.valid / s.joints,
+      s.error_mm, s.dlt_error_mm);
   std::printf("%s", Summarize(out).BriefReport().c_str());
   EXPECT_EQ(s.association_errors, 0);
   EXPECT_GE(s.exclusion(), 0.95);
@@ -125,34 +135,41 @@ void ExpectTheIssuesAims(const std::vector<Skeleton18>& subject, const char* wha
   ::testing::Test::RecordProperty("dlt_mean_error_mm", std::to_string(s.dlt_error_mm));
 }
 
-TEST(Joints3d, WalkingFigureMeetsTheAccuracyAims) { ExpectTheIssuesAims(simulation::WalkingFigure(300, 50), "walking figure"); }
+TEST(Joints3d, WalkingFigureMeetsTheAccuracyAims) {
+  ExpectTheIssuesAims(simulation::WalkingFigure(300, 50), "walking figure");
+}
 
 TEST(Joints3d, BodyModelDrivenByACmuClipMeetsTheAccuracyAims) {
   const auto data = test::DataDir();
   const BodyModel* model = test::DefaultBodyModelForTests();
   const std::filesystem::path bvh = data ? *data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh" : "";
-  if (!model || !data || !std::filesystem::exists(bvh)) GTEST_SKIP() << "needs the default body model and " << bvh;
-  ExpectTheIssuesAims(simulation::BodyModelMotion(*model, bvh, 160, 2), "CMU 02_01 walk on the body model");
+  if (!model || !data || !std::filesystem::exists(bvh))
+    GTEST_SKIP() << "needs the default body model and " << bvh;
+  ExpectTheIssuesAims(simulation::BodyModelMotion(*model, bvh, 160, 2),
+                      "CMU 02_01 walk on the body model");
 }
 
 // A second real person and spurious one-view detections: the rule picks the
 // subject, and the subject is followed through the sequence.
 TEST(Joints3d, TheChosenPersonIsFollowedAmongOthers) {
   const std::vector<Camera> cameras = simulation::StudioCameras();
-  const std::vector<Skeleton18> subject = simulation::WalkingFigure(200, 50), other = simulation::WalkingFigure(200, 50, 2.5);
+  const std::vector<Skeleton18> subject = simulation::WalkingFigure(200, 50),
+                                other = simulation::WalkingFigure(200, 50, 2.5);
   simulation::DetectionNoiseOptions noise;
   noise.spurious_rate = 0.3;
   for (int chosen = 0; chosen < 2; ++chosen) {
     const std::vector<Skeleton18>& first = chosen ? other : subject;
     const std::vector<Skeleton18>& second = chosen ? subject : other;
     simulation::DetectionTruth truth;
-    const std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {first, second}, noise, &truth);
+    const std::vector<FrameDetections> detections =
+        simulation::SimulateDetections(cameras, {first, second}, noise, &truth);
     Joints3dOptions options;
     options.person.rule = PersonRule::kNearest;
     options.person.near_xy = first[0][1].head<2>();
     const std::vector<FrameJoints> out = TriangulateSequence(cameras, detections, options);
     const Scores s = Score(cameras, first, detections, truth, out, options);
-    EXPECT_EQ(s.association_errors, 0) << "person " << chosen << ": " << s.associated << " view-frames right";
+    EXPECT_EQ(s.association_errors, 0)
+        << "person " << chosen << ": " << s.associated << " view-frames right";
     EXPECT_GT(s.associated, 700);
     EXPECT_LE(s.error_mm, 10.0);
   }
@@ -164,7 +181,8 @@ TEST(Joints3d, ShortGapsAreInterpolatedAndLongOnesStayMissing) {
   simulation::DetectionNoiseOptions noise;
   noise.outlier_rate = noise.miss_rate = 0;
   noise.sigma_px = 1;
-  std::vector<FrameDetections> detections = simulation::SimulateDetections(cameras, {subject}, noise);
+  std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {subject}, noise);
   const int wrist = 7;
   auto hide = [&](int from, int to) {
     for (int f = from; f <= to; ++f) {
@@ -184,8 +202,10 @@ TEST(Joints3d, ShortGapsAreInterpolatedAndLongOnesStayMissing) {
   EXPECT_EQ(out[39].joints[wrist].status, JointStatus::kAllViews);
   EXPECT_EQ(out[90].joints[wrist].status, JointStatus::kAllViews);
   const Joints3dSummary summary = Summarize(out);
-  EXPECT_NEAR(summary.joints[wrist].share[static_cast<int>(JointStatus::kInterpolated)], 4.0 / 120, 1e-12);
-  EXPECT_NEAR(summary.joints[wrist].share[static_cast<int>(JointStatus::kMissing)], 20.0 / 120, 1e-12);
+  EXPECT_NEAR(summary.joints[wrist].share[static_cast<int>(JointStatus::kInterpolated)], 4.0 / 120,
+              1e-12);
+  EXPECT_NEAR(summary.joints[wrist].share[static_cast<int>(JointStatus::kMissing)], 20.0 / 120,
+              1e-12);
 }
 
 TEST(Joints3d, SwapGroupsExchangeLeftAndRight) {
@@ -200,18 +220,22 @@ TEST(Joints3d, SwapGroupsExchangeLeftAndRight) {
   EXPECT_EQ(all[17].x, 16);
   EXPECT_EQ(all[0].x, 0);
   EXPECT_EQ(all[1].x, 1);
-  for (int i = 0; i < kNumKeypoints; ++i) EXPECT_EQ(SwapLeftRight(all, kSwapArms | kSwapLegs | kSwapFace)[i].x, i);
+  for (int i = 0; i < kNumKeypoints; ++i)
+    EXPECT_EQ(SwapLeftRight(all, kSwapArms | kSwapLegs | kSwapFace)[i].x, i);
 }
 
 TEST(Joints3d, BadSequencesAreErrors) {
   const std::vector<Camera> cameras = simulation::StudioCameras();
-  std::vector<FrameDetections> frames = simulation::SimulateDetections(cameras, {simulation::WalkingFigure(5, 50)}, {});
+  std::vector<FrameDetections> frames =
+      simulation::SimulateDetections(cameras, {simulation::WalkingFigure(5, 50)}, {});
   frames[3].views.pop_back();
   try {
     TriangulateSequence(cameras, frames, {});
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("frame 3: detections for 3 views, 4 cameras"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame 3: detections for 3 views, 4 cameras"),
+              std::string::npos)
+        << e.what();
   }
   frames = simulation::SimulateDetections(cameras, {simulation::WalkingFigure(5, 50)}, {});
   frames[2].frame = 1;

@@ -19,7 +19,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Camera FromOpenCv(const std::string& name, const cv::Mat& k, const cv::Mat& d, const cv::Mat& r, const cv::Mat& t) {
+Camera FromOpenCv(const std::string& name, const cv::Mat& k, const cv::Mat& d, const cv::Mat& r,
+                  const cv::Mat& t) {
   Camera c;
   c.name = name;
   c.width = 640;
@@ -35,30 +36,36 @@ Camera FromOpenCv(const std::string& name, const cv::Mat& k, const cv::Mat& d, c
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) rotation(i, j) = r.at<double>(i, j);
   }
-  c.cam_from_world = Rigid3d::FromMatrix(rotation, Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+  c.cam_from_world = Rigid3d::FromMatrix(
+      rotation, Eigen::Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
   return c;
 }
 
 TEST(RealStereo, ChessboardSquaresTriangulateTo25Millimetres) {
   const auto data = test::DataDir();
   const fs::path dir = data ? *data / "opencv_stereo/opencv_samples_data" : "";
-  if (!data || !fs::exists(dir / "left01.jpg")) GTEST_SKIP() << "needs OpenCV's stereo sample images in " << dir;
+  if (!data || !fs::exists(dir / "left01.jpg"))
+    GTEST_SKIP() << "needs OpenCV's stereo sample images in " << dir;
   const cv::Size board(9, 6);
   const double square = 0.025;
   std::vector<cv::Point3f> grid;
   for (int y = 0; y < board.height; ++y) {
-    for (int x = 0; x < board.width; ++x) grid.emplace_back(static_cast<float>(x * square), static_cast<float>(y * square), 0.f);
+    for (int x = 0; x < board.width; ++x)
+      grid.emplace_back(static_cast<float>(x * square), static_cast<float>(y * square), 0.f);
   }
   std::vector<std::vector<cv::Point3f>> objects;
   std::vector<std::vector<cv::Point2f>> left, right;
   for (int i = 1; i <= 14; ++i) {
     char name[32];
     std::snprintf(name, sizeof(name), "%02d.jpg", i);
-    const cv::Mat l = cv::imread((dir / ("left" + std::string(name))).string(), cv::IMREAD_GRAYSCALE);
-    const cv::Mat r = cv::imread((dir / ("right" + std::string(name))).string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat l =
+        cv::imread((dir / ("left" + std::string(name))).string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat r =
+        cv::imread((dir / ("right" + std::string(name))).string(), cv::IMREAD_GRAYSCALE);
     if (l.empty() || r.empty()) continue;  // there is no pair 10
     std::vector<cv::Point2f> cl, cr;
-    if (!cv::findChessboardCorners(l, board, cl) || !cv::findChessboardCorners(r, board, cr)) continue;
+    if (!cv::findChessboardCorners(l, board, cl) || !cv::findChessboardCorners(r, board, cr))
+      continue;
     const cv::TermCriteria stop(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01);
     cv::cornerSubPix(l, cl, {11, 11}, {-1, -1}, stop);
     cv::cornerSubPix(r, cr, {11, 11}, {-1, -1}, stop);
@@ -71,10 +78,12 @@ TEST(RealStereo, ChessboardSquaresTriangulateTo25Millimetres) {
   std::vector<cv::Mat> rv, tv;
   cv::calibrateCamera(objects, left, {640, 480}, k1, d1, rv, tv);
   cv::calibrateCamera(objects, right, {640, 480}, k2, d2, rv, tv);
-  const double rms = cv::stereoCalibrate(objects, left, right, k1, d1, k2, d2, {640, 480}, r, t, e, f, cv::CALIB_USE_INTRINSIC_GUESS);
+  const double rms = cv::stereoCalibrate(objects, left, right, k1, d1, k2, d2, {640, 480}, r, t, e,
+                                         f, cv::CALIB_USE_INTRINSIC_GUESS);
   EXPECT_LT(rms, 1.0);
-  const Triangulator triangulator({FromOpenCv("left", k1, d1, cv::Mat::eye(3, 3, CV_64F), cv::Mat::zeros(3, 1, CV_64F)),
-                                   FromOpenCv("right", k2, d2, r, t)});
+  const Triangulator triangulator(
+      {FromOpenCv("left", k1, d1, cv::Mat::eye(3, 3, CV_64F), cv::Mat::zeros(3, 1, CV_64F)),
+       FromOpenCv("right", k2, d2, r, t)});
   const CrossValidator validator(triangulator);
   // OpenCV's triangulation of the same detections, on undistorted normalised points.
   cv::Mat p1 = cv::Mat::eye(3, 4, CV_64F), p2(3, 4, CV_64F);
@@ -95,7 +104,8 @@ TEST(RealStereo, ChessboardSquaresTriangulateTo25Millimetres) {
       const JointEstimate j = validator.Estimate(rays, std::nullopt);
       ASSERT_EQ(j.status, JointStatus::kAllViews) << "view " << view << " corner " << c;
       points.push_back(j.point);
-      const Eigen::Vector3d opencv(homogeneous.at<float>(0, c) / homogeneous.at<float>(3, c), homogeneous.at<float>(1, c) / homogeneous.at<float>(3, c),
+      const Eigen::Vector3d opencv(homogeneous.at<float>(0, c) / homogeneous.at<float>(3, c),
+                                   homogeneous.at<float>(1, c) / homogeneous.at<float>(3, c),
                                    homogeneous.at<float>(2, c) / homogeneous.at<float>(3, c));
       worst_vs_opencv = std::max(worst_vs_opencv, (j.point - opencv).norm());
       opencv_points.push_back(opencv);
@@ -103,7 +113,8 @@ TEST(RealStereo, ChessboardSquaresTriangulateTo25Millimetres) {
     for (int y = 0; y < board.height; ++y) {
       for (int x = 0; x + 1 < board.width; ++x) {
         const int a = y * board.width + x;
-        const double d = (points[a + 1] - points[a]).norm(), dc = (opencv_points[a + 1] - opencv_points[a]).norm();
+        const double d = (points[a + 1] - points[a]).norm(),
+                     dc = (opencv_points[a + 1] - opencv_points[a]).norm();
         sum += d;
         sum2 += d * d;
         cv_sum += dc;
@@ -114,11 +125,15 @@ TEST(RealStereo, ChessboardSquaresTriangulateTo25Millimetres) {
   }
   const double mean = sum / squares, sd = std::sqrt(sum2 / squares - mean * mean);
   const double cv_mean = cv_sum / squares, cv_sd = std::sqrt(cv_sum2 / squares - cv_mean * cv_mean);
-  std::printf("%zu stereo pairs (stereo RMS %.3f px): %d squares %.3f mm ± %.3f mm (cv::triangulatePoints: %.3f ± %.3f mm); largest difference %.3f mm\n",
-              left.size(), rms, squares, 1000 * mean, 1000 * sd, 1000 * cv_mean, 1000 * cv_sd, 1000 * worst_vs_opencv);
+  std::printf(
+      "%zu stereo pairs (stereo RMS %.3f px): %d squares %.3f mm ± %.3f mm (cv::triangulatePoints: "
+      "%.3f ± %.3f mm); largest difference %.3f mm\n",
+      left.size(), rms, squares, 1000 * mean, 1000 * sd, 1000 * cv_mean, 1000 * cv_sd,
+      1000 * worst_vs_opencv);
   EXPECT_NEAR(mean, square, 0.0002);  // 0.2 mm
   EXPECT_LT(sd, 0.001);
-  EXPECT_LE(sd, cv_sd * 1.05);  // as consistent as OpenCV's linear triangulation (0.510 against 0.501 mm)
+  EXPECT_LE(
+      sd, cv_sd * 1.05);  // as consistent as OpenCV's linear triangulation (0.510 against 0.501 mm)
   EXPECT_LT(worst_vs_opencv, 0.002);  // refined against OpenCV's linear solution: within 2 mm
 }
 

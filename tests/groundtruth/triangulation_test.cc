@@ -1,11 +1,10 @@
 #include "groundtruth/triangulation.h"
 
-#include "core/error.h"
-
 #include <gtest/gtest.h>
 
 #include <random>
 
+#include "core/error.h"
 #include "core/rigid3.h"
 #include "simulation/studio.h"
 
@@ -52,7 +51,9 @@ TEST(Triangulation, RefinementBeatsTheDltAndItsCovarianceIsCalibrated) {
   for (int trial = 0; trial < trials; ++trial) {
     const Eigen::Vector3d x = CourtPoint(rng);
     std::vector<ViewRay> rays;
-    for (int v = 0; v < t.num_views(); ++v) rays.push_back(t.Ray(v, t.Project(v, x) + sigma * Eigen::Vector2d(gauss(rng), gauss(rng)), sigma));
+    for (int v = 0; v < t.num_views(); ++v)
+      rays.push_back(
+          t.Ray(v, t.Project(v, x) + sigma * Eigen::Vector2d(gauss(rng), gauss(rng)), sigma));
     const TriangulatedPoint linear = t.Linear(rays), refined = t.Triangulate(rays);
     ASSERT_TRUE(refined.ok());
     linear_error += (linear.point - x).squaredNorm();
@@ -65,7 +66,8 @@ TEST(Triangulation, RefinementBeatsTheDltAndItsCovarianceIsCalibrated) {
   RecordProperty("rms_mm_refined", std::to_string(1000 * std::sqrt(refined_error / trials)));
 }
 
-Camera PinholeAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, const std::string& name) {
+Camera PinholeAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target,
+                 const std::string& name) {
   Camera c;
   c.name = name;
   c.width = 1280;
@@ -79,7 +81,8 @@ Camera PinholeAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, c
 
 TEST(Triangulation, ReportsNearlyParallelRays) {
   // Two cameras 1 mm apart seeing a point 3 m away: the rays meet at 0.02°.
-  const Triangulator t({PinholeAt({0, 0, 1}, {3, 0, 1}, "a"), PinholeAt({0, 0.001, 1}, {3, 0, 1}, "b")});
+  const Triangulator t(
+      {PinholeAt({0, 0, 1}, {3, 0, 1}, "a"), PinholeAt({0, 0.001, 1}, {3, 0, 1}, "b")});
   const std::vector<ViewRay> rays = ExactRays(t, {3, 0.2, 1.1});
   const TriangulatedPoint p = t.Triangulate(rays);
   EXPECT_EQ(p.status, TriangulationStatus::kNearParallel);
@@ -90,7 +93,8 @@ TEST(Triangulation, ReportsNearlyParallelRays) {
 TEST(Triangulation, ReportsAPointBehindTheCameras) {
   // Side by side, both looking along +x; the detections' rays, extended
   // backwards, meet 3 m behind them: the DLT finds that point, and it is reported.
-  const Triangulator t({PinholeAt({0, 0, 1}, {3, 0, 1}, "a"), PinholeAt({0, 1, 1}, {3, 1, 1}, "b")});
+  const Triangulator t(
+      {PinholeAt({0, 0, 1}, {3, 0, 1}, "a"), PinholeAt({0, 1, 1}, {3, 1, 1}, "b")});
   const Eigen::Vector3d behind(-3, 0.5, 1.2);
   std::vector<ViewRay> rays;
   for (int v = 0; v < 2; ++v) {

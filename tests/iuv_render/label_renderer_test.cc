@@ -4,8 +4,6 @@
 // the labelled surface point for IUV and real lenses.
 
 #include "iuv_render/label_renderer.h"
-#include "iuv_render/label_fields.h"
-#include "iuv_render/label_set.h"
 
 #include <gtest/gtest.h>
 
@@ -19,6 +17,8 @@
 #include "core/file_io.h"
 #include "core/npy.h"
 #include "core/rigid3.h"
+#include "iuv_render/label_fields.h"
+#include "iuv_render/label_set.h"
 #include "simulation/cpu_raster.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
@@ -36,7 +36,8 @@ Camera StudioCamera(int size, double azimuth_deg, DistortionModel model = Distor
   c.cx = (size - 1) / 2.0 + 3.2;
   c.cy = (size - 1) / 2.0 - 2.7;
   const double a = azimuth_deg * 3.14159265358979 / 180;
-  c.cam_from_world = CamFromWorldLookingAt(Eigen::Vector3d(3.2 * std::cos(a), 3.2 * std::sin(a), 1.2), Eigen::Vector3d(0, 0, 0.95));
+  c.cam_from_world = CamFromWorldLookingAt(
+      Eigen::Vector3d(3.2 * std::cos(a), 3.2 * std::sin(a), 1.2), Eigen::Vector3d(0, 0, 0.95));
   if (model != DistortionModel::kNone) {
     Eigen::VectorXd d(NumDistortionParams(model));
     d.setZero();
@@ -80,11 +81,13 @@ TEST_P(LabelRendererTest, MaskMatchesCpuRasterisation) {
   LabelRenderer renderer(context_.get());
   const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
   // CPU: every pixel centre inside a projected triangle, with a z-buffer.
-  const simulation::CpuRaster raster = simulation::RasterizeOnCpu(camera, vertices_, model_->triangles);
+  const simulation::CpuRaster raster =
+      simulation::RasterizeOnCpu(camera, vertices_, model_->triangles);
   const cv::Mat cpu = raster.face > 0;
   // Where both see the body, mostly the same face (ties at shared edges aside).
   const double same_face = cv::countNonZero((raster.face == labels.face) & cpu);
-  const double inter = cv::countNonZero(cpu & labels.mask), uni = cv::countNonZero(cpu | labels.mask);
+  const double inter = cv::countNonZero(cpu & labels.mask),
+               uni = cv::countNonZero(cpu | labels.mask);
   EXPECT_GT(inter / uni, 0.995) << "IoU " << inter / uni;
   RecordProperty("iou", std::to_string(inter / uni));
   EXPECT_GT(same_face / inter, 0.99);
@@ -109,7 +112,8 @@ TEST_P(LabelRendererTest, DepthAndSurfacePointsMatchRayCasting) {
     int best_face = -1;
     for (size_t f = 0; f < model_->triangles.size(); ++f) {
       const auto& t = model_->triangles[f];
-      const Eigen::Vector3d e1 = vertices_[t[1]] - vertices_[t[0]], e2 = vertices_[t[2]] - vertices_[t[0]];
+      const Eigen::Vector3d e1 = vertices_[t[1]] - vertices_[t[0]],
+                            e2 = vertices_[t[2]] - vertices_[t[0]];
       const Eigen::Vector3d h = ray.ray_world.cross(e2);
       const double det = e1.dot(h);
       if (std::abs(det) < 1e-15) continue;
@@ -125,10 +129,12 @@ TEST_P(LabelRendererTest, DepthAndSurfacePointsMatchRayCasting) {
       }
     }
     ASSERT_GE(best_face, 0) << "pixel " << px;
-    const double z_true = (r * (ray.origin_world + best * ray.ray_world) + camera.cam_from_world.translation).z();
+    const double z_true =
+        (r * (ray.origin_world + best * ray.ray_world) + camera.cam_from_world.translation).z();
     EXPECT_NEAR(labels.depth.at<float>(px), z_true, 2e-3) << "pixel " << px;
     // The labelled surface point projects back onto its pixel.
-    const Eigen::Vector2d back = ProjectWorldPoint(camera, LabelSurfacePoint(labels, *model_, vertices_, px.x, px.y));
+    const Eigen::Vector2d back =
+        ProjectWorldPoint(camera, LabelSurfacePoint(labels, *model_, vertices_, px.x, px.y));
     EXPECT_LT((back - Eigen::Vector2d(px.x, px.y)).norm(), 0.01);
     ++checked;
   }
@@ -164,15 +170,18 @@ TEST_P(LabelRendererTest, IuvRoundTripFindsThePixelAgain) {
       if (outside < best_outside) {
         best_outside = outside;
         const auto& tri = model_->triangles[t];
-        point = (1 - w.x() - w.y()) * vertices_[tri[0]] + w.x() * vertices_[tri[1]] + w.y() * vertices_[tri[2]];
+        point = (1 - w.x() - w.y()) * vertices_[tri[0]] + w.x() * vertices_[tri[1]] +
+                w.y() * vertices_[tri[2]];
       }
     }
     EXPECT_LT(best_outside, 1e-4);
-    worst = std::max(worst, (ProjectWorldPoint(camera, point) - Eigen::Vector2d(px.x, px.y)).norm());
+    worst =
+        std::max(worst, (ProjectWorldPoint(camera, point) - Eigen::Vector2d(px.x, px.y)).norm());
   }
   EXPECT_LE(worst, 0.5);
   // Seen from behind, the torso's back chart dominates its front.
-  EXPECT_GT(cv::countNonZero(labels.chart == 1), 10 * std::max(1, cv::countNonZero(labels.chart == 2)));
+  EXPECT_GT(cv::countNonZero(labels.chart == 1),
+            10 * std::max(1, cv::countNonZero(labels.chart == 2)));
 }
 
 TEST_P(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
@@ -186,11 +195,13 @@ TEST_P(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
     double worst = 0;
     for (size_t i = 0; i < body.size(); i += 17) {
       const cv::Point px = body[i];
-      const Eigen::Vector2d back = ProjectWorldPoint(camera, LabelSurfacePoint(labels, *model_, vertices_, px.x, px.y));
+      const Eigen::Vector2d back =
+          ProjectWorldPoint(camera, LabelSurfacePoint(labels, *model_, vertices_, px.x, px.y));
       worst = std::max(worst, (back - Eigen::Vector2d(px.x, px.y)).norm());
     }
     EXPECT_LE(worst, 0.5) << DistortionModelName(m);
-    RecordProperty(std::string("worst_px_") + std::string(DistortionModelName(m)), std::to_string(worst));
+    RecordProperty(std::string("worst_px_") + std::string(DistortionModelName(m)),
+                   std::to_string(worst));
   }
 }
 
@@ -284,9 +295,11 @@ TEST_P(LabelRendererTest, AWristBehindTheBodyIsOccluded) {
   const int left_wrist = 7, right_wrist = 4, nose = 0;
   auto labels_from = [&](double azimuth) {
     const Camera c = StudioCamera(256, azimuth);
-    return LabelKeypoints(c, renderer.Render(c, *model_, e.vertices(), options_), *model_, e.keypoints());
+    return LabelKeypoints(c, renderer.Render(c, *model_, e.vertices(), options_), *model_,
+                          e.keypoints());
   };
-  const KeypointLabels right_side = labels_from(-90), left_side = labels_from(90), front = labels_from(0), back = labels_from(180);
+  const KeypointLabels right_side = labels_from(-90), left_side = labels_from(90),
+                       front = labels_from(0), back = labels_from(180);
   EXPECT_TRUE(right_side.in_image[left_wrist]);
   EXPECT_FALSE(right_side.visible[left_wrist]);
   EXPECT_TRUE(right_side.visible[right_wrist]);
@@ -310,9 +323,11 @@ TEST_P(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
   const Camera camera = StudioCamera(256, 35);
   // The mirrored camera: world mirrored in y = 0, image flipped left-right.
   Camera mirrored = camera;
-  const Eigen::Matrix3d flip_x = Eigen::Vector3d(-1, 1, 1).asDiagonal(), mirror_y = Eigen::Vector3d(1, -1, 1).asDiagonal();
+  const Eigen::Matrix3d flip_x = Eigen::Vector3d(-1, 1, 1).asDiagonal(),
+                        mirror_y = Eigen::Vector3d(1, -1, 1).asDiagonal();
   mirrored.cam_from_world =
-      Rigid3d::FromMatrix(flip_x * camera.cam_from_world.RotationMatrix() * mirror_y, flip_x * camera.cam_from_world.translation);
+      Rigid3d::FromMatrix(flip_x * camera.cam_from_world.RotationMatrix() * mirror_y,
+                          flip_x * camera.cam_from_world.translation);
   mirrored.cx = camera.width - 1 - camera.cx;
   LabelRenderer renderer(context_.get());
   const LabelImages a = renderer.Render(camera, *model_, e.vertices(), options_);
@@ -320,7 +335,8 @@ TEST_P(LabelRendererTest, MirroredPoseAndCameraGiveTheFlippedIuv) {
   int body = 0, same_chart = 0, uv_close = 0;
   for (int y = 0; y < camera.height; ++y) {
     for (int x = 0; x < camera.width; ++x) {
-      const int ca = a.chart.at<std::uint8_t>(y, x), cb = b.chart.at<std::uint8_t>(y, camera.width - 1 - x);
+      const int ca = a.chart.at<std::uint8_t>(y, x),
+                cb = b.chart.at<std::uint8_t>(y, camera.width - 1 - x);
       if (!ca && !cb) continue;
       ++body;
       if (FlippedChart(ca) != cb) continue;
@@ -345,7 +361,8 @@ TEST_P(LabelRendererTest, AtlasTextureFollowsTheDensePoseLayout) {
   // Each tile: blue = its chart, red = the column inside the tile, green = the row.
   cv::Mat atlas(800, 1200, CV_8UC3);
   for (int y = 0; y < atlas.rows; ++y) {
-    for (int x = 0; x < atlas.cols; ++x) atlas.at<cv::Vec3b>(y, x) = cv::Vec3b(1 + (y / 200) * 6 + x / 200, y % 200, x % 200);
+    for (int x = 0; x < atlas.cols; ++x)
+      atlas.at<cv::Vec3b>(y, x) = cv::Vec3b(1 + (y / 200) * 6 + x / 200, y % 200, x % 200);
   }
   BodyEvaluator e(*model_);
   e.Evaluate(TestPose());
@@ -405,7 +422,9 @@ TEST_P(LabelRendererTest, WrittenPofAndHeatmapsAreTheDenseFields) {
   const auto record = nlohmann::json::parse(ReadTextFile(dir / "f_labels.json"));
   const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
   for (int l = 0; l < kNumLimbs; ++l) {
-    const Eigen::Vector3d d(record["limb_directions_camera"][l][0], record["limb_directions_camera"][l][1], record["limb_directions_camera"][l][2]);
+    const Eigen::Vector3d d(record["limb_directions_camera"][l][0],
+                            record["limb_directions_camera"][l][1],
+                            record["limb_directions_camera"][l][2]);
     EXPECT_LT((d - r * e.limb_directions()[l]).norm(), 1e-6);
   }
 }
@@ -416,8 +435,10 @@ TEST_P(LabelRendererTest, BackendsAgree) {
   const Camera camera = StudioCamera(384, 75);
   LabelRenderer renderer(context_.get());
   LabelRenderOptions other = options_;
-  other.backend = options_.backend == LabelBackend::kCpu ? LabelBackend::kOsMesa : LabelBackend::kCpu;
-  const LabelImages a = renderer.Render(camera, *model_, vertices_, options_), b = renderer.Render(camera, *model_, vertices_, other);
+  other.backend =
+      options_.backend == LabelBackend::kCpu ? LabelBackend::kOsMesa : LabelBackend::kCpu;
+  const LabelImages a = renderer.Render(camera, *model_, vertices_, options_),
+                    b = renderer.Render(camera, *model_, vertices_, other);
   const cv::Mat both = a.mask & b.mask, either = a.mask | b.mask;
   EXPECT_GT(static_cast<double>(cv::countNonZero(both)) / cv::countNonZero(either), 0.998);
   const double same_face = cv::countNonZero((a.face == b.face) & both);
@@ -426,15 +447,19 @@ TEST_P(LabelRendererTest, BackendsAgree) {
   for (int y = 0; y < camera.height; ++y) {
     for (int x = 0; x < camera.width; ++x) {
       if (!a.face.at<int>(y, x) || a.face.at<int>(y, x) != b.face.at<int>(y, x)) continue;
-      worst_weight = std::max(worst_weight, cv::norm(a.barycentric.at<cv::Vec3f>(y, x) - b.barycentric.at<cv::Vec3f>(y, x), cv::NORM_INF));
-      worst_depth = std::max(worst_depth, double(std::abs(a.depth.at<float>(y, x) - b.depth.at<float>(y, x))));
+      worst_weight = std::max(worst_weight, cv::norm(a.barycentric.at<cv::Vec3f>(y, x) -
+                                                         b.barycentric.at<cv::Vec3f>(y, x),
+                                                     cv::NORM_INF));
+      worst_depth = std::max(worst_depth,
+                             double(std::abs(a.depth.at<float>(y, x) - b.depth.at<float>(y, x))));
     }
   }
   EXPECT_LT(worst_weight, 1e-3);
   EXPECT_LT(worst_depth, 1e-4);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, LabelRendererTest, ::testing::Values(LabelBackend::kCpu, LabelBackend::kOsMesa),
+INSTANTIATE_TEST_SUITE_P(Backends, LabelRendererTest,
+                         ::testing::Values(LabelBackend::kCpu, LabelBackend::kOsMesa),
                          [](const ::testing::TestParamInfo<LabelBackend>& info) {
                            return std::string(info.param == LabelBackend::kCpu ? "Cpu" : "OsMesa");
                          });

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include "body/body_model.h"
+#include "body/body_model_file.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/test_support.h"
-#include "body/body_model_file.h"
 
 namespace d3p {
 namespace {

@@ -53,9 +53,9 @@ TEST_F(MakeHumanImport, BodyFrameIsForwardLeftUpInMetres) {
     lo = std::min(lo, v.z());
     hi = std::max(hi, v.z());
   }
-  EXPECT_NEAR(lo, 0.0, 1e-12);      // feet on the floor
-  EXPECT_NEAR(hi, 1.666, 0.001);    // 16.66 dm tall
-  EXPECT_GT(Joint("left_wrist").y(), 0.3);   // the subject's left is +y
+  EXPECT_NEAR(lo, 0.0, 1e-12);              // feet on the floor
+  EXPECT_NEAR(hi, 1.666, 0.001);            // 16.66 dm tall
+  EXPECT_GT(Joint("left_wrist").y(), 0.3);  // the subject's left is +y
   EXPECT_LT(Joint("right_wrist").y(), -0.3);
   EXPECT_GT(Joint("left_toe").x(), Joint("left_ankle").x() + 0.03);  // feet point forward (+x)
   EXPECT_GT(Joint("head_top").z(), Joint("neck").z());

@@ -22,27 +22,36 @@ TEST(Pso, FindsTheMinimumOfAShiftedSphereAndRosenbrock) {
   o.seed = 3;
   const Eigen::VectorXd lo = Eigen::VectorXd::Constant(6, -5), hi = Eigen::VectorXd::Constant(6, 5);
   const Eigen::VectorXd c = (Eigen::VectorXd(6) << 1, -2, 0.5, 3, -1, 2).finished();
-  const PsoSummary s = MinimizeWithPso([&](const Eigen::VectorXd& x) { return (x - c).squaredNorm(); }, lo, hi, o);
+  const PsoSummary s =
+      MinimizeWithPso([&](const Eigen::VectorXd& x) { return (x - c).squaredNorm(); }, lo, hi, o);
   EXPECT_LT((s.best - c).norm(), 1e-2);
   EXPECT_EQ(s.evaluations, o.swarm_size * (s.iterations + 1));
   o.max_iterations = 400;
   o.stall_iterations = 60;
-  const auto rosenbrock = [](const Eigen::VectorXd& x) { return 100 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1 - x[0], 2); };
-  const PsoSummary r = MinimizeWithPso(rosenbrock, Eigen::Vector2d(-2, -2), Eigen::Vector2d(2, 2), o);
+  const auto rosenbrock = [](const Eigen::VectorXd& x) {
+    return 100 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1 - x[0], 2);
+  };
+  const PsoSummary r =
+      MinimizeWithPso(rosenbrock, Eigen::Vector2d(-2, -2), Eigen::Vector2d(2, 2), o);
   EXPECT_LT((r.best - Eigen::Vector2d(1, 1)).norm(), 0.05);
 }
 
 TEST(Pso, TheSameSeedGivesTheSameSwarmAndOthersDiffer) {
-  const auto f = [](const Eigen::VectorXd& x) { return std::sin(3 * x[0]) * std::cos(2 * x[1]) + 0.1 * x.squaredNorm(); };
+  const auto f = [](const Eigen::VectorXd& x) {
+    return std::sin(3 * x[0]) * std::cos(2 * x[1]) + 0.1 * x.squaredNorm();
+  };
   PsoOptions o;
   o.max_iterations = 30;
   o.seed = 11;
-  const PsoSummary a = MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
-  const PsoSummary b = MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
+  const PsoSummary a =
+      MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
+  const PsoSummary b =
+      MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
   EXPECT_EQ(a.best, b.best);
   EXPECT_EQ(a.best_value, b.best_value);
   o.seed = 12;
-  const PsoSummary c = MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
+  const PsoSummary c =
+      MinimizeWithPso(f, Eigen::Vector3d::Constant(-3), Eigen::Vector3d::Constant(3), o);
   EXPECT_NE(a.best, c.best);
   // The box holds.
   EXPECT_TRUE((a.best.array().abs() <= 3).all());
@@ -73,12 +82,15 @@ TEST(ShapePrior, EmRecoversAKnownMixtureAndTheFileRoundTrips) {
   p.Write(dir / "prior.json");
   const ShapePrior q = ShapePrior::Read(dir / "prior.json");
   EXPECT_NEAR(q.Energy(Eigen::Vector2d(1, 1)), p.Energy(Eigen::Vector2d(1, 1)), 1e-9);
-  WriteFileAtomic(dir / "bad.json", R"({"format": "d3p.shape_prior", "components": [{"weight": 1, "mean": [0, 0], "covariance": [[1, 2], [2, 1]]}]})");
+  WriteFileAtomic(
+      dir / "bad.json",
+      R"({"format": "d3p.shape_prior", "components": [{"weight": 1, "mean": [0, 0], "covariance": [[1, 2], [2, 1]]}]})");
   try {
     ShapePrior::Read(dir / "bad.json");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("components[0].covariance"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("components[0].covariance"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -95,7 +107,8 @@ TEST_F(SyntheticShapeFit, ShapesDrawnFromThePriorAreRecoveredFromTheirMeasuremen
   // The committed prior, learned from the ANSUR II split: shapes drawn from
   // it are fitted with it, as a real subject's tape sheet would be.
   const BodyMeasurer measurer(*model_);
-  const ShapePrior prior = ShapePrior::Read(std::filesystem::path(D3P_SOURCE_DIR) / "data" / "shape_prior.json");
+  const ShapePrior prior =
+      ShapePrior::Read(std::filesystem::path(D3P_SOURCE_DIR) / "data" / "shape_prior.json");
   BodyEvaluator evaluator(*model_), truth_evaluator(*model_);
   std::mt19937 rng(21);
   double residual_sum = 0, vertex_error_sum = 0;
@@ -125,10 +138,12 @@ TEST_F(SyntheticShapeFit, ShapesDrawnFromThePriorAreRecoveredFromTheirMeasuremen
     double vertex_error = 0;
     for (size_t i = 0; i < fitted.size(); ++i) vertex_error += (fitted[i] - expected[i]).norm();
     vertex_error_sum += 1000 * vertex_error / fitted.size();
-    RecordProperty("trial_" + std::to_string(trial), std::to_string(r.mean_abs_residual_mm) + " mm residual, " +
-                                                          std::to_string(1000 * vertex_error / fitted.size()) + " mm vertices");
-    std::cout << "trial " << trial << ": residual " << r.mean_abs_residual_mm << " mm, vertex error " << 1000 * vertex_error / fitted.size()
-              << " mm, " << r.seconds << " s\n";
+    RecordProperty("trial_" + std::to_string(trial),
+                   std::to_string(r.mean_abs_residual_mm) + " mm residual, " +
+                       std::to_string(1000 * vertex_error / fitted.size()) + " mm vertices");
+    std::cout << "trial " << trial << ": residual " << r.mean_abs_residual_mm
+              << " mm, vertex error " << 1000 * vertex_error / fitted.size() << " mm, " << r.seconds
+              << " s\n";
   }
   EXPECT_LE(residual_sum / trials, 1.0);
   EXPECT_LE(vertex_error_sum / trials, 2.0);

@@ -25,13 +25,15 @@ TEST(TapeSheet, JsonWithUnitsPerSheetAndPerEntry) {
 }
 
 TEST(TapeSheet, CsvRows) {
-  const TapeSheet s = ParseTapeSheetCsv("measurement,value,units\nstature,1712,mm\n\nchestcircumference,40.5,in\r\n", "sheet.csv");
+  const TapeSheet s = ParseTapeSheetCsv(
+      "measurement,value,units\nstature,1712,mm\n\nchestcircumference,40.5,in\r\n", "sheet.csv");
   EXPECT_EQ(s.count(), 2);
   EXPECT_DOUBLE_EQ(*s.mm[FindMeasurement("chestcircumference")], 40.5 * 25.4);
 }
 
 TEST(TapeSheet, BadInputNamesFileMeasurementAndValue) {
-  std::string e = ErrorOf([] { ParseTapeSheetJson(R"({"units": "mm", "measurements": {"inseam": 800}})", "a.json"); });
+  std::string e = ErrorOf(
+      [] { ParseTapeSheetJson(R"({"units": "mm", "measurements": {"inseam": 800}})", "a.json"); });
   EXPECT_NE(e.find("a.json"), std::string::npos) << e;
   EXPECT_NE(e.find("inseam"), std::string::npos) << e;
   EXPECT_NE(e.find("stature, acromialheight"), std::string::npos) << e;  // the valid names
@@ -44,27 +46,36 @@ TEST(TapeSheet, BadInputNamesFileMeasurementAndValue) {
   e = ErrorOf([] { ParseTapeSheetCsv("measurement,value,units\nstature,3.1,m\n", "d.csv"); });
   EXPECT_NE(e.find("unknown unit"), std::string::npos) << e;
   // 5 m tall: outside ANSUR II's extremes widened by 25% (1409–1980 mm).
-  e = ErrorOf([] { ParseTapeSheetJson(R"({"units": "mm", "measurements": {"stature": 5000}})", "e.json"); });
+  e = ErrorOf([] {
+    ParseTapeSheetJson(R"({"units": "mm", "measurements": {"stature": 5000}})", "e.json");
+  });
   EXPECT_NE(e.find("stature"), std::string::npos) << e;
   EXPECT_NE(e.find("humanly possible"), std::string::npos) << e;
   EXPECT_NE(e.find("5000"), std::string::npos) << e;
   // Centimetres mistaken for millimetres land outside the range too.
-  e = ErrorOf([] { ParseTapeSheetJson(R"({"units": "mm", "measurements": {"stature": 175}})", "f.json"); });
+  e = ErrorOf(
+      [] { ParseTapeSheetJson(R"({"units": "mm", "measurements": {"stature": 175}})", "f.json"); });
   EXPECT_NE(e.find("humanly possible"), std::string::npos) << e;
   e = ErrorOf([] { ParseTapeSheetJson(R"({"measurements": {"stature": 1750}})", "g.json"); });
   EXPECT_NE(e.find("no units"), std::string::npos) << e;
-  e = ErrorOf([] { ParseTapeSheetJson(R"({"units": "mm", "measurements": {"stature": 1750, "Stature": 1751}})", "h.json"); });
+  e = ErrorOf([] {
+    ParseTapeSheetJson(R"({"units": "mm", "measurements": {"stature": 1750, "Stature": 1751}})",
+                       "h.json");
+  });
   EXPECT_NE(e.find("twice"), std::string::npos) << e;
 }
 
 TEST(TapeSheet, AnsurSubjectRow) {
   const auto data = test::DataDir();
-  const auto csv = data ? *data / "ansur2/ANSUR_II_FEMALE_Public.shared.csv" : std::filesystem::path();
+  const auto csv =
+      data ? *data / "ansur2/ANSUR_II_FEMALE_Public.shared.csv" : std::filesystem::path();
   if (!data || !std::filesystem::exists(csv)) GTEST_SKIP() << "shared ANSUR II data absent";
-  // The file's second line, read here independently: subjectid first, stature by its header position.
+  // The file's second line, read here independently: subjectid first, stature by its header
+  // position.
   const std::string text = ReadTextFile(csv);
   const std::string header = text.substr(0, text.find('\n'));
-  const std::string row = text.substr(header.size() + 1, text.find('\n', header.size() + 1) - header.size() - 1);
+  const std::string row =
+      text.substr(header.size() + 1, text.find('\n', header.size() + 1) - header.size() - 1);
   auto cell = [](const std::string& line, int k) {
     size_t start = 0;
     for (int i = 0; i < k; ++i) start = line.find(',', start) + 1;
@@ -76,7 +87,8 @@ TEST(TapeSheet, AnsurSubjectRow) {
   const TapeSheet s = ReadAnsurSubject(csv, id);
   EXPECT_EQ(s.count(), 44);
   EXPECT_DOUBLE_EQ(*s.mm[FindMeasurement("stature")], std::stod(cell(row, stature_column)));
-  EXPECT_NE(ErrorOf([&] { ReadAnsurSubject(csv, "no-such-id"); }).find("no-such-id"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadAnsurSubject(csv, "no-such-id"); }).find("no-such-id"),
+            std::string::npos);
 }
 
 }  // namespace
