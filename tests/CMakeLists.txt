@@ -67,3 +67,8 @@ d3p_add_test(groundtruth_tests
 if(TARGET default_body_model)
   add_dependencies(groundtruth_tests default_body_model)
 endif()
+
+# The module table of docs/design.md against the CMake targets, and no shipped
+# code including or linking anything under tests/.
+add_test(NAME Layout.DesignTableMatchesCMakeAndNoShippedCodeUsesTests
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR})
