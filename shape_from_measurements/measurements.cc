@@ -16,39 +16,12 @@
 #include "body/skeleton.h"
 #include "core/ansur.h"
 #include "core/error.h"
+#include "shape_from_measurements/measurement_landmarks.h"
 #include "shape_from_measurements/measuring_band.h"
 
 namespace d3p {
 namespace {
 
-// Internal landmark slots.
-enum Landmark {
-  kHeadVertex,
-  kAcromion,
-  kRightAcromion,
-  kAxilla,
-  kCervicale,
-  kBust,
-  kCrotch,
-  kIliocristale,
-  kPatella,
-  kMalleolus,
-  kSuprasternale,
-  kTenthRib,
-  kTrochanterion,
-  kOmphalion,
-  kStylion,
-  kRadiale,
-  kButtock,
-  kNeckSide,
-  kBackWaist,
-  kOlecranon,
-  kEye,
-  kNose,
-  kNeckBaseBack,
-  kNeckBaseFront,
-  kNumLandmarkSlots
-};
 // Measuring planes.
 enum PlaneId {
   kHeadPlane,
@@ -97,19 +70,6 @@ enum Chain {
   kCrotchToBackWaist,
   kNumChains
 };
-enum JointSlot {
-  kShoulderJoint,
-  kElbowJoint,
-  kWristJoint,
-  kNeckJoint,
-  kHeadTopJoint,
-  kNumJointSlots
-};
-
-bool IsLeftUpperArm(int c) { return c == kChartLeftUpperArmFront || c == kChartLeftUpperArmBack; }
-bool IsLeftLowerArm(int c) { return c == kChartLeftLowerArmFront || c == kChartLeftLowerArmBack; }
-bool IsLeftUpperLeg(int c) { return c == kChartLeftUpperLegBack || c == kChartLeftUpperLegFront; }
-bool IsLeftLowerLeg(int c) { return c == kChartLeftLowerLegBack || c == kChartLeftLowerLegFront; }
 
 // Charts each plane's section may use.
 bool PlaneChart(int plane, int c) {
@@ -289,113 +249,8 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
       neighbours[b].push_back(a);
     }
   }
-  auto has_chart = [&](int i, auto&& predicate) {
-    for (int c = 1; c <= kNumCharts; ++c) {
-      if ((vertex_charts[i] >> c & 1) && predicate(c)) return true;
-    }
-    return false;
-  };
-  auto best = [&](auto&& score, auto&& allowed, const char* what) {
-    int pick = -1;
-    double top = -1e300;
-    for (int i = 0; i < static_cast<int>(v.size()); ++i) {
-      if (!allowed(i)) continue;
-      const double s = score(i);
-      if (s > top) {
-        top = s;
-        pick = i;
-      }
-    }
-    D3P_REQUIRE(pick >= 0) << "measurement landmark rule found no vertex: " << what;
-    return pick;
-  };
-
-  landmarks_.assign(kNumLandmarkSlots, -1);
-  landmarks_[kHeadVertex] = model.LandmarkVertex("head_vertex");
-  landmarks_[kAcromion] = model.LandmarkVertex("left_acromion");
-  landmarks_[kRightAcromion] = model.LandmarkVertex("right_acromion");
-  landmarks_[kBust] = model.LandmarkVertex("bust_point");
-  landmarks_[kCrotch] = model.LandmarkVertex("crotch");
-  landmarks_[kPatella] = model.LandmarkVertex("left_mid_patella");
-  landmarks_[kMalleolus] = model.LandmarkVertex("left_lateral_malleolus");
-  landmarks_[kOmphalion] = model.LandmarkVertex("omphalion");
-  landmarks_[kStylion] = model.LandmarkVertex("left_stylion");
-  landmarks_[kRadiale] = model.LandmarkVertex("left_radiale");
-  landmarks_[kButtock] = model.LandmarkVertex("buttock_point");
-  landmarks_[kEye] = model.LandmarkVertex("left_eye");
-  // The template's neck-base ring (where the neck joins the trunk all round)
-  // carries the neck girths' planes; C7 and the sternal notch lie off it.
-  landmarks_[kNeckBaseBack] = model.LandmarkVertex("cervicale");
-  landmarks_[kNeckBaseFront] = model.LandmarkVertex("suprasternale");
-  landmarks_[kNose] = model.LandmarkVertex("nose_tip");
-  // Landmarks the model file does not name, or names where the template's
-  // proportions are not the population's, by rules on the rest mesh (left
-  // side: +y). Landmarks without a sharp feature on the template (C7, the
-  // sternal notch, the tenth rib, the iliac crest, the trochanter, the
-  // posterior axillary fold) sit on their anatomical curve at the height the
-  // pooled ANSUR II means put them relative to stature (AnsurMeanHeightRatio).
-  const double floor_z = [&] {
-    double z = 1e300;
-    for (const auto& p : v) z = std::min(z, p.z());
-    return z;
-  }();
-  const double stature = v[landmarks_[kHeadVertex]].z() - floor_z;
-  auto mean_height = [&](const char* measurement) {
-    return floor_z + AnsurMeanHeightRatio(measurement) * stature;
-  };
-  // The vertex of `allowed` nearest the height, scored by `score` among those within 3 mm of it.
-  auto at_height = [&](double z, auto&& score, auto&& allowed, const char* what) {
-    return best(
-        [&](int i) { return score(i) - 1e3 * std::max(0.0, std::abs(v[i].z() - z) - 0.003); },
-        allowed, what);
-  };
-  const double midline = 0.003;
-  // C7 can sit where the neck is in the head charts; of the back midline at
-  // its height, the neck's skin, not the skull's overhang behind it.
-  const double neck_x = rest_joints[joints_[kNeckJoint]].x();
-  landmarks_[kCervicale] = at_height(
-      mean_height("cervicaleheight"), [&](int i) { return v[i].x(); },
-      [&](int i) {
-        return std::abs(v[i].y()) < midline && v[i].x() < neck_x &&
-               (has_chart(i, IsTorsoChart) || has_chart(i, IsHeadChart));
-      },
-      "cervicale");
-  landmarks_[kSuprasternale] = at_height(
-      mean_height("suprasternaleheight"), [&](int i) { return v[i].x(); },
-      [&](int i) { return std::abs(v[i].y()) < midline && has_chart(i, IsTorsoChart); },
-      "suprasternale");
-  auto flank = [&](const char* measurement, auto&& charts) {
-    return at_height(
-        mean_height(measurement), [&](int i) { return v[i].y(); },
-        [&](int i) { return v[i].y() > 0 && has_chart(i, charts); }, measurement);
-  };
-  landmarks_[kTenthRib] = flank("tenthribheight", IsTorsoChart);
-  landmarks_[kIliocristale] = flank("iliocristaleheight", IsTorsoChart);
-  landmarks_[kTrochanterion] =
-      flank("trochanterionheight", [](int c) { return IsTorsoChart(c) || IsLeftUpperLeg(c); });
-  landmarks_[kAxilla] = at_height(
-      mean_height("axillaheight"), [&](int i) { return -v[i].x(); },
-      [&](int i) {
-        return v[i].y() > 0 && has_chart(i, IsTorsoChart) && has_chart(i, IsLeftUpperArm);
-      },
-      "axilla");
-  const Eigen::Vector3d omphalion = v[landmarks_[kOmphalion]];
-  landmarks_[kBackWaist] = best([&](int i) { return -v[i].x(); },
-                                [&](int i) {
-                                  return std::abs(v[i].y()) < midline &&
-                                         std::abs(v[i].z() - omphalion.z()) < 0.008 &&
-                                         has_chart(i, IsTorsoChart);
-                                },
-                                "back waist");
-  {
-    const Eigen::Vector3d el = rest_joints[joints_[kElbowJoint]],
-                          wr = rest_joints[joints_[kWristJoint]];
-    const Eigen::Vector3d arm = (wr - el).normalized();
-    landmarks_[kOlecranon] = best(
-        [&](int i) { return -v[i].x(); },
-        [&](int i) { return std::abs(arm.dot(v[i] - el)) < 0.008 && (v[i] - el).norm() < 0.08; },
-        "olecranon");
-  }
+  double floor_z = 0;
+  landmarks_ = FindMeasurementLandmarks(model, vertex_charts, rest_joints, joints_, &floor_z);
   // Calf and ankle levels: the largest and the smallest girth at rest between malleolus and knee.
   {
     const double z0 = v[landmarks_[kMalleolus]].z(), z1 = v[landmarks_[kPatella]].z();
@@ -440,12 +295,14 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(mod
     const Eigen::Vector3d side = *std::max_element(
         around.points.begin(), around.points.end(),
         [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
-    landmarks_[kNeckSide] = best([&](int i) { return -(v[i] - side).norm(); },
-                                 [&](int i) {
-                                   return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 &&
-                                          (has_chart(i, IsTorsoChart) || has_chart(i, IsHeadChart));
-                                 },
-                                 "neck side");
+    landmarks_[kNeckSide] = BestVertex(
+        static_cast<int>(v.size()), [&](int i) { return -(v[i] - side).norm(); },
+        [&](int i) {
+          return std::abs(base.normal.dot(v[i] - base.point)) < 0.005 &&
+                 (HasChart(vertex_charts[i], IsTorsoChart) ||
+                  HasChart(vertex_charts[i], IsHeadChart));
+        },
+        "neck side");
     rest_planes_ = Planes(v, rest_joints);
   }
   // Bands of cells near each measuring plane at rest.
