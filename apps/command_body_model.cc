@@ -47,7 +47,7 @@ int RunBodyBuildDefault(int argc, char** argv) {
     std::cout << summary.BriefReport();
     if (!uncentred) {
       const ShapeFitSummary& centre = summary.last_centre_fit;
-      std::cout << "centred on the 44 ANSUR II means: " << std::setprecision(2)
+      std::cout << "centred on the 44 ANSUR II means: " << std::fixed << std::setprecision(2)
                 << centre.mean_abs_residual_mm << " mm mean, " << centre.max_abs_residual_mm
                 << " mm largest residual in the last round, before its bake (" << centre.method
                 << ", seed " << centre.seed << ")\n";

@@ -118,7 +118,7 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
     if (vertex_mirror && (*vertex_mirror)[g] != g) continue;
     if (start == loop.size() || axis.dot(v[g]) > axis.dot(v[m.global[loop[start]]])) start = i;
   }
-  D3P_CHECK(start < loop.size()) << "a symmetric chart's boundary has no vertex on the midline";
+  D3P_REQUIRE(start < loop.size()) << "a symmetric chart's boundary has no vertex on the midline";
   // Arc-length parameterisation of the boundary curve, by a fine polyline.
   constexpr int kSamples = 4096;
   std::vector<double> arc(kSamples + 1, 0.0);
@@ -186,7 +186,7 @@ std::vector<Eigen::Vector2d> FlattenChart(const std::vector<Eigen::Vector3d>& v,
     system.setFromTriplets(entries.begin(), entries.end());
     Eigen::SparseLU<Eigen::SparseMatrix<double>> solver;
     solver.compute(system);
-    D3P_CHECK(solver.info() == Eigen::Success) << "chart flattening: factorisation failed";
+    D3P_REQUIRE(solver.info() == Eigen::Success) << "chart flattening: factorisation failed";
     const Eigen::VectorXd su = solver.solve(bu), sv = solver.solve(bv);
     std::vector<Eigen::Vector2d> out(n);
     for (int i = 0; i < n; ++i) out[i] = Eigen::Vector2d(su[i], sv[i]);
@@ -347,8 +347,8 @@ std::vector<std::array<Eigen::Vector2f, 3>> ParameterizeCharts(
   for (size_t t = 0; t < triangles.size(); ++t) {
     if (done[t]) continue;
     const int m = triangle_mirror[t];
-    D3P_CHECK(m >= 0 && done[m]) << "triangle " << t << " (chart " << int(charts[t])
-                                 << ") has no flattened mirror image";
+    D3P_REQUIRE(m >= 0 && done[m])
+        << "triangle " << t << " (chart " << int(charts[t]) << ") has no flattened mirror image";
     for (int k = 0; k < 3; ++k) {
       const int mv = vertex_mirror[triangles[t][k]];
       for (int q = 0; q < 3; ++q) {

@@ -1,13 +1,14 @@
 #pragma once
 
-// Errors. Bad input and a caller's broken contract (options out of range, a
-// file that does not parse, sizes that do not match) throw d3p::Error with a
-// message that names the file, the field and the offending value; D3P_REQUIRE
-// is the macro for them. A broken internal invariant (a bug in d3p, whatever
-// the input) throws d3p::InternalError, with the file and line; D3P_CHECK is
-// the macro for those. The CLI exits with 1 for the first and 3 for the
-// second. Expected failures (too few views, no convergence) are neither: they
-// come back as std::optional or in a summary's `message`.
+// Errors. Whatever a user can cause through a file, an option or a model
+// (a file that does not parse, options out of range, sizes that do not
+// match, a mesh too dense for a table) throws d3p::Error with a message that
+// names the file, the field and the offending value; D3P_REQUIRE is the
+// macro for it. A broken internal invariant, which only a bug in d3p can
+// cause (a file committed twice, the built-in skeleton's DOF count), throws
+// d3p::InternalError with the file and line; D3P_CHECK is the macro for it. The CLI exits with 1
+// for the first and 3 for the second. Expected failures (too few views, no convergence) are
+// neither: they come back as std::optional or in a summary's `message`.
 
 #include <sstream>
 #include <stdexcept>

@@ -362,9 +362,9 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
   // four at the subdivision's quad centres) differ from vertex to neighbour
   // vertex, and at large values that roughness showed as creases and
   // stripes across the chest. Jacobi steps of x ← ½x + ½·(mean of the
-  // 1-ring): about 3 cm of smoothing, against windows of 20–30 cm. (All 26
-  // smoothed cost 0.6 mm of the fit's median residual and put a fold into
-  // the head that a renderer test found.)
+  // 1-ring): about 3 cm of smoothing, against windows of 20–30 cm. Only the
+  // trunk's: smoothing the others costs fit accuracy and folds the head
+  // (docs/body_model.md).
   const std::vector<std::vector<int>> ring = VertexRings(n, model.triangles);
   for (int k : kSmoothed) {
     Eigen::VectorXd column = dense.col(k), next(column.size());

@@ -67,8 +67,8 @@ MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cell
   std::vector<std::pair<std::uint64_t, int>> order;
   for (int c : band_cells) order.emplace_back(morton(c), c);
   std::sort(order.begin(), order.end());
-  D3P_CHECK(order.size() < MeasuringBand::kNone)
-      << "a measuring band of " << order.size() << " cells";
+  D3P_REQUIRE(order.size() < MeasuringBand::kNone) << "the model is too dense: a measuring band of "
+                                                   << order.size() << " cells (at most 65,534)";
 
   MeasuringBand band;
   std::unordered_map<int, int> slot;  // mesh vertex → corner
@@ -117,8 +117,9 @@ MeasuringBand MakeMeasuringBand(const std::vector<std::array<int, 4>>& mesh_cell
     band.cells.push_back(cell);
     cell_edges.push_back(mine);
   }
-  D3P_CHECK(band.vertices.size() < MeasuringBand::kNone)
-      << "a measuring band of " << band.vertices.size() << " corners";
+  D3P_REQUIRE(band.vertices.size() < MeasuringBand::kNone)
+      << "the model is too dense: a measuring band of " << band.vertices.size()
+      << " corners (at most 65,534)";
   for (size_t t = 0; t < band.cells.size(); ++t) {
     MeasuringBand::Cell& cell = band.cells[t];
     for (int k = 0; k < 4; ++k) {

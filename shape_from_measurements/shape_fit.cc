@@ -289,6 +289,10 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
   }
   report.mean_abs_residual_mm /= n;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // A refinement stage that failed leaves the best point the earlier stages
+  // found: the fit did not converge, but its result stands.
+  if (options.refine && report.termination == Termination::kFailure)
+    report.termination = Termination::kNoConvergence;
   if (!std::isfinite(report.energy)) report.termination = Termination::kFailure;
   return report;
 }

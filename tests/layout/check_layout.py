@@ -43,15 +43,16 @@ for name in table:
     if name not in cmake_deps:
         errors.append(f"docs/design.md: the module table lists d3p::{name}, which no CMakeLists.txt defines")
 
-shipped = [folder for folder, _ in cmake_deps.values()] + ["apps"]
+shipped = [folder for folder, _ in cmake_deps.values()] + ["apps", "bench"]
 for folder in shipped:
     for src in sorted((root / folder).rglob("*")):
         if src.suffix in (".h", ".cc") and re.search(r'#include\s+"tests/', src.read_text()):
             errors.append(f"{src.relative_to(root)}: shipped code includes a file under tests/")
-apps_cmake = (root / "apps/CMakeLists.txt").read_text()
-for lib in ("d3p_test_support", "d3p_test_body"):
-    if lib in apps_cmake:
-        errors.append(f"apps/CMakeLists.txt links the test library {lib}")
+for folder in ("apps", "bench"):
+    text = (root / folder / "CMakeLists.txt").read_text()
+    for lib in ("d3p_test_support", "d3p_test_body"):
+        if lib in text:
+            errors.append(f"{folder}/CMakeLists.txt links the test library {lib}")
 
 for e in errors:
     print(e)
