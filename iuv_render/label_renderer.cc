@@ -347,6 +347,7 @@ const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera,
   D3P_REQUIRE(x1 > x0 && y1 > y0) << "camera " << camera.name << ": no pixel unprojects";
   Camera& p = remap->pinhole;
   p = camera;
+  p.cam_from_world = Rigid3d();  // the pose belongs to each call, not to the cached lens
   p.model = DistortionModel::kNone;
   p.distortion.fill(0.0);
   p.fx = camera.fx * options.oversample;
@@ -391,7 +392,10 @@ void LabelRenderer::Render(const Camera& camera, const BodyModel& model,
     return;
   }
   const Remap& remap = RemapFor(camera, options);
-  Rasterize(remap.pinhole, model, vertices, options);
+  Camera pinhole = remap.pinhole;
+  pinhole.name = camera.name;
+  pinhole.cam_from_world = camera.cam_from_world;
+  Rasterize(pinhole, model, vertices, options);
   DeriveLabels(model, &remap.source, camera.width, camera.height, labels);
 }
 

@@ -96,9 +96,11 @@ class LabelRenderer {
   const void* indexed_triangles_ = nullptr;  // the triangles now in ibo_
   size_t indexed_count_ = 0;
   CpuLabelRaster cpu_raster_;
-  cv::Mat face_, depth_, weights_;                        // raster output before labels are derived
-  bool raster_bottom_up_ = false;                         // OpenGL's rows: bottom first
-  std::map<std::string, std::unique_ptr<Remap>> remaps_;  // by camera parameters
+  cv::Mat face_, depth_, weights_;  // raster output before labels are derived
+  bool raster_bottom_up_ = false;   // OpenGL's rows: bottom first
+  // The undistorted pinhole view of each lens (intrinsics, distortion and
+  // oversampling: all the key holds; the pose comes with each call).
+  std::map<std::string, std::unique_ptr<Remap>> remaps_;
 };
 
 // The surface point (world) under a labelled pixel: the face's corners

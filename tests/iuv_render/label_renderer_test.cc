@@ -211,6 +211,32 @@ TEST_P(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
 namespace d3p {
 namespace {
 
+// A studio whose cameras share one lens: one renderer, four poses round the
+// body; each view must be that camera's own, against an independent
+// rasterisation through the same camera (distortion included).
+TEST_P(LabelRendererTest, ARigOfIdenticalLensesRendersEachCamerasOwnView) {
+  for (const DistortionModel m : {DistortionModel::kOpenCV5, DistortionModel::kNone}) {
+    LabelRenderer renderer(context_.get());
+    std::vector<cv::Mat> masks;
+    for (const double azimuth : {0.0, 90.0, 180.0, 270.0}) {
+      const Camera camera = StudioCamera(512, azimuth, m);
+      const LabelImages labels = renderer.Render(camera, *model_, vertices_, options_);
+      const cv::Mat cpu = simulation::RasterizeOnCpu(camera, vertices_, model_->triangles).face > 0;
+      const double inter = cv::countNonZero(cpu & labels.mask),
+                   uni = cv::countNonZero(cpu | labels.mask);
+      ASSERT_GT(uni, 2000) << DistortionModelName(m) << " at " << azimuth << "°";
+      RecordProperty(std::string("iou_") + std::string(DistortionModelName(m)) + "_" +
+                         std::to_string(static_cast<int>(azimuth)),
+                     std::to_string(inter / uni));
+      EXPECT_GE(inter / uni, 0.99)
+          << DistortionModelName(m) << " at " << azimuth << "°: IoU " << inter / uni;
+      masks.push_back(labels.mask.clone());
+    }
+    // Front, side and back views differ.
+    EXPECT_GT(cv::countNonZero(masks[0] != masks[2]), 500) << DistortionModelName(m);
+  }
+}
+
 TEST_P(LabelRendererTest, PofHoldsEachLimbsCameraDirection) {
   const Camera camera = StudioCamera(256, 30);
   LabelRenderer renderer(context_.get());
