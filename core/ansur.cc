@@ -12,19 +12,6 @@
 namespace d3p {
 namespace {
 
-std::string_view Trimmed(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
 // Pooled means of the shared ANSUR II split (4,045 subjects, mm; `d3p shape
 // measure --ansur` prints them; a test reads them back from the data).
 constexpr std::pair<const char*, double> kAnsurMeanLandmarkHeights[] = {
@@ -43,19 +30,20 @@ AnsurTable::AnsurTable(const std::filesystem::path& file)
     : source_(file.string()), text_(ReadTextFile(file)) {
   const std::vector<std::string_view> lines = SplitLines(text_);
   size_t first = 0;
-  while (first < lines.size() && Trimmed(lines[first]).empty()) ++first;
+  while (first < lines.size() && TrimSpaces(lines[first]).empty()) ++first;
   if (first == lines.size()) ThrowInputError(source_, "header", "empty file");
-  for (std::string_view cell : SplitCsvCells(lines[first])) header_.push_back(Lower(Trimmed(cell)));
+  for (std::string_view cell : SplitCsvCells(lines[first]))
+    header_.push_back(ToLowerAscii(TrimSpaces(cell)));
   for (size_t r = first + 1; r < lines.size(); ++r) {
-    if (Trimmed(lines[r]).empty()) continue;
+    if (TrimSpaces(lines[r]).empty()) continue;
     Row row{static_cast<int>(r + 1), {}};
-    for (std::string_view cell : SplitCsvCells(lines[r])) row.cells.push_back(Trimmed(cell));
+    for (std::string_view cell : SplitCsvCells(lines[r])) row.cells.push_back(TrimSpaces(cell));
     rows_.push_back(std::move(row));
   }
 }
 
 int AnsurTable::FindColumn(std::string_view name) const {
-  const std::string lower = Lower(name);
+  const std::string lower = ToLowerAscii(name);
   for (size_t k = 0; k < header_.size(); ++k) {
     if (header_[k] == lower) return static_cast<int>(k);
   }

@@ -1,5 +1,7 @@
 #include "core/text_lines.h"
 
+#include <cctype>
+
 namespace d3p {
 namespace {
 
@@ -26,5 +28,17 @@ std::vector<std::string_view> SplitLines(std::string_view text) {
 }
 
 std::vector<std::string_view> SplitCsvCells(std::string_view line) { return Split(line, ','); }
+
+std::string_view TrimSpaces(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+std::string ToLowerAscii(std::string_view text) {
+  std::string out(text);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
 
 }  // namespace d3p

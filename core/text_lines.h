@@ -4,6 +4,7 @@
 // so that index + 1 is the line number) and comma-separated cells (no
 // quoting: the CSV files d3p reads are plain numbers and names).
 
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -11,5 +12,9 @@ namespace d3p {
 
 std::vector<std::string_view> SplitLines(std::string_view text);
 std::vector<std::string_view> SplitCsvCells(std::string_view line);
+// `text` without the white space around it.
+std::string_view TrimSpaces(std::string_view text);
+// ASCII letters in lower case (column and unit names match case-insensitively).
+std::string ToLowerAscii(std::string_view text);
 
 }  // namespace d3p

@@ -14,21 +14,10 @@
 namespace d3p {
 namespace {
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-std::string Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return std::string(s);
-}
-
 // Cells without surrounding spaces.
 std::vector<std::string> SplitCells(std::string_view line) {
   std::vector<std::string> cells;
-  for (std::string_view cell : SplitCsvCells(line)) cells.push_back(Trim(cell));
+  for (std::string_view cell : SplitCsvCells(line)) cells.emplace_back(TrimSpaces(cell));
   return cells;
 }
 
@@ -43,7 +32,7 @@ double ParseNumber(const std::string& cell, std::string_view source, std::string
 // Checks and stores one measurement given in `unit`.
 void Store(TapeSheet* sheet, const std::string& name, double value, double mm_per_unit,
            std::string_view field) {
-  const int i = FindMeasurement(Lower(name));
+  const int i = FindMeasurement(ToLowerAscii(name));
   if (i < 0)
     ThrowInputError(sheet->source, field,
                     "unknown measurement (valid: " + MeasurementNameList() + ")", name);
@@ -79,7 +68,7 @@ std::vector<std::string> TapeSheet::MissingNames() const {
 }
 
 double MillimetresPer(const std::string& unit, std::string_view source, std::string_view field) {
-  const std::string u = Lower(unit);
+  const std::string u = ToLowerAscii(unit);
   if (u == "mm") return 1;
   if (u == "cm") return 10;
   if (u == "in" || u == "inch" || u == "inches") return 25.4;
@@ -135,31 +124,32 @@ TapeSheet ParseTapeSheetCsv(std::string_view text, const std::string& source) {
   TapeSheet sheet;
   sheet.source = source;
   const auto lines = SplitLines(text);
-  if (lines.empty() || Trim(lines[0]).empty())
+  if (lines.empty() || TrimSpaces(lines[0]).empty())
     ThrowInputError(source, "line 1", "empty file; expected the header measurement,value,units");
   const auto header = SplitCells(lines[0]);
-  if (header.size() != 3 || Lower(header[0]) != "measurement" || Lower(header[1]) != "value" ||
-      Lower(header[2]) != "units") {
+  if (header.size() != 3 || ToLowerAscii(header[0]) != "measurement" ||
+      ToLowerAscii(header[1]) != "value" || ToLowerAscii(header[2]) != "units") {
     ThrowInputError(source, "line 1", "expected the header measurement,value,units",
                     std::string(lines[0]));
   }
   for (size_t r = 1; r < lines.size(); ++r) {
-    if (Trim(lines[r]).empty()) continue;
+    if (TrimSpaces(lines[r]).empty()) continue;
     const std::string field = "line " + std::to_string(r + 1);
     const auto cells = SplitCells(lines[r]);
     if (cells.size() != 3)
       ThrowInputError(source, field, "expected 3 cells: measurement,value,units",
                       std::string(lines[r]));
     const double per = MillimetresPer(cells[2], source, field + ", units");
-    const double value =
-        Lower(cells[1]) == "nan" ? NAN : ParseNumber(cells[1], source, field + ", " + cells[0]);
+    const double value = ToLowerAscii(cells[1]) == "nan"
+                             ? NAN
+                             : ParseNumber(cells[1], source, field + ", " + cells[0]);
     Store(&sheet, cells[0], value, per, field + ", " + cells[0]);
   }
   return sheet;
 }
 
 TapeSheet ReadTapeSheet(const std::filesystem::path& path) {
-  const std::string ext = Lower(path.extension().string());
+  const std::string ext = ToLowerAscii(path.extension().string());
   if (ext == ".json") return ParseTapeSheetJson(ReadTextFile(path), path.string());
   if (ext == ".csv") return ParseTapeSheetCsv(ReadTextFile(path), path.string());
   ThrowInputError(path.string(), "", "tape sheets are .json or .csv files");
