@@ -164,16 +164,38 @@ nlohmann::json Command::EffectiveConfig() const {
   return config;
 }
 
-void Command::WriteEffectiveConfig(const std::filesystem::path& path) const {
-  WriteFileAtomic(path, EffectiveConfig().dump(2) + "\n");
+void Command::WriteEffectiveConfig(const std::filesystem::path& path,
+                                   const nlohmann::json& extra) const {
+  nlohmann::json config = EffectiveConfig();
+  config.update(extra);
+  WriteFileAtomic(path, config.dump(2) + "\n");
 }
 
-void Command::WriteEffectiveConfigBeside(const std::filesystem::path& output) const {
+void Command::WriteEffectiveConfigBeside(const std::filesystem::path& output,
+                                         const nlohmann::json& extra) const {
   if (std::filesystem::is_directory(output)) {
-    WriteEffectiveConfig(output / "d3p-config.json");
+    WriteEffectiveConfig(output / "d3p-config.json", extra);
   } else {
-    WriteEffectiveConfig(output.string() + ".config.json");
+    WriteEffectiveConfig(output.string() + ".config.json", extra);
   }
+}
+
+nlohmann::json Command::OptionsForKey(std::initializer_list<std::string_view> not_in_key) const {
+  nlohmann::json options = OptionsToJson(app_, /*default_also=*/true);
+  for (std::string_view name : not_in_key) options.erase(std::string(name));
+  for (const char* common : {"verbose", "quiet"}) options.erase(common);
+  return options;
+}
+
+CLI::Option* AddCompletionCheckOption(CLI::App& app, std::string* check) {
+  *check = kCompletionCheckNames.Name(CompletionCheck::kChecksums);
+  return app
+      .add_option("--verify", *check,
+                  "What makes an earlier run's output count as whole: checksums (every file "
+                  "read) or sizes")
+      ->check(CLI::IsMember({std::string(kCompletionCheckNames.Name(CompletionCheck::kChecksums)),
+                             std::string(kCompletionCheckNames.Name(CompletionCheck::kSizes))}))
+      ->capture_default_str();
 }
 
 ProgressCallback Command::Progress() const {

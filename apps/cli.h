@@ -10,9 +10,11 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/output_folder.h"
 #include "core/progress.h"
 
 namespace d3p::cli {
@@ -37,9 +39,16 @@ class Command {
   // The options as they took effect (defaults included), as JSON.
   nlohmann::json EffectiveConfig() const;
   // Writes EffectiveConfig() to `path` atomically.
-  void WriteEffectiveConfig(const std::filesystem::path& path) const;
-  // Beside an output file: "<out>.config.json"; inside an output folder: "<out>/d3p-config.json".
-  void WriteEffectiveConfigBeside(const std::filesystem::path& output) const;
+  void WriteEffectiveConfig(const std::filesystem::path& path,
+                            const nlohmann::json& extra = nlohmann::json::object()) const;
+  // Beside an output file: "<out>.config.json"; inside an output folder:
+  // "<out>/d3p-config.json". `extra` adds fields (d3p_ keys: metadata, not options).
+  void WriteEffectiveConfigBeside(const std::filesystem::path& output,
+                                  const nlohmann::json& extra = nlohmann::json::object()) const;
+  // For a resume key: the options as they took effect, without `not_in_key`
+  // (inputs whose contents are keyed instead, threads, display options) and
+  // without --config, --verbose and --quiet.
+  nlohmann::json OptionsForKey(std::initializer_list<std::string_view> not_in_key) const;
 
   // Progress display for library calls: a bar on a terminal, plain lines otherwise.
   ProgressCallback Progress() const;
@@ -54,6 +63,10 @@ class Command {
 // The --model option of every body command: a .d3pbody file, else the
 // default model (body/model_location.h). `role` says what the model is for.
 CLI::Option* AddModelOption(CLI::App& app, std::string* path, std::string_view role = "Body model");
+
+// --verify checksums|sizes: what makes an earlier run's unit count as whole
+// (kCompletionCheckNames parses the value).
+CLI::Option* AddCompletionCheckOption(CLI::App& app, std::string* check);
 
 // Reads JSON or YAML (a superset of JSON) into CLI11 items; keys starting with
 // "d3p_" are metadata and skipped. Writes JSON.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <thread>
@@ -15,6 +16,8 @@
 #include "core/file_io.h"
 #include "core/image_files.h"
 #include "core/logging.h"
+#include "core/output_folder.h"
+#include "core/version.h"
 #include "iuv_render/label_set.h"
 #include "iuv_render/label_writer.h"
 
@@ -84,6 +87,8 @@ int RunRender(int argc, char** argv) {
          "Threads encoding and writing files while the next labels render (0: write in line)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
+  std::string verify;
+  AddCompletionCheckOption(app, &verify);
   return command.Run(argc, argv, [&] {
     options.kinds = ParseLabelKinds(labels);
     options.pof.region = pof_region == "radius" ? PofRegion::kRadius : PofRegion::kCharts;
@@ -98,10 +103,10 @@ int RunRender(int argc, char** argv) {
     if (!options.Check(&why)) throw Error("render: " + why);
     std::vector<Camera> cameras = ReadCameras(cameras_path);
     if (!size.empty()) {
-      int w = 0, h = 0;
-      if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 ||
-          h > 8192) {
-        ThrowInputError("--size", size, "expected WxH, 16..8192 each");
+      int w = 0, h = 0, end = 0;
+      if (std::sscanf(size.c_str(), "%dx%d%n", &w, &h, &end) != 2 ||
+          end != static_cast<int>(size.size()) || w < 16 || h < 16 || w > 8192 || h > 8192) {
+        ThrowInputError("--size", size, "expected WxH, whole numbers of pixels, 16..8192 each");
       }
       for (Camera& c : cameras) {
         const double sx = static_cast<double>(w) / c.width, sy = static_cast<double>(h) / c.height;
@@ -119,17 +124,44 @@ int RunRender(int argc, char** argv) {
         ThrowInputError(texture, "", "not an image OpenCV can read");
       if (!options.Check(&why)) ThrowInputError(texture, "", why);
     }
-    std::mt19937 rng(seed);
     cv::Mat background_image;
     if (!background.empty()) {
       background_image = cv::imread(background, cv::IMREAD_COLOR);
       if (background_image.empty()) ThrowInputError(background, "", "not an image OpenCV can read");
     }
-    const BodyModel model = LoadBodyModel(model_path);
+    const std::filesystem::path model_file =
+        model_path.empty() ? DefaultBodyModelPath() : std::filesystem::path(model_path);
+    const BodyModel model = LoadBodyModel(model_file);
     BodyParameters parameters;
     if (!shape_path.empty()) ReadShapeFile(shape_path, &parameters);
     const std::vector<PoseFrame> frames = ReadPosesJsonl(poses_path);
     const Skeleton& skeleton = Skeleton::Default();
+
+    OutputFolder folder(out, {*kCompletionCheckNames.Parse(verify), "d3p render"});
+    auto digest_of = [](const std::string& path) {
+      return path.empty() ? nlohmann::json() : nlohmann::json(HashFile(path).xxh3);
+    };
+    // Everything every label set depends on; each set adds its camera, pose and light.
+    const nlohmann::json run_parts = {
+        {"d3p_version", kVersion},
+        {"command", "render"},
+        {"options", command.OptionsForKey({"cameras", "poses", "model", "shape", "out", "texture",
+                                           "background", "writers", "preview", "verify"})},
+        {"inputs",
+         {{"model", HashFile(model_file).xxh3},
+          {"shape", digest_of(shape_path)},
+          {"texture", digest_of(texture)},
+          {"background", digest_of(background)}}}};
+    const std::vector<std::string> differences = folder.BeginRun(run_parts);
+    if (!differences.empty()) {
+      std::string list;
+      for (const std::string& d : differences) list += "\n  " + d;
+      D3P_LOG(kInfo) << out << ": the last run here had other options or inputs; its label sets "
+                     << "are made again:" << list;
+    }
+    command.WriteEffectiveConfigBeside(
+        out, {{"d3p_run_key", folder.run_key()}, {"d3p_state", "incomplete"}});
+
     // The OpenGL context only where OSMesa renders (the preview's shading is computed from the
     // labels).
     auto context = options.render.backend == LabelBackend::kOsMesa
@@ -141,27 +173,22 @@ int RunRender(int argc, char** argv) {
     ProgressReporter progress(command.Progress(), "render",
                               static_cast<int64_t>(frames.size() * cameras.size()));
     int written = 0, skipped = 0, clamped = 0;
+    std::map<UnitState, int> redone;
     for (size_t f = 0; f < frames.size(); ++f) {
       BodyParameters p = parameters;
       p.pose = skeleton.Clamp(frames[f].pose);
       if (p.pose != frames[f].pose) ++clamped;
       bool evaluated = false;
-      for (const Camera& camera : cameras) {
+      for (size_t c = 0; c < cameras.size(); ++c) {
+        const Camera& camera = cameras[c];
         const std::filesystem::path dir = std::filesystem::path(out) / camera.name;
         const bool want_preview = preview && f == 0;
-        if (LabelSetComplete(dir, frames[f].frame) && !want_preview) {
-          ++skipped;
-          progress.Advance();
-          continue;
-        }
-        if (!evaluated) {
-          evaluator.Evaluate(p);
-          evaluated = true;
-        }
         LabelSetOptions frame_options = want_preview ? preview_options : options;
         if (light_jitter_deg > 0) {
           // Uniform over the cap of directions within the angle of the camera axis (toward the
-          // camera).
+          // camera), drawn from the seed, the frame and the camera: the same whatever is resumed.
+          std::seed_seq set_seed{seed, static_cast<unsigned>(f), static_cast<unsigned>(c)};
+          std::mt19937 rng(set_seed);
           std::uniform_real_distribution<double> unit(0, 1);
           const double cos_max = std::cos(light_jitter_deg * 3.14159265358979 / 180);
           const double z = cos_max + (1 - cos_max) * unit(rng),
@@ -169,6 +196,25 @@ int RunRender(int argc, char** argv) {
           const double r = std::sqrt(1 - z * z);
           frame_options.shading.light_cam =
               Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), -z);
+        }
+        const std::string unit = camera.name + "/" + frames[f].frame;
+        const Eigen::Vector3d& light = frame_options.shading.light_cam;
+        const std::string key = folder.UnitKey(
+            {{"camera", SerializeCamerasJson({camera})},
+             {"frame", frames[f].frame},
+             {"alpha", std::vector<double>(p.alpha.data(), p.alpha.data() + p.alpha.size())},
+             {"beta", std::vector<double>(p.beta.data(), p.beta.data() + p.beta.size())},
+             {"pose", std::vector<double>(p.pose.data(), p.pose.data() + p.pose.size())},
+             {"light", {light.x(), light.y(), light.z()}}});
+        const UnitCheck state = folder.Check(unit, key);
+        if (state.complete() && !want_preview) {
+          ++skipped;
+          progress.Advance();
+          continue;
+        }
+        if (!evaluated) {
+          evaluator.Evaluate(p);
+          evaluated = true;
         }
         std::unique_ptr<LabelSet> set = writer.FreeSet();
         ComputeLabelSet(&renderer, camera, model, evaluator, frame_options, set.get());
@@ -178,18 +224,37 @@ int RunRender(int argc, char** argv) {
           WritePng(std::filesystem::path(out) / ("preview_" + camera.name + ".png"),
                    LabelPreview(*set));
         }
+        if (state.complete()) {  // rendered for the preview only
+          ++skipped;
+          progress.Advance();
+          continue;
+        }
+        if (state.state != UnitState::kNew) {
+          ++redone[state.state];
+          if (!state.detail.empty()) {
+            D3P_LOG(kInfo) << unit << ": made again, " << state.detail;
+          }
+        }
         // Files of the asked-for kinds only (the preview's extra kinds are not written).
         LabelSetOptions write_options = options;
         write_options.shading = frame_options.shading;
-        writer.Write(std::move(set),
-                     {dir, frames[f].frame, frames[f].frame, camera, p, write_options});
+        LabelWriteJob job{dir, frames[f].frame, frames[f].frame, camera, p, write_options, {}};
+        job.on_written = [&folder, unit, key, prefix = camera.name + "/"](
+                             const std::vector<UnitFile>& files) {
+          std::vector<UnitFile> in_folder = files;
+          for (UnitFile& file : in_folder) file.path = prefix + file.path;
+          folder.Record(unit, key, in_folder);
+        };
+        writer.Write(std::move(set), std::move(job));
         ++written;
         progress.Advance();
       }
     }
     writer.Finish();
     progress.Finish();
-    command.WriteEffectiveConfigBeside(out);
+    const int removed = folder.FinishRun();
+    command.WriteEffectiveConfigBeside(
+        out, {{"d3p_run_key", folder.run_key()}, {"d3p_state", "complete"}});
     if (clamped) {
       D3P_LOG(kWarning) << clamped
                         << " poses had joint angles outside the limits; they were clamped";
@@ -197,6 +262,12 @@ int RunRender(int argc, char** argv) {
     std::cout << "rendered " << written << " label sets (" << frames.size() << " frames x "
               << cameras.size() << " cameras), " << skipped << " already complete, into " << out
               << "\n";
+    for (const auto& [why, count] : redone)
+      std::cout << "  " << count << " made again: " << kUnitStateNames.Name(why) << "\n";
+    if (removed > 0) {
+      std::cout << "  " << removed
+                << " label sets of a run with other options or inputs were removed\n";
+    }
   });
 }
 

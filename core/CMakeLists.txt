@@ -1,6 +1,7 @@
 set(D3P_CORE_SOURCES
     ansur.cc
     camera.cc
+    content_hash.cc
     camera_formats.cc
     camera_format_colmap.cc
     camera_format_d3p.cc
@@ -17,13 +18,14 @@ set(D3P_CORE_SOURCES
     keypoints.cc
     logging.cc
     opencv_storage_tree.cc
+    output_folder.cc
     progress.cc
     python_literal.cc
     rigid3.cc
     session.cc)
 list(TRANSFORM D3P_CORE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(D3P_CORE_SOURCES ${D3P_CORE_SOURCES} PARENT_SCOPE)
-set(D3P_CORE_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs PkgConfig::TOMLPLUSPLUS
+set(D3P_CORE_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs PkgConfig::TOMLPLUSPLUS PkgConfig::XXHASH
     yaml-cpp tinyxml2::tinyxml2)
 set(D3P_CORE_DEPS ${D3P_CORE_DEPS} PARENT_SCOPE)
 

@@ -58,9 +58,10 @@ void AtomicFileWriter::Write(std::string_view bytes) {
     }
     written += static_cast<size_t>(n);
   }
+  hasher_.Update(bytes);
 }
 
-void AtomicFileWriter::Commit() {
+FileDigest AtomicFileWriter::Commit() {
   D3P_CHECK(fd_ >= 0) << path_ << ": committed twice";
   const int fd = fd_;
   fd_ = -1;
@@ -75,12 +76,28 @@ void AtomicFileWriter::Commit() {
     fs::remove(temporary_, ec);
     ThrowInputError(path_.string(), "", "cannot replace: " + ec.message());
   }
+  return hasher_.Digest();
 }
 
-void WriteFileAtomic(const fs::path& path, std::string_view contents) {
+FileDigest WriteFileAtomic(const fs::path& path, std::string_view contents) {
   AtomicFileWriter writer(path);
   writer.Write(contents);
-  writer.Commit();
+  return writer.Commit();
+}
+
+bool IsAtomicWriterTemporary(const fs::path& path) {
+  // "." name ".tmp." digits "." digits
+  const std::string name = path.filename().string();
+  if (name.size() < 8 || name[0] != '.') return false;
+  const size_t tmp = name.rfind(".tmp.");
+  if (tmp == std::string::npos || tmp < 2) return false;
+  const std::string tail = name.substr(tmp + 5);
+  const size_t dot = tail.find('.');
+  auto digits = [](std::string_view s) {
+    return !s.empty() && s.find_first_not_of("0123456789") == std::string_view::npos;
+  };
+  return dot != std::string::npos && digits(std::string_view(tail).substr(0, dot)) &&
+         digits(std::string_view(tail).substr(dot + 1));
 }
 
 std::string DescribeTextPosition(std::string_view text, size_t offset) {

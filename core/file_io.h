@@ -8,17 +8,21 @@
 #include <string>
 #include <string_view>
 
+#include "core/content_hash.h"
+
 namespace d3p {
 
 // Reads a whole file; throws d3p::Error naming the file when it cannot.
 std::string ReadTextFile(const std::filesystem::path& path);
 
 // Writes `contents` to `path` atomically, creating missing parent folders.
-void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
+// Returns the size and digest of what was written.
+FileDigest WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
 
 // The same in pieces, for files too big to hold in memory at once: Write()
 // appends to the hidden temporary file, Commit() flushes it to disk and
-// renames it over `path`. Destroyed uncommitted, it removes the temporary and
+// renames it over `path` and returns the size and digest of the bytes
+// written (computed as they pass). Destroyed uncommitted, it removes the temporary and
 // leaves any old file as it was. Errors name `path`.
 class AtomicFileWriter {
  public:
@@ -27,12 +31,16 @@ class AtomicFileWriter {
   AtomicFileWriter(const AtomicFileWriter&) = delete;
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
   void Write(std::string_view bytes);
-  void Commit();
+  FileDigest Commit();
 
  private:
   std::filesystem::path path_, temporary_;
   int fd_ = -1;
+  ContentHasher hasher_;
 };
+
+// The temporary files AtomicFileWriter names: ".<name>.tmp.<pid>.<n>".
+bool IsAtomicWriterTemporary(const std::filesystem::path& path);
 
 // Line and column (1-based) of byte `offset` in `text`, as "line L, column C".
 std::string DescribeTextPosition(std::string_view text, size_t offset);

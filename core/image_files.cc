@@ -9,10 +9,10 @@
 
 namespace d3p {
 
-void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
+FileDigest WritePng(const std::filesystem::path& path, const cv::Mat& image) {
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", image, png)) throw Error(path.string() + ": PNG encoding failed");
-  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  return WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace d3p

@@ -54,12 +54,12 @@ std::string NpyBytes(const cv::Mat& array) {
   return out;
 }
 
-void WriteNpy(const std::filesystem::path& path, const cv::Mat& array) {
-  WriteFileAtomic(path, NpyBytes(array));
+FileDigest WriteNpy(const std::filesystem::path& path, const cv::Mat& array) {
+  return WriteFileAtomic(path, NpyBytes(array));
 }
 
-void WriteNpyByRows(const std::filesystem::path& path, int depth, int rows, int cols, int channels,
-                    const std::function<void(int y, void* row)>& fill_row) {
+FileDigest WriteNpyByRows(const std::filesystem::path& path, int depth, int rows, int cols,
+                          int channels, const std::function<void(int y, void* row)>& fill_row) {
   AtomicFileWriter writer(path);
   writer.Write(NpyHeader(depth, rows, cols, channels));
   const size_t row_bytes = static_cast<size_t>(cols) * channels * CV_ELEM_SIZE1(depth);
@@ -73,7 +73,7 @@ void WriteNpyByRows(const std::filesystem::path& path, int depth, int rows, int 
     for (int i = 0; i < n; ++i) fill_row(y0 + i, buffer.data() + row_bytes * i);
     writer.Write(buffer);
   }
-  writer.Commit();
+  return writer.Commit();
 }
 
 cv::Mat ParseNpy(std::string_view bytes, std::string_view source) {

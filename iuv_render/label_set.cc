@@ -14,7 +14,7 @@
 namespace d3p {
 namespace {
 
-// Written last: its presence means the frame is complete.
+// Written last.
 std::filesystem::path LabelRecordPath(const std::filesystem::path& dir, const std::string& stem) {
   return dir / (stem + "_labels.json");
 }
@@ -261,57 +261,68 @@ nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera, const Body
   return j;
 }
 
-void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set,
-                   const Camera& camera, const BodyParameters& parameters, const std::string& frame,
-                   const LabelSetOptions& options) {
+std::vector<UnitFile> WriteLabelSet(const std::filesystem::path& dir, const std::string& stem,
+                                    const LabelSet& set, const Camera& camera,
+                                    const BodyParameters& parameters, const std::string& frame,
+                                    const LabelSetOptions& options) {
+  using Path = std::filesystem::path;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) ThrowInputError(dir.string(), "", "cannot create the label folder: " + ec.message());
   nlohmann::json record = LabelRecord(set, camera, parameters, frame);
   nlohmann::json files = nlohmann::json::object();
-  auto file = [&](const char* kind, const char* suffix) {
+  std::vector<UnitFile> written;
+  // Names the file in the record, writes it with `writer`, keeps what was written.
+  auto write = [&](const char* kind, const char* suffix, const auto& writer) {
     const std::string name = stem + suffix;
     files[kind] = name;
-    return dir / name;
+    written.push_back({name, writer(dir / name)});
   };
-  if (options.kinds & kLabelIuv)
-    WritePng(file("iuv", "_iuv.png"), EncodeIuv(set.images, options.iuv_order));
-  if (options.kinds & kLabelMask) WritePng(file("mask", "_mask.png"), set.images.mask);
+  if (options.kinds & kLabelIuv) {
+    write("iuv", "_iuv.png",
+          [&](const Path& p) { return WritePng(p, EncodeIuv(set.images, options.iuv_order)); });
+  }
+  if (options.kinds & kLabelMask)
+    write("mask", "_mask.png", [&](const Path& p) { return WritePng(p, set.images.mask); });
   const int w = camera.width, h = camera.height;
   if (options.kinds & kLabelPof) {
     D3P_REQUIRE(!set.pof_limb.empty()) << "the label set was computed without POF";
-    WriteNpyByRows(file("pof", "_pof.npy"), CV_16F, h, w, 3 * kNumLimbs, [&](int y, void* row) {
-      PofFieldRow(set.pof_limb, y, set.pof_directions_cam, static_cast<cv::float16_t*>(row));
+    write("pof", "_pof.npy", [&](const Path& p) {
+      return WriteNpyByRows(p, CV_16F, h, w, 3 * kNumLimbs, [&](int y, void* row) {
+        PofFieldRow(set.pof_limb, y, set.pof_directions_cam, static_cast<cv::float16_t*>(row));
+      });
     });
   }
   if (options.kinds & kLabelPofLimbs) {
     D3P_REQUIRE(!set.pof_limb.empty()) << "the label set was computed without POF";
     cv::Mat limbs;
     set.pof_limb.convertTo(limbs, CV_8U, 1, 1);
-    WritePng(file("poflimbs", "_poflimbs.png"), limbs);
+    write("poflimbs", "_poflimbs.png", [&](const Path& p) { return WritePng(p, limbs); });
   }
   if (options.kinds & kLabelHeatmaps) {
     D3P_REQUIRE(set.heatmap_sigma_px > 0) << "the label set was computed without heatmaps";
-    WriteNpyByRows(
-        file("heatmaps", "_heatmaps.npy"), CV_16F, h, w, kNumKeypoints, [&](int y, void* row) {
-          HeatmapRow(set.keypoints, w, y, set.heatmap_sigma_px, static_cast<cv::float16_t*>(row));
-        });
+    write("heatmaps", "_heatmaps.npy", [&](const Path& p) {
+      return WriteNpyByRows(p, CV_16F, h, w, kNumKeypoints, [&](int y, void* row) {
+        HeatmapRow(set.keypoints, w, y, set.heatmap_sigma_px, static_cast<cv::float16_t*>(row));
+      });
+    });
   }
-  if (options.kinds & kLabelDepth) WriteNpy(file("depth", "_depth.npy"), set.images.depth);
-  if (options.kinds & kLabelRgb) WritePng(file("rgb", "_rgb.png"), set.rgb);
+  if (options.kinds & kLabelDepth)
+    write("depth", "_depth.npy", [&](const Path& p) { return WriteNpy(p, set.images.depth); });
+  if (options.kinds & kLabelRgb)
+    write("rgb", "_rgb.png", [&](const Path& p) { return WritePng(p, set.rgb); });
   if (options.kinds & kLabelFaceId) {
-    WriteNpy(file("faceid", "_faceid.npy"), set.images.face);
-    WriteNpy(file("barycentric", "_bary.npy"), ToHalf(set.images.barycentric));
+    write("faceid", "_faceid.npy", [&](const Path& p) { return WriteNpy(p, set.images.face); });
+    write("barycentric", "_bary.npy",
+          [&](const Path& p) { return WriteNpy(p, ToHalf(set.images.barycentric)); });
   }
   record["files"] = files;
   record["iuv_channel_order"] = options.iuv_order == IuvChannelOrder::kRgb
                                     ? "rgb: R=I, G=U*255, B=V*255"
                                     : "detectron: B=I, G=U, R=V";
-  WriteFileAtomic(LabelRecordPath(dir, stem), record.dump(1) + "\n");
-}
-
-bool LabelSetComplete(const std::filesystem::path& dir, const std::string& stem) {
-  return std::filesystem::exists(LabelRecordPath(dir, stem));
+  const std::string record_name = LabelRecordPath(dir, stem).filename().string();
+  written.push_back({record_name, WriteFileAtomic(dir / record_name, record.dump(1) + "\n")});
+  return written;
 }
 
 cv::Mat LabelPreview(const LabelSet& set) {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "body/body_evaluator.h"
+#include "core/output_folder.h"
 #include "iuv_render/label_fields.h"
 #include "iuv_render/label_renderer.h"
 
@@ -104,11 +105,12 @@ nlohmann::json LabelRecord(const LabelSet& set, const Camera& camera,
                            const BodyParameters& parameters, const std::string& frame);
 
 // Writes the asked-for files as <dir>/<stem>_<kind>.<ext>, each atomically,
-// and <stem>_labels.json last (so its presence means the frame is complete).
-void WriteLabelSet(const std::filesystem::path& dir, const std::string& stem, const LabelSet& set,
-                   const Camera& camera, const BodyParameters& parameters, const std::string& frame,
-                   const LabelSetOptions& options);
-bool LabelSetComplete(const std::filesystem::path& dir, const std::string& stem);
+// and <stem>_labels.json last. Returns the files written (names relative to
+// `dir`) with their sizes and digests, for the output folder's journal.
+std::vector<UnitFile> WriteLabelSet(const std::filesystem::path& dir, const std::string& stem,
+                                    const LabelSet& set, const Camera& camera,
+                                    const BodyParameters& parameters, const std::string& frame,
+                                    const LabelSetOptions& options);
 
 // shaded | IUV | mask | POF | heatmaps over the shaded image, side by side.
 cv::Mat LabelPreview(const LabelSet& set);

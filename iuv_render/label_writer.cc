@@ -3,6 +3,15 @@
 #include <algorithm>
 
 namespace d3p {
+namespace {
+
+void WriteJob(const LabelWriteJob& job, const LabelSet& set) {
+  const std::vector<UnitFile> files =
+      WriteLabelSet(job.dir, job.stem, set, job.camera, job.parameters, job.frame, job.options);
+  if (job.on_written) job.on_written(files);
+}
+
+}  // namespace
 
 AsyncLabelWriter::AsyncLabelWriter(int threads, int max_pending)
     : max_pending_(static_cast<size_t>(max_pending > 0 ? max_pending : std::max(1, 2 * threads))) {
@@ -34,7 +43,7 @@ void AsyncLabelWriter::ThrowIfFailed() {
 
 void AsyncLabelWriter::Write(std::unique_ptr<LabelSet> set, LabelWriteJob job) {
   if (workers_.empty()) {
-    WriteLabelSet(job.dir, job.stem, *set, job.camera, job.parameters, job.frame, job.options);
+    WriteJob(job, *set);
     std::lock_guard lock(mutex_);
     free_.push_back(std::move(set));
     return;
@@ -68,8 +77,7 @@ void AsyncLabelWriter::Work() {
     }
     std::exception_ptr failure;
     try {
-      const LabelWriteJob& j = item.second;
-      WriteLabelSet(j.dir, j.stem, *item.first, j.camera, j.parameters, j.frame, j.options);
+      WriteJob(item.second, *item.first);
     } catch (...) {
       failure = std::current_exception();
     }

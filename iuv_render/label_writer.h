@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <filesystem>
 #include <memory>
 #include <mutex>
@@ -27,6 +28,8 @@ struct LabelWriteJob {
   Camera camera;
   BodyParameters parameters;
   LabelSetOptions options;
+  // Called on the writing thread with the files written (names relative to `dir`).
+  std::function<void(const std::vector<UnitFile>&)> on_written;
 };
 
 class AsyncLabelWriter {

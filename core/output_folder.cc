@@ -1,0 +1,332 @@
+#include "core/output_folder.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/logging.h"
+#include "core/text_lines.h"
+
+namespace d3p {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kLockName = ".d3p-lock";
+constexpr const char* kJournalName = "d3p-units.jsonl";
+constexpr size_t kMaxDifferencesShown = 8;
+
+std::string SystemReason() { return std::strerror(errno); }
+
+std::string LocalTimeNow() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S", &tm);
+  return text;
+}
+
+// A journal path must stay inside the folder: relative, no "..".
+bool IsSafeRelativePath(const std::string& path) {
+  if (path.empty() || path[0] == '/') return false;
+  for (const auto& part : fs::path(path)) {
+    if (part == "..") return false;
+  }
+  return true;
+}
+
+void CollectDifferences(const nlohmann::json& before, const nlohmann::json& after,
+                        const std::string& prefix, std::vector<std::string>* out) {
+  if (before.is_object() && after.is_object()) {
+    for (const auto& [key, value] : after.items()) {
+      const std::string name = prefix.empty() ? key : prefix + "." + key;
+      if (before.contains(key)) {
+        CollectDifferences(before[key], value, name, out);
+      } else {
+        out->push_back(name + ": (none) -> " + value.dump());
+      }
+    }
+    for (const auto& [key, value] : before.items()) {
+      if (!after.contains(key))
+        out->push_back((prefix.empty() ? key : prefix + "." + key) + ": " + value.dump() +
+                       " -> (none)");
+    }
+    return;
+  }
+  if (before != after) out->push_back(prefix + ": " + before.dump() + " -> " + after.dump());
+}
+
+nlohmann::json FilesToJson(const std::vector<UnitFile>& files) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const UnitFile& f : files)
+    list.push_back({{"path", f.path}, {"size", f.digest.size}, {"xxh3", f.digest.xxh3}});
+  return list;
+}
+
+}  // namespace
+
+bool OutputFolderOptions::Check(std::string* why) const {
+  if (writer.empty() || writer.find('\n') != std::string::npos) {
+    if (why) *why = "the writer's name must be one non-empty line";
+    return false;
+  }
+  return true;
+}
+
+OutputFolder::OutputFolder(fs::path root, OutputFolderOptions options)
+    : root_(std::move(root)), options_(std::move(options)) {
+  std::string why;
+  D3P_REQUIRE(options_.Check(&why)) << "output folder options: " << why;
+  std::error_code ec;
+  fs::create_directories(root_, ec);
+  if (ec) ThrowInputError(root_.string(), "", "cannot create the output folder: " + ec.message());
+  if (!fs::is_directory(root_, ec))
+    ThrowInputError(root_.string(), "", "is not a folder, expected an output folder");
+
+  const fs::path lock_path = root_ / kLockName;
+  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd_ < 0)
+    ThrowInputError(lock_path.string(), "", "cannot open the folder's lock: " + SystemReason());
+  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    const bool busy = errno == EWOULDBLOCK;
+    const std::string reason = SystemReason();
+    std::string holder;
+    if (busy) {
+      char text[512] = {};
+      const ssize_t n = ::pread(lock_fd_, text, sizeof(text) - 1, 0);
+      holder = n > 0 ? std::string(TrimSpaces(std::string_view(text, static_cast<size_t>(n)))) : "";
+    }
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    if (busy) {
+      ThrowInputError(root_.string(), "",
+                      "another run is writing into this folder (" +
+                          (holder.empty() ? std::string("unknown process") : holder) +
+                          "); wait for it to end, or choose another output folder");
+    }
+    ThrowInputError(lock_path.string(), "", "cannot lock: " + reason);
+  }
+  const std::string holder = "pid " + std::to_string(::getpid()) + ", " + options_.writer +
+                             ", since " + LocalTimeNow() + "\n";
+  if (::ftruncate(lock_fd_, 0) != 0 ||
+      ::pwrite(lock_fd_, holder.data(), holder.size(), 0) != static_cast<ssize_t>(holder.size())) {
+    D3P_LOG(kWarning) << lock_path.string() << ": cannot note the writer: " << SystemReason();
+  }
+
+  // Holding the lock, no other run writes here: every temporary is a killed run's.
+  for (auto it = fs::recursive_directory_iterator(
+           root_, fs::directory_options::skip_permission_denied, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (it->is_regular_file(ec) && IsAtomicWriterTemporary(it->path())) {
+      std::error_code remove_ec;
+      if (fs::remove(it->path(), remove_ec)) ++removed_temporaries_;
+    }
+  }
+  if (removed_temporaries_ > 0) {
+    D3P_LOG(kInfo) << root_.string() << ": removed " << removed_temporaries_
+                   << " temporary files that an interrupted run left";
+  }
+  ReadJournal();
+}
+
+OutputFolder::~OutputFolder() {
+  if (journal_fd_ >= 0) ::close(journal_fd_);
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock
+}
+
+void OutputFolder::ReadJournal() {
+  const fs::path path = root_ / kJournalName;
+  std::error_code ec;
+  if (fs::exists(path, ec)) {
+    const std::string text = ReadTextFile(path);
+    const std::vector<std::string_view> lines = SplitLines(text);
+    int unreadable = 0;
+    for (size_t i = 0; i < lines.size(); ++i) {
+      if (TrimSpaces(lines[i]).empty()) continue;
+      const nlohmann::json line = nlohmann::json::parse(lines[i], nullptr, false);
+      const bool last = i + 1 == lines.size();
+      auto skip = [&] {
+        // A last line cut short is a run killed while appending; others are damage.
+        if (!last || text.back() == '\n') ++unreadable;
+      };
+      if (!line.is_object()) {
+        skip();
+        continue;
+      }
+      try {
+        if (line.contains("run")) {
+          last_run_parts_ = line.at("parts");
+          continue;
+        }
+        Unit unit;
+        const std::string name = line.at("unit").get<std::string>();
+        unit.key = line.at("key").get<std::string>();
+        unit.run_key = line.at("run_key").get<std::string>();
+        bool safe = true;
+        for (const auto& f : line.at("files")) {
+          UnitFile file{f.at("path").get<std::string>(),
+                        {f.at("size").get<std::uint64_t>(), f.at("xxh3").get<std::string>()}};
+          safe = safe && IsSafeRelativePath(file.path);
+          unit.files.push_back(std::move(file));
+        }
+        if (!safe) {
+          skip();
+          continue;
+        }
+        units_[name] = std::move(unit);
+      } catch (const nlohmann::json::exception&) {
+        skip();
+      }
+    }
+    if (unreadable > 0) {
+      D3P_LOG(kWarning) << path.string() << ": " << unreadable
+                        << " lines are not journal records and were ignored; the units they "
+                           "described will be made again";
+    }
+  }
+  journal_fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (journal_fd_ < 0) ThrowInputError(path.string(), "", "cannot open: " + SystemReason());
+  // A line a killed run cut short is ended, so the next record starts on its own line.
+  const off_t size = ::lseek(journal_fd_, 0, SEEK_END);
+  if (size > 0) {
+    char end = '\n';
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      if (::pread(fd, &end, 1, size - 1) != 1) end = '\n';
+      ::close(fd);
+    }
+    if (end != '\n' && ::write(journal_fd_, "\n", 1) != 1)
+      ThrowInputError(path.string(), "", "write failed: " + SystemReason());
+  }
+}
+
+void OutputFolder::AppendToJournal(const nlohmann::json& line) {
+  const std::string text = line.dump() + "\n";
+  size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t n = ::write(journal_fd_, text.data() + written, text.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      ThrowInputError((root_ / kJournalName).string(), "", "write failed: " + SystemReason());
+    }
+    written += static_cast<size_t>(n);
+  }
+  if (::fdatasync(journal_fd_) != 0)
+    ThrowInputError((root_ / kJournalName).string(), "", "flush failed: " + SystemReason());
+}
+
+std::vector<std::string> OutputFolder::BeginRun(const nlohmann::json& parts) {
+  std::vector<std::string> differences;
+  if (!last_run_parts_.is_null()) CollectDifferences(last_run_parts_, parts, "", &differences);
+  if (differences.size() > kMaxDifferencesShown) {
+    const size_t more = differences.size() - kMaxDifferencesShown;
+    differences.resize(kMaxDifferencesShown);
+    differences.push_back("and " + std::to_string(more) + " more");
+  }
+  run_key_ = HashBytes(parts.dump());
+  std::lock_guard lock(mutex_);
+  if (last_run_parts_ != parts) AppendToJournal({{"run", run_key_}, {"parts", parts}});
+  last_run_parts_ = parts;
+  return differences;
+}
+
+std::string OutputFolder::UnitKey(const nlohmann::json& unit_parts) const {
+  D3P_CHECK(!run_key_.empty()) << "UnitKey before BeginRun";
+  return HashBytes(run_key_ + "\n" + unit_parts.dump());
+}
+
+UnitCheck OutputFolder::Check(const std::string& unit, const std::string& key) const {
+  Unit recorded;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = units_.find(unit);
+    if (it == units_.end()) return {UnitState::kNew, ""};
+    recorded = it->second;
+  }
+  if (recorded.key != key) {
+    return {recorded.run_key == run_key_ ? UnitState::kInputsChanged : UnitState::kOtherRun, ""};
+  }
+  for (const UnitFile& file : recorded.files) {
+    const fs::path path = root_ / file.path;
+    std::error_code ec;
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (ec) return {UnitState::kFileMissing, file.path + " is missing"};
+    if (size != file.digest.size) {
+      return {UnitState::kFileDamaged, file.path + " has " + std::to_string(size) + " bytes, " +
+                                           std::to_string(file.digest.size) + " were written"};
+    }
+    if (options_.check == CompletionCheck::kChecksums && HashFile(path) != file.digest)
+      return {UnitState::kFileDamaged, file.path + " differs from what was written"};
+  }
+  return {UnitState::kComplete, ""};
+}
+
+void OutputFolder::RemoveUnitFile(const std::string& path) {
+  if (!IsSafeRelativePath(path)) return;
+  std::error_code ec;
+  fs::path file = root_ / path;
+  fs::remove(file, ec);
+  // Folders the removal emptied go too, up to the root.
+  for (fs::path dir = file.parent_path(); dir != root_ && dir.has_relative_path();
+       dir = dir.parent_path()) {
+    if (!fs::is_empty(dir, ec) || ec || !fs::remove(dir, ec)) break;
+  }
+}
+
+void OutputFolder::Record(const std::string& unit, const std::string& key,
+                          const std::vector<UnitFile>& files) {
+  for (const UnitFile& f : files) D3P_CHECK(IsSafeRelativePath(f.path)) << f.path;
+  std::lock_guard lock(mutex_);
+  AppendToJournal(
+      {{"unit", unit}, {"key", key}, {"run_key", run_key_}, {"files", FilesToJson(files)}});
+  const auto it = units_.find(unit);
+  if (it != units_.end()) {
+    for (const UnitFile& old : it->second.files) {
+      const bool kept = std::any_of(files.begin(), files.end(),
+                                    [&](const UnitFile& f) { return f.path == old.path; });
+      if (!kept) RemoveUnitFile(old.path);
+    }
+  }
+  units_[unit] = {key, run_key_, files};
+}
+
+int OutputFolder::FinishRun() {
+  D3P_CHECK(!run_key_.empty()) << "FinishRun before BeginRun";
+  std::lock_guard lock(mutex_);
+  int removed = 0;
+  for (auto it = units_.begin(); it != units_.end();) {
+    if (it->second.run_key == run_key_) {
+      ++it;
+      continue;
+    }
+    for (const UnitFile& f : it->second.files) RemoveUnitFile(f.path);
+    it = units_.erase(it);
+    ++removed;
+  }
+  std::string text = nlohmann::json({{"run", run_key_}, {"parts", last_run_parts_}}).dump() + "\n";
+  for (const auto& [name, unit] : units_) {
+    text += nlohmann::json({{"unit", name},
+                            {"key", unit.key},
+                            {"run_key", unit.run_key},
+                            {"files", FilesToJson(unit.files)}})
+                .dump() +
+            "\n";
+  }
+  const fs::path path = root_ / kJournalName;
+  WriteFileAtomic(path, text);
+  ::close(journal_fd_);
+  journal_fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (journal_fd_ < 0) ThrowInputError(path.string(), "", "cannot open: " + SystemReason());
+  return removed;
+}
+
+}  // namespace d3p
