@@ -146,8 +146,9 @@ OutputFolder::~OutputFolder() {
 void OutputFolder::ReadJournal() {
   const fs::path path = root_ / kJournalName;
   std::error_code ec;
+  std::string text;
   if (fs::exists(path, ec)) {
-    const std::string text = ReadTextFile(path);
+    text = ReadTextFile(path);
     const std::vector<std::string_view> lines = SplitLines(text);
     int unreadable = 0;
     for (size_t i = 0; i < lines.size(); ++i) {
@@ -195,17 +196,11 @@ void OutputFolder::ReadJournal() {
   }
   journal_fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
   if (journal_fd_ < 0) ThrowInputError(path.string(), "", "cannot open: " + SystemReason());
-  // A line a killed run cut short is ended, so the next record starts on its own line.
-  const off_t size = ::lseek(journal_fd_, 0, SEEK_END);
-  if (size > 0) {
-    char end = '\n';
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd >= 0) {
-      if (::pread(fd, &end, 1, size - 1) != 1) end = '\n';
-      ::close(fd);
-    }
-    if (end != '\n' && ::write(journal_fd_, "\n", 1) != 1)
-      ThrowInputError(path.string(), "", "write failed: " + SystemReason());
+  // A line a killed run cut short is dropped, so the next record starts on its own line.
+  if (!text.empty() && text.back() != '\n') {
+    const size_t end = text.rfind('\n');
+    if (::ftruncate(journal_fd_, static_cast<off_t>(end == std::string::npos ? 0 : end + 1)) != 0)
+      ThrowInputError(path.string(), "", "cannot drop a cut last line: " + SystemReason());
   }
 }
 

@@ -30,7 +30,7 @@ d3p_add_test(core_tests
     SOURCES core/rigid3_test.cc core/camera_test.cc core/camera_formats_test.cc
             core/bad_input_test.cc core/keypoints_test.cc core/session_test.cc core/file_io_test.cc
             core/logging_test.cc core/npy_test.cc core/error_test.cc core/python_literal_test.cc core/json_fields_test.cc
-            core/enum_names_test.cc
+            core/enum_names_test.cc core/output_folder_test.cc
     DEPS opencv_calib3d)
 d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/body_model_test.cc DEPS d3p::body d3p::model_build d3p::simulation d3p_test_body)
 # The body tests read the default model built beside the binary, so the
@@ -55,7 +55,7 @@ d3p_add_test(model_build_tests
 if(TARGET default_body_model)
   add_dependencies(model_build_tests default_body_model)
 endif()
-d3p_add_test(cli_tests SOURCES apps/cli_test.cc apps/command_test.cc DEPS d3p_cli opencv_imgcodecs)
+d3p_add_test(cli_tests SOURCES apps/cli_test.cc apps/command_test.cc apps/resume_test.cc DEPS d3p_cli opencv_imgcodecs)
 add_dependencies(cli_tests d3p)
 
 if(D3P_BUILD_FUZZERS)

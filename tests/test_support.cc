@@ -1,8 +1,11 @@
 #include "tests/test_support.h"
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
@@ -92,6 +95,37 @@ CommandResult RunD3p(const std::string& arguments, const fs::path& working_dir) 
   if (!working_dir.empty()) command = "cd '" + working_dir.string() + "' && ";
   command += std::string("'") + D3P_BINARY + "' " + arguments + " </dev/null";
   return RunShell(command);
+}
+
+BackgroundD3p::BackgroundD3p(const std::string& arguments, const fs::path& working_dir,
+                             const fs::path& log) {
+  const std::string command = "cd '" + working_dir.string() + "' && exec '" + D3P_BINARY + "' " +
+                              arguments + " </dev/null >'" + log.string() + "' 2>&1";
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+}
+
+BackgroundD3p::~BackgroundD3p() {
+  if (pid_ > 0 && status_ < 0) {
+    Kill(SIGKILL);
+    Wait();
+  }
+}
+
+void BackgroundD3p::Kill(int signal) {
+  if (pid_ > 0 && status_ < 0) ::kill(pid_, signal);
+}
+
+int BackgroundD3p::Wait() {
+  if (status_ >= 0 || pid_ <= 0) return status_;
+  int status = 0;
+  while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return status_;
 }
 
 bool HaveProgram(const std::string& name) {

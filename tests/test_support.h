@@ -52,4 +52,23 @@ CommandResult RunD3p(const std::string& arguments, const std::filesystem::path& 
 CommandResult RunShell(const std::string& command);
 bool HaveProgram(const std::string& name);
 
+// "d3p <arguments>" started in the background in `working_dir`, output to
+// `log` (or discarded): for tests that kill a run or run two at once.
+class BackgroundD3p {
+ public:
+  BackgroundD3p(const std::string& arguments, const std::filesystem::path& working_dir,
+                const std::filesystem::path& log = "/dev/null");
+  ~BackgroundD3p();  // kills and reaps a run still going
+  BackgroundD3p(const BackgroundD3p&) = delete;
+  BackgroundD3p& operator=(const BackgroundD3p&) = delete;
+  int pid() const { return pid_; }
+  void Kill(int signal);
+  // The exit code, or 128 + the signal that ended it.
+  int Wait();
+
+ private:
+  int pid_ = -1;
+  int status_ = -1;
+};
+
 }  // namespace d3p::test
