@@ -5,9 +5,13 @@
 
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <opencv2/core.hpp>
 
+#include "body/body_files.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/logging.h"
@@ -15,6 +19,9 @@
 
 namespace d3p::cli {
 namespace {
+
+// Stands for the config file's path in messages of JsonYamlConfig, which is not told it.
+constexpr const char* kConfigFilePlaceholder = "<config file>";
 
 nlohmann::json TypedValue(const std::string& text) {
   if (text == "true") return true;
@@ -130,14 +137,23 @@ std::vector<CLI::ConfigItem> JsonYamlConfig::from_config(std::istream& input) co
   try {
     root = YAML::Load(input);
   } catch (const YAML::Exception& e) {
-    throw CLI::ConversionError("config file: invalid JSON/YAML at line " +
-                               std::to_string(e.mark.line + 1) + ", column " +
-                               std::to_string(e.mark.column + 1) + ": " + e.msg);
+    throw CLI::ConversionError(std::string(kConfigFilePlaceholder) +
+                               ": invalid JSON/YAML at line " + std::to_string(e.mark.line + 1) +
+                               ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   if (root.IsNull()) return items;
-  if (!root.IsMap())
-    throw CLI::ConversionError("config file: expected a mapping of option names to values");
-  CollectItems(root, {}, &items);
+  if (!root.IsMap()) {
+    throw CLI::ConversionError(std::string(kConfigFilePlaceholder) +
+                               ": expected a mapping of option names to values");
+  }
+  try {
+    CollectItems(root, {}, &items);
+  } catch (const YAML::Exception& e) {
+    throw CLI::ConversionError(std::string(kConfigFilePlaceholder) + ": line " +
+                               std::to_string(e.mark.line + 1) + ", column " +
+                               std::to_string(e.mark.column + 1) +
+                               ": expected an option name with a value or a list of values");
+  }
   return items;
 }
 
@@ -187,6 +203,21 @@ nlohmann::json Command::OptionsForKey(std::initializer_list<std::string_view> no
   return options;
 }
 
+void ShapeOption::Add(CLI::App& app, const std::string& name, const std::string& description) {
+  app.add_option(name, path, description);
+  app.add_flag("--allow-extreme", allow_extreme,
+               "Accept shapes beyond +-5 sigma of the model's tables (up to +-10)");
+}
+
+BodyParameters ShapeOption::Read(const BodyModel& model) const {
+  BodyParameters parameters;
+  if (path.empty()) return parameters;
+  ReadShapeFile(path, &parameters);
+  CheckShapeInBox(model, parameters, path,
+                  allow_extreme ? kExtremeShapeBoxSigmas : kShapeBoxSigmas);
+  return parameters;
+}
+
 CLI::Option* AddCompletionCheckOption(CLI::App& app, std::string* check) {
   *check = kCompletionCheckNames.Name(CompletionCheck::kChecksums);
   return app
@@ -204,17 +235,46 @@ ProgressCallback Command::Progress() const {
   return [display](const ProgressEvent& e) { (*display)(e); };
 }
 
+std::string Command::ConfigFile() const {
+  const CLI::Option* config = app_.get_config_ptr();
+  if (!config || config->count() == 0) return "";
+  return config->results().back();
+}
+
 int Command::Run(int argc, char** argv, const std::function<void()>& body) {
+  auto usage = [&](std::string message) {
+    // Errors from the config file name it.
+    const std::string file = ConfigFile();
+    const size_t at = message.find(kConfigFilePlaceholder);
+    if (at != std::string::npos)
+      message.replace(at, std::string_view(kConfigFilePlaceholder).size(), file);
+    std::cerr << "d3p " << name_ << ": " << message << "\n"
+              << "Run 'd3p " << name_ << " --help' for usage.\n";
+    return kExitUsage;
+  };
   try {
     app_.parse(argc, argv);
+  } catch (const CLI::ConfigError& e) {  // e.g. an unknown option in the config file
+    std::string what = e.what();
+    constexpr std::string_view kExtras = "INI was not able to parse ";
+    if (what.rfind(kExtras, 0) == 0)
+      what = "unknown option \"" + what.substr(kExtras.size()) + "\"";
+    return usage(ConfigFile() + ": " + what);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) {
       app_.exit(e);  // --help
       return kExitOk;
     }
-    std::cerr << "d3p " << name_ << ": " << e.what() << "\n"
-              << "Run 'd3p " << name_ << " --help' for usage.\n";
-    return kExitUsage;
+    return usage(e.what());
+  }
+  // CLI11's range checks let NaN through, and infinities are never meant: every number is finite.
+  for (const CLI::Option* option : app_.get_options({})) {
+    if (option->get_type_name().rfind("FLOAT", 0) != 0) continue;
+    for (const std::string& text : option->reduced_results()) {
+      const double value = std::strtod(text.c_str(), nullptr);
+      if (!std::isfinite(value))
+        return usage(option->get_name() + ": must be a finite number (got " + text + ")");
+    }
   }
   SetLogLevel(quiet_ ? LogLevel::kError : verbose_ ? LogLevel::kDebug : LogLevel::kInfo);
   try {
@@ -231,6 +291,16 @@ int Command::Run(int argc, char** argv, const std::function<void()>& body) {
         << "d3p " << name_ << ": " << e.what() << "\n"
         << "This is a bug in d3p, not in the input: please report it with the command line.\n";
     return kExitInternalError;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "d3p " << name_ << ": error: out of memory (try smaller images or fewer "
+              << "threads; docs/resume.md lists what each command holds)\n";
+  } catch (const cv::Exception& e) {
+    if (e.code == cv::Error::StsNoMem) {
+      std::cerr << "d3p " << name_ << ": error: out of memory: " << e.err
+                << " (try smaller images or fewer threads)\n";
+    } else {
+      std::cerr << "d3p " << name_ << ": error: OpenCV: " << e.err << " (in " << e.func << ")\n";
+    }
   } catch (const std::exception& e) {
     std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
   }

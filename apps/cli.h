@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "body/body_evaluator.h"
+#include "body/body_model.h"
 #include "core/output_folder.h"
 #include "core/progress.h"
 
@@ -50,6 +52,9 @@ class Command {
   // without --config, --verbose and --quiet.
   nlohmann::json OptionsForKey(std::initializer_list<std::string_view> not_in_key) const;
 
+  // The --config file given, or "".
+  std::string ConfigFile() const;
+
   // Progress display for library calls: a bar on a terminal, plain lines otherwise.
   ProgressCallback Progress() const;
 
@@ -63,6 +68,16 @@ class Command {
 // The --model option of every body command: a .d3pbody file, else the
 // default model (body/model_location.h). `role` says what the model is for.
 CLI::Option* AddModelOption(CLI::App& app, std::string* path, std::string_view role = "Body model");
+
+// A shape file option (--shape, or a positional) with --allow-extreme: the
+// shape is checked against the model's box (CheckShapeInBox).
+struct ShapeOption {
+  std::string path;
+  bool allow_extreme = false;
+  void Add(CLI::App& app, const std::string& name, const std::string& description);
+  // The shape (zeros without a file) as alpha and beta of a BodyParameters.
+  BodyParameters Read(const BodyModel& model) const;
+};
 
 // --verify checksums|sizes: what makes an earlier run's unit count as whole
 // (kCompletionCheckNames parses the value).

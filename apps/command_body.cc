@@ -55,7 +55,7 @@ std::vector<PoseVector> ShowcasePoses(const Skeleton& skeleton) {
 int RunBodyPreview(int argc, char** argv) {
   Command command("body preview",
                   "Render the body model in poses, views and shapes to a PNG contact sheet");
-  std::string model_path, shape_path, bvh, output;
+  std::string model_path, bvh, output;
   int frames = 6, first_frame = 1;
   std::vector<double> views = {45};
   std::vector<std::string> sigma_grid;
@@ -63,8 +63,9 @@ int RunBodyPreview(int argc, char** argv) {
   BodyPreviewOptions options;
   CLI::App& app = command.app();
   AddModelOption(app, &model_path);
-  app.add_option("--shape", shape_path,
-                 "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
+  ShapeOption shape_option;
+  shape_option.Add(app, "--shape",
+                   "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
   app.add_option("--bvh", bvh,
                  "BVH clip to retarget (CMU cgspeed or CC_Base skeleton); default: showcase poses");
   app.add_option("--frames", frames, "Number of poses to show, spread over the clip")
@@ -94,8 +95,7 @@ int RunBodyPreview(int argc, char** argv) {
   return command.Run(argc, argv, [&] {
     const Skeleton& skeleton = Skeleton::Default();
     const BodyModel model = LoadBodyModel(model_path);
-    BodyParameters shape;
-    if (!shape_path.empty()) ReadShapeFile(shape_path, &shape);
+    BodyParameters shape = shape_option.Read(model);
     options.tile_height = static_cast<int>(std::lround(options.tile_width * 1.54));
     options.focal_px = 380.0 * options.tile_width / 260.0;
     std::vector<PreviewFrame> sheet_frames;
@@ -188,12 +188,14 @@ int RunBodyRetarget(int argc, char** argv) {
   AddModelOption(app, &model_path, "Body model whose skeleton to fit");
   app.add_option("--first-frame", options.first_frame,
                  "First BVH frame (frame 0 is often a T-pose)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--step", options.frame_step, "Keep every n-th frame")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--max-frames", options.max_frames, "At most this many frames (-1: all)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 100000000));
   bool keep_position = false;
   app.add_flag("--keep-position", keep_position,
                "Keep the clip's own floor position (default: centre the motion on the origin)");

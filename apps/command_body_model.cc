@@ -71,18 +71,18 @@ int RunBodyInfo(int argc, char** argv) {
 
 int RunBodyExport(int argc, char** argv) {
   Command command("body export", "Write a body (shape, pose) as OBJ, PLY or glTF binary (.glb)");
-  std::string model_path, shape_path, pose_path, output;
+  std::string model_path, pose_path, output;
   AddModelOption(command.app(), &model_path);
-  command.app().add_option("--shape", shape_path,
-                           "Shape JSON: {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
+  ShapeOption shape;
+  shape.Add(command.app(), "--shape",
+            "Shape JSON: {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
   command.app().add_option(
       "--pose", pose_path,
       "Pose JSON: {\"pose\": [45]} or a bare array of 45 (default: rest A-pose)");
   command.app().add_option("-o,--output", output, "Output file: .obj, .ply or .glb")->required();
   return command.Run(argc, argv, [&] {
     const BodyModel model = LoadBodyModel(model_path);
-    BodyParameters parameters;
-    if (!shape_path.empty()) ReadShapeFile(shape_path, &parameters);
+    BodyParameters parameters = shape.Read(model);
     if (!pose_path.empty()) parameters.pose = ReadPoseFile(pose_path);
     ExportBody(model, parameters, output);
     command.WriteEffectiveConfigBeside(output);

@@ -1,6 +1,8 @@
 // d3p render: labels of the body for every camera and frame.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -16,18 +18,41 @@
 #include "core/file_io.h"
 #include "core/image_files.h"
 #include "core/logging.h"
+#include "core/memory_tuning.h"
 #include "core/output_folder.h"
 #include "core/version.h"
 #include "iuv_render/label_set.h"
 #include "iuv_render/label_writer.h"
 
 namespace d3p::cli {
+namespace {
+
+// Before anything is rendered: the label sets in memory at once must fit.
+void RefuseLabelsBeyondMemory(const std::vector<Camera>& cameras, const LabelSetOptions& options,
+                              const AsyncLabelWriter& writer, const std::string& size) {
+  std::uint64_t set_bytes = 0;
+  for (const Camera& camera : cameras)
+    set_bytes = std::max(set_bytes, LabelSetBytes(camera, options));
+  const std::uint64_t needed = set_bytes * static_cast<std::uint64_t>(writer.sets_in_flight()),
+                      available = AvailableMemoryBytes();
+  if (needed <= available) return;
+  constexpr double kMiB = 1 << 20;
+  char text[256];
+  std::snprintf(text, sizeof(text),
+                "the labels need about %.0f MiB (%d label sets of %.0f MiB in memory at once "
+                "with --writers %d), more than the %.0f MiB free: lower --size, or --writers",
+                needed / kMiB, writer.sets_in_flight(), set_bytes / kMiB, writer.threads(),
+                available / kMiB);
+  ThrowInputError("--size", "", text, size);
+}
+
+}  // namespace
 
 int RunRender(int argc, char** argv) {
   Command command(
       "render",
       "Render labels (IUV, mask, POF, heatmaps, depth, RGB, face ids) for every camera and pose");
-  std::string cameras_path, poses_path, model_path, shape_path, out, size,
+  std::string cameras_path, poses_path, model_path, out, size,
       labels = "all", pof_region = "charts", iuv_order = "rgb";
   std::string background;
   bool preview = false, chart_colors = false;
@@ -39,14 +64,16 @@ int RunRender(int argc, char** argv) {
          "poses.jsonl: one θ (45 numbers) per line, optionally {\"frame\": id, \"pose\": [...]}")
       ->required();
   AddModelOption(app, &model_path);
-  app.add_option("--shape", shape_path, "Shape JSON {\"alpha\": [8], \"beta\": [26]}");
+  ShapeOption shape;
+  shape.Add(app, "--shape", "Shape JSON {\"alpha\": [8], \"beta\": [26]}");
   app.add_option("--out", out, "Output folder: one subfolder per camera")->required();
   app.add_option("--size", size, "Image size WxH (intrinsics scaled from the calibration's size)");
   app.add_option("--labels", labels,
                  "Comma-separated: iuv, mask, pof, poflimbs, heatmaps, depth, rgb, faceid, all")
       ->capture_default_str();
   app.add_option("--sigma", options.heatmap_sigma_px, "Heatmap Gaussian sigma in pixels")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 99.0));
   app.add_option("--pof-region", pof_region, "POF pixels: charts or radius (docs/labels.md)")
       ->capture_default_str()
       ->check(CLI::IsMember({"charts", "radius"}));
@@ -57,7 +84,8 @@ int RunRender(int argc, char** argv) {
       ->check(CLI::IsMember({"rgb", "detectron"}));
   app.add_option("--oversample", options.render.oversample,
                  "Distorted cameras: pinhole pixels per output pixel")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1, 8));
   app.add_flag("--chart-colors", chart_colors, "RGB: colour by chart instead of skin");
   app.add_option("--background", background,
                  "RGB: composite over this image (background replacement)");
@@ -132,11 +160,13 @@ int RunRender(int argc, char** argv) {
     const std::filesystem::path model_file =
         model_path.empty() ? DefaultBodyModelPath() : std::filesystem::path(model_path);
     const BodyModel model = LoadBodyModel(model_file);
-    BodyParameters parameters;
-    if (!shape_path.empty()) ReadShapeFile(shape_path, &parameters);
+    const BodyParameters parameters = shape.Read(model);
     const std::vector<PoseFrame> frames = ReadPosesJsonl(poses_path);
     const Skeleton& skeleton = Skeleton::Default();
 
+    AsyncLabelWriter writer(writers);
+    RefuseLabelsBeyondMemory(cameras, preview ? preview_options : options, writer,
+                             size.empty() ? "the calibration's" : size);
     OutputFolder folder(out, {*kCompletionCheckNames.Parse(verify), "d3p render"});
     auto digest_of = [](const std::string& path) {
       return path.empty() ? nlohmann::json() : nlohmann::json(HashFile(path).xxh3);
@@ -145,11 +175,12 @@ int RunRender(int argc, char** argv) {
     const nlohmann::json run_parts = {
         {"d3p_version", kVersion},
         {"command", "render"},
-        {"options", command.OptionsForKey({"cameras", "poses", "model", "shape", "out", "texture",
-                                           "background", "writers", "preview", "verify"})},
+        {"options",
+         command.OptionsForKey({"cameras", "poses", "model", "shape", "out", "texture",
+                                "background", "writers", "preview", "verify", "allow-extreme"})},
         {"inputs",
          {{"model", HashFile(model_file).xxh3},
-          {"shape", digest_of(shape_path)},
+          {"shape", digest_of(shape.path)},
           {"texture", digest_of(texture)},
           {"background", digest_of(background)}}}};
     const std::vector<std::string> differences = folder.BeginRun(run_parts);
@@ -168,7 +199,6 @@ int RunRender(int argc, char** argv) {
                        ? OffscreenContext::Create(64, 64)
                        : nullptr;
     LabelRenderer renderer(context.get());
-    AsyncLabelWriter writer(writers);
     BodyEvaluator evaluator(model);
     ProgressReporter progress(command.Progress(), "render",
                               static_cast<int64_t>(frames.size() * cameras.size()));
@@ -239,8 +269,8 @@ int RunRender(int argc, char** argv) {
         LabelSetOptions write_options = options;
         write_options.shading = frame_options.shading;
         LabelWriteJob job{dir, frames[f].frame, frames[f].frame, camera, p, write_options, {}};
-        job.on_written = [&folder, unit, key, prefix = camera.name + "/"](
-                             const std::vector<UnitFile>& files) {
+        job.on_written = [&folder, unit, key,
+                          prefix = camera.name + "/"](const std::vector<UnitFile>& files) {
           std::vector<UnitFile> in_folder = files;
           for (UnitFile& file : in_folder) file.path = prefix + file.path;
           folder.Record(unit, key, in_folder);

@@ -275,14 +275,14 @@ int RunShapePictures(int argc, char** argv) {
   Command command(
       "shape pictures",
       "Draw each measurement's tape path or caliper points on a body: <dir>/measure_<name>.png");
-  std::string shape_path, model_path, out = "docs/images";
-  command.app().add_option("shape", shape_path, "Shape JSON (default: the mean shape)");
+  std::string model_path, out = "docs/images";
+  ShapeOption shape_option;
+  shape_option.Add(command.app(), "shape", "Shape JSON (default: the mean shape)");
   AddModelOption(command.app(), &model_path);
   command.app().add_option("-o,--output", out, "Folder")->capture_default_str();
   return command.Run(argc, argv, [&] {
     const BodyModel model = LoadBodyModel(model_path);
-    BodyParameters shape;
-    if (!shape_path.empty()) ReadShapeFile(shape_path, &shape);
+    const BodyParameters shape = shape_option.Read(model);
     const BodyMeasurer measurer(model);
     BodyEvaluator evaluator(model);
     std::array<MeasurementGeometry, kNumMeasurements> geometry;
@@ -323,10 +323,11 @@ int RunShapePictures(int argc, char** argv) {
 int RunShapeMeasure(int argc, char** argv) {
   Command command("shape measure",
                   "Print the 44 tape measurements (mm, ANSUR II names) of a body shape");
-  std::string shape_path, model_path;
+  std::string model_path;
   bool compare = false;
-  command.app().add_option("shape", shape_path,
-                           "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: the mean shape)");
+  ShapeOption shape_option;
+  shape_option.Add(command.app(), "shape",
+                   "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: the mean shape)");
   AddModelOption(command.app(), &model_path);
   command.app().add_flag("--ansur", compare,
                          "Also print the ANSUR II means of the shared data (both sexes pooled)");
@@ -336,8 +337,7 @@ int RunShapeMeasure(int argc, char** argv) {
       "Print a Markdown table with each measurement's definition (docs/measurements.md)");
   return command.Run(argc, argv, [&] {
     const BodyModel model = LoadBodyModel(model_path);
-    BodyParameters shape;
-    if (!shape_path.empty()) ReadShapeFile(shape_path, &shape);
+    const BodyParameters shape = shape_option.Read(model);
     const BodyMeasurer measurer(model);
     BodyEvaluator evaluator(model);
     const MeasurementVector m = MeasureShape(measurer, &evaluator, shape);

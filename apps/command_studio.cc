@@ -69,7 +69,9 @@ int RunStudioSimulate(int argc, char** argv) {
   app.add_option("--seed", noise.seed, "Seed of the detection noise")->capture_default_str();
   app.add_option("--camera-seed", studio.seed, "Seed of the cameras' small differences")
       ->capture_default_str();
-  app.add_option("--sigma", noise.sigma_px, "Gaussian pixel noise (1σ)")->capture_default_str();
+  app.add_option("--sigma", noise.sigma_px, "Gaussian pixel noise (1σ)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
   app.add_option("--outliers", noise.outlier_rate, "Share of keypoints moved 50-200 px")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));

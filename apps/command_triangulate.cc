@@ -9,6 +9,7 @@
 #include "core/camera_formats.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/logging.h"
 #include "core/session.h"
 #include "groundtruth/joints3d.h"
 #include "groundtruth/joints3d_io.h"
@@ -163,11 +164,36 @@ int RunTriangulate(int argc, char** argv) {
       joints_path = fs::path(output) / "joints3d.jsonl";
       report_path = fs::path(output) / "triangulation.png";
     }
-    const std::vector<FrameDetections> frames = ReadKeypointFolder(keypoints_dir, cameras, folder);
+    if (cameras.size() < 2) {
+      ThrowInputError(from_session ? session_dir : cameras_path, "cameras",
+                      "triangulation needs at least 2 cameras", std::to_string(cameras.size()));
+    }
+    CameraEntries matched;
+    const std::vector<FrameDetections> frames =
+        ReadKeypointFolder(keypoints_dir, cameras, folder, &matched);
     if (frames.empty())
       ThrowInputError(keypoints_dir, "keypoints", "holds no frames", keypoints_dir);
+    const bool by_order = matched.match == CameraMatch::kBySortedOrder;
+    if (by_order) {
+      D3P_LOG(kWarning) << keypoints_dir << ": the cameras' names pick no entry each, so the "
+                        << "entries are taken in order: " << matched.Describe(cameras)
+                        << "; name the entries after the cameras to be sure";
+    } else {
+      D3P_LOG(kInfo) << "keypoints by camera name: " << matched.Describe(cameras);
+    }
     const std::vector<FrameJoints> joints =
         TriangulateSequence(cameras, frames, options, command.Progress());
+    const bool any_joint = std::any_of(joints.begin(), joints.end(), [](const FrameJoints& f) {
+      return std::any_of(f.joints.begin(), f.joints.end(),
+                         [](const JointEstimate& j) { return j.status != JointStatus::kMissing; });
+    });
+    if (by_order && !any_joint) {
+      ThrowInputError(keypoints_dir, "keypoints",
+                      "no joint triangulates in any frame with the entries taken in order (" +
+                          matched.Describe(cameras) +
+                          "): they are likely not these cameras' detections; name each entry "
+                          "after its camera");
+    }
 
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);

@@ -1,6 +1,9 @@
 #include "body/body_files.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -16,9 +19,13 @@ namespace {
 template <int N>
 Eigen::Matrix<double, N, 1> NumberArray(const nlohmann::json& j, const std::string& source,
                                         const std::string& field) {
-  if (!j.is_array() || j.size() != N)
-    ThrowInputError(source, field, "expected an array of " + std::to_string(N) + " numbers",
+  if (!j.is_array() || j.size() != N) {
+    const std::string found = j.is_array() ? "an array of " + std::to_string(j.size())
+                                           : std::string("a ") + j.type_name();
+    ThrowInputError(source, field,
+                    "expected an array of " + std::to_string(N) + " numbers, found " + found,
                     j.dump().substr(0, 60));
+  }
   Eigen::Matrix<double, N, 1> v;
   for (int i = 0; i < N; ++i) {
     if (!j[i].is_number() || !std::isfinite(j[i].get<double>())) {
@@ -62,12 +69,51 @@ void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& p,
   WriteFileAtomic(path, j.dump(1) + "\n");
 }
 
+void CheckShapeInBox(const BodyModel& model, const BodyParameters& p, std::string_view source,
+                     double max_sigmas) {
+  auto check = [&](const char* table, int k, double value, const ShapeParameter& parameter) {
+    if (std::abs(value) <= max_sigmas * parameter.sigma) return;
+    ThrowInputError(source,
+                    std::string(table) + "[" + std::to_string(k) + "] (" + parameter.name + ")",
+                    "outside the model's box of +-" + FormatDouble(max_sigmas) + " sigma = +-" +
+                        FormatDouble(max_sigmas * parameter.sigma) +
+                        (max_sigmas < kExtremeShapeBoxSigmas
+                             ? " (--allow-extreme widens it to +-" +
+                                   FormatDouble(kExtremeShapeBoxSigmas) + " sigma)"
+                             : std::string()),
+                    FormatDouble(value));
+  };
+  for (int k = 0; k < kNumBoneScales; ++k) check("alpha", k, p.alpha[k], model.alpha[k]);
+  for (int k = 0; k < kNumShapeOffsets; ++k) check("beta", k, p.beta[k], model.beta[k]);
+}
+
+void CheckPoseRange(const PoseVector& pose, std::string_view source, std::string_view field) {
+  const std::string prefix = field.empty() ? std::string("pose") : std::string(field);
+  for (int i = 0; i < kNumPoseDofs; ++i) {
+    const bool translation = i < 3;
+    const double limit = translation ? kCourtHalfSizeM : kLargestAngleRad;
+    if (std::abs(pose[i]) <= limit) continue;
+    ThrowInputError(source,
+                    prefix + "[" + std::to_string(i) + "] (" + Skeleton::Default().DofName(i) + ")",
+                    translation ? "the root must stay within +-" + FormatDouble(limit) +
+                                      " m of the origin (the court d3p assumes)"
+                                : "an angle must lie within +-" + FormatDouble(limit) + " rad",
+                    FormatDouble(pose[i]));
+  }
+}
+
 PoseVector ReadPoseFile(const std::filesystem::path& path) {
   const nlohmann::json j = ParseFile(path);
-  if (j.is_array()) return NumberArray<kNumPoseDofs>(j, path.string(), "");
-  if (!j.is_object() || !j.contains("pose"))
+  PoseVector pose;
+  if (j.is_array()) {
+    pose = NumberArray<kNumPoseDofs>(j, path.string(), "");
+  } else if (!j.is_object() || !j.contains("pose")) {
     ThrowInputError(path.string(), "pose", "missing (expected {\"pose\": [45 numbers]})");
-  return NumberArray<kNumPoseDofs>(j["pose"], path.string(), "pose");
+  } else {
+    pose = NumberArray<kNumPoseDofs>(j["pose"], path.string(), "pose");
+  }
+  CheckPoseRange(pose, path.string(), "pose");
+  return pose;
 }
 
 std::vector<PoseFrame> ReadPosesJsonl(const std::filesystem::path& path) {
@@ -76,6 +122,7 @@ std::vector<PoseFrame> ReadPosesJsonl(const std::filesystem::path& path) {
   std::istringstream lines(text);
   std::string line;
   int number = 0;
+  std::map<std::string, int> line_of_frame;
   while (std::getline(lines, line)) {
     ++number;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -101,12 +148,24 @@ std::vector<PoseFrame> ReadPosesJsonl(const std::filesystem::path& path) {
           f.frame = std::to_string(j["frame"].get<long long>());
         else
           ThrowInputError(where, "frame", "must be a string or an integer", j["frame"].dump());
-        if (f.frame.empty() || f.frame.find_first_of("/\\") != std::string::npos)
+        const bool control = std::any_of(f.frame.begin(), f.frame.end(), [](char c) {
+          return static_cast<unsigned char>(c) < 0x20;
+        });
+        if (f.frame.empty() || f.frame == "." || f.frame == ".." || control ||
+            f.frame.find_first_of("/\\") != std::string::npos)
           ThrowInputError(where, "frame", "not usable in a file name", f.frame);
       }
     } else {
       ThrowInputError(where, "",
                       "expected [45 numbers] or {\"frame\": ..., \"pose\": [45 numbers]}");
+    }
+    CheckPoseRange(f.pose, where, "pose");
+    const auto [seen, fresh] = line_of_frame.emplace(f.frame, number);
+    if (!fresh) {
+      ThrowInputError(where, "frame",
+                      "already used on line " + std::to_string(seen->second) +
+                          " (frame ids name the label files, so each must be unique)",
+                      f.frame);
     }
     frames.push_back(f);
   }

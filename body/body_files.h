@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "body/body_evaluator.h"
@@ -20,12 +21,29 @@ void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& par
 // The same with a "report" member (how the shape was made); readers ignore it.
 void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& parameters,
                     const nlohmann::json& report);
+// The box a shape from a file must lie in: every α_k and β_k within
+// ±max_sigmas of the model's σ_k. kShapeBoxSigmas unless the user asks for
+// extreme shapes; kExtremeShapeBoxSigmas is the widest the shape fit searches.
+inline constexpr double kShapeBoxSigmas = 5;
+inline constexpr double kExtremeShapeBoxSigmas = 10;
+void CheckShapeInBox(const BodyModel& model, const BodyParameters& parameters,
+                     std::string_view source, double max_sigmas);
+
+// The range of every pose read from a file: the root within ±kCourtHalfSizeM
+// of the origin on each axis, every angle within ±kLargestAngleRad (joint
+// limits are narrower; a pose beyond them is clamped and flagged where it is
+// used). Throws naming `source`, the DOF and the allowed range.
+inline constexpr double kCourtHalfSizeM = 50;
+inline constexpr double kLargestAngleRad = 4 * 3.14159265358979323846;
+void CheckPoseRange(const PoseVector& pose, std::string_view source, std::string_view field);
+
 // {"pose": [45 numbers]} or a bare array of 45 (radians, metres; docs/body_model.md).
 PoseVector ReadPoseFile(const std::filesystem::path& path);
 
 // poses.jsonl: one frame per non-empty line, either a bare array of 45 or
 // {"frame": id (string or integer), "pose": [45]}; frames without an id are
-// numbered by line ("000000", ...). Errors name the file and line.
+// numbered by line ("000000", ...). Ids are unique; poses pass CheckPoseRange.
+// Errors name the file and line.
 struct PoseFrame {
   std::string frame;
   PoseVector pose = PoseVector::Zero();

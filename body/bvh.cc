@@ -40,6 +40,9 @@ class Tokenizer {
     if (r.ec != std::errc() || r.ptr != token.data() + token.size() || !std::isfinite(value)) {
       Fail("expected a finite number", token);
     }
+    // Offsets and translations in cm or m, angles in degrees: a million is no motion capture.
+    constexpr double kLargestValue = 1e6;
+    if (std::abs(value) > kLargestValue) Fail("a value beyond +-1e6 (no real clip has one)", token);
     return value;
   }
   int64_t Integer() {
@@ -205,8 +208,9 @@ BvhMotion ParseBvh(std::string_view text, std::string_view source) {
   t.Expect("Frame");
   t.Expect("Time:");
   motion.frame_time = t.Number();
-  if (!(motion.frame_time > 0))
-    t.Fail("Frame Time must be positive", FormatDouble(motion.frame_time));
+  constexpr double kShortestFrameTime = 1e-4, kLongestFrameTime = 10;  // 10 kHz .. 0.1 Hz
+  if (!(motion.frame_time >= kShortestFrameTime && motion.frame_time <= kLongestFrameTime))
+    t.Fail("Frame Time must lie in [0.0001, 10] seconds", FormatDouble(motion.frame_time));
   motion.values.resize(frames, motion.num_channels);
   for (int64_t f = 0; f < frames; ++f) {
     for (int c = 0; c < motion.num_channels; ++c) motion.values(f, c) = t.Number();

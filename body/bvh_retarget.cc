@@ -169,6 +169,11 @@ RetargetedMotion RetargetBvh(const BvhMotion& motion, const BvhJointMap& joint_m
     }
     const SkeletonFitSummary summary = FitPoseToJointPositions(
         &kinematics, targets, weights, BoneScaleVector::Zero(), &pose, options.fit);
+    if (!std::isfinite(summary.rms_error_m) || !pose.allFinite()) {
+      ThrowInputError(
+          "BVH", "frame " + std::to_string(f),
+          "the skeleton could not be fitted to this frame's joints (values too large?)");
+    }
     if ((f - options.first_frame) % options.frame_step != 0) continue;
     out.frames.push_back(f);
     out.poses.push_back(pose);

@@ -80,18 +80,35 @@ bool Camera::Check(std::string* why) const {
     if (why) *why = FormatInputError("", field, what, FormatDouble(value));
     return false;
   };
-  if (width <= 0) return fail("width", "must be a positive number of pixels", width);
-  if (height <= 0) return fail("height", "must be a positive number of pixels", height);
-  if (!std::isfinite(fx) || fx <= 0)
-    return fail("fx", "focal length must be positive and finite", fx);
-  if (!std::isfinite(fy) || fy <= 0)
-    return fail("fy", "focal length must be positive and finite", fy);
-  if (!std::isfinite(cx)) return fail("cx", "must be finite", cx);
-  if (!std::isfinite(cy)) return fail("cy", "must be finite", cy);
+  const std::string sides = "1.." + std::to_string(kMaxImageSide) + " pixels";
+  if (width <= 0 || width > kMaxImageSide) return fail("width", "must be " + sides, width);
+  if (height <= 0 || height > kMaxImageSide) return fail("height", "must be " + sides, height);
+  const double side = std::max(width, height);
+  const std::string focal_range = "a real lens's focal length, " +
+                                  FormatDouble(kMinFocalPerSide * side) + ".." +
+                                  FormatDouble(kMaxFocalPerSide * side) + " pixels for a " +
+                                  std::to_string(width) + "x" + std::to_string(height) + " image";
+  auto focal_ok = [&](double f) {
+    return std::isfinite(f) && f >= kMinFocalPerSide * side && f <= kMaxFocalPerSide * side;
+  };
+  if (!focal_ok(fx)) return fail("fx", "must be " + focal_range, fx);
+  if (!focal_ok(fy)) return fail("fy", "must be " + focal_range, fy);
+  // The principal point of a real (possibly cropped) lens lies within one image of the image.
+  if (!(std::isfinite(cx) && cx >= -width && cx <= 2.0 * width))
+    return fail("cx",
+                "must lie in [-width, 2 width] = [" + std::to_string(-width) + ", " +
+                    std::to_string(2 * width) + "]",
+                cx);
+  if (!(std::isfinite(cy) && cy >= -height && cy <= 2.0 * height))
+    return fail("cy",
+                "must lie in [-height, 2 height] = [" + std::to_string(-height) + ", " +
+                    std::to_string(2 * height) + "]",
+                cy);
   static constexpr const char* kNames[] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
   for (int i = 0; i < kMaxDistortionParams; ++i) {
-    if (!std::isfinite(distortion[i])) {
-      return fail(std::string("distortion.") + kNames[i], "must be finite", distortion[i]);
+    if (!std::isfinite(distortion[i]) || std::abs(distortion[i]) > kMaxDistortionCoefficient) {
+      return fail(std::string("distortion.") + kNames[i],
+                  "must lie within +-" + FormatDouble(kMaxDistortionCoefficient), distortion[i]);
     }
     if (i >= NumDistortionParams(model) && distortion[i] != 0.0) {
       return fail(std::string("distortion.") + kNames[i],
@@ -106,8 +123,11 @@ bool Camera::Check(std::string* why) const {
     return fail("cam_from_world.rotation", "quaternion must have unit norm", norm);
   }
   for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(cam_from_world.translation[i])) {
-      return fail("cam_from_world.translation", "must be finite", cam_from_world.translation[i]);
+    if (!std::isfinite(cam_from_world.translation[i]) ||
+        std::abs(cam_from_world.translation[i]) > kMaxCameraDistanceM) {
+      return fail("cam_from_world.translation",
+                  "must lie within +-" + FormatDouble(kMaxCameraDistanceM) + " m",
+                  cam_from_world.translation[i]);
     }
   }
   return true;

@@ -22,6 +22,16 @@ namespace d3p {
 enum class DistortionModel { kNone, kOpenCV4, kOpenCV5, kOpenCV8 };
 
 inline constexpr int kMaxDistortionParams = 8;
+
+// The bounds of a real camera that Camera::Check holds every camera to
+// (docs/resume.md, "Ranges"): image sides, focal length per pixel of the long
+// side (a field of view of about 176 degrees down to 0.06), distortion
+// coefficients, and the camera's distance from the world origin.
+inline constexpr int kMaxImageSide = 65536;
+inline constexpr double kMinFocalPerSide = 0.01;
+inline constexpr double kMaxFocalPerSide = 1000;
+inline constexpr double kMaxDistortionCoefficient = 1000;
+inline constexpr double kMaxCameraDistanceM = 10000;
 inline constexpr int kMaxIntrinsics = 4 + kMaxDistortionParams;
 
 int NumDistortionParams(DistortionModel model);
@@ -48,8 +58,9 @@ struct Camera {
   void SetDistortion(const Eigen::VectorXd& coefficients);
   Eigen::Matrix3d K() const;
 
-  // Valid when sizes are positive, focal lengths positive, every number finite
-  // and the rotation a unit quaternion (within 1e-9).
+  // Valid when every number is finite and within the bounds above (the
+  // principal point within one image of the image), the distortion has no
+  // coefficient beyond its model, and the rotation is a unit quaternion (within 1e-9).
   bool Check(std::string* why) const;
 };
 

@@ -11,6 +11,7 @@
 
 #include "core/camera_formats.h"
 #include "core/error.h"
+#include "core/text_lines.h"
 
 namespace d3p {
 namespace {
@@ -31,7 +32,8 @@ std::vector<std::string> SplitWords(const std::string& line) {
 
 class LineReader {
  public:
-  LineReader(std::string_view text, std::string source) : text_(text), source_(std::move(source)) {}
+  LineReader(std::string_view text, std::string source)
+      : text_(StripUtf8Bom(text)), source_(std::move(source)) {}
   // Next line that is neither empty nor a comment.
   bool NextDataLine(Line* line) {
     while (NextLine(line)) {

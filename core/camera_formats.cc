@@ -287,9 +287,11 @@ void SetDistortionChecked(const std::vector<double>& coefficients, std::string_v
 }
 
 int CheckedImageSize(double value, std::string_view source, std::string_view field) {
-  if (!std::isfinite(value) || value < 1 || value > 1e6 || value != std::floor(value)) {
-    ThrowInputError(source, field, "image size must be a positive whole number of pixels",
-                    FormatDouble(value));
+  if (!std::isfinite(value) || value < 1 || value > kMaxImageSide || value != std::floor(value)) {
+    ThrowInputError(
+        source, field,
+        "image size must be a whole number of pixels, 1.." + std::to_string(kMaxImageSide),
+        FormatDouble(value));
   }
   return static_cast<int>(value);
 }

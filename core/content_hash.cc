@@ -49,7 +49,8 @@ std::string HashBytes(std::string_view bytes) {
 
 FileDigest HashFile(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) ThrowInputError(path.string(), "", std::string("cannot open: ") + std::strerror(errno));
+  if (fd < 0)
+    ThrowInputError(path.string(), "", std::string("cannot open: ") + SystemErrorText(errno));
   ContentHasher hasher;
   std::vector<char> buffer(1 << 20);
   for (;;) {
@@ -57,7 +58,7 @@ FileDigest HashFile(const std::filesystem::path& path) {
     if (n == 0) break;
     if (n < 0) {
       if (errno == EINTR) continue;
-      const std::string reason = std::strerror(errno);
+      const std::string reason = SystemErrorText(errno);
       ::close(fd);
       ThrowInputError(path.string(), "", "read failed: " + reason);
     }

@@ -2,22 +2,72 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <system_error>
 
 namespace d3p {
 
 std::string FormatInputError(std::string_view source, std::string_view field, std::string_view what,
                              std::string_view value) {
   std::string message;
-  if (!source.empty()) message.append(source).append(": ");
-  if (!field.empty()) message.append(field).append(": ");
+  if (!source.empty()) message.append(VisibleText(source)).append(": ");
+  if (!field.empty()) message.append(VisibleText(field)).append(": ");
   message.append(what);
-  if (!value.empty()) message.append(" (got ").append(value).append(")");
+  if (!value.empty()) message.append(" (got ").append(VisibleText(value)).append(")");
   return message;
 }
 
 void ThrowInputError(std::string_view source, std::string_view field, std::string_view what,
                      std::string_view value) {
   throw Error(FormatInputError(source, field, what, value));
+}
+
+std::string SystemErrorText(int error_number) {
+  return std::system_category().message(error_number);
+}
+
+std::string VisibleText(std::string_view text) {
+  std::string out;
+  char escape[16];
+  for (size_t i = 0; i < text.size();) {
+    const auto byte = static_cast<unsigned char>(text[i]);
+    // Length and code point of the UTF-8 sequence at i (0: not UTF-8).
+    size_t length = byte < 0x80           ? 1
+                    : (byte >> 5) == 0x6  ? 2
+                    : (byte >> 4) == 0xE  ? 3
+                    : (byte >> 3) == 0x1E ? 4
+                                          : 0;
+    char32_t code = length == 1   ? byte
+                    : length == 2 ? byte & 0x1F
+                    : length == 3 ? byte & 0x0F
+                                  : byte & 0x07;
+    if (length == 0 || i + length > text.size()) length = 0;
+    for (size_t k = 1; k < length; ++k) {
+      const auto next = static_cast<unsigned char>(text[i + k]);
+      if ((next >> 6) != 0x2) {
+        length = 0;
+        break;
+      }
+      code = (code << 6) | (next & 0x3F);
+    }
+    if (length == 0) {
+      std::snprintf(escape, sizeof(escape), "\\x%02X", byte);
+      out += escape;
+      ++i;
+      continue;
+    }
+    const bool invisible = code < 0x20 || code == 0x7F || (code >= 0x80 && code < 0xA0) ||
+                           code == 0xA0 || code == 0xAD || (code >= 0x200B && code <= 0x200F) ||
+                           code == 0x2028 || code == 0x2029 || code == 0x2060 || code == 0xFEFF;
+    if (invisible) {
+      std::snprintf(escape, sizeof(escape), "\\u{%04X}", static_cast<unsigned>(code));
+      out += escape;
+    } else {
+      out.append(text.substr(i, length));
+    }
+    i += length;
+  }
+  return out;
 }
 
 std::string FormatDouble(double value) {

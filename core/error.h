@@ -29,13 +29,22 @@ class InternalError : public std::logic_error {
   using std::logic_error::logic_error;
 };
 
-// Builds the message "<source>: <field>: <what> (got <value>)"; any part may be empty.
+// Builds the message "<source>: <field>: <what> (got <value>)"; any part may
+// be empty. Every part is shown through VisibleText.
 std::string FormatInputError(std::string_view source, std::string_view field, std::string_view what,
                              std::string_view value = {});
 
 // Throws d3p::Error with FormatInputError's message.
 [[noreturn]] void ThrowInputError(std::string_view source, std::string_view field,
                                   std::string_view what, std::string_view value = {});
+
+// The system's text for an errno value (thread-safe), e.g. "No space left on device".
+std::string SystemErrorText(int error_number);
+
+// `text` with what a terminal would not show made visible: control
+// characters, the byte-order mark and zero-width or non-breaking spaces as
+// \u{FEFF}-style escapes, bytes that are not UTF-8 as \xNN.
+std::string VisibleText(std::string_view text);
 
 // Shortest text that reads back as the same double ("nan", "inf" spelled out).
 std::string FormatDouble(double value);

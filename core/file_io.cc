@@ -18,8 +18,13 @@ std::string ReadTextFile(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec))
     ThrowInputError(path.string(), "", "is a folder, expected a file");
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowInputError(path.string(), "", std::string("cannot open: ") + std::strerror(errno));
+  if (!in) {
+    ThrowInputError(
+        path.string(), "",
+        "cannot open: " + (errno ? SystemErrorText(errno) : std::string("unknown reason")));
+  }
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) ThrowInputError(path.string(), "", "read failed");
@@ -37,7 +42,8 @@ AtomicFileWriter::AtomicFileWriter(fs::path path) : path_(std::move(path)) {
                          "." + std::to_string(counter++));
   fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0)
-    ThrowInputError(temporary_.string(), "", std::string("cannot create: ") + std::strerror(errno));
+    ThrowInputError(temporary_.string(), "",
+                    std::string("cannot create: ") + SystemErrorText(errno));
 }
 
 AtomicFileWriter::~AtomicFileWriter() {
@@ -54,7 +60,7 @@ void AtomicFileWriter::Write(std::string_view bytes) {
     const ssize_t n = ::write(fd_, bytes.data() + written, bytes.size() - written);
     if (n < 0) {
       if (errno == EINTR) continue;
-      ThrowInputError(path_.string(), "", std::string("write failed: ") + std::strerror(errno));
+      ThrowInputError(path_.string(), "", std::string("write failed: ") + SystemErrorText(errno));
     }
     written += static_cast<size_t>(n);
   }
@@ -66,15 +72,20 @@ FileDigest AtomicFileWriter::Commit() {
   const int fd = fd_;
   fd_ = -1;
   std::error_code ec;
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const std::string reason = std::strerror(errno);
+  const bool synced = ::fsync(fd) == 0;
+  const int sync_error = errno;
+  const bool closed = ::close(fd) == 0;
+  if (!synced || !closed) {
+    const std::string reason = SystemErrorText(synced ? errno : sync_error);
     fs::remove(temporary_, ec);
     ThrowInputError(path_.string(), "", "flush failed: " + reason);
   }
   fs::rename(temporary_, path_, ec);
   if (ec) {
-    fs::remove(temporary_, ec);
-    ThrowInputError(path_.string(), "", "cannot replace: " + ec.message());
+    const std::string reason = ec.message();
+    std::error_code ignored;
+    fs::remove(temporary_, ignored);
+    ThrowInputError(path_.string(), "", "cannot replace: " + reason);
   }
   return hasher_.Digest();
 }

@@ -1,6 +1,8 @@
 #include "core/keypoints.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
 
 #include "core/enum_names.h"
@@ -14,6 +16,13 @@ using nlohmann::json;
 namespace {
 
 constexpr int kNone = -1;
+constexpr double kMaxKeypointCoordinatePx = 1e6;
+
+int ReadPersonId(const json& value, const JsonField& where) {
+  const int64_t id = ReadInteger(value, where);
+  if (id < -1 || id > std::numeric_limits<int>::max()) where.Fail("must lie in -1..2^31-1", &value);
+  return static_cast<int>(id);
+}
 
 // For each d3p keypoint, its index in the layout (kNone: derived or absent).
 constexpr std::array<int, kNumKeypoints> kFromCoco18 = {0, 1,  2,  3,  4,  5,  6,  7,  8,
@@ -175,16 +184,22 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
     PersonKeypoints person;
     if (const json* id = FindMember(p, "person_id", at)) {
       if (id->is_array() && !id->empty()) {
-        person.id = static_cast<int>(ReadInteger((*id)[0], at["person_id"][0]));
+        person.id = ReadPersonId((*id)[0], at["person_id"][0]);
       } else if (id->is_number()) {
-        person.id = static_cast<int>(ReadInteger(*id, at["person_id"]));
+        person.id = ReadPersonId(*id, at["person_id"]);
       }
     }
     for (int k = 0; k < count; ++k) {
       const Keypoint2D kp{values[3 * k], values[3 * k + 1], values[3 * k + 2]};
-      if (kp.confidence < 0) {
-        at["pose_keypoints_2d"][3 * k + 2].Fail("confidence must not be negative",
+      if (!(kp.confidence >= 0 && kp.confidence <= 1)) {
+        at["pose_keypoints_2d"][3 * k + 2].Fail("confidence must lie in [0, 1]",
                                                 &p["pose_keypoints_2d"][3 * k + 2]);
+      }
+      for (int axis = 0; axis < 2; ++axis) {
+        if (std::abs(values[3 * k + axis]) > kMaxKeypointCoordinatePx) {
+          at["pose_keypoints_2d"][3 * k + axis].Fail("a pixel coordinate must lie within +-1e6",
+                                                     &p["pose_keypoints_2d"][3 * k + axis]);
+        }
       }
       person.keypoints.push_back(kp);
     }
@@ -225,14 +240,16 @@ PersonKeypoints ReadCocoAnnotation(const json& a, const JsonField& at) {
   RequireObject(a, at);
   const auto values = ReadDoubleArray(RequireMember(a, "keypoints", at), at["keypoints"], 17 * 3);
   double score = 1.0;
-  if (const json* s = FindMember(a, "score", at)) score = ReadFiniteDouble(*s, at["score"]);
+  if (const json* s = FindMember(a, "score", at)) {
+    score = ReadFiniteDouble(*s, at["score"]);
+    if (!(score >= 0 && score <= 1)) at["score"].Fail("must lie in [0, 1]", s);
+  }
   PersonKeypoints person;
-  if (const json* id = FindMember(a, "id", at))
-    person.id = static_cast<int>(ReadInteger(*id, at["id"]));
+  if (const json* id = FindMember(a, "id", at)) person.id = ReadPersonId(*id, at["id"]);
   for (int k = 0; k < 17; ++k) {
     const double v = values[3 * k + 2];
-    if (v < 0)
-      at["keypoints"][3 * k + 2].Fail("visibility must not be negative",
+    if (v != 0 && v != 1 && v != 2)
+      at["keypoints"][3 * k + 2].Fail("visibility must be 0, 1 or 2 (COCO)",
                                       &a["keypoints"][3 * k + 2]);
     person.keypoints.push_back({values[3 * k], values[3 * k + 1], v > 0 ? score : 0.0});
   }

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+
 namespace d3p {
 
 // Keeps freed memory in the process for reuse: glibc's defaults would map
@@ -9,5 +11,9 @@ namespace d3p {
 // effect on `d3p render`). Called once at start-up by the d3p binary and
 // the benchmarks.
 void RetainFreedMemory();
+
+// Bytes this process may still allocate: the system's available memory
+// (MemAvailable), or less where an address-space limit (ulimit -v) leaves less.
+std::uint64_t AvailableMemoryBytes();
 
 }  // namespace d3p

@@ -24,7 +24,7 @@ constexpr const char* kLockName = ".d3p-lock";
 constexpr const char* kJournalName = "d3p-units.jsonl";
 constexpr size_t kMaxDifferencesShown = 8;
 
-std::string SystemReason() { return std::strerror(errno); }
+std::string SystemReason() { return SystemErrorText(errno); }
 
 std::string LocalTimeNow() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());

@@ -15,7 +15,8 @@
 //   OutputFolder folder(out, {.writer = "d3p render"});
 //   folder.BeginRun(parts);
 //   for each unit: key = folder.UnitKey(own_parts);
-//                  if (!folder.Check(name, key).complete()) { write; folder.Record(name, key, files); }
+//                  if (!folder.Check(name, key).complete()) { write; folder.Record(name, key,
+//                  files); }
 //   folder.FinishRun();
 
 #include <filesystem>

@@ -19,8 +19,13 @@ std::vector<std::string_view> Split(std::string_view text, char separator) {
 
 }  // namespace
 
+std::string_view StripUtf8Bom(std::string_view text) {
+  constexpr std::string_view kBom = "\xEF\xBB\xBF";
+  return text.substr(0, kBom.size()) == kBom ? text.substr(kBom.size()) : text;
+}
+
 std::vector<std::string_view> SplitLines(std::string_view text) {
-  std::vector<std::string_view> lines = Split(text, '\n');
+  std::vector<std::string_view> lines = Split(StripUtf8Bom(text), '\n');
   for (std::string_view& line : lines) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
   }

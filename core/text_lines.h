@@ -10,6 +10,9 @@
 
 namespace d3p {
 
+// `text` without a UTF-8 byte-order mark at its start (spreadsheets write one).
+std::string_view StripUtf8Bom(std::string_view text);
+// The lines of `text` (after StripUtf8Bom), each without a trailing '\r'.
 std::vector<std::string_view> SplitLines(std::string_view text);
 std::vector<std::string_view> SplitCsvCells(std::string_view line);
 // `text` without the white space around it.

@@ -155,17 +155,20 @@ class SequenceTriangulator {
     }
     const int views = static_cast<int>(
         std::count_if(out.person.begin(), out.person.end(), [](int p) { return p >= 0; }));
-    lost_ = views >= 2 && valid >= 3 ? 0 : lost_ + 1;
+    if (views >= 2 && valid >= 3) last_found_ = frame.frame;
     return out;
   }
 
  private:
   std::vector<int> ChoosePeople(const FrameDetections& frame) {
-    if (lost_ <= options_.person.max_lost_frames) {
-      // The subject's last joints, however old.
+    // Within max_lost_frames frames (by frame id, not by frames read) of where the subject was
+    // last found, follow it from its joints of no longer ago than that.
+    const int64_t follow_frames = static_cast<int64_t>(options_.person.max_lost_frames) + 1;
+    if (last_found_ && frame.frame - *last_found_ <= follow_frames) {
       std::array<std::optional<Eigen::Vector3d>, kNumKeypoints> subject;
       for (int k = 0; k < kNumKeypoints; ++k) {
-        if (last_[k]) subject[k] = last_[k]->second;
+        if (last_[k] && frame.frame - last_[k]->first <= follow_frames)
+          subject[k] = last_[k]->second;
       }
       std::vector<int> followed = FollowSubject(triangulator_, frame, subject, options_);
       if (std::count_if(followed.begin(), followed.end(), [](int p) { return p >= 0; }) >= 2)
@@ -235,7 +238,7 @@ class SequenceTriangulator {
   CrossValidator validator_;
   // Each joint's last valid point and its frame (the subject as followed).
   std::array<std::optional<std::pair<int64_t, Eigen::Vector3d>>, kNumKeypoints> last_;
-  int lost_ = 1 << 30;  // no subject yet
+  std::optional<int64_t> last_found_;  // frame where the subject was last found (2+ views)
   std::vector<ViewRay> rays_;
 };
 

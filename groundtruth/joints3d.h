@@ -38,8 +38,8 @@ struct PersonOptions {
   // A view's person follows the subject when the median distance of its
   // keypoints to the subject's reprojected joints is below this (pixels).
   double gate_px = 60;
-  // After this many frames without the subject in at least two views, it is chosen anew by the
-  // rule.
+  // After this many frames (by frame id) without the subject in at least two views, it is chosen
+  // anew by the rule; joints older than that do not guide the following.
   int max_lost_frames = 10;
   // A person seen in several views needs this many joints triangulated from two views that agree.
   int min_joints = 5;

@@ -85,8 +85,59 @@ std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entr
 
 }  // namespace
 
-std::vector<fs::path> MatchCameraEntries(const fs::path& folder, const std::vector<Camera>& cameras,
-                                         const std::string& layout) {
+namespace {
+
+bool IsAlphanumeric(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; }
+
+// `name` in `text` as a whole token: not inside a longer run of letters and digits
+// ("cam1" is in "cam1_json", not in "cam10_json").
+bool ContainsToken(std::string_view text, std::string_view name) {
+  for (size_t at = text.find(name); at != std::string_view::npos; at = text.find(name, at + 1)) {
+    const size_t end = at + name.size();
+    if ((at == 0 || !IsAlphanumeric(text[at - 1])) &&
+        (end == text.size() || !IsAlphanumeric(text[end])))
+      return true;
+  }
+  return false;
+}
+
+// "cam2" before "cam10": digit runs compare as numbers.
+bool NaturalLess(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) &&
+        std::isdigit(static_cast<unsigned char>(b[j]))) {
+      size_t i_end = i, j_end = j;
+      while (i_end < a.size() && std::isdigit(static_cast<unsigned char>(a[i_end]))) ++i_end;
+      while (j_end < b.size() && std::isdigit(static_cast<unsigned char>(b[j_end]))) ++j_end;
+      const std::string_view da = std::string_view(a).substr(i, i_end - i),
+                             db = std::string_view(b).substr(j, j_end - j);
+      const std::string_view ta = da.substr(std::min(da.find_first_not_of('0'), da.size())),
+                             tb = db.substr(std::min(db.find_first_not_of('0'), db.size()));
+      if (ta.size() != tb.size()) return ta.size() < tb.size();
+      if (ta != tb) return ta < tb;
+      i = i_end;
+      j = j_end;
+      continue;
+    }
+    if (a[i] != b[j]) return a[i] < b[j];
+    ++i;
+    ++j;
+  }
+  return a.size() - i < b.size() - j;
+}
+
+}  // namespace
+
+std::string CameraEntries::Describe(const std::vector<Camera>& cameras) const {
+  std::string text;
+  for (size_t v = 0; v < entries.size() && v < cameras.size(); ++v)
+    text += (v ? ", " : "") + cameras[v].name + " <- " + entries[v].filename().string();
+  return text;
+}
+
+CameraEntries MatchCameraEntries(const fs::path& folder, const std::vector<Camera>& cameras,
+                                 const std::string& layout) {
   if (!fs::is_directory(folder))
     ThrowInputError(folder.string(), "keypoints", "is not a folder", folder.string());
   std::vector<fs::path> entries;
@@ -97,23 +148,31 @@ std::vector<fs::path> MatchCameraEntries(const fs::path& folder, const std::vect
       continue;
     if (fnmatch(layout.c_str(), name.c_str(), 0) == 0) entries.push_back(e.path());
   }
-  std::sort(entries.begin(), entries.end());
-  // By name, where every camera's name is in exactly one entry's.
-  std::vector<fs::path> by_name;
+  std::sort(entries.begin(), entries.end(), [](const fs::path& a, const fs::path& b) {
+    return NaturalLess(a.filename().string(), b.filename().string());
+  });
+  // By name: the entry whose name without extensions is the camera's, else the one entry
+  // holding the camera's name as a whole token.
+  CameraEntries matched;
   for (const Camera& c : cameras) {
-    std::vector<fs::path> hits;
+    std::vector<fs::path> exact, token;
     for (const fs::path& e : entries) {
-      if (!c.name.empty() && e.filename().string().find(c.name) != std::string::npos)
-        hits.push_back(e);
+      const std::string file = e.filename().string();
+      if (c.name.empty()) continue;
+      if (file.substr(0, file.find('.')) == c.name) exact.push_back(e);
+      if (ContainsToken(file, c.name)) token.push_back(e);
     }
+    const std::vector<fs::path>& hits = exact.size() == 1 ? exact : token;
     if (hits.size() != 1) break;
-    by_name.push_back(hits[0]);
+    matched.entries.push_back(hits[0]);
   }
-  std::vector<fs::path> distinct = by_name;
+  std::vector<fs::path> distinct = matched.entries;
   std::sort(distinct.begin(), distinct.end());
-  if (by_name.size() == cameras.size() &&
-      std::adjacent_find(distinct.begin(), distinct.end()) == distinct.end())
-    return by_name;
+  if (matched.entries.size() == cameras.size() &&
+      std::adjacent_find(distinct.begin(), distinct.end()) == distinct.end()) {
+    matched.match = CameraMatch::kByName;
+    return matched;
+  }
   if (entries.size() != cameras.size()) {
     ThrowInputError(folder.string(), "--layout",
                     std::to_string(entries.size()) + " entries match, for " +
@@ -121,13 +180,18 @@ std::vector<fs::path> MatchCameraEntries(const fs::path& folder, const std::vect
                         " cameras (and the cameras' names do not pick one entry each)",
                     layout);
   }
-  return entries;
+  matched.entries = entries;
+  matched.match = CameraMatch::kBySortedOrder;
+  return matched;
 }
 
 std::vector<FrameDetections> ReadKeypointFolder(const fs::path& folder,
                                                 const std::vector<Camera>& cameras,
-                                                const KeypointFolderOptions& options) {
-  const std::vector<fs::path> entries = MatchCameraEntries(folder, cameras, options.layout);
+                                                const KeypointFolderOptions& options,
+                                                CameraEntries* matched_out) {
+  CameraEntries matched = MatchCameraEntries(folder, cameras, options.layout);
+  if (matched_out) *matched_out = matched;
+  const std::vector<fs::path>& entries = matched.entries;
   std::map<int64_t, FrameDetections> frames;
   for (size_t v = 0; v < entries.size(); ++v) {
     for (auto& [frame, people] : ReadCameraEntry(entries[v], options)) {

@@ -21,24 +21,40 @@ namespace d3p {
 
 struct KeypointFolderOptions {
   // Entries of the keypoint folder that hold one camera each (shell glob;
-  // folders of per-frame OpenPose JSON, or COCO JSON files). They are matched
-  // to the cameras by name where each camera's name occurs in exactly one
-  // entry's name, else in sorted order (then their count must equal the cameras').
+  // folders of per-frame OpenPose JSON, or COCO JSON files), paired with the
+  // cameras by MatchCameraEntries.
   std::string layout = "*";
   std::optional<KeypointLayout> keypoint_layout;  // unset: from each file's keypoint count
 };
 
-// Reads every camera's detections; frames are the union of the frame ids
-// (OpenPose: the last number in the file name; COCO: image_id), in order;
+// How keypoint entries (folders or files) were paired with the cameras.
+enum class CameraMatch {
+  kByName,         // each camera's name is one entry's name, or a whole token in it
+  kBySortedOrder,  // names did not decide: entries in natural order ("cam2" before "cam10")
+};
+struct CameraEntries {
+  std::vector<std::filesystem::path> entries;  // in camera order
+  CameraMatch match = CameraMatch::kByName;
+  // "cam0 <- a_json, cam1 <- b_json, ...": for the log, and for errors.
+  std::string Describe(const std::vector<Camera>& cameras) const;
+};
+
+// The entries of `folder` matching the glob `layout`, paired with `cameras`:
+// by name where every camera picks exactly one entry (its name without
+// extensions, else the one entry holding the name as a whole token, so that
+// "cam1" is not found in "cam10_json"); else, where the counts agree, in
+// natural order. Throws naming the folder when neither pairs them.
+CameraEntries MatchCameraEntries(const std::filesystem::path& folder,
+                                 const std::vector<Camera>& cameras, const std::string& layout);
+
+// Reads every camera's detections from the entries MatchCameraEntries pairs
+// with them (into `matched`, when given); frames are the union of the frame
+// ids (OpenPose: the last number in the file name; COCO: image_id), in order;
 // a camera without a file for a frame has no detections in it.
 std::vector<FrameDetections> ReadKeypointFolder(const std::filesystem::path& folder,
                                                 const std::vector<Camera>& cameras,
-                                                const KeypointFolderOptions& options = {});
-
-// The camera entries ReadKeypointFolder pairs with `cameras`, in camera order.
-std::vector<std::filesystem::path> MatchCameraEntries(const std::filesystem::path& folder,
-                                                      const std::vector<Camera>& cameras,
-                                                      const std::string& layout);
+                                                const KeypointFolderOptions& options = {},
+                                                CameraEntries* matched = nullptr);
 
 // joints3d.jsonl: {"frame", "joints": [{"name", "status", "position", "covariance",
 // "views", "reprojection_error_px", "geometry"}], "people", "swaps_repaired"} per line.

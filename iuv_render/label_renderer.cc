@@ -204,8 +204,9 @@ void LabelRenderer::DrawWithOpenGl(const Camera& camera, const BodyModel& model,
   glBindBuffer(GL_ARRAY_BUFFER, vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions_.size() * sizeof(float)),
                positions_.data(), GL_STREAM_DRAW);
-  if (indexed_triangles_ != &model.triangles || indexed_count_ != model.triangles.size()) {
-    // The model's triangles change rarely: upload them once per model.
+  if (indexed_triangles_ != model.triangles) {
+    // The model's triangles change rarely: upload them once per model (comparing costs far
+    // less than the upload).
     std::vector<std::uint32_t> indices;
     indices.reserve(3 * model.triangles.size());
     for (const auto& t : model.triangles)
@@ -215,8 +216,7 @@ void LabelRenderer::DrawWithOpenGl(const Camera& camera, const BodyModel& model,
     glBufferData(GL_ELEMENT_ARRAY_BUFFER,
                  static_cast<GLsizeiptr>(indices.size() * sizeof(std::uint32_t)), indices.data(),
                  GL_STATIC_DRAW);
-    indexed_triangles_ = &model.triangles;
-    indexed_count_ = model.triangles.size();
+    indexed_triangles_ = model.triangles;
   }
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_BUFFER, textures_[0]);
@@ -344,7 +344,10 @@ const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera,
       y1 = std::max(y1, r.normalized.y());
     }
   }
-  D3P_REQUIRE(x1 > x0 && y1 > y0) << "camera " << camera.name << ": no pixel unprojects";
+  if (!(x1 > x0 && y1 > y0)) {
+    ThrowInputError("camera " + camera.name, "intrinsics, distortion",
+                    "no pixel of the image unprojects through this lens; check the coefficients");
+  }
   Camera& p = remap->pinhole;
   p = camera;
   p.cam_from_world = Rigid3d();  // the pose belongs to each call, not to the cached lens
@@ -354,13 +357,19 @@ const LabelRenderer::Remap& LabelRenderer::RemapFor(const Camera& camera,
   p.fy = camera.fy * options.oversample;
   p.cx = -x0 * p.fx + 1;
   p.cy = -y0 * p.fy + 1;
-  p.width = static_cast<int>(std::ceil((x1 - x0) * p.fx)) + 3;
-  p.height = static_cast<int>(std::ceil((y1 - y0) * p.fy)) + 3;
-  if (p.width > 8192 || p.height > 8192) {
-    throw Error("camera " + camera.name + ": the undistorted view needs a " +
-                std::to_string(p.width) + "x" + std::to_string(p.height) +
-                " image; lower --oversample");
+  constexpr double kMaxPinholeSide = 8192;
+  const double width = std::ceil((x1 - x0) * p.fx) + 3, height = std::ceil((y1 - y0) * p.fy) + 3;
+  if (width > kMaxPinholeSide || height > kMaxPinholeSide) {
+    const std::string size = FormatDouble(width) + "x" + FormatDouble(height);
+    ThrowInputError("camera " + camera.name, "distortion",
+                    "the lens spreads the image over " + size + " pinhole pixels (at most " +
+                        FormatDouble(kMaxPinholeSide) + " a side): " +
+                        (options.oversample > 1
+                             ? "lower --oversample (now " + std::to_string(options.oversample) + ")"
+                             : std::string("lower --size, or check the distortion coefficients")));
   }
+  p.width = static_cast<int>(width);
+  p.height = static_cast<int>(height);
   remap->source.assign(rays.size(), -1);
   for (size_t i = 0; i < rays.size(); ++i) {
     if (!std::isfinite(rays[i].x())) continue;

@@ -92,9 +92,10 @@ class LabelRenderer {
   unsigned program_ = 0, vao_ = 0, vbo_ = 0, ibo_ = 0;
   unsigned textures_[2] = {0, 0};  // buffer textures over vbo_ (positions) and ibo_ (corners)
   std::unique_ptr<Targets> targets_;
-  std::vector<float> positions_;             // xyz1 per vertex
-  const void* indexed_triangles_ = nullptr;  // the triangles now in ibo_
-  size_t indexed_count_ = 0;
+  std::vector<float> positions_;  // xyz1 per vertex
+  // The triangles now in ibo_, by value: a model at a freed one's address, or
+  // triangles edited in place, must not draw the old indices.
+  std::vector<std::array<int, 3>> indexed_triangles_;
   CpuLabelRaster cpu_raster_;
   cv::Mat face_, depth_, weights_;  // raster output before labels are derived
   bool raster_bottom_up_ = false;   // OpenGL's rows: bottom first

@@ -123,6 +123,22 @@ cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask,
   return out;
 }
 
+std::uint64_t LabelSetBytes(const Camera& camera, const LabelSetOptions& options) {
+  const std::uint64_t pixels = static_cast<std::uint64_t>(camera.width) * camera.height;
+  // face 4, chart 1, uv 8, depth 4, barycentric 12, mask 1; POF limb 1, RGB 3.
+  std::uint64_t per_pixel = 30 + 1 + ((options.kinds & kLabelRgb) ? 3 : 0);
+  // The largest file while it is encoded: a PNG of 3 channels, or a float16 row block.
+  per_pixel += 3;
+  if (camera.model != DistortionModel::kNone) {
+    // The pinhole view a distorted lens is rendered through (oversampled per axis), and the
+    // lens's remap (a ray and a source index per pixel).
+    const std::uint64_t o = static_cast<std::uint64_t>(options.render.oversample);
+    constexpr std::uint64_t kLargestPinhole = std::uint64_t{8192} * 8192;
+    return pixels * (per_pixel + 16 + 4) + std::min(pixels * o * o, kLargestPinhole) * 30;
+  }
+  return pixels * per_pixel;
+}
+
 void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model,
                      const BodyEvaluator& evaluator, const LabelSetOptions& options,
                      LabelSet* out) {

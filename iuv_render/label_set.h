@@ -80,6 +80,10 @@ struct LabelSet {
   std::array<Eigen::Vector3d, kNumKeypoints> keypoints_world;
 };
 
+// About how many bytes one label set of `camera` holds while it is computed
+// and written (the label images, the lens's pinhole raster, the encoded files).
+std::uint64_t LabelSetBytes(const Camera& camera, const LabelSetOptions& options);
+
 // Labels for `evaluator`'s last full Evaluate() of `model`, seen by `camera`,
 // into `set` (its big buffers are reused frame to frame).
 void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model,

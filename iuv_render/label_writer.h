@@ -10,8 +10,8 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -53,6 +53,8 @@ class AsyncLabelWriter {
   // writes under way end); throws the first error.
   void Finish();
   int threads() const { return static_cast<int>(workers_.size()); }
+  // How many sets can be in memory at once: those queued or being written, and the caller's.
+  int sets_in_flight() const { return workers_.empty() ? 1 : static_cast<int>(max_pending_) + 1; }
 
  private:
   void Work();

@@ -8,6 +8,7 @@
 #include "body/skinning.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/json_fields.h"
 #include "model_build/makehuman_import.h"
 #include "model_build/rest_pose.h"
 
@@ -162,10 +163,15 @@ std::vector<int> TemplateVertexMirror(const MakeHumanAssets& assets, const Templ
 }
 
 std::map<std::string, std::vector<int>> ReadMakeHumanRulers(const std::filesystem::path& path) {
-  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(path));
+  const nlohmann::json j = ParseJsonText(ReadTextFile(path), path.string());
   std::map<std::string, std::vector<int>> rulers;
-  for (const auto& r : j.at("measurements"))
-    rulers[r.at("name").get<std::string>()] = r.at("vertex_indices").get<std::vector<int>>();
+  try {
+    for (const auto& r : j.at("measurements"))
+      rulers[r.at("name").get<std::string>()] = r.at("vertex_indices").get<std::vector<int>>();
+  } catch (const nlohmann::json::exception&) {
+    ThrowInputError(path.string(), "measurements",
+                    "expected [{\"name\": ..., \"vertex_indices\": [...]}, ...]");
+  }
   return rulers;
 }
 

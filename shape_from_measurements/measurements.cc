@@ -167,7 +167,7 @@ struct BodyMeasurer::Impl {
 
   // The band of `cells` (indices into cells_).
   Band MakeBand(const std::vector<int>& cells, const Eigen::Vector3d& across) const {
-    return MakeMeasuringBand(cells_, model_.mesh.rest_vertices, cells, across);
+    return MakeMeasuringBand(cells_, rest_vertices_, cells, across);
   }
   // The cells of plane `p`'s charts (and near its point, for the neck and wrist planes).
   std::vector<int> ChartCells(int p) const;
@@ -183,7 +183,8 @@ struct BodyMeasurer::Impl {
   double PathLength(const std::vector<int>& chain, const std::vector<Eigen::Vector3d>& v,
                     std::vector<Eigen::Vector3d>* points) const;
 
-  const BodyModel& model_;
+  // A copy: the whole-chart bands are built from it later, whatever became of the model.
+  const std::vector<Eigen::Vector3d> rest_vertices_;
   std::vector<std::array<int, 4>> cells_;  // the mesh's quads and other triangles (corner 0
                                            // repeated), in the order of their first triangle
   std::vector<int> cell_chart_;
@@ -205,7 +206,8 @@ BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale)
 
 const std::vector<int>& BodyMeasurer::required_vertices() const { return impl_->required_; }
 
-BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale) : model_(model) {
+BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale)
+    : rest_vertices_(model.mesh.rest_vertices) {
   D3P_REQUIRE(band_scale > 0) << "band scale " << band_scale;
   const std::vector<Eigen::Vector3d>& v = model.mesh.rest_vertices;
   const Triangles& triangles = model.triangles;
@@ -392,7 +394,7 @@ struct BodyMeasurer::Impl::WholeChartBands {
 };
 
 std::vector<int> BodyMeasurer::Impl::ChartCells(int p) const {
-  const std::vector<Eigen::Vector3d>& v = model_.mesh.rest_vertices;
+  const std::vector<Eigen::Vector3d>& v = rest_vertices_;
   std::vector<int> out;
   for (size_t c = 0; c < cells_.size(); ++c) {
     if (!PlaneChart(p, cell_chart_[c])) continue;
@@ -496,8 +498,8 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(
     const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
     std::array<MeasurementGeometry, kNumMeasurements>* geometry, bool required_only,
     bool* complete) const {
-  D3P_REQUIRE(v.size() == model_.mesh.rest_vertices.size())
-      << v.size() << " vertices for a model of " << model_.mesh.rest_vertices.size();
+  D3P_REQUIRE(v.size() == rest_vertices_.size())
+      << v.size() << " vertices for a model of " << rest_vertices_.size();
   MeasurementVector m{};
   auto at = [&](int slot) { return v[landmarks_[slot]]; };
   double floor = 1e300;

@@ -29,7 +29,7 @@ namespace d3p {
 
 class BodyMeasurer {
  public:
-  // Precomputes on `model`'s rest mesh; `model` must outlive the measurer.
+  // Precomputes on `model`'s rest mesh (keeping what it needs: the model may go).
   // A plane first cuts only the cells within about 1.5 cm of it at rest
   // (times `band_scale`; 1.2–6.5 cm by plane, the widest after a 2 cm band
   // inside them), and all the cells of its charts when the band's rim

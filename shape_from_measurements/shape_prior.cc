@@ -7,9 +7,11 @@
 #include <random>
 
 #include "body/body_evaluator.h"
+#include "body/body_model.h"
 #include "body/model_location.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/json_fields.h"
 #include "core/logging.h"
 
 namespace d3p {
@@ -165,20 +167,19 @@ void ShapePrior::Write(const std::filesystem::path& path) const {
 
 ShapePrior ShapePrior::Read(const std::filesystem::path& path) {
   const std::string source = path.string();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadTextFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    ThrowInputError(source, "", std::string("not JSON: ") + e.what());
-  }
-  if (!j.is_object() || j.value("format", "") != "d3p.shape_prior")
+  const nlohmann::json j = ParseJsonText(ReadTextFile(path), source);
+  if (!j.is_object() || !j.contains("format") || j["format"] != "d3p.shape_prior")
     ThrowInputError(source, "format", "expected \"d3p.shape_prior\"");
   if (!j.contains("components") || !j["components"].is_array() || j["components"].empty()) {
     ThrowInputError(source, "components", "expected a non-empty array");
   }
   ShapePrior p;
-  p.provenance = j.value("provenance", "");
-  p.log_likelihood_ = j.value("mean_log_likelihood", 0.0);
+  try {
+    p.provenance = j.value("provenance", "");
+    p.log_likelihood_ = j.value("mean_log_likelihood", 0.0);
+  } catch (const nlohmann::json::exception&) {
+    ThrowInputError(source, "provenance, mean_log_likelihood", "expected a string and a number");
+  }
   int d = -1;
   double total = 0;
   for (size_t k = 0; k < j["components"].size(); ++k) {
@@ -222,7 +223,17 @@ std::filesystem::path DefaultShapePriorPath() {
 
 ShapePrior LoadShapePrior(const std::filesystem::path& path) {
   const std::filesystem::path p = path.empty() ? DefaultShapePriorPath() : path;
-  if (!path.empty() || std::filesystem::exists(p)) return ShapePrior::Read(p);
+  if (!path.empty() || std::filesystem::exists(p)) {
+    ShapePrior prior = ShapePrior::Read(p);
+    constexpr int kShapeCoordinates = kNumBoneScales + kNumShapeOffsets;
+    if (prior.dimensions() != kShapeCoordinates) {
+      ThrowInputError(p.string(), "components[0].mean",
+                      "expected " + std::to_string(kShapeCoordinates) +
+                          " standardised shape coordinates (alpha, beta)",
+                      std::to_string(prior.dimensions()));
+    }
+    return prior;
+  }
   D3P_LOG(kWarning) << "no shape prior at " << p
                     << "; using a standard normal (run d3p shape learn-prior)";
   return ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets);

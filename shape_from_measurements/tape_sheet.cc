@@ -9,6 +9,7 @@
 #include "core/ansur.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/json_fields.h"
 #include "core/text_lines.h"
 
 namespace d3p {
@@ -76,12 +77,7 @@ double MillimetresPer(const std::string& unit, std::string_view source, std::str
 }
 
 TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    ThrowInputError(source, "", std::string("not JSON: ") + e.what());
-  }
+  const nlohmann::json j = ParseJsonText(text, source);
   TapeSheet sheet;
   sheet.source = source;
   if (!j.is_object() || !j.contains("measurements") || !j["measurements"].is_object()) {

@@ -55,7 +55,7 @@ d3p_add_test(model_build_tests
 if(TARGET default_body_model)
   add_dependencies(model_build_tests default_body_model)
 endif()
-d3p_add_test(cli_tests SOURCES apps/cli_test.cc apps/command_test.cc apps/resume_test.cc DEPS d3p_cli opencv_imgcodecs)
+d3p_add_test(cli_tests SOURCES apps/cli_test.cc apps/command_test.cc apps/resume_test.cc apps/probe_test.cc DEPS d3p_cli opencv_imgcodecs)
 add_dependencies(cli_tests d3p)
 
 if(D3P_BUILD_FUZZERS)

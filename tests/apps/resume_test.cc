@@ -54,10 +54,10 @@ class Resume : public ::testing::Test {
       GTEST_SKIP() << "shared CMU clips absent";
     }
     cameras_ = (fs::path(D3P_SOURCE_DIR) / "data/demo/studio_cameras.json").string();
-    const auto poses = RunD3p("body retarget '" +
-                                  (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() +
-                                  "' --step 20 --max-frames 6 -o poses.jsonl -q",
-                              dir_.path());
+    const auto poses =
+        RunD3p("body retarget '" + (*data / "cmu_mocap/cmu_mb_skeleton/02_01.bvh").string() +
+                   "' --step 20 --max-frames 6 -o poses.jsonl -q",
+               dir_.path());
     ASSERT_EQ(poses.exit_code, 0) << poses.output;
   }
   std::string Render(const std::string& out, const std::string& more) const {
@@ -95,8 +95,8 @@ TEST_F(Resume, OtherSizeLabelsOrPosesRedoWhatTheyChangeAndTheConfigFollows) {
   const size_t second_line = poses.find('\n') + 1;
   const size_t number = poses.find("[", second_line) + 1;
   poses.insert(number, "0.25, ");
-  poses.erase(poses.find(',', number + 6), poses.find(',', poses.find(',', number + 6) + 1) -
-                                               poses.find(',', number + 6));
+  poses.erase(poses.find(',', number + 6),
+              poses.find(',', poses.find(',', number + 6) + 1) - poses.find(',', number + 6));
   WriteFileAtomic(dir_ / "poses.jsonl", poses);
   const auto moved = RunD3p(Render("o", "--size 128x96 --labels mask,depth"), dir_.path());
   ASSERT_EQ(moved.exit_code, 0) << moved.output;
@@ -131,14 +131,13 @@ TEST_F(Resume, MissingOrCutFilesAreMadeAgainToTheSameBytes) {
   EXPECT_TRUE(different.empty()) << different.size() << " files differ, first " << different[0];
   // --verify sizes trusts a file of the right size.
   WriteFileAtomic(dir_ / "o/cam0/000081_depth.npy", depth);
-  const auto sizes = RunD3p(Render("o", "--size 96x72 --labels mask,rgb,depth --verify sizes"),
-                            dir_.path());
+  const auto sizes =
+      RunD3p(Render("o", "--size 96x72 --labels mask,rgb,depth --verify sizes"), dir_.path());
   EXPECT_TRUE(Contains(sizes.output, "rendered 0 label sets")) << sizes.output;
 }
 
 TEST_F(Resume, ASecondRunIntoTheSameFolderIsRefusedAndTheFirstStaysWhole) {
-  test::BackgroundD3p first(Render("o", "--size 512x384 --labels all --writers 1 -q"),
-                            dir_.path());
+  test::BackgroundD3p first(Render("o", "--size 512x384 --labels all --writers 1 -q"), dir_.path());
   // Wait until the first run holds the folder.
   const fs::path lock = dir_ / "o" / ".d3p-lock";
   for (int i = 0; i < 600; ++i) {
@@ -156,7 +155,8 @@ TEST_F(Resume, ASecondRunIntoTheSameFolderIsRefusedAndTheFirstStaysWhole) {
     if (!e.path().string().ends_with("_labels.json")) continue;
     const auto record = nlohmann::json::parse(ReadTextFile(e.path()));
     EXPECT_EQ(record["image_size"], nlohmann::json({512, 384})) << e.path();
-    const std::string mask = e.path().string().substr(0, e.path().string().size() - 11) + "mask.png";
+    const std::string mask =
+        e.path().string().substr(0, e.path().string().size() - 11) + "mask.png";
     EXPECT_EQ(cv::imread(mask, cv::IMREAD_UNCHANGED).size(), cv::Size(512, 384)) << mask;
   }
 }
@@ -165,11 +165,17 @@ TEST_F(Resume, RunsKilledAtRandomPointsResumeToTheBytesOfACleanRun) {
   const std::string options = "--size 160x120 --labels all --writers 2 -q";
   fs::create_directories(dir_ / "reference");
   fs::copy_file(dir_ / "poses.jsonl", dir_ / "reference" / "poses.jsonl");
-  const auto start = std::chrono::steady_clock::now();
   ASSERT_EQ(RunD3p(Render("o", options), dir_ / "reference").exit_code, 0);
-  const double clean_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto reference = FolderContents(dir_ / "reference" / "o");
+  // How long a clean run takes now: the shorter of two (the first may have met a busy machine).
+  double clean_s = 1e9;
+  for (int i = 0; i < 2; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    ASSERT_EQ(RunD3p(Render("timing" + std::to_string(i), options), dir_ / "reference").exit_code,
+              0);
+    clean_s = std::min(
+        clean_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
   ASSERT_GT(reference.size(), 24u * 10);
 
   constexpr unsigned kSeed = 2112;
@@ -193,13 +199,15 @@ TEST_F(Resume, RunsKilledAtRandomPointsResumeToTheBytesOfACleanRun) {
     ASSERT_EQ(finish.exit_code, 0) << finish.output;
     const auto contents = FolderContents(work / "o");
     const std::vector<std::string> different = Differences(reference, contents);
-    EXPECT_TRUE(different.empty()) << different.size() << " files differ, first " << different[0];
+    EXPECT_TRUE(different.empty())
+        << different.size() << " files differ, first " << different[0] << "; " << finish.output;
     if (!different.empty()) break;
     fs::remove_all(work);
   }
   // Most of the 30 kills must land inside a run (a resumed run is shorter), or the loop proves
   // little.
-  EXPECT_GE(killed, 15);
+  EXPECT_GE(killed, 15) << "of 30 kills, " << killed << " landed inside a run (clean run "
+                        << clean_s << " s)";
 }
 
 }  // namespace

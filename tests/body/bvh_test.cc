@@ -144,7 +144,7 @@ TEST(Bvh, BadInputNamesLineAndValue) {
       {good.substr(0, good.size() - 10), "unexpected end of file"},
       {replace("OFFSET 0 10 0", "OFFSET 0 ten 0"), "ten"},
       {replace("Zrotation Xrotation Yrotation\n", "Zrotation Xrotation Wrotation\n"), "Wrotation"},
-      {replace("Frame Time: 0.5", "Frame Time: -1"), "Frame Time must be positive"},
+      {replace("Frame Time: 0.5", "Frame Time: -1"), "Frame Time must lie in [0.0001, 10] seconds"},
       {replace("Frames: 2", "Frames: 3"), "unexpected end of file"},
       {replace("1 2 3", "1 nan 3"), "nan"},
       {good + "7\n", "more values"},

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -69,6 +70,33 @@ TEST(Error, DoublesReadBackExactly) {
   EXPECT_EQ(FormatDouble(1.0 / 3), "0.3333333333333333");
   EXPECT_EQ(FormatDouble(std::nan("")), "nan");
   EXPECT_EQ(FormatDouble(-std::numeric_limits<double>::infinity()), "-inf");
+}
+
+}  // namespace
+}  // namespace d3p
+
+namespace d3p {
+namespace {
+
+TEST(Error, VisibleTextShowsWhatATerminalHides) {
+  EXPECT_EQ(VisibleText("stature"), "stature");
+  EXPECT_EQ(VisibleText("Gr\xC3\xB6\xC3\x9F"
+                        "e"),
+            "Gr\xC3\xB6\xC3\x9F"
+            "e");  // UTF-8 letters stay
+  EXPECT_EQ(VisibleText("\xEF\xBB\xBFmeasurement"), "\\u{FEFF}measurement");
+  EXPECT_EQ(VisibleText("a\tb\r"), "a\\u{0009}b\\u{000D}");
+  EXPECT_EQ(VisibleText("x\xE2\x80\x8B"), "x\\u{200B}");
+  EXPECT_EQ(VisibleText("\xC2\xA0"), "\\u{00A0}");
+  EXPECT_EQ(VisibleText("bad\xFF"), "bad\\xFF");
+  EXPECT_EQ(VisibleText("cut\xE2\x80"), "cut\\xE2\\x80");
+  EXPECT_EQ(FormatInputError("f.csv", "\xEF\xBB\xBFheader", "wrong", "\xEF\xBB\xBFm"),
+            "f.csv: \\u{FEFF}header: wrong (got \\u{FEFF}m)");
+}
+
+TEST(Error, SystemErrorTextIsTheSystemsReason) {
+  EXPECT_EQ(SystemErrorText(ENOSPC), "No space left on device");
+  EXPECT_EQ(SystemErrorText(EISDIR), "Is a directory");
 }
 
 }  // namespace

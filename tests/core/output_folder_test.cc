@@ -110,8 +110,9 @@ TEST(OutputFolder, OtherOptionsAreNamedAndTheirUnitsRemovedAtTheEnd) {
 TEST(OutputFolder, ASecondWriterIsRefusedNamingTheFirst) {
   test::ScratchDir dir;
   OutputFolder first(dir / "out", {CompletionCheck::kChecksums, "d3p render"});
-  const std::string message =
-      test::ErrorOf([&] { OutputFolder second(dir / "out", {CompletionCheck::kChecksums, "x"}); });
+  const std::string message = test::ErrorOf([&] {
+    OutputFolder second(dir / "out", {CompletionCheck::kChecksums, "x"});
+  });
   EXPECT_NE(message.find("another run is writing into this folder"), std::string::npos) << message;
   EXPECT_NE(message.find("pid " + std::to_string(::getpid())), std::string::npos) << message;
   EXPECT_NE(message.find("d3p render"), std::string::npos) << message;
@@ -182,12 +183,13 @@ TEST(OutputFolder, AJournalCutShortOrTamperedWithLosesOnlyThoseUnits) {
   // A record that points outside the folder is not followed, and its files are never removed.
   WriteFileAtomic(dir / "precious.txt", "keep");
   std::string tampered = ReadTextFile(root / "d3p-units.jsonl");
-  tampered += nlohmann::json({{"unit", "c"},
-                              {"key", "k"},
-                              {"run_key", "other"},
-                              {"files", {{{"path", "../precious.txt"}, {"size", 4}, {"xxh3", "x"}}}}})
-                  .dump() +
-              "\n";
+  tampered +=
+      nlohmann::json({{"unit", "c"},
+                      {"key", "k"},
+                      {"run_key", "other"},
+                      {"files", {{{"path", "../precious.txt"}, {"size", 4}, {"xxh3", "x"}}}}})
+          .dump() +
+      "\n";
   WriteFileAtomic(root / "d3p-units.jsonl", tampered);
   OutputFolder folder(root);
   folder.BeginRun(kParts);

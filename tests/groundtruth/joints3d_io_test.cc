@@ -172,8 +172,9 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
   }
   // COCO files, matched to the cameras by name (each camera's name in one file name).
   std::vector<Camera> reversed(cameras.rbegin(), cameras.rend());
-  const std::vector<fs::path> entries = MatchCameraEntries(dir / "coco", reversed, "*");
-  EXPECT_EQ(entries[0].filename(), "cam3.json");
+  const CameraEntries entries = MatchCameraEntries(dir / "coco", reversed, "*");
+  EXPECT_EQ(entries.match, CameraMatch::kByName);
+  EXPECT_EQ(entries.entries[0].filename(), "cam3.json");
   const std::vector<FrameDetections> coco = ReadKeypointFolder(dir / "coco", reversed);
   EXPECT_NEAR(coco[1].views[0][0][5].x, detections[1].views[3][0][5].x,
               1e-6);  // COCO-17 has the shoulders
@@ -405,6 +406,35 @@ TEST(Joints3dIo, ThePlotOfASequenceDrawsItsErrorCurve) {
     with_curve += blue;
   }
   EXPECT_EQ(with_curve, columns);
+}
+
+}  // namespace
+}  // namespace d3p
+
+namespace d3p {
+namespace {
+
+TEST(Joints3dIo, CameraNamesPickTheirEntryAsAWholeWordInNaturalOrder) {
+  test::ScratchDir dir;
+  std::vector<Camera> cameras;
+  std::mt19937 rng(3);
+  for (int i = 1; i <= 12; ++i) {
+    cameras.push_back(test::RandomCamera(rng, DistortionModel::kNone, "cam" + std::to_string(i)));
+    fs::create_directories(dir / ("cam" + std::to_string(i) + "_json"));
+  }
+  // "cam1" is not in "cam10_json": a substring match would give up and pair by order.
+  const CameraEntries named = MatchCameraEntries(dir.path(), cameras, "*");
+  EXPECT_EQ(named.match, CameraMatch::kByName);
+  for (int i = 0; i < 12; ++i)
+    EXPECT_EQ(named.entries[i].filename(), cameras[i].name + "_json") << named.Describe(cameras);
+  // Names that decide nothing: natural order, cam2 before cam10, and said so.
+  std::vector<Camera> unnamed = cameras;
+  for (size_t i = 0; i < unnamed.size(); ++i) unnamed[i].name = "view" + std::to_string(i);
+  const CameraEntries ordered = MatchCameraEntries(dir.path(), unnamed, "*");
+  EXPECT_EQ(ordered.match, CameraMatch::kBySortedOrder);
+  EXPECT_EQ(ordered.entries[1].filename(), "cam2_json");
+  EXPECT_EQ(ordered.entries[9].filename(), "cam10_json");
+  EXPECT_NE(ordered.Describe(unnamed).find("view1 <- cam2_json"), std::string::npos);
 }
 
 }  // namespace

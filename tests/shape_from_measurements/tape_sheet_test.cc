@@ -31,6 +31,19 @@ TEST(TapeSheet, CsvRows) {
   EXPECT_DOUBLE_EQ(*s.mm[FindMeasurement("chestcircumference")], 40.5 * 25.4);
 }
 
+TEST(TapeSheet, AByteOrderMarkReadsAndInvisibleCharactersShowInErrors) {
+  // Spreadsheets save "CSV UTF-8" with a byte-order mark before the header.
+  const TapeSheet s =
+      ParseTapeSheetCsv("\xEF\xBB\xBFmeasurement,value,units\nstature,1712,mm\n", "bom.csv");
+  EXPECT_DOUBLE_EQ(*s.mm[FindMeasurement("stature")], 1712);
+  // A zero-width space after a name: the message shows it rather than an identical-looking name.
+  const std::string e = ErrorOf([] {
+    ParseTapeSheetCsv("measurement,value,units\nstature\xE2\x80\x8B,1712,mm\n", "zw.csv");
+  });
+  EXPECT_NE(e.find("stature\\u{200B}"), std::string::npos) << e;
+  EXPECT_NE(e.find("zw.csv"), std::string::npos) << e;
+}
+
 TEST(TapeSheet, BadInputNamesFileMeasurementAndValue) {
   std::string e = ErrorOf(
       [] { ParseTapeSheetJson(R"({"units": "mm", "measurements": {"inseam": 800}})", "a.json"); });
