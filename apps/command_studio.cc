@@ -9,6 +9,7 @@
 #include "body/model_location.h"
 #include "core/camera_formats.h"
 #include "core/file_io.h"
+#include "core/folder_lock.h"
 #include "core/session.h"
 #include "groundtruth/joints3d_io.h"
 #include "simulation/studio.h"
@@ -111,6 +112,7 @@ int RunStudioSimulate(int argc, char** argv) {
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);
     fs::path truth_dir = fs::path(output) / "truth";
+    const FolderLock lock(output, "d3p studio simulate");
     if (layout == "session") {
       SessionOptions s;
       s.cameras = names;

@@ -9,6 +9,7 @@
 #include "core/camera_formats.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/folder_lock.h"
 #include "core/logging.h"
 #include "core/session.h"
 #include "groundtruth/joints3d.h"
@@ -164,6 +165,9 @@ int RunTriangulate(int argc, char** argv) {
       joints_path = fs::path(output) / "joints3d.jsonl";
       report_path = fs::path(output) / "triangulation.png";
     }
+    // One writer: the session (its manifest records the command) or the output folder.
+    const FolderLock lock(from_session ? fs::path(session_dir) : fs::path(output),
+                          "d3p triangulate");
     if (cameras.size() < 2) {
       ThrowInputError(from_session ? session_dir : cameras_path, "cameras",
                       "triangulation needs at least 2 cameras", std::to_string(cameras.size()));

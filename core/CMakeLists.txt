@@ -13,6 +13,7 @@ set(D3P_CORE_SOURCES
     camera_format_pose2sim.cc
     error.cc
     file_io.cc
+    folder_lock.cc
     image_files.cc
     json_fields.cc
     keypoints.cc

@@ -1,15 +1,10 @@
 #include "core/output_folder.h"
 
 #include <fcntl.h>
-#include <sys/file.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <chrono>
-#include <cstring>
-#include <ctime>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -20,20 +15,10 @@ namespace d3p {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kLockName = ".d3p-lock";
 constexpr const char* kJournalName = "d3p-units.jsonl";
 constexpr size_t kMaxDifferencesShown = 8;
 
 std::string SystemReason() { return SystemErrorText(errno); }
-
-std::string LocalTimeNow() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  localtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S", &tm);
-  return text;
-}
 
 // A journal path must stay inside the folder: relative, no "..".
 bool IsSafeRelativePath(const std::string& path) {
@@ -75,72 +60,32 @@ nlohmann::json FilesToJson(const std::vector<UnitFile>& files) {
 }  // namespace
 
 bool OutputFolderOptions::Check(std::string* why) const {
-  if (writer.empty() || writer.find('\n') != std::string::npos) {
-    if (why) *why = "the writer's name must be one non-empty line";
+  if (kCompletionCheckNames.Name(check) == "?") {
+    if (why) *why = "unknown completion check";
     return false;
   }
   return true;
 }
 
-OutputFolder::OutputFolder(fs::path root, OutputFolderOptions options)
-    : root_(std::move(root)), options_(std::move(options)) {
+namespace {
+
+OutputFolderOptions Checked(OutputFolderOptions options) {
   std::string why;
-  D3P_REQUIRE(options_.Check(&why)) << "output folder options: " << why;
-  std::error_code ec;
-  fs::create_directories(root_, ec);
-  if (ec) ThrowInputError(root_.string(), "", "cannot create the output folder: " + ec.message());
-  if (!fs::is_directory(root_, ec))
-    ThrowInputError(root_.string(), "", "is not a folder, expected an output folder");
+  D3P_REQUIRE(options.Check(&why)) << "output folder options: " << why;
+  return options;
+}
 
-  const fs::path lock_path = root_ / kLockName;
-  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd_ < 0)
-    ThrowInputError(lock_path.string(), "", "cannot open the folder's lock: " + SystemReason());
-  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    const bool busy = errno == EWOULDBLOCK;
-    const std::string reason = SystemReason();
-    std::string holder;
-    if (busy) {
-      char text[512] = {};
-      const ssize_t n = ::pread(lock_fd_, text, sizeof(text) - 1, 0);
-      holder = n > 0 ? std::string(TrimSpaces(std::string_view(text, static_cast<size_t>(n)))) : "";
-    }
-    ::close(lock_fd_);
-    lock_fd_ = -1;
-    if (busy) {
-      ThrowInputError(root_.string(), "",
-                      "another run is writing into this folder (" +
-                          (holder.empty() ? std::string("unknown process") : holder) +
-                          "); wait for it to end, or choose another output folder");
-    }
-    ThrowInputError(lock_path.string(), "", "cannot lock: " + reason);
-  }
-  const std::string holder = "pid " + std::to_string(::getpid()) + ", " + options_.writer +
-                             ", since " + LocalTimeNow() + "\n";
-  if (::ftruncate(lock_fd_, 0) != 0 ||
-      ::pwrite(lock_fd_, holder.data(), holder.size(), 0) != static_cast<ssize_t>(holder.size())) {
-    D3P_LOG(kWarning) << lock_path.string() << ": cannot note the writer: " << SystemReason();
-  }
+}  // namespace
 
-  // Holding the lock, no other run writes here: every temporary is a killed run's.
-  for (auto it = fs::recursive_directory_iterator(
-           root_, fs::directory_options::skip_permission_denied, ec);
-       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    if (it->is_regular_file(ec) && IsAtomicWriterTemporary(it->path())) {
-      std::error_code remove_ec;
-      if (fs::remove(it->path(), remove_ec)) ++removed_temporaries_;
-    }
-  }
-  if (removed_temporaries_ > 0) {
-    D3P_LOG(kInfo) << root_.string() << ": removed " << removed_temporaries_
-                   << " temporary files that an interrupted run left";
-  }
+OutputFolder::OutputFolder(fs::path root, OutputFolderOptions options)
+    : options_(Checked(std::move(options))),
+      lock_(std::move(root), options_.writer),
+      root_(lock_.root()) {
   ReadJournal();
 }
 
 OutputFolder::~OutputFolder() {
   if (journal_fd_ >= 0) ::close(journal_fd_);
-  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock
 }
 
 void OutputFolder::ReadJournal() {

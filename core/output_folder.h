@@ -4,7 +4,7 @@
 // set, a stage, a shard) that a rerun reuses only when what made them is
 // unchanged and their files are whole (docs/resume.md):
 //
-//   <root>/.d3p-lock        held (flock) while a run writes; names the writer
+//   <root>/.d3p-lock        held while a run writes (core/folder_lock.h)
 //   <root>/d3p-units.jsonl  the journal: a line per run begun and per unit made
 //
 // A unit's key is a digest of the run's parts (version, options that change
@@ -28,6 +28,7 @@
 
 #include "core/content_hash.h"
 #include "core/enum_names.h"
+#include "core/folder_lock.h"
 
 namespace d3p {
 
@@ -77,16 +78,16 @@ struct OutputFolderOptions {
 
 class OutputFolder {
  public:
-  // Creates `root`, takes its lock, removes the temporary files a killed run
-  // left anywhere under it, reads the journal. Throws d3p::Error naming the
-  // folder (and the other writer's pid and command) when it cannot.
+  // Creates `root`, takes its lock (FolderLock: a killed run's temporaries
+  // are removed), reads the journal. Throws d3p::Error naming the folder (and
+  // the other writer's pid and command) when it cannot.
   OutputFolder(std::filesystem::path root, OutputFolderOptions options = {});
   ~OutputFolder();  // releases the lock
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;
 
   const std::filesystem::path& root() const { return root_; }
-  int removed_temporaries() const { return removed_temporaries_; }
+  int removed_temporaries() const { return lock_.removed_temporaries(); }
 
   // Declares what every unit of this run depends on. Returns, for a folder
   // whose last run had other parts, the leaves that differ
@@ -117,10 +118,10 @@ class OutputFolder {
   void AppendToJournal(const nlohmann::json& line);
   void RemoveUnitFile(const std::string& path);
 
-  std::filesystem::path root_;
   OutputFolderOptions options_;
-  int lock_fd_ = -1, journal_fd_ = -1;
-  int removed_temporaries_ = 0;
+  FolderLock lock_;
+  std::filesystem::path root_;
+  int journal_fd_ = -1;
   std::string run_key_;
   nlohmann::json last_run_parts_;  // of the journal's last run line
   mutable std::mutex mutex_;

@@ -7,6 +7,7 @@
 #include "core/camera_formats.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/folder_lock.h"
 #include "core/json_fields.h"
 #include "core/keypoints.h"
 #include "core/logging.h"
@@ -21,9 +22,9 @@ constexpr const char* kManifestTag = "d3p.session";
 constexpr int kManifestVersion = 1;
 // Folders a session may hold, each with per-camera subfolders where noted.
 // "truth": what a simulated session (d3p studio simulate) knows to be true.
-const std::set<std::string> kKnownEntries = {"session.json", "raw",   "calib",       "subject",
-                                             "keypoints2d",  "masks", "groundtruth", "labels",
-                                             "reports",      "truth"};
+const std::set<std::string> kKnownEntries = {"session.json", "raw",   "calib",        "subject",
+                                             "keypoints2d",  "masks", "groundtruth",  "labels",
+                                             "reports",      "truth", kFolderLockName};
 const char* const kPerCameraFolders[] = {"raw", "keypoints2d", "masks", "labels"};
 
 bool ValidCameraName(const std::string& name) {

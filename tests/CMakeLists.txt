@@ -40,7 +40,7 @@ if(TARGET default_body_model)
   add_dependencies(body_tests default_body_model)
 endif()
 d3p_add_test(iuv_render_tests SOURCES iuv_render/shaded_renderer_test.cc iuv_render/label_renderer_test.cc iuv_render/label_writer_test.cc
-             DEPS d3p::iuv_render d3p::body d3p::model_build d3p::simulation d3p_test_body opencv_imgcodecs)
+             DEPS d3p::iuv_render d3p::body d3p::model_build d3p::simulation d3p_test_body opencv_imgcodecs opencv_calib3d)
 if(TARGET default_body_model)
   add_dependencies(iuv_render_tests default_body_model)
 endif()

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -211,9 +212,50 @@ TEST_P(LabelRendererTest, RealLensLabelsAreWithinHalfAPixel) {
 namespace d3p {
 namespace {
 
+// The silhouette of a mesh through a camera, independent of d3p's projection:
+// corners by cv::projectPoints, then every pixel whose centre lies inside a
+// projected triangle.
+cv::Mat SilhouetteByOpenCv(const Camera& camera, const std::vector<Eigen::Vector3d>& vertices,
+                           const std::vector<std::array<int, 3>>& triangles) {
+  const Eigen::Vector3d r = camera.cam_from_world.AngleAxis();
+  const Eigen::Vector3d& t = camera.cam_from_world.translation;
+  const cv::Mat rvec = (cv::Mat_<double>(3, 1) << r.x(), r.y(), r.z());
+  const cv::Mat tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
+  const cv::Mat k =
+      (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+  cv::Mat dist(1, std::max(4, NumDistortionParams(camera.model)), CV_64F, cv::Scalar(0));
+  for (int i = 0; i < NumDistortionParams(camera.model); ++i)
+    dist.at<double>(i) = camera.distortion[i];
+  std::vector<cv::Point3d> points;
+  for (const Eigen::Vector3d& v : vertices) points.emplace_back(v.x(), v.y(), v.z());
+  std::vector<cv::Point2d> pixels;
+  cv::projectPoints(points, rvec, tvec, k, dist, pixels);
+  cv::Mat mask(camera.height, camera.width, CV_8U, cv::Scalar(0));
+  for (const auto& tri : triangles) {
+    const cv::Point2d a = pixels[tri[0]], b = pixels[tri[1]], c = pixels[tri[2]];
+    const double area = (b - a).cross(c - a);
+    if (area == 0) continue;
+    const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({a.x, b.x, c.x})))),
+              x1 = std::min(camera.width - 1,
+                            static_cast<int>(std::floor(std::max({a.x, b.x, c.x})))),
+              y0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y})))),
+              y1 = std::min(camera.height - 1,
+                            static_cast<int>(std::floor(std::max({a.y, b.y, c.y}))));
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const cv::Point2d p(x, y);
+        const double wa = (b - p).cross(c - p) / area, wb = (c - p).cross(a - p) / area;
+        if (wa >= 0 && wb >= 0 && wa + wb <= 1) mask.at<std::uint8_t>(y, x) = 255;
+      }
+    }
+  }
+  return mask;
+}
+
 // A studio whose cameras share one lens: one renderer, four poses round the
-// body; each view must be that camera's own, against an independent
-// rasterisation through the same camera (distortion included).
+// body; each view must be that camera's own, against two independent
+// silhouettes through the same camera (distortion included): d3p's CPU
+// reference rasteriser, and cv::projectPoints with a pixel-centre fill.
 TEST_P(LabelRendererTest, ARigOfIdenticalLensesRendersEachCamerasOwnView) {
   for (const DistortionModel m : {DistortionModel::kOpenCV5, DistortionModel::kNone}) {
     LabelRenderer renderer(context_.get());
@@ -225,6 +267,14 @@ TEST_P(LabelRendererTest, ARigOfIdenticalLensesRendersEachCamerasOwnView) {
       const double inter = cv::countNonZero(cpu & labels.mask),
                    uni = cv::countNonZero(cpu | labels.mask);
       ASSERT_GT(uni, 2000) << DistortionModelName(m) << " at " << azimuth << "°";
+      const cv::Mat opencv = SilhouetteByOpenCv(camera, vertices_, model_->triangles);
+      const double opencv_iou = static_cast<double>(cv::countNonZero(opencv & labels.mask)) /
+                                cv::countNonZero(opencv | labels.mask);
+      RecordProperty(std::string("iou_projectpoints_") + std::string(DistortionModelName(m)) + "_" +
+                         std::to_string(static_cast<int>(azimuth)),
+                     std::to_string(opencv_iou));
+      EXPECT_GE(opencv_iou, 0.99) << DistortionModelName(m) << " at " << azimuth
+                                  << "°: IoU against cv::projectPoints " << opencv_iou;
       RecordProperty(std::string("iou_") + std::string(DistortionModelName(m)) + "_" +
                          std::to_string(static_cast<int>(azimuth)),
                      std::to_string(inter / uni));
