@@ -77,6 +77,10 @@ Eigen::Vector3d RandomVisiblePoint(std::mt19937& rng, const Camera& camera) {
   return camera.cam_from_world.Inverse() * (ray * z);
 }
 
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 CommandResult RunShell(const std::string& command) {
   CommandResult result;
   FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");

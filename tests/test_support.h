@@ -46,6 +46,9 @@ struct CommandResult {
   int exit_code = -1;
   std::string output;  // stdout and stderr together
 };
+// Whether `text` (a command's output) holds `part`.
+bool Contains(const std::string& text, const std::string& part);
+
 // Runs "d3p <arguments>" through the shell in `working_dir`.
 CommandResult RunD3p(const std::string& arguments, const std::filesystem::path& working_dir = {});
 // Runs an arbitrary shell command.

@@ -16,11 +16,8 @@
 namespace d3p {
 namespace {
 namespace fs = std::filesystem;
+using test::Contains;
 using test::RunD3p;
-
-bool Contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 
 TEST(Cli, HelpListsEveryCommand) {
   const auto r = RunD3p("--help");

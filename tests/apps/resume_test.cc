@@ -16,11 +16,8 @@
 namespace d3p {
 namespace {
 namespace fs = std::filesystem;
+using test::Contains;
 using test::RunD3p;
-
-bool Contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 
 // Every file under `root` (relative path -> bytes), the lock file aside.
 std::map<std::string, std::string> FolderContents(const fs::path& root) {
