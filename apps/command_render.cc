@@ -130,6 +130,7 @@ int RunRender(int argc, char** argv) {
     std::string why;
     if (!options.Check(&why)) throw Error("render: " + why);
     std::vector<Camera> cameras = ReadCameras(cameras_path);
+    CheckCameraNamesAsFolders(cameras, cameras_path);
     if (!size.empty()) {
       int w = 0, h = 0, end = 0;
       if (std::sscanf(size.c_str(), "%dx%d%n", &w, &h, &end) != 2 ||
@@ -203,11 +204,20 @@ int RunRender(int argc, char** argv) {
     ProgressReporter progress(command.Progress(), "render",
                               static_cast<int64_t>(frames.size() * cameras.size()));
     int written = 0, skipped = 0, clamped = 0;
+    std::string first_clamped;  // where, which DOF, by how much
     std::map<UnitState, int> redone;
     for (size_t f = 0; f < frames.size(); ++f) {
       BodyParameters p = parameters;
       p.pose = skeleton.Clamp(frames[f].pose);
-      if (p.pose != frames[f].pose) ++clamped;
+      if (p.pose != frames[f].pose && clamped++ == 0) {
+        int dof = 0;
+        while (p.pose[dof] == frames[f].pose[dof]) ++dof;
+        char text[160];
+        std::snprintf(text, sizeof(text), "frame %s: %s = %.3g rad, limits [%.3g, %.3g]",
+                      frames[f].frame.c_str(), skeleton.DofName(dof).c_str(), frames[f].pose[dof],
+                      skeleton.lower()[dof], skeleton.upper()[dof]);
+        first_clamped = text;
+      }
       bool evaluated = false;
       for (size_t c = 0; c < cameras.size(); ++c) {
         const Camera& camera = cameras[c];
@@ -287,7 +297,8 @@ int RunRender(int argc, char** argv) {
         out, {{"d3p_run_key", folder.run_key()}, {"d3p_state", "complete"}});
     if (clamped) {
       D3P_LOG(kWarning) << clamped
-                        << " poses had joint angles outside the limits; they were clamped";
+                        << " poses had joint angles outside the limits; they were clamped (first: "
+                        << first_clamped << ")";
     }
     std::cout << "rendered " << written << " label sets (" << frames.size() << " frames x "
               << cameras.size() << " cameras), " << skipped << " already complete, into " << out

@@ -168,6 +168,7 @@ int RunTriangulate(int argc, char** argv) {
     // One writer: the session (its manifest records the command) or the output folder.
     const FolderLock lock(from_session ? fs::path(session_dir) : fs::path(output),
                           "d3p triangulate");
+    CheckCameraNamesAsFolders(cameras, from_session ? session_dir : cameras_path);
     if (cameras.size() < 2) {
       ThrowInputError(from_session ? session_dir : cameras_path, "cameras",
                       "triangulation needs at least 2 cameras", std::to_string(cameras.size()));

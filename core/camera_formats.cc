@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <map>
 #include <numbers>
 #include <sstream>
 
@@ -143,6 +144,28 @@ std::vector<Camera> ReadCameras(const fs::path& path, std::optional<CameraFileFo
   D3P_LOG(kDebug) << "read " << cameras.size() << " cameras from " << path.string() << " ("
                   << CameraFileFormatName(f) << ")";
   return cameras;
+}
+
+void CheckCameraNamesAsFolders(const std::vector<Camera>& cameras, std::string_view source) {
+  std::map<std::string, size_t> seen;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const std::string& name = cameras[i].name;
+    const std::string field = "cameras[" + std::to_string(i) + "].name";
+    const bool control = std::any_of(name.begin(), name.end(), [](char c) {
+      return static_cast<unsigned char>(c) < 0x20 || c == 0x7F;
+    });
+    if (name.empty() || name == "." || name == ".." || control ||
+        name.find_first_of("/\\") != std::string::npos) {
+      ThrowInputError(source, field, "not usable as a folder name", name);
+    }
+    const auto [at, fresh] = seen.emplace(name, i);
+    if (!fresh) {
+      ThrowInputError(source, field,
+                      "the same name as cameras[" + std::to_string(at->second) +
+                          "]: each camera needs its own name (it names its folder)",
+                      name);
+    }
+  }
 }
 
 void WriteCameras(const fs::path& path, const std::vector<Camera>& cameras,

@@ -55,6 +55,11 @@ std::vector<Camera> ConvertCameraFile(const std::filesystem::path& input,
                                       std::optional<CameraFileFormat> to = std::nullopt);
 
 // Readable multi-line summary (intrinsics, distortion, pose, centre, field of view).
+// For commands that name folders or match entries by camera name: every name
+// non-empty, unique, and usable as a folder name (no '/', '\\', control
+// characters, "." or ".."). Throws naming `source`, the camera and the name.
+void CheckCameraNamesAsFolders(const std::vector<Camera>& cameras, std::string_view source);
+
 std::string DescribeCameras(const std::vector<Camera>& cameras);
 
 // In-memory codecs, one per format; `source` names the file in error messages.

@@ -132,6 +132,14 @@ int BackgroundD3p::Wait() {
   return status_;
 }
 
+bool BackgroundD3p::Ended() {
+  if (status_ >= 0 || pid_ <= 0) return true;
+  int status = 0;
+  if (::waitpid(pid_, &status, WNOHANG) != pid_) return false;
+  status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return true;
+}
+
 bool HaveProgram(const std::string& name) {
   return RunShell("command -v " + name + " >/dev/null").exit_code == 0;
 }

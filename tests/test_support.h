@@ -66,6 +66,8 @@ class BackgroundD3p {
   BackgroundD3p& operator=(const BackgroundD3p&) = delete;
   int pid() const { return pid_; }
   void Kill(int signal);
+  // Whether the run has ended (without waiting).
+  bool Ended();
   // The exit code, or 128 + the signal that ended it.
   int Wait();
 

@@ -73,6 +73,16 @@ TEST_F(Probe, AbsurdCamerasPosesAndSizesAreRefused) {
   WriteFileAtomic(dir_ / "far.json", std::regex_replace(cameras, std::regex("1418\\.2"), "1e308"));
   ExpectRefused(RunD3p("cameras show far.json", dir_.path()), 1,
                 {"far.json", "cameras[0]", "fx", "focal length", "1e+308"});
+  // Camera names become folders: two of one name, or one that leaves the folder, are refused.
+  WriteFileAtomic(dir_ / "twins.json",
+                  std::regex_replace(cameras, std::regex("\"cam1\""), "\"cam0\""));
+  WriteFileAtomic(dir_ / "one.jsonl", Numbers(45, "0") + "\n");
+  ExpectRefused(RunD3p("render --cameras twins.json --poses one.jsonl --out o", dir_.path()), 1,
+                {"twins.json", "cameras[1].name", "cam0"});
+  WriteFileAtomic(dir_ / "escape.json",
+                  std::regex_replace(cameras, std::regex("\"cam1\""), "\"../cam1\""));
+  ExpectRefused(RunD3p("render --cameras escape.json --poses one.jsonl --out o", dir_.path()), 1,
+                {"escape.json", "not usable as a folder name", "../cam1"});
   std::string far = "[1e300";
   for (int i = 1; i < 45; ++i) far += ", 0";
   WriteFileAtomic(dir_ / "far.jsonl", far + "]\n");
@@ -90,7 +100,6 @@ TEST_F(Probe, AbsurdCamerasPosesAndSizesAreRefused) {
   ExpectRefused(
       RunD3p("render --cameras '" + DemoCameras() + "' --poses short.jsonl --out o", dir_.path()),
       1, {"short.jsonl:1", "expected an array of 45 numbers, found an array of 44"});
-  WriteFileAtomic(dir_ / "one.jsonl", zero + "\n");
   for (const char* size : {"64x48.5", "64x48abc", "64x", "1e3x100"}) {
     ExpectRefused(RunD3p("render --cameras '" + DemoCameras() + "' --poses one.jsonl --out o " +
                              "--size " + size,

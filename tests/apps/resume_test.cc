@@ -177,8 +177,11 @@ TEST_F(Resume, RunsKilledAtRandomPointsResumeToTheBytesOfACleanRun) {
 
   constexpr unsigned kSeed = 2112;
   std::mt19937 rng(kSeed);
-  std::uniform_real_distribution<double> when(0.0, 0.9 * clean_s);
-  int killed = 0;
+  // First kills are drawn up to 90% of a clean run (a first run that ends before its moment, the
+  // machine being faster now, narrows that window); second kills, into a resumed run with less
+  // to do, within half of it.
+  double window_s = 0.9 * clean_s;
+  int killed = 0, attempts = 0;
   for (int iteration = 0; iteration < 20; ++iteration) {
     SCOPED_TRACE("seed " + std::to_string(kSeed) + ", iteration " + std::to_string(iteration));
     const fs::path work = dir_ / ("run" + std::to_string(iteration));
@@ -186,9 +189,20 @@ TEST_F(Resume, RunsKilledAtRandomPointsResumeToTheBytesOfACleanRun) {
     fs::copy_file(dir_ / "poses.jsonl", work / "poses.jsonl");
     // One or two runs killed at random moments, then one left to finish.
     const int kills = 1 + iteration % 2;
-    for (int k = 0; k < kills; ++k) {
+    for (int k = 0; k < kills; ++k, ++attempts) {
+      const double moment_s =
+          std::uniform_real_distribution<double>(0.0, k == 0 ? window_s : 0.5 * window_s)(rng);
       test::BackgroundD3p run(Render("o", options), work);
-      std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+      const auto start = std::chrono::steady_clock::now();
+      bool ended = false;
+      for (double elapsed = 0; elapsed < moment_s && !ended;
+           elapsed =
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) {
+        ended = run.Ended();
+        if (ended && k == 0) window_s = std::max(0.05, 0.8 * elapsed);
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      if (ended) continue;
       run.Kill(SIGKILL);
       killed += run.Wait() == 128 + SIGKILL;
     }
@@ -201,10 +215,10 @@ TEST_F(Resume, RunsKilledAtRandomPointsResumeToTheBytesOfACleanRun) {
     if (!different.empty()) break;
     fs::remove_all(work);
   }
-  // Most of the 30 kills must land inside a run (a resumed run is shorter), or the loop proves
-  // little.
-  EXPECT_GE(killed, 15) << "of 30 kills, " << killed << " landed inside a run (clean run "
-                        << clean_s << " s)";
+  RecordProperty("kills_inside_a_run", std::to_string(killed) + " of " + std::to_string(attempts));
+  // Most of the 30 kills must land inside a run, or the loop proves little.
+  EXPECT_GE(killed, 20) << "of " << attempts << " kills, " << killed
+                        << " landed inside a run (clean run " << clean_s << " s)";
 }
 
 }  // namespace
