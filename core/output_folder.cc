@@ -15,7 +15,6 @@ namespace d3p {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kJournalName = "d3p-units.jsonl";
 constexpr size_t kMaxDifferencesShown = 8;
 
 std::string SystemReason() { return SystemErrorText(errno); }
@@ -89,7 +88,7 @@ OutputFolder::~OutputFolder() {
 }
 
 void OutputFolder::ReadJournal() {
-  const fs::path path = root_ / kJournalName;
+  const fs::path path = root_ / kJournalFileName;
   std::error_code ec;
   std::string text;
   if (fs::exists(path, ec)) {
@@ -156,12 +155,12 @@ void OutputFolder::AppendToJournal(const nlohmann::json& line) {
     const ssize_t n = ::write(journal_fd_, text.data() + written, text.size() - written);
     if (n < 0) {
       if (errno == EINTR) continue;
-      ThrowInputError((root_ / kJournalName).string(), "", "write failed: " + SystemReason());
+      ThrowInputError((root_ / kJournalFileName).string(), "", "write failed: " + SystemReason());
     }
     written += static_cast<size_t>(n);
   }
   if (::fdatasync(journal_fd_) != 0)
-    ThrowInputError((root_ / kJournalName).string(), "", "flush failed: " + SystemReason());
+    ThrowInputError((root_ / kJournalFileName).string(), "", "flush failed: " + SystemReason());
 }
 
 std::vector<std::string> OutputFolder::BeginRun(const nlohmann::json& parts) {
@@ -261,7 +260,7 @@ int OutputFolder::FinishRun() {
                 .dump() +
             "\n";
   }
-  const fs::path path = root_ / kJournalName;
+  const fs::path path = root_ / kJournalFileName;
   WriteFileAtomic(path, text);
   ::close(journal_fd_);
   journal_fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);

@@ -32,6 +32,8 @@
 
 namespace d3p {
 
+inline constexpr const char* kJournalFileName = "d3p-units.jsonl";
+
 // What makes a unit count as whole.
 enum class CompletionCheck {
   kChecksums,  // every file's size and digest (reads every file once)

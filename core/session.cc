@@ -11,6 +11,7 @@
 #include "core/json_fields.h"
 #include "core/keypoints.h"
 #include "core/logging.h"
+#include "core/output_folder.h"
 #include "core/version.h"
 
 namespace d3p {
@@ -226,6 +227,12 @@ SessionValidationSummary Session::Validate(const ProgressCallback& progress) con
     if (!fs::is_directory(root_ / folder)) continue;
     for (const auto& entry : fs::directory_iterator(root_ / folder)) {
       const std::string camera = entry.path().filename().string();
+      // What d3p writes beside the per-camera folders of an output folder (docs/resume.md).
+      const bool metadata =
+          !entry.is_directory() &&
+          (camera == kFolderLockName || camera == kJournalFileName || camera == "d3p-config.json" ||
+           (camera.starts_with("preview_") && camera.ends_with(".png")));
+      if (metadata) continue;
       if (!entry.is_directory() || !known_cameras.count(camera)) {
         v.errors.push_back(entry.path().string() + ": '" + camera +
                            "' is not one of the session's cameras");

@@ -74,6 +74,11 @@ TEST(Session, ValidateFindsProblems) {
   EXPECT_TRUE(events.back().finished);
   EXPECT_EQ(events.back().done, 5);
   EXPECT_EQ(events.back().total, 5);
+  // What d3p render writes beside the per-camera label folders is part of the layout.
+  for (const char* file : {".d3p-lock", "d3p-units.jsonl", "d3p-config.json", "preview_cam0.png"})
+    WriteFileAtomic(dir / "s" / "labels" / file, "x");
+  fs::create_directories(dir / "s" / "labels" / "cam0");
+  EXPECT_TRUE(s.Validate().ok()) << s.Validate().BriefReport();
 
   // A broken keypoint file, a folder for an unknown camera, mismatching calibration.
   WriteFileAtomic(s.KeypointsPath("cam1", 3), "{\"people\": [");
