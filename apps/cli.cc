@@ -200,6 +200,14 @@ nlohmann::json Command::OptionsForKey(std::initializer_list<std::string_view> no
   nlohmann::json options = OptionsToJson(app_, /*default_also=*/true);
   for (std::string_view name : not_in_key) options.erase(std::string(name));
   for (const char* common : {"verbose", "quiet"}) options.erase(common);
+  // Numbers as doubles: "--sigma 3.0" and the default 3 are one value.
+  std::function<void(nlohmann::json&)> canonical = [&](nlohmann::json& value) {
+    if (value.is_number()) value = value.get<double>();
+    if (value.is_structured()) {
+      for (nlohmann::json& element : value) canonical(element);
+    }
+  };
+  canonical(options);
   return options;
 }
 

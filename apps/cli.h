@@ -49,7 +49,7 @@ class Command {
                                   const nlohmann::json& extra = nlohmann::json::object()) const;
   // For a resume key: the options as they took effect, without `not_in_key`
   // (inputs whose contents are keyed instead, threads, display options) and
-  // without --config, --verbose and --quiet.
+  // without --config, --verbose and --quiet; every number as a double.
   nlohmann::json OptionsForKey(std::initializer_list<std::string_view> not_in_key) const;
 
   // The --config file given, or "".

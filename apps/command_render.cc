@@ -29,21 +29,58 @@ namespace {
 
 // Before anything is rendered: the label sets in memory at once must fit.
 void RefuseLabelsBeyondMemory(const std::vector<Camera>& cameras, const LabelSetOptions& options,
-                              const AsyncLabelWriter& writer, const std::string& size) {
-  std::uint64_t set_bytes = 0;
-  for (const Camera& camera : cameras)
-    set_bytes = std::max(set_bytes, LabelSetBytes(camera, options));
-  const std::uint64_t needed = set_bytes * static_cast<std::uint64_t>(writer.sets_in_flight()),
+                              int sets_in_flight, int writers, const std::string& size) {
+  const LabelMemory memory = EstimateLabelMemory(cameras, options);
+  const std::uint64_t needed = memory.per_set * static_cast<std::uint64_t>(sets_in_flight) +
+                               memory.shared,
                       available = AvailableMemoryBytes();
   if (needed <= available) return;
   constexpr double kMiB = 1 << 20;
-  char text[256];
+  char text[320];
   std::snprintf(text, sizeof(text),
                 "the labels need about %.0f MiB (%d label sets of %.0f MiB in memory at once "
-                "with --writers %d), more than the %.0f MiB free: lower --size, or --writers",
-                needed / kMiB, writer.sets_in_flight(), set_bytes / kMiB, writer.threads(),
+                "with --writers %d, and %.0f MiB for the lenses), more than the %.0f MiB free: "
+                "lower --size, or --writers",
+                needed / kMiB, sets_in_flight, memory.per_set / kMiB, writers, memory.shared / kMiB,
                 available / kMiB);
   ThrowInputError("--size", "", text, size);
+}
+
+// Everything every label set of the run depends on (each set adds its camera, pose and light):
+// the options that can change its bytes, in one canonical form, and the digests of the inputs.
+nlohmann::json RenderRunParts(const Command& command, const LabelSetOptions& options,
+                              const std::vector<Camera>& cameras,
+                              const std::filesystem::path& model_file,
+                              const std::string& shape_file, const std::string& texture,
+                              const std::string& background) {
+  nlohmann::json keyed =
+      command.OptionsForKey({"cameras", "poses", "model", "shape", "out", "texture", "background",
+                             "writers", "preview", "verify", "allow-extreme"});
+  const unsigned kinds = options.kinds;
+  keyed["labels"] = LabelKindsList(kinds);  // "all" and any order of the same kinds are one
+  const bool rgb = kinds & kLabelRgb;
+  if (!(kinds & kLabelHeatmaps)) keyed.erase("sigma");
+  if (!(kinds & (kLabelPof | kLabelPofLimbs))) keyed.erase("pof-region");
+  if (!(kinds & kLabelIuv)) keyed.erase("iuv-order");
+  if (!rgb) {
+    for (const char* shading : {"chart-colors", "light-jitter"}) keyed.erase(shading);
+  }
+  if (!rgb || keyed.value("light-jitter", 0.0) == 0) keyed.erase("seed");
+  const bool distorted = std::any_of(cameras.begin(), cameras.end(), [](const Camera& c) {
+    return c.model != DistortionModel::kNone;
+  });
+  if (!distorted) keyed.erase("oversample");
+  auto digest_of = [](const std::string& path) {
+    return path.empty() ? nlohmann::json() : nlohmann::json(HashFile(path).xxh3);
+  };
+  return {{"d3p_version", kVersion},
+          {"command", "render"},
+          {"options", keyed},
+          {"inputs",
+           {{"model", HashFile(model_file).xxh3},
+            {"shape", digest_of(shape_file)},
+            {"texture", rgb ? digest_of(texture) : nlohmann::json()},
+            {"background", rgb ? digest_of(background) : nlohmann::json()}}}};
 }
 
 }  // namespace
@@ -130,10 +167,11 @@ int RunRender(int argc, char** argv) {
     std::string why;
     if (!options.Check(&why)) throw Error("render: " + why);
     std::vector<Camera> cameras = ReadCameras(cameras_path);
-    CheckCameraNamesAsFolders(cameras, cameras_path);
+    CheckCameraNames(cameras, cameras_path, CameraNameUse::kFolder);
     if (!size.empty()) {
       int w = 0, h = 0, end = 0;
-      if (std::sscanf(size.c_str(), "%dx%d%n", &w, &h, &end) != 2 ||
+      if (size.find_first_not_of("0123456789x") != std::string::npos ||
+          std::sscanf(size.c_str(), "%dx%d%n", &w, &h, &end) != 2 ||
           end != static_cast<int>(size.size()) || w < 16 || h < 16 || w > 8192 || h > 8192) {
         ThrowInputError("--size", size, "expected WxH, whole numbers of pixels, 16..8192 each");
       }
@@ -160,31 +198,17 @@ int RunRender(int argc, char** argv) {
     }
     const std::filesystem::path model_file =
         model_path.empty() ? DefaultBodyModelPath() : std::filesystem::path(model_path);
-    const BodyModel model = LoadBodyModel(model_file);
+    const BodyModel model = model_path.empty() ? LoadDefaultBodyModel() : LoadBodyModel(model_file);
     const BodyParameters parameters = shape.Read(model);
     const std::vector<PoseFrame> frames = ReadPosesJsonl(poses_path);
     const Skeleton& skeleton = Skeleton::Default();
 
-    AsyncLabelWriter writer(writers);
-    RefuseLabelsBeyondMemory(cameras, preview ? preview_options : options, writer,
+    RefuseLabelsBeyondMemory(cameras, preview ? preview_options : options,
+                             AsyncLabelWriter::SetsInFlight(writers), writers,
                              size.empty() ? "the calibration's" : size);
     OutputFolder folder(out, {*kCompletionCheckNames.Parse(verify), "d3p render"});
-    auto digest_of = [](const std::string& path) {
-      return path.empty() ? nlohmann::json() : nlohmann::json(HashFile(path).xxh3);
-    };
-    // Everything every label set depends on; each set adds its camera, pose and light.
-    const nlohmann::json run_parts = {
-        {"d3p_version", kVersion},
-        {"command", "render"},
-        {"options",
-         command.OptionsForKey({"cameras", "poses", "model", "shape", "out", "texture",
-                                "background", "writers", "preview", "verify", "allow-extreme"})},
-        {"inputs",
-         {{"model", HashFile(model_file).xxh3},
-          {"shape", digest_of(shape.path)},
-          {"texture", digest_of(texture)},
-          {"background", digest_of(background)}}}};
-    const std::vector<std::string> differences = folder.BeginRun(run_parts);
+    const std::vector<std::string> differences = folder.BeginRun(
+        RenderRunParts(command, options, cameras, model_file, shape.path, texture, background));
     if (!differences.empty()) {
       std::string list;
       for (const std::string& d : differences) list += "\n  " + d;
@@ -200,6 +224,8 @@ int RunRender(int argc, char** argv) {
                        ? OffscreenContext::Create(64, 64)
                        : nullptr;
     LabelRenderer renderer(context.get());
+    // After the folder: destroyed first, its last writes still record into the folder.
+    AsyncLabelWriter writer(writers);
     BodyEvaluator evaluator(model);
     ProgressReporter progress(command.Progress(), "render",
                               static_cast<int64_t>(frames.size() * cameras.size()));
@@ -226,8 +252,13 @@ int RunRender(int argc, char** argv) {
         LabelSetOptions frame_options = want_preview ? preview_options : options;
         if (light_jitter_deg > 0) {
           // Uniform over the cap of directions within the angle of the camera axis (toward the
-          // camera), drawn from the seed, the frame and the camera: the same whatever is resumed.
-          std::seed_seq set_seed{seed, static_cast<unsigned>(f), static_cast<unsigned>(c)};
+          // camera), drawn from the seed, the frame's id and the camera's name: the same however
+          // the run is resumed, the frames subset or the cameras ordered.
+          const std::uint64_t frame_hash = Hash64(frames[f].frame),
+                              camera_hash = Hash64(camera.name);
+          std::seed_seq set_seed{
+              seed, static_cast<unsigned>(frame_hash), static_cast<unsigned>(frame_hash >> 32),
+              static_cast<unsigned>(camera_hash), static_cast<unsigned>(camera_hash >> 32)};
           std::mt19937 rng(set_seed);
           std::uniform_real_distribution<double> unit(0, 1);
           const double cos_max = std::cos(light_jitter_deg * 3.14159265358979 / 180);
@@ -270,6 +301,7 @@ int RunRender(int argc, char** argv) {
           continue;
         }
         if (state.state != UnitState::kNew) {
+          folder.BeginRemaking(unit);
           ++redone[state.state];
           if (!state.detail.empty()) {
             D3P_LOG(kInfo) << unit << ": made again, " << state.detail;

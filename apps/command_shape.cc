@@ -67,7 +67,8 @@ void AddShapeFitOptions(CLI::App& app, ShapeFitOptions* options, std::string* me
       ->capture_default_str();
   app.add_option("--bound", options->bound,
                  "Search box: |alpha_k/sigma_k|, |beta_k/sigma_k| at most this")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, kExtremeShapeBoxSigmas));
 }
 
 int RunShapeFit(int argc, char** argv) {

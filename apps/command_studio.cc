@@ -95,7 +95,15 @@ int RunStudioSimulate(int argc, char** argv) {
     if (noise.swap_view >= studio.num_cameras)
       throw CLI::ValidationError("--swap-view " + std::to_string(noise.swap_view) + " of " +
                                  std::to_string(studio.num_cameras) + " cameras");
-    const std::vector<Camera> cameras = simulation::StudioCameras(studio);
+    std::vector<Camera> cameras = simulation::StudioCameras(studio);
+    // Pose2Sim's own names (cam01, cam02, ...): its folders, cam01_json, then match by name.
+    if (layout != "session") {
+      for (size_t v = 0; v < cameras.size(); ++v) {
+        char name[32];
+        std::snprintf(name, sizeof(name), "cam%02zu", v + 1);
+        cameras[v].name = name;
+      }
+    }
     std::vector<std::vector<simulation::Skeleton18>> people;
     if (bvh.empty()) {
       people.push_back(simulation::WalkingFigure(frames, frame_rate));
@@ -140,11 +148,10 @@ int RunStudioSimulate(int argc, char** argv) {
           frame.layout = KeypointLayout::kBody25;
           for (const Keypoints18& k : f.views[v])
             frame.people.push_back(FromD3pKeypoints(k, KeypointLayout::kBody25));
-          char camera[32], file[96];
-          std::snprintf(camera, sizeof(camera), "cam%02zu", v + 1);
-          std::snprintf(file, sizeof(file), "%s_%012lld_keypoints.json", camera,
+          char file[96];
+          std::snprintf(file, sizeof(file), "%s_%012lld_keypoints.json", names[v].c_str(),
                         static_cast<long long>(f.frame));
-          const fs::path dir = fs::path(output) / "pose" / (std::string(camera) + "_json");
+          const fs::path dir = fs::path(output) / "pose" / (names[v] + "_json");
           fs::create_directories(dir);
           WriteFileAtomic(dir / file, SerializeOpenPoseJson(frame));
         }

@@ -165,10 +165,7 @@ int RunTriangulate(int argc, char** argv) {
       joints_path = fs::path(output) / "joints3d.jsonl";
       report_path = fs::path(output) / "triangulation.png";
     }
-    // One writer: the session (its manifest records the command) or the output folder.
-    const FolderLock lock(from_session ? fs::path(session_dir) : fs::path(output),
-                          "d3p triangulate");
-    CheckCameraNamesAsFolders(cameras, from_session ? session_dir : cameras_path);
+    CheckCameraNames(cameras, from_session ? session_dir : cameras_path, CameraNameUse::kMatch);
     if (cameras.size() < 2) {
       ThrowInputError(from_session ? session_dir : cameras_path, "cameras",
                       "triangulation needs at least 2 cameras", std::to_string(cameras.size()));
@@ -186,6 +183,10 @@ int RunTriangulate(int argc, char** argv) {
     } else {
       D3P_LOG(kInfo) << "keypoints by camera name: " << matched.Describe(cameras);
     }
+    // One writer, once the inputs are read: the session (its manifest records the command) or
+    // the output folder.
+    const FolderLock lock(from_session ? fs::path(session_dir) : fs::path(output),
+                          "d3p triangulate");
     const std::vector<FrameJoints> joints =
         TriangulateSequence(cameras, frames, options, command.Progress());
     const bool any_joint = std::any_of(joints.begin(), joints.end(), [](const FrameJoints& f) {

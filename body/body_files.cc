@@ -90,8 +90,10 @@ void CheckShapeInBox(const BodyModel& model, const BodyParameters& p, std::strin
 void CheckPoseRange(const PoseVector& pose, std::string_view source, std::string_view field) {
   const std::string prefix = field.empty() ? std::string("pose") : std::string(field);
   for (int i = 0; i < kNumPoseDofs; ++i) {
-    const bool translation = i < 3;
-    const double limit = translation ? kCourtHalfSizeM : kLargestAngleRad;
+    const bool translation = i < 3, root_rotation = i >= 3 && i < 6;
+    const double limit = translation     ? kCourtHalfSizeM
+                         : root_rotation ? kLargestRootTurnRad
+                                         : kLargestAngleRad;
     if (std::abs(pose[i]) <= limit) continue;
     ThrowInputError(source,
                     prefix + "[" + std::to_string(i) + "] (" + Skeleton::Default().DofName(i) + ")",

@@ -30,10 +30,13 @@ void CheckShapeInBox(const BodyModel& model, const BodyParameters& parameters,
                      std::string_view source, double max_sigmas);
 
 // The range of every pose read from a file: the root within ±kCourtHalfSizeM
-// of the origin on each axis, every angle within ±kLargestAngleRad (joint
-// limits are narrower; a pose beyond them is clamped and flagged where it is
-// used). Throws naming `source`, the DOF and the allowed range.
-inline constexpr double kCourtHalfSizeM = 50;
+// of the origin on each axis, its rotation (an axis-angle that winds up as a
+// subject turns round and round) within ±kLargestRootTurnRad, every joint
+// angle within ±kLargestAngleRad (joint limits are narrower; a pose beyond
+// them is clamped and flagged where it is used). Throws naming `source`, the
+// DOF and the allowed range.
+inline constexpr double kCourtHalfSizeM = 100;
+inline constexpr double kLargestRootTurnRad = 1000;
 inline constexpr double kLargestAngleRad = 4 * 3.14159265358979323846;
 void CheckPoseRange(const PoseVector& pose, std::string_view source, std::string_view field);
 

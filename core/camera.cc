@@ -126,7 +126,8 @@ bool Camera::Check(std::string* why) const {
     if (!std::isfinite(cam_from_world.translation[i]) ||
         std::abs(cam_from_world.translation[i]) > kMaxCameraDistanceM) {
       return fail("cam_from_world.translation",
-                  "must lie within +-" + FormatDouble(kMaxCameraDistanceM) + " m",
+                  "must lie within +-" + FormatDouble(kMaxCameraDistanceM) +
+                      " m (translations are in metres)",
                   cam_from_world.translation[i]);
     }
   }

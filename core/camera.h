@@ -31,7 +31,7 @@ inline constexpr int kMaxImageSide = 65536;
 inline constexpr double kMinFocalPerSide = 0.01;
 inline constexpr double kMaxFocalPerSide = 1000;
 inline constexpr double kMaxDistortionCoefficient = 1000;
-inline constexpr double kMaxCameraDistanceM = 10000;
+inline constexpr double kMaxCameraDistanceM = 1e7;  // Earth-centred coordinates fit
 inline constexpr int kMaxIntrinsics = 4 + kMaxDistortionParams;
 
 int NumDistortionParams(DistortionModel model);

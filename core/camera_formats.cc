@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/logging.h"
+#include "core/text_lines.h"
 
 namespace d3p {
 namespace fs = std::filesystem;
@@ -146,7 +147,9 @@ std::vector<Camera> ReadCameras(const fs::path& path, std::optional<CameraFileFo
   return cameras;
 }
 
-void CheckCameraNamesAsFolders(const std::vector<Camera>& cameras, std::string_view source) {
+void CheckCameraNames(const std::vector<Camera>& cameras, std::string_view source,
+                      CameraNameUse use) {
+  const bool folder = use == CameraNameUse::kFolder;
   std::map<std::string, size_t> seen;
   for (size_t i = 0; i < cameras.size(); ++i) {
     const std::string& name = cameras[i].name;
@@ -154,16 +157,18 @@ void CheckCameraNamesAsFolders(const std::vector<Camera>& cameras, std::string_v
     const bool control = std::any_of(name.begin(), name.end(), [](char c) {
       return static_cast<unsigned char>(c) < 0x20 || c == 0x7F;
     });
-    if (name.empty() || name == "." || name == ".." || control ||
-        name.find_first_of("/\\") != std::string::npos) {
+    if (name.empty()) ThrowInputError(source, field, "every camera needs a name");
+    if (folder && (name == "." || name == ".." || control ||
+                   name.find_first_of("/\\") != std::string::npos)) {
       ThrowInputError(source, field, "not usable as a folder name", name);
     }
-    const auto [at, fresh] = seen.emplace(name, i);
+    const auto [at, fresh] = seen.emplace(folder ? ToLowerAscii(name) : name, i);
     if (!fresh) {
-      ThrowInputError(source, field,
-                      "the same name as cameras[" + std::to_string(at->second) +
-                          "]: each camera needs its own name (it names its folder)",
-                      name);
+      ThrowInputError(
+          source, field,
+          std::string(folder ? "the same name (ignoring case) as" : "the same name as") +
+              " cameras[" + std::to_string(at->second) + "]: each camera needs its own name",
+          name);
     }
   }
 }

@@ -55,10 +55,15 @@ std::vector<Camera> ConvertCameraFile(const std::filesystem::path& input,
                                       std::optional<CameraFileFormat> to = std::nullopt);
 
 // Readable multi-line summary (intrinsics, distortion, pose, centre, field of view).
-// For commands that name folders or match entries by camera name: every name
-// non-empty, unique, and usable as a folder name (no '/', '\\', control
-// characters, "." or ".."). Throws naming `source`, the camera and the name.
-void CheckCameraNamesAsFolders(const std::vector<Camera>& cameras, std::string_view source);
+// What a command does with camera names.
+enum class CameraNameUse {
+  kMatch,   // matches keypoint entries by them: every name non-empty and unique
+  kFolder,  // names a folder after each: also distinct ignoring case (as some file systems
+            // compare) and no '/', '\\', control characters, "." or ".."
+};
+// Throws naming `source`, the camera and the name.
+void CheckCameraNames(const std::vector<Camera>& cameras, std::string_view source,
+                      CameraNameUse use);
 
 std::string DescribeCameras(const std::vector<Camera>& cameras);
 

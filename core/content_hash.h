@@ -35,6 +35,8 @@ class ContentHasher {
 };
 
 std::string HashBytes(std::string_view bytes);
+// XXH3-64 of `bytes`: for seeds drawn from names.
+std::uint64_t Hash64(std::string_view bytes);
 // Reads `path` through; throws d3p::Error naming it (with the system's reason) when it cannot.
 FileDigest HashFile(const std::filesystem::path& path);
 

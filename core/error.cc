@@ -50,15 +50,22 @@ std::string VisibleText(std::string_view text) {
       }
       code = (code << 6) | (next & 0x3F);
     }
+    // Overlong forms, UTF-16 surrogates and code points beyond U+10FFFF are not UTF-8 either.
+    constexpr char32_t kShortest[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (length > 1 &&
+        (code < kShortest[length] || (code >= 0xD800 && code <= 0xDFFF) || code > 0x10FFFF))
+      length = 0;
     if (length == 0) {
       std::snprintf(escape, sizeof(escape), "\\x%02X", byte);
       out += escape;
       ++i;
       continue;
     }
-    const bool invisible = code < 0x20 || code == 0x7F || (code >= 0x80 && code < 0xA0) ||
-                           code == 0xA0 || code == 0xAD || (code >= 0x200B && code <= 0x200F) ||
-                           code == 0x2028 || code == 0x2029 || code == 0x2060 || code == 0xFEFF;
+    // Controls, no-break and other odd spaces, zero-width and direction marks, the BOM.
+    const bool invisible = code < 0x20 || code == 0x7F || (code >= 0x80 && code <= 0xA0) ||
+                           code == 0xAD || code == 0x2007 || (code >= 0x200B && code <= 0x200F) ||
+                           (code >= 0x2028 && code <= 0x202F) ||
+                           (code >= 0x2060 && code <= 0x2069) || code == 0xFE0F || code == 0xFEFF;
     if (invisible) {
       std::snprintf(escape, sizeof(escape), "\\u{%04X}", static_cast<unsigned>(code));
       out += escape;

@@ -96,19 +96,26 @@ FileDigest WriteFileAtomic(const fs::path& path, std::string_view contents) {
   return writer.Commit();
 }
 
-bool IsAtomicWriterTemporary(const fs::path& path) {
+std::optional<long> AtomicWriterTemporaryPid(const fs::path& path) {
   // "." name ".tmp." digits "." digits
   const std::string name = path.filename().string();
-  if (name.size() < 8 || name[0] != '.') return false;
+  if (name.size() < 8 || name[0] != '.') return std::nullopt;
   const size_t tmp = name.rfind(".tmp.");
-  if (tmp == std::string::npos || tmp < 2) return false;
+  if (tmp == std::string::npos || tmp < 2) return std::nullopt;
   const std::string tail = name.substr(tmp + 5);
   const size_t dot = tail.find('.');
   auto digits = [](std::string_view s) {
-    return !s.empty() && s.find_first_not_of("0123456789") == std::string_view::npos;
+    return !s.empty() && s.size() < 10 &&
+           s.find_first_not_of("0123456789") == std::string_view::npos;
   };
-  return dot != std::string::npos && digits(std::string_view(tail).substr(0, dot)) &&
-         digits(std::string_view(tail).substr(dot + 1));
+  if (dot == std::string::npos || !digits(std::string_view(tail).substr(0, dot)) ||
+      !digits(std::string_view(tail).substr(dot + 1)))
+    return std::nullopt;
+  return std::stol(tail.substr(0, dot));
+}
+
+bool IsAtomicWriterTemporary(const fs::path& path) {
+  return AtomicWriterTemporaryPid(path).has_value();
 }
 
 std::string DescribeTextPosition(std::string_view text, size_t offset) {

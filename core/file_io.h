@@ -5,6 +5,7 @@
 // the target, so a crash leaves either the old file or the new one.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -39,7 +40,9 @@ class AtomicFileWriter {
   ContentHasher hasher_;
 };
 
-// The temporary files AtomicFileWriter names: ".<name>.tmp.<pid>.<n>".
+// The temporary files AtomicFileWriter names: ".<name>.tmp.<pid>.<n>"; the
+// pid of the process that wrote it, or nullopt for any other name.
+std::optional<long> AtomicWriterTemporaryPid(const std::filesystem::path& path);
 bool IsAtomicWriterTemporary(const std::filesystem::path& path);
 
 // Line and column (1-based) of byte `offset` in `text`, as "line L, column C".

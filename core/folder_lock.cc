@@ -1,6 +1,7 @@
 #include "core/folder_lock.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -43,9 +44,15 @@ FolderLock::FolderLock(fs::path root, const std::string& writer) : root_(std::mo
   fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0)
     ThrowInputError(lock_path.string(), "", "cannot open the folder's lock: " + SystemReason());
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const bool busy = errno == EWOULDBLOCK;
-    const std::string reason = SystemReason();
+  const int lock_error = ::flock(fd_, LOCK_EX | LOCK_NB) == 0 ? 0 : errno;
+  if (lock_error == ENOLCK || lock_error == EOPNOTSUPP) {
+    // Some network and FUSE file systems lock nothing: write on, unguarded, and say so.
+    D3P_LOG(kWarning) << root_.string() << ": this file system cannot lock ("
+                      << SystemErrorText(lock_error)
+                      << "); nothing stops a second run writing here";
+  } else if (lock_error != 0) {
+    const bool busy = lock_error == EWOULDBLOCK;
+    const std::string reason = SystemErrorText(lock_error);
     std::string holder;
     if (busy) {
       char text[512] = {};
@@ -69,11 +76,15 @@ FolderLock::FolderLock(fs::path root, const std::string& writer) : root_(std::mo
     D3P_LOG(kWarning) << lock_path.string() << ": cannot note the writer: " << SystemReason();
   }
 
-  // Holding the lock, no other run writes here: every temporary is a killed run's.
+  // Holding the lock, no other run writes here; a temporary whose writer is gone is a killed
+  // run's. (One whose writer lives belongs to a run in a subfolder with a lock of its own.)
   for (auto it = fs::recursive_directory_iterator(
            root_, fs::directory_options::skip_permission_denied, ec);
        !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    if (it->is_regular_file(ec) && IsAtomicWriterTemporary(it->path())) {
+    const std::optional<long> writer_pid = AtomicWriterTemporaryPid(it->path());
+    const bool writer_lives =
+        writer_pid && (::kill(static_cast<pid_t>(*writer_pid), 0) == 0 || errno == EPERM);
+    if (writer_pid && !writer_lives && it->is_regular_file(ec)) {
       std::error_code remove_ec;
       if (fs::remove(it->path(), remove_ec)) ++removed_temporaries_;
     }

@@ -17,6 +17,9 @@ namespace {
 
 constexpr int kNone = -1;
 constexpr double kMaxKeypointCoordinatePx = 1e6;
+// Some detectors (RTMPose's SimCC heads) report scores a little above 1; they are read as 1.
+// Anything beyond this is no confidence at all.
+constexpr double kMaxConfidence = 2;
 
 int ReadPersonId(const json& value, const JsonField& where) {
   const int64_t id = ReadInteger(value, where);
@@ -191,9 +194,10 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
     }
     for (int k = 0; k < count; ++k) {
       const Keypoint2D kp{values[3 * k], values[3 * k + 1], values[3 * k + 2]};
-      if (!(kp.confidence >= 0 && kp.confidence <= 1)) {
-        at["pose_keypoints_2d"][3 * k + 2].Fail("confidence must lie in [0, 1]",
-                                                &p["pose_keypoints_2d"][3 * k + 2]);
+      if (!(kp.confidence >= 0 && kp.confidence <= kMaxConfidence)) {
+        at["pose_keypoints_2d"][3 * k + 2].Fail(
+            "confidence must lie in [0, 2] (scores a little above 1 are read as 1)",
+            &p["pose_keypoints_2d"][3 * k + 2]);
       }
       for (int axis = 0; axis < 2; ++axis) {
         if (std::abs(values[3 * k + axis]) > kMaxKeypointCoordinatePx) {
@@ -201,7 +205,7 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
                                                      &p["pose_keypoints_2d"][3 * k + axis]);
         }
       }
-      person.keypoints.push_back(kp);
+      person.keypoints.push_back({kp.x, kp.y, std::min(kp.confidence, 1.0)});
     }
     frame.people.push_back(std::move(person));
   }
@@ -236,7 +240,9 @@ std::string SerializeOpenPoseJson(const OpenPoseFrame& frame) {
 
 namespace {
 
-PersonKeypoints ReadCocoAnnotation(const json& a, const JsonField& at) {
+// `results`: a detector's results list, whose third values are keypoint scores; otherwise a
+// dataset's annotations, whose third values are COCO visibility flags.
+PersonKeypoints ReadCocoAnnotation(const json& a, const JsonField& at, bool results) {
   RequireObject(a, at);
   const auto values = ReadDoubleArray(RequireMember(a, "keypoints", at), at["keypoints"], 17 * 3);
   double score = 1.0;
@@ -248,9 +254,11 @@ PersonKeypoints ReadCocoAnnotation(const json& a, const JsonField& at) {
   if (const json* id = FindMember(a, "id", at)) person.id = ReadPersonId(*id, at["id"]);
   for (int k = 0; k < 17; ++k) {
     const double v = values[3 * k + 2];
-    if (v != 0 && v != 1 && v != 2)
-      at["keypoints"][3 * k + 2].Fail("visibility must be 0, 1 or 2 (COCO)",
-                                      &a["keypoints"][3 * k + 2]);
+    if (results ? !(v >= 0 && v <= kMaxConfidence) : (v != 0 && v != 1 && v != 2)) {
+      at["keypoints"][3 * k + 2].Fail(
+          results ? "a keypoint score must lie in [0, 2]" : "visibility must be 0, 1 or 2 (COCO)",
+          &a["keypoints"][3 * k + 2]);
+    }
     person.keypoints.push_back({values[3 * k], values[3 * k + 1], v > 0 ? score : 0.0});
   }
   return person;
@@ -304,7 +312,7 @@ std::vector<CocoImageKeypoints> ParseCocoKeypointsJson(std::string_view text,
     }
     if (!a.contains("keypoints")) continue;
     const int64_t id = ReadInteger(RequireMember(a, "image_id", at), at["image_id"]);
-    image(id).people.push_back(ReadCocoAnnotation(a, at));
+    image(id).people.push_back(ReadCocoAnnotation(a, at, doc.is_array()));
   }
   std::vector<CocoImageKeypoints> out;
   for (int64_t id : order) out.push_back(std::move(images[id]));

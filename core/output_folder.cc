@@ -46,7 +46,8 @@ void CollectDifferences(const nlohmann::json& before, const nlohmann::json& afte
     }
     return;
   }
-  if (before != after) out->push_back(prefix + ": " + before.dump() + " -> " + after.dump());
+  if (before.dump() != after.dump())
+    out->push_back(prefix + ": " + before.dump() + " -> " + after.dump());
 }
 
 nlohmann::json FilesToJson(const std::vector<UnitFile>& files) {
@@ -114,8 +115,9 @@ void OutputFolder::ReadJournal() {
         }
         Unit unit;
         const std::string name = line.at("unit").get<std::string>();
-        unit.key = line.at("key").get<std::string>();
-        unit.run_key = line.at("run_key").get<std::string>();
+        const bool remaking = line.value("remaking", false);
+        unit.key = remaking ? "" : line.at("key").get<std::string>();
+        unit.run_key = remaking ? "" : line.at("run_key").get<std::string>();
         bool safe = true;
         for (const auto& f : line.at("files")) {
           UnitFile file{f.at("path").get<std::string>(),
@@ -165,7 +167,8 @@ void OutputFolder::AppendToJournal(const nlohmann::json& line) {
 
 std::vector<std::string> OutputFolder::BeginRun(const nlohmann::json& parts) {
   std::vector<std::string> differences;
-  if (!last_run_parts_.is_null()) CollectDifferences(last_run_parts_, parts, "", &differences);
+  if (!last_run_parts_.is_null() && last_run_parts_.dump() != parts.dump())
+    CollectDifferences(last_run_parts_, parts, "", &differences);
   if (differences.size() > kMaxDifferencesShown) {
     const size_t more = differences.size() - kMaxDifferencesShown;
     differences.resize(kMaxDifferencesShown);
@@ -173,7 +176,8 @@ std::vector<std::string> OutputFolder::BeginRun(const nlohmann::json& parts) {
   }
   run_key_ = HashBytes(parts.dump());
   std::lock_guard lock(mutex_);
-  if (last_run_parts_ != parts) AppendToJournal({{"run", run_key_}, {"parts", parts}});
+  if (last_run_parts_.dump() != parts.dump())
+    AppendToJournal({{"run", run_key_}, {"parts", parts}});
   last_run_parts_ = parts;
   return differences;
 }
@@ -191,6 +195,7 @@ UnitCheck OutputFolder::Check(const std::string& unit, const std::string& key) c
     if (it == units_.end()) return {UnitState::kNew, ""};
     recorded = it->second;
   }
+  if (recorded.key.empty()) return {UnitState::kInterrupted, ""};
   if (recorded.key != key) {
     return {recorded.run_key == run_key_ ? UnitState::kInputsChanged : UnitState::kOtherRun, ""};
   }
@@ -221,12 +226,20 @@ void OutputFolder::RemoveUnitFile(const std::string& path) {
   }
 }
 
+void OutputFolder::BeginRemaking(const std::string& unit) {
+  std::lock_guard lock(mutex_);
+  const auto it = units_.find(unit);
+  if (it == units_.end() || it->second.key.empty()) return;
+  AppendToJournal({{"unit", unit}, {"remaking", true}, {"files", FilesToJson(it->second.files)}});
+  it->second.key.clear();
+  it->second.run_key.clear();
+}
+
 void OutputFolder::Record(const std::string& unit, const std::string& key,
                           const std::vector<UnitFile>& files) {
   for (const UnitFile& f : files) D3P_CHECK(IsSafeRelativePath(f.path)) << f.path;
   std::lock_guard lock(mutex_);
-  AppendToJournal(
-      {{"unit", unit}, {"key", key}, {"run_key", run_key_}, {"files", FilesToJson(files)}});
+  // Files the unit no longer has go first: a kill after this leaves them listed in the journal.
   const auto it = units_.find(unit);
   if (it != units_.end()) {
     for (const UnitFile& old : it->second.files) {
@@ -235,6 +248,8 @@ void OutputFolder::Record(const std::string& unit, const std::string& key,
       if (!kept) RemoveUnitFile(old.path);
     }
   }
+  AppendToJournal(
+      {{"unit", unit}, {"key", key}, {"run_key", run_key_}, {"files", FilesToJson(files)}});
   units_[unit] = {key, run_key_, files};
 }
 

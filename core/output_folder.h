@@ -56,14 +56,16 @@ enum class UnitState {
   kInputsChanged,  // same run parts, but the unit's own inputs differ
   kFileMissing,    // a recorded file is gone
   kFileDamaged,    // a recorded file has another size or digest
+  kInterrupted,    // a run began to remake it and did not finish
 };
-inline constexpr EnumNames<UnitState, 6> kUnitStateNames{
+inline constexpr EnumNames<UnitState, 7> kUnitStateNames{
     {{{UnitState::kComplete, "complete"},
       {UnitState::kNew, "new"},
       {UnitState::kOtherRun, "made with other options or inputs"},
       {UnitState::kInputsChanged, "its own inputs changed"},
       {UnitState::kFileMissing, "a file is missing"},
-      {UnitState::kFileDamaged, "a file is damaged"}}}};
+      {UnitState::kFileDamaged, "a file is damaged"},
+      {UnitState::kInterrupted, "a run was stopped while remaking it"}}}};
 
 struct UnitCheck {
   UnitState state = UnitState::kNew;
@@ -101,9 +103,14 @@ class OutputFolder {
   std::string UnitKey(const nlohmann::json& unit_parts) const;
   UnitCheck Check(const std::string& unit, const std::string& key) const;
 
-  // Records `unit`, whose files are written (committed); removes the files
-  // its previous record listed that it no longer has. Appends to the journal
-  // and flushes it. Safe to call from several threads.
+  // Before a recorded unit's files are overwritten: marks it in the journal
+  // (flushed) as being remade, so that a run stopped half-way never leaves it
+  // counted whole, even where only sizes are checked. Safe from several threads.
+  void BeginRemaking(const std::string& unit);
+
+  // Records `unit`, whose files are written (committed): removes the files
+  // its previous record listed that it no longer has, then appends to the
+  // journal and flushes it. Safe to call from several threads.
   void Record(const std::string& unit, const std::string& key, const std::vector<UnitFile>& files);
 
   // Ends a run that made every unit it wanted: removes the units that runs
@@ -113,7 +120,7 @@ class OutputFolder {
 
  private:
   struct Unit {
-    std::string key, run_key;
+    std::string key, run_key;  // empty while being remade
     std::vector<UnitFile> files;
   };
   void ReadJournal();

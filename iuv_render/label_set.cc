@@ -27,11 +27,15 @@ cv::Mat ToHalf(const cv::Mat& m) {
 
 }  // namespace
 
+// Each kind's name, in the order LabelKindsList writes them.
+constexpr std::pair<const char*, unsigned> kKindNames[] = {
+    {"iuv", kLabelIuv},           {"mask", kLabelMask},         {"pof", kLabelPof},
+    {"poflimbs", kLabelPofLimbs}, {"heatmaps", kLabelHeatmaps}, {"depth", kLabelDepth},
+    {"rgb", kLabelRgb},           {"faceid", kLabelFaceId}};
+
 unsigned ParseLabelKinds(const std::string& list) {
-  static const std::map<std::string, unsigned> names = {
-      {"iuv", kLabelIuv},           {"mask", kLabelMask},         {"pof", kLabelPof},
-      {"heatmaps", kLabelHeatmaps}, {"depth", kLabelDepth},       {"rgb", kLabelRgb},
-      {"faceid", kLabelFaceId},     {"poflimbs", kLabelPofLimbs}, {"all", kAllLabels}};
+  std::map<std::string, unsigned> names = {{"all", kAllLabels}};
+  for (const auto& [name, bit] : kKindNames) names[name] = bit;
   unsigned kinds = 0;
   std::stringstream s(list);
   std::string item;
@@ -45,6 +49,14 @@ unsigned ParseLabelKinds(const std::string& list) {
   }
   if (!kinds) ThrowInputError("--labels", list, "no label kind given");
   return kinds;
+}
+
+std::string LabelKindsList(unsigned kinds) {
+  std::string list;
+  for (const auto& [name, bit] : kKindNames) {
+    if (kinds & bit) list.append(list.empty() ? "" : ",").append(name);
+  }
+  return list;
 }
 
 bool LabelSetOptions::Check(std::string* why) const {
@@ -123,20 +135,27 @@ cv::Mat CompositeOverBackground(const cv::Mat& rgb, const cv::Mat& mask,
   return out;
 }
 
-std::uint64_t LabelSetBytes(const Camera& camera, const LabelSetOptions& options) {
-  const std::uint64_t pixels = static_cast<std::uint64_t>(camera.width) * camera.height;
-  // face 4, chart 1, uv 8, depth 4, barycentric 12, mask 1; POF limb 1, RGB 3.
-  std::uint64_t per_pixel = 30 + 1 + ((options.kinds & kLabelRgb) ? 3 : 0);
-  // The largest file while it is encoded: a PNG of 3 channels, or a float16 row block.
-  per_pixel += 3;
-  if (camera.model != DistortionModel::kNone) {
-    // The pinhole view a distorted lens is rendered through (oversampled per axis), and the
-    // lens's remap (a ray and a source index per pixel).
+LabelMemory EstimateLabelMemory(const std::vector<Camera>& cameras,
+                                const LabelSetOptions& options) {
+  LabelMemory memory;
+  std::uint64_t largest_pinhole = 0;
+  for (const Camera& camera : cameras) {
+    const std::uint64_t pixels = static_cast<std::uint64_t>(camera.width) * camera.height;
+    // face 4, chart 1, uv 8, depth 4, barycentric 12, mask 1; POF limb 1; RGB 3; the file
+    // being encoded (a 3-channel PNG, or a float16 row block) 3.
+    const std::uint64_t per_pixel = 30 + 1 + ((options.kinds & kLabelRgb) ? 3 : 0) + 3;
+    memory.per_set = std::max(memory.per_set, pixels * per_pixel);
+    if (camera.model == DistortionModel::kNone) continue;
+    // Each lens's remap keeps a source index per pixel (its rays, 16 bytes a pixel, while it is
+    // built); the renderer's one pinhole raster (30 bytes a pixel) is the largest lens's.
     const std::uint64_t o = static_cast<std::uint64_t>(options.render.oversample);
     constexpr std::uint64_t kLargestPinhole = std::uint64_t{8192} * 8192;
-    return pixels * (per_pixel + 16 + 4) + std::min(pixels * o * o, kLargestPinhole) * 30;
+    memory.shared += pixels * 4;
+    largest_pinhole =
+        std::max(largest_pinhole, std::min(pixels * o * o, kLargestPinhole) * 30 + pixels * 16);
   }
-  return pixels * per_pixel;
+  memory.shared += largest_pinhole;
+  return memory;
 }
 
 void ComputeLabelSet(LabelRenderer* renderer, const Camera& camera, const BodyModel& model,

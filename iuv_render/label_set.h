@@ -34,6 +34,8 @@ enum LabelKind : unsigned {
 // "iuv,mask,pof,poflimbs,heatmaps,depth,rgb,faceid" ↔ bits; throws d3p::Error naming an unknown
 // kind.
 unsigned ParseLabelKinds(const std::string& list);
+// The kinds in `kinds` as ParseLabelKinds reads them, in one order ("iuv,mask,...").
+std::string LabelKindsList(unsigned kinds);
 
 // IUV PNG channel order. kRgb: red = I, green = U·255, blue = V·255 (d3p's
 // default). kDetectron: the legacy Detectron `_IUV.png` layout written by
@@ -80,9 +82,13 @@ struct LabelSet {
   std::array<Eigen::Vector3d, kNumKeypoints> keypoints_world;
 };
 
-// About how many bytes one label set of `camera` holds while it is computed
-// and written (the label images, the lens's pinhole raster, the encoded files).
-std::uint64_t LabelSetBytes(const Camera& camera, const LabelSetOptions& options);
+// About how much memory labels of `cameras` take: `per_set` for each label
+// set in memory (its images and the file being encoded), `shared` once (the
+// renderer's pinhole raster for distorted lenses and each lens's remap).
+struct LabelMemory {
+  std::uint64_t per_set = 0, shared = 0;
+};
+LabelMemory EstimateLabelMemory(const std::vector<Camera>& cameras, const LabelSetOptions& options);
 
 // Labels for `evaluator`'s last full Evaluate() of `model`, seen by `camera`,
 // into `set` (its big buffers are reused frame to frame).

@@ -14,7 +14,7 @@ void WriteJob(const LabelWriteJob& job, const LabelSet& set) {
 }  // namespace
 
 AsyncLabelWriter::AsyncLabelWriter(int threads, int max_pending)
-    : max_pending_(static_cast<size_t>(max_pending > 0 ? max_pending : std::max(1, 2 * threads))) {
+    : max_pending_(static_cast<size_t>(PendingLimit(threads, max_pending))) {
   for (int i = 0; i < threads; ++i) workers_.emplace_back([this] { Work(); });
 }
 

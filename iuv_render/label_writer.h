@@ -7,6 +7,7 @@
 // (atomic files, labels.json last), so a crash or an error leaves complete
 // frames and no half-written ones.
 
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -53,10 +54,16 @@ class AsyncLabelWriter {
   // writes under way end); throws the first error.
   void Finish();
   int threads() const { return static_cast<int>(workers_.size()); }
-  // How many sets can be in memory at once: those queued or being written, and the caller's.
-  int sets_in_flight() const { return workers_.empty() ? 1 : static_cast<int>(max_pending_) + 1; }
+  // How many sets a writer of `threads` workers can hold in memory at once: those queued or
+  // being written, and the one the caller computes.
+  static int SetsInFlight(int threads, int max_pending = 0) {
+    return threads == 0 ? 1 : PendingLimit(threads, max_pending) + 1;
+  }
 
  private:
+  static int PendingLimit(int threads, int max_pending) {
+    return max_pending > 0 ? max_pending : std::max(1, 2 * threads);
+  }
   void Work();
   void ThrowIfFailed();  // with mutex_ held
 

@@ -86,6 +86,13 @@ TEST_F(Resume, OtherSizeLabelsOrPosesRedoWhatTheyChangeAndTheConfigFollows) {
   const auto same = RunD3p(Render("o", "--size 128x96 --labels mask,depth"), dir_.path());
   EXPECT_TRUE(Contains(same.output, "rendered 0 label sets")) << same.output;
   EXPECT_TRUE(Contains(same.output, "24 already complete")) << same.output;
+  // The same options written otherwise, or ones that change no byte of these kinds, keep them.
+  const auto spelled =
+      RunD3p(Render("o",
+                    "--size 128x96 --labels depth,mask --sigma 5 --seed 7 --iuv-order "
+                    "detectron --oversample 2 --light-jitter 0.0 --writers 0"),
+             dir_.path());
+  EXPECT_TRUE(Contains(spelled.output, "rendered 0 label sets")) << spelled.output;
 
   // One pose changed, its frame id kept: that frame's four sets only.
   std::string poses = ReadTextFile(dir_ / "poses.jsonl");

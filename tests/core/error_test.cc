@@ -90,6 +90,11 @@ TEST(Error, VisibleTextShowsWhatATerminalHides) {
   EXPECT_EQ(VisibleText("\xC2\xA0"), "\\u{00A0}");
   EXPECT_EQ(VisibleText("bad\xFF"), "bad\\xFF");
   EXPECT_EQ(VisibleText("cut\xE2\x80"), "cut\\xE2\\x80");
+  EXPECT_EQ(VisibleText("\xC0\xAF"), "\\xC0\\xAF");           // an overlong '/'
+  EXPECT_EQ(VisibleText("\xED\xA0\x80"), "\\xED\\xA0\\x80");  // a surrogate
+  EXPECT_EQ(VisibleText("a\xE2\x80\xAE"
+                        "b"),
+            "a\\u{202E}b");  // right-to-left override
   EXPECT_EQ(FormatInputError("f.csv", "\xEF\xBB\xBFheader", "wrong", "\xEF\xBB\xBFm"),
             "f.csv: \\u{FEFF}header: wrong (got \\u{FEFF}m)");
 }

@@ -107,6 +107,47 @@ TEST(OutputFolder, OtherOptionsAreNamedAndTheirUnitsRemovedAtTheEnd) {
   EXPECT_EQ(lines, 2u);
 }
 
+TEST(OutputFolder, AUnitStoppedWhileBeingRemadeIsNeverWholeEvenBySize) {
+  test::ScratchDir dir;
+  const fs::path root = dir / "out";
+  std::string key;
+  {
+    OutputFolder folder(root, {CompletionCheck::kSizes, "test"});
+    folder.BeginRun(kParts);
+    key = folder.UnitKey(1);
+    folder.Record("a", key, WriteUnit(root, {"a.npy", "b.npy"}));
+  }
+  {
+    // Another run begins to remake it, overwrites one file with bytes of the same size, and is
+    // stopped before it records the unit.
+    nlohmann::json other = kParts;
+    other["options"]["size"] = "999x1";
+    OutputFolder folder(root, {CompletionCheck::kSizes, "test"});
+    folder.BeginRun(other);
+    folder.BeginRemaking("a");
+    WriteFileAtomic(root / "a.npy", "A.npy");
+  }
+  OutputFolder folder(root, {CompletionCheck::kSizes, "test"});
+  folder.BeginRun(kParts);
+  EXPECT_EQ(folder.Check("a", key).state, UnitState::kInterrupted);
+  // Not remade by this run: its files go at the end, as the journal still lists them.
+  EXPECT_EQ(folder.FinishRun(), 1);
+  EXPECT_FALSE(fs::exists(root / "a.npy"));
+  EXPECT_FALSE(fs::exists(root / "b.npy"));
+}
+
+TEST(OutputFolder, NumbersAndOrderOfTheSamePartsMakeOneKey) {
+  test::ScratchDir dir;
+  OutputFolder folder(dir / "out");
+  const nlohmann::json three = {{"sigma", 3}}, three_point_oh = {{"sigma", 3.0}};
+  folder.BeginRun(three);
+  const std::string key = folder.run_key();
+  // The same value as a double dumps differently: the key is the dump's, so callers give
+  // numbers in one form (Command::OptionsForKey makes every number a double).
+  EXPECT_TRUE(folder.BeginRun(three_point_oh).size() == 1);
+  EXPECT_NE(folder.run_key(), key);
+}
+
 TEST(OutputFolder, ASecondWriterIsRefusedNamingTheFirst) {
   test::ScratchDir dir;
   OutputFolder first(dir / "out", {CompletionCheck::kChecksums, "d3p render"});
@@ -149,6 +190,39 @@ TEST(OutputFolder, TheLockDiesWithAKilledWriterAndItsTemporariesAreRemoved) {
     left += IsAtomicWriterTemporary(e.path());
   EXPECT_EQ(left, 0);
   EXPECT_TRUE(fs::exists(root / "cam0" / ".user-notes.tmp"));
+  ::close(ready[0]);
+  ::close(ready[1]);
+}
+
+TEST(OutputFolder, ALiveRunInASubfolderKeepsItsTemporaries) {
+  // d3p triangulate locks a session while d3p render writes into its labels/ folder.
+  test::ScratchDir dir;
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    FolderLock labels(dir / "session" / "labels", "d3p render");
+    AtomicFileWriter writer(dir / "session" / "labels" / "cam0" / "000001_pof.npy");
+    writer.Write("half");
+    (void)!::write(ready[1], "r", 1);
+    ::pause();
+    ::_exit(0);
+  }
+  char c;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  {
+    const FolderLock session(dir / "session", "d3p triangulate");
+    EXPECT_EQ(session.removed_temporaries(), 0);
+  }
+  int temporaries = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "session"))
+    temporaries += IsAtomicWriterTemporary(e.path());
+  EXPECT_EQ(temporaries, 1);
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  EXPECT_EQ(FolderLock(dir / "session", "d3p triangulate").removed_temporaries(), 1);
   ::close(ready[0]);
   ::close(ready[1]);
 }
