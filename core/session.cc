@@ -193,6 +193,9 @@ void Session::WriteManifest() const {
 void Session::RecordCommand(CommandRecord record) {
   if (record.time.empty()) record.time = UtcTimestamp();
   if (record.tool_version.empty()) record.tool_version = kVersion;
+  // The history as it is on disk now: a command that recorded since this one opened the
+  // session keeps its entry.
+  if (fs::exists(ManifestPath())) history_ = Open(root_).history_;
   history_.push_back(std::move(record));
   WriteManifest();
 }

@@ -70,7 +70,9 @@ class Session {
   }
   std::filesystem::path ReportsDir() const { return root_ / "reports"; }
 
-  // Appends to the history and rewrites the manifest atomically.
+  // Appends to the history as the manifest on disk holds it now (another
+  // command's record since this session was opened is kept) and rewrites
+  // the manifest atomically.
   void RecordCommand(CommandRecord record);
 
   // Checks the manifest, folder names against the cameras, calib/cameras.json

@@ -34,6 +34,14 @@ TEST(Session, CreateOpenAndRecordHistory) {
   EXPECT_EQ(reopened.KeypointsPath("cam1", 12),
             dir / "actor1" / "keypoints2d" / "cam1" / "000012.json");
   EXPECT_EQ(reopened.CamerasPath(), dir / "actor1" / "calib" / "cameras.json");
+  // Two commands that opened the session before either recorded: both records stay.
+  Session first = Session::Open(dir / "actor1"), second = Session::Open(dir / "actor1");
+  first.RecordCommand({"triangulate", {}, {}, "", ""});
+  second.RecordCommand({"render", {}, {}, "", ""});
+  const Session both = Session::Open(dir / "actor1");
+  ASSERT_EQ(both.history().size(), 3u);
+  EXPECT_EQ(both.history()[1].command, "triangulate");
+  EXPECT_EQ(both.history()[2].command, "render");
   // No temporary files left behind by the atomic writes.
   for (const auto& e : fs::directory_iterator(dir / "actor1")) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos);
