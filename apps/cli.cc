@@ -23,6 +23,13 @@ namespace {
 // Stands for the config file's path in messages of JsonYamlConfig, which is not told it.
 constexpr const char* kConfigFilePlaceholder = "<config file>";
 
+// "<config file>: line L, column C: what", for JsonYamlConfig's errors.
+CLI::ConversionError ConfigError(const YAML::Mark& mark, const std::string& what) {
+  return CLI::ConversionError(std::string(kConfigFilePlaceholder) + ": line " +
+                              std::to_string(mark.line + 1) + ", column " +
+                              std::to_string(mark.column + 1) + ": " + what);
+}
+
 nlohmann::json TypedValue(const std::string& text) {
   if (text == "true") return true;
   if (text == "false") return false;
@@ -137,9 +144,7 @@ std::vector<CLI::ConfigItem> JsonYamlConfig::from_config(std::istream& input) co
   try {
     root = YAML::Load(input);
   } catch (const YAML::Exception& e) {
-    throw CLI::ConversionError(std::string(kConfigFilePlaceholder) +
-                               ": invalid JSON/YAML at line " + std::to_string(e.mark.line + 1) +
-                               ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+    throw ConfigError(e.mark, "invalid JSON/YAML: " + e.msg);
   }
   if (root.IsNull()) return items;
   if (!root.IsMap()) {
@@ -149,10 +154,7 @@ std::vector<CLI::ConfigItem> JsonYamlConfig::from_config(std::istream& input) co
   try {
     CollectItems(root, {}, &items);
   } catch (const YAML::Exception& e) {
-    throw CLI::ConversionError(std::string(kConfigFilePlaceholder) + ": line " +
-                               std::to_string(e.mark.line + 1) + ", column " +
-                               std::to_string(e.mark.column + 1) +
-                               ": expected an option name with a value or a list of values");
+    throw ConfigError(e.mark, "expected an option name with a value or a list of values");
   }
   return items;
 }
@@ -289,9 +291,7 @@ int Command::Run(int argc, char** argv, const std::function<void()>& body) {
     body();
     return kExitOk;
   } catch (const CLI::Error& e) {  // option combinations the body checks
-    std::cerr << "d3p " << name_ << ": " << e.what() << "\n"
-              << "Run 'd3p " << name_ << " --help' for usage.\n";
-    return kExitUsage;
+    return usage(e.what());
   } catch (const Error& e) {
     std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
   } catch (const InternalError& e) {
@@ -300,8 +300,8 @@ int Command::Run(int argc, char** argv, const std::function<void()>& body) {
         << "This is a bug in d3p, not in the input: please report it with the command line.\n";
     return kExitInternalError;
   } catch (const std::bad_alloc&) {
-    std::cerr << "d3p " << name_ << ": error: out of memory (try smaller images or fewer "
-              << "threads; docs/resume.md lists what each command holds)\n";
+    std::cerr << "d3p " << name_
+              << ": error: out of memory (try smaller images or fewer threads)\n";
   } catch (const cv::Exception& e) {
     if (e.code == cv::Error::StsNoMem) {
       std::cerr << "d3p " << name_ << ": error: out of memory: " << e.err

@@ -53,17 +53,21 @@ AtomicFileWriter::~AtomicFileWriter() {
   fs::remove(temporary_, ec);
 }
 
-void AtomicFileWriter::Write(std::string_view bytes) {
-  D3P_CHECK(fd_ >= 0) << path_ << ": write after commit";
+void WriteAll(int fd, std::string_view bytes, const fs::path& path) {
   size_t written = 0;
   while (written < bytes.size()) {
-    const ssize_t n = ::write(fd_, bytes.data() + written, bytes.size() - written);
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
     if (n < 0) {
       if (errno == EINTR) continue;
-      ThrowInputError(path_.string(), "", std::string("write failed: ") + SystemErrorText(errno));
+      ThrowInputError(path.string(), "", "write failed: " + SystemErrorText(errno));
     }
     written += static_cast<size_t>(n);
   }
+}
+
+void AtomicFileWriter::Write(std::string_view bytes) {
+  D3P_CHECK(fd_ >= 0) << path_ << ": write after commit";
+  WriteAll(fd_, bytes, path_);
   hasher_.Update(bytes);
 }
 

@@ -40,6 +40,10 @@ class AtomicFileWriter {
   ContentHasher hasher_;
 };
 
+// Writes all of `bytes` to the open file `fd` (retrying short and interrupted
+// writes); throws d3p::Error naming `path` with the system's reason.
+void WriteAll(int fd, std::string_view bytes, const std::filesystem::path& path);
+
 // The temporary files AtomicFileWriter names: ".<name>.tmp.<pid>.<n>"; the
 // pid of the process that wrote it, or nullopt for any other name.
 std::optional<long> AtomicWriterTemporaryPid(const std::filesystem::path& path);

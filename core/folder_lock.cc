@@ -18,8 +18,6 @@ namespace d3p {
 namespace fs = std::filesystem;
 namespace {
 
-std::string SystemReason() { return SystemErrorText(errno); }
-
 std::string LocalTimeNow() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm tm{};
@@ -43,7 +41,8 @@ FolderLock::FolderLock(fs::path root, const std::string& writer) : root_(std::mo
   const fs::path lock_path = root_ / kFolderLockName;
   fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0)
-    ThrowInputError(lock_path.string(), "", "cannot open the folder's lock: " + SystemReason());
+    ThrowInputError(lock_path.string(), "",
+                    "cannot open the folder's lock: " + SystemErrorText(errno));
   const int lock_error = ::flock(fd_, LOCK_EX | LOCK_NB) == 0 ? 0 : errno;
   if (lock_error == ENOLCK || lock_error == EOPNOTSUPP) {
     // Some network and FUSE file systems lock nothing: write on, unguarded, and say so.
@@ -73,7 +72,8 @@ FolderLock::FolderLock(fs::path root, const std::string& writer) : root_(std::mo
       "pid " + std::to_string(::getpid()) + ", " + writer + ", since " + LocalTimeNow() + "\n";
   if (::ftruncate(fd_, 0) != 0 ||
       ::pwrite(fd_, holder.data(), holder.size(), 0) != static_cast<ssize_t>(holder.size())) {
-    D3P_LOG(kWarning) << lock_path.string() << ": cannot note the writer: " << SystemReason();
+    D3P_LOG(kWarning) << lock_path.string()
+                      << ": cannot note the writer: " << SystemErrorText(errno);
   }
 
   // Holding the lock, no other run writes here; a temporary whose writer is gone is a killed

@@ -17,8 +17,6 @@ namespace {
 
 constexpr size_t kMaxDifferencesShown = 8;
 
-std::string SystemReason() { return SystemErrorText(errno); }
-
 // A journal path must stay inside the folder: relative, no "..".
 bool IsSafeRelativePath(const std::string& path) {
   if (path.empty() || path[0] == '/') return false;
@@ -55,6 +53,21 @@ nlohmann::json FilesToJson(const std::vector<UnitFile>& files) {
   for (const UnitFile& f : files)
     list.push_back({{"path", f.path}, {"size", f.digest.size}, {"xxh3", f.digest.xxh3}});
   return list;
+}
+
+// The journal's two kinds of record, as docs/formats.md gives them.
+nlohmann::json RunLine(const std::string& run_key, const nlohmann::json& parts) {
+  return {{"run", run_key}, {"parts", parts}};
+}
+nlohmann::json UnitLine(const std::string& unit, const std::string& key, const std::string& run_key,
+                        const std::vector<UnitFile>& files) {
+  return {{"unit", unit}, {"key", key}, {"run_key", run_key}, {"files", FilesToJson(files)}};
+}
+
+int OpenForAppending(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) ThrowInputError(path.string(), "", "cannot open: " + SystemErrorText(errno));
+  return fd;
 }
 
 }  // namespace
@@ -140,44 +153,36 @@ void OutputFolder::ReadJournal() {
                            "described will be made again";
     }
   }
-  journal_fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-  if (journal_fd_ < 0) ThrowInputError(path.string(), "", "cannot open: " + SystemReason());
+  journal_fd_ = OpenForAppending(path);
   // A line a killed run cut short is dropped, so the next record starts on its own line.
   if (!text.empty() && text.back() != '\n') {
     const size_t end = text.rfind('\n');
     if (::ftruncate(journal_fd_, static_cast<off_t>(end == std::string::npos ? 0 : end + 1)) != 0)
-      ThrowInputError(path.string(), "", "cannot drop a cut last line: " + SystemReason());
+      ThrowInputError(path.string(), "", "cannot drop a cut last line: " + SystemErrorText(errno));
   }
 }
 
 void OutputFolder::AppendToJournal(const nlohmann::json& line) {
-  const std::string text = line.dump() + "\n";
-  size_t written = 0;
-  while (written < text.size()) {
-    const ssize_t n = ::write(journal_fd_, text.data() + written, text.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      ThrowInputError((root_ / kJournalFileName).string(), "", "write failed: " + SystemReason());
-    }
-    written += static_cast<size_t>(n);
-  }
+  const fs::path path = root_ / kJournalFileName;
+  WriteAll(journal_fd_, line.dump() + "\n", path);
   if (::fdatasync(journal_fd_) != 0)
-    ThrowInputError((root_ / kJournalFileName).string(), "", "flush failed: " + SystemReason());
+    ThrowInputError(path.string(), "", "flush failed: " + SystemErrorText(errno));
 }
 
 std::vector<std::string> OutputFolder::BeginRun(const nlohmann::json& parts) {
+  const std::string text = parts.dump();
+  const bool changed = last_run_parts_.dump() != text;
   std::vector<std::string> differences;
-  if (!last_run_parts_.is_null() && last_run_parts_.dump() != parts.dump())
+  if (changed && !last_run_parts_.is_null())
     CollectDifferences(last_run_parts_, parts, "", &differences);
   if (differences.size() > kMaxDifferencesShown) {
     const size_t more = differences.size() - kMaxDifferencesShown;
     differences.resize(kMaxDifferencesShown);
     differences.push_back("and " + std::to_string(more) + " more");
   }
-  run_key_ = HashBytes(parts.dump());
+  run_key_ = HashBytes(text);
   std::lock_guard lock(mutex_);
-  if (last_run_parts_.dump() != parts.dump())
-    AppendToJournal({{"run", run_key_}, {"parts", parts}});
+  if (changed) AppendToJournal(RunLine(run_key_, parts));
   last_run_parts_ = parts;
   return differences;
 }
@@ -248,8 +253,7 @@ void OutputFolder::Record(const std::string& unit, const std::string& key,
       if (!kept) RemoveUnitFile(old.path);
     }
   }
-  AppendToJournal(
-      {{"unit", unit}, {"key", key}, {"run_key", run_key_}, {"files", FilesToJson(files)}});
+  AppendToJournal(UnitLine(unit, key, run_key_, files));
   units_[unit] = {key, run_key_, files};
 }
 
@@ -266,20 +270,13 @@ int OutputFolder::FinishRun() {
     it = units_.erase(it);
     ++removed;
   }
-  std::string text = nlohmann::json({{"run", run_key_}, {"parts", last_run_parts_}}).dump() + "\n";
-  for (const auto& [name, unit] : units_) {
-    text += nlohmann::json({{"unit", name},
-                            {"key", unit.key},
-                            {"run_key", unit.run_key},
-                            {"files", FilesToJson(unit.files)}})
-                .dump() +
-            "\n";
-  }
+  std::string text = RunLine(run_key_, last_run_parts_).dump() + "\n";
+  for (const auto& [name, unit] : units_)
+    text += UnitLine(name, unit.key, unit.run_key, unit.files).dump() + "\n";
   const fs::path path = root_ / kJournalFileName;
   WriteFileAtomic(path, text);
   ::close(journal_fd_);
-  journal_fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (journal_fd_ < 0) ThrowInputError(path.string(), "", "cannot open: " + SystemReason());
+  journal_fd_ = OpenForAppending(path);
   return removed;
 }
 
