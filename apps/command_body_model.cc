@@ -13,6 +13,7 @@
 #include "body/body_model_file.h"
 #include "body/mesh_export.h"
 #include "body/mesh_topology.h"
+#include "body/surface_quality.h"
 #include "body/model_location.h"
 #include "core/error.h"
 #include "core/logging.h"
@@ -45,6 +46,11 @@ int RunBodyBuildDefault(int argc, char** argv) {
     std::cout << "wrote " << output << ": " << model.num_vertices() << " vertices, "
               << model.num_triangles() << " triangles\n";
     std::cout << summary.BriefReport();
+    std::cout << "template (MakeHuman, smoothed targets) surface: "
+              << summary.template_quality.BriefReport();
+    std::cout << "model surface: " << summary.model_quality.BriefReport();
+    std::cout << "each direction alone (the sex at its female and male values):\n"
+              << DirectionSurfaceTable(summary.direction_quality);
     if (!uncentred) {
       const ShapeFitSummary& centre = summary.last_centre_fit;
       std::cout << "centred on the 44 ANSUR II means: " << std::fixed << std::setprecision(2)
@@ -59,13 +65,24 @@ int RunBodyInfo(int argc, char** argv) {
   Command command("body info",
                   "Describe a body model: mesh checks, charts, DOF and shape tables, landmarks");
   std::string model_path;
-  bool intersections = false;
+  bool intersections = false, directions = false;
   AddModelOption(command.app(), &model_path);
   command.app().add_flag("--self-intersections", intersections,
                          "Also search the rest mesh for self-intersections");
+  command.app().add_flag("--directions", directions,
+                         "Also measure the skin with each direction alone at +-3 sigma (the sex "
+                         "at its female and male values)");
   return command.Run(argc, argv, [&] {
     const BodyModel model = LoadBodyModel(model_path);
     std::cout << DescribeBodyModel(model, intersections);
+    if (directions) {
+      const auto surfaces = MeasureDirectionSurfaces(model, 3);
+      std::string why;
+      std::cout << "\nsurface with each direction alone:\n" << DirectionSurfaceTable(surfaces)
+                << (ShapeDirectionsMeet(surfaces, SurfaceAims{}, &why)
+                        ? "every shape direction meets the aims\n"
+                        : "misses the aims: " + why + "\n");
+    }
   });
 }
 

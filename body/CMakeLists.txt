@@ -1,5 +1,5 @@
-set(D3P_BODY_SOURCES body_evaluator.cc body_files.cc body_model.cc body_model_file.cc bvh.cc bvh_retarget.cc chart_assignment.cc chart_flattening.cc makehuman.cc
-    mesh_export.cc mesh_topology.cc model_location.cc section_geometry.cc skeleton.cc skeleton_fit.cc skinning.cc)
+set(D3P_BODY_SOURCES body_evaluator.cc body_files.cc body_model.cc body_model_file.cc bvh.cc bvh_retarget.cc chart_assignment.cc chart_flattening.cc displacement_smoothing.cc makehuman.cc
+    mesh_export.cc mesh_topology.cc model_location.cc section_geometry.cc skeleton.cc surface_quality.cc skeleton_fit.cc skinning.cc)
 list(TRANSFORM D3P_BODY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 # The file readers alone (they need only core): what the fuzzers instrument.
 set(D3P_BODY_READER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bvh.cc ${CMAKE_CURRENT_SOURCE_DIR}/makehuman.cc

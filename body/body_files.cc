@@ -9,6 +9,7 @@
 
 #include "body/chart_flattening.h"
 #include "body/mesh_topology.h"
+#include "body/surface_quality.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/json_fields.h"
@@ -192,6 +193,11 @@ std::string DescribeBodyModel(const BodyModel& m, bool search_self_intersections
     s << "self-intersections at rest: " << hits.size() << (hits.size() >= 100 ? " or more" : "")
       << " triangle pairs\n";
   }
+  const SurfaceQuality quality = MeasureSurfaceQuality(m, m.mesh.rest_vertices);
+  std::string why;
+  s << "surface at rest: " << quality.BriefReport()
+    << (quality.Meets(SurfaceAims{}, &why) ? "  meets the aims (docs/body_model.md, \"Surface quality\")\n"
+                                           : "  misses the aims: " + why + "\n");
   int max_influences = 0;
   for (const auto& j : m.mesh.influence_joints) {
     int c = 0;

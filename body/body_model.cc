@@ -96,6 +96,12 @@ int ParameterIndex(const std::array<ShapeParameter, N>& table, std::string_view 
 int BodyModel::AlphaIndex(std::string_view name) const {
   return ParameterIndex(alpha, name, "alpha", this->name);
 }
+int BodyModel::FindBeta(std::string_view name) const {
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    if (beta[k].name == name) return k;
+  }
+  return -1;
+}
 int BodyModel::BetaIndex(std::string_view name) const {
   return ParameterIndex(beta, name, "beta", this->name);
 }

@@ -85,6 +85,10 @@ struct ShapeParameter {
   std::string name;
   std::string description;
   double sigma = 0;  // α: relative scale; β: units of the direction (1 = its offsets)
+  // The values a woman and a man take, for a direction that tells the sexes
+  // apart (the default model's "sex"); equal (0) for every other.
+  double female = 0, male = 0;
+  bool HasSexValues() const { return female != male; }
 };
 
 // A point of the skin, fixed to a rest vertex.
@@ -119,7 +123,8 @@ struct BodyModel {
   // The index of the α or β direction of that name; throws d3p::Error naming
   // the model and the name when there is none.
   int AlphaIndex(std::string_view name) const;
-  int BetaIndex(std::string_view name) const;
+  int BetaIndex(std::string_view name) const;  // throws naming the model when absent
+  int FindBeta(std::string_view name) const;   // −1 when absent
   // The landmark's vertex; throws d3p::Error naming the landmark when absent.
   int LandmarkVertex(std::string_view name) const;
   // Consistent sizes and indices, finite numbers, charts in 1..24, UVs in

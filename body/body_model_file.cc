@@ -51,8 +51,13 @@ struct ArrayWriter {
 
 nlohmann::json ParametersJson(const auto& params) {
   nlohmann::json a = nlohmann::json::array();
-  for (const ShapeParameter& p : params)
+  for (const ShapeParameter& p : params) {
     a.push_back({{"name", p.name}, {"description", p.description}, {"sigma", p.sigma}});
+    if (p.HasSexValues()) {
+      a.back()["female"] = p.female;
+      a.back()["male"] = p.male;
+    }
+  }
   return a;
 }
 
@@ -252,6 +257,14 @@ void ReadParameters(const nlohmann::json& header, const std::string& key, std::s
     (*out)[i].name = Field<std::string>(a[i], "name", source, path);
     (*out)[i].description = Field<std::string>(a[i], "description", source, path);
     (*out)[i].sigma = Field<double>(a[i], "sigma", source, path);
+    if (a[i].contains("female") || a[i].contains("male")) {
+      (*out)[i].female = Field<double>(a[i], "female", source, path);
+      (*out)[i].male = Field<double>(a[i], "male", source, path);
+      if (!(*out)[i].HasSexValues() || !std::isfinite((*out)[i].female) ||
+          !std::isfinite((*out)[i].male))
+        ThrowInputError(source, path + "male", "the female and male values must differ and be finite",
+                        std::to_string((*out)[i].male));
+    }
   }
 }
 

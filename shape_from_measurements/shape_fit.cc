@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <nlopt.hpp>
 
@@ -24,9 +25,12 @@ struct Objective {
   int evaluations = 0;
   double best = INFINITY;
   Eigen::VectorXd best_z;
-  MeasurementVector last{};  // the measurements of the last evaluation
+  MeasurementVector last{};      // the measurements of the last evaluation
+  std::map<int, double> fixed;  // coordinates held at a value, whatever the search gives
 
-  double operator()(const Eigen::VectorXd& z) {
+  double operator()(const Eigen::VectorXd& searched) {
+    Eigen::VectorXd z = searched;
+    for (const auto& [k, value] : fixed) z[k] = value;
     const MeasurementVector m = (*f)(ShapeFromStandardised(*model, z));
     last = m;
     double sum = 0;
@@ -126,8 +130,10 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
     Eigen::MatrixXd inverse_factor;
     Eigen::VectorXd mean;
     double weight;
+    const std::map<int, double>* fixed;
     bool operator()(double const* const* parameters, double* residuals) const {
-      const Eigen::Map<const Eigen::VectorXd> z(parameters[0], kDims);
+      Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(parameters[0], kDims);
+      for (const auto& [k, value] : *fixed) z[k] = value;
       Eigen::Map<Eigen::VectorXd>(residuals, kDims) =
           std::sqrt(weight) * inverse_factor * (z - mean);
       return true;
@@ -146,7 +152,8 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
                                                  options.measurement_weight, ceres::TAKE_OWNERSHIP),
                            z.data());
   auto* prior_cost = new ceres::DynamicNumericDiffCostFunction<PriorResidual, ceres::FORWARD>(
-      new PriorResidual{inverse_factor, prior_mean, options.prior_weight}, ceres::TAKE_OWNERSHIP,
+      new PriorResidual{inverse_factor, prior_mean, options.prior_weight, &objective->fixed},
+      ceres::TAKE_OWNERSHIP,
       diff);
   prior_cost->AddParameterBlock(kDims);
   prior_cost->SetNumResiduals(kDims);
@@ -154,6 +161,11 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
   for (int i = 0; i < kDims; ++i) {
     problem.SetParameterLowerBound(z.data(), i, -options.bound);
     problem.SetParameterUpperBound(z.data(), i, options.bound);
+  }
+  if (!objective->fixed.empty()) {
+    std::vector<int> held;
+    for (const auto& [k, value] : objective->fixed) held.push_back(k);
+    problem.SetManifold(z.data(), new ceres::SubsetManifold(kDims, held));
   }
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::DENSE_QR;
@@ -197,6 +209,10 @@ bool ShapeFitOptions::Check(std::string* why) const {
   if (!(bound > 0 && bound <= 10)) return fail("bound must be in (0, 10] standard deviations");
   if (global_evaluations < 10 || local_evaluations < 10)
     return fail("evaluation budgets must be at least 10");
+  for (const auto& [k, value] : fixed) {
+    if (k < 0 || k >= kDims) return fail("fixed coordinate index out of range");
+    if (!(std::abs(value) <= bound)) return fail("fixed coordinate outside the box");
+  }
   return pso.Check(why);
 }
 
@@ -216,6 +232,22 @@ Eigen::VectorXd StandardisedFromShape(const BodyModel& model, const BodyParamete
   return z;
 }
 
+std::map<int, double> FixedCoordinates(const BodyModel& model, const TapeSheet& sheet,
+                                       const ShapeFitOptions& options) {
+  std::map<int, double> fixed = options.fixed;
+  if (!options.use_sheet_sex || !sheet.sex) return fixed;
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    const ShapeParameter& p = model.beta[k];
+    if (!p.HasSexValues()) continue;
+    const double value = (*sheet.sex == Sex::kFemale ? p.female : p.male) / p.sigma;
+    fixed[kNumBoneScales + k] = std::clamp(value, -options.bound, options.bound);
+    return fixed;
+  }
+  ThrowInputError(sheet.source, "sex",
+                  "body model '" + model.name + "' has no direction for the sex: fit without it",
+                  SexName(*sheet.sex));
+}
+
 ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
                          const TapeSheet& targets, const ShapePrior& prior,
                          const ShapeFitOptions& options) {
@@ -230,8 +262,8 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
     D3P_REQUIRE(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
   const auto start = std::chrono::steady_clock::now();
   ShapeMeasurementFunction f(model, measurer);
-  Objective objective{
-      &f, &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims), {}};
+  Objective objective{&f,       &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims),
+                      {}, FixedCoordinates(model, targets, options)};
   ShapeFitSummary report;
   report.targets = targets;
   report.method = ShapeFitMethodName(options.method);
@@ -275,6 +307,7 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
     report.message += "; BOBYQA: " + end.message;
   }
   report.local_evaluations = objective.evaluations - report.global_evaluations;
+  for (const auto& [k, value] : objective.fixed) objective.best_z[k] = value;
   report.shape = ShapeFromStandardised(model, objective.best_z);
   report.fitted = f(report.shape);
   report.energy = objective.best;

@@ -12,6 +12,7 @@
 // by a local refinement from its best point: Levenberg–Marquardt (Ceres) on
 // the energy with each |r| smoothed below 1 mm, then NLopt's LN_BOBYQA on E.
 
+#include <map>
 #include <string>
 
 #include "body/body_evaluator.h"
@@ -52,6 +53,11 @@ struct ShapeFitOptions {
   int local_evaluations = 1000;
   double local_relative_tolerance = 1e-7;  // on E
   unsigned seed = 1;
+  // Standardised coordinates held at a value (index into z: α then β): the
+  // search moves the others only. The sheet's sex adds the model's sex
+  // direction when use_sheet_sex is on.
+  std::map<int, double> fixed;
+  bool use_sheet_sex = true;
   bool Check(std::string* why) const;
 };
 
@@ -79,6 +85,13 @@ struct ShapeFitSummary {
 ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
                          const TapeSheet& targets, const ShapePrior& prior,
                          const ShapeFitOptions& options);
+
+// The coordinates `options` and the sheet hold fixed for `model`: options.fixed,
+// and with use_sheet_sex and a sheet that gives the sex, the model's sex
+// direction (a β with female and male values) at that sex's value. Throws
+// naming the sheet when it gives a sex and the model has no such direction.
+std::map<int, double> FixedCoordinates(const BodyModel& model, const TapeSheet& sheet,
+                                       const ShapeFitOptions& options);
 
 // z ↔ (α, β) with the model's parameter sigmas.
 BodyParameters ShapeFromStandardised(const BodyModel& model, const Eigen::VectorXd& z);

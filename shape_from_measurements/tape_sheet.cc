@@ -76,6 +76,15 @@ double MillimetresPer(const std::string& unit, std::string_view source, std::str
   ThrowInputError(source, field, "unknown unit (mm, cm, in)", unit);
 }
 
+const char* SexName(Sex sex) { return sex == Sex::kFemale ? "female" : "male"; }
+
+Sex ParseSex(std::string_view text, std::string_view source, std::string_view field) {
+  const std::string t = ToLowerAscii(TrimSpaces(text));
+  if (t == "female" || t == "f" || t == "woman") return Sex::kFemale;
+  if (t == "male" || t == "m" || t == "man") return Sex::kMale;
+  ThrowInputError(source, field, "expected female or male", std::string(text));
+}
+
 TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source) {
   const nlohmann::json j = ParseJsonText(text, source);
   TapeSheet sheet;
@@ -88,6 +97,10 @@ TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source) {
   if (j.contains("units")) {
     if (!j["units"].is_string()) ThrowInputError(source, "units", "expected a string (mm, cm, in)");
     sheet_unit = MillimetresPer(j["units"].get<std::string>(), source, "units");
+  }
+  if (j.contains("sex")) {
+    if (!j["sex"].is_string()) ThrowInputError(source, "sex", "expected \"female\" or \"male\"", j["sex"].dump());
+    sheet.sex = ParseSex(j["sex"].get<std::string>(), source, "sex");
   }
   for (const auto& [name, entry] : j["measurements"].items()) {
     const std::string field = "measurements." + name;
@@ -132,6 +145,13 @@ TapeSheet ParseTapeSheetCsv(std::string_view text, const std::string& source) {
     if (TrimSpaces(lines[r]).empty()) continue;
     const std::string field = "line " + std::to_string(r + 1);
     const auto cells = SplitCells(lines[r]);
+    if (!cells.empty() && ToLowerAscii(cells[0]) == "sex" && (cells.size() == 2 || cells.size() == 3)) {
+      if (sheet.sex) ThrowInputError(source, field, "sex given twice", std::string(lines[r]));
+      if (cells.size() == 3 && !TrimSpaces(cells[2]).empty())
+        ThrowInputError(source, field + ", units", "the sex has no units", cells[2]);
+      sheet.sex = ParseSex(cells[1], source, field + ", sex");
+      continue;
+    }
     if (cells.size() != 3)
       ThrowInputError(source, field, "expected 3 cells: measurement,value,units",
                       std::string(lines[r]));
@@ -155,6 +175,7 @@ std::vector<std::pair<std::string, TapeSheet>> ReadAnsurSubjects(const std::file
   const AnsurTable table(csv);
   const int id_column = table.FindColumn("subjectid");
   if (id_column < 0) ThrowInputError(table.source(), "header", "no subjectid column");
+  const int sex_column = table.FindColumn("Gender");
   std::vector<std::pair<int, int>> columns;  // (cell, measurement)
   for (int m = 0; m < kNumMeasurements; ++m) {
     const int cell = table.FindColumn(Measurements()[m].name);
@@ -166,6 +187,8 @@ std::vector<std::pair<std::string, TapeSheet>> ReadAnsurSubjects(const std::file
     const std::string id(table.Cell(r, id_column));
     TapeSheet sheet;
     sheet.source = table.source() + ", subject " + id;
+    if (sex_column >= 0 && !table.Cell(r, sex_column).empty())
+      sheet.sex = ParseSex(table.Cell(r, sex_column), table.source(), table.Where(r, sex_column));
     for (const auto& [cell, m] : columns) {
       const std::optional<double> mm = table.Number(r, cell);
       if (mm) Store(&sheet, Measurements()[m].name, *mm, 1.0, table.Where(r, cell));

@@ -21,14 +21,23 @@
 
 namespace d3p {
 
+enum class Sex { kFemale, kMale };
+const char* SexName(Sex sex);  // "female", "male"
+// "female"/"male", "f"/"m", "woman"/"man" in any case; throws naming
+// `source` and `field` otherwise.
+Sex ParseSex(std::string_view text, std::string_view source, std::string_view field);
+
 struct TapeSheet {
   std::string source;                                      // the file (and subject) it came from
   std::array<std::optional<double>, kNumMeasurements> mm;  // by Measurements() index
+  std::optional<Sex> sex;  // when the sheet gives it (the fit then holds the model's sex direction)
   int count() const;
   std::vector<std::string> MissingNames() const;
 };
 
-// By extension: .json or .csv.
+// By extension: .json or .csv. JSON: an optional "sex": "female" | "male"
+// beside "measurements"; CSV: an optional row sex,female (or male) with
+// an empty units cell. ANSUR II rows: the Gender column.
 TapeSheet ReadTapeSheet(const std::filesystem::path& path);
 TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source);
 TapeSheet ParseTapeSheetCsv(std::string_view text, const std::string& source);
