@@ -220,10 +220,13 @@ void ShapeOption::Add(CLI::App& app, const std::string& name, const std::string&
 }
 
 BodyParameters ShapeOption::Read(const BodyModel& model) const {
+  return path.empty() ? BodyParameters{} : ReadFile(model, path);
+}
+
+BodyParameters ShapeOption::ReadFile(const BodyModel& model, const std::string& file) const {
   BodyParameters parameters;
-  if (path.empty()) return parameters;
-  ReadShapeFile(path, &parameters);
-  CheckShapeInBox(model, parameters, path,
+  ReadShapeFile(file, &parameters);
+  CheckShapeInBox(model, parameters, file,
                   allow_extreme ? kExtremeShapeBoxSigmas : kShapeBoxSigmas);
   return parameters;
 }

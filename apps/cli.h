@@ -77,6 +77,8 @@ struct ShapeOption {
   void Add(CLI::App& app, const std::string& name, const std::string& description);
   // The shape (zeros without a file) as alpha and beta of a BodyParameters.
   BodyParameters Read(const BodyModel& model) const;
+  // Another shape file, checked against the same box.
+  BodyParameters ReadFile(const BodyModel& model, const std::string& file) const;
 };
 
 // --verify checksums|sizes: what makes an earlier run's unit count as whole

@@ -1,4 +1,6 @@
+#include <array>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
@@ -58,14 +60,15 @@ int RunBodyPreview(int argc, char** argv) {
   std::string model_path, bvh, output;
   int frames = 6, first_frame = 1;
   std::vector<double> views = {45};
-  std::vector<std::string> sigma_grid;
+  std::vector<std::string> sigma_grid, shapes, labels;
   double sigmas = 3;
   BodyPreviewOptions options;
   CLI::App& app = command.app();
   AddModelOption(app, &model_path);
   ShapeOption shape_option;
   shape_option.Add(app, "--shape",
-                   "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
+                   "Shape JSON {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) +
+                       "]} (default: mean shape)");
   app.add_option("--bvh", bvh,
                  "BVH clip to retarget (CMU cgspeed or CC_Base skeleton); default: showcase poses");
   app.add_option("--frames", frames, "Number of poses to show, spread over the clip")
@@ -81,7 +84,13 @@ int RunBodyPreview(int argc, char** argv) {
   app.add_option(
       "--sigma-grid", sigma_grid,
       "Shape grid instead of poses: one row per named alpha/beta parameter at -s, 0, +s sigma");
-  app.add_option("--sigmas", sigmas, "s for --sigma-grid")->capture_default_str();
+  app.add_option("--sigmas", sigmas,
+                 "s for --sigma-grid (a direction with female and male values shows those)")
+      ->capture_default_str();
+  app.add_option("--shapes", shapes,
+                 "Shape grid instead of poses: one column per shape JSON, one row per view, at rest")
+      ->excludes("--sigma-grid");
+  app.add_option("--labels", labels, "With --shapes: a caption for each shape (default: its file name)");
   std::string pose_set = "showcase";
   app.add_option("--poses", pose_set,
                  "Without --bvh: rest (A-pose), tpose or showcase (rest, T-pose, a step)")
@@ -99,29 +108,48 @@ int RunBodyPreview(int argc, char** argv) {
     options.tile_height = static_cast<int>(std::lround(options.tile_width * 1.54));
     options.focal_px = 380.0 * options.tile_width / 260.0;
     std::vector<PreviewFrame> sheet_frames;
-    if (!sigma_grid.empty()) {
+    if (!shapes.empty()) {
+      if (!labels.empty() && labels.size() != shapes.size())
+        ThrowInputError("--labels", std::to_string(labels.size()) + " labels",
+                        "give one per --shapes file (" + std::to_string(shapes.size()) + ")");
+      for (size_t v = 0; v < views.size(); ++v) {
+        for (size_t c = 0; c < shapes.size(); ++c) {
+          PreviewFrame f;
+          f.parameters = shape_option.ReadFile(model, shapes[c]);
+          f.label = labels.empty() ? std::filesystem::path(shapes[c]).stem().string() : labels[c];
+          f.row = static_cast<int>(v);
+          f.azimuth_deg = views[v];
+          sheet_frames.push_back(f);
+        }
+      }
+    } else if (!sigma_grid.empty()) {
       for (size_t r = 0; r < sigma_grid.size(); ++r) {
-        for (double s : {-sigmas, 0.0, sigmas}) {
+        const int alpha = [&] {
+          for (int k = 0; k < kNumBoneScales; ++k) {
+            if (model.alpha[k].name == sigma_grid[r]) return k;
+          }
+          return -1;
+        }();
+        const int beta = model.FindBeta(sigma_grid[r]);
+        if (alpha < 0 && beta < 0)
+          ThrowInputError("--sigma-grid", sigma_grid[r],
+                          "not an alpha or beta name of model " + model.name);
+        const ShapeParameter& p = alpha >= 0 ? model.alpha[alpha] : model.beta[beta];
+        for (int column = 0; column < 3; ++column) {
           PreviewFrame f;
           f.parameters = shape;
-          bool found = false;
-          for (int k = 0; k < kNumBoneScales; ++k) {
-            if (model.alpha[k].name == sigma_grid[r]) {
-              f.parameters.alpha[k] += s * model.alpha[k].sigma;
-              found = true;
-            }
-          }
-          for (int k = 0; k < kNumShapeOffsets; ++k) {
-            if (model.beta[k].name == sigma_grid[r]) {
-              f.parameters.beta[k] += s * model.beta[k].sigma;
-              found = true;
-            }
-          }
-          if (!found)
-            ThrowInputError("--sigma-grid", sigma_grid[r],
-                            "not an alpha or beta name of model " + model.name);
           char label[96];
-          std::snprintf(label, sizeof(label), "%s %+.0f sigma", sigma_grid[r].c_str(), s);
+          double value = 0;
+          if (p.HasSexValues()) {
+            value = std::array{p.female, 0.0, p.male}[column];
+            std::snprintf(label, sizeof(label), "%s: %s", p.name.c_str(),
+                          std::array{"female", "mix", "male"}[column]);
+          } else {
+            const double s = (column - 1) * sigmas;
+            value = s * p.sigma;
+            std::snprintf(label, sizeof(label), "%s %+.0f sigma", p.name.c_str(), s);
+          }
+          (alpha >= 0 ? f.parameters.alpha[alpha] : f.parameters.beta[beta]) += value;
           f.label = label;
           f.row = static_cast<int>(r);
           f.azimuth_deg = views.front();

@@ -92,7 +92,7 @@ int RunBodyExport(int argc, char** argv) {
   AddModelOption(command.app(), &model_path);
   ShapeOption shape;
   shape.Add(command.app(), "--shape",
-            "Shape JSON: {\"alpha\": [8], \"beta\": [26]} (default: mean shape)");
+            "Shape JSON: {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) + "]} (default: mean shape)");
   command.app().add_option(
       "--pose", pose_path,
       "Pose JSON: {\"pose\": [45]} or a bare array of 45 (default: rest A-pose)");

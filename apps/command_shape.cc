@@ -65,6 +65,9 @@ void AddShapeFitOptions(CLI::App& app, ShapeFitOptions* options, std::string* me
       ->capture_default_str();
   app.add_option("--local-evaluations", options->local_evaluations, "BOBYQA evaluation limit")
       ->capture_default_str();
+  app.add_flag("--sex-neutral", [options](std::int64_t) { options->use_sheet_sex = false; },
+               "Fit the sex like any other direction even where the sheet gives it "
+               "(docs/measurements.md, \"The sex\")");
   app.add_option("--bound", options->bound,
                  "Search box: |alpha_k/sigma_k|, |beta_k/sigma_k| at most this")
       ->capture_default_str()
@@ -129,6 +132,21 @@ int RunShapeFit(int argc, char** argv) {
            {"residual_mm", target ? nlohmann::json(r.fitted[i] - *target) : nlohmann::json()}});
     }
     std::cout << r.BriefReport() << "\n";
+    nlohmann::json sex = nlohmann::json::object();
+    if (const int k = model.FindBeta("sex"); k >= 0 && model.beta[k].HasSexValues()) {
+      const ShapeParameter& p = model.beta[k];
+      const double value = r.shape.beta[k];
+      const bool held = options.use_sheet_sex && sheet.sex.has_value();
+      // 0 a woman, 1 a man: where the fitted value lies between the two.
+      const double maleness = (value - p.female) / (p.male - p.female);
+      sex = {{"sheet", sheet.sex ? nlohmann::json(SexName(*sheet.sex)) : nlohmann::json()},
+             {"held", held},
+             {"beta", value},
+             {"female_to_male", maleness}};
+      std::cout << "sex: " << (held ? std::string("held at the sheet's (") + SexName(*sheet.sex) + ")"
+                                    : "fitted")
+                << ", " << std::setprecision(2) << maleness << " of the way from female to male\n";
+    }
     if (!r.IsSolutionUsable())
       throw Error(sheet.source + ": the shape fit failed (" + r.message + "); nothing written");
     const nlohmann::json report = {
@@ -146,6 +164,7 @@ int RunShapeFit(int argc, char** argv) {
         {"seconds", r.seconds},
         {"termination", TerminationName(r.termination)},
         {"stop", r.message},
+        {"sex", sex},
         {"measurements", table}};
     WriteShapeFile(output, r.shape, report);
     std::cout << "wrote " << output << "\n";
@@ -328,7 +347,7 @@ int RunShapeMeasure(int argc, char** argv) {
   bool compare = false;
   ShapeOption shape_option;
   shape_option.Add(command.app(), "shape",
-                   "Shape JSON {\"alpha\": [8], \"beta\": [26]} (default: the mean shape)");
+                   "Shape JSON {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) + "]} (default: the mean shape)");
   AddModelOption(command.app(), &model_path);
   command.app().add_flag("--ansur", compare,
                          "Also print the ANSUR II means of the shared data (both sexes pooled)");

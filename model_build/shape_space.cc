@@ -101,12 +101,16 @@ constexpr Direction kCentringDirection = {"neck_base_depth",
 constexpr double kRelative = 0.10;                    // β = 1: 10% of the local radius at the peak
 constexpr double kBump = 0.02;                        // β = 1: a 2 cm bump at the peak
 constexpr double kSlabFlat = 0.03, kSlabFall = 0.10;  // slab shifts (m)
+constexpr double kCrotchSlabFall = 0.16;
 // Every direction's offsets are smoothed over this length along the skin
 // (body/displacement_smoothing.h): the skinning weights that gate them
 // change from vertex to vertex, and the windows of neighbouring directions
 // meet at different heights.
 constexpr double kDirectionSmoothing = 0.06;  // m
-constexpr double kPrune = 1e-6;               // m per unit β: smaller offsets are dropped
+// Offsets below kPrune (m per unit β) are dropped, those up to twice it
+// faded in, so the smoothed fields' far tails cost no evaluation time and
+// leave no step where they end.
+constexpr double kPrune = 5e-5;
 
 // 1 at 0, falling to 0 at ±half_width with its first three derivatives
 // (cos⁴): no kink or step in the skin's curvature where a window ends. Half
@@ -281,7 +285,10 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
     trunk_corners(Beta("hip_corners"), landmark("buttock_point").z(), 0.08 * h);
     trunk_scale(Beta("waist_breadth"), z_navel, 0.09 * h, kLateral);
     trunk_scale(Beta("waist_depth"), z_navel, 0.09 * h, kSagittal);
-    trunk_scale(Beta("hip_breadth"), z_hip, 0.08 * h, kLateral);
+    // Not the cleft between the buttocks: scaled toward the midline, its
+    // two sides would press together.
+    const double cleft = p.x() < trunk_x ? std::clamp((std::abs(p.y()) - 0.02) / 0.06, 0.0, 1.0) : 1.0;
+    trunk_scale(Beta("hip_breadth"), z_hip, 0.08 * h, kLateral, 0, cleft);
     // The front only: scaled about the axis, the back's buttocks would press
     // the cleft between them (the buttocks' bump shapes the back).
     trunk_scale(Beta("hip_depth"), z_hip, 0.08 * h, kSagittal, 0,
@@ -307,13 +314,15 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
         not_arm * (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
     // Flat within 3 cm of the landmark (the skin there moves as one), then
     // fading over 8 cm: at 4σ the steepest slope is 0.8, so no fold.
-    auto slab = [&](int k, double z0, double sign, double flat = kSlabFlat, double gate = 1.0) {
+    auto slab = [&](int k, double z0, double sign, double flat = kSlabFlat, double gate = 1.0,
+                    double fall = kSlabFall) {
       const double s = std::abs(p.z() - z0);
-      const double w = gate * trunk_or_thigh * (s < flat ? 1.0 : Window(s - flat, kSlabFall));
+      const double w = gate * trunk_or_thigh * (s < flat ? 1.0 : Window(s - flat, fall));
       if (w > 0) add(k, i, kBump * sign * w * Eigen::Vector3d::UnitZ());
     };
     slab(Beta("bust_height"), z_bust, 1);
-    slab(Beta("crotch_depth"), landmark("crotch").z(), -1);
+    // The crotch's over a longer fall: its skin slides along the buttocks' cleft.
+    slab(Beta("crotch_depth"), z_crotch, -1, kSlabFlat, 1.0, kCrotchSlabFall);
     slab(Beta("trochanter_height"), landmark("left_trochanterion").z(), 1);
     // The flanks' skin alone, flat over the band from the iliac crest to the
     // tenth rib (at the survey's mean height ratios) and 1 cm beyond: those
@@ -424,7 +433,13 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
   dense.leftCols(kGeometric) = geometric.leftCols(kGeometric);
   dense.col(kCentringColumn) = geometric.col(kGeometric);
   if (which == ShapeDirections::kCentring) dense.col(kCentringSlot) = dense.col(kCentringColumn);
-  return ShapeBasis::FromDense(dense.leftCols(kNumShapeOffsets), kPrune);
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    for (int i = 0; i < n; ++i) {
+      auto d = dense.block<3, 1>(3 * i, k);
+      d *= std::clamp(d.norm() / kPrune - 1, 0.0, 1.0);
+    }
+  }
+  return ShapeBasis::FromDense(dense.leftCols(kNumShapeOffsets), 0);
 }
 
 }  // namespace d3p

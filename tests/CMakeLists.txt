@@ -32,7 +32,7 @@ d3p_add_test(core_tests
             core/logging_test.cc core/npy_test.cc core/error_test.cc core/python_literal_test.cc core/json_fields_test.cc
             core/enum_names_test.cc core/output_folder_test.cc
     DEPS opencv_calib3d)
-d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/body_model_test.cc DEPS d3p::body d3p::model_build d3p::simulation d3p_test_body)
+d3p_add_test(body_tests SOURCES body/bvh_test.cc body/skeleton_test.cc body/skinning_test.cc body/makehuman_test.cc body/skeleton_fit_test.cc body/bvh_retarget_test.cc body/body_model_test.cc body/surface_quality_test.cc DEPS d3p::body d3p::model_build d3p::simulation d3p_test_body)
 # The body tests read the default model built beside the binary, so the
 # build makes it first (model_build_tests checks that a fresh build gives
 # the same bytes).
@@ -50,8 +50,8 @@ if(TARGET default_body_model)
   add_dependencies(shape_from_measurements_tests default_body_model)
 endif()
 d3p_add_test(model_build_tests
-    SOURCES model_build/default_model_test.cc model_build/makehuman_import_test.cc model_build/rest_pose_test.cc
-    DEPS d3p::model_build d3p::body d3p_test_body)
+    SOURCES model_build/default_model_test.cc model_build/makehuman_import_test.cc model_build/rest_pose_test.cc model_build/shape_space_test.cc
+    DEPS d3p::model_build d3p::body d3p::shape_from_measurements d3p_test_body)
 if(TARGET default_body_model)
   add_dependencies(model_build_tests default_body_model)
 endif()

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
+#include "body/skinning.h"
 #include "core/camera_formats.h"
 #include "core/file_io.h"
 #include "tests/test_support.h"
@@ -59,7 +60,7 @@ TEST_F(Probe, AbsurdShapesAreRefusedNamingTheParameterAndTheBox) {
   WriteFileAtomic(dir_ / "huge.json", "{\"alpha\": [1e300, 0, 0, 0, 0, 0, 0, 0]}");
   ExpectRefused(RunD3p("shape measure huge.json", dir_.path()), 1,
                 {"huge.json", "alpha[0]", "outside the model's box", "1e+300"});
-  WriteFileAtomic(dir_ / "small.json", "{\"beta\": " + Numbers(26, "-50") + "}");
+  WriteFileAtomic(dir_ / "small.json", "{\"beta\": " + Numbers(kNumShapeOffsets, "-50") + "}");
   ExpectRefused(RunD3p("shape measure small.json", dir_.path()), 1,
                 {"small.json", "beta[0]", "+-5 sigma", "--allow-extreme"});
   // Within ±10 σ with --allow-extreme; beyond, never.

@@ -183,7 +183,7 @@ TEST_F(SkinningTest, CheckRejectsBadWeights) {
   bad = mesh;
   bad.shape_basis.component[3] = kNumShapeOffsets;
   EXPECT_FALSE(bad.Check(skeleton.num_joints(), &why));
-  EXPECT_NE(why.find("component 26"), std::string::npos) << why;
+  EXPECT_NE(why.find("component " + std::to_string(kNumShapeOffsets)), std::string::npos) << why;
 }
 
 }  // namespace

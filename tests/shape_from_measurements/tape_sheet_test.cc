@@ -31,6 +31,31 @@ TEST(TapeSheet, CsvRows) {
   EXPECT_DOUBLE_EQ(*s.mm[FindMeasurement("chestcircumference")], 40.5 * 25.4);
 }
 
+TEST(TapeSheet, TheSexIsOptionalAndNamedWhenWrong) {
+  EXPECT_FALSE(ParseTapeSheetCsv("measurement,value,units\nstature,1712,mm\n", "a.csv").sex);
+  EXPECT_EQ(ParseTapeSheetCsv("measurement,value,units\nsex,Female,\nstature,1712,mm\n", "b.csv").sex,
+            Sex::kFemale);
+  EXPECT_EQ(ParseTapeSheetCsv("measurement,value,units\nstature,1712,mm\nsex,m\n", "c.csv").sex,
+            Sex::kMale);
+  EXPECT_EQ(ParseTapeSheetJson(R"({"sex": "male", "units": "mm", "measurements": {"stature": 1800}})",
+                               "d.json")
+                .sex,
+            Sex::kMale);
+  std::string e = ErrorOf([] {
+    ParseTapeSheetCsv("measurement,value,units\nsex,other,\n", "e.csv");
+  });
+  EXPECT_NE(e.find("e.csv"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("other"), std::string::npos) << e;
+  e = ErrorOf([] { ParseTapeSheetCsv("measurement,value,units\nsex,f,\nsex,m,\n", "f.csv"); });
+  EXPECT_NE(e.find("twice"), std::string::npos) << e;
+  e = ErrorOf([] { ParseTapeSheetCsv("measurement,value,units\nsex,f,mm\n", "g.csv"); });
+  EXPECT_NE(e.find("no units"), std::string::npos) << e;
+  e = ErrorOf([] { ParseTapeSheetJson(R"({"sex": 1, "measurements": {}})", "h.json"); });
+  EXPECT_NE(e.find("h.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("sex"), std::string::npos) << e;
+}
+
 TEST(TapeSheet, AByteOrderMarkReadsAndInvisibleCharactersShowInErrors) {
   // Spreadsheets save "CSV UTF-8" with a byte-order mark before the header.
   const TapeSheet s =
@@ -100,6 +125,7 @@ TEST(TapeSheet, AnsurSubjectRow) {
   const TapeSheet s = ReadAnsurSubject(csv, id);
   EXPECT_EQ(s.count(), 44);
   EXPECT_DOUBLE_EQ(*s.mm[FindMeasurement("stature")], std::stod(cell(row, stature_column)));
+  EXPECT_EQ(s.sex, Sex::kFemale);  // the file's Gender column
   EXPECT_NE(ErrorOf([&] { ReadAnsurSubject(csv, "no-such-id"); }).find("no-such-id"),
             std::string::npos);
 }
