@@ -552,6 +552,7 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(
     if (!inner && !CutBand(bands_[p], v, plane, &section)) {
       // The section may reach past the band: all the cells of its charts.
       if (required_only) {
+        if (std::getenv("D3P_DBG_BAND")) std::fprintf(stderr, "DBG band %d\n", p);
         *complete = false;
         return {};
       }
