@@ -46,11 +46,6 @@ int RunBodyBuildDefault(int argc, char** argv) {
     std::cout << "wrote " << output << ": " << model.num_vertices() << " vertices, "
               << model.num_triangles() << " triangles\n";
     std::cout << summary.BriefReport();
-    std::cout << "template (MakeHuman, smoothed targets) surface: "
-              << summary.template_quality.BriefReport();
-    std::cout << "model surface: " << summary.model_quality.BriefReport();
-    std::cout << "each direction alone (the sex at its female and male values):\n"
-              << DirectionSurfaceTable(summary.direction_quality);
     if (!uncentred) {
       const ShapeFitSummary& centre = summary.last_centre_fit;
       std::cout << "centred on the 44 ANSUR II means: " << std::fixed << std::setprecision(2)

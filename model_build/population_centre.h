@@ -15,15 +15,14 @@
 
 namespace d3p {
 
+// A wider box than a subject's fit: the template misses some survey means by
+// several of the population's σ (docs/body_model.md, "The population centre").
 // More particles and iterations than a subject's fit: it runs once per build.
 ShapeFitOptions AnsurCentreFitOptions();
 
 // Fits the pooled means of the shared split's two files in `ansur_dir` with
-// a standard normal prior in a box of ±bound σ, the upper back and the sex
-// held at zero (the mean is the mix; the upper back's bump, free, pushes
-// the shoulder blades flat to trade against the chest); `summary`
-// (optional) gets the fit.
+// a standard normal prior; `summary` (optional) gets the fit.
 BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir,
-                              double bound, ShapeFitSummary* summary = nullptr);
+                              ShapeFitSummary* summary = nullptr);
 
 }  // namespace d3p

@@ -13,7 +13,6 @@
 
 #include <array>
 #include <string>
-#include <vector>
 
 #include "body/body_model.h"
 
@@ -37,18 +36,11 @@ std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable();
 std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(
     ShapeDirections which = ShapeDirections::kShapes);
 
-// The sex direction's 1σ and its female and male values for a population
-// of `male_share` men: 0 is the mix, a woman −share, a man 1 − share.
-void SetSexValues(BodyModel* model, double male_share);
-
 // The β basis for `model`'s rest mesh (uses rest joints, skinning weights,
 // the landmarks bust_point, omphalion, buttock_point, crotch,
 // left_trochanterion and left/right_acromion, and the flanks' mean height
 // ratios of core/ansur.h).
-// `sex_field`: the sex direction's offset of every vertex (MakeHuman's male
-// body less its female one, in this rest frame); with kCentring it may be
-// empty: that direction is zero while the template is centred.
-ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vector3d>& sex_field,
+ShapeBasis BuildShapeBasis(const BodyModel& model,
                            ShapeDirections which = ShapeDirections::kShapes);
 
 }  // namespace d3p

@@ -552,7 +552,6 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(
     if (!inner && !CutBand(bands_[p], v, plane, &section)) {
       // The section may reach past the band: all the cells of its charts.
       if (required_only) {
-        if (std::getenv("D3P_DBG_BAND")) std::fprintf(stderr, "DBG band %d\n", p);
         *complete = false;
         return {};
       }
@@ -575,12 +574,6 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(
         if (q.x() > r.max_x.x()) r.max_x = q;
         if (q.y() < r.min_y.y()) r.min_y = q;
         if (q.y() > r.max_y.y()) r.max_y = q;
-      }
-      if (p == kChestPlane && std::getenv("D3P_DBG_FRONT")) {
-        const double mid = 0.5 * (r.min_x.x() + r.max_x.x());
-        double lo = 1e9, hi = -1e9;
-        for (const Eigen::Vector3d& q : points) if (q.x() > mid) { lo = std::min(lo, q.y()); hi = std::max(hi, q.y()); }
-        std::fprintf(stderr, "DBG chest full %.1f front %.1f; at x %.3f %.3f (mid %.3f .. %.3f)\n", 1000*(r.max_y.y()-r.min_y.y()), 1000*(hi-lo), r.max_y.x(), r.min_y.x(), r.min_x.x(), r.max_x.x());
       }
     }
     if (kGirthOfPlane[p] < 0) continue;  // calipers only

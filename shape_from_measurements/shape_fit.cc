@@ -243,9 +243,7 @@ std::map<int, double> FixedCoordinates(const BodyModel& model, const TapeSheet& 
     fixed[kNumBoneScales + k] = std::clamp(value, -options.bound, options.bound);
     return fixed;
   }
-  ThrowInputError(sheet.source, "sex",
-                  "body model '" + model.name + "' has no direction for the sex: fit without it",
-                  SexName(*sheet.sex));
+  return fixed;  // a model without a sex direction: the sheet's sex changes nothing
 }
 
 ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,

@@ -88,8 +88,8 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
 
 // The coordinates `options` and the sheet hold fixed for `model`: options.fixed,
 // and with use_sheet_sex and a sheet that gives the sex, the model's sex
-// direction (a β with female and male values) at that sex's value. Throws
-// naming the sheet when it gives a sex and the model has no such direction.
+// direction (a β with female and male values) at that sex's value; a model
+// without one (the default model today) fits the same with or without it.
 std::map<int, double> FixedCoordinates(const BodyModel& model, const TapeSheet& sheet,
                                        const ShapeFitOptions& options);
 

@@ -105,13 +105,9 @@ class BatchFit : public ::testing::Test {
         truth.alpha[i] = std::clamp(z(rng), -1.5, 1.5) * model_->alpha[i].sigma;
       for (int i = 0; i < kNumShapeOffsets; ++i)
         truth.beta[i] = std::clamp(z(rng), -1.5, 1.5) * model_->beta[i].sigma;
-      // A woman or a man, and the sheet says which (the fit holds the sex there).
-      const int sex = model_->BetaIndex("sex");
-      truth.beta[sex] = s % 2 ? model_->beta[sex].male : model_->beta[sex].female;
       const MeasurementVector m = MeasureShape(*measurer_, &evaluator, truth);
       TapeSheet sheet;
       sheet.source = "subject " + std::to_string(s);
-      sheet.sex = s % 2 ? Sex::kMale : Sex::kFemale;
       for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = m[i];
       subjects_.emplace_back("s" + std::to_string(s), sheet);
     }

@@ -205,13 +205,7 @@ class DefaultModelMeasurements : public ::testing::Test {
   static BodyParameters UniformShape(std::mt19937* rng, std::uniform_real_distribution<double>* u) {
     BodyParameters p;
     for (int i = 0; i < kNumBoneScales; ++i) p.alpha[i] = (*u)(*rng) * model_->alpha[i].sigma;
-    for (int i = 0; i < kNumShapeOffsets; ++i) {
-      const ShapeParameter& b = model_->beta[i];
-      // The sex ranges from a woman to a man, not over the box.
-      const double draw = (*u)(*rng);
-      p.beta[i] = b.HasSexValues() ? b.female + (draw - u->a()) / (u->b() - u->a()) * (b.male - b.female)
-                                   : draw * b.sigma;
-    }
+    for (int i = 0; i < kNumShapeOffsets; ++i) p.beta[i] = (*u)(*rng) * model_->beta[i].sigma;
     return p;
   }
   static void SetUpTestSuite() {
@@ -509,12 +503,10 @@ TEST_F(DefaultModelMeasurements, TheFlankHeightMovesTheFlanksNotTheMidline) {
   for (const char* name : {"iliocristaleheight", "tenthribheight"}) {
     EXPECT_NEAR(m[FindMeasurement(name)] - rest[FindMeasurement(name)], 10.0, 0.5) << name;
   }
-  // The shift is smoothed over the skin (shape_space.cc): a hundredth of it
-  // reaches the midline.
   for (const char* name :
        {"stature", "waistheightomphalion", "trochanterionheight", "chestheight", "crotchheight",
         "waistbacklength", "crotchlengthomphalion", "chestcircumference", "buttockcircumference"}) {
-    EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 0.1) << name;
+    EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 1e-9) << name;
   }
   // The flanks are nearly upright at the navel: its girth and breadth barely change.
   for (const char* name : {"waistcircumference", "waistbreadth"}) {

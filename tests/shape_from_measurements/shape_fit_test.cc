@@ -149,5 +149,53 @@ TEST_F(SyntheticShapeFit, ShapesDrawnFromThePriorAreRecoveredFromTheirMeasuremen
   EXPECT_LE(vertex_error_sum / trials, 2.0);
 }
 
+TEST_F(SyntheticShapeFit, HeldCoordinatesAndTheSheetsSexStayWhereTheyAreHeld) {
+  // The default model has no sex direction yet: a copy with one direction
+  // (the foot size) given female and male values stands in for it. A shape
+  // with that direction at the man's value is measured; the fit of its
+  // sheet, which says "male", returns exactly that value and meets the
+  // measurements, and the same sheet without the sex leaves it free.
+  BodyModel model = *model_;
+  const int k = model.BetaIndex("foot_size");
+  ShapeParameter& p = model.beta[k];
+  p.female = -1.5 * p.sigma;
+  p.male = 1.5 * p.sigma;
+  const BodyMeasurer measurer(model);
+  BodyEvaluator e(model);
+  BodyParameters truth;
+  truth.beta[k] = p.male;
+  truth.alpha[model.AlphaIndex("thigh")] = 0.5 * model.alpha[model.AlphaIndex("thigh")].sigma;
+  const MeasurementVector m = MeasureShape(measurer, &e, truth);
+  TapeSheet sheet;
+  sheet.source = "synthetic man";
+  for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = m[i];
+  sheet.sex = Sex::kMale;
+  ShapeFitOptions options;
+  options.seed = 3;
+  const ShapePrior prior = ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets);
+  const auto held = FixedCoordinates(model, sheet, options);
+  ASSERT_EQ(held.size(), 1u);
+  EXPECT_DOUBLE_EQ(held.at(kNumBoneScales + k), 1.5);
+  const ShapeFitSummary fit = FitShape(model, measurer, sheet, prior, options);
+  EXPECT_DOUBLE_EQ(fit.shape.beta[k], p.male);
+  EXPECT_LT(fit.mean_abs_residual_mm, 0.5) << fit.BriefReport();
+  // A woman's sheet holds the woman's value, whatever the measurements say.
+  sheet.sex = Sex::kFemale;
+  EXPECT_DOUBLE_EQ(FitShape(model, measurer, sheet, prior, options).shape.beta[k], p.female);
+  // Sex-neutral: nothing held; any coordinate can be held by index instead.
+  options.use_sheet_sex = false;
+  EXPECT_TRUE(FixedCoordinates(model, sheet, options).empty());
+  options.fixed[model.AlphaIndex("thigh")] = 0.5;
+  const ShapeFitSummary thigh = FitShape(model, measurer, sheet, prior, options);
+  EXPECT_DOUBLE_EQ(thigh.shape.alpha[model.AlphaIndex("thigh")], truth.alpha[model.AlphaIndex("thigh")]);
+  // Out of the box is refused by the options' check.
+  options.fixed[0] = 9;
+  std::string why;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("fixed"), std::string::npos) << why;
+  // The default model itself, without a sex direction, holds nothing.
+  EXPECT_TRUE(FixedCoordinates(*model_, sheet, ShapeFitOptions{}).empty());
+}
+
 }  // namespace
 }  // namespace d3p
