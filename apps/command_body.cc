@@ -87,10 +87,12 @@ int RunBodyPreview(int argc, char** argv) {
   app.add_option("--sigmas", sigmas,
                  "s for --sigma-grid (a direction with female and male values shows those)")
       ->capture_default_str();
-  app.add_option("--shapes", shapes,
-                 "Shape grid instead of poses: one column per shape JSON, one row per view, at rest")
+  app.add_option(
+         "--shapes", shapes,
+         "Shape grid instead of poses: one column per shape JSON, one row per view, at rest")
       ->excludes("--sigma-grid");
-  app.add_option("--labels", labels, "With --shapes: a caption for each shape (default: its file name)");
+  app.add_option("--labels", labels,
+                 "With --shapes: a caption for each shape (default: its file name)");
   std::string pose_set = "showcase";
   app.add_option("--poses", pose_set,
                  "Without --bvh: rest (A-pose), tpose or showcase (rest, T-pose, a step)")

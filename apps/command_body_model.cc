@@ -13,8 +13,8 @@
 #include "body/body_model_file.h"
 #include "body/mesh_export.h"
 #include "body/mesh_topology.h"
-#include "body/surface_quality.h"
 #include "body/model_location.h"
+#include "body/surface_quality.h"
 #include "core/error.h"
 #include "core/logging.h"
 #include "model_build/default_model.h"
@@ -73,7 +73,8 @@ int RunBodyInfo(int argc, char** argv) {
     if (directions) {
       const auto surfaces = MeasureDirectionSurfaces(model, 3);
       std::string why;
-      std::cout << "\nsurface with each direction alone:\n" << DirectionSurfaceTable(surfaces)
+      std::cout << "\nsurface with each direction alone:\n"
+                << DirectionSurfaceTable(surfaces)
                 << (ShapeDirectionsMeet(surfaces, SurfaceAims{}, &why)
                         ? "every shape direction meets the aims\n"
                         : "misses the aims: " + why + "\n");
@@ -87,7 +88,8 @@ int RunBodyExport(int argc, char** argv) {
   AddModelOption(command.app(), &model_path);
   ShapeOption shape;
   shape.Add(command.app(), "--shape",
-            "Shape JSON: {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) + "]} (default: mean shape)");
+            "Shape JSON: {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) +
+                "]} (default: mean shape)");
   command.app().add_option(
       "--pose", pose_path,
       "Pose JSON: {\"pose\": [45]} or a bare array of 45 (default: rest A-pose)");

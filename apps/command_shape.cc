@@ -65,9 +65,10 @@ void AddShapeFitOptions(CLI::App& app, ShapeFitOptions* options, std::string* me
       ->capture_default_str();
   app.add_option("--local-evaluations", options->local_evaluations, "BOBYQA evaluation limit")
       ->capture_default_str();
-  app.add_flag("--sex-neutral", [options](std::int64_t) { options->use_sheet_sex = false; },
-               "Fit the sex like any other direction even where the sheet gives it "
-               "(docs/measurements.md, \"The sex\")");
+  app.add_flag(
+      "--sex-neutral", [options](std::int64_t) { options->use_sheet_sex = false; },
+      "Fit the sex like any other direction even where the sheet gives it "
+      "(docs/measurements.md, \"The sex\")");
   app.add_option("--bound", options->bound,
                  "Search box: |alpha_k/sigma_k|, |beta_k/sigma_k| at most this")
       ->capture_default_str()
@@ -143,8 +144,9 @@ int RunShapeFit(int argc, char** argv) {
              {"held", held},
              {"beta", value},
              {"female_to_male", maleness}};
-      std::cout << "sex: " << (held ? std::string("held at the sheet's (") + SexName(*sheet.sex) + ")"
-                                    : "fitted")
+      std::cout << "sex: "
+                << (held ? std::string("held at the sheet's (") + SexName(*sheet.sex) + ")"
+                         : "fitted")
                 << ", " << std::setprecision(2) << maleness << " of the way from female to male\n";
     }
     if (!r.IsSolutionUsable())
@@ -347,7 +349,8 @@ int RunShapeMeasure(int argc, char** argv) {
   bool compare = false;
   ShapeOption shape_option;
   shape_option.Add(command.app(), "shape",
-                   "Shape JSON {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) + "]} (default: the mean shape)");
+                   "Shape JSON {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) +
+                       "]} (default: the mean shape)");
   AddModelOption(command.app(), &model_path);
   command.app().add_flag("--ansur", compare,
                          "Also print the ANSUR II means of the shared data (both sexes pooled)");

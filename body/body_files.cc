@@ -196,8 +196,9 @@ std::string DescribeBodyModel(const BodyModel& m, bool search_self_intersections
   const SurfaceQuality quality = MeasureSurfaceQuality(m, m.mesh.rest_vertices);
   std::string why;
   s << "surface at rest: " << quality.BriefReport()
-    << (quality.Meets(SurfaceAims{}, &why) ? "  meets the aims (docs/body_model.md, \"Surface quality\")\n"
-                                           : "  misses the aims: " + why + "\n");
+    << (quality.Meets(SurfaceAims{}, &why)
+            ? "  meets the aims (docs/body_model.md, \"Surface quality\")\n"
+            : "  misses the aims: " + why + "\n");
   int max_influences = 0;
   for (const auto& j : m.mesh.influence_joints) {
     int c = 0;

@@ -262,7 +262,8 @@ void ReadParameters(const nlohmann::json& header, const std::string& key, std::s
       (*out)[i].male = Field<double>(a[i], "male", source, path);
       if (!(*out)[i].HasSexValues() || !std::isfinite((*out)[i].female) ||
           !std::isfinite((*out)[i].male))
-        ThrowInputError(source, path + "male", "the female and male values must differ and be finite",
+        ThrowInputError(source, path + "male",
+                        "the female and male values must differ and be finite",
                         std::to_string((*out)[i].male));
     }
   }

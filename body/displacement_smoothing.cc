@@ -49,8 +49,8 @@ void DisplacementSmoother::Smooth(Eigen::MatrixXd* fields) const {
   Eigen::MatrixXd by_axis(n_, 3 * fields->cols());
   for (Eigen::Index c = 0; c < fields->cols(); ++c) {
     for (int a = 0; a < 3; ++a) {
-      by_axis.col(3 * c + a) =
-          Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<3>>(fields->col(c).data() + a, n_);
+      by_axis.col(3 * c + a) = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<3>>(
+          fields->col(c).data() + a, n_);
     }
   }
   const Eigen::MatrixXd smoothed = solver_.solve(by_axis);

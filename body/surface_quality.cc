@@ -95,7 +95,7 @@ ChartGroup ChartGroupOf(int c) {
 }
 
 const char* ChartGroupName(ChartGroup g) {
-  static constexpr const char* kNames[kNumChartGroups] = {"torso", "arms",  "legs",
+  static constexpr const char* kNames[kNumChartGroups] = {"torso", "arms", "legs",
                                                           "hands", "feet", "head"};
   return kNames[static_cast<int>(g)];
 }
@@ -108,7 +108,8 @@ double SharpestSectionTurn(const std::vector<Eigen::Vector3d>& v,
   std::vector<Eigen::Vector2d> points;
   std::vector<std::array<int, 2>> links;
   auto cut = [&](int a, int b) {
-    const auto [it, fresh] = point_of_edge.try_emplace(EdgeId(a, b), static_cast<int>(points.size()));
+    const auto [it, fresh] =
+        point_of_edge.try_emplace(EdgeId(a, b), static_cast<int>(points.size()));
     if (fresh) {
       const Eigen::Vector3d x = EdgeCut(v[a], v[b], v[a].z() - z, v[b].z() - z);
       points.emplace_back(x.x(), x.y());
@@ -209,9 +210,9 @@ std::vector<DirectionSurface> MeasureDirectionSurfaces(const BodyModel& model, d
   for (int k = 0; k < kNumBoneScales + kNumShapeOffsets; ++k) {
     const bool shape = k >= kNumBoneScales;
     const ShapeParameter& p = shape ? model.beta[k - kNumBoneScales] : model.alpha[k];
-    const std::array<double, 2> values =
-        p.HasSexValues() ? std::array{p.female, p.male}
-                         : std::array{-sigmas * p.sigma, sigmas * p.sigma};
+    const std::array<double, 2> values = p.HasSexValues()
+                                             ? std::array{p.female, p.male}
+                                             : std::array{-sigmas * p.sigma, sigmas * p.sigma};
     for (double value : values) {
       BoneScaleVector alpha = BoneScaleVector::Zero();
       ShapeOffsetVector beta = ShapeOffsetVector::Zero();
@@ -238,7 +239,8 @@ bool ShapeDirectionsMeet(const std::vector<DirectionSurface>& surfaces, const Su
 
 std::string DirectionSurfaceTable(const std::vector<DirectionSurface>& surfaces) {
   std::ostringstream out;
-  out << "direction            sigma   dihedral max  p99.9   section turns (0.64 0.68 0.72 of stature)\n";
+  out << "direction            sigma   dihedral max  p99.9   section turns (0.64 0.68 0.72 of "
+         "stature)\n";
   for (const DirectionSurface& d : surfaces) {
     out << (d.is_shape_direction ? "b " : "a ") << std::left << std::setw(18) << d.name
         << std::right << std::fixed << std::setprecision(2) << std::setw(6) << d.sigmas
@@ -256,22 +258,21 @@ bool SurfaceQuality::Meets(const SurfaceAims& aims, std::string* why) const {
   std::ostringstream reason;
   reason << std::fixed << std::setprecision(1);
   if (FoldedEdges() > 0) {
-    reason << FoldedEdges() << " folded edge(s) (dihedral above " << kFoldedDihedralDegrees
-           << "°)";
+    reason << FoldedEdges() << " folded edge(s) (dihedral above " << kFoldedDihedralDegrees << "°)";
   } else if (torso_and_limbs.max_degrees > aims.max_dihedral_degrees) {
     const Eigen::Vector3d& at = torso_and_limbs.worst_edge_midpoint;
     reason << "largest torso/limb dihedral " << torso_and_limbs.max_degrees << "° above "
            << aims.max_dihedral_degrees << "°, at (" << at.x() << ", " << at.y() << ", " << at.z()
            << ") m";
   } else if (torso_and_limbs.p999_degrees > aims.dihedral_p999_degrees) {
-    reason << "99.9th percentile torso/limb dihedral " << torso_and_limbs.p999_degrees
-           << "° above " << aims.dihedral_p999_degrees << "°";
+    reason << "99.9th percentile torso/limb dihedral " << torso_and_limbs.p999_degrees << "° above "
+           << aims.dihedral_p999_degrees << "°";
   } else {
     for (size_t l = 0; l < kSectionLevels.size(); ++l) {
       if (section_turn_degrees[l] > aims.max_section_turn_degrees) {
         reason << "torso section at " << kSectionLevels[l] << " of stature turns "
-               << section_turn_degrees[l] << "° in " << 100 * kSectionTurnWindow
-               << " cm, above " << aims.max_section_turn_degrees << "°";
+               << section_turn_degrees[l] << "° in " << 100 * kSectionTurnWindow << " cm, above "
+               << aims.max_section_turn_degrees << "°";
         break;
       }
     }
@@ -287,8 +288,8 @@ std::string SurfaceQuality::BriefReport() const {
       << kFoldedDihedralDegrees << "°):\n";
   const Eigen::Vector3d& w = torso_and_limbs.worst_edge_midpoint;
   out << "  torso+limbs " << torso_and_limbs.max_degrees << " / " << torso_and_limbs.p999_degrees
-      << ", " << torso_and_limbs.folded << " folded; sharpest at (" << std::setprecision(3)
-      << w.x() << ", " << w.y() << ", " << w.z() << ") m\n"
+      << ", " << torso_and_limbs.folded << " folded; sharpest at (" << std::setprecision(3) << w.x()
+      << ", " << w.y() << ", " << w.z() << ") m\n"
       << std::setprecision(1);
   for (int g = 0; g < kNumChartGroups; ++g) {
     out << "  " << ChartGroupName(static_cast<ChartGroup>(g)) << " " << groups[g].max_degrees

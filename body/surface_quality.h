@@ -30,7 +30,7 @@ struct SurfaceAims {
 };
 
 inline constexpr double kFoldedDihedralDegrees = 120;
-inline constexpr double kSectionTurnWindow = 0.03;  // m of outline
+inline constexpr double kSectionTurnWindow = 0.03;                           // m of outline
 inline constexpr std::array<double, 3> kSectionLevels = {0.64, 0.68, 0.72};  // of stature
 
 enum class ChartGroup { kTorso, kArms, kLegs, kHands, kFeet, kHead };

@@ -2,8 +2,8 @@
 
 #include <ceres/ceres.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <nlopt.hpp>
 
@@ -25,7 +25,7 @@ struct Objective {
   int evaluations = 0;
   double best = INFINITY;
   Eigen::VectorXd best_z;
-  MeasurementVector last{};      // the measurements of the last evaluation
+  MeasurementVector last{};     // the measurements of the last evaluation
   std::map<int, double> fixed;  // coordinates held at a value, whatever the search gives
 
   double operator()(const Eigen::VectorXd& searched) {
@@ -153,8 +153,7 @@ StageEnd RunLevenbergMarquardt(Objective* objective, const ShapeFitOptions& opti
                            z.data());
   auto* prior_cost = new ceres::DynamicNumericDiffCostFunction<PriorResidual, ceres::FORWARD>(
       new PriorResidual{inverse_factor, prior_mean, options.prior_weight, &objective->fixed},
-      ceres::TAKE_OWNERSHIP,
-      diff);
+      ceres::TAKE_OWNERSHIP, diff);
   prior_cost->AddParameterBlock(kDims);
   prior_cost->SetNumResiduals(kDims);
   problem.AddResidualBlock(prior_cost, nullptr, z.data());
@@ -260,8 +259,11 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
     D3P_REQUIRE(b.sigma > 0) << "model parameter " << b.name << " has no sigma";
   const auto start = std::chrono::steady_clock::now();
   ShapeMeasurementFunction f(model, measurer);
-  Objective objective{&f,       &model, &targets, &prior, &options, 0, INFINITY, Eigen::VectorXd::Zero(kDims),
-                      {}, FixedCoordinates(model, targets, options)};
+  Objective objective{&f,       &model,
+                      &targets, &prior,
+                      &options, 0,
+                      INFINITY, Eigen::VectorXd::Zero(kDims),
+                      {},       FixedCoordinates(model, targets, options)};
   ShapeFitSummary report;
   report.targets = targets;
   report.method = ShapeFitMethodName(options.method);

@@ -99,7 +99,8 @@ TapeSheet ParseTapeSheetJson(std::string_view text, const std::string& source) {
     sheet_unit = MillimetresPer(j["units"].get<std::string>(), source, "units");
   }
   if (j.contains("sex")) {
-    if (!j["sex"].is_string()) ThrowInputError(source, "sex", "expected \"female\" or \"male\"", j["sex"].dump());
+    if (!j["sex"].is_string())
+      ThrowInputError(source, "sex", "expected \"female\" or \"male\"", j["sex"].dump());
     sheet.sex = ParseSex(j["sex"].get<std::string>(), source, "sex");
   }
   for (const auto& [name, entry] : j["measurements"].items()) {
@@ -145,7 +146,8 @@ TapeSheet ParseTapeSheetCsv(std::string_view text, const std::string& source) {
     if (TrimSpaces(lines[r]).empty()) continue;
     const std::string field = "line " + std::to_string(r + 1);
     const auto cells = SplitCells(lines[r]);
-    if (!cells.empty() && ToLowerAscii(cells[0]) == "sex" && (cells.size() == 2 || cells.size() == 3)) {
+    if (!cells.empty() && ToLowerAscii(cells[0]) == "sex" &&
+        (cells.size() == 2 || cells.size() == 3)) {
       if (sheet.sex) ThrowInputError(source, field, "sex given twice", std::string(lines[r]));
       if (cells.size() == 3 && !TrimSpaces(cells[2]).empty())
         ThrowInputError(source, field + ", units", "the sex has no units", cells[2]);

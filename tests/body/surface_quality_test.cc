@@ -49,16 +49,15 @@ Prism Extrude(const std::vector<Eigen::Vector2d>& outline, double height, int ri
 std::vector<Eigen::Vector2d> Circle(double radius, int points) {
   std::vector<Eigen::Vector2d> c;
   for (int i = 0; i < points; ++i)
-    c.emplace_back(radius * std::cos(2 * kPi * i / points), radius * std::sin(2 * kPi * i / points));
+    c.emplace_back(radius * std::cos(2 * kPi * i / points),
+                   radius * std::sin(2 * kPi * i / points));
   return c;
 }
 
 std::vector<Eigen::Vector2d> Square(double side, int per_side) {
   std::vector<Eigen::Vector2d> s;
-  const Eigen::Vector2d corners[4] = {{-side / 2, -side / 2},
-                                      {side / 2, -side / 2},
-                                      {side / 2, side / 2},
-                                      {-side / 2, side / 2}};
+  const Eigen::Vector2d corners[4] = {
+      {-side / 2, -side / 2}, {side / 2, -side / 2}, {side / 2, side / 2}, {-side / 2, side / 2}};
   for (int k = 0; k < 4; ++k) {
     for (int i = 0; i < per_side; ++i)
       s.push_back(corners[k] + (corners[(k + 1) % 4] - corners[k]) * i / per_side);
@@ -70,8 +69,7 @@ TEST(SectionTurn, ACircleTurnsByItsArcOverItsRadius) {
   // A 12 cm round trunk turns 0.03 / 0.12 rad = 14.3° in 3 cm of outline.
   const Prism p = Extrude(Circle(0.12, 400), 0.2, 4);
   const std::vector<bool> all(p.triangles.size(), true);
-  EXPECT_NEAR(SharpestSectionTurn(p.v, p.triangles, all, 0.1, 0.03), 0.03 / 0.12 * 180 / kPi,
-              0.5);
+  EXPECT_NEAR(SharpestSectionTurn(p.v, p.triangles, all, 0.1, 0.03), 0.03 / 0.12 * 180 / kPi, 0.5);
 }
 
 TEST(SectionTurn, ASquareTurnsAQuarterAtItsCorners) {
@@ -110,9 +108,9 @@ TEST(SurfaceQuality, DihedralsOfAPrism) {
   // Its sections are squares at every level.
   for (double t : q.section_turn_degrees) EXPECT_NEAR(t, 90, 1e-6);
   std::string why;
-  EXPECT_TRUE(q.Meets({.max_dihedral_degrees = 91, .dihedral_p999_degrees = 91,
-                       .max_section_turn_degrees = 91},
-                      &why))
+  EXPECT_TRUE(q.Meets(
+      {.max_dihedral_degrees = 91, .dihedral_p999_degrees = 91, .max_section_turn_degrees = 91},
+      &why))
       << why;
   EXPECT_FALSE(q.Meets(SurfaceAims{}, &why));
   EXPECT_NE(why.find("99.9th"), std::string::npos) << why;

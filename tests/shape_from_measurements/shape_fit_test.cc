@@ -187,7 +187,8 @@ TEST_F(SyntheticShapeFit, HeldCoordinatesAndTheSheetsSexStayWhereTheyAreHeld) {
   EXPECT_TRUE(FixedCoordinates(model, sheet, options).empty());
   options.fixed[model.AlphaIndex("thigh")] = 0.5;
   const ShapeFitSummary thigh = FitShape(model, measurer, sheet, prior, options);
-  EXPECT_DOUBLE_EQ(thigh.shape.alpha[model.AlphaIndex("thigh")], truth.alpha[model.AlphaIndex("thigh")]);
+  EXPECT_DOUBLE_EQ(thigh.shape.alpha[model.AlphaIndex("thigh")],
+                   truth.alpha[model.AlphaIndex("thigh")]);
   // Out of the box is refused by the options' check.
   options.fixed[0] = 9;
   std::string why;

@@ -33,17 +33,17 @@ TEST(TapeSheet, CsvRows) {
 
 TEST(TapeSheet, TheSexIsOptionalAndNamedWhenWrong) {
   EXPECT_FALSE(ParseTapeSheetCsv("measurement,value,units\nstature,1712,mm\n", "a.csv").sex);
-  EXPECT_EQ(ParseTapeSheetCsv("measurement,value,units\nsex,Female,\nstature,1712,mm\n", "b.csv").sex,
-            Sex::kFemale);
+  EXPECT_EQ(
+      ParseTapeSheetCsv("measurement,value,units\nsex,Female,\nstature,1712,mm\n", "b.csv").sex,
+      Sex::kFemale);
   EXPECT_EQ(ParseTapeSheetCsv("measurement,value,units\nstature,1712,mm\nsex,m\n", "c.csv").sex,
             Sex::kMale);
-  EXPECT_EQ(ParseTapeSheetJson(R"({"sex": "male", "units": "mm", "measurements": {"stature": 1800}})",
-                               "d.json")
+  EXPECT_EQ(ParseTapeSheetJson(
+                R"({"sex": "male", "units": "mm", "measurements": {"stature": 1800}})", "d.json")
                 .sex,
             Sex::kMale);
-  std::string e = ErrorOf([] {
-    ParseTapeSheetCsv("measurement,value,units\nsex,other,\n", "e.csv");
-  });
+  std::string e =
+      ErrorOf([] { ParseTapeSheetCsv("measurement,value,units\nsex,other,\n", "e.csv"); });
   EXPECT_NE(e.find("e.csv"), std::string::npos) << e;
   EXPECT_NE(e.find("line 2"), std::string::npos) << e;
   EXPECT_NE(e.find("other"), std::string::npos) << e;
