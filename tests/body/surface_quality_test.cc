@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "body/displacement_smoothing.h"
+#include "tests/default_model_for_tests.h"
 
 namespace d3p {
 namespace {
@@ -187,6 +188,36 @@ TEST(DisplacementSmoother, KeepsBroadChangesAndHalvesItsWavelength) {
       worst = std::max(worst, (out[i] - linear[i]).norm());
   }
   EXPECT_LT(worst, 1e-6);
+}
+
+TEST(DirectionSurfaces, EachParameterAloneAtItsValues) {
+  const BodyModel* built = test::DefaultBodyModelForTests();
+  if (!built) GTEST_SKIP() << "needs the default model, built from the shared data (absent)";
+  BodyModel model = *built;
+  // One direction given female and male values: shown at those, not at ±3σ.
+  const int sexed = model.BetaIndex("head_size");
+  model.beta[sexed].female = -0.5 * model.beta[sexed].sigma;
+  model.beta[sexed].male = 0.25 * model.beta[sexed].sigma;
+  const auto surfaces = MeasureDirectionSurfaces(model, 3);
+  ASSERT_EQ(surfaces.size(), 2u * (kNumBoneScales + kNumShapeOffsets));
+  const SurfaceQuality rest = MeasureSurfaceQuality(model, model.mesh.rest_vertices);
+  for (size_t i = 0; i < surfaces.size(); ++i) {
+    const DirectionSurface& d = surfaces[i];
+    const bool beta = i >= 2u * kNumBoneScales;
+    EXPECT_EQ(d.is_shape_direction, beta);
+    const bool is_sexed = beta && d.name == model.beta[sexed].name;
+    EXPECT_DOUBLE_EQ(d.sigmas, is_sexed ? (i % 2 ? 0.25 : -0.5) : (i % 2 ? 3.0 : -3.0)) << d.name;
+    // The feet's and head's directions leave the torso's sections alone.
+    if (d.name == "foot_size" || is_sexed) {
+      for (size_t l = 0; l < kSectionLevels.size(); ++l)
+        EXPECT_NEAR(d.quality.section_turn_degrees[l], rest.section_turn_degrees[l], 1e-9)
+            << d.name;
+    }
+  }
+  std::string why;
+  const bool meet = ShapeDirectionsMeet(surfaces, SurfaceAims{}, &why);
+  EXPECT_EQ(meet, why.empty());
+  EXPECT_NE(DirectionSurfaceTable(surfaces).find("foot_size"), std::string::npos);
 }
 
 }  // namespace
