@@ -219,6 +219,11 @@ void ShapeOption::Add(CLI::App& app, const std::string& name, const std::string&
                "Accept shapes beyond +-5 sigma of the model's tables (up to +-10)");
 }
 
+std::string ShapeJsonForm() {
+  return "Shape JSON {\"alpha\": [" + std::to_string(kNumBoneScales) + "], \"beta\": [" +
+         std::to_string(kNumShapeOffsets) + "]}";
+}
+
 BodyParameters ShapeOption::Read(const BodyModel& model) const {
   return path.empty() ? BodyParameters{} : ReadFile(model, path);
 }

@@ -71,6 +71,9 @@ CLI::Option* AddModelOption(CLI::App& app, std::string* path, std::string_view r
 
 // A shape file option (--shape, or a positional) with --allow-extreme: the
 // shape is checked against the model's box (CheckShapeInBox).
+// "Shape JSON {"alpha": [8], "beta": [N]}": the shape file's form for option help.
+std::string ShapeJsonForm();
+
 struct ShapeOption {
   std::string path;
   bool allow_extreme = false;

@@ -66,9 +66,7 @@ int RunBodyPreview(int argc, char** argv) {
   CLI::App& app = command.app();
   AddModelOption(app, &model_path);
   ShapeOption shape_option;
-  shape_option.Add(app, "--shape",
-                   "Shape JSON {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) +
-                       "]} (default: mean shape)");
+  shape_option.Add(app, "--shape", ShapeJsonForm() + " (default: mean shape)");
   app.add_option("--bvh", bvh,
                  "BVH clip to retarget (CMU cgspeed or CC_Base skeleton); default: showcase poses");
   app.add_option("--frames", frames, "Number of poses to show, spread over the clip")
@@ -126,13 +124,8 @@ int RunBodyPreview(int argc, char** argv) {
       }
     } else if (!sigma_grid.empty()) {
       for (size_t r = 0; r < sigma_grid.size(); ++r) {
-        const int alpha = [&] {
-          for (int k = 0; k < kNumBoneScales; ++k) {
-            if (model.alpha[k].name == sigma_grid[r]) return k;
-          }
-          return -1;
-        }();
-        const int beta = model.FindBeta(sigma_grid[r]);
+        const int alpha = model.FindAlpha(sigma_grid[r]);
+        const int beta = alpha >= 0 ? -1 : model.FindBeta(sigma_grid[r]);
         if (alpha < 0 && beta < 0)
           ThrowInputError("--sigma-grid", sigma_grid[r],
                           "not an alpha or beta name of model " + model.name);

@@ -87,9 +87,7 @@ int RunBodyExport(int argc, char** argv) {
   std::string model_path, pose_path, output;
   AddModelOption(command.app(), &model_path);
   ShapeOption shape;
-  shape.Add(command.app(), "--shape",
-            "Shape JSON: {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) +
-                "]} (default: mean shape)");
+  shape.Add(command.app(), "--shape", ShapeJsonForm() + " (default: mean shape)");
   command.app().add_option(
       "--pose", pose_path,
       "Pose JSON: {\"pose\": [45]} or a bare array of 45 (default: rest A-pose)");

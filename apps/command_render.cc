@@ -102,8 +102,7 @@ int RunRender(int argc, char** argv) {
       ->required();
   AddModelOption(app, &model_path);
   ShapeOption shape;
-  shape.Add(app, "--shape",
-            "Shape JSON {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) + "]}");
+  shape.Add(app, "--shape", ShapeJsonForm());
   app.add_option("--out", out, "Output folder: one subfolder per camera")->required();
   app.add_option("--size", size, "Image size WxH (intrinsics scaled from the calibration's size)");
   app.add_option("--labels", labels,

@@ -134,7 +134,7 @@ int RunShapeFit(int argc, char** argv) {
     }
     std::cout << r.BriefReport() << "\n";
     nlohmann::json sex = nlohmann::json::object();
-    if (const int k = model.FindBeta("sex"); k >= 0 && model.beta[k].HasSexValues()) {
+    if (const int k = model.SexDirection(); k >= 0) {
       const ShapeParameter& p = model.beta[k];
       const double value = r.shape.beta[k];
       const bool held = options.use_sheet_sex && sheet.sex.has_value();
@@ -348,9 +348,7 @@ int RunShapeMeasure(int argc, char** argv) {
   std::string model_path;
   bool compare = false;
   ShapeOption shape_option;
-  shape_option.Add(command.app(), "shape",
-                   "Shape JSON {\"alpha\": [8], \"beta\": [" + std::to_string(kNumShapeOffsets) +
-                       "]} (default: the mean shape)");
+  shape_option.Add(command.app(), "shape", ShapeJsonForm() + " (default: the mean shape)");
   AddModelOption(command.app(), &model_path);
   command.app().add_flag("--ansur", compare,
                          "Also print the ANSUR II means of the shared data (both sexes pooled)");

@@ -83,11 +83,17 @@ int BodyModel::LandmarkVertex(std::string_view name) const {
 
 namespace {
 template <size_t N>
-int ParameterIndex(const std::array<ShapeParameter, N>& table, std::string_view name,
-                   const char* kind, const std::string& model) {
+int FindParameter(const std::array<ShapeParameter, N>& table, std::string_view name) {
   for (size_t k = 0; k < N; ++k) {
     if (table[k].name == name) return static_cast<int>(k);
   }
+  return -1;
+}
+template <size_t N>
+int ParameterIndex(const std::array<ShapeParameter, N>& table, std::string_view name,
+                   const char* kind, const std::string& model) {
+  const int k = FindParameter(table, name);
+  if (k >= 0) return k;
   throw Error("body model '" + model + "' has no " + kind + " direction '" + std::string(name) +
               "'");
 }
@@ -96,14 +102,16 @@ int ParameterIndex(const std::array<ShapeParameter, N>& table, std::string_view 
 int BodyModel::AlphaIndex(std::string_view name) const {
   return ParameterIndex(alpha, name, "alpha", this->name);
 }
-int BodyModel::FindBeta(std::string_view name) const {
-  for (int k = 0; k < kNumShapeOffsets; ++k) {
-    if (beta[k].name == name) return k;
-  }
-  return -1;
-}
 int BodyModel::BetaIndex(std::string_view name) const {
   return ParameterIndex(beta, name, "beta", this->name);
+}
+int BodyModel::FindAlpha(std::string_view name) const { return FindParameter(alpha, name); }
+int BodyModel::FindBeta(std::string_view name) const { return FindParameter(beta, name); }
+int BodyModel::SexDirection() const {
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    if (beta[k].HasSexValues()) return k;
+  }
+  return -1;
 }
 
 bool BodyModel::Check(std::string* why) const {

@@ -123,8 +123,11 @@ struct BodyModel {
   // The index of the α or β direction of that name; throws d3p::Error naming
   // the model and the name when there is none.
   int AlphaIndex(std::string_view name) const;
-  int BetaIndex(std::string_view name) const;  // throws naming the model when absent
+  int BetaIndex(std::string_view name) const;
+  int FindAlpha(std::string_view name) const;  // −1 when absent
   int FindBeta(std::string_view name) const;   // −1 when absent
+  // The β with female and male values (the sex), −1 when the model has none.
+  int SexDirection() const;
   // The landmark's vertex; throws d3p::Error naming the landmark when absent.
   int LandmarkVertex(std::string_view name) const;
   // Consistent sizes and indices, finite numbers, charts in 1..24, UVs in

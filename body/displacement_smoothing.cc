@@ -12,7 +12,7 @@ namespace d3p {
 DisplacementSmoother::DisplacementSmoother(const std::vector<Eigen::Vector3d>& v,
                                            const std::vector<std::array<int, 3>>& triangles,
                                            double length)
-    : length_(length), n_(static_cast<int>(v.size())) {
+    : n_(static_cast<int>(v.size())) {
   D3P_REQUIRE(length > 0) << "smoothing length " << length;
   std::vector<std::map<int, double>> rows(n_);
   for (const auto& t : triangles) {

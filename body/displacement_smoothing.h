@@ -25,10 +25,7 @@ class DisplacementSmoother {
   void Smooth(Eigen::MatrixXd* fields) const;
   std::vector<Eigen::Vector3d> Smooth(const std::vector<Eigen::Vector3d>& field) const;
 
-  double length() const { return length_; }
-
  private:
-  double length_;
   int n_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver_;
 };

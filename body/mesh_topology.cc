@@ -14,12 +14,12 @@ namespace {
 
 using OmMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 
+}  // namespace
+
 std::uint64_t EdgeKey(int a, int b) {
   return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
          static_cast<std::uint32_t>(std::max(a, b));
 }
-
-}  // namespace
 
 std::string MeshTopologySummary::BriefReport() const {
   std::ostringstream s;

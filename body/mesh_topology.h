@@ -32,6 +32,9 @@ struct MeshTopologySummary {
 };
 MeshTopologySummary AnalyzeTopology(int num_vertices, const Triangles& triangles);
 
+// The undirected edge a–b as one number (the same for b–a), for hashing.
+std::uint64_t EdgeKey(int a, int b);
+
 // For each triangle, the three triangles across its edges (k: edge k → k+1), −1 on a boundary.
 std::vector<std::array<int, 3>> TriangleNeighbours(int num_vertices, const Triangles& triangles);
 

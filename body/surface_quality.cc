@@ -18,11 +18,6 @@ namespace {
 
 constexpr double kDegrees = 180.0 / std::numbers::pi;
 
-std::uint64_t EdgeId(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
-}
-
 Eigen::Vector3d Normal(const std::vector<Eigen::Vector3d>& v, const std::array<int, 3>& t) {
   return (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).normalized();
 }
@@ -41,7 +36,7 @@ void Summarise(std::vector<std::pair<double, Eigen::Vector3d>>* angles, Dihedral
 }
 
 // The net turn of the polyline's heading in every `window` of arc length; the largest |turn|.
-double SharpestTurn(std::vector<Eigen::Vector2d> p, bool closed, double window) {
+double SharpestTurn(const std::vector<Eigen::Vector2d>& p, bool closed, double window) {
   // Cuts a hair from a vertex give near-zero segments of arbitrary heading.
   std::vector<Eigen::Vector2d> q;
   for (const auto& x : p) {
@@ -109,7 +104,7 @@ double SharpestSectionTurn(const std::vector<Eigen::Vector3d>& v,
   std::vector<std::array<int, 2>> links;
   auto cut = [&](int a, int b) {
     const auto [it, fresh] =
-        point_of_edge.try_emplace(EdgeId(a, b), static_cast<int>(points.size()));
+        point_of_edge.try_emplace(EdgeKey(a, b), static_cast<int>(points.size()));
     if (fresh) {
       const Eigen::Vector3d x = EdgeCut(v[a], v[b], v[a].z() - z, v[b].z() - z);
       points.emplace_back(x.x(), x.y());
@@ -163,11 +158,25 @@ double SharpestSectionTurn(const std::vector<Eigen::Vector3d>& v,
   return best;
 }
 
-SurfaceQuality MeasureSurfaceQuality(const BodyModel& model,
-                                     const std::vector<Eigen::Vector3d>& v) {
+namespace {
+
+// What a body's surface is measured on that its shape does not change: the
+// triangles across each edge and the torso's triangles.
+struct SurfaceTopology {
+  std::vector<std::array<int, 3>> neighbours;
+  std::vector<bool> torso;
+  explicit SurfaceTopology(const BodyModel& model)
+      : neighbours(TriangleNeighbours(model.num_vertices(), model.triangles)),
+        torso(model.triangles.size()) {
+    for (size_t t = 0; t < torso.size(); ++t) torso[t] = IsTorsoChart(model.triangle_charts[t]);
+  }
+};
+
+SurfaceQuality MeasureSurface(const BodyModel& model, const SurfaceTopology& topology,
+                              const std::vector<Eigen::Vector3d>& v) {
   SurfaceQuality q;
   const auto& triangles = model.triangles;
-  const auto neighbours = TriangleNeighbours(static_cast<int>(v.size()), triangles);
+  const auto& neighbours = topology.neighbours;
   std::vector<Eigen::Vector3d> normals(triangles.size());
   for (size_t t = 0; t < triangles.size(); ++t) normals[t] = Normal(v, triangles[t]);
   std::array<std::vector<std::pair<double, Eigen::Vector3d>>, kNumChartGroups> angles;
@@ -195,17 +204,24 @@ SurfaceQuality MeasureSurfaceQuality(const BodyModel& model,
     floor = std::min(floor, p.z());
     top = std::max(top, p.z());
   }
-  std::vector<bool> torso(triangles.size());
-  for (size_t t = 0; t < triangles.size(); ++t) torso[t] = IsTorsoChart(model.triangle_charts[t]);
   for (size_t l = 0; l < kSectionLevels.size(); ++l) {
-    q.section_turn_degrees[l] = SharpestSectionTurn(
-        v, triangles, torso, floor + kSectionLevels[l] * (top - floor), kSectionTurnWindow);
+    q.section_turn_degrees[l] =
+        SharpestSectionTurn(v, triangles, topology.torso, floor + kSectionLevels[l] * (top - floor),
+                            kSectionTurnWindow);
   }
   return q;
 }
 
+}  // namespace
+
+SurfaceQuality MeasureSurfaceQuality(const BodyModel& model,
+                                     const std::vector<Eigen::Vector3d>& v) {
+  return MeasureSurface(model, SurfaceTopology(model), v);
+}
+
 std::vector<DirectionSurface> MeasureDirectionSurfaces(const BodyModel& model, double sigmas) {
   SkinningEvaluator evaluator(Skeleton::Default(), model.rest, model.mesh);
+  const SurfaceTopology topology(model);
   std::vector<DirectionSurface> out;
   for (int k = 0; k < kNumBoneScales + kNumShapeOffsets; ++k) {
     const bool shape = k >= kNumBoneScales;
@@ -219,7 +235,7 @@ std::vector<DirectionSurface> MeasureDirectionSurfaces(const BodyModel& model, d
       (shape ? beta[k - kNumBoneScales] : alpha[k]) = value;
       evaluator.Evaluate(PoseVector::Zero(), alpha, beta);
       out.push_back({p.name, shape, p.sigma > 0 ? value / p.sigma : 0,
-                     MeasureSurfaceQuality(model, evaluator.vertices())});
+                     MeasureSurface(model, topology, evaluator.vertices())});
     }
   }
   return out;

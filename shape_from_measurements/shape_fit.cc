@@ -27,10 +27,10 @@ struct Objective {
   Eigen::VectorXd best_z;
   MeasurementVector last{};     // the measurements of the last evaluation
   std::map<int, double> fixed;  // coordinates held at a value, whatever the search gives
+  Eigen::VectorXd held;         // the searched point with them held (reused)
 
   double operator()(const Eigen::VectorXd& searched) {
-    Eigen::VectorXd z = searched;
-    for (const auto& [k, value] : fixed) z[k] = value;
+    const Eigen::VectorXd& z = Held(searched);
     const MeasurementVector m = (*f)(ShapeFromStandardised(*model, z));
     last = m;
     double sum = 0;
@@ -44,6 +44,12 @@ struct Objective {
       best_z = z;
     }
     return e;
+  }
+  const Eigen::VectorXd& Held(const Eigen::VectorXd& searched) {
+    if (fixed.empty()) return searched;
+    held = searched;
+    for (const auto& [k, value] : fixed) held[k] = value;
+    return held;
   }
 };
 
@@ -234,15 +240,13 @@ Eigen::VectorXd StandardisedFromShape(const BodyModel& model, const BodyParamete
 std::map<int, double> FixedCoordinates(const BodyModel& model, const TapeSheet& sheet,
                                        const ShapeFitOptions& options) {
   std::map<int, double> fixed = options.fixed;
-  if (!options.use_sheet_sex || !sheet.sex) return fixed;
-  for (int k = 0; k < kNumShapeOffsets; ++k) {
-    const ShapeParameter& p = model.beta[k];
-    if (!p.HasSexValues()) continue;
-    const double value = (*sheet.sex == Sex::kFemale ? p.female : p.male) / p.sigma;
-    fixed[kNumBoneScales + k] = std::clamp(value, -options.bound, options.bound);
-    return fixed;
-  }
-  return fixed;  // a model without a sex direction: the sheet's sex changes nothing
+  const int k = model.SexDirection();
+  // A model without a sex direction: the sheet's sex changes nothing.
+  if (!options.use_sheet_sex || !sheet.sex || k < 0) return fixed;
+  const ShapeParameter& p = model.beta[k];
+  const double value = (*sheet.sex == Sex::kFemale ? p.female : p.male) / p.sigma;
+  fixed[kNumBoneScales + k] = std::clamp(value, -options.bound, options.bound);
+  return fixed;
 }
 
 ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
