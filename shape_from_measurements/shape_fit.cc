@@ -267,7 +267,8 @@ ShapeFitSummary FitShape(const BodyModel& model, const BodyMeasurer& measurer,
                       &targets, &prior,
                       &options, 0,
                       INFINITY, Eigen::VectorXd::Zero(kDims),
-                      {},       FixedCoordinates(model, targets, options)};
+                      {},       FixedCoordinates(model, targets, options),
+                      {}};
   ShapeFitSummary report;
   report.targets = targets;
   report.method = ShapeFitMethodName(options.method);
