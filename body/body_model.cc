@@ -161,6 +161,10 @@ bool BodyModel::Check(std::string* why) const {
     if (!(p.sigma > 0) || !std::isfinite(p.sigma))
       return fail("beta '" + p.name + "': sigma " + FormatDouble(p.sigma));
   }
+  for (const auto& [name, offset] : measurement_offsets_mm) {
+    if (!std::isfinite(offset) || std::abs(offset) > kMaxMeasurementOffsetMm)
+      return fail("measurement offset '" + name + "': " + FormatDouble(offset) + " mm");
+  }
   for (const Landmark& l : landmarks) {
     if (l.vertex < 0 || l.vertex >= n)
       return fail("landmark '" + l.name + "': vertex " + std::to_string(l.vertex));

@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,6 +23,7 @@ namespace d3p {
 
 inline constexpr int kNumLimbs = 17;
 inline constexpr int kNumCharts = 24;
+inline constexpr double kMaxMeasurementOffsetMm = 500;  // BodyModel::measurement_offsets_mm
 
 // The 24 DensePose charts (I in IUV images; docs/body_model.md, "Charts and
 // UVs"); 0 is the background. Left and right are the subject's.
@@ -116,6 +118,10 @@ struct BodyModel {
   std::array<ShapeParameter, kNumShapeOffsets> beta;
   std::vector<Landmark> landmarks;
   std::array<KeypointDefinition, kNumKeypoints> keypoints;
+  // What a survey instrument reads beyond the mesh's own measure, mm, by
+  // measurement name (ANSUR II columns): the posture and anatomy the mesh
+  // does not carry (docs/measurements.md, "Readings"). Absent names read 0.
+  std::map<std::string, double> measurement_offsets_mm;
 
   int num_vertices() const { return mesh.num_vertices(); }
   int num_triangles() const { return static_cast<int>(triangles.size()); }

@@ -116,6 +116,8 @@ std::string SerializeBodyModel(const BodyModel& model) {
   for (const Landmark& l : model.landmarks)
     landmarks.push_back({{"name", l.name}, {"vertex", l.vertex}});
   header["landmarks"] = landmarks;
+  if (!model.measurement_offsets_mm.empty())
+    header["measurement_offsets_mm"] = model.measurement_offsets_mm;
   nlohmann::json keypoints = nlohmann::json::array();
   for (int k = 0; k < kNumKeypoints; ++k) {
     nlohmann::json kp = {{"name", KeypointNames()[k]},
@@ -373,6 +375,24 @@ BodyModel ParseBodyModel(std::string_view bytes, std::string_view source) {
     const std::string path = "landmarks[" + std::to_string(i) + "].";
     model.landmarks.push_back({Field<std::string>(landmarks[i], "name", source, path),
                                Field<int>(landmarks[i], "vertex", source, path)});
+  }
+  if (header.contains("measurement_offsets_mm")) {
+    const auto& offsets = header["measurement_offsets_mm"];
+    if (!offsets.is_object())
+      ThrowInputError(source, "measurement_offsets_mm", "expected an object of name: mm",
+                      offsets.dump());
+    for (const auto& [name, value] : offsets.items()) {
+      const std::string field = "measurement_offsets_mm." + name;
+      if (!value.is_number())
+        ThrowInputError(source, field, "expected a number (mm)", value.dump());
+      const double mm = value.get<double>();
+      if (!std::isfinite(mm) || std::abs(mm) > kMaxMeasurementOffsetMm)
+        ThrowInputError(
+            source, field,
+            "expected at most " + FormatDouble(kMaxMeasurementOffsetMm) + " mm either way",
+            value.dump());
+      model.measurement_offsets_mm[name] = mm;
+    }
   }
   const auto& keypoints = header.contains("keypoints") ? header["keypoints"] : nlohmann::json();
   if (!keypoints.is_array() || keypoints.size() != kNumKeypoints)

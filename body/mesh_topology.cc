@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <unordered_map>
 
@@ -298,6 +299,27 @@ QuadFans FindQuadFans(int num_vertices, const Triangles& triangles,
   return fans;
 }
 
+namespace {
+
+// Uniform Laplacian steps (λ = 0.5) on `region`'s vertices (sorted and made unique first).
+void RelaxRegion(std::vector<Eigen::Vector3d>* vertices, const std::vector<std::vector<int>>& ring,
+                 std::vector<int>* region, int steps) {
+  std::sort(region->begin(), region->end());
+  region->erase(std::unique(region->begin(), region->end()), region->end());
+  std::vector<Eigen::Vector3d> moved(region->size());
+  for (int step = 0; step < steps; ++step) {
+    for (size_t i = 0; i < region->size(); ++i) {
+      const int v = (*region)[i];
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (int w : ring[v]) mean += (*vertices)[w];
+      moved[i] = 0.5 * (*vertices)[v] + 0.5 * mean / static_cast<double>(ring[v].size());
+    }
+    for (size_t i = 0; i < region->size(); ++i) (*vertices)[(*region)[i]] = moved[i];
+  }
+}
+
+}  // namespace
+
 std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices,
                                                         const Triangles& triangles,
                                                         int max_rounds) {
@@ -314,20 +336,88 @@ std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vecto
         }
       }
     }
-    std::sort(region.begin(), region.end());
-    region.erase(std::unique(region.begin(), region.end()), region.end());
-    for (int step = 0; step < 3; ++step) {
-      std::vector<Eigen::Vector3d> moved;
-      for (int v : region) {
-        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (int w : ring[v]) mean += (*vertices)[w];
-        moved.push_back(0.5 * (*vertices)[v] + 0.5 * mean / static_cast<double>(ring[v].size()));
-      }
-      for (size_t i = 0; i < region.size(); ++i) (*vertices)[region[i]] = moved[i];
-    }
+    RelaxRegion(vertices, ring, &region, 3);
     hits = FindSelfIntersections(*vertices, triangles, 100000);
   }
   return hits;
+}
+
+CreaseRelaxer::CreaseRelaxer(int num_vertices, const Triangles& triangles,
+                             std::vector<bool> eligible, double max_degrees)
+    : triangles_(triangles),
+      eligible_(std::move(eligible)),
+      min_cos_(std::cos(max_degrees * std::numbers::pi / 180)),
+      ring_(VertexRings(num_vertices, triangles)),
+      neighbours_(TriangleNeighbours(num_vertices, triangles)) {
+  D3P_REQUIRE(eligible_.size() == triangles.size())
+      << eligible_.size() << " eligibility marks for " << triangles.size() << " triangles";
+}
+
+bool CreaseRelaxer::AddSharpRegion(const std::vector<Eigen::Vector3d>& v, int rings,
+                                   std::vector<int>* region) const {
+  std::vector<Eigen::Vector3d> normal(triangles_.size());
+  for (size_t t = 0; t < triangles_.size(); ++t) {
+    const auto& c = triangles_[t];
+    normal[t] = (v[c[1]] - v[c[0]]).cross(v[c[2]] - v[c[0]]).normalized();
+  }
+  std::vector<int> grown;
+  for (size_t t = 0; t < triangles_.size(); ++t) {
+    if (!eligible_[t]) continue;
+    for (int u : neighbours_[t]) {
+      if (u <= static_cast<int>(t) || !eligible_[u] || normal[t].dot(normal[u]) >= min_cos_)
+        continue;
+      for (int c : {static_cast<int>(t), u})
+        grown.insert(grown.end(), triangles_[c].begin(), triangles_[c].end());
+    }
+  }
+  if (grown.empty()) return false;
+  auto unique = [](std::vector<int>* x) {
+    std::sort(x->begin(), x->end());
+    x->erase(std::unique(x->begin(), x->end()), x->end());
+  };
+  unique(&grown);
+  for (int r = 0; r < rings; ++r) {
+    const size_t inner = grown.size();
+    for (size_t i = 0; i < inner; ++i) {
+      const int a = grown[i];
+      grown.insert(grown.end(), ring_[a].begin(), ring_[a].end());
+    }
+    unique(&grown);
+  }
+  region->insert(region->end(), grown.begin(), grown.end());
+  unique(region);
+  return true;
+}
+
+int CreaseRelaxer::CountSharp(const std::vector<Eigen::Vector3d>& v) const {
+  int count = 0;
+  for (size_t t = 0; t < triangles_.size(); ++t) {
+    if (!eligible_[t]) continue;
+    const auto& a = triangles_[t];
+    const Eigen::Vector3d n = (v[a[1]] - v[a[0]]).cross(v[a[2]] - v[a[0]]).normalized();
+    for (int u : neighbours_[t]) {
+      if (u <= static_cast<int>(t) || !eligible_[u]) continue;
+      const auto& b = triangles_[u];
+      if (n.dot((v[b[1]] - v[b[0]]).cross(v[b[2]] - v[b[0]]).normalized()) < min_cos_) ++count;
+    }
+  }
+  return count;
+}
+
+void CreaseRelaxer::Relax(std::vector<Eigen::Vector3d>* field, const std::vector<int>& region,
+                          int steps) const {
+  std::vector<int> r = region;
+  RelaxRegion(field, ring_, &r, steps);
+}
+
+int CreaseRelaxer::RelaxVertices(std::vector<Eigen::Vector3d>* vertices, int max_rounds) const {
+  std::vector<int> region;
+  for (int round = 0; round < max_rounds; ++round) {
+    region.clear();
+    if (!AddSharpRegion(*vertices, 2 + round / 4, &region)) return 0;
+    RelaxRegion(vertices, ring_, &region, 3);
+  }
+  return CountSharp(*vertices);
 }
 
 }  // namespace d3p

@@ -74,4 +74,33 @@ std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vecto
                                                         const Triangles& triangles,
                                                         int max_rounds = 20);
 
+// Rounds creases: two triangles that `eligible` marks meeting at a
+// dihedral angle (between their normals) above `max_degrees` make an edge
+// sharp; the vertices of both, grown by rings, are its region, over which a
+// field (the vertices themselves, or a displacement of them) is relaxed
+// toward its neighbours' mean (uniform Laplacian, λ = 0.5).
+class CreaseRelaxer {
+ public:
+  CreaseRelaxer(int num_vertices, const Triangles& triangles, std::vector<bool> eligible,
+                double max_degrees);
+  int CountSharp(const std::vector<Eigen::Vector3d>& vertices) const;
+  // The sharp edges' vertices and `rings` rings round them, added to `region`
+  // (sorted, once each); false when no edge is sharp.
+  bool AddSharpRegion(const std::vector<Eigen::Vector3d>& vertices, int rings,
+                      std::vector<int>* region) const;
+  void Relax(std::vector<Eigen::Vector3d>* field, const std::vector<int>& region, int steps) const;
+  // Relaxes the vertices where they crease, three steps a round, the region
+  // a ring wider every four rounds (a crease pinched between two surfaces,
+  // an armpit, needs room to open), up to `max_rounds` rounds. Returns the
+  // number of sharp edges that remain.
+  int RelaxVertices(std::vector<Eigen::Vector3d>* vertices, int max_rounds = 40) const;
+
+ private:
+  const Triangles& triangles_;
+  std::vector<bool> eligible_;
+  double min_cos_;
+  std::vector<std::vector<int>> ring_;
+  std::vector<std::array<int, 3>> neighbours_;
+};
+
 }  // namespace d3p

@@ -89,6 +89,15 @@ ChartGroup ChartGroupOf(int c) {
   return ChartGroup::kLegs;
 }
 
+std::vector<bool> TorsoAndLimbTriangles(const BodyModel& model) {
+  std::vector<bool> marked(model.triangles.size());
+  for (size_t t = 0; t < marked.size(); ++t) {
+    const ChartGroup g = ChartGroupOf(model.triangle_charts[t]);
+    marked[t] = g == ChartGroup::kTorso || g == ChartGroup::kArms || g == ChartGroup::kLegs;
+  }
+  return marked;
+}
+
 const char* ChartGroupName(ChartGroup g) {
   static constexpr const char* kNames[kNumChartGroups] = {"torso", "arms", "legs",
                                                           "hands", "feet", "head"};

@@ -37,6 +37,9 @@ enum class ChartGroup { kTorso, kArms, kLegs, kHands, kFeet, kHead };
 inline constexpr int kNumChartGroups = 6;
 ChartGroup ChartGroupOf(int chart);
 const char* ChartGroupName(ChartGroup group);
+// Per triangle of `model`: whether it is in the torso, arms or legs (the
+// groups the surface aims hold for).
+std::vector<bool> TorsoAndLimbTriangles(const BodyModel& model);
 
 struct DihedralStats {
   int edges = 0;

@@ -199,6 +199,7 @@ struct BodyMeasurer::Impl {
   std::vector<int> joints_;                      // skeleton joint ids used
   double calf_level_ = 0.5, ankle_level_ = 0.2;  // between malleolus and knee, found at rest
   std::vector<int> required_;
+  MeasurementVector offsets_mm_;  // the model's measurement_offsets_mm, by index
 };
 
 BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale)
@@ -209,6 +210,14 @@ const std::vector<int>& BodyMeasurer::required_vertices() const { return impl_->
 BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale)
     : rest_vertices_(model.mesh.rest_vertices) {
   D3P_REQUIRE(band_scale > 0) << "band scale " << band_scale;
+  offsets_mm_.fill(0);
+  for (const auto& [name, mm] : model.measurement_offsets_mm) {
+    const int i = FindMeasurement(name);
+    if (i < 0)
+      ThrowInputError("body model '" + model.name + "'", "measurement_offsets_mm." + name,
+                      "not one of the 44 measurements (docs/measurements.md)", name);
+    offsets_mm_[i] = mm;
+  }
   const std::vector<Eigen::Vector3d>& v = model.mesh.rest_vertices;
   const Triangles& triangles = model.triangles;
   // The cells the sections cut: each quad fan of one chart as its quad
@@ -685,6 +694,7 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(
   extent(MeasurementIndex("waistdepth"), kWaistPlane, false);
   extent(MeasurementIndex("buttockdepth"), kButtockPlane, false);
   for (double& x : m) x *= 1000;  // metres → millimetres
+  for (int i = 0; i < kNumMeasurements; ++i) m[i] += offsets_mm_[i];
   return m;
 }
 

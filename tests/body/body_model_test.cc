@@ -417,6 +417,38 @@ TEST_F(DefaultModelTest, CorruptOrTruncatedFilesGiveClearErrors) {
   EXPECT_NE(error_of(header).find("rest_vertices"), std::string::npos) << error_of(header);
 }
 
+TEST_F(DefaultModelTest, MeasurementOffsetsTravelWithTheModelAndAreChecked) {
+  BodyModel m = *model_;
+  m.measurement_offsets_mm = {{"chestbreadth", -12.5}, {"crotchlengthomphalion", 20.25}};
+  const std::string bytes = SerializeBodyModel(m);
+  const BodyModel back = ParseBodyModel(bytes, "memory");
+  EXPECT_EQ(back.measurement_offsets_mm, m.measurement_offsets_mm);
+  // A model without offsets writes no such field (older files read the same).
+  EXPECT_EQ(SerializeBodyModel(*model_).find("measurement_offsets_mm"), std::string::npos);
+  auto error_of = [](const std::string& b) {
+    try {
+      ParseBodyModel(b, "bad.d3pbody");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // Edits of the same length, so the data that follows the header stays in place.
+  for (const auto& [bad, shown] : {std::pair{"1.0e9", "1000000000"}, {"\"wid\"", "\"wid\""}}) {
+    std::string edited = bytes;
+    const size_t at = edited.find("-12.5");
+    ASSERT_NE(at, std::string::npos);
+    edited.replace(at, 5, bad);
+    const std::string e = error_of(edited);
+    EXPECT_NE(e.find("measurement_offsets_mm.chestbreadth"), std::string::npos) << e;
+    EXPECT_NE(e.find(shown), std::string::npos) << e;
+  }
+  std::string why;
+  m.measurement_offsets_mm["chestbreadth"] = std::nan("");
+  EXPECT_FALSE(m.Check(&why));
+  EXPECT_NE(why.find("chestbreadth"), std::string::npos) << why;
+}
+
 TEST_F(DefaultModelTest, ExportsCarryChartsUvsAndSkin) {
   BodyParameters p;
   p.pose = Skeleton::Default().TPose();

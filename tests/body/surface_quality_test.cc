@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "body/displacement_smoothing.h"
+#include "body/mesh_topology.h"
 #include "tests/default_model_for_tests.h"
 
 namespace d3p {
@@ -150,6 +151,81 @@ TEST(SurfaceQuality, AFoldIsCountedWhereItIs) {
   std::string why;
   EXPECT_FALSE(q.Meets(SurfaceAims{}, &why));
   EXPECT_NE(why.find("folded"), std::string::npos) << why;
+}
+
+// The 20 cm sheet folded by `degrees` along x = 10 cm.
+Prism FoldedSheet(double degrees) {
+  Prism g = FlatGrid(21, 0.01);
+  const double fold = degrees * kPi / 180;
+  for (auto& p : g.v) {
+    if (p.x() <= 0.1) continue;
+    const double d = p.x() - 0.1;
+    p = Eigen::Vector3d(0.1 + d * std::cos(fold), p.y(), d * std::sin(fold));
+  }
+  return g;
+}
+
+TEST(CreaseRelaxer, RoundsAFoldAndLeavesTheRestAlone) {
+  Prism g = FoldedSheet(150);
+  const std::vector<Eigen::Vector3d> folded = g.v;
+  const CreaseRelaxer relaxer(static_cast<int>(g.v.size()), g.triangles,
+                              std::vector<bool>(g.triangles.size(), true), 90);
+  EXPECT_EQ(relaxer.CountSharp(g.v), 20);
+  EXPECT_EQ(relaxer.RelaxVertices(&g.v), 0);
+  const SurfaceQuality q = MeasureSurfaceQuality(TorsoOnly(g), g.v);
+  EXPECT_LE(q.torso_and_limbs.max_degrees, 90);
+  EXPECT_GT(q.torso_and_limbs.max_degrees, 30);  // rounded, not flattened
+  // Only the fold's neighbourhood moved: the sheet's two far edges kept their places.
+  const Prism unfolded = FlatGrid(21, 0.01);
+  int far = 0;
+  for (size_t i = 0; i < g.v.size(); ++i) {
+    if (std::abs(unfolded.v[i].x() - 0.1) < 0.095) continue;
+    EXPECT_EQ(g.v[i], folded[i]) << i;
+    ++far;
+  }
+  EXPECT_EQ(far, 42);
+  // A sheet with no crease is left exactly as it is.
+  Prism flat = FoldedSheet(60);
+  const std::vector<Eigen::Vector3d> before = flat.v;
+  EXPECT_EQ(relaxer.RelaxVertices(&flat.v), 0);
+  EXPECT_EQ(flat.v, before);
+}
+
+TEST(CreaseRelaxer, RelaxesADisplacementSoBothSidesOfACreaseMoveTogether) {
+  // A displacement that moves one side of a flat sheet back over the other
+  // and up folds it at 3 units; relaxed where the fold is, the sheet at
+  // ±3 units stays within 90°.
+  Prism g = FlatGrid(21, 0.01);
+  const Eigen::Vector3d lift(-0.02, 0, 0.01);
+  std::vector<Eigen::Vector3d> field(g.v.size(), Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < g.v.size(); ++i)
+    if (g.v[i].x() > 0.1) field[i] = lift;
+  const CreaseRelaxer relaxer(static_cast<int>(g.v.size()), g.triangles,
+                              std::vector<bool>(g.triangles.size(), true), 90);
+  auto at = [&](double value) {
+    std::vector<Eigen::Vector3d> body(g.v.size());
+    for (size_t i = 0; i < g.v.size(); ++i) body[i] = g.v[i] + value * field[i];
+    return body;
+  };
+  EXPECT_GT(relaxer.CountSharp(at(3)), 0);
+  for (int round = 0; round < 100; ++round) {
+    std::vector<int> region;
+    const bool sharp =
+        relaxer.AddSharpRegion(at(3), 2, &region) | relaxer.AddSharpRegion(at(-3), 2, &region);
+    if (!sharp) break;
+    relaxer.Relax(&field, region, 6);
+  }
+  EXPECT_EQ(relaxer.CountSharp(at(3)), 0);
+  EXPECT_EQ(relaxer.CountSharp(at(-3)), 0);
+  // Still a move of the one side: its far edge moves as before, the other's not at all.
+  for (size_t i = 0; i < g.v.size(); ++i) {
+    if (g.v[i].x() > 0.195) {
+      EXPECT_EQ(field[i], lift) << i;
+    }
+    if (g.v[i].x() < 0.005) {
+      EXPECT_EQ(field[i], Eigen::Vector3d::Zero()) << i;
+    }
+  }
 }
 
 TEST(DisplacementSmoother, KeepsBroadChangesAndHalvesItsWavelength) {

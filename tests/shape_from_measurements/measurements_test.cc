@@ -265,6 +265,32 @@ TEST_F(DefaultModelMeasurements, TheMeanBodyIsThePopulationCentre) {
   EXPECT_LT(sum / kNumMeasurements, 5.0);
 }
 
+TEST_F(DefaultModelMeasurements, AModelsOffsetsAreAddedToItsReadings) {
+  BodyModel m = *model_;
+  m.measurement_offsets_mm = {{"chestbreadth", -50.5}, {"verticaltrunkcircumferenceusa", 99.75}};
+  const BodyMeasurer offset(m);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-2, 2);
+  const BodyParameters p = UniformShape(&rng, &u);
+  BodyEvaluator e(*model_);
+  const MeasurementVector plain = MeasureShape(*measurer_, &e, p);
+  const MeasurementVector read = MeasureShape(offset, &e, p);
+  for (int i = 0; i < kNumMeasurements; ++i) {
+    const double want = i == FindMeasurement("chestbreadth")                    ? -50.5
+                        : i == FindMeasurement("verticaltrunkcircumferenceusa") ? 99.75
+                                                                                : 0;
+    EXPECT_NEAR(read[i] - plain[i], want, 1e-9) << Measurements()[i].name;
+  }
+  m.measurement_offsets_mm = {{"tallness", 3}};
+  try {
+    BodyMeasurer bad(m);
+    ADD_FAILURE() << "an unknown measurement was accepted";
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("measurement_offsets_mm.tallness"), std::string::npos)
+        << err.what();
+  }
+}
+
 TEST_F(DefaultModelMeasurements, AGirthIgnoresUnrelatedShapeDirections) {
   const MeasurementVector rest = Measure({});
   BodyParameters calf;
