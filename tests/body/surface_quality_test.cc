@@ -210,9 +210,9 @@ TEST(CreaseRelaxer, RelaxesADisplacementSoBothSidesOfACreaseMoveTogether) {
   EXPECT_GT(relaxer.CountSharp(at(3)), 0);
   for (int round = 0; round < 100; ++round) {
     std::vector<int> region;
-    const bool sharp =
-        relaxer.AddSharpRegion(at(3), 2, &region) | relaxer.AddSharpRegion(at(-3), 2, &region);
-    if (!sharp) break;
+    const bool plus = relaxer.AddSharpRegion(at(3), 2, &region);
+    const bool minus = relaxer.AddSharpRegion(at(-3), 2, &region);
+    if (!plus && !minus) break;
     relaxer.Relax(&field, region, 6);
   }
   EXPECT_EQ(relaxer.CountSharp(at(3)), 0);
