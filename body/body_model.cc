@@ -162,7 +162,7 @@ bool BodyModel::Check(std::string* why) const {
       return fail("beta '" + p.name + "': sigma " + FormatDouble(p.sigma));
   }
   for (const auto& [name, offset] : measurement_offsets_mm) {
-    if (!std::isfinite(offset) || std::abs(offset) > kMaxMeasurementOffsetMm)
+    if (!IsValidMeasurementOffset(offset))
       return fail("measurement offset '" + name + "': " + FormatDouble(offset) + " mm");
   }
   for (const Landmark& l : landmarks) {

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -24,6 +25,9 @@ namespace d3p {
 inline constexpr int kNumLimbs = 17;
 inline constexpr int kNumCharts = 24;
 inline constexpr double kMaxMeasurementOffsetMm = 500;  // BodyModel::measurement_offsets_mm
+inline bool IsValidMeasurementOffset(double mm) {
+  return std::isfinite(mm) && std::abs(mm) <= kMaxMeasurementOffsetMm;
+}
 
 // The 24 DensePose charts (I in IUV images; docs/body_model.md, "Charts and
 // UVs"); 0 is the background. Left and right are the subject's.

@@ -386,7 +386,7 @@ BodyModel ParseBodyModel(std::string_view bytes, std::string_view source) {
       if (!value.is_number())
         ThrowInputError(source, field, "expected a number (mm)", value.dump());
       const double mm = value.get<double>();
-      if (!std::isfinite(mm) || std::abs(mm) > kMaxMeasurementOffsetMm)
+      if (!IsValidMeasurementOffset(mm))
         ThrowInputError(
             source, field,
             "expected at most " + FormatDouble(kMaxMeasurementOffsetMm) + " mm either way",

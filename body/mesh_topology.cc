@@ -301,20 +301,23 @@ QuadFans FindQuadFans(int num_vertices, const Triangles& triangles,
 
 namespace {
 
-// Uniform Laplacian steps (λ = 0.5) on `region`'s vertices (sorted and made unique first).
+void SortUnique(std::vector<int>* x) {
+  std::sort(x->begin(), x->end());
+  x->erase(std::unique(x->begin(), x->end()), x->end());
+}
+
+// Uniform Laplacian steps (λ = 0.5) on the vertices of `region` (each once).
 void RelaxRegion(std::vector<Eigen::Vector3d>* vertices, const std::vector<std::vector<int>>& ring,
-                 std::vector<int>* region, int steps) {
-  std::sort(region->begin(), region->end());
-  region->erase(std::unique(region->begin(), region->end()), region->end());
-  std::vector<Eigen::Vector3d> moved(region->size());
+                 const std::vector<int>& region, int steps) {
+  std::vector<Eigen::Vector3d> moved(region.size());
   for (int step = 0; step < steps; ++step) {
-    for (size_t i = 0; i < region->size(); ++i) {
-      const int v = (*region)[i];
+    for (size_t i = 0; i < region.size(); ++i) {
+      const int v = region[i];
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       for (int w : ring[v]) mean += (*vertices)[w];
       moved[i] = 0.5 * (*vertices)[v] + 0.5 * mean / static_cast<double>(ring[v].size());
     }
-    for (size_t i = 0; i < region->size(); ++i) (*vertices)[(*region)[i]] = moved[i];
+    for (size_t i = 0; i < region.size(); ++i) (*vertices)[region[i]] = moved[i];
   }
 }
 
@@ -336,7 +339,8 @@ std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vecto
         }
       }
     }
-    RelaxRegion(vertices, ring, &region, 3);
+    SortUnique(&region);
+    RelaxRegion(vertices, ring, region, 3);
     hits = FindSelfIntersections(*vertices, triangles, 100000);
   }
   return hits;
@@ -353,61 +357,52 @@ CreaseRelaxer::CreaseRelaxer(int num_vertices, const Triangles& triangles,
       << eligible_.size() << " eligibility marks for " << triangles.size() << " triangles";
 }
 
-bool CreaseRelaxer::AddSharpRegion(const std::vector<Eigen::Vector3d>& v, int rings,
-                                   std::vector<int>* region) const {
+std::vector<std::array<int, 2>> CreaseRelaxer::SharpEdges(
+    const std::vector<Eigen::Vector3d>& v) const {
   std::vector<Eigen::Vector3d> normal(triangles_.size());
   for (size_t t = 0; t < triangles_.size(); ++t) {
     const auto& c = triangles_[t];
     normal[t] = (v[c[1]] - v[c[0]]).cross(v[c[2]] - v[c[0]]).normalized();
   }
-  std::vector<int> grown;
+  std::vector<std::array<int, 2>> sharp;
   for (size_t t = 0; t < triangles_.size(); ++t) {
     if (!eligible_[t]) continue;
     for (int u : neighbours_[t]) {
-      if (u <= static_cast<int>(t) || !eligible_[u] || normal[t].dot(normal[u]) >= min_cos_)
-        continue;
-      for (int c : {static_cast<int>(t), u})
-        grown.insert(grown.end(), triangles_[c].begin(), triangles_[c].end());
+      if (u > static_cast<int>(t) && eligible_[u] && normal[t].dot(normal[u]) < min_cos_)
+        sharp.push_back({static_cast<int>(t), u});
     }
   }
+  return sharp;
+}
+
+bool CreaseRelaxer::AddSharpRegion(const std::vector<Eigen::Vector3d>& v, int rings,
+                                   std::vector<int>* region) const {
+  std::vector<int> grown;
+  for (const auto& pair : SharpEdges(v)) {
+    for (int t : pair) grown.insert(grown.end(), triangles_[t].begin(), triangles_[t].end());
+  }
   if (grown.empty()) return false;
-  auto unique = [](std::vector<int>* x) {
-    std::sort(x->begin(), x->end());
-    x->erase(std::unique(x->begin(), x->end()), x->end());
-  };
-  unique(&grown);
+  SortUnique(&grown);
   for (int r = 0; r < rings; ++r) {
     const size_t inner = grown.size();
     for (size_t i = 0; i < inner; ++i) {
       const int a = grown[i];
       grown.insert(grown.end(), ring_[a].begin(), ring_[a].end());
     }
-    unique(&grown);
+    SortUnique(&grown);
   }
   region->insert(region->end(), grown.begin(), grown.end());
-  unique(region);
+  SortUnique(region);
   return true;
 }
 
 int CreaseRelaxer::CountSharp(const std::vector<Eigen::Vector3d>& v) const {
-  int count = 0;
-  for (size_t t = 0; t < triangles_.size(); ++t) {
-    if (!eligible_[t]) continue;
-    const auto& a = triangles_[t];
-    const Eigen::Vector3d n = (v[a[1]] - v[a[0]]).cross(v[a[2]] - v[a[0]]).normalized();
-    for (int u : neighbours_[t]) {
-      if (u <= static_cast<int>(t) || !eligible_[u]) continue;
-      const auto& b = triangles_[u];
-      if (n.dot((v[b[1]] - v[b[0]]).cross(v[b[2]] - v[b[0]]).normalized()) < min_cos_) ++count;
-    }
-  }
-  return count;
+  return static_cast<int>(SharpEdges(v).size());
 }
 
 void CreaseRelaxer::Relax(std::vector<Eigen::Vector3d>* field, const std::vector<int>& region,
                           int steps) const {
-  std::vector<int> r = region;
-  RelaxRegion(field, ring_, &r, steps);
+  RelaxRegion(field, ring_, region, steps);
 }
 
 int CreaseRelaxer::RelaxVertices(std::vector<Eigen::Vector3d>* vertices, int max_rounds) const {
@@ -415,7 +410,7 @@ int CreaseRelaxer::RelaxVertices(std::vector<Eigen::Vector3d>* vertices, int max
   for (int round = 0; round < max_rounds; ++round) {
     region.clear();
     if (!AddSharpRegion(*vertices, 2 + round / 4, &region)) return 0;
-    RelaxRegion(vertices, ring_, &region, 3);
+    RelaxRegion(vertices, ring_, region, 3);
   }
   return CountSharp(*vertices);
 }

@@ -96,6 +96,9 @@ class CreaseRelaxer {
   int RelaxVertices(std::vector<Eigen::Vector3d>* vertices, int max_rounds = 40) const;
 
  private:
+  // The sharp edges, as the pairs of triangles that meet there.
+  std::vector<std::array<int, 2>> SharpEdges(const std::vector<Eigen::Vector3d>& vertices) const;
+
   const Triangles& triangles_;
   std::vector<bool> eligible_;
   double min_cos_;

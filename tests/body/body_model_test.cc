@@ -394,27 +394,29 @@ TEST_F(DefaultModelTest, FileRoundTripKeepsEveryByte) {
   EXPECT_EQ(SerializeBodyModel(ReadBodyModel(dir / "m.d3pbody")), bytes);
 }
 
+// The error ParseBodyModel gives for `bytes` as "bad.d3pbody", or "no error".
+std::string ParseErrorOf(const std::string& bytes) {
+  try {
+    ParseBodyModel(bytes, "bad.d3pbody");
+  } catch (const Error& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 TEST_F(DefaultModelTest, CorruptOrTruncatedFilesGiveClearErrors) {
   const std::string bytes = SerializeBodyModel(*model_);
-  auto error_of = [](const std::string& b) {
-    try {
-      ParseBodyModel(b, "bad.d3pbody");
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_NE(error_of(bytes.substr(0, bytes.size() - 100)).find("truncated"), std::string::npos);
-  EXPECT_NE(error_of(bytes.substr(0, 30)).find("bad.d3pbody"), std::string::npos);
-  EXPECT_NE(error_of("hello").find("not a d3p body model"), std::string::npos);
+  EXPECT_NE(ParseErrorOf(bytes.substr(0, bytes.size() - 100)).find("truncated"), std::string::npos);
+  EXPECT_NE(ParseErrorOf(bytes.substr(0, 30)).find("bad.d3pbody"), std::string::npos);
+  EXPECT_NE(ParseErrorOf("hello").find("not a d3p body model"), std::string::npos);
   std::string flipped = bytes;
   flipped[flipped.size() - 1000] ^= 0x5a;
-  EXPECT_NE(error_of(flipped).find("checksum"), std::string::npos);
+  EXPECT_NE(ParseErrorOf(flipped).find("checksum"), std::string::npos);
   std::string header = bytes;
   const size_t at = header.find("\"rest_vertices\"");
   ASSERT_NE(at, std::string::npos);
   header.replace(at, 15, "\"rest_verticex\"");
-  EXPECT_NE(error_of(header).find("rest_vertices"), std::string::npos) << error_of(header);
+  EXPECT_NE(ParseErrorOf(header).find("rest_vertices"), std::string::npos) << ParseErrorOf(header);
 }
 
 TEST_F(DefaultModelTest, MeasurementOffsetsTravelWithTheModelAndAreChecked) {
@@ -425,21 +427,13 @@ TEST_F(DefaultModelTest, MeasurementOffsetsTravelWithTheModelAndAreChecked) {
   EXPECT_EQ(back.measurement_offsets_mm, m.measurement_offsets_mm);
   // A model without offsets writes no such field (older files read the same).
   EXPECT_EQ(SerializeBodyModel(*model_).find("measurement_offsets_mm"), std::string::npos);
-  auto error_of = [](const std::string& b) {
-    try {
-      ParseBodyModel(b, "bad.d3pbody");
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   // Edits of the same length, so the data that follows the header stays in place.
   for (const auto& [bad, shown] : {std::pair{"1.0e9", "1000000000"}, {"\"wid\"", "\"wid\""}}) {
     std::string edited = bytes;
     const size_t at = edited.find("-12.5");
     ASSERT_NE(at, std::string::npos);
     edited.replace(at, 5, bad);
-    const std::string e = error_of(edited);
+    const std::string e = ParseErrorOf(edited);
     EXPECT_NE(e.find("measurement_offsets_mm.chestbreadth"), std::string::npos) << e;
     EXPECT_NE(e.find(shown), std::string::npos) << e;
   }
