@@ -18,7 +18,7 @@
 namespace d3p {
 
 inline constexpr int kMaxInfluences = 4;
-inline constexpr int kNumShapeOffsets = 26;
+inline constexpr int kNumShapeOffsets = 28;
 using ShapeOffsetVector = Eigen::Matrix<double, kNumShapeOffsets, 1>;
 
 // The β offsets Q(β), sparse by vertex (compressed rows): vertex i's entries

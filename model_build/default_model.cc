@@ -7,6 +7,8 @@
 
 #include "body/chart_assignment.h"
 #include "body/chart_flattening.h"
+#include "body/section_geometry.h"
+#include "body/displacement_smoothing.h"
 #include "body/mesh_topology.h"
 #include "body/skinning.h"
 #include "core/ansur.h"
@@ -21,14 +23,31 @@
 namespace d3p {
 namespace {
 
-// Bakes α, β into the rest mesh and joints, feet back on the floor.
+constexpr double kBakeSmoothing = 0.06;  // m
+constexpr double kMaxWeightTarget = 2;
+// The centre's box: the first round's, then the later rounds' (which fit the
+// landmarks where the bake moved them); their sum bounds what is baked in.
+constexpr double kCentreBound = 3, kCentreRefineBound = 3;
+// The survey's trunk that the MakeHuman amounts are fitted to.
+constexpr const char* kTrunkColumns[] = {"chestcircumference", "waistcircumference",
+                                         "buttockcircumference", "chestdepth", "waistbreadth",
+                                         "waistdepth"};
+
+// Bakes α, β into the rest mesh and joints, feet back on the floor. What
+// the bake moves is smoothed over kBakeSmoothing along the skin first: the
+// bone scalings blend rigid transforms across the armpits and groin, where
+// unsmoothed they fold the skin.
 void Bake(BodyModel* m, const BoneScaleVector& alpha, const ShapeOffsetVector& beta) {
   SkinningEvaluator e(Skeleton::Default(), m->rest, m->mesh);
   e.Evaluate(PoseVector::Zero(), alpha, beta);
+  auto& rest = m->mesh.rest_vertices;
+  std::vector<Eigen::Vector3d> moved(rest.size());
+  for (size_t i = 0; i < rest.size(); ++i) moved[i] = e.vertices()[i] - rest[i];
+  moved = DisplacementSmoother(rest, m->triangles, kBakeSmoothing).Smooth(moved);
   double floor = 1e300;
-  for (const auto& p : e.vertices()) floor = std::min(floor, p.z());
+  for (size_t i = 0; i < rest.size(); ++i) floor = std::min(floor, rest[i].z() + moved[i].z());
   const Eigen::Vector3d lift(0, 0, -floor);
-  for (int i = 0; i < m->num_vertices(); ++i) m->mesh.rest_vertices[i] = e.vertices()[i] + lift;
+  for (int i = 0; i < m->num_vertices(); ++i) rest[i] += moved[i] + lift;
   for (int j = 0; j < Skeleton::Default().num_joints(); ++j)
     m->rest.joint_positions[j] = e.kinematics().JointPosition(j) + lift;
 }
@@ -44,6 +63,12 @@ void BakeSymmetric(BodyModel* m, const BoneScaleVector& alpha, const ShapeOffset
   if (!left.empty())
     throw Error("build-default: " + std::to_string(left.size()) +
                 " self-intersections remain at rest");
+  const int sharp = CreaseRelaxer(m->num_vertices(), m->triangles, TorsoAndLimbTriangles(*m),
+                                  kCreaseRelaxDegrees)
+                        .RelaxVertices(&m->mesh.rest_vertices);
+  if (sharp > 0)
+    throw Error("build-default: " + std::to_string(sharp) + " torso and limb edges stay above " +
+                FormatDouble(kCreaseRelaxDegrees) + " degrees after relaxing");
   Symmetrize(m, vertex_mirror);
 }
 
@@ -58,44 +83,64 @@ std::string ReadPopulation(const std::filesystem::path& male_csv,
   return "ANSUR II: " + std::to_string(male) + " men, " + std::to_string(female) + " women";
 }
 
-// Step 3: the weight-target amount that best matches the three trunk girths
-// (golden section on [0, 1]; each step keeps one interior point and its
-// value: one new evaluation per step).
-double FitWeightTarget(const MakeHumanAssets& assets, const MakeHumanMix& mix, const BodyModel& m,
-                       const std::vector<int>& vertex_mirror,
-                       const std::map<std::string, double>& targets_mm) {
-  auto girth_error = [&](double weight) {
-    BodyModel trial = BuildTemplateBody(assets, mix.Offsets(weight)).model;
+// Step 3: the amounts of MakeHuman's weight and muscle targets whose trunk
+// best meets the survey's: the chest, waist and buttock girths and the
+// chest's and waist's breadth and depth (relative errors, squared). A grid
+// over weight 0..2 (beyond 1 the artists' field extrapolated) and muscle
+// 0..1, then two finer 3×3 grids round the best point.
+MakeHumanAmounts FitTrunkTargets(const SmoothTemplateBuilder& builder, const MakeHumanMix& mix,
+                                 const BodyModel& m, const std::vector<int>& vertex_mirror,
+                                 const std::map<std::string, double>& targets_mm) {
+  const std::vector<bool> trunk = TrunkAndLegTriangles(m);
+  auto error = [&](const MakeHumanAmounts& amounts) {
+    BodyModel trial = builder.Build(mix.Offsets(amounts)).model;
     Symmetrize(&trial, vertex_mirror);
     trial.triangle_charts = m.triangle_charts;
     trial.landmarks = m.landmarks;
-    const auto got = ProportionMeasurements(trial, trial.mesh.rest_vertices);
-    double e = 0;
-    for (const char* c : {"chestcircumference", "waistcircumference", "buttockcircumference"}) {
-      e += std::pow(got.at(c) / targets_mm.at(c) - 1, 2);
+    const auto& v = trial.mesh.rest_vertices;
+    auto got = ProportionMeasurements(trial, v);
+    for (const auto& [landmark, name] : {std::pair{"bust_point", "chest"}, {"omphalion", "waist"}}) {
+      const auto section =
+          HorizontalSection(v, trial.triangles, trunk, v[trial.LandmarkVertex(landmark)].z());
+      Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+      for (const auto& p : section) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      got[std::string(name) + "depth"] = 1000 * (hi.x() - lo.x());
+      got[std::string(name) + "breadth"] = 1000 * (hi.y() - lo.y());
     }
+    double e = 0;
+    for (const char* c : kTrunkColumns) e += std::pow(got.at(c) / targets_mm.at(c) - 1, 2);
     return e;
   };
-  double lo = 0, hi = 1;
-  const double g = (std::sqrt(5.0) - 1) / 2;
-  double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
-  double fa = girth_error(a), fb = girth_error(b);
-  for (int it = 0; it < 14; ++it) {
-    if (fa < fb) {
-      hi = b;
-      b = a;
-      fb = fa;
-      a = hi - g * (hi - lo);
-      fa = girth_error(a);
-    } else {
-      lo = a;
-      a = b;
-      fa = fb;
-      b = lo + g * (hi - lo);
-      fb = girth_error(b);
+  MakeHumanAmounts best;
+  double best_error = 1e300;
+  double weight_step = 0.25, muscle_step = 0.25;
+  std::vector<MakeHumanAmounts> grid;
+  for (int w = 0; w <= 8; ++w) {
+    for (int u = 0; u <= 4; ++u) grid.push_back({w * weight_step, u * muscle_step});
+  }
+  for (int level = 0; level < 3; ++level) {
+    for (const MakeHumanAmounts& a : grid) {
+      const double e = error(a);
+      if (e < best_error) {
+        best_error = e;
+        best = a;
+      }
+    }
+    weight_step /= 2;
+    muscle_step /= 2;
+    grid.clear();
+    for (int dw = -1; dw <= 1; ++dw) {
+      for (int du = -1; du <= 1; ++du) {
+        const MakeHumanAmounts a{std::clamp(best.weight + dw * weight_step, 0.0, kMaxWeightTarget),
+                                 std::clamp(best.muscle + du * muscle_step, 0.0, 1.0)};
+        if (dw != 0 || du != 0) grid.push_back(a);
+      }
     }
   }
-  return 0.5 * (lo + hi);
+  return best;
 }
 
 // Step 4: the β directions and the α/β that meet the eight means exactly
@@ -106,7 +151,7 @@ std::string ProportionToMeans(BodyModel* model, const std::map<std::string, doub
   BodyModel& m = *model;
   m.alpha = AlphaParameterTable();
   m.beta = BetaParameterTable(ShapeDirections::kCentring);
-  m.mesh.shape_basis = BuildShapeBasis(m, ShapeDirections::kCentring);
+  m.mesh.shape_basis = BuildShapeBasis(m, {}, ShapeDirections::kCentring);
   // The eight unknowns: five bone-scale groups (no overall scale: it would
   // trade off against the groups) and the trunk's breadth and depth at three heights.
   const std::vector<std::vector<int>> alpha_of = {
@@ -170,11 +215,13 @@ std::string ProportionToMeans(BodyModel* model, const std::map<std::string, doub
 void CentreOnPopulation(BodyModel* m, const std::filesystem::path& ansur_dir, int rounds,
                         const std::vector<int>& vertex_mirror, DefaultModelSummary* r) {
   for (int round = 0; round < rounds; ++round) {
-    const BodyParameters c = FitAnsurCentre(*m, ansur_dir, &r->last_centre_fit);
+    const BodyParameters c =
+        FitAnsurCentre(*m, ansur_dir, round == 0 ? kCentreBound : kCentreRefineBound,
+                       &r->last_centre_fit);
     r->centre.alpha += c.alpha;  // small steps: their sum is what was baked in, to first order
     r->centre.beta += c.beta;
     BakeSymmetric(m, c.alpha, c.beta, vertex_mirror);
-    m->mesh.shape_basis = BuildShapeBasis(*m, ShapeDirections::kCentring);
+    m->mesh.shape_basis = BuildShapeBasis(*m, {}, ShapeDirections::kCentring);
     std::ostringstream s;
     s << "centred (round " << round + 1 << "): alpha " << c.alpha.transpose() << ", beta "
       << c.beta.transpose();
@@ -232,7 +279,8 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   const MakeHumanAssets assets = LoadMakeHumanAssets(mh);
   const MakeHumanMix mix(assets, mh, r.male_share);
   const auto rulers = ReadMakeHumanRulers(mh / "measurement_rulers.json");
-  TemplateBody raw = BuildTemplateBody(assets, mix.Offsets(0));
+  const SmoothTemplateBuilder builder(assets);
+  TemplateBody raw = builder.Build(mix.Offsets(MakeHumanAmounts{}));
   BodyModel& m = raw.model;
   const std::vector<int> vertex_mirror = TemplateVertexMirror(assets, raw);
   const std::vector<int> triangle_mirror = MirrorTriangleMap(m.triangles, vertex_mirror);
@@ -240,23 +288,52 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   m.triangle_charts =
       AssignCharts(Skeleton::Default(), m.rest, m.mesh, m.triangles, triangle_mirror);
   m.landmarks = FindTemplateLandmarks(m, rulers, vertex_mirror);
+  r.template_quality = MeasureSurfaceQuality(m, m.mesh.rest_vertices);
   step("MakeHuman mixed, A-pose, " + std::to_string(m.num_vertices()) +
        " vertices, charts and landmarks");
   // 3. The weight-target amount.
-  r.weight_target = FitWeightTarget(assets, mix, m, vertex_mirror, r.targets_mm);
   {
-    BodyModel fitted = BuildTemplateBody(assets, mix.Offsets(r.weight_target)).model;
+    const auto [male_csv, female_csv] = AnsurSharedFiles(ansur);
+    const auto trunk_mm = AnsurPooledMeans(
+        {male_csv, female_csv}, std::vector<std::string>(std::begin(kTrunkColumns), std::end(kTrunkColumns)));
+    r.makehuman = FitTrunkTargets(builder, mix, m, vertex_mirror, trunk_mm);
+    if (std::getenv("D3P_DBG_W")) r.makehuman.weight = std::atof(std::getenv("D3P_DBG_W"));
+  }
+  // The sex direction: the male targets' body against the female's, at that
+  // weight, in the template's rest frame (symmetric: both are).
+  std::vector<Eigen::Vector3d> sex_field;
+  {
+    BodyModel male = builder.Build(mix.Offsets(r.makehuman, 1)).model,
+              female = builder.Build(mix.Offsets(r.makehuman, 0)).model;
+    Symmetrize(&male, vertex_mirror);
+    Symmetrize(&female, vertex_mirror);
+    sex_field.resize(male.num_vertices());
+    for (int i = 0; i < male.num_vertices(); ++i)
+      sex_field[i] = male.mesh.rest_vertices[i] - female.mesh.rest_vertices[i];
+  }
+  {
+    BodyModel fitted = builder.Build(mix.Offsets(r.makehuman)).model;
     Symmetrize(&fitted, vertex_mirror);
     fitted.triangle_charts = m.triangle_charts;
     fitted.landmarks = m.landmarks;
     m = std::move(fitted);
   }
-  step("weight target " + FormatDouble(r.weight_target));
+  step("MakeHuman weight " + FormatDouble(r.makehuman.weight) + ", muscle " +
+       FormatDouble(r.makehuman.muscle));
   // 4. Proportioned on the eight means.
   step(ProportionToMeans(&m, r.targets_mm, vertex_mirror));
   // 5. The β basis again, on the proportioned body; 1σ sizes.
-  m.mesh.shape_basis = BuildShapeBasis(m, ShapeDirections::kCentring);
+  m.mesh.shape_basis = BuildShapeBasis(m, {}, ShapeDirections::kCentring);
   SetShapeSigmasFromAnsur(&m, male_csv, female_csv);
+  SetSexValues(&m, r.male_share);
+  r.measurement_offsets_mm = SetMeasurementOffsets(&m, ansur);
+  {
+    std::ostringstream s;
+    s << "measurement offsets (mm):";
+    for (const auto& [name, mm] : r.measurement_offsets_mm) s << " " << name << " " << FormatDouble(mm);
+    r.log.push_back(s.str());
+    D3P_LOG(kInfo) << s.str();
+  }
   // 6. The centre baked in (then the basis once more, on the centred body);
   //    then the shape space's directions: the centring's stand-in gives way.
   CentreOnPopulation(&m, ansur, options.centre_rounds, vertex_mirror, &r);
@@ -264,7 +341,7 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   for (int k = 0; k < kNumShapeOffsets; ++k) {
     if (m.beta[k].name != shapes[k].name) m.beta[k] = shapes[k];
   }
-  m.mesh.shape_basis = BuildShapeBasis(m);
+  m.mesh.shape_basis = BuildShapeBasis(m, sex_field);
   if (centred) step("centred on the population");
   // 7. UVs, keypoints.
   std::vector<ChartUvStats> stats;
@@ -273,6 +350,19 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   step("charts flattened");
   m.keypoints = DefineKeypoints(m);
   r.model_mm = ProportionMeasurements(m, m.mesh.rest_vertices);
+  r.model_quality = MeasureSurfaceQuality(m, m.mesh.rest_vertices);
+  {
+    std::string why;
+    if (!r.model_quality.Meets(SurfaceAims{}, &why))
+      if (!std::getenv("D3P_DBG_NOFAIL")) throw Error("build-default: the mean body's skin misses the surface aims: " + why);
+  }
+  r.direction_quality = MeasureDirectionSurfaces(m, kCheckedSigmas);
+  for (const DirectionSurface& d : r.direction_quality) {
+    if (d.quality.FoldedEdges() > 0 && d.is_shape_direction)
+      if (!std::getenv("D3P_DBG_NOFAIL")) throw Error("build-default: " + d.name + " at " + FormatDouble(d.sigmas) + " sigma folds the skin (" +
+                  std::to_string(d.quality.FoldedEdges()) + " edges past " +
+                  FormatDouble(kFoldedDihedralDegrees) + " degrees)");
+  }
   m.name = "d3p-default";
   m.provenance =
       "d3p body build-default (deterministic" +
@@ -280,7 +370,8 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
       ") from MakeHuman 1.x CC0 hm08 base mesh, default skeleton weights and macro targets, and "
       "the ANSUR II pooled means of " +
       std::to_string(r.ansur_subjects) + " subjects (shared 2/3 split); male share " +
-      FormatDouble(r.male_share) + ", weight target " + FormatDouble(r.weight_target) +
+      FormatDouble(r.male_share) + ", MakeHuman weight " + FormatDouble(r.makehuman.weight) + " and muscle " +
+      FormatDouble(r.makehuman.muscle) + " (targets smoothed over " + FormatDouble(kTargetSmoothing) + " m)" +
       (centred ? "; centred on the shape fit to the means of all 44 tape measurements (" +
                      std::to_string(options.centre_rounds) + " rounds)"
                : "");

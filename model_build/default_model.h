@@ -29,6 +29,8 @@
 
 #include "body/body_evaluator.h"
 #include "body/body_model.h"
+#include "body/surface_quality.h"
+#include "model_build/template_body.h"
 #include "core/progress.h"
 #include "shape_from_measurements/shape_fit.h"
 
@@ -52,13 +54,17 @@ struct DefaultModelOptions {
 
 struct DefaultModelSummary {
   double male_share = 0;     // of the ANSUR II subjects
-  double weight_target = 0;  // the fitted MakeHuman weight-target amount
+  std::map<std::string, double> measurement_offsets_mm;  // set before the centring
+  MakeHumanAmounts makehuman;  // the fitted amounts of MakeHuman's weight and muscle targets
   int ansur_subjects = 0;
   std::map<std::string, double> targets_mm;  // ANSUR II pooled means of the eight
   std::map<std::string, double> model_mm;    // the built model at α = β = 0
   BodyParameters centre;                     // the sum of the rounds' centres (zero without rounds)
   ShapeFitSummary last_centre_fit;           // the last round's fit (before its bake)
   std::vector<std::string> log;              // one line per step
+  SurfaceQuality template_quality;           // MakeHuman mixed, A-pose (step 2)
+  SurfaceQuality model_quality;              // the built model at rest
+  std::vector<DirectionSurface> direction_quality;  // each direction at ±3σ
 
   // The eight proportioning measurements, target against model, one per line.
   std::string BriefReport() const;

@@ -66,12 +66,16 @@ std::vector<Landmark> FindTemplateLandmarks(const BodyModel& m,
                                 p.z() > neck.z() + 0.08;
                        });
   add_pair("ear", ear);
-  // Acromion: the top outer edge of the shoulder (furthest along up and a little out,
-  // the arm hanging 45° down), within 8 cm of the shoulder joint.
+  // Acromion: the top outer edge of the shoulder (furthest along up and a
+  // little out, the arm hanging 45° down), within 8 cm of the shoulder
+  // joint and at least 1 cm outside it: the bone's tip lies beyond the
+  // joint, and nearer the neck the shoulder's top is a flat ridge along
+  // which the highest point wanders as its shape changes.
   const Eigen::Vector3d sh = joint("left_shoulder");
   add_pair("acromion", best([](const Eigen::Vector3d& p) { return 0.5 * p.y() + p.z(); },
                             [&](const Eigen::Vector3d& p) {
-                              return std::abs(p.x() - sh.x()) < 0.03 && (p - sh).norm() < 0.08;
+                              return std::abs(p.x() - sh.x()) < 0.03 && (p - sh).norm() < 0.08 &&
+                                     p.y() > sh.y() + 0.01;
                             }));
   // Radiale: the outer point of the elbow (away from the body in the frontal plane).
   const Eigen::Vector3d el = joint("left_elbow"), wr = joint("left_wrist");

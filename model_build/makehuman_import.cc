@@ -11,12 +11,11 @@ namespace d3p {
 namespace {
 
 constexpr int kBodyVertices = 13380;    // hm08: body vertices first, helpers after
-constexpr double kMetresPerUnit = 0.1;  // MakeHuman meshes are in decimetres
 
 // MakeHuman (x left, y up, z forward) → d3p body frame (x forward, y left, z up):
 // a cyclic permutation of the axes, so a proper rotation.
 Eigen::Vector3d ToBodyFrame(const Eigen::Vector3d& p) {
-  return kMetresPerUnit * Eigen::Vector3d(p.z(), p.x(), p.y());
+  return kMakeHumanMetres * Eigen::Vector3d(p.z(), p.x(), p.y());
 }
 
 // MakeHuman bones that start a d3p segment; their descendants follow them.

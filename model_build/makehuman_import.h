@@ -19,6 +19,8 @@
 
 namespace d3p {
 
+inline constexpr double kMakeHumanMetres = 0.1;  // per unit: MakeHuman meshes are in decimetres
+
 struct ImportedBody {
   SkinnedMesh mesh;  // no shape basis yet
   SkeletonRest rest;

@@ -8,6 +8,8 @@
 // MakeHuman template's proportions.
 
 #include <filesystem>
+#include <map>
+#include <string>
 
 #include "body/body_evaluator.h"
 #include "shape_from_measurements/shape_fit.h"
@@ -15,14 +17,22 @@
 
 namespace d3p {
 
-// A wider box than a subject's fit: the template misses some survey means by
-// several of the population's σ (docs/body_model.md, "The population centre").
+// Sets the model's measurement offsets for the measurements whose survey
+// reading differs from the mesh's geometry by instrument, posture or
+// anatomy the mesh lacks: each the pooled mean of the shared split in
+// `ansur_dir` less the model's own value at α = β = 0 (returned as well).
+std::map<std::string, double> SetMeasurementOffsets(BodyModel* model,
+                                                   const std::filesystem::path& ansur_dir);
+
 // More particles and iterations than a subject's fit: it runs once per build.
 ShapeFitOptions AnsurCentreFitOptions();
 
 // Fits the pooled means of the shared split's two files in `ansur_dir` with
-// a standard normal prior; `summary` (optional) gets the fit.
+// a standard normal prior in a box of ±bound σ, the upper back and the sex
+// held at zero (the mean is the mix; the upper back's bump, free, pushes
+// the shoulder blades flat to trade against the chest); `summary`
+// (optional) gets the fit.
 BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir,
-                              ShapeFitSummary* summary = nullptr);
+                              double bound, ShapeFitSummary* summary = nullptr);
 
 }  // namespace d3p

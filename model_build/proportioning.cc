@@ -74,6 +74,7 @@ void SetShapeSigmasFromAnsur(BodyModel* m, const std::filesystem::path& male,
                                             "lowerthighcircumference",
                                             "calfcircumference",
                                             "anklecircumference",
+                                            "wristcircumference",
                                             "headcircumference",
                                             "footlength",
                                             "shouldercircumference",
@@ -111,6 +112,7 @@ void SetShapeSigmasFromAnsur(BodyModel* m, const std::filesystem::path& male,
       {"deltoid", "shouldercircumference"},  {"upper_arm_girth", "bicepscircumferenceflexed"},
       {"thigh_girth", "thighcircumference"}, {"lower_thigh_girth", "lowerthighcircumference"},
       {"calf_girth", "calfcircumference"},   {"ankle_girth", "anklecircumference"},
+      {"wrist_girth", "wristcircumference"},
       {"head_size", "headcircumference"},    {"foot_size", "footlength"}};
   for (const auto& [name, column] : beta_columns)
     m->beta[m->BetaIndex(name)].sigma = cv(column) / 0.10;

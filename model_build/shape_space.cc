@@ -6,12 +6,18 @@
 #include <string_view>
 #include <vector>
 
+#include "body/displacement_smoothing.h"
 #include "body/mesh_topology.h"
+#include "body/surface_quality.h"
 #include "core/ansur.h"
 #include "core/error.h"
 
 namespace d3p {
 namespace {
+
+// The windows' reach over the half width a raised cosine of the same
+// half-peak width would have.
+constexpr double kWindowStretch = 1.0;
 
 enum Offset {
   kRadial,
@@ -22,7 +28,8 @@ enum Offset {
   kBumpBackward,
   kBumpUp,
   kShift,
-  kFloorUniform
+  kFloorUniform,
+  kSexField
 };
 
 struct Direction {
@@ -46,9 +53,9 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
      "raises the skin of the flanks, not the midlines, between the iliac crest and the tenth rib",
      kShift, 0.5},
     {"hip_breadth", "breadth at the hip joints (lateral scaling)", kLateral},
-    {"hip_depth", "depth at the hip joints (sagittal scaling)", kSagittal},
-    {"buttocks", "backward bump at both buttocks", kBumpBackward},
-    {"upper_back", "backward bump over the shoulder blades", kBumpBackward},
+    {"hip_depth", "depth of the front at the hip joints (sagittal scaling of the belly and groin)", kSagittal},
+    {"buttocks", "backward bump over both buttocks and the cleft between", kBumpBackward},
+    {"upper_back", "backward bump over the shoulder blades", kBumpBackward, 0.5},
     {"shoulder_slope", "raises the tops of the shoulders", kBumpUp},
     {"neck_girth", "girth of the neck (radial)", kRadial},
     {"neck_base_girth", "girth at the base of the neck (radial)", kRadial},
@@ -70,6 +77,12 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"trochanter_height", "raises the skin of trunk and thighs at the greater trochanters' height",
      kShift, 0.5},
     {"foot_size", "size of the feet (uniform scaling about the heel on the floor)", kFloorUniform},
+    {"wrist_girth", "girth of the forearm above the wrist", kRadial},
+    {"sex",
+     "MakeHuman's male body against its female one (chest, breasts, waist, hips, shoulders, "
+     "buttocks, limbs): 0 is the population's mix, the model's female and male values the two "
+     "sexes",
+     kSexField},
 }};
 
 // A direction's β index by name, at compile time.
@@ -89,17 +102,60 @@ constexpr Direction kCentringDirection = {"neck_base_depth",
 
 constexpr double kRelative = 0.10;                    // β = 1: 10% of the local radius at the peak
 constexpr double kBump = 0.02;                        // β = 1: a 2 cm bump at the peak
-constexpr double kSlabFlat = 0.03, kSlabFall = 0.08;  // slab shifts (m)
-constexpr int kSmoothingSteps = 10;  // of the trunk directions' offsets over the mesh
-// chest and waist breadth and depth, chest corners, hip breadth and depth, hip corners
-constexpr int kSmoothed[] = {Beta("chest_breadth"), Beta("chest_depth"), Beta("chest_corners"),
-                             Beta("waist_breadth"), Beta("waist_depth"), Beta("hip_breadth"),
-                             Beta("hip_depth"),     Beta("hip_corners")};
+constexpr double kSlabFlat = 0.03, kSlabFall = 0.10;  // slab shifts (m)
+constexpr double kCrotchSlabFall = 0.16;
+// Every direction's offsets are smoothed over this length along the skin
+// (body/displacement_smoothing.h): the skinning weights that gate them
+// change from vertex to vertex, and the windows of neighbouring directions
+// meet at different heights.
+constexpr double kDirectionSmoothing = 0.06;  // m
+// Offsets below kPrune (m per unit β) are dropped, those up to twice it
+// faded in, so the smoothed fields' far tails cost no evaluation time and
+// leave no step where they end.
+constexpr double kPrune = 5e-5;
 
-// Raised cosine: 1 at 0, 0 beyond ±half_width.
+// 1 at 0, falling to 0 at ±half_width with its first three derivatives
+// (cos⁴): no kink or step in the skin's curvature where a window ends. Half
+// its peak at 0.36·half_width.
 double Window(double s, double half_width) {
-  if (std::abs(s) >= half_width) return 0;
-  return 0.5 * (1 + std::cos(std::numbers::pi * s / half_width));
+  const double reach = kWindowStretch * half_width;
+  if (std::abs(s) >= reach) return 0;
+  const double c = std::cos(0.5 * std::numbers::pi * s / reach);
+  return c * c * c * c;
+}
+
+// Where a direction at one of its checked values (±3σ; a sex-valued
+// direction at its female and male values) creases the skin, its field is
+// relaxed there (body/mesh_topology.h): the skin on both sides of the
+// crease then moves together, so the crease keeps the rest body's shape at
+// either sign.
+void RelaxDirectionCreases(const BodyModel& model, Eigen::MatrixXd* dense) {
+  const auto& rest = model.mesh.rest_vertices;
+  const int n = model.num_vertices();
+  const CreaseRelaxer relaxer(n, model.triangles, TorsoAndLimbTriangles(model),
+                              kDirectionCreaseRelaxDegrees);
+  std::vector<Eigen::Vector3d> body(n), field(n);
+  std::vector<int> region;
+  constexpr int kMaxRounds = 100;
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    const ShapeParameter& p = model.beta[k];
+    const std::array<double, 2> values =
+        p.HasSexValues() ? std::array{p.female, p.male}
+                         : std::array{-kCheckedSigmas * p.sigma, kCheckedSigmas * p.sigma};
+    for (int i = 0; i < n; ++i) field[i] = dense->block<3, 1>(3 * i, k);
+    for (int round = 0; round < kMaxRounds; ++round) {
+      region.clear();
+      bool sharp = false;
+      for (double value : values) {
+        for (int i = 0; i < n; ++i) body[i] = rest[i] + value * field[i];
+        sharp |= relaxer.AddSharpRegion(body, 2 + round / 4, &region);
+      }
+      if (!sharp) break;
+      if (std::getenv("D3P_DBG_DIR")) std::fprintf(stderr, "DBG dir %d round %d region %zu\n", k, round, region.size());
+      relaxer.Relax(&field, region, 6);
+    }
+    for (int i = 0; i < n; ++i) dense->block<3, 1>(3 * i, k) = field[i];
+  }
 }
 
 }  // namespace
@@ -126,7 +182,19 @@ std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(ShapeDirections 
   return t;
 }
 
-ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
+void SetSexValues(BodyModel* model, double male_share) {
+  ShapeParameter& p = model->beta[Beta("sex")];
+  p.sigma = std::sqrt(male_share * (1 - male_share));
+  p.female = -male_share;
+  p.male = 1 - male_share;
+}
+
+ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vector3d>& sex_field,
+                           ShapeDirections which) {
+  D3P_REQUIRE(which == ShapeDirections::kCentring ||
+              static_cast<int>(sex_field.size()) == model.num_vertices())
+      << "the sex direction needs a field of " << model.num_vertices() << " offsets, got "
+      << sex_field.size();
   const Skeleton& skeleton = Skeleton::Default();
   const auto& v = model.mesh.rest_vertices;
   const int n = model.num_vertices();
@@ -161,6 +229,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
   const double trunk_x = 0.5 * (joint("pelvis").x() + joint("spine_upper").x());
   const double z_bust = landmark("bust_point").z(), z_navel = landmark("omphalion").z();
   const double z_hip = joint("left_hip").z();
+  const double z_acromion = landmark("left_acromion").z();
+  const double z_crotch = landmark("crotch").z();
   const double z_tenth_rib = AnsurMeanHeightRatio("tenthribheight") * stature,
                z_iliac = AnsurMeanHeightRatio("iliocristaleheight") * stature;
   const double h = stature;
@@ -212,21 +282,29 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     const double trunk = not_arm * (1 - weight_on(i, {"neck", "head"}));
     const Eigen::Vector3d trunk_radial(p.x() - trunk_x, p.y(), 0);
     // Trunk scalings at a height, about the trunk axis.
-    auto trunk_scale = [&](int k, double z0, double half, Offset o) {
-      const double w = trunk * Window(p.z() - z0, half) * kRelative;
+    // `plateau` m of full effect above z0 (the chest's: up to the shoulders,
+    // so a narrower or deeper chest is a narrower or deeper rib cage, not a
+    // band with a shelf above it).
+    auto trunk_scale = [&](int k, double z0, double half, Offset o, double plateau = 0,
+                           double gate = 1) {
+      const double above = std::clamp(p.z() - z0, 0.0, plateau);
+      const double w = gate * trunk * Window(p.z() - z0 - above, half) * kRelative;
       if (w == 0) return;
       if (o == kLateral) add(k, i, w * Eigen::Vector3d(0, trunk_radial.y(), 0));
       if (o == kSagittal) add(k, i, w * Eigen::Vector3d(trunk_radial.x(), 0, 0));
       if (o == kRadial) add(k, i, w * trunk_radial);
     };
-    trunk_scale(Beta("chest_breadth"), z_bust, 0.07 * h, kLateral);
-    trunk_scale(Beta("chest_depth"), z_bust, 0.07 * h, kSagittal);
+    trunk_scale(Beta("chest_breadth"), z_bust, 0.07 * h, kLateral, z_acromion - z_bust);
+    trunk_scale(Beta("chest_depth"), z_bust, 0.07 * h, kSagittal, z_acromion - z_bust);
     // Real trunk sections are boxier than the template's: a radial push
     // that vanishes at the section's front, back and side extremes (the
     // calipers' points, which sit off the midline at the bust and buttocks)
     // moves the tape's girth but not the breadth or depth.
     auto trunk_corners = [&](int k, double z0, double half) {
-      const double w = trunk * Window(p.z() - z0, half);
+      // Nothing at the crotch, full 12 cm above it: the corners' push where
+      // the legs part would press the buttocks' cleft.
+      const double above_crotch = std::clamp((p.z() - z_crotch) / 0.12, 0.0, 1.0);
+      const double w = trunk * Window(p.z() - z0, half) * above_crotch * above_crotch;
       if (w == 0) return;
       const Extent e = extent_at(p.z());
       const double s =
@@ -243,8 +321,14 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     trunk_corners(Beta("hip_corners"), landmark("buttock_point").z(), 0.08 * h);
     trunk_scale(Beta("waist_breadth"), z_navel, 0.09 * h, kLateral);
     trunk_scale(Beta("waist_depth"), z_navel, 0.09 * h, kSagittal);
-    trunk_scale(Beta("hip_breadth"), z_hip, 0.08 * h, kLateral);
-    trunk_scale(Beta("hip_depth"), z_hip, 0.08 * h, kSagittal);
+    // Not the cleft between the buttocks: scaled toward the midline, its
+    // two sides would press together.
+    const double cleft = p.x() < trunk_x ? std::clamp((std::abs(p.y()) - 0.02) / 0.06, 0.0, 1.0) : 1.0;
+    trunk_scale(Beta("hip_breadth"), z_hip, 0.08 * h, kLateral, 0, cleft);
+    // The front only: scaled about the axis, the back's buttocks would press
+    // the cleft between them (the buttocks' bump shapes the back).
+    trunk_scale(Beta("hip_depth"), z_hip, 0.08 * h, kSagittal, 0,
+                std::clamp((p.x() - trunk_x) / 0.04 + 0.5, 0.0, 1.0));
     // Bumps: Gaussian around points, on the front or back half only.
     auto bump = [&](int k, const Eigen::Vector3d& centre, double sigma, const Eigen::Vector3d& dir,
                     double side_weight) {
@@ -266,13 +350,15 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
         not_arm * (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
     // Flat within 3 cm of the landmark (the skin there moves as one), then
     // fading over 8 cm: at 4σ the steepest slope is 0.8, so no fold.
-    auto slab = [&](int k, double z0, double sign, double flat = kSlabFlat, double gate = 1.0) {
+    auto slab = [&](int k, double z0, double sign, double flat = kSlabFlat, double gate = 1.0,
+                    double fall = kSlabFall) {
       const double s = std::abs(p.z() - z0);
-      const double w = gate * trunk_or_thigh * (s < flat ? 1.0 : Window(s - flat, kSlabFall));
+      const double w = gate * trunk_or_thigh * (s < flat ? 1.0 : Window(s - flat, fall));
       if (w > 0) add(k, i, kBump * sign * w * Eigen::Vector3d::UnitZ());
     };
     slab(Beta("bust_height"), z_bust, 1);
-    slab(Beta("crotch_depth"), landmark("crotch").z(), -1);
+    // The crotch's over a longer fall: its skin slides along the buttocks' cleft.
+    slab(Beta("crotch_depth"), z_crotch, -1, kSlabFlat, 1.0, kCrotchSlabFall);
     slab(Beta("trochanter_height"), landmark("left_trochanterion").z(), 1);
     // The flanks' skin alone, flat over the band from the iliac crest to the
     // tenth rib (at the survey's mean height ratios) and 1 cm beyond: those
@@ -289,11 +375,15 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
       bump(Beta("acromion_breadth"), a, 0.05, Eigen::Vector3d(0, a.y() > 0 ? 1 : -1, 0),
            1 - weight_on(i, {"neck", "head", "elbow", "forearm", "wrist", "hand"}));
     }
-    Eigen::Vector3d butt_l = landmark("buttock_point");
-    butt_l.y() = std::abs(butt_l.y());
-    const Eigen::Vector3d butt_r(butt_l.x(), -butt_l.y(), butt_l.z());
-    bump(Beta("buttocks"), butt_l, 0.06, -Eigen::Vector3d::UnitX(), back);
-    bump(Beta("buttocks"), butt_r, 0.06, -Eigen::Vector3d::UnitX(), back);
+    // Both buttocks and the cleft between them as one: flat across the
+    // midline out to the buttock points, so the cleft does not deepen.
+    {
+      const Eigen::Vector3d butt = landmark("buttock_point");
+      const double out = std::max(0.0, std::abs(p.y()) - std::abs(butt.y()));
+      const double r2 = out * out + std::pow(p.z() - butt.z(), 2) + std::pow(p.x() - butt.x(), 2);
+      const double w = back * std::exp(-0.5 * r2 / (0.06 * 0.06));
+      if (w > 1e-4) add(Beta("buttocks"), i, -kBump * w * Eigen::Vector3d::UnitX());
+    }
     const Eigen::Vector3d blade_l(trunk_x - 0.08, 0.08, joint("spine_upper").z() + 0.06),
         blade_r(blade_l.x(), -blade_l.y(), blade_l.z());
     bump(Beta("upper_back"), blade_l, 0.07, -Eigen::Vector3d::UnitX(), back);
@@ -323,7 +413,16 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
         const double midline =
             k == Beta("thigh_girth") ? std::clamp(std::abs(p.y()) / 0.04, 0.0, 1.0) : 1.0;
         const double w = region * Window(t - t0, half) * kRelative * midline;
-        if (w > 0) add(k, i, w * radial);
+        if (w <= 0) continue;
+        Eigen::Vector3d push = radial;
+        // Nor may the inner thighs swell toward each other just below the
+        // crotch: that presses the skin between them and the buttocks into
+        // a crease. The inward push grows back over 12 cm below it.
+        if (k == Beta("thigh_girth") && push.y() * p.y() < 0) {
+          const double below = std::clamp((z_crotch - p.z()) / 0.12, 0.0, 1.0);
+          push.y() *= below * below;
+        }
+        add(k, i, w * push);
       }
     };
     limb(Beta("deltoid"), "shoulder", "elbow", 0.1, 0.35, {"shoulder", "clavicle"});
@@ -332,6 +431,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
     limb(Beta("lower_thigh_girth"), "hip", "knee", 0.75, 0.3, {"hip", "knee"});
     limb(Beta("calf_girth"), "knee", "ankle", 0.35, 0.35, {"knee"});
     limb(Beta("ankle_girth"), "knee", "ankle", 0.9, 0.2, {"knee", "ankle"});
+    limb(Beta("wrist_girth"), "elbow", "wrist", 0.85, 0.35, {"elbow", "forearm", "wrist"});
     // Neck: radial about the neck axis (neck joint → head top), at two heights.
     {
       const Eigen::Vector3d a = joint("neck"), b = joint("head_top");
@@ -357,30 +457,26 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, ShapeDirections which) {
       add(Beta("foot_size"), i, weight_on(i, {"ankle", "toe"}) * kRelative * (p - heel));
     }
   }
-  // The trunk scalings' and corners' offsets, smoothed over the mesh: the
-  // skinning weights that gate them (MakeHuman's, averaged and pruned to
-  // four at the subdivision's quad centres) differ from vertex to neighbour
-  // vertex, and at large values that roughness showed as creases and
-  // stripes across the chest. Jacobi steps of x ← ½x + ½·(mean of the
-  // 1-ring): about 3 cm of smoothing, against windows of 20–30 cm. Only the
-  // trunk's: smoothing the others costs fit accuracy and folds the head
-  // (docs/body_model.md).
-  const std::vector<std::vector<int>> ring = VertexRings(n, model.triangles);
-  for (int k : kSmoothed) {
-    Eigen::VectorXd column = dense.col(k), next(column.size());
-    for (int step = 0; step < kSmoothingSteps; ++step) {
-      for (int i = 0; i < n; ++i) {
-        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (int j : ring[i]) mean += column.segment<3>(3 * j);
-        next.segment<3>(3 * i) =
-            0.5 * column.segment<3>(3 * i) + (0.5 / static_cast<double>(ring[i].size())) * mean;
-      }
-      column.swap(next);
-    }
-    dense.col(k) = column;
+  if (which == ShapeDirections::kShapes) {
+    for (int i = 0; i < n; ++i) dense.block<3, 1>(3 * i, Beta("sex")) = sex_field[i];
   }
+  // The geometric directions and the centring's stand-in; MakeHuman's sex
+  // field is smooth already (model_build/template_body.h).
+  constexpr int kGeometric = Beta("sex");
+  Eigen::MatrixXd geometric(3 * n, kGeometric + 1);
+  geometric << dense.leftCols(kGeometric), dense.col(kCentringColumn);
+  DisplacementSmoother(v, model.triangles, kDirectionSmoothing).Smooth(&geometric);
+  dense.leftCols(kGeometric) = geometric.leftCols(kGeometric);
+  dense.col(kCentringColumn) = geometric.col(kGeometric);
   if (which == ShapeDirections::kCentring) dense.col(kCentringSlot) = dense.col(kCentringColumn);
-  return ShapeBasis::FromDense(dense.leftCols(kNumShapeOffsets), 1e-7);
+  if (which == ShapeDirections::kShapes) RelaxDirectionCreases(model, &dense);
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    for (int i = 0; i < n; ++i) {
+      auto d = dense.block<3, 1>(3 * i, k);
+      d *= std::clamp(d.norm() / kPrune - 1, 0.0, 1.0);
+    }
+  }
+  return ShapeBasis::FromDense(dense.leftCols(kNumShapeOffsets), 0);
 }
 
 }  // namespace d3p

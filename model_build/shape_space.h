@@ -13,6 +13,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "body/body_model.h"
 
@@ -36,11 +37,28 @@ std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable();
 std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(
     ShapeDirections which = ShapeDirections::kShapes);
 
+// Creases sharper than this (dihedral, degrees) in the torso and limbs are
+// relaxed: in the rest body after each bake, and in each direction at the
+// values the build checks (±3σ; the sex at its female and male values).
+// The armpit is pinched between the arm and the chest's side: the bone
+// scalings' blend and a wider chest fold it unless relaxed.
+inline constexpr double kCreaseRelaxDegrees = 90;
+// A direction's own creases, a little above the rest body's (which its checked values move from).
+inline constexpr double kDirectionCreaseRelaxDegrees = 95;
+inline constexpr double kCheckedSigmas = 3;  // each direction checked at ±3σ
+
+// The sex direction's 1σ and its female and male values for a population
+// of `male_share` men: 0 is the mix, a woman −share, a man 1 − share.
+void SetSexValues(BodyModel* model, double male_share);
+
 // The β basis for `model`'s rest mesh (uses rest joints, skinning weights,
 // the landmarks bust_point, omphalion, buttock_point, crotch,
 // left_trochanterion and left/right_acromion, and the flanks' mean height
 // ratios of core/ansur.h).
-ShapeBasis BuildShapeBasis(const BodyModel& model,
+// `sex_field`: the sex direction's offset of every vertex (MakeHuman's male
+// body less its female one, in this rest frame); with kCentring it may be
+// empty: that direction is zero while the template is centred.
+ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vector3d>& sex_field,
                            ShapeDirections which = ShapeDirections::kShapes);
 
 }  // namespace d3p

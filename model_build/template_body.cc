@@ -36,11 +36,14 @@ MakeHumanMix::MakeHumanMix(const MakeHumanAssets& assets,
     : male_share_(male_share) {
   const int nb = static_cast<int>(assets.base.positions.size());
   const std::filesystem::path macro = makehuman_dir / "targets/macrodetails";
-  sex_m_ = ReadMakeHumanTarget(macro / "caucasian-male-young.target", nb);
-  sex_f_ = ReadMakeHumanTarget(macro / "caucasian-female-young.target", nb);
-  heavy_m_ = ReadMakeHumanTarget(macro / "universal-male-young-averagemuscle-maxweight.target", nb);
-  heavy_f_ =
-      ReadMakeHumanTarget(macro / "universal-female-young-averagemuscle-maxweight.target", nb);
+  for (int male = 0; male < 2; ++male) {
+    const std::string sex = male ? "male" : "female";
+    auto read = [&](const std::string& name) { return ReadMakeHumanTarget(macro / name, nb); };
+    sex_[male] = read("caucasian-" + sex + "-young.target");
+    heavy_[male] = read("universal-" + sex + "-young-averagemuscle-maxweight.target");
+    muscle_[male] = read("universal-" + sex + "-young-maxmuscle-averageweight.target");
+    heavy_muscle_[male] = read("universal-" + sex + "-young-maxmuscle-maxweight.target");
+  }
   foot_.assign(nb, 0.0);
   for (const auto& [bone_name, list] : assets.weights) {
     const int bone = assets.rig.FindBone(bone_name);
@@ -51,13 +54,24 @@ MakeHumanMix::MakeHumanMix(const MakeHumanAssets& assets,
   }
 }
 
-std::vector<Eigen::Vector3d> MakeHumanMix::Offsets(double weight) const {
+std::vector<Eigen::Vector3d> MakeHumanMix::Offsets(const MakeHumanAmounts& amounts) const {
+  return Offsets(amounts, male_share_);
+}
+
+std::vector<Eigen::Vector3d> MakeHumanMix::Offsets(const MakeHumanAmounts& amounts,
+                                                   double male_share) const {
   const size_t nb = foot_.size();
-  std::vector<Eigen::Vector3d> o(nb);
-  for (size_t i = 0; i < nb; ++i) {
-    const double w = weight * (1 - std::min(foot_[i], 1.0));
-    o[i] = male_share_ * (sex_m_[i] + w * heavy_m_[i]) +
-           (1 - male_share_) * (sex_f_[i] + w * heavy_f_[i]);
+  const double w = amounts.weight, u = amounts.muscle;
+  std::vector<Eigen::Vector3d> o(nb, Eigen::Vector3d::Zero());
+  for (int male = 0; male < 2; ++male) {
+    const double share = male ? male_share : 1 - male_share;
+    for (size_t i = 0; i < nb; ++i) {
+      // The feet keep their shape: the weight and muscle targets swell the toes into each other.
+      const double body = 1 - std::min(foot_[i], 1.0);
+      const Eigen::Vector3d build = (1 - u) * w * heavy_[male][i] + u * (1 - w) * muscle_[male][i] +
+                                    u * w * heavy_muscle_[male][i];
+      o[i] += share * (sex_[male][i] + body * build);
+    }
   }
   return o;
 }
@@ -129,6 +143,36 @@ TemplateBody BuildTemplateBody(const MakeHumanAssets& assets,
     for (int k = 0; k < 4; ++k) m.triangles.push_back({q[k], q[(k + 1) % 4], centre});
   }
   return raw;
+}
+
+namespace {
+
+// The body group's triangles of MakeHuman's base mesh (its first vertices).
+std::vector<std::array<int, 3>> BaseBodyTriangles(const MakeHumanAssets& assets) {
+  const PolygonMesh& obj = assets.base;
+  const int group = obj.FindGroup("body");
+  std::vector<std::array<int, 3>> triangles;
+  for (const PolygonMesh::Face& f : obj.faces) {
+    if (f.group != group) continue;
+    for (int t = 0; t + 2 < f.num_corners; ++t)
+      triangles.push_back({f.positions[0], f.positions[t + 1], f.positions[t + 2]});
+  }
+  return triangles;
+}
+
+}  // namespace
+
+SmoothTemplateBuilder::SmoothTemplateBuilder(const MakeHumanAssets& assets)
+    : assets_(assets),
+      smoother_(std::vector<Eigen::Vector3d>(assets.base.positions.begin(),
+                                             assets.base.positions.begin() + kTemplateBaseVertices),
+                BaseBodyTriangles(assets), kTargetSmoothing / kMakeHumanMetres) {}
+
+TemplateBody SmoothTemplateBuilder::Build(std::vector<Eigen::Vector3d> offsets) const {
+  const std::vector<Eigen::Vector3d> body(offsets.begin(), offsets.begin() + kTemplateBaseVertices);
+  const std::vector<Eigen::Vector3d> smooth = smoother_.Smooth(body);
+  std::copy(smooth.begin(), smooth.end(), offsets.begin());
+  return BuildTemplateBody(assets_, offsets);
 }
 
 std::vector<int> TemplateVertexMirror(const MakeHumanAssets& assets, const TemplateBody& raw) {

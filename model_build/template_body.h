@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "body/body_model.h"
+#include "body/displacement_smoothing.h"
 #include "model_build/makehuman_import.h"
 
 namespace d3p {
@@ -26,6 +27,13 @@ inline constexpr int kTemplateBaseVertices = 13380;
 std::vector<Eigen::Vector3d> ReadMakeHumanTarget(const std::filesystem::path& path,
                                                  int num_vertices);
 
+// Amounts of MakeHuman's young average-weight/-muscle targets: weight 0 is
+// average, 1 MakeHuman's max weight (beyond, its field extrapolated);
+// muscle 0 average, 1 max.
+struct MakeHumanAmounts {
+  double weight = 0, muscle = 0;
+};
+
 // MakeHuman's macro targets mixed to a population: the young caucasian male
 // and female targets by the male share, plus an amount of each sex's weight
 // target (the feet keep their shape: the weight targets swell the toes into
@@ -34,12 +42,17 @@ class MakeHumanMix {
  public:
   MakeHumanMix(const MakeHumanAssets& assets, const std::filesystem::path& makehuman_dir,
                double male_share);
-  // Offsets of the base-mesh vertices with `weight` (0..1) of the weight targets.
-  std::vector<Eigen::Vector3d> Offsets(double weight) const;
+  // Offsets of the base-mesh vertices with `amounts` of the weight and
+  // muscle targets (bilinear between them), at the population's male share
+  // or at `male_share` (0: the female targets alone, 1: the male).
+  std::vector<Eigen::Vector3d> Offsets(const MakeHumanAmounts& amounts) const;
+  std::vector<Eigen::Vector3d> Offsets(const MakeHumanAmounts& amounts, double male_share) const;
+  double male_share() const { return male_share_; }
 
  private:
   double male_share_;
-  std::vector<Eigen::Vector3d> sex_m_, sex_f_, heavy_m_, heavy_f_;
+  // Per sex (0 female, 1 male): the sex target, max weight, max muscle, both.
+  std::array<std::vector<Eigen::Vector3d>, 2> sex_, heavy_, muscle_, heavy_muscle_;
   std::vector<double> foot_;  // skinning weight of the ankles and toes, per base vertex
 };
 
@@ -51,6 +64,25 @@ struct TemplateBody {
 // MakeHuman with `offsets`, rebased to the measurement A-pose, subdivided.
 TemplateBody BuildTemplateBody(const MakeHumanAssets& assets,
                                const std::vector<Eigen::Vector3d>& offsets);
+
+// MakeHuman's targets as smooth displacement fields: the offsets of the
+// base mesh's body vertices are smoothed over kTargetSmoothing along its
+// skin (in MakeHuman's own pose, before the A-pose) before the body is
+// built; its helper geometry, which places the joints, keeps them as they
+// are. The sex targets fold the skin where the buttocks meet and inside the
+// thighs (dihedrals to 165°); smoothed, every torso and limb edge stays
+// within 100° (docs/body_model.md, "Surface quality").
+inline constexpr double kTargetSmoothing = 0.12;  // m
+
+class SmoothTemplateBuilder {
+ public:
+  explicit SmoothTemplateBuilder(const MakeHumanAssets& assets);
+  TemplateBody Build(std::vector<Eigen::Vector3d> offsets) const;
+
+ private:
+  const MakeHumanAssets& assets_;
+  DisplacementSmoother smoother_;
+};
 
 // The left/right mirror image of every vertex of `body` (the base mesh is
 // exactly symmetric, MakeHuman's targets only nearly so, so it comes from the
