@@ -458,11 +458,19 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
     }
   }
   if (which == ShapeDirections::kShapes) {
-    for (int i = 0; i < n; ++i) dense.block<3, 1>(3 * i, Beta("sex")) = sex_field[i];
+    // The trunk and thighs' share of it: the limbs' and head's lengths are
+    // the bone scalings' (their joints move with them), their girths the
+    // limb directions'.
+    for (int i = 0; i < n; ++i) {
+      const double gate =
+          (1 - weight_on(i, {"shoulder", "elbow", "forearm", "wrist", "hand"})) *
+          (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
+      dense.block<3, 1>(3 * i, Beta("sex")) = gate * sex_field[i];
+    }
   }
   // The geometric directions and the centring's stand-in; MakeHuman's sex
   // field is smooth already (model_build/template_body.h).
-  constexpr int kGeometric = Beta("sex");
+  constexpr int kGeometric = Beta("sex") + 1;
   Eigen::MatrixXd geometric(3 * n, kGeometric + 1);
   geometric << dense.leftCols(kGeometric), dense.col(kCentringColumn);
   DisplacementSmoother(v, model.triangles, kDirectionSmoothing).Smooth(&geometric);
