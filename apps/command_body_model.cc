@@ -76,7 +76,7 @@ int RunBodyInfo(int argc, char** argv) {
       std::cout << "\nsurface with each direction alone:\n"
                 << DirectionSurfaceTable(surfaces)
                 << (ShapeDirectionsMeet(surfaces, SurfaceAims{}, &why)
-                        ? "every shape direction meets the aims\n"
+                        ? "every direction meets the aims\n"
                         : "misses the aims: " + why + "\n");
     }
   });

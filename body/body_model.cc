@@ -165,6 +165,15 @@ bool BodyModel::Check(std::string* why) const {
     if (!IsValidMeasurementOffset(offset))
       return fail("measurement offset '" + name + "': " + FormatDouble(offset) + " mm");
   }
+  for (const auto& [name, slopes] : measurement_offset_slopes_mm) {
+    for (const auto& [beta_name, slope] : slopes) {
+      if (FindBeta(beta_name) < 0)
+        return fail("measurement offset slope '" + name + "': no beta '" + beta_name + "'");
+      if (!IsValidMeasurementOffset(slope))
+        return fail("measurement offset slope '" + name + "." + beta_name +
+                    "': " + FormatDouble(slope) + " mm");
+    }
+  }
   for (const Landmark& l : landmarks) {
     if (l.vertex < 0 || l.vertex >= n)
       return fail("landmark '" + l.name + "': vertex " + std::to_string(l.vertex));

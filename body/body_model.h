@@ -126,6 +126,10 @@ struct BodyModel {
   // measurement name (ANSUR II columns): the posture and anatomy the mesh
   // does not carry (docs/measurements.md, "Readings"). Absent names read 0.
   std::map<std::string, double> measurement_offsets_mm;
+  // How an offset changes along a β direction, mm per unit of β, by
+  // measurement then β name: reading = mesh + offset + Σ slope·β. The
+  // default model's readings differ by sex this way.
+  std::map<std::string, std::map<std::string, double>> measurement_offset_slopes_mm;
 
   int num_vertices() const { return mesh.num_vertices(); }
   int num_triangles() const { return static_cast<int>(triangles.size()); }

@@ -118,6 +118,8 @@ std::string SerializeBodyModel(const BodyModel& model) {
   header["landmarks"] = landmarks;
   if (!model.measurement_offsets_mm.empty())
     header["measurement_offsets_mm"] = model.measurement_offsets_mm;
+  if (!model.measurement_offset_slopes_mm.empty())
+    header["measurement_offset_slopes_mm"] = model.measurement_offset_slopes_mm;
   nlohmann::json keypoints = nlohmann::json::array();
   for (int k = 0; k < kNumKeypoints; ++k) {
     nlohmann::json kp = {{"name", KeypointNames()[k]},
@@ -376,22 +378,40 @@ BodyModel ParseBodyModel(std::string_view bytes, std::string_view source) {
     model.landmarks.push_back({Field<std::string>(landmarks[i], "name", source, path),
                                Field<int>(landmarks[i], "vertex", source, path)});
   }
+  auto offset_mm = [&](const nlohmann::json& value, const std::string& field) {
+    if (!value.is_number()) ThrowInputError(source, field, "expected a number (mm)", value.dump());
+    const double mm = value.get<double>();
+    if (!IsValidMeasurementOffset(mm))
+      ThrowInputError(source, field,
+                      "expected at most " + FormatDouble(kMaxMeasurementOffsetMm) + " mm either way",
+                      value.dump());
+    return mm;
+  };
+  auto object_at = [&](const nlohmann::json& value, const std::string& field,
+                       const char* expected) -> const nlohmann::json& {
+    if (!value.is_object()) ThrowInputError(source, field, expected, value.dump());
+    return value;
+  };
   if (header.contains("measurement_offsets_mm")) {
-    const auto& offsets = header["measurement_offsets_mm"];
-    if (!offsets.is_object())
-      ThrowInputError(source, "measurement_offsets_mm", "expected an object of name: mm",
-                      offsets.dump());
-    for (const auto& [name, value] : offsets.items()) {
-      const std::string field = "measurement_offsets_mm." + name;
-      if (!value.is_number())
-        ThrowInputError(source, field, "expected a number (mm)", value.dump());
-      const double mm = value.get<double>();
-      if (!IsValidMeasurementOffset(mm))
-        ThrowInputError(
-            source, field,
-            "expected at most " + FormatDouble(kMaxMeasurementOffsetMm) + " mm either way",
-            value.dump());
-      model.measurement_offsets_mm[name] = mm;
+    const auto& offsets = object_at(header["measurement_offsets_mm"], "measurement_offsets_mm",
+                                    "expected an object of name: mm");
+    for (const auto& [name, value] : offsets.items())
+      model.measurement_offsets_mm[name] = offset_mm(value, "measurement_offsets_mm." + name);
+  }
+  if (header.contains("measurement_offset_slopes_mm")) {
+    const auto& slopes =
+        object_at(header["measurement_offset_slopes_mm"], "measurement_offset_slopes_mm",
+                  "expected an object of name: {beta: mm per unit}");
+    for (const auto& [name, per_beta] : slopes.items()) {
+      const std::string field = "measurement_offset_slopes_mm." + name;
+      for (const auto& [beta_name, value] :
+           object_at(per_beta, field, "expected an object of beta: mm per unit").items()) {
+        if (model.FindBeta(beta_name) < 0)
+          ThrowInputError(source, field + "." + beta_name, "not one of the model's beta names",
+                          beta_name);
+        model.measurement_offset_slopes_mm[name][beta_name] =
+            offset_mm(value, field + "." + beta_name);
+      }
     }
   }
   const auto& keypoints = header.contains("keypoints") ? header["keypoints"] : nlohmann::json();

@@ -254,7 +254,7 @@ bool ShapeDirectionsMeet(const std::vector<DirectionSurface>& surfaces, const Su
                          std::string* why) {
   for (const DirectionSurface& d : surfaces) {
     std::string reason;
-    if (d.is_shape_direction && !d.quality.Meets(aims, &reason)) {
+    if (!d.quality.Meets(aims, &reason)) {
       if (why) *why = d.name + " at " + FormatDouble(d.sigmas) + " sigma: " + reason;
       return false;
     }

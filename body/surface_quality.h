@@ -79,7 +79,7 @@ struct DirectionSurface {
 // sex). α scale bones through the skinning, β move the skin.
 std::vector<DirectionSurface> MeasureDirectionSurfaces(const BodyModel& model, double sigmas);
 
-// Whether every shape direction (β) meets `aims`; `why` names the first that does not.
+// Whether every direction (α and β) meets `aims`; `why` names the first that does not.
 bool ShapeDirectionsMeet(const std::vector<DirectionSurface>& surfaces, const SurfaceAims& aims,
                          std::string* why = nullptr);
 

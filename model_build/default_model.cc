@@ -28,6 +28,10 @@ constexpr double kMaxWeightTarget = 2;
 // The centre's box: the first round's, then the later rounds' (which fit the
 // landmarks where the bake moved them); their sum bounds what is baked in.
 constexpr double kCentreBound = 3, kCentreRefineBound = 3;
+// The armpit's skinning weights diffused over about 12 rings (SmoothTrunkArmWeights).
+constexpr int kArmpitWeightRings = 8, kArmpitWeightRounds = 300;
+// Centring rounds in the final shape space, each after the sexes' reading offsets.
+constexpr int kSexOffsetCentreRounds = 2;
 // The survey's trunk that the MakeHuman amounts are fitted to.
 constexpr const char* kTrunkColumns[] = {"chestcircumference", "waistcircumference",
                                          "buttockcircumference", "chestdepth", "waistbreadth",
@@ -230,6 +234,31 @@ void CentreOnPopulation(BodyModel* m, const std::filesystem::path& ansur_dir, in
   }
 }
 
+// Step 6, continued: each sex's reading offsets, then the centre again in
+// the final shape space, round by round. The offsets, found on each sex's
+// fitted mean, move the mix's readings at β = 0 from the pooled means (the
+// readings are not linear in the shape); the centre moves the body back
+// onto them, and the sexes' fits with it.
+void CentreWithSexOffsets(BodyModel* m, const std::filesystem::path& ansur_dir,
+                          const std::vector<Eigen::Vector3d>& sex_field,
+                          const std::vector<int>& vertex_mirror, int rounds,
+                          DefaultModelSummary* r) {
+  for (int round = 0;; ++round) {
+    r->sex_measurement_offsets_mm = SetSexMeasurementOffsets(m, ansur_dir, kCentreBound);
+    for (const auto& [sex, offsets] : r->sex_measurement_offsets_mm) {
+      std::ostringstream s;
+      s << SexName(sex) << " measurement offsets (mm, round " << round + 1 << "):";
+      for (const auto& [name, mm] : offsets) s << " " << name << " " << FormatDouble(mm);
+      r->log.push_back(s.str());
+      D3P_LOG(kDebug) << s.str();
+    }
+    if (round == rounds) return;
+    const BodyParameters c = FitAnsurCentre(*m, ansur_dir, kCentreRefineBound, &r->last_centre_fit);
+    BakeSymmetric(m, c.alpha, c.beta, vertex_mirror);
+    m->mesh.shape_basis = BuildShapeBasis(*m, sex_field);
+  }
+}
+
 }  // namespace
 
 bool DefaultModelOptions::Check(std::string* why) const {
@@ -297,7 +326,6 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     const auto trunk_mm = AnsurPooledMeans(
         {male_csv, female_csv}, std::vector<std::string>(std::begin(kTrunkColumns), std::end(kTrunkColumns)));
     r.makehuman = FitTrunkTargets(builder, mix, m, vertex_mirror, trunk_mm);
-    if (std::getenv("D3P_DBG_W")) r.makehuman.weight = std::atof(std::getenv("D3P_DBG_W"));
   }
   // The sex direction: the male targets' body against the female's, at that
   // weight, in the template's rest frame (symmetric: both are).
@@ -318,6 +346,8 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     fitted.landmarks = m.landmarks;
     m = std::move(fitted);
   }
+  SmoothTrunkArmWeights(&m, kArmpitWeightRings, kArmpitWeightRounds);
+  Symmetrize(&m, vertex_mirror);
   step("MakeHuman weight " + FormatDouble(r.makehuman.weight) + ", muscle " +
        FormatDouble(r.makehuman.muscle));
   // 4. Proportioned on the eight means.
@@ -342,6 +372,8 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     if (m.beta[k].name != shapes[k].name) m.beta[k] = shapes[k];
   }
   m.mesh.shape_basis = BuildShapeBasis(m, sex_field);
+  CentreWithSexOffsets(&m, ansur, sex_field, vertex_mirror, centred ? kSexOffsetCentreRounds : 0,
+                       &r);
   if (centred) step("centred on the population");
   // 7. UVs, keypoints.
   std::vector<ChartUvStats> stats;
@@ -354,12 +386,12 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   {
     std::string why;
     if (!r.model_quality.Meets(SurfaceAims{}, &why))
-      if (!std::getenv("D3P_DBG_NOFAIL")) throw Error("build-default: the mean body's skin misses the surface aims: " + why);
+      throw Error("build-default: the mean body's skin misses the surface aims: " + why);
   }
   r.direction_quality = MeasureDirectionSurfaces(m, kCheckedSigmas);
   for (const DirectionSurface& d : r.direction_quality) {
     if (d.quality.FoldedEdges() > 0 && d.is_shape_direction)
-      if (!std::getenv("D3P_DBG_NOFAIL")) throw Error("build-default: " + d.name + " at " + FormatDouble(d.sigmas) + " sigma folds the skin (" +
+      throw Error("build-default: " + d.name + " at " + FormatDouble(d.sigmas) + " sigma folds the skin (" +
                   std::to_string(d.quality.FoldedEdges()) + " edges past " +
                   FormatDouble(kFoldedDihedralDegrees) + " degrees)");
   }
@@ -373,7 +405,9 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
       FormatDouble(r.male_share) + ", MakeHuman weight " + FormatDouble(r.makehuman.weight) + " and muscle " +
       FormatDouble(r.makehuman.muscle) + " (targets smoothed over " + FormatDouble(kTargetSmoothing) + " m)" +
       (centred ? "; centred on the shape fit to the means of all 44 tape measurements (" +
-                     std::to_string(options.centre_rounds) + " rounds)"
+                     std::to_string(options.centre_rounds) + " rounds, then " +
+                     std::to_string(kSexOffsetCentreRounds) +
+                     " with the sexes' reading offsets in the final shape space)"
                : "");
   if (!m.Check(&why)) throw Error("build-default produced an invalid model: " + why);
   step("done");

@@ -55,6 +55,8 @@ struct DefaultModelOptions {
 struct DefaultModelSummary {
   double male_share = 0;     // of the ANSUR II subjects
   std::map<std::string, double> measurement_offsets_mm;  // set before the centring
+  // Then by sex, once the shape space is whole (SetSexMeasurementOffsets).
+  std::map<Sex, std::map<std::string, double>> sex_measurement_offsets_mm;
   MakeHumanAmounts makehuman;  // the fitted amounts of MakeHuman's weight and muscle targets
   int ansur_subjects = 0;
   std::map<std::string, double> targets_mm;  // ANSUR II pooled means of the eight

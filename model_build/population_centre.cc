@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "shape_from_measurements/measurements.h"
+#include "shape_from_measurements/tape_sheet.h"
 
 namespace d3p {
 namespace {
@@ -16,11 +17,14 @@ constexpr const char* kUncentredDirections[] = {"upper_back", "sex"};
 // measure (docs/measurements.md, "Readings"): the beam caliper across the
 // chest meets its sides with the arms hanging against them (the mesh's arms
 // are lifted into the A-pose, and the back's muscles flare free below
-// them); the tapes through the crotch pass over the genitals and into the
-// buttocks' cleft, neither of which MakeHuman's smooth crotch has.
+// them), and across the deltoids, which bulge out with the arms hanging;
+// the tapes through the crotch pass over the genitals and into the
+// buttocks' cleft, neither of which MakeHuman's smooth crotch has; the tape
+// down the back follows the survey's erect back, which MakeHuman's woman's
+// rounder back between the cervicale and the waist does not.
 constexpr const char* kReadingOffsetMeasurements[] = {
-    "chestbreadth", "crotchlengthomphalion", "crotchlengthposterioromphalion",
-    "verticaltrunkcircumferenceusa"};
+    "chestbreadth",     "bideltoidbreadth", "crotchlengthomphalion", "crotchlengthposterioromphalion",
+    "waistbacklength", "verticaltrunkcircumferenceusa"};
 
 }  // namespace
 
@@ -51,9 +55,12 @@ std::map<std::string, double> SetMeasurementOffsets(BodyModel* model,
   return model->measurement_offsets_mm;
 }
 
-BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir,
-                              double bound, ShapeFitSummary* summary) {
-  const TapeSheet sheet = AnsurMeanSheet(ansur_dir);
+namespace {
+
+// The means of `sheet` fitted in a box of ±bound σ with a standard normal
+// prior, the uncentred directions held at zero (the sheet's sex, when it
+// gives one, holds the sex direction at that sex's value instead).
+ShapeFitSummary FitMeans(const BodyModel& model, const TapeSheet& sheet, double bound) {
   const BodyMeasurer measurer(model);
   ShapeFitOptions options = AnsurCentreFitOptions();
   options.bound = bound;
@@ -61,14 +68,49 @@ BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::pat
     const int k = model.FindBeta(name);
     if (k >= 0) options.fixed[kNumBoneScales + k] = 0;
   }
-  ShapeFitSummary fit = FitShape(model, measurer, sheet,
-                                 ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets),
-                                 options);
+  return FitShape(model, measurer, sheet,
+                  ShapePrior::StandardNormal(kNumBoneScales + kNumShapeOffsets), options);
+}
+
+}  // namespace
+
+BodyParameters FitAnsurCentre(const BodyModel& model, const std::filesystem::path& ansur_dir,
+                              double bound, ShapeFitSummary* summary) {
+  ShapeFitSummary fit = FitMeans(model, AnsurMeanSheet(ansur_dir), bound);
   BodyParameters centre;
   centre.alpha = fit.shape.alpha;
   centre.beta = fit.shape.beta;
   if (summary) *summary = std::move(fit);
   return centre;
+}
+
+std::map<Sex, std::map<std::string, double>> SetSexMeasurementOffsets(
+    BodyModel* model, const std::filesystem::path& ansur_dir, double bound) {
+  const int sex = model->SexDirection();
+  D3P_CHECK(sex >= 0) << "model '" << model->name << "' has no sex direction";
+  model->measurement_offset_slopes_mm.clear();
+  const BodyMeasurer measurer(*model);
+  BodyEvaluator evaluator(*model);
+  std::map<Sex, std::map<std::string, double>> offsets;
+  for (Sex s : {Sex::kFemale, Sex::kMale}) {
+    TapeSheet sheet = AnsurMeanSheet(ansur_dir, s);
+    const TapeSheet readings = sheet;
+    for (const char* name : kReadingOffsetMeasurements) sheet.mm[FindMeasurement(name)].reset();
+    const ShapeFitSummary fit = FitMeans(*model, sheet, bound);
+    const MeasurementVector mm = MeasureShape(measurer, &evaluator, fit.shape);
+    for (const char* name : kReadingOffsetMeasurements) {
+      const int i = FindMeasurement(name);
+      offsets[s][name] = model->measurement_offsets_mm[name] + *readings.mm[i] - mm[i];
+    }
+  }
+  const ShapeParameter& p = model->beta[sex];
+  for (const char* name : kReadingOffsetMeasurements) {
+    const double female = offsets[Sex::kFemale][name], male = offsets[Sex::kMale][name];
+    const double slope = (male - female) / (p.male - p.female);
+    model->measurement_offset_slopes_mm[name][p.name] = slope;
+    model->measurement_offsets_mm[name] = female - slope * p.female;
+  }
+  return offsets;
 }
 
 }  // namespace d3p

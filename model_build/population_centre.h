@@ -24,6 +24,14 @@ namespace d3p {
 std::map<std::string, double> SetMeasurementOffsets(BodyModel* model,
                                                    const std::filesystem::path& ansur_dir);
 
+// Makes the offsets of those measurements depend on the sex (a slope along
+// the model's sex direction): each sex's means of the shared split fitted
+// without those measurements in a box of ±bound σ, the sex held at its
+// value, the offset is what that sex's mean reading needs beyond the fitted
+// body's. Returns the offsets at the female and male values.
+std::map<Sex, std::map<std::string, double>> SetSexMeasurementOffsets(
+    BodyModel* model, const std::filesystem::path& ansur_dir, double bound);
+
 // More particles and iterations than a subject's fit: it runs once per build.
 ShapeFitOptions AnsurCentreFitOptions();
 

@@ -151,7 +151,6 @@ void RelaxDirectionCreases(const BodyModel& model, Eigen::MatrixXd* dense) {
         sharp |= relaxer.AddSharpRegion(body, 2 + round / 4, &region);
       }
       if (!sharp) break;
-      if (std::getenv("D3P_DBG_DIR")) std::fprintf(stderr, "DBG dir %d round %d region %zu\n", k, round, region.size());
       relaxer.Relax(&field, region, 6);
     }
     for (int i = 0; i < n; ++i) dense->block<3, 1>(3 * i, k) = field[i];

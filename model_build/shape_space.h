@@ -37,13 +37,14 @@ std::array<ShapeParameter, kNumBoneScales> AlphaParameterTable();
 std::array<ShapeParameter, kNumShapeOffsets> BetaParameterTable(
     ShapeDirections which = ShapeDirections::kShapes);
 
-// Creases sharper than this (dihedral, degrees) in the torso and limbs are
-// relaxed: in the rest body after each bake, and in each direction at the
-// values the build checks (±3σ; the sex at its female and male values).
-// The armpit is pinched between the arm and the chest's side: the bone
-// scalings' blend and a wider chest fold it unless relaxed.
-inline constexpr double kCreaseRelaxDegrees = 90;
-// A direction's own creases, a little above the rest body's (which its checked values move from).
+// Creases sharper than this (dihedral, degrees) in the rest body's torso and
+// limbs are relaxed after each bake. The armpit is pinched between the arm
+// and the chest's side: a direction's own change (the male chest, a bone
+// scaling's blend) sharpens it by 20–25°, so the rest body's is rounded
+// below MakeHuman's own 90° to keep every direction within the 100° aim.
+inline constexpr double kCreaseRelaxDegrees = 75;
+// A direction's own creases at the values the build checks (±3σ; the sex
+// at its female and male values), relaxed above this.
 inline constexpr double kDirectionCreaseRelaxDegrees = 95;
 inline constexpr double kCheckedSigmas = 3;  // each direction checked at ±3σ
 

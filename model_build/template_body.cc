@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <string_view>
 #include <nlohmann/json.hpp>
 
 #include "body/mesh_topology.h"
@@ -109,6 +110,58 @@ void Symmetrize(BodyModel* m, const std::vector<int>& mirror) {
     KeepLargestInfluences(w, &m->mesh.influence_joints[i], &m->mesh.influence_weights[i],
                           [&](int j) { return -std::min(j, twin[j]); });
   }
+}
+
+void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
+  const Skeleton& skeleton = Skeleton::Default();
+  auto named = [&](int joint, std::initializer_list<std::string_view> parts) {
+    if (joint < 0) return false;
+    const std::string& name = skeleton.joints()[joint].name;
+    return std::any_of(parts.begin(), parts.end(),
+                       [&](std::string_view part) { return name.find(part) != std::string::npos; });
+  };
+  SkinnedMesh& mesh = model->mesh;
+  const int n = mesh.num_vertices();
+  const std::vector<std::vector<int>> ring = VertexRings(n, model->triangles);
+  std::vector<char> region(n, 0);
+  for (int i = 0; i < n; ++i) {
+    bool trunk = false, arm = false;
+    for (int joint : mesh.influence_joints[i]) {
+      trunk |= named(joint, {"pelvis", "spine", "neck"});
+      arm |= named(joint, {"clavicle", "shoulder", "elbow"});
+    }
+    region[i] = trunk && arm;
+  }
+  for (int r = 0; r < rings; ++r) {
+    std::vector<char> grown = region;
+    for (int i = 0; i < n; ++i)
+      if (region[i])
+        for (int k : ring[i]) grown[k] = 1;
+    region = std::move(grown);
+  }
+  std::vector<int> vertices;
+  for (int i = 0; i < n; ++i)
+    if (region[i] && !ring[i].empty()) vertices.push_back(i);
+  std::vector<std::map<int, double>> w(n);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < kMaxInfluences; ++k)
+      if (mesh.influence_joints[i][k] >= 0)
+        w[i][mesh.influence_joints[i][k]] += mesh.influence_weights[i][k];
+  }
+  std::vector<std::map<int, double>> next(n);
+  for (int round = 0; round < rounds; ++round) {
+    for (int i : vertices) {
+      std::map<int, double>& x = next[i];
+      x.clear();
+      for (const auto& [joint, value] : w[i]) x[joint] += 0.5 * value;
+      const double share = 0.5 / static_cast<double>(ring[i].size());
+      for (int k : ring[i])
+        for (const auto& [joint, value] : w[k]) x[joint] += share * value;
+    }
+    for (int i : vertices) std::swap(w[i], next[i]);
+  }
+  for (int i : vertices)
+    KeepLargestInfluences(w[i], &mesh.influence_joints[i], &mesh.influence_weights[i]);
 }
 
 TemplateBody BuildTemplateBody(const MakeHumanAssets& assets,

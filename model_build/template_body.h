@@ -94,6 +94,15 @@ std::vector<int> TemplateVertexMirror(const MakeHumanAssets& assets, const Templ
 void Symmetrize(BodyModel* model, const std::vector<int>& vertex_mirror);
 
 // MakeHuman's measurement rulers (vertex loops), by name.
+// Diffuses the skinning weights where the trunk meets the arms: the
+// vertices weighted to both a trunk and an arm joint, and `rings` rings
+// round them, take `rounds` times the mean of their own weights and their
+// ring's (then the four largest). MakeHuman's weights turn from chest to arm
+// within millimetres in the armpit's crease, and a bone scaling (a longer
+// trunk, narrower shoulders) moves the crease's two sides apart by as much:
+// the skin folds. The rest body does not move.
+void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds);
+
 std::map<std::string, std::vector<int>> ReadMakeHumanRulers(const std::filesystem::path& path);
 
 }  // namespace d3p

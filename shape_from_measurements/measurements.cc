@@ -199,7 +199,14 @@ struct BodyMeasurer::Impl {
   std::vector<int> joints_;                      // skeleton joint ids used
   double calf_level_ = 0.5, ankle_level_ = 0.2;  // between malleolus and knee, found at rest
   std::vector<int> required_;
+  // The reading's offsets (the model's measurement_offsets_mm and slopes).
+  void AddOffsets(const ShapeOffsetVector& beta, MeasurementVector* m) const;
   MeasurementVector offsets_mm_;  // the model's measurement_offsets_mm, by index
+  struct OffsetSlope {
+    int measurement, beta;
+    double mm;  // per unit of β
+  };
+  std::vector<OffsetSlope> offset_slopes_;
 };
 
 BodyMeasurer::BodyMeasurer(const BodyModel& model, double band_scale)
@@ -211,12 +218,19 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale)
     : rest_vertices_(model.mesh.rest_vertices) {
   D3P_REQUIRE(band_scale > 0) << "band scale " << band_scale;
   offsets_mm_.fill(0);
-  for (const auto& [name, mm] : model.measurement_offsets_mm) {
+  auto index_of = [&](const std::string& name, const std::string& field) {
     const int i = FindMeasurement(name);
     if (i < 0)
-      ThrowInputError("body model '" + model.name + "'", "measurement_offsets_mm." + name,
+      ThrowInputError("body model '" + model.name + "'", field,
                       "not one of the 44 measurements (docs/measurements.md)", name);
-    offsets_mm_[i] = mm;
+    return i;
+  };
+  for (const auto& [name, mm] : model.measurement_offsets_mm)
+    offsets_mm_[index_of(name, "measurement_offsets_mm." + name)] = mm;
+  for (const auto& [name, slopes] : model.measurement_offset_slopes_mm) {
+    const int i = index_of(name, "measurement_offset_slopes_mm." + name);
+    for (const auto& [beta_name, mm] : slopes)
+      offset_slopes_.push_back({i, model.BetaIndex(beta_name), mm});
   }
   const std::vector<Eigen::Vector3d>& v = model.mesh.rest_vertices;
   const Triangles& triangles = model.triangles;
@@ -316,7 +330,25 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale)
         "neck side");
     rest_planes_ = Planes(v, rest_joints);
   }
-  // Bands of cells near each measuring plane at rest.
+  // Bands of cells near each measuring plane at rest and, for a model with a
+  // sex direction, at each sex's value (where the fit holds every sheet
+  // that gives the sex).
+  struct Reference {
+    std::vector<Eigen::Vector3d> v;
+    std::array<Plane, kNumPlanes> planes;
+  };
+  std::vector<Reference> references = {{v, rest_planes_}};
+  if (const int sex = model.SexDirection(); sex >= 0) {
+    BodyEvaluator evaluator(model);
+    std::vector<Eigen::Vector3d> joints(model.rest.joint_positions.size());
+    for (double value : {model.beta[sex].female, model.beta[sex].male}) {
+      BodyParameters shape;
+      shape.beta[sex] = value;
+      evaluator.Evaluate(shape);
+      for (size_t j = 0; j < joints.size(); ++j) joints[j] = evaluator.Joint(static_cast<int>(j));
+      references.push_back({evaluator.vertices(), Planes(evaluator.vertices(), joints)});
+    }
+  }
   const double crotch_z = v[landmarks_[kCrotch]].z(),
                shoulder_rise = v[landmarks_[kAcromion]].z() - crotch_z;
   auto band_of = [&](int p, double width) {
@@ -328,12 +360,14 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale)
         // move, so it moves least near the crotch: its band is half as wide
         // there and widens to its full width halfway up to the acromion
         // (1,291 corners against 1,707 at full width throughout).
-        const Eigen::Vector3d& q = v[cells_[cell][k]];
-        const double taper = p == kVerticalTrunkPlane
-                                 ? std::clamp(0.5 + (q.z() - crotch_z) / shoulder_rise, 0.5, 1.0)
-                                 : 1.0;
-        near |= std::abs(rest_planes_[p].normal.dot(q - rest_planes_[p].point)) <
-                band_scale * width * taper;
+        const int i = cells_[cell][k];
+        const double taper =
+            p == kVerticalTrunkPlane
+                ? std::clamp(0.5 + (v[i].z() - crotch_z) / shoulder_rise, 0.5, 1.0)
+                : 1.0;
+        for (const Reference& r : references)
+          near |= std::abs(r.planes[p].normal.dot(r.v[i] - r.planes[p].point)) <
+                  band_scale * width * taper;
       }
       (near ? band_cells : left_out).push_back(cell);
     }
@@ -484,23 +518,29 @@ double BodyMeasurer::Impl::PathLength(const std::vector<int>& chain,
 }
 
 MeasurementVector BodyMeasurer::Measure(const std::vector<Eigen::Vector3d>& v,
-                                        const std::vector<Eigen::Vector3d>& joints) const {
-  return Measure(v, joints, nullptr);
+                                        const std::vector<Eigen::Vector3d>& joints,
+                                        const ShapeOffsetVector& beta) const {
+  return Measure(v, joints, beta, nullptr);
 }
 
 MeasurementVector BodyMeasurer::Measure(
     const std::vector<Eigen::Vector3d>& v, const std::vector<Eigen::Vector3d>& joints,
+    const ShapeOffsetVector& beta,
     std::array<MeasurementGeometry, kNumMeasurements>* geometry) const {
-  return impl_->MeasureWith(v, joints, geometry, false, nullptr);
+  MeasurementVector m = impl_->MeasureWith(v, joints, geometry, false, nullptr);
+  impl_->AddOffsets(beta, &m);
+  return m;
 }
 
 bool BodyMeasurer::MeasureFromRequired(const std::vector<Eigen::Vector3d>& v,
                                        const std::vector<Eigen::Vector3d>& joints,
-                                       MeasurementVector* m) const {
+                                       const ShapeOffsetVector& beta, MeasurementVector* m) const {
   bool complete = true;
-  const MeasurementVector values = impl_->MeasureWith(v, joints, nullptr, true, &complete);
-  if (complete) *m = values;
-  return complete;
+  MeasurementVector values = impl_->MeasureWith(v, joints, nullptr, true, &complete);
+  if (!complete) return false;
+  impl_->AddOffsets(beta, &values);
+  *m = values;
+  return true;
 }
 
 MeasurementVector BodyMeasurer::Impl::MeasureWith(
@@ -694,8 +734,12 @@ MeasurementVector BodyMeasurer::Impl::MeasureWith(
   extent(MeasurementIndex("waistdepth"), kWaistPlane, false);
   extent(MeasurementIndex("buttockdepth"), kButtockPlane, false);
   for (double& x : m) x *= 1000;  // metres → millimetres
-  for (int i = 0; i < kNumMeasurements; ++i) m[i] += offsets_mm_[i];
   return m;
+}
+
+void BodyMeasurer::Impl::AddOffsets(const ShapeOffsetVector& beta, MeasurementVector* m) const {
+  for (int i = 0; i < kNumMeasurements; ++i) (*m)[i] += offsets_mm_[i];
+  for (const OffsetSlope& s : offset_slopes_) (*m)[s.measurement] += s.mm * beta[s.beta];
 }
 
 MeasurementVector MeasureShape(const BodyMeasurer& measurer, BodyEvaluator* evaluator,
@@ -706,7 +750,7 @@ MeasurementVector MeasureShape(const BodyMeasurer& measurer, BodyEvaluator* eval
   evaluator->Evaluate(rest);
   std::vector<Eigen::Vector3d> joints(Skeleton::Default().num_joints());
   for (int j = 0; j < static_cast<int>(joints.size()); ++j) joints[j] = evaluator->Joint(j);
-  return measurer.Measure(evaluator->vertices(), joints, geometry);
+  return measurer.Measure(evaluator->vertices(), joints, shape.beta, geometry);
 }
 
 }  // namespace d3p

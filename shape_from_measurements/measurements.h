@@ -38,13 +38,16 @@ class BodyMeasurer {
   explicit BodyMeasurer(const BodyModel& model, double band_scale = 1.0);
 
   // All 44 of a rest-pose body: `vertices` and `joints` (skeleton joint
-  // positions) as BodyEvaluator gives them for θ = 0; only
+  // positions) as BodyEvaluator gives them for θ = 0 and the shape's β (the
+  // model's measurement offsets may depend on it); only
   // required_vertices() of `vertices` are read.
   MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices,
-                            const std::vector<Eigen::Vector3d>& joints) const;
+                            const std::vector<Eigen::Vector3d>& joints,
+                            const ShapeOffsetVector& beta) const;
   // The same, with each measurement's geometry.
   MeasurementVector Measure(const std::vector<Eigen::Vector3d>& vertices,
                             const std::vector<Eigen::Vector3d>& joints,
+                            const ShapeOffsetVector& beta,
                             std::array<MeasurementGeometry, kNumMeasurements>* geometry) const;
 
   // The same from vertices of which only required_vertices() are current
@@ -52,7 +55,8 @@ class BodyMeasurer {
   // its band (a shape far outside the population); Measure() then needs
   // all the vertices.
   bool MeasureFromRequired(const std::vector<Eigen::Vector3d>& vertices,
-                           const std::vector<Eigen::Vector3d>& joints, MeasurementVector* m) const;
+                           const std::vector<Eigen::Vector3d>& joints,
+                           const ShapeOffsetVector& beta, MeasurementVector* m) const;
 
   const std::vector<int>& required_vertices() const;
 

@@ -17,6 +17,7 @@ void ShapeMeasurementFunction::PoseRequired(const BodyParameters& shape) {
   evaluator_.EvaluateKeypoints(rest);
   for (int i : measurer_.required_vertices()) vertices_[i] = evaluator_.Vertex(i);
   for (int j = 0; j < static_cast<int>(joints_.size()); ++j) joints_[j] = evaluator_.Joint(j);
+  beta_ = shape.beta;
 }
 
 MeasurementVector ShapeMeasurementFunction::operator()(const BodyParameters& shape) {

@@ -25,13 +25,14 @@ class ShapeMeasurementFunction {
   // band; operator() then measures the whole body).
   void PoseRequired(const BodyParameters& shape);
   bool MeasurePosed(MeasurementVector* m) const {
-    return measurer_.MeasureFromRequired(vertices_, joints_, m);
+    return measurer_.MeasureFromRequired(vertices_, joints_, beta_, m);
   }
 
  private:
   const BodyMeasurer& measurer_;
   BodyEvaluator evaluator_;
   std::vector<Eigen::Vector3d> vertices_, joints_;  // only the required vertices are kept current
+  ShapeOffsetVector beta_ = ShapeOffsetVector::Zero();  // of the posed shape
   int evaluations_ = 0;
 };
 

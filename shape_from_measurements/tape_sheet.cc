@@ -207,15 +207,18 @@ TapeSheet ReadAnsurSubject(const std::filesystem::path& csv, const std::string& 
   ThrowInputError(csv.string(), "subjectid", "no such subject", subject_id);
 }
 
-TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir) {
+TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir, std::optional<Sex> sex) {
   std::vector<std::string> columns;
   for (const auto& m : Measurements()) columns.emplace_back(m.name);
-  const auto files = AnsurSharedFiles(ansur_dir);
+  const auto [men, women] = AnsurSharedFiles(ansur_dir);
+  std::vector<std::filesystem::path> files = {men, women};
+  if (sex) files = {*sex == Sex::kMale ? men : women};
   int subjects = 0;
-  const auto means = AnsurPooledMeans({files[0], files[1]}, columns, &subjects);
+  const auto means = AnsurPooledMeans(files, columns, &subjects);
   TapeSheet sheet;
-  sheet.source = "ANSUR II pooled means of " + std::to_string(subjects) + " subjects (" +
-                 ansur_dir.string() + ")";
+  sheet.sex = sex;
+  sheet.source = std::string("ANSUR II ") + (sex ? SexName(*sex) : "pooled") + " means of " +
+                 std::to_string(subjects) + " subjects (" + ansur_dir.string() + ")";
   for (int i = 0; i < kNumMeasurements; ++i) sheet.mm[i] = means.at(columns[i]);
   return sheet;
 }

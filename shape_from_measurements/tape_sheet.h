@@ -46,8 +46,10 @@ TapeSheet ReadAnsurSubject(const std::filesystem::path& csv, const std::string& 
 // Every subject of an ANSUR II CSV file, in file order, with their ids.
 std::vector<std::pair<std::string, TapeSheet>> ReadAnsurSubjects(const std::filesystem::path& csv);
 // The pooled means (both sexes) of all 44 measurements over the shared
-// split's two files in `ansur_dir`, as a tape sheet (mm).
-TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir);
+// split's two files in `ansur_dir`, as a tape sheet (mm); with `sex`, that
+// sex's file's means, the sheet giving the sex.
+TapeSheet AnsurMeanSheet(const std::filesystem::path& ansur_dir,
+                         std::optional<Sex> sex = std::nullopt);
 
 // Millimetres per unit: "mm", "cm", "in" (throws naming `source` and `field` otherwise).
 double MillimetresPer(const std::string& unit, std::string_view source, std::string_view field);

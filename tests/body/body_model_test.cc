@@ -422,20 +422,40 @@ TEST_F(DefaultModelTest, CorruptOrTruncatedFilesGiveClearErrors) {
 TEST_F(DefaultModelTest, MeasurementOffsetsTravelWithTheModelAndAreChecked) {
   BodyModel m = *model_;
   m.measurement_offsets_mm = {{"chestbreadth", -12.5}, {"crotchlengthomphalion", 20.25}};
+  m.measurement_offset_slopes_mm = {{"chestbreadth", {{"sex", -46.25}}}};
   const std::string bytes = SerializeBodyModel(m);
   const BodyModel back = ParseBodyModel(bytes, "memory");
   EXPECT_EQ(back.measurement_offsets_mm, m.measurement_offsets_mm);
-  // A model without offsets writes no such field (older files read the same).
-  EXPECT_EQ(SerializeBodyModel(*model_).find("measurement_offsets_mm"), std::string::npos);
+  EXPECT_EQ(back.measurement_offset_slopes_mm, m.measurement_offset_slopes_mm);
+  // A model without offsets writes no such fields (older files read the same).
+  BodyModel plain = *model_;
+  plain.measurement_offsets_mm.clear();
+  plain.measurement_offset_slopes_mm.clear();
+  EXPECT_EQ(SerializeBodyModel(plain).find("measurement_offset"), std::string::npos);
   // Edits of the same length, so the data that follows the header stays in place.
-  for (const auto& [bad, shown] : {std::pair{"1.0e9", "1000000000"}, {"\"wid\"", "\"wid\""}}) {
-    std::string edited = bytes;
-    const size_t at = edited.find("-12.5");
-    ASSERT_NE(at, std::string::npos);
-    edited.replace(at, 5, bad);
-    const std::string e = ParseErrorOf(edited);
-    EXPECT_NE(e.find("measurement_offsets_mm.chestbreadth"), std::string::npos) << e;
-    EXPECT_NE(e.find(shown), std::string::npos) << e;
+  const std::pair<const char*, std::string> edits[] = {
+      {"-12.5", "measurement_offsets_mm.chestbreadth"},
+      {"-46.25", "measurement_offset_slopes_mm.chestbreadth.sex"}};
+  for (const auto& [number, field] : edits) {
+    const std::string too_far = std::string("1.0e9") + (std::string(number).size() == 6 ? "9" : "");
+    for (const std::string& bad : {too_far, "\"" + too_far.substr(2) + "\""}) {
+      std::string edited = bytes;
+      const size_t at = edited.find(number);
+      ASSERT_NE(at, std::string::npos);
+      edited.replace(at, bad.size(), bad);
+      const std::string e = ParseErrorOf(edited);
+      EXPECT_NE(e.find(field), std::string::npos) << e;
+      EXPECT_NE(e.find(bad[0] == '"' ? bad : "e+"), std::string::npos) << e;
+    }
+  }
+  {
+    BodyModel unknown = m;
+    unknown.measurement_offset_slopes_mm = {{"chestbreadth", {{"sexx", 1.5}}}};
+    const std::string e = ParseErrorOf(SerializeBodyModel(unknown));
+    EXPECT_NE(e.find("measurement_offset_slopes_mm.chestbreadth.sexx"), std::string::npos) << e;
+    std::string why;
+    EXPECT_FALSE(unknown.Check(&why));
+    EXPECT_NE(why.find("sexx"), std::string::npos) << why;
   }
   std::string why;
   m.measurement_offsets_mm["chestbreadth"] = std::nan("");

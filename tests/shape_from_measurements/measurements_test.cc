@@ -3,6 +3,7 @@
 // geometry recomputed from the posed mesh by the measurement's definition.
 
 #include "shape_from_measurements/measurements.h"
+#include "shape_from_measurements/shape_function.h"
 
 #include <gtest/gtest.h>
 
@@ -266,21 +267,34 @@ TEST_F(DefaultModelMeasurements, TheMeanBodyIsThePopulationCentre) {
 }
 
 TEST_F(DefaultModelMeasurements, AModelsOffsetsAreAddedToItsReadings) {
-  BodyModel m = *model_;
+  BodyModel plain_model = *model_;
+  plain_model.measurement_offsets_mm.clear();
+  plain_model.measurement_offset_slopes_mm.clear();
+  BodyModel m = plain_model;
   m.measurement_offsets_mm = {{"chestbreadth", -50.5}, {"verticaltrunkcircumferenceusa", 99.75}};
-  const BodyMeasurer offset(m);
+  m.measurement_offset_slopes_mm = {{"chestbreadth", {{"sex", -46.25}}},
+                                    {"crotchlengthomphalion", {{"sex", 12.0}, {"weight", 3.5}}}};
+  const BodyMeasurer plain(plain_model), offset(m);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-2, 2);
   const BodyParameters p = UniformShape(&rng, &u);
+  const double sex = p.beta[m.BetaIndex("sex")], weight = p.beta[m.BetaIndex("weight")];
+  ASSERT_GT(std::abs(sex), 0.05);
   BodyEvaluator e(*model_);
-  const MeasurementVector plain = MeasureShape(*measurer_, &e, p);
+  const MeasurementVector read_plain = MeasureShape(plain, &e, p);
   const MeasurementVector read = MeasureShape(offset, &e, p);
   for (int i = 0; i < kNumMeasurements; ++i) {
-    const double want = i == FindMeasurement("chestbreadth")                    ? -50.5
+    const double want = i == FindMeasurement("chestbreadth")                    ? -50.5 - 46.25 * sex
                         : i == FindMeasurement("verticaltrunkcircumferenceusa") ? 99.75
-                                                                                : 0;
-    EXPECT_NEAR(read[i] - plain[i], want, 1e-9) << Measurements()[i].name;
+                        : i == FindMeasurement("crotchlengthomphalion") ? 12.0 * sex + 3.5 * weight
+                                                                        : 0;
+    EXPECT_NEAR(read[i] - read_plain[i], want, 1e-9) << Measurements()[i].name;
   }
+  // The fit's path (only the required vertices posed) reads the same.
+  ShapeMeasurementFunction f(m, offset);
+  const MeasurementVector fitted = f(p);
+  for (int i = 0; i < kNumMeasurements; ++i)
+    EXPECT_NEAR(fitted[i], read[i], 1e-9) << Measurements()[i].name;
   m.measurement_offsets_mm = {{"tallness", 3}};
   try {
     BodyMeasurer bad(m);
