@@ -51,7 +51,7 @@ const Body& GetBody() {
   return body;
 }
 
-// The dense baseline: a vertices × joints weight matrix and a dense 3N × 26 basis.
+// The dense baseline: a vertices × joints weight matrix and a dense 3N × 28 basis.
 struct DenseBody {
   Eigen::MatrixXd weights, basis;
   explicit DenseBody(const d3p::BodyModel& m) {

@@ -74,8 +74,9 @@ void BM_Measure44(benchmark::State& state) {
   std::vector<Eigen::Vector3d> joints;
   size_t next = 0;
   for (auto _ : state) {
+    const d3p::ShapeOffsetVector& beta = s.shapes[next % s.shapes.size()].beta;
     PoseNextShape(state, s, &next, &e, &joints);
-    benchmark::DoNotOptimize(s.measurer->Measure(e.vertices(), joints));
+    benchmark::DoNotOptimize(s.measurer->Measure(e.vertices(), joints, beta));
   }
 }
 

@@ -14,7 +14,7 @@
 
 namespace d3p {
 
-// {"alpha": [8 numbers], "beta": [26 numbers]} (either may be absent: zeros).
+// {"alpha": [8 numbers], "beta": [28 numbers]} (either may be absent: zeros).
 // Fills parameters->alpha and ->beta; throws d3p::Error naming the file and field.
 void ReadShapeFile(const std::filesystem::path& path, BodyParameters* parameters);
 void WriteShapeFile(const std::filesystem::path& path, const BodyParameters& parameters);

@@ -2,7 +2,7 @@
 
 // The parametric body model H(α, β, θ) of docs/body_model.md:
 // a skinned triangle mesh on the 45-DOF skeleton, with 8 bone-scale groups α,
-// 26 local vertex-offset directions β, 24 DensePose charts with per-corner
+// 28 local vertex-offset directions β, 24 DensePose charts with per-corner
 // UVs, named surface landmarks, and the 18 COCO keypoints defined on joints and
 // landmarks. Loaded from and saved to the `.d3pbody` file (docs/formats.md).
 

@@ -38,7 +38,7 @@ struct ShapeBasis {
       d += beta[component[e]] * offset[e];
     return d;
   }
-  // From a dense 3N × 26 matrix (rows 3i..3i+2 are vertex i); entries whose
+  // From a dense 3N × 28 matrix (rows 3i..3i+2 are vertex i); entries whose
   // offset norm is at most `drop_below` are left out.
   static ShapeBasis FromDense(const Eigen::MatrixXd& dense, double drop_below = 0);
   Eigen::MatrixXd ToDense(int num_vertices) const;
@@ -85,7 +85,7 @@ class SkinningEvaluator {
   const std::vector<Eigen::Vector3d>& vertices() const { return posed_; }
   const SkeletonKinematics& kinematics() const { return kinematics_; }
 
-  // d(vertex)/dθ (3 × 45), /dα (3 × 8), /dβ (3 × 26) at the last Evaluate(); any may be null.
+  // d(vertex)/dθ (3 × 45), /dα (3 × 8), /dβ (3 × 28) at the last Evaluate(); any may be null.
   void VertexJacobians(int vertex, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
                        Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales,
                        Eigen::Matrix<double, 3, kNumShapeOffsets>* d_shape_offsets) const;

@@ -27,8 +27,10 @@ constexpr double kBakeSmoothing = 0.06;  // m
 constexpr double kMaxWeightTarget = 2;
 // The centre's box: the first round's, then the later rounds' (which fit the
 // landmarks where the bake moved them); their sum bounds what is baked in.
-constexpr double kCentreBound = 3, kCentreRefineBound = 3;
-// The armpit's skinning weights diffused over about 12 rings (SmoothTrunkArmWeights).
+constexpr double kCentreBound = 3;  // the centring's box, ±σ
+// The armpit's skinning weights (SmoothTrunkArmWeights): the vertices of
+// both trunk and arm and 8 rings round them, 300 rounds of diffusion (a
+// reach of about 12 rings, 10 cm).
 constexpr int kArmpitWeightRings = 8, kArmpitWeightRounds = 300;
 // Centring rounds in the final shape space, each after the sexes' reading offsets.
 constexpr int kSexOffsetCentreRounds = 2;
@@ -220,7 +222,7 @@ void CentreOnPopulation(BodyModel* m, const std::filesystem::path& ansur_dir, in
                         const std::vector<int>& vertex_mirror, DefaultModelSummary* r) {
   for (int round = 0; round < rounds; ++round) {
     const BodyParameters c =
-        FitAnsurCentre(*m, ansur_dir, round == 0 ? kCentreBound : kCentreRefineBound,
+        FitAnsurCentre(*m, ansur_dir, kCentreBound,
                        &r->last_centre_fit);
     r->centre.alpha += c.alpha;  // small steps: their sum is what was baked in, to first order
     r->centre.beta += c.beta;
@@ -253,7 +255,9 @@ void CentreWithSexOffsets(BodyModel* m, const std::filesystem::path& ansur_dir,
       D3P_LOG(kDebug) << s.str();
     }
     if (round == rounds) return;
-    const BodyParameters c = FitAnsurCentre(*m, ansur_dir, kCentreRefineBound, &r->last_centre_fit);
+    const BodyParameters c = FitAnsurCentre(*m, ansur_dir, kCentreBound, &r->last_centre_fit);
+    r->centre.alpha += c.alpha;
+    r->centre.beta += c.beta;
     BakeSymmetric(m, c.alpha, c.beta, vertex_mirror);
     m->mesh.shape_basis = BuildShapeBasis(*m, sex_field);
   }
@@ -390,8 +394,9 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   }
   r.direction_quality = MeasureDirectionSurfaces(m, kCheckedSigmas);
   for (const DirectionSurface& d : r.direction_quality) {
-    if (d.quality.FoldedEdges() > 0 && d.is_shape_direction)
-      throw Error("build-default: " + d.name + " at " + FormatDouble(d.sigmas) + " sigma folds the skin (" +
+    if (d.quality.FoldedEdges() > 0)
+      throw Error("build-default: " + std::string(d.is_shape_direction ? "beta " : "alpha ") +
+                  d.name + " at " + FormatDouble(d.sigmas) + " sigma folds the skin (" +
                   std::to_string(d.quality.FoldedEdges()) + " edges past " +
                   FormatDouble(kFoldedDihedralDegrees) + " degrees)");
   }

@@ -8,19 +8,23 @@
 //     A-pose, subdivided to 26,758 vertices, made symmetric, with DensePose
 //     charts and landmarks (model_build/template_body.h,
 //     body/chart_assignment.h, landmark_rules.h);
-//  3. the amount of MakeHuman's weight targets that best meets the three
-//     trunk girths;
+//  3. the amounts of MakeHuman's weight and muscle targets that best meet
+//     the trunk's girths, breadths and depths (the chest breadth left out);
+//     the sex field, the male targets' body less the female's; the armpit's
+//     skinning weights diffused (template_body.h);
 //  4. α and β that meet the eight proportioning means (proportioning.h),
 //     baked in with the template's β directions (shape_space.h);
-//  5. the β basis on the proportioned body and the 1σ sizes of α and β from
-//     the survey's spread (SetShapeSigmasFromAnsur, proportioning.h);
+//  5. the β basis on the proportioned body, the 1σ sizes of α and β from
+//     the survey's spread (SetShapeSigmasFromAnsur, proportioning.h), the
+//     sex's values and the pooled reading offsets (population_centre.h);
 //  6. the shape fit to the pooled means of all 44 tape measurements baked in
 //     as the rest shape, in rounds (population_centre.h), so that α = β = 0
 //     is the mean person in every measurement; then the shape space's own
-//     β directions;
+//     β directions with the sex, each sex's reading offsets, and two more
+//     rounds of the centre in that space;
 //  7. UVs flattened (body/chart_flattening.h), keypoints defined
-//     (landmark_rules.h).
-// docs/body_model.md numbers the same work in nine finer steps.
+//     (landmark_rules.h); the mean body and every direction checked.
+// docs/body_model.md numbers the same work in eleven finer steps.
 
 #include <filesystem>
 #include <map>

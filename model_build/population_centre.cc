@@ -14,7 +14,7 @@ namespace {
 constexpr const char* kUncentredDirections[] = {"upper_back", "sex"};
 
 // What the survey's instruments and posture read beyond the mesh's geometric
-// measure (docs/measurements.md, "Readings"): the beam caliper across the
+// measure (docs/measurements.md, "Readings beyond the mesh"): the beam caliper across the
 // chest meets its sides with the arms hanging against them (the mesh's arms
 // are lifted into the A-pose, and the back's muscles flare free below
 // them), and across the deltoids, which bulge out with the arms hanging;

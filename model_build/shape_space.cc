@@ -15,10 +15,6 @@
 namespace d3p {
 namespace {
 
-// The windows' reach over the half width a raised cosine of the same
-// half-peak width would have.
-constexpr double kWindowStretch = 1.0;
-
 enum Offset {
   kRadial,
   kLateral,
@@ -40,7 +36,7 @@ struct Direction {
       1;  // 1σ in its own units where no survey column gives one (SetShapeSigmasFromAnsur)
 };
 
-// The 26 directions, in β order.
+// The 28 directions, in β order.
 constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
     {"chest_breadth", "breadth of the chest at bust height (lateral scaling)", kLateral},
     {"chest_depth", "depth of the chest at bust height (sagittal scaling)", kSagittal},
@@ -118,9 +114,8 @@ constexpr double kPrune = 5e-5;
 // (cos⁴): no kink or step in the skin's curvature where a window ends. Half
 // its peak at 0.36·half_width.
 double Window(double s, double half_width) {
-  const double reach = kWindowStretch * half_width;
-  if (std::abs(s) >= reach) return 0;
-  const double c = std::cos(0.5 * std::numbers::pi * s / reach);
+  if (std::abs(s) >= half_width) return 0;
+  const double c = std::cos(0.5 * std::numbers::pi * s / half_width);
   return c * c * c * c;
 }
 
@@ -128,32 +123,43 @@ double Window(double s, double half_width) {
 // direction at its female and male values) creases the skin, its field is
 // relaxed there (body/mesh_topology.h): the skin on both sides of the
 // crease then moves together, so the crease keeps the rest body's shape at
-// either sign.
+// either sign. The sex first; every other direction then on the mix and on
+// each sex's body (a deeper chest on a woman's breasts).
 void RelaxDirectionCreases(const BodyModel& model, Eigen::MatrixXd* dense) {
   const auto& rest = model.mesh.rest_vertices;
   const int n = model.num_vertices();
   const CreaseRelaxer relaxer(n, model.triangles, TorsoAndLimbTriangles(model),
                               kDirectionCreaseRelaxDegrees);
-  std::vector<Eigen::Vector3d> body(n), field(n);
+  std::vector<Eigen::Vector3d> body(n), field(n), sex_field(n, Eigen::Vector3d::Zero());
   std::vector<int> region;
   constexpr int kMaxRounds = 100;
-  for (int k = 0; k < kNumShapeOffsets; ++k) {
+  const int sex = model.SexDirection();
+  std::vector<int> order;
+  if (sex >= 0) order.push_back(sex);
+  for (int k = 0; k < kNumShapeOffsets; ++k)
+    if (k != sex) order.push_back(k);
+  for (int k : order) {
     const ShapeParameter& p = model.beta[k];
     const std::array<double, 2> values =
         p.HasSexValues() ? std::array{p.female, p.male}
                          : std::array{-kCheckedSigmas * p.sigma, kCheckedSigmas * p.sigma};
+    std::vector<double> bases = {0};
+    if (sex >= 0 && k != sex) bases = {0, model.beta[sex].female, model.beta[sex].male};
     for (int i = 0; i < n; ++i) field[i] = dense->block<3, 1>(3 * i, k);
     for (int round = 0; round < kMaxRounds; ++round) {
       region.clear();
       bool sharp = false;
-      for (double value : values) {
-        for (int i = 0; i < n; ++i) body[i] = rest[i] + value * field[i];
-        sharp |= relaxer.AddSharpRegion(body, 2 + round / 4, &region);
+      for (double base : bases) {
+        for (double value : values) {
+          for (int i = 0; i < n; ++i) body[i] = rest[i] + base * sex_field[i] + value * field[i];
+          sharp |= relaxer.AddSharpRegion(body, 2 + round / 4, &region);
+        }
       }
       if (!sharp) break;
       relaxer.Relax(&field, region, 6);
     }
     for (int i = 0; i < n; ++i) dense->block<3, 1>(3 * i, k) = field[i];
+    if (k == sex) sex_field = field;
   }
 }
 
@@ -340,7 +346,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
     bust_l.y() = std::abs(bust_l.y());
     const Eigen::Vector3d bust_r(bust_l.x(), -bust_l.y(), bust_l.z());
     // Slab shifts: the skin of the trunk and thighs slides up or down within
-    // a band of heights (raised cosine), the skeleton stays. The landmark at
+    // a band of heights (a cos⁴ window), the skeleton stays. The landmark at
     // the band's centre moves relative to the bones, as real landmarks do
     // from person to person (the survey's heights vary more independently
     // than bone lengths allow), while every horizontal section keeps its
@@ -348,7 +354,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
     const double trunk_or_thigh =
         not_arm * (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
     // Flat within 3 cm of the landmark (the skin there moves as one), then
-    // fading over 8 cm: at 4σ the steepest slope is 0.8, so no fold.
+    // fading over 10 cm (the crotch's over 16): at 4σ the steepest slope
+    // is about 0.8, so no fold.
     auto slab = [&](int k, double z0, double sign, double flat = kSlabFlat, double gate = 1.0,
                     double fall = kSlabFall) {
       const double s = std::abs(p.z() - z0);
@@ -444,7 +451,7 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
       // Its depth alone: with the girth, the neck base's width, so the side
       // of the neck (where the shoulder length starts) moves in or out.
       add(kCentringColumn, i, base * Eigen::Vector3d(radial.x(), 0, 0));
-      // Head: uniform about a centre 60% up the neck-to-top axis, above the chin.
+      // Head: uniform about a centre 62% up the neck-to-top axis, above the chin.
       const Eigen::Vector3d centre = a + 0.62 * d;
       const double head = weight_on(i, {"neck"}) * std::clamp((t - 0.25) / 0.15, 0.0, 1.0);
       add(Beta("head_size"), i, head * kRelative * (p - centre));

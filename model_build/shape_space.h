@@ -2,9 +2,9 @@
 
 // The default model's shape space (docs/body_model.md, "α: bone-scale
 // groups" and "β: shape directions"):
-// α = the skeleton's 8 bone-scale groups, β = 26 smooth, local vertex-offset
+// α = the skeleton's 8 bone-scale groups, β = 28 smooth, local vertex-offset
 // directions built from the rest mesh, its joints and landmarks. Each β
-// direction is a windowed scaling or bump: a smooth window (raised cosine
+// direction is a windowed scaling or bump: a smooth window (cos⁴
 // along a bone or the body's height, times the skinning weight of the region
 // it shapes) multiplies a radial, lateral (y), sagittal (x) or uniform
 // offset about an axis or centre, or a fixed-direction bump or shift. β = 1
@@ -57,7 +57,8 @@ void SetSexValues(BodyModel* model, double male_share);
 // left_trochanterion and left/right_acromion, and the flanks' mean height
 // ratios of core/ansur.h).
 // `sex_field`: the sex direction's offset of every vertex (MakeHuman's male
-// body less its female one, in this rest frame); with kCentring it may be
+// body less its female one, on the template before proportioning: the
+// offsets are carried to the proportioned, centred body by vertex); with kCentring it may be
 // empty: that direction is zero while the template is centred.
 ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vector3d>& sex_field,
                            ShapeDirections which = ShapeDirections::kShapes);

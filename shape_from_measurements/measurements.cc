@@ -111,8 +111,8 @@ const double kSleeveElbowFlexion = 150 * M_PI / 180;
 // Half-width of each plane's band of rest triangles (metres): wide enough for
 // the plane to move with any shape inside the model's range, and for the
 // skin to slide through it (the waist's: the flanks' slab, 2 cm per unit).
-constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.065, 0.035, 0.045, 0.015,
-                                      0.045, 0.025, 0.02,  0.02,  0.015, 0.055, 0.015};
+constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.08, 0.035, 0.045, 0.015,
+                                      0.045, 0.025, 0.02,  0.02,  0.015, 0.075, 0.015};
 // The widest bands (4 cm and more: neck base, shoulder, waist, thigh, vertical
 // trunk) have a 2 cm band inside them, cut first and kept when its own rim
 // stays put, as it does for most shapes of the prior with a fraction of the

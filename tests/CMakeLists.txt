@@ -50,7 +50,7 @@ if(TARGET default_body_model)
   add_dependencies(shape_from_measurements_tests default_body_model)
 endif()
 d3p_add_test(model_build_tests
-    SOURCES model_build/default_model_test.cc model_build/makehuman_import_test.cc model_build/rest_pose_test.cc model_build/shape_space_test.cc
+    SOURCES model_build/default_model_test.cc model_build/makehuman_import_test.cc model_build/rest_pose_test.cc model_build/shape_space_test.cc model_build/template_body_test.cc
     DEPS d3p::model_build d3p::body d3p::shape_from_measurements d3p_test_body)
 if(TARGET default_body_model)
   add_dependencies(model_build_tests default_body_model)

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iostream>
 #include <random>
 
 #include "body/body_evaluator.h"
@@ -54,6 +56,20 @@ class ShapeSpace : public ::testing::Test {
     return out;
   }
 
+  // The worst of several surfaces, for the log.
+  struct Worst {
+    double max = 0, p999 = 0, turn = 0;
+    void Add(const SurfaceQuality& q) {
+      max = std::max(max, q.torso_and_limbs.max_degrees);
+      p999 = std::max(p999, q.torso_and_limbs.p999_degrees);
+      for (double t : q.section_turn_degrees) turn = std::max(turn, t);
+    }
+    void Print(const char* what) const {
+      std::cout << what << ": worst dihedral " << max << " deg, 99.9th pct " << p999
+                << " deg, section turn " << turn << " deg\n";
+    }
+  };
+
   static inline const BodyModel* model_ = nullptr;
   static inline BodyMeasurer* measurer_ = nullptr;
   static inline ShapePrior* prior_ = nullptr;
@@ -61,16 +77,20 @@ class ShapeSpace : public ::testing::Test {
 
 TEST_F(ShapeSpace, ShapesDrawnFromThePriorKeepASmoothSkin) {
   std::mt19937 rng(2222);
+  Worst worst;
   for (int draw = 0; draw < 24; ++draw) {
     const Eigen::VectorXd z = prior_->Sample(rng).cwiseMax(-3.0).cwiseMin(3.0);
     const SurfaceQuality q = SurfaceOf(ShapeFromStandardised(*model_, z));
+    worst.Add(q);
     std::string why;
     EXPECT_TRUE(q.Meets(SurfaceAims{}, &why)) << "draw " << draw << " (seed 2222): " << why;
   }
+  worst.Print("24 shapes from the prior");
 }
 
 TEST_F(ShapeSpace, FittedSubjectsOfBothSexesKeepASmoothSkinAndTheirSex) {
   const int sex = model_->BetaIndex("sex");
+  Worst worst;
   for (const auto& [id, sheet] : Subjects()) {
     SCOPED_TRACE(sheet.source);
     ASSERT_TRUE(sheet.sex.has_value()) << "the ANSUR II rows give the sex";
@@ -80,9 +100,12 @@ TEST_F(ShapeSpace, FittedSubjectsOfBothSexesKeepASmoothSkinAndTheirSex) {
     // Held where the sheet says, exactly.
     const ShapeParameter& p = model_->beta[sex];
     EXPECT_DOUBLE_EQ(fit.shape.beta[sex], *sheet.sex == Sex::kMale ? p.male : p.female);
+    const SurfaceQuality q = SurfaceOf(fit.shape);
+    worst.Add(q);
     std::string why;
-    EXPECT_TRUE(SurfaceOf(fit.shape).Meets(SurfaceAims{}, &why)) << why;
+    EXPECT_TRUE(q.Meets(SurfaceAims{}, &why)) << why;
   }
+  worst.Print("4 fitted ANSUR II subjects");
 }
 
 TEST_F(ShapeSpace, ASexNeutralFitFindsTheSex) {

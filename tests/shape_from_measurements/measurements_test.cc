@@ -249,21 +249,19 @@ TEST_F(DefaultModelMeasurements, TheMeanBodyKeepsItsProportioningMeasurements) {
 TEST_F(DefaultModelMeasurements, TheMeanBodyIsThePopulationCentre) {
   // The build bakes in the shape fit to the pooled ANSUR II means of all 44
   // (model_build/population_centre.h): at α = β = 0 the body measures as the
-  // survey's mean person. The MakeHuman template proportioned on eight
-  // measurements alone misses by about 20 mm on average and by 150 mm at
-  // most (vertical trunk).
+  // survey's mean person (the aim: 2.5 mm on average).
   const TapeSheet means = AnsurMeanSheet(*test::DataDir() / "ansur2");
   const MeasurementVector m = Measure({});
   double sum = 0;
   for (int i = 0; i < kNumMeasurements; ++i) {
     const double d = m[i] - *means.mm[i];
     sum += std::abs(d);
-    EXPECT_LT(std::abs(d), 30.0) << Measurements()[i].name << ": " << m[i]
+    EXPECT_LT(std::abs(d), 10.0) << Measurements()[i].name << ": " << m[i]
                                  << " mm against the mean " << *means.mm[i];
   }
   std::cout << "mean body against the ANSUR II means: " << sum / kNumMeasurements
             << " mm mean absolute difference\n";
-  EXPECT_LT(sum / kNumMeasurements, 5.0);
+  EXPECT_LT(sum / kNumMeasurements, 2.5);
 }
 
 TEST_F(DefaultModelMeasurements, AModelsOffsetsAreAddedToItsReadings) {
@@ -273,12 +271,12 @@ TEST_F(DefaultModelMeasurements, AModelsOffsetsAreAddedToItsReadings) {
   BodyModel m = plain_model;
   m.measurement_offsets_mm = {{"chestbreadth", -50.5}, {"verticaltrunkcircumferenceusa", 99.75}};
   m.measurement_offset_slopes_mm = {{"chestbreadth", {{"sex", -46.25}}},
-                                    {"crotchlengthomphalion", {{"sex", 12.0}, {"weight", 3.5}}}};
+                                    {"crotchlengthomphalion", {{"sex", 12.0}, {"crotch_depth", 3.5}}}};
   const BodyMeasurer plain(plain_model), offset(m);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-2, 2);
   const BodyParameters p = UniformShape(&rng, &u);
-  const double sex = p.beta[m.BetaIndex("sex")], weight = p.beta[m.BetaIndex("weight")];
+  const double sex = p.beta[m.BetaIndex("sex")], crotch = p.beta[m.BetaIndex("crotch_depth")];
   ASSERT_GT(std::abs(sex), 0.05);
   BodyEvaluator e(*model_);
   const MeasurementVector read_plain = MeasureShape(plain, &e, p);
@@ -286,7 +284,7 @@ TEST_F(DefaultModelMeasurements, AModelsOffsetsAreAddedToItsReadings) {
   for (int i = 0; i < kNumMeasurements; ++i) {
     const double want = i == FindMeasurement("chestbreadth")                    ? -50.5 - 46.25 * sex
                         : i == FindMeasurement("verticaltrunkcircumferenceusa") ? 99.75
-                        : i == FindMeasurement("crotchlengthomphalion") ? 12.0 * sex + 3.5 * weight
+                        : i == FindMeasurement("crotchlengthomphalion") ? 12.0 * sex + 3.5 * crotch
                                                                         : 0;
     EXPECT_NEAR(read[i] - read_plain[i], want, 1e-9) << Measurements()[i].name;
   }
@@ -302,6 +300,31 @@ TEST_F(DefaultModelMeasurements, AModelsOffsetsAreAddedToItsReadings) {
   } catch (const Error& err) {
     EXPECT_NE(std::string(err.what()).find("measurement_offsets_mm.tallness"), std::string::npos)
         << err.what();
+  }
+}
+
+TEST_F(DefaultModelMeasurements, TheFitsQuickPathServesBothSexes) {
+  // The fit holds the sex at a woman's or a man's value for every sheet that
+  // gives it; the measuring bands reach those bodies' sections, so shapes
+  // about either read only the required vertices, and read them as the
+  // whole body does.
+  const int sex = model_->SexDirection();
+  ASSERT_GE(sex, 0);
+  ShapeMeasurementFunction f(*model_, *measurer_);
+  BodyEvaluator e(*model_);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (double value : {model_->beta[sex].female, model_->beta[sex].male}) {
+    for (int draw = 0; draw < 12; ++draw) {
+      BodyParameters p = UniformShape(&rng, &u);
+      p.beta[sex] = value;
+      f.PoseRequired(p);
+      MeasurementVector quick;
+      ASSERT_TRUE(f.MeasurePosed(&quick)) << "sex " << value << ", draw " << draw << " (seed 17)";
+      const MeasurementVector full = MeasureShape(*measurer_, &e, p);
+      for (int i = 0; i < kNumMeasurements; ++i)
+        EXPECT_NEAR(quick[i], full[i], 1e-9) << Measurements()[i].name;
+    }
   }
 }
 
