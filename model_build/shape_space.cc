@@ -142,7 +142,7 @@ void RelaxDirectionCreases(const BodyModel& model, Eigen::MatrixXd* dense) {
     const ShapeParameter& p = model.beta[k];
     const std::array<double, 2> values =
         p.HasSexValues() ? std::array{p.female, p.male}
-                         : std::array{-kCheckedSigmas * p.sigma, kCheckedSigmas * p.sigma};
+                         : std::array{-kRelaxedSigmas * p.sigma, kRelaxedSigmas * p.sigma};
     std::vector<double> bases = {0};
     if (sex >= 0 && k != sex) bases = {0, model.beta[sex].female, model.beta[sex].male};
     for (int i = 0; i < n; ++i) field[i] = dense->block<3, 1>(3 * i, k);

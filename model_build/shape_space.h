@@ -47,6 +47,8 @@ inline constexpr double kCreaseRelaxDegrees = 75;
 // at its female and male values), relaxed above this.
 inline constexpr double kDirectionCreaseRelaxDegrees = 95;
 inline constexpr double kCheckedSigmas = 3;  // each direction checked at ±3σ
+// Each direction's creases relaxed out to the shape fit's box (ShapeFitOptions::bound).
+inline constexpr double kRelaxedSigmas = 4;
 
 // The sex direction's 1σ and its female and male values for a population
 // of `male_share` men: 0 is the mix, a woman −share, a man 1 − share.

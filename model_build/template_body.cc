@@ -113,6 +113,8 @@ void Symmetrize(BodyModel* m, const std::vector<int>& mirror) {
 }
 
 void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
+  constexpr double kMidlineKeep = 0.07;  // m either side
+  const double kCrotchTop = 0.95;  // m: below it, the midline between the legs is diffused too
   const Skeleton& skeleton = Skeleton::Default();
   auto named = [&](int joint, std::initializer_list<std::string_view> parts) {
     if (joint < 0) return false;
@@ -125,12 +127,14 @@ void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
   const std::vector<std::vector<int>> ring = VertexRings(n, model->triangles);
   std::vector<char> region(n, 0);
   for (int i = 0; i < n; ++i) {
-    bool trunk = false, arm = false;
+    bool trunk = false, arm = false, leg = false;
     for (int joint : mesh.influence_joints[i]) {
       trunk |= named(joint, {"pelvis", "spine", "neck"});
-      arm |= named(joint, {"clavicle", "shoulder", "elbow"});
+      arm |= named(joint, {"shoulder", "elbow"});
+      leg |= named(joint, {"hip", "knee"});
     }
-    region[i] = trunk && arm;
+    region[i] = trunk && (arm || leg);
+
   }
   for (int r = 0; r < rings; ++r) {
     std::vector<char> grown = region;
@@ -139,9 +143,13 @@ void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
         for (int k : ring[i]) grown[k] = 1;
     region = std::move(grown);
   }
+  // Not the chest's and back's middle: an arm's weight there would pull the
+  // two sides of the sternum apart as the shoulders narrow.
   std::vector<int> vertices;
   for (int i = 0; i < n; ++i)
-    if (region[i] && !ring[i].empty()) vertices.push_back(i);
+    if (region[i] && !ring[i].empty() &&
+        (std::abs(mesh.rest_vertices[i].y()) > kMidlineKeep || mesh.rest_vertices[i].z() < kCrotchTop))
+      vertices.push_back(i);
   std::vector<std::map<int, double>> w(n);
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < kMaxInfluences; ++k)
