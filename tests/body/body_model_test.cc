@@ -445,14 +445,19 @@ TEST_F(DefaultModelTest, MeasurementOffsetsTravelWithTheModelAndAreChecked) {
       edited.replace(at, bad.size(), bad);
       const std::string e = ParseErrorOf(edited);
       EXPECT_NE(e.find(field), std::string::npos) << e;
-      EXPECT_NE(e.find(bad[0] == '"' ? bad : "e+"), std::string::npos) << e;
+      EXPECT_NE(e.find(nlohmann::json::parse(bad).dump()), std::string::npos) << e;
     }
   }
   {
+    // A slope along a β the model lacks: refused by the reader and by Check().
+    std::string edited = bytes;
+    const size_t at = edited.rfind("\"sex\"", edited.find("-46.25"));
+    ASSERT_NE(at, std::string::npos);
+    edited.replace(at, 5, "\"sez\"");
+    const std::string e = ParseErrorOf(edited);
+    EXPECT_NE(e.find("measurement_offset_slopes_mm.chestbreadth.sez"), std::string::npos) << e;
     BodyModel unknown = m;
     unknown.measurement_offset_slopes_mm = {{"chestbreadth", {{"sexx", 1.5}}}};
-    const std::string e = ParseErrorOf(SerializeBodyModel(unknown));
-    EXPECT_NE(e.find("measurement_offset_slopes_mm.chestbreadth.sexx"), std::string::npos) << e;
     std::string why;
     EXPECT_FALSE(unknown.Check(&why));
     EXPECT_NE(why.find("sexx"), std::string::npos) << why;

@@ -66,7 +66,7 @@ TEST(SmoothTrunkArmWeights, SpreadsTheArmpitsStepAndLeavesTheRest) {
   EXPECT_TRUE(m.mesh.Check(Skeleton::Default().num_joints(), &why)) << why;
   const int row = n / 2;
   double steepest_before = 0, steepest = 0;
-  for (int i = 0; i + 1 < n; ++i) {
+  for (int i = 0; i + 1 < n - 5; ++i) {  // up to the pelvis's columns
     const int a = row * n + i;
     steepest_before =
         std::max(steepest_before, std::abs(ShoulderWeight(before, a + 1) - ShoulderWeight(before, a)));

@@ -228,7 +228,7 @@ class DefaultModelMeasurements : public ::testing::Test {
 TEST_F(DefaultModelMeasurements, TheMeanBodyKeepsItsProportioningMeasurements) {
   // The build proportions the template on these (model_build/proportioning.h)
   // with the same primitives, but those girths cut every triangle, the
-  // quads' centres included (which the test below bounds at 0.4%).
+  // quads' centres included (which the test below bounds at 0.8%).
   const MeasurementVector m = Measure({});
   const std::map<std::string, double> reference =
       ProportionMeasurements(*model_, model_->mesh.rest_vertices);
@@ -450,7 +450,7 @@ TEST_F(DefaultModelMeasurements, PassingTheQuadCentresByCostsATapeLittle) {
   // and half the corners fewer to cut). Their points on quad edges are
   // points of the whole triangle section, so a girth can only shrink:
   // against the hull of the section of every triangle, centres included,
-  // over shapes from the fit's ±3σ box, by at most 0.4% (the default
+  // over shapes from the fit's ±3σ box, by at most 0.8% (the default
   // model's centres stand out of their quads a little).
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-3, 3);
@@ -476,7 +476,7 @@ TEST_F(DefaultModelMeasurements, PassingTheQuadCentresByCostsATapeLittle) {
       const double all = 1000 * ConvexPerimeter(HorizontalSection(e.vertices(), model_->triangles,
                                                                   includes[j], z));
       EXPECT_LE(m[i], all + 1e-9 * all) << g.name << ", trial " << trial;
-      EXPECT_GE(m[i], all * (1 - 4e-3)) << g.name << ", trial " << trial;
+      EXPECT_GE(m[i], all * (1 - 8e-3)) << g.name << ", trial " << trial;
       largest = std::max(largest, all - m[i]);
       largest_relative = std::max(largest_relative, (all - m[i]) / all);
       sum += all - m[i];
@@ -571,9 +571,10 @@ TEST_F(DefaultModelMeasurements, TheFlankHeightMovesTheFlanksNotTheMidline) {
         "waistbacklength", "crotchlengthomphalion", "chestcircumference", "buttockcircumference"}) {
     EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 1e-9) << name;
   }
-  // The flanks are nearly upright at the navel: its girth and breadth barely change.
+  // The flanks are nearly upright at the navel: its girth and breadth barely
+  // change (the slab's field, smoothed over 6 cm, reaches the midline's edge).
   for (const char* name : {"waistcircumference", "waistbreadth"}) {
-    EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 2.0) << name;
+    EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 4.0) << name;
   }
 }
 
@@ -687,10 +688,19 @@ TEST_F(DefaultModelMeasurements, EachValueFollowsFromTheMeshByItsDefinition) {
     return evaluator.Joint(std::max(j, 0));
   };
   auto landmark = [&](const char* name) { return v[model_->LandmarkVertex(name)]; };
+  // The mesh's own reading: the value less the model's reading offset.
   auto value = [&](const char* name) {
     const int i = FindMeasurement(name);
     EXPECT_GE(i, 0) << name;
-    return m[std::max(i, 0)];
+    double offset = 0;
+    if (auto it = model_->measurement_offsets_mm.find(name);
+        it != model_->measurement_offsets_mm.end())
+      offset += it->second;
+    if (auto it = model_->measurement_offset_slopes_mm.find(name);
+        it != model_->measurement_offset_slopes_mm.end()) {
+      for (const auto& [beta, mm] : it->second) offset += mm * p.beta[model_->BetaIndex(beta)];
+    }
+    return m[std::max(i, 0)] - offset;
   };
   auto points = [&](const char* name) -> const std::vector<Eigen::Vector3d>& {
     return geometry[FindMeasurement(name)].points;

@@ -150,12 +150,15 @@ TEST_F(SyntheticShapeFit, ShapesDrawnFromThePriorAreRecoveredFromTheirMeasuremen
 }
 
 TEST_F(SyntheticShapeFit, HeldCoordinatesAndTheSheetsSexStayWhereTheyAreHeld) {
-  // The default model has no sex direction yet: a copy with one direction
-  // (the foot size) given female and male values stands in for it. A shape
+  // A copy of the default model whose sex direction is the foot size (given
+  // female and male values; the model's own sex made plain). A shape
   // with that direction at the man's value is measured; the fit of its
   // sheet, which says "male", returns exactly that value and meets the
   // measurements, and the same sheet without the sex leaves it free.
   BodyModel model = *model_;
+  const int own_sex = model.SexDirection();
+  ASSERT_GE(own_sex, 0);
+  model.beta[own_sex].female = model.beta[own_sex].male = 0;
   const int k = model.BetaIndex("foot_size");
   ShapeParameter& p = model.beta[k];
   p.female = -1.5 * p.sigma;
@@ -194,8 +197,11 @@ TEST_F(SyntheticShapeFit, HeldCoordinatesAndTheSheetsSexStayWhereTheyAreHeld) {
   std::string why;
   EXPECT_FALSE(options.Check(&why));
   EXPECT_NE(why.find("fixed"), std::string::npos) << why;
-  // The default model itself, without a sex direction, holds nothing.
-  EXPECT_TRUE(FixedCoordinates(*model_, sheet, ShapeFitOptions{}).empty());
+  // The default model itself holds its own sex direction at the sheet's (a woman's) value.
+  const auto own = FixedCoordinates(*model_, sheet, ShapeFitOptions{});
+  ASSERT_EQ(own.size(), 1u);
+  const ShapeParameter& sex = model_->beta[own_sex];
+  EXPECT_DOUBLE_EQ(own.at(kNumBoneScales + own_sex), sex.female / sex.sigma);
 }
 
 }  // namespace
