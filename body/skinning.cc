@@ -1,5 +1,7 @@
 #include "body/skinning.h"
 
+#include <cstdlib>
+
 #include <algorithm>
 #include <cmath>
 #include <tuple>
@@ -164,6 +166,15 @@ void SkinningEvaluator::EvaluateSkeleton(const PoseVector& pose, const BoneScale
     segment_scale_[j] = kinematics_.SegmentScale(j);
     const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
     blend_linear_[j] = segment_scale_[j] * frame.linear();
+    static const bool aniso = std::getenv("D3P_ANISO") != nullptr;
+    const int child = kinematics_.skeleton().joint(j).child;
+    if (aniso && child >= 0) {
+      const double overall = 1 + bone_scales[0];
+      const double along = segment_scale_[j] / overall;
+      const Eigen::Vector3d u = (rest_joints_[child] - rest_joints_[j]).normalized();
+      const Eigen::Matrix3d a = overall * (Eigen::Matrix3d::Identity() + (along - 1) * u * u.transpose());
+      blend_linear_[j] = frame.linear() * a;
+    }
     blend_offset_[j] = frame.translation() - blend_linear_[j] * rest_joints_[j];
   }
 }

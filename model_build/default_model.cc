@@ -350,7 +350,7 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     fitted.landmarks = m.landmarks;
     m = std::move(fitted);
   }
-  SmoothTrunkArmWeights(&m, kArmpitWeightRings, kArmpitWeightRounds);
+  if (!std::getenv("D3P_NOWS")) SmoothTrunkArmWeights(&m, kArmpitWeightRings, kArmpitWeightRounds);
   Symmetrize(&m, vertex_mirror);
   step("MakeHuman weight " + FormatDouble(r.makehuman.weight) + ", muscle " +
        FormatDouble(r.makehuman.muscle));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <string_view>
 #include <nlohmann/json.hpp>
 
@@ -131,7 +132,7 @@ void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
     for (int joint : mesh.influence_joints[i]) {
       trunk |= named(joint, {"pelvis", "spine", "neck"});
       arm |= named(joint, {"shoulder", "elbow"});
-      leg |= named(joint, {"hip", "knee"});
+      leg |= !std::getenv("D3P_NOLEGS") && named(joint, {"hip", "knee"});
     }
     region[i] = trunk && (arm || leg);
 
