@@ -382,9 +382,10 @@ BodyModel ParseBodyModel(std::string_view bytes, std::string_view source) {
     if (!value.is_number()) ThrowInputError(source, field, "expected a number (mm)", value.dump());
     const double mm = value.get<double>();
     if (!IsValidMeasurementOffset(mm))
-      ThrowInputError(source, field,
-                      "expected at most " + FormatDouble(kMaxMeasurementOffsetMm) + " mm either way",
-                      value.dump());
+      ThrowInputError(
+          source, field,
+          "expected at most " + FormatDouble(kMaxMeasurementOffsetMm) + " mm either way",
+          value.dump());
     return mm;
   };
   auto object_at = [&](const nlohmann::json& value, const std::string& field,

@@ -1,7 +1,5 @@
 #include "body/skinning.h"
 
-#include <cstdlib>
-
 #include <algorithm>
 #include <cmath>
 #include <tuple>
@@ -129,7 +127,12 @@ SkinningEvaluator::SkinningEvaluator(const Skeleton& skeleton, const SkeletonRes
   blend_linear_.assign(skeleton.num_joints(), Eigen::Matrix3d::Identity());
   blend_offset_.assign(skeleton.num_joints(), Eigen::Vector3d::Zero());
   posed_.assign(n, Eigen::Vector3d::Zero());
-  segment_scale_.assign(skeleton.num_joints(), 1.0);
+  segment_linear_.assign(skeleton.num_joints(), Eigen::Matrix3d::Identity());
+  bone_axis_.assign(skeleton.num_joints(), Eigen::Vector3d::Zero());
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const int child = skeleton.joint(j).child;
+    if (child >= 0) bone_axis_[j] = (rest_joints_[child] - rest_joints_[j]).normalized();
+  }
   Evaluate(PoseVector::Zero(), BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
 }
 
@@ -163,18 +166,15 @@ void SkinningEvaluator::EvaluateSkeleton(const PoseVector& pose, const BoneScale
   kinematics_.Evaluate(pose, bone_scales);
   shape_offsets_ = shape_offsets;
   for (int j = 0; j < kinematics_.skeleton().num_joints(); ++j) {
-    segment_scale_[j] = kinematics_.SegmentScale(j);
+    // The bone's group scales the skin along the bone; the overall scale in
+    // every direction (a joint without a child: its scale in every direction).
+    const double along = kinematics_.SegmentScale(j), overall = 1 + bone_scales[0];
+    const Eigen::Vector3d& u = bone_axis_[j];
+    segment_linear_[j] = u.isZero() ? Eigen::Matrix3d(along * Eigen::Matrix3d::Identity())
+                                    : Eigen::Matrix3d(overall * Eigen::Matrix3d::Identity() +
+                                                      (along - overall) * u * u.transpose());
     const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
-    blend_linear_[j] = segment_scale_[j] * frame.linear();
-    static const bool aniso = std::getenv("D3P_ANISO") != nullptr;
-    const int child = kinematics_.skeleton().joint(j).child;
-    if (aniso && child >= 0) {
-      const double overall = 1 + bone_scales[0];
-      const double along = segment_scale_[j] / overall;
-      const Eigen::Vector3d u = (rest_joints_[child] - rest_joints_[j]).normalized();
-      const Eigen::Matrix3d a = overall * (Eigen::Matrix3d::Identity() + (along - 1) * u * u.transpose());
-      blend_linear_[j] = frame.linear() * a;
-    }
+    blend_linear_[j] = frame.linear() * segment_linear_[j];
     blend_offset_[j] = frame.translation() - blend_linear_[j] * rest_joints_[j];
   }
 }
@@ -195,18 +195,27 @@ void SkinningEvaluator::VertexJacobians(
     const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
     const Eigen::Vector3d local = LocalOffset(vertex, k);
     // The vertex as joint j alone would place it: rigidly attached to j's frame.
-    const Eigen::Vector3d x = frame.linear() * (segment_scale_[j] * local) + frame.translation();
+    const Eigen::Vector3d x = frame.linear() * (segment_linear_[j] * local) + frame.translation();
     if (d_pose) {
       kinematics_.AttachedPointPoseJacobian(j, x, &d_pose_j);
       *d_pose += w * d_pose_j;
     }
     if (d_bone_scales) {
       kinematics_.JointJacobians(j, nullptr, &d_origin);
-      *d_bone_scales += w * (d_origin + (frame.linear() * local) *
-                                            kinematics_.SegmentScaleGradient(j).transpose());
+      const Eigen::Vector3d& u = bone_axis_[j];
+      const Eigen::Vector3d axial = u * u.dot(local), across = local - axial;
+      *d_bone_scales += w * d_origin;
+      if (u.isZero()) {
+        *d_bone_scales +=
+            w * (frame.linear() * local) * kinematics_.SegmentScaleGradient(j).transpose();
+      } else {
+        *d_bone_scales +=
+            w * (frame.linear() * axial) * kinematics_.SegmentScaleGradient(j).transpose();
+        d_bone_scales->col(0) += w * (frame.linear() * across);
+      }
     }
     if (d_shape_offsets && !shape_basis_.empty()) {
-      const Eigen::Matrix3d m = (w * segment_scale_[j]) * frame.linear();
+      const Eigen::Matrix3d m = w * frame.linear() * segment_linear_[j];
       for (int e = shape_basis_.vertex_start[vertex]; e < shape_basis_.vertex_start[vertex + 1];
            ++e) {
         d_shape_offsets->col(shape_basis_.component[e]) += m * shape_basis_.offset[e];

@@ -100,13 +100,17 @@ class SkinningEvaluator {
   std::vector<Eigen::Vector3d> rest_vertices_;
   std::vector<Eigen::Vector3d> rest_joints_;
   // Per joint, for the last Evaluate(): x ↦ blend_linear_j x + blend_offset_j maps a
-  // shaped rest vertex to where joint j alone would put it (S_j R_j and o_j − S_j R_j r_j).
+  // shaped rest vertex to where joint j alone would put it (R_j A_j and o_j − R_j A_j r_j, A_j the
+  // segment's scaling).
   std::vector<Eigen::Matrix3d> blend_linear_;
   std::vector<Eigen::Vector3d> blend_offset_;
   ShapeBasis shape_basis_;
   ShapeOffsetVector shape_offsets_ = ShapeOffsetVector::Zero();
   std::vector<Eigen::Vector3d> posed_;
-  std::vector<double> segment_scale_;  // S_j(α) per joint
+  // Per joint: its skin's scaling, S_j(α) along the bone to its child and
+  // the overall scale across it (all S_j for a joint without a child).
+  std::vector<Eigen::Matrix3d> segment_linear_;
+  std::vector<Eigen::Vector3d> bone_axis_;  // unit, at rest; zero without a child
 };
 
 }  // namespace d3p

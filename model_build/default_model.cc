@@ -7,9 +7,9 @@
 
 #include "body/chart_assignment.h"
 #include "body/chart_flattening.h"
-#include "body/section_geometry.h"
 #include "body/displacement_smoothing.h"
 #include "body/mesh_topology.h"
+#include "body/section_geometry.h"
 #include "body/skinning.h"
 #include "core/ansur.h"
 #include "core/error.h"
@@ -35,9 +35,9 @@ constexpr int kArmpitWeightRings = 8, kArmpitWeightRounds = 300;
 // Centring rounds in the final shape space, each after the sexes' reading offsets.
 constexpr int kSexOffsetCentreRounds = 2;
 // The survey's trunk that the MakeHuman amounts are fitted to.
-constexpr const char* kTrunkColumns[] = {"chestcircumference", "waistcircumference",
-                                         "buttockcircumference", "chestdepth", "waistbreadth",
-                                         "waistdepth"};
+constexpr const char* kTrunkColumns[] = {"chestcircumference",   "waistcircumference",
+                                         "buttockcircumference", "chestdepth",
+                                         "waistbreadth",         "waistdepth"};
 
 // Bakes α, β into the rest mesh and joints, feet back on the floor. What
 // the bake moves is smoothed over kBakeSmoothing along the skin first: the
@@ -69,9 +69,9 @@ void BakeSymmetric(BodyModel* m, const BoneScaleVector& alpha, const ShapeOffset
   if (!left.empty())
     throw Error("build-default: " + std::to_string(left.size()) +
                 " self-intersections remain at rest");
-  const int sharp = CreaseRelaxer(m->num_vertices(), m->triangles, TorsoAndLimbTriangles(*m),
-                                  kCreaseRelaxDegrees)
-                        .RelaxVertices(&m->mesh.rest_vertices);
+  const int sharp =
+      CreaseRelaxer(m->num_vertices(), m->triangles, TorsoAndLimbTriangles(*m), kCreaseRelaxDegrees)
+          .RelaxVertices(&m->mesh.rest_vertices);
   if (sharp > 0)
     throw Error("build-default: " + std::to_string(sharp) + " torso and limb edges stay above " +
                 FormatDouble(kCreaseRelaxDegrees) + " degrees after relaxing");
@@ -105,7 +105,8 @@ MakeHumanAmounts FitTrunkTargets(const SmoothTemplateBuilder& builder, const Mak
     trial.landmarks = m.landmarks;
     const auto& v = trial.mesh.rest_vertices;
     auto got = ProportionMeasurements(trial, v);
-    for (const auto& [landmark, name] : {std::pair{"bust_point", "chest"}, {"omphalion", "waist"}}) {
+    for (const auto& [landmark, name] :
+         {std::pair{"bust_point", "chest"}, {"omphalion", "waist"}}) {
       const auto section =
           HorizontalSection(v, trial.triangles, trunk, v[trial.LandmarkVertex(landmark)].z());
       Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
@@ -221,9 +222,7 @@ std::string ProportionToMeans(BodyModel* model, const std::map<std::string, doub
 void CentreOnPopulation(BodyModel* m, const std::filesystem::path& ansur_dir, int rounds,
                         const std::vector<int>& vertex_mirror, DefaultModelSummary* r) {
   for (int round = 0; round < rounds; ++round) {
-    const BodyParameters c =
-        FitAnsurCentre(*m, ansur_dir, kCentreBound,
-                       &r->last_centre_fit);
+    const BodyParameters c = FitAnsurCentre(*m, ansur_dir, kCentreBound, &r->last_centre_fit);
     r->centre.alpha += c.alpha;  // small steps: their sum is what was baked in, to first order
     r->centre.beta += c.beta;
     BakeSymmetric(m, c.alpha, c.beta, vertex_mirror);
@@ -328,7 +327,8 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   {
     const auto [male_csv, female_csv] = AnsurSharedFiles(ansur);
     const auto trunk_mm = AnsurPooledMeans(
-        {male_csv, female_csv}, std::vector<std::string>(std::begin(kTrunkColumns), std::end(kTrunkColumns)));
+        {male_csv, female_csv},
+        std::vector<std::string>(std::begin(kTrunkColumns), std::end(kTrunkColumns)));
     r.makehuman = FitTrunkTargets(builder, mix, m, vertex_mirror, trunk_mm);
   }
   // The sex direction: the male targets' body against the female's, at that
@@ -350,7 +350,7 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     fitted.landmarks = m.landmarks;
     m = std::move(fitted);
   }
-  if (!std::getenv("D3P_NOWS")) SmoothTrunkArmWeights(&m, kArmpitWeightRings, kArmpitWeightRounds);
+  SmoothTrunkArmWeights(&m, kArmpitWeightRings, kArmpitWeightRounds);
   Symmetrize(&m, vertex_mirror);
   step("MakeHuman weight " + FormatDouble(r.makehuman.weight) + ", muscle " +
        FormatDouble(r.makehuman.muscle));
@@ -364,7 +364,8 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   {
     std::ostringstream s;
     s << "measurement offsets (mm):";
-    for (const auto& [name, mm] : r.measurement_offsets_mm) s << " " << name << " " << FormatDouble(mm);
+    for (const auto& [name, mm] : r.measurement_offsets_mm)
+      s << " " << name << " " << FormatDouble(mm);
     r.log.push_back(s.str());
     D3P_LOG(kInfo) << s.str();
   }
@@ -407,8 +408,9 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
       ") from MakeHuman 1.x CC0 hm08 base mesh, default skeleton weights and macro targets, and "
       "the ANSUR II pooled means of " +
       std::to_string(r.ansur_subjects) + " subjects (shared 2/3 split); male share " +
-      FormatDouble(r.male_share) + ", MakeHuman weight " + FormatDouble(r.makehuman.weight) + " and muscle " +
-      FormatDouble(r.makehuman.muscle) + " (targets smoothed over " + FormatDouble(kTargetSmoothing) + " m)" +
+      FormatDouble(r.male_share) + ", MakeHuman weight " + FormatDouble(r.makehuman.weight) +
+      " and muscle " + FormatDouble(r.makehuman.muscle) + " (targets smoothed over " +
+      FormatDouble(kTargetSmoothing) + " m)" +
       (centred ? "; centred on the shape fit to the means of all 44 tape measurements (" +
                      std::to_string(options.centre_rounds) + " rounds, then " +
                      std::to_string(kSexOffsetCentreRounds) +

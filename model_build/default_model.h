@@ -34,8 +34,8 @@
 #include "body/body_evaluator.h"
 #include "body/body_model.h"
 #include "body/surface_quality.h"
-#include "model_build/template_body.h"
 #include "core/progress.h"
+#include "model_build/template_body.h"
 #include "shape_from_measurements/shape_fit.h"
 
 namespace d3p {
@@ -57,7 +57,7 @@ struct DefaultModelOptions {
 };
 
 struct DefaultModelSummary {
-  double male_share = 0;     // of the ANSUR II subjects
+  double male_share = 0;                                 // of the ANSUR II subjects
   std::map<std::string, double> measurement_offsets_mm;  // set before the centring
   // Then by sex, once the shape space is whole (SetSexMeasurementOffsets).
   std::map<Sex, std::map<std::string, double>> sex_measurement_offsets_mm;

@@ -10,7 +10,7 @@
 namespace d3p {
 namespace {
 
-constexpr int kBodyVertices = 13380;    // hm08: body vertices first, helpers after
+constexpr int kBodyVertices = 13380;  // hm08: body vertices first, helpers after
 
 // MakeHuman (x left, y up, z forward) → d3p body frame (x forward, y left, z up):
 // a cyclic permutation of the axes, so a proper rotation.

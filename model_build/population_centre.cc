@@ -23,8 +23,9 @@ constexpr const char* kUncentredDirections[] = {"upper_back", "sex"};
 // down the back follows the survey's erect back, which MakeHuman's woman's
 // rounder back between the cervicale and the waist does not.
 constexpr const char* kReadingOffsetMeasurements[] = {
-    "chestbreadth",     "bideltoidbreadth", "crotchlengthomphalion", "crotchlengthposterioromphalion",
-    "waistbacklength", "verticaltrunkcircumferenceusa"};
+    "chestbreadth",          "bideltoidbreadth",
+    "crotchlengthomphalion", "crotchlengthposterioromphalion",
+    "waistbacklength",       "verticaltrunkcircumferenceusa"};
 
 }  // namespace
 
@@ -41,7 +42,7 @@ ShapeFitOptions AnsurCentreFitOptions() {
 }
 
 std::map<std::string, double> SetMeasurementOffsets(BodyModel* model,
-                                                   const std::filesystem::path& ansur_dir) {
+                                                    const std::filesystem::path& ansur_dir) {
   const TapeSheet sheet = AnsurMeanSheet(ansur_dir);
   model->measurement_offsets_mm.clear();
   const BodyMeasurer measurer(*model);

@@ -22,7 +22,7 @@ namespace d3p {
 // anatomy the mesh lacks: each the pooled mean of the shared split in
 // `ansur_dir` less the model's own value at α = β = 0 (returned as well).
 std::map<std::string, double> SetMeasurementOffsets(BodyModel* model,
-                                                   const std::filesystem::path& ansur_dir);
+                                                    const std::filesystem::path& ansur_dir);
 
 // Makes the offsets of those measurements depend on the sex (a slope along
 // the model's sex direction): each sex's means of the shared split fitted

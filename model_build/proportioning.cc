@@ -105,15 +105,23 @@ void SetShapeSigmasFromAnsur(BodyModel* m, const std::filesystem::path& male,
     m->alpha[m->AlphaIndex(name)].sigma = part(cv(column));
   // β directions with a matching survey column; the others keep their table's σ.
   const std::pair<const char*, const char*> beta_columns[] = {
-      {"chest_breadth", "chestbreadth"},     {"chest_depth", "chestdepth"},
-      {"waist_breadth", "waistbreadth"},     {"waist_depth", "waistdepth"},
-      {"hip_breadth", "hipbreadth"},         {"hip_depth", "buttockdepth"},
-      {"neck_girth", "neckcircumference"},   {"neck_base_girth", "neckcircumferencebase"},
-      {"deltoid", "shouldercircumference"},  {"upper_arm_girth", "bicepscircumferenceflexed"},
-      {"thigh_girth", "thighcircumference"}, {"lower_thigh_girth", "lowerthighcircumference"},
-      {"calf_girth", "calfcircumference"},   {"ankle_girth", "anklecircumference"},
+      {"chest_breadth", "chestbreadth"},
+      {"chest_depth", "chestdepth"},
+      {"waist_breadth", "waistbreadth"},
+      {"waist_depth", "waistdepth"},
+      {"hip_breadth", "hipbreadth"},
+      {"hip_depth", "buttockdepth"},
+      {"neck_girth", "neckcircumference"},
+      {"neck_base_girth", "neckcircumferencebase"},
+      {"deltoid", "shouldercircumference"},
+      {"upper_arm_girth", "bicepscircumferenceflexed"},
+      {"thigh_girth", "thighcircumference"},
+      {"lower_thigh_girth", "lowerthighcircumference"},
+      {"calf_girth", "calfcircumference"},
+      {"ankle_girth", "anklecircumference"},
       {"wrist_girth", "wristcircumference"},
-      {"head_size", "headcircumference"},    {"foot_size", "footlength"}};
+      {"head_size", "headcircumference"},
+      {"foot_size", "footlength"}};
   for (const auto& [name, column] : beta_columns)
     m->beta[m->BetaIndex(name)].sigma = cv(column) / 0.10;
 }

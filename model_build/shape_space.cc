@@ -49,7 +49,8 @@ constexpr std::array<Direction, kNumShapeOffsets> kDirections = {{
      "raises the skin of the flanks, not the midlines, between the iliac crest and the tenth rib",
      kShift, 0.5},
     {"hip_breadth", "breadth at the hip joints (lateral scaling)", kLateral},
-    {"hip_depth", "depth of the front at the hip joints (sagittal scaling of the belly and groin)", kSagittal},
+    {"hip_depth", "depth of the front at the hip joints (sagittal scaling of the belly and groin)",
+     kSagittal},
     {"buttocks", "backward bump over both buttocks and the cleft between", kBumpBackward},
     {"upper_back", "backward bump over the shoulder blades", kBumpBackward, 0.5},
     {"shoulder_slope", "raises the tops of the shoulders", kBumpUp},
@@ -328,7 +329,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
     trunk_scale(Beta("waist_depth"), z_navel, 0.09 * h, kSagittal);
     // Not the cleft between the buttocks: scaled toward the midline, its
     // two sides would press together.
-    const double cleft = p.x() < trunk_x ? std::clamp((std::abs(p.y()) - 0.02) / 0.06, 0.0, 1.0) : 1.0;
+    const double cleft =
+        p.x() < trunk_x ? std::clamp((std::abs(p.y()) - 0.02) / 0.06, 0.0, 1.0) : 1.0;
     trunk_scale(Beta("hip_breadth"), z_hip, 0.08 * h, kLateral, 0, cleft);
     // The front only: scaled about the axis, the back's buttocks would press
     // the cleft between them (the buttocks' bump shapes the back).
@@ -468,9 +470,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
     // the bone scalings' (their joints move with them), their girths the
     // limb directions'.
     for (int i = 0; i < n; ++i) {
-      const double gate =
-          (1 - weight_on(i, {"shoulder", "elbow", "forearm", "wrist", "hand"})) *
-          (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
+      const double gate = (1 - weight_on(i, {"shoulder", "elbow", "forearm", "wrist", "hand"})) *
+                          (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
       dense.block<3, 1>(3 * i, Beta("sex")) = gate * sex_field[i];
     }
   }

@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdlib>
-#include <string_view>
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 #include "body/mesh_topology.h"
 #include "body/skinning.h"
@@ -115,7 +114,6 @@ void Symmetrize(BodyModel* m, const std::vector<int>& mirror) {
 
 void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
   constexpr double kMidlineKeep = 0.07;  // m either side
-  const double kCrotchTop = 0.95;  // m: below it, the midline between the legs is diffused too
   const Skeleton& skeleton = Skeleton::Default();
   auto named = [&](int joint, std::initializer_list<std::string_view> parts) {
     if (joint < 0) return false;
@@ -128,14 +126,12 @@ void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
   const std::vector<std::vector<int>> ring = VertexRings(n, model->triangles);
   std::vector<char> region(n, 0);
   for (int i = 0; i < n; ++i) {
-    bool trunk = false, arm = false, leg = false;
+    bool trunk = false, arm = false;
     for (int joint : mesh.influence_joints[i]) {
       trunk |= named(joint, {"pelvis", "spine", "neck"});
       arm |= named(joint, {"shoulder", "elbow"});
-      leg |= !std::getenv("D3P_NOLEGS") && named(joint, {"hip", "knee"});
     }
-    region[i] = trunk && (arm || leg);
-
+    region[i] = trunk && arm;
   }
   for (int r = 0; r < rings; ++r) {
     std::vector<char> grown = region;
@@ -148,8 +144,7 @@ void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
   // two sides of the sternum apart as the shoulders narrow.
   std::vector<int> vertices;
   for (int i = 0; i < n; ++i)
-    if (region[i] && !ring[i].empty() &&
-        (std::abs(mesh.rest_vertices[i].y()) > kMidlineKeep || mesh.rest_vertices[i].z() < kCrotchTop))
+    if (region[i] && !ring[i].empty() && std::abs(mesh.rest_vertices[i].y()) > kMidlineKeep)
       vertices.push_back(i);
   std::vector<std::map<int, double>> w(n);
   for (int i = 0; i < n; ++i) {

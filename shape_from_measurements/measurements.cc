@@ -112,7 +112,7 @@ const double kSleeveElbowFlexion = 150 * M_PI / 180;
 // the plane to move with any shape inside the model's range, and for the
 // skin to slide through it (the waist's: the flanks' slab, 2 cm per unit).
 constexpr double kBand[kNumPlanes] = {0.012, 0.015, 0.045, 0.08, 0.035, 0.045, 0.015,
-                                      0.045, 0.025, 0.02,  0.02,  0.015, 0.075, 0.015};
+                                      0.045, 0.025, 0.02,  0.02, 0.015, 0.075, 0.015};
 // The widest bands (4 cm and more: neck base, shoulder, waist, thigh, vertical
 // trunk) have a 2 cm band inside them, cut first and kept when its own rim
 // stays put, as it does for most shapes of the prior with a fraction of the
@@ -361,10 +361,9 @@ BodyMeasurer::Impl::Impl(const BodyModel& model, double band_scale)
         // there and widens to its full width halfway up to the acromion
         // (1,291 corners against 1,707 at full width throughout).
         const int i = cells_[cell][k];
-        const double taper =
-            p == kVerticalTrunkPlane
-                ? std::clamp(0.5 + (v[i].z() - crotch_z) / shoulder_rise, 0.5, 1.0)
-                : 1.0;
+        const double taper = p == kVerticalTrunkPlane
+                                 ? std::clamp(0.5 + (v[i].z() - crotch_z) / shoulder_rise, 0.5, 1.0)
+                                 : 1.0;
         for (const Reference& r : references)
           near |= std::abs(r.planes[p].normal.dot(r.v[i] - r.planes[p].point)) <
                   band_scale * width * taper;

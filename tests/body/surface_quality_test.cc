@@ -284,16 +284,17 @@ TEST(DirectionSurfaces, EachParameterAloneAtItsValues) {
     const bool is_sexed = beta && d.name == model.beta[sexed].name;
     const ShapeParameter* p = beta ? &model.beta[i / 2 - kNumBoneScales] : &model.alpha[i / 2];
     EXPECT_EQ(d.name, p->name);
-    const double expected = p->HasSexValues() ? (i % 2 ? p->male : p->female) / p->sigma
-                                              : (i % 2 ? 3.0 : -3.0);
+    const double expected =
+        p->HasSexValues() ? (i % 2 ? p->male : p->female) / p->sigma : (i % 2 ? 3.0 : -3.0);
     EXPECT_DOUBLE_EQ(d.sigmas, expected) << d.name;
-    if (is_sexed) EXPECT_DOUBLE_EQ(d.sigmas, i % 2 ? 0.25 : -0.5);
+    if (is_sexed) {
+      EXPECT_DOUBLE_EQ(d.sigmas, i % 2 ? 0.25 : -0.5);
+    }
     // The feet's and head's directions leave the torso's sections alone:
     // only their levels move, with the stature these change (by up to 2 cm).
     if (d.name == "foot_size" || is_sexed) {
       for (size_t l = 0; l < kSectionLevels.size(); ++l)
-        EXPECT_NEAR(d.quality.section_turn_degrees[l], rest.section_turn_degrees[l], 5.0)
-            << d.name;
+        EXPECT_NEAR(d.quality.section_turn_degrees[l], rest.section_turn_degrees[l], 5.0) << d.name;
     }
   }
   std::string why;

@@ -138,9 +138,7 @@ TEST_F(ShapeSpace, TheSexDirectionCarriesTheSexes) {
     return MeasureShape(*measurer_, &e, shape);
   };
   const MeasurementVector woman = measure(p.female), man = measure(p.male);
-  auto at = [](const MeasurementVector& m, const char* name) {
-    return m[FindMeasurement(name)];
-  };
+  auto at = [](const MeasurementVector& m, const char* name) { return m[FindMeasurement(name)]; };
   EXPECT_GT(at(woman, "buttockcircumference") - at(woman, "chestcircumference"),
             at(man, "buttockcircumference") - at(man, "chestcircumference") + 20);
   EXPECT_GT(at(man, "bideltoidbreadth") / at(man, "hipbreadth"),

@@ -12,17 +12,18 @@
 namespace d3p {
 namespace {
 
-// A flat strip of `n`×`n` vertices 1 cm apart: the left half weighted to the
+// A flat strip of `n`×`n` vertices 1 cm apart, 10 cm or more left of the
+// midline: the left half weighted to the
 // upper spine, the right half to the left shoulder, a step between them;
 // the last 5 columns to the pelvis alone.
 BodyModel SteppedStrip(int n) {
   const Skeleton& skeleton = Skeleton::Default();
-  const int spine = skeleton.FindJoint("spine_upper"), shoulder = skeleton.FindJoint("left_shoulder"),
-            pelvis = skeleton.FindJoint("pelvis");
+  const int spine = skeleton.FindJoint("spine_upper"),
+            shoulder = skeleton.FindJoint("left_shoulder"), pelvis = skeleton.FindJoint("pelvis");
   BodyModel m;
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
-      m.mesh.rest_vertices.emplace_back(0.01 * i, 0.01 * j, 0);
+      m.mesh.rest_vertices.emplace_back(0.01 * i, 0.1 + 0.01 * j, 0);  // off the midline
       std::array<int, kMaxInfluences> joints = {-1, -1, -1, -1};
       std::array<double, kMaxInfluences> weights = {0, 0, 0, 0};
       // The step's two columns blend both joints (as MakeHuman's armpit does).
@@ -68,8 +69,8 @@ TEST(SmoothTrunkArmWeights, SpreadsTheArmpitsStepAndLeavesTheRest) {
   double steepest_before = 0, steepest = 0;
   for (int i = 0; i + 1 < n - 5; ++i) {  // up to the pelvis's columns
     const int a = row * n + i;
-    steepest_before =
-        std::max(steepest_before, std::abs(ShoulderWeight(before, a + 1) - ShoulderWeight(before, a)));
+    steepest_before = std::max(steepest_before,
+                               std::abs(ShoulderWeight(before, a + 1) - ShoulderWeight(before, a)));
     steepest = std::max(steepest, std::abs(ShoulderWeight(m, a + 1) - ShoulderWeight(m, a)));
   }
   EXPECT_NEAR(steepest_before, 0.8, 1e-12);

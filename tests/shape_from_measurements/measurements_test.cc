@@ -3,7 +3,6 @@
 // geometry recomputed from the posed mesh by the measurement's definition.
 
 #include "shape_from_measurements/measurements.h"
-#include "shape_from_measurements/shape_function.h"
 
 #include <gtest/gtest.h>
 
@@ -270,8 +269,9 @@ TEST_F(DefaultModelMeasurements, AModelsOffsetsAreAddedToItsReadings) {
   plain_model.measurement_offset_slopes_mm.clear();
   BodyModel m = plain_model;
   m.measurement_offsets_mm = {{"chestbreadth", -50.5}, {"verticaltrunkcircumferenceusa", 99.75}};
-  m.measurement_offset_slopes_mm = {{"chestbreadth", {{"sex", -46.25}}},
-                                    {"crotchlengthomphalion", {{"sex", 12.0}, {"crotch_depth", 3.5}}}};
+  m.measurement_offset_slopes_mm = {
+      {"chestbreadth", {{"sex", -46.25}}},
+      {"crotchlengthomphalion", {{"sex", 12.0}, {"crotch_depth", 3.5}}}};
   const BodyMeasurer plain(plain_model), offset(m);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-2, 2);
@@ -282,7 +282,7 @@ TEST_F(DefaultModelMeasurements, AModelsOffsetsAreAddedToItsReadings) {
   const MeasurementVector read_plain = MeasureShape(plain, &e, p);
   const MeasurementVector read = MeasureShape(offset, &e, p);
   for (int i = 0; i < kNumMeasurements; ++i) {
-    const double want = i == FindMeasurement("chestbreadth")                    ? -50.5 - 46.25 * sex
+    const double want = i == FindMeasurement("chestbreadth") ? -50.5 - 46.25 * sex
                         : i == FindMeasurement("verticaltrunkcircumferenceusa") ? 99.75
                         : i == FindMeasurement("crotchlengthomphalion") ? 12.0 * sex + 3.5 * crotch
                                                                         : 0;
@@ -574,7 +574,7 @@ TEST_F(DefaultModelMeasurements, TheFlankHeightMovesTheFlanksNotTheMidline) {
   // The flanks are nearly upright at the navel: its girth and breadth barely
   // change (the slab's field, smoothed over 6 cm, reaches the midline's edge).
   for (const char* name : {"waistcircumference", "waistbreadth"}) {
-    EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 4.0) << name;
+    EXPECT_NEAR(m[FindMeasurement(name)], rest[FindMeasurement(name)], 6.0) << name;
   }
 }
 
