@@ -323,6 +323,18 @@ void RelaxRegion(std::vector<Eigen::Vector3d>* vertices, const std::vector<std::
 
 }  // namespace
 
+void GrowRegion(const std::vector<std::vector<int>>& ring, int rings, std::vector<int>* region) {
+  SortUnique(region);
+  for (int r = 0; r < rings; ++r) {
+    const size_t inner = region->size();
+    for (size_t i = 0; i < inner; ++i) {
+      const int a = (*region)[i];
+      region->insert(region->end(), ring[a].begin(), ring[a].end());
+    }
+    SortUnique(region);
+  }
+}
+
 std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vector3d>* vertices,
                                                         const Triangles& triangles,
                                                         int max_rounds) {
@@ -332,14 +344,9 @@ std::vector<std::pair<int, int>> RelaxSelfIntersections(std::vector<Eigen::Vecto
   for (int round = 0; round < max_rounds && !hits.empty(); ++round) {
     std::vector<int> region;
     for (const auto& [a, b] : hits) {
-      for (int t : {a, b}) {
-        for (int v : triangles[t]) {
-          region.push_back(v);
-          region.insert(region.end(), ring[v].begin(), ring[v].end());
-        }
-      }
+      for (int t : {a, b}) region.insert(region.end(), triangles[t].begin(), triangles[t].end());
     }
-    SortUnique(&region);
+    GrowRegion(ring, 1, &region);
     RelaxRegion(vertices, ring, region, 3);
     hits = FindSelfIntersections(*vertices, triangles, 100000);
   }
@@ -382,15 +389,7 @@ bool CreaseRelaxer::AddSharpRegion(const std::vector<Eigen::Vector3d>& v, int ri
     for (int t : pair) grown.insert(grown.end(), triangles_[t].begin(), triangles_[t].end());
   }
   if (grown.empty()) return false;
-  SortUnique(&grown);
-  for (int r = 0; r < rings; ++r) {
-    const size_t inner = grown.size();
-    for (size_t i = 0; i < inner; ++i) {
-      const int a = grown[i];
-      grown.insert(grown.end(), ring_[a].begin(), ring_[a].end());
-    }
-    SortUnique(&grown);
-  }
+  GrowRegion(ring_, rings, &grown);
   region->insert(region->end(), grown.begin(), grown.end());
   SortUnique(region);
   return true;

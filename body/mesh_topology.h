@@ -66,6 +66,10 @@ QuadFans FindQuadFans(int num_vertices, const Triangles& triangles,
 // Each vertex's 1-ring: the other corners of its triangles, sorted, once each.
 std::vector<std::vector<int>> VertexRings(int num_vertices, const Triangles& triangles);
 
+// `region` (any order, repeats allowed) and `rings` rings of VertexRings
+// round it, sorted, once each.
+void GrowRegion(const std::vector<std::vector<int>>& ring, int rings, std::vector<int>* region);
+
 // Removes self-intersections by local smoothing: the vertices of intersecting
 // triangles and their rings are moved toward their neighbours' mean (uniform
 // Laplacian, λ = 0.5, three steps), then the search is repeated, up to

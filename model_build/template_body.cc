@@ -124,27 +124,21 @@ void SmoothTrunkArmWeights(BodyModel* model, int rings, int rounds) {
   SkinnedMesh& mesh = model->mesh;
   const int n = mesh.num_vertices();
   const std::vector<std::vector<int>> ring = VertexRings(n, model->triangles);
-  std::vector<char> region(n, 0);
+  std::vector<int> region;
   for (int i = 0; i < n; ++i) {
     bool trunk = false, arm = false;
     for (int joint : mesh.influence_joints[i]) {
       trunk |= named(joint, {"pelvis", "spine", "neck"});
       arm |= named(joint, {"shoulder", "elbow"});
     }
-    region[i] = trunk && arm;
+    if (trunk && arm) region.push_back(i);
   }
-  for (int r = 0; r < rings; ++r) {
-    std::vector<char> grown = region;
-    for (int i = 0; i < n; ++i)
-      if (region[i])
-        for (int k : ring[i]) grown[k] = 1;
-    region = std::move(grown);
-  }
+  GrowRegion(ring, rings, &region);
   // Not the chest's and back's middle: an arm's weight there would pull the
   // two sides of the sternum apart as the shoulders narrow.
   std::vector<int> vertices;
-  for (int i = 0; i < n; ++i)
-    if (region[i] && !ring[i].empty() && std::abs(mesh.rest_vertices[i].y()) > kMidlineKeep)
+  for (int i : region)
+    if (!ring[i].empty() && std::abs(mesh.rest_vertices[i].y()) > kMidlineKeep)
       vertices.push_back(i);
   std::vector<std::map<int, double>> w(n);
   for (int i = 0; i < n; ++i) {
