@@ -120,48 +120,84 @@ double Window(double s, double half_width) {
   return c * c * c * c;
 }
 
-// Where a direction at one of its checked values (±3σ; a sex-valued
-// direction at its female and male values) creases the skin, its field is
-// relaxed there (body/mesh_topology.h): the skin on both sides of the
-// crease then moves together, so the crease keeps the rest body's shape at
-// either sign. The sex first; every other direction then on the mix and on
-// each sex's body (a deeper chest on a woman's breasts).
+// Pairs of directions whose fields both move a vertex by more than this at
+// 1σ, over at least kPairSharedVertices vertices, are relaxed together too.
+constexpr double kPairOverlap = 2e-3;  // m
+constexpr int kPairSharedVertices = 20;
+
+// Where a direction at one of its checked values (±kRelaxedSigmas σ; a
+// sex-valued direction at its female and male values) creases the skin, its
+// field is relaxed there (body/mesh_topology.h): the skin on both sides of
+// the crease then moves together, so the crease keeps the rest body's shape
+// at either sign. The sex first; every other direction then on the mix and
+// on each sex's body (a deeper chest on a woman's breasts); then each pair of
+// directions that move the same skin, at the four corners of their box (a
+// shallower hip front with lower trochanters folds the groin where neither
+// alone does), both fields relaxed where the pair creases.
 void RelaxDirectionCreases(const BodyModel& model, Eigen::MatrixXd* dense) {
   const auto& rest = model.mesh.rest_vertices;
   const int n = model.num_vertices();
   const CreaseRelaxer relaxer(n, model.triangles, TorsoAndLimbTriangles(model),
                               kDirectionCreaseRelaxDegrees);
-  std::vector<Eigen::Vector3d> body(n), field(n), sex_field(n, Eigen::Vector3d::Zero());
-  std::vector<int> region;
-  constexpr int kMaxRounds = 100;
-  const int sex = model.SexDirection();
-  std::vector<int> order;
-  if (sex >= 0) order.push_back(sex);
+  std::vector<std::vector<Eigen::Vector3d>> fields(kNumShapeOffsets,
+                                                   std::vector<Eigen::Vector3d>(n));
   for (int k = 0; k < kNumShapeOffsets; ++k)
-    if (k != sex) order.push_back(k);
-  for (int k : order) {
+    for (int i = 0; i < n; ++i) fields[k][i] = dense->block<3, 1>(3 * i, k);
+  const int sex = model.SexDirection();
+  const std::vector<Eigen::Vector3d> no_sex(n, Eigen::Vector3d::Zero());
+  const std::vector<Eigen::Vector3d>* sex_field = &no_sex;
+  auto checked_values = [&](int k) {
     const ShapeParameter& p = model.beta[k];
-    const std::array<double, 2> values =
-        p.HasSexValues() ? std::array{p.female, p.male}
-                         : std::array{-kRelaxedSigmas * p.sigma, kRelaxedSigmas * p.sigma};
+    return p.HasSexValues() ? std::array{p.female, p.male}
+                            : std::array{-kRelaxedSigmas * p.sigma, kRelaxedSigmas * p.sigma};
+  };
+  // Relaxes the fields `ks` until no corner of their checked values, on any
+  // of the bases, creases the skin.
+  std::vector<Eigen::Vector3d> body(n);
+  std::vector<int> region;
+  auto relax = [&](const std::vector<int>& ks) {
     std::vector<double> bases = {0};
-    if (sex >= 0 && k != sex) bases = {0, model.beta[sex].female, model.beta[sex].male};
-    for (int i = 0; i < n; ++i) field[i] = dense->block<3, 1>(3 * i, k);
+    if (sex >= 0 && std::ranges::find(ks, sex) == ks.end())
+      bases = {0, model.beta[sex].female, model.beta[sex].male};
+    const int corners = 1 << ks.size();
+    constexpr int kMaxRounds = 100;
     for (int round = 0; round < kMaxRounds; ++round) {
       region.clear();
       bool sharp = false;
       for (double base : bases) {
-        for (double value : values) {
-          for (int i = 0; i < n; ++i) body[i] = rest[i] + base * sex_field[i] + value * field[i];
+        for (int corner = 0; corner < corners; ++corner) {
+          for (int i = 0; i < n; ++i) body[i] = rest[i] + base * (*sex_field)[i];
+          for (size_t j = 0; j < ks.size(); ++j) {
+            const double value = checked_values(ks[j])[(corner >> j) & 1];
+            for (int i = 0; i < n; ++i) body[i] += value * fields[ks[j]][i];
+          }
           sharp |= relaxer.AddSharpRegion(body, 2 + round / 4, &region);
         }
       }
-      if (!sharp) break;
-      relaxer.Relax(&field, region, 6);
+      if (!sharp) return;
+      for (int k : ks) relaxer.Relax(&fields[k], region, 6);
     }
-    for (int i = 0; i < n; ++i) dense->block<3, 1>(3 * i, k) = field[i];
-    if (k == sex) sex_field = field;
+  };
+  if (sex >= 0) {
+    relax({sex});
+    sex_field = &fields[sex];
   }
+  for (int k = 0; k < kNumShapeOffsets; ++k)
+    if (k != sex) relax({k});
+  std::vector<std::vector<bool>> moves(kNumShapeOffsets, std::vector<bool>(n));
+  for (int k = 0; k < kNumShapeOffsets; ++k)
+    for (int i = 0; i < n; ++i)
+      moves[k][i] = model.beta[k].sigma * fields[k][i].norm() > kPairOverlap;
+  for (int k = 0; k < kNumShapeOffsets; ++k) {
+    for (int l = k + 1; l < kNumShapeOffsets; ++l) {
+      if (k == sex || l == sex) continue;
+      int shared = 0;
+      for (int i = 0; i < n; ++i) shared += moves[k][i] && moves[l][i];
+      if (shared >= kPairSharedVertices) relax({k, l});
+    }
+  }
+  for (int k = 0; k < kNumShapeOffsets; ++k)
+    for (int i = 0; i < n; ++i) dense->block<3, 1>(3 * i, k) = fields[k][i];
 }
 
 }  // namespace
