@@ -208,11 +208,7 @@ SurfaceQuality MeasureSurface(const BodyModel& model, const SurfaceTopology& top
   }
   for (int g = 0; g < kNumChartGroups; ++g) Summarise(&angles[g], &q.groups[g]);
   Summarise(&body, &q.torso_and_limbs);
-  double floor = 1e300, top = -1e300;
-  for (const auto& p : v) {
-    floor = std::min(floor, p.z());
-    top = std::max(top, p.z());
-  }
+  const auto [floor, top] = HeightRange(v);
   for (size_t l = 0; l < kSectionLevels.size(); ++l) {
     q.section_turn_degrees[l] =
         SharpestSectionTurn(v, triangles, topology.torso, floor + kSectionLevels[l] * (top - floor),
@@ -222,6 +218,15 @@ SurfaceQuality MeasureSurface(const BodyModel& model, const SurfaceTopology& top
 }
 
 }  // namespace
+
+std::pair<double, double> HeightRange(const std::vector<Eigen::Vector3d>& vertices) {
+  double floor = 1e300, top = -1e300;
+  for (const auto& p : vertices) {
+    floor = std::min(floor, p.z());
+    top = std::max(top, p.z());
+  }
+  return {floor, top};
+}
 
 SurfaceQuality MeasureSurfaceQuality(const BodyModel& model,
                                      const std::vector<Eigen::Vector3d>& v) {

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "body/body_model.h"
@@ -59,6 +60,9 @@ struct SurfaceQuality {
   bool Meets(const SurfaceAims& aims, std::string* why = nullptr) const;
   std::string BriefReport() const;  // a few lines
 };
+
+// The lowest and highest of `vertices`' heights (z): floor and top.
+std::pair<double, double> HeightRange(const std::vector<Eigen::Vector3d>& vertices);
 
 // Of `model`'s triangles at `vertices` (its rest vertices or any shape's,
 // same topology). Stature: the vertices' height range.

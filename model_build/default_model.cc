@@ -332,16 +332,27 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
     r.makehuman = FitTrunkTargets(builder, mix, m, vertex_mirror, trunk_mm);
   }
   // The sex direction: the male targets' body against the female's, at that
-  // weight, in the template's rest frame (symmetric: both are).
+  // weight, in the template's rest frame (symmetric: both are), the woman
+  // scaled about the floor to the man's stature. The field is then a shape
+  // at one size: the joints do not move with β, and MakeHuman's woman is
+  // 6% smaller, which would lower a woman's trunk and shoulders below a
+  // neck and head of the man's size; her size is the bone scales'.
   std::vector<Eigen::Vector3d> sex_field;
   {
     BodyModel male = builder.Build(mix.Offsets(r.makehuman, 1)).model,
               female = builder.Build(mix.Offsets(r.makehuman, 0)).model;
     Symmetrize(&male, vertex_mirror);
     Symmetrize(&female, vertex_mirror);
-    sex_field.resize(male.num_vertices());
-    for (int i = 0; i < male.num_vertices(); ++i)
-      sex_field[i] = male.mesh.rest_vertices[i] - female.mesh.rest_vertices[i];
+    const auto& man = male.mesh.rest_vertices;
+    const auto& woman = female.mesh.rest_vertices;
+    const auto [man_floor, man_top] = HeightRange(man);
+    const auto [woman_floor, woman_top] = HeightRange(woman);
+    const double scale = (man_top - man_floor) / (woman_top - woman_floor);
+    r.female_to_male_scale = scale;
+    const Eigen::Vector3d man_base(0, 0, man_floor), woman_base(0, 0, woman_floor);
+    sex_field.resize(man.size());
+    for (size_t i = 0; i < man.size(); ++i)
+      sex_field[i] = (man[i] - man_base) - scale * (woman[i] - woman_base);
   }
   {
     BodyModel fitted = builder.Build(mix.Offsets(r.makehuman)).model;
@@ -353,7 +364,8 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   SmoothTrunkArmWeights(&m, kArmpitWeightRings, kArmpitWeightRounds);
   Symmetrize(&m, vertex_mirror);
   step("MakeHuman weight " + FormatDouble(r.makehuman.weight) + ", muscle " +
-       FormatDouble(r.makehuman.muscle));
+       FormatDouble(r.makehuman.muscle) + "; the sex field's woman scaled by " +
+       FormatDouble(r.female_to_male_scale) + " to the man's stature");
   // 4. Proportioned on the eight means.
   step(ProportionToMeans(&m, r.targets_mm, vertex_mirror));
   // 5. The β basis again, on the proportioned body; 1σ sizes.

@@ -61,7 +61,8 @@ struct DefaultModelSummary {
   std::map<std::string, double> measurement_offsets_mm;  // set before the centring
   // Then by sex, once the shape space is whole (SetSexMeasurementOffsets).
   std::map<Sex, std::map<std::string, double>> sex_measurement_offsets_mm;
-  MakeHumanAmounts makehuman;  // the fitted amounts of MakeHuman's weight and muscle targets
+  MakeHumanAmounts makehuman;       // the fitted amounts of MakeHuman's weight and muscle targets
+  double female_to_male_scale = 1;  // the sex field's woman scaled by this to the man's stature
   int ansur_subjects = 0;
   std::map<std::string, double> targets_mm;  // ANSUR II pooled means of the eight
   std::map<std::string, double> model_mm;    // the built model at α = β = 0

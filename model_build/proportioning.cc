@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "body/section_geometry.h"
+#include "body/surface_quality.h"
 #include "core/ansur.h"
 
 namespace d3p {
@@ -20,11 +21,7 @@ std::vector<bool> TrunkAndLegTriangles(const BodyModel& model) {
 
 std::map<std::string, double> ProportionMeasurements(const BodyModel& model,
                                                      const std::vector<Eigen::Vector3d>& v) {
-  double floor = 1e300, top = -1e300;
-  for (const auto& p : v) {
-    floor = std::min(floor, p.z());
-    top = std::max(top, p.z());
-  }
+  const auto [floor, top] = HeightRange(v);
   auto at = [&](const char* landmark) { return v[model.LandmarkVertex(landmark)]; };
   const std::vector<bool> trunk = TrunkAndLegTriangles(model);
   auto girth = [&](const char* landmark) {
