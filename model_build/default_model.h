@@ -10,7 +10,8 @@
 //     body/chart_assignment.h, landmark_rules.h);
 //  3. the amounts of MakeHuman's weight and muscle targets that best meet
 //     the trunk's girths, breadths and depths (the chest breadth left out);
-//     the sex field, the male targets' body less the female's; the armpit's
+//     the sex field, the male targets' body less the female's at his
+//     stature; the armpit's
 //     skinning weights diffused (template_body.h);
 //  4. α and β that meet the eight proportioning means (proportioning.h),
 //     baked in with the template's β directions (shape_space.h);

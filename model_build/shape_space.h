@@ -59,7 +59,7 @@ void SetSexValues(BodyModel* model, double male_share);
 // left_trochanterion and left/right_acromion, and the flanks' mean height
 // ratios of core/ansur.h).
 // `sex_field`: the sex direction's offset of every vertex (MakeHuman's male
-// body less its female one, on the template before proportioning: the
+// body less its female one at his stature, on the template before proportioning: the
 // offsets are carried to the proportioned, centred body by vertex); with kCentring it may be
 // empty: that direction is zero while the template is centred.
 ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vector3d>& sex_field,
