@@ -82,6 +82,19 @@ MeshTopologySummary AnalyzeTopology(int num_vertices, const Triangles& triangles
   return r;
 }
 
+std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& vertices,
+                                           const Triangles& triangles) {
+  std::vector<Eigen::Vector3d> normals(vertices.size(), Eigen::Vector3d::Zero());
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d n =
+        (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
+    for (int v : t) normals[v] += n;
+  }
+  for (auto& n : normals)
+    if (n.squaredNorm() > 0) n.normalize();
+  return normals;
+}
+
 std::vector<std::array<int, 3>> TriangleNeighbours(int num_vertices, const Triangles& triangles) {
   (void)num_vertices;
   std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>>

@@ -35,6 +35,11 @@ MeshTopologySummary AnalyzeTopology(int num_vertices, const Triangles& triangles
 // The undirected edge a–b as one number (the same for b–a), for hashing.
 std::uint64_t EdgeKey(int a, int b);
 
+// Unit area-weighted vertex normals of `vertices` (outward for
+// counter-clockwise triangles); zero for a vertex in no triangle.
+std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& vertices,
+                                           const Triangles& triangles);
+
 // For each triangle, the three triangles across its edges (k: edge k → k+1), −1 on a boundary.
 std::vector<std::array<int, 3>> TriangleNeighbours(int num_vertices, const Triangles& triangles);
 

@@ -335,7 +335,7 @@ BodyModel BuildDefaultBodyModel(const DefaultModelOptions& options, DefaultModel
   // weight, in the template's rest frame (symmetric: both are), the woman
   // scaled about the floor to the man's stature. The field is then a shape
   // at one size: the joints do not move with β, and MakeHuman's woman is
-  // 6% smaller, which would lower a woman's trunk and shoulders below a
+  // 9% smaller, which would lower a woman's trunk and shoulders below a
   // neck and head of the man's size; her size is the bone scales'.
   std::vector<Eigen::Vector3d> sex_field;
   {

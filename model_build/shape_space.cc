@@ -101,6 +101,7 @@ constexpr double kRelative = 0.10;                    // β = 1: 10% of the loca
 constexpr double kBump = 0.02;                        // β = 1: a 2 cm bump at the peak
 constexpr double kSlabFlat = 0.03, kSlabFall = 0.10;  // slab shifts (m)
 constexpr double kCrotchSlabFall = 0.16;
+constexpr double kWaistHalfWidth = 0.13;  // of stature, the waist's windows
 // Every direction's offsets are smoothed over this length along the skin
 // (body/displacement_smoothing.h): the skinning weights that gate them
 // change from vertex to vertex, and the windows of neighbouring directions
@@ -361,8 +362,11 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
     };
     trunk_corners(Beta("chest_corners"), z_bust, 0.07 * h);
     trunk_corners(Beta("hip_corners"), landmark("buttock_point").z(), 0.08 * h);
-    trunk_scale(Beta("waist_breadth"), z_navel, 0.09 * h, kLateral);
-    trunk_scale(Beta("waist_depth"), z_navel, 0.09 * h, kSagittal);
+    // The belly's and waist's over most of the trunk between the bust and
+    // the crotch (half at 8 cm from the navel): a narrower window made a
+    // bulge at the navel with a crease across the trunk above and below.
+    trunk_scale(Beta("waist_breadth"), z_navel, kWaistHalfWidth * h, kLateral);
+    trunk_scale(Beta("waist_depth"), z_navel, kWaistHalfWidth * h, kSagittal);
     // Not the cleft between the buttocks: scaled toward the midline, its
     // two sides would press together.
     const double cleft =
@@ -387,8 +391,8 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
     // a band of heights (a cos⁴ window), the skeleton stays. The landmark at
     // the band's centre moves relative to the bones, as real landmarks do
     // from person to person (the survey's heights vary more independently
-    // than bone lengths allow), while every horizontal section keeps its
-    // shape, so a measuring plane through the landmark cuts the same skin.
+    // than bone lengths allow); all but the crotch's then slide along the
+    // skin (below, after the smoothing).
     const double trunk_or_thigh =
         not_arm * (1 - weight_on(i, {"neck", "head", "knee", "ankle", "toe"}));
     // Flat within 3 cm of the landmark (the skin there moves as one), then
@@ -518,6 +522,17 @@ ShapeBasis BuildShapeBasis(const BodyModel& model, const std::vector<Eigen::Vect
   geometric << dense.leftCols(kGeometric), dense.col(kCentringColumn);
   DisplacementSmoother(v, model.triangles, kDirectionSmoothing).Smooth(&geometric);
   dense.leftCols(kGeometric) = geometric.leftCols(kGeometric);
+  // The landmark heights' slabs slide the skin along the body instead of
+  // lifting it: lifted, the bust's or the belly's curve moved up with its
+  // landmark and left a shelf where the slab's flat band ended. Only the
+  // crotch's is a change of shape (a lower crotch), and keeps its lift.
+  const std::vector<Eigen::Vector3d> normals = VertexNormals(v, model.triangles);
+  for (int k : {Beta("bust_height"), Beta("trochanter_height"), Beta("flank_height")}) {
+    for (int i = 0; i < n; ++i) {
+      auto d = dense.block<3, 1>(3 * i, k);
+      d -= d.dot(normals[i]) * normals[i];
+    }
+  }
   dense.col(kCentringColumn) = geometric.col(kGeometric);
   if (which == ShapeDirections::kCentring) dense.col(kCentringSlot) = dense.col(kCentringColumn);
   if (which == ShapeDirections::kShapes) RelaxDirectionCreases(model, &dense);
