@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "body/mesh_topology.h"
 #include "core/error.h"
 #include "iuv_render/gl_program.h"
 
@@ -134,12 +135,8 @@ cv::Mat ShadedRenderer::Render(const Camera& camera, const std::vector<Eigen::Ve
   // Area-weighted vertex normals (for smooth shading).
   normals_.assign(vertices.size(), Eigen::Vector3f::Zero());
   if (options.smooth) {
-    for (const auto& t : triangles) {
-      const Eigen::Vector3d n =
-          (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
-      for (int v : t) normals_[v] += n.cast<float>();
-    }
-    for (auto& n : normals_) n.normalize();
+    const std::vector<Eigen::Vector3d> normals = VertexNormals(vertices, triangles);
+    for (size_t v = 0; v < normals.size(); ++v) normals_[v] = normals[v].cast<float>();
   }
   interleaved_.clear();
   interleaved_.reserve(triangles.size() * 27);
