@@ -6,12 +6,16 @@
 
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "body/body_files.h"
 #include "body/model_location.h"
 #include "core/camera_formats.h"
 #include "core/file_io.h"
 #include "core/folder_lock.h"
+#include "core/image_files.h"
+#include "core/progress.h"
 #include "core/session.h"
 #include "groundtruth/joints3d_io.h"
+#include "iuv_render/label_renderer.h"
 #include "simulation/studio.h"
 
 namespace d3p::cli {
@@ -91,7 +95,21 @@ int RunStudioSimulate(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0));
   app.add_flag("--second-person", second_person,
                "A second real person walks the same path half a lap behind");
+  ShapeOption shape_option;
+  shape_option.Add(app, "--shape", "The subject's shape with --bvh (default: the mean body)");
+  bool masks = false;
+  app.add_flag("--masks", masks,
+               "With --bvh: the subject's silhouette per camera and frame (masks/<camera>/, "
+               "session layout), the true poses (truth/poses.jsonl) and shape (truth/shape.json)");
+  int step = 1;
+  app.add_option("--step", step, "With --bvh: use every n-th frame of the clip")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   return command.Run(argc, argv, [&] {
+    if (masks && (bvh.empty() || layout != "session"))
+      throw CLI::ValidationError("--masks needs --bvh and the session layout");
+    if (!shape_option.path.empty() && bvh.empty())
+      throw CLI::ValidationError("--shape needs --bvh");
     if (noise.swap_view >= studio.num_cameras)
       throw CLI::ValidationError("--swap-view " + std::to_string(noise.swap_view) + " of " +
                                  std::to_string(studio.num_cameras) + " cameras");
@@ -105,11 +123,16 @@ int RunStudioSimulate(int argc, char** argv) {
       }
     }
     std::vector<std::vector<simulation::Skeleton18>> people;
+    std::optional<BodyModel> model;
+    BodyParameters shape;
+    simulation::BodyMotion motion;
     if (bvh.empty()) {
       people.push_back(simulation::WalkingFigure(frames, frame_rate));
     } else {
-      const BodyModel model = LoadBodyModel(model_path);
-      people.push_back(simulation::BodyModelMotion(model, bvh, frames, 1));
+      model = LoadBodyModel(model_path);
+      if (!shape_option.path.empty()) shape = shape_option.Read(*model);
+      motion = simulation::BodyModelPoses(*model, shape, bvh, frames, step);
+      people.push_back(motion.keypoints);
       frames = static_cast<int>(people[0].size());
     }
     if (second_person) people.push_back(simulation::WalkingFigure(frames, frame_rate, 3.14159));
@@ -158,6 +181,29 @@ int RunStudioSimulate(int argc, char** argv) {
       }
     }
     fs::create_directories(truth_dir);
+    if (masks) {
+      // Silhouettes by the CPU label renderer, exact through each lens.
+      const Session session = Session::Open(output);
+      LabelRenderer renderer(nullptr);
+      BodyEvaluator evaluator(*model);
+      std::string poses_text;
+      ProgressReporter progress(command.Progress(), "render masks", int64_t(motion.poses.size()));
+      for (size_t f = 0; f < motion.poses.size(); ++f) {
+        BodyParameters p = shape;
+        p.pose = motion.poses[f];
+        evaluator.Evaluate(p);
+        for (size_t v = 0; v < cameras.size(); ++v) {
+          const cv::Mat mask = renderer.Render(cameras[v], *model, evaluator.vertices()).mask;
+          const fs::path path = session.MaskPath(names[v], int64_t(f));
+          fs::create_directories(path.parent_path());
+          WritePng(path, mask);
+        }
+        poses_text += SerializePoseFrame({FrameStem(int64_t(f)), motion.poses[f]}) + "\n";
+        progress.Advance();
+      }
+      WriteFileAtomic(truth_dir / "poses.jsonl", poses_text);
+      WriteShapeFile(truth_dir / "shape.json", shape);
+    }
     WriteJoints3dJsonl(truth_dir / "joints3d.jsonl", TruthFrames(people[0], studio.num_cameras),
                        names);
     // What the noise did, so that a run can be scored.

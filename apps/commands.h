@@ -25,5 +25,7 @@ int RunRender(int argc, char** argv);
 int RunBodyRetarget(int argc, char** argv);
 int RunTriangulate(int argc, char** argv);
 int RunStudioSimulate(int argc, char** argv);
+int RunPoseLearnPrior(int argc, char** argv);
+int RunPoseSolve(int argc, char** argv);
 
 }  // namespace d3p::cli

@@ -59,6 +59,11 @@ constexpr CommandEntry kCommands[] = {
     {"triangulate",
      "Cross-validate (18 px rule) and triangulate 2D joints into 3D joints, TRC and CSV",
      d3p::cli::RunTriangulate},
+    {"pose learn-prior", "Learn the part-wise PCA pose prior from CMU motion-capture clips",
+     d3p::cli::RunPoseLearnPrior},
+    {"pose solve",
+     "Solve the body per frame from 2D joints and masks of calibrated views (Gauss-Newton)",
+     d3p::cli::RunPoseSolve},
     {"render", "Render labels (IUV, mask, POF, heatmaps, depth, RGB) for cameras and poses",
      d3p::cli::RunRender},
 };

@@ -92,8 +92,8 @@ std::vector<Skeleton18> WalkingFigure(int frames, double frame_rate, double phas
   return out;
 }
 
-std::vector<Skeleton18> BodyModelMotion(const BodyModel& model, const std::filesystem::path& bvh,
-                                        int frames, int step) {
+BodyMotion BodyModelPoses(const BodyModel& model, const BodyParameters& shape,
+                          const std::filesystem::path& bvh, int frames, int step) {
   const BvhMotion motion = ReadBvh(bvh);
   const std::optional<BvhJointMap> map = JointMapForSkeleton(motion);
   D3P_REQUIRE(map.has_value()) << bvh.string() << ": unknown BVH skeleton";
@@ -103,24 +103,31 @@ std::vector<Skeleton18> BodyModelMotion(const BodyModel& model, const std::files
   const RetargetedMotion retargeted =
       RetargetBvh(motion, *map, Skeleton::Default(), model.rest, options);
   BodyEvaluator evaluator(model);
-  std::vector<Skeleton18> out;
+  BodyMotion out;
   Eigen::Vector2d low = Eigen::Vector2d::Constant(1e300), high = -low;
   for (const PoseVector& pose : retargeted.poses) {
-    BodyParameters parameters;
+    BodyParameters parameters = shape;
     parameters.pose = Skeleton::Default().Clamp(pose);
     evaluator.EvaluateKeypoints(parameters);
     Skeleton18 s;
     for (int k = 0; k < kNumKeypoints; ++k) s[k] = evaluator.keypoints()[k];
     low = low.cwiseMin(s[1].head<2>());
     high = high.cwiseMax(s[1].head<2>());
-    out.push_back(s);
+    out.poses.push_back(parameters.pose);
+    out.keypoints.push_back(s);
   }
-  // The path's box centred on the court.
+  // The path's box centred on the court (the root translation is in world).
   const Eigen::Vector3d shift(-0.5 * (low.x() + high.x()), -0.5 * (low.y() + high.y()), 0);
-  for (Skeleton18& s : out) {
+  for (Skeleton18& s : out.keypoints) {
     for (Eigen::Vector3d& p : s) p += shift;
   }
+  for (PoseVector& p : out.poses) p.head<3>() += shift;
   return out;
+}
+
+std::vector<Skeleton18> BodyModelMotion(const BodyModel& model, const std::filesystem::path& bvh,
+                                        int frames, int step) {
+  return BodyModelPoses(model, BodyParameters{}, bvh, frames, step).keypoints;
 }
 
 std::vector<FrameDetections> SimulateDetections(const std::vector<Camera>& cameras,

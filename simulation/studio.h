@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "body/body_evaluator.h"
 #include "body/body_model.h"
 #include "core/camera.h"
 #include "groundtruth/joints3d.h"
@@ -40,6 +41,14 @@ std::vector<Skeleton18> WalkingFigure(int frames, double frame_rate, double phas
 // its path centred on the court.
 std::vector<Skeleton18> BodyModelMotion(const BodyModel& model, const std::filesystem::path& bvh,
                                         int frames, int step);
+// The same with a shape, keeping the poses (joint angles clamped into their
+// limits, the root moved with the path's centring).
+struct BodyMotion {
+  std::vector<PoseVector> poses;
+  std::vector<Skeleton18> keypoints;
+};
+BodyMotion BodyModelPoses(const BodyModel& model, const BodyParameters& shape,
+                          const std::filesystem::path& bvh, int frames, int step);
 
 struct DetectionNoiseOptions {
   double sigma_px = 2.0;       // Gaussian noise per axis

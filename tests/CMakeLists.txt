@@ -72,3 +72,9 @@ endif()
 # code including or linking anything under tests/.
 add_test(NAME Layout.DesignTableMatchesCMakeAndNoShippedCodeUsesTests
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR})
+d3p_add_test(solver_tests
+    SOURCES solver/solver_scene.cc solver/pose_energy_test.cc
+    DEPS d3p::solver d3p::iuv_render d3p::shape_from_measurements d3p::simulation d3p::body d3p_test_body)
+if(TARGET default_body_model)
+  add_dependencies(solver_tests default_body_model)
+endif()

@@ -1,0 +1,461 @@
+// d3p pose learn-prior: the part-wise PCA pose prior from CMU clips.
+// d3p pose solve: the body solved per frame from 2D joints and masks of calibrated views.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "apps/cli.h"
+#include "apps/commands.h"
+#include "body/body_files.h"
+#include "body/bvh.h"
+#include "body/bvh_retarget.h"
+#include "body/model_location.h"
+#include "core/camera_formats.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/folder_lock.h"
+#include "core/image_files.h"
+#include "core/logging.h"
+#include "core/session.h"
+#include "groundtruth/joints3d_io.h"
+#include "groundtruth/pose_sequence.h"
+#include "solver/pose_prior.h"
+
+namespace d3p::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<fs::path> BvhFiles(const fs::path& folder) {
+  std::vector<fs::path> files;
+  if (!fs::is_directory(folder)) ThrowInputError(folder.string(), "", "is not a folder");
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(folder)) {
+    if (e.is_regular_file() && e.path().extension() == ".bvh") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) ThrowInputError(folder.string(), "", "holds no .bvh clips");
+  return files;
+}
+
+// The mask of a camera at a frame, or an empty image where there is none;
+// throws naming the file when it is not the camera's size.
+cv::Mat ReadMask(const fs::path& path, const Camera& camera) {
+  if (!fs::exists(path)) return {};
+  cv::Mat mask = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+  if (mask.empty()) ThrowInputError(path.string(), "", "is not a readable image");
+  if (mask.cols != camera.width || mask.rows != camera.height) {
+    ThrowInputError(path.string(), "size",
+                    "differs from camera " + camera.name + "'s image (" +
+                        std::to_string(camera.width) + "x" + std::to_string(camera.height) + ")",
+                    std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
+  }
+  return mask;
+}
+
+// One tile per view: observed mask grey, the solved silhouette's outline
+// green, detections used red, the solved keypoints blue.
+cv::Mat Overlay(const std::vector<Camera>& cameras, const std::vector<cv::Mat>& observed,
+                const std::vector<cv::Mat>& solved, const PoseFrameInput& input,
+                const std::array<Eigen::Vector3d, kNumKeypoints>& keypoints, int tile_width) {
+  std::vector<cv::Mat> tiles;
+  for (size_t v = 0; v < cameras.size(); ++v) {
+    const Camera& c = cameras[v];
+    const double s = double(tile_width) / c.width;
+    cv::Mat tile(int(std::lround(c.height * s)), tile_width, CV_8UC3, cv::Scalar(40, 40, 40));
+    if (!observed[v].empty()) {
+      cv::Mat small, grey;
+      cv::resize(observed[v], small, tile.size(), 0, 0, cv::INTER_AREA);
+      cv::cvtColor(small / 2, grey, cv::COLOR_GRAY2BGR);
+      tile = cv::max(tile, grey);
+    }
+    if (!solved[v].empty()) {
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(solved[v], contours, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+      for (auto& contour : contours) {
+        for (cv::Point& p : contour) p = cv::Point(int(p.x * s), int(p.y * s));
+      }
+      cv::drawContours(tile, contours, -1, cv::Scalar(60, 220, 60), 1, cv::LINE_AA);
+    }
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      const Keypoint2D& d = input.keypoints[v][size_t(k)];
+      if (d.confidence > 0) {
+        cv::drawMarker(tile, cv::Point2d(d.x * s, d.y * s), cv::Scalar(60, 60, 255),
+                       cv::MARKER_CROSS, 7, 1, cv::LINE_AA);
+      }
+      if (IsInFront(c, keypoints[size_t(k)])) {
+        const Eigen::Vector2d p = ProjectWorldPoint(c, keypoints[size_t(k)]) * s;
+        cv::circle(tile, cv::Point2d(p.x(), p.y()), 2, cv::Scalar(255, 160, 40), cv::FILLED,
+                   cv::LINE_AA);
+      }
+    }
+    cv::putText(tile, c.name, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
+    tiles.push_back(tile);
+  }
+  // Two tiles a row.
+  std::vector<cv::Mat> rows;
+  for (size_t i = 0; i < tiles.size(); i += 2) {
+    cv::Mat row = tiles[i];
+    if (i + 1 < tiles.size()) {
+      cv::Mat right = tiles[i + 1];
+      if (right.rows != row.rows) cv::resize(right, right, cv::Size(right.cols, row.rows));
+      cv::hconcat(row, right, row);
+    } else if (tiles.size() > 1) {
+      cv::hconcat(row, cv::Mat(row.rows, tile_width, CV_8UC3, cv::Scalar(40, 40, 40)), row);
+    }
+    rows.push_back(row);
+  }
+  cv::Mat sheet;
+  cv::vconcat(rows, sheet);
+  return sheet;
+}
+
+}  // namespace
+
+int RunPoseLearnPrior(int argc, char** argv) {
+  Command command("pose learn-prior",
+                  "Learn the part-wise PCA pose prior from motion-capture clips");
+  std::string clips, model_path, output;
+  int step = 4;
+  PosePriorLearnOptions options;
+  CLI::App& app = command.app();
+  app.add_option("--clips", clips,
+                 "Folder of BVH clips, searched recursively (default: the shared data's "
+                 "cmu_mocap/)");
+  AddModelOption(app, &model_path, "Body model whose skeleton the clips are retargeted to");
+  app.add_option("--step", step, "Use every n-th frame of each clip")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--explained-variance", options.explained_variance,
+                 "Per part, the fewest modes holding this share of the variance")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.0));
+  app.add_option("-o,--output", output, "pose_prior.json to write")->required();
+  return command.Run(argc, argv, [&] {
+    if (clips.empty()) clips = (ConfiguredDataDir() / "cmu_mocap").string();
+    const BodyModel model = LoadBodyModel(model_path);
+    const std::vector<fs::path> files = BvhFiles(clips);
+    std::vector<PoseVector> poses;
+    std::vector<std::string> used;
+    ProgressReporter progress(command.Progress(), "retarget clips", int64_t(files.size()));
+    for (const fs::path& file : files) {
+      const BvhMotion motion = ReadBvh(file);
+      const std::optional<BvhJointMap> map = JointMapForSkeleton(motion);
+      progress.Advance();
+      if (!map) {
+        D3P_LOG(kWarning) << file.string() << ": unknown BVH skeleton, skipped";
+        continue;
+      }
+      BvhRetargetOptions retarget;
+      retarget.first_frame = std::min(1, motion.num_frames() - 1);  // frame 0 is often a T-pose
+      retarget.frame_step = step;
+      const RetargetedMotion m =
+          RetargetBvh(motion, *map, Skeleton::Default(), model.rest, retarget);
+      for (const PoseVector& p : m.poses) poses.push_back(Skeleton::Default().Clamp(p));
+      used.push_back(file.filename().string() + " (" + std::to_string(m.poses.size()) + ")");
+    }
+    progress.Finish();
+    std::string provenance = "d3p pose learn-prior: " + std::to_string(poses.size()) +
+                             " poses (every " + std::to_string(step) + "th frame, mirrored) of " +
+                             std::to_string(used.size()) + " clips in " +
+                             fs::path(clips).filename().string() + ": ";
+    for (size_t i = 0; i < used.size(); ++i) provenance += (i ? ", " : "") + used[i];
+    provenance +=
+        "; modes per part for " + FormatDouble(options.explained_variance) + " of the variance";
+    const PosePrior prior = LearnPosePrior(Skeleton::Default(), poses, options, provenance);
+    fs::create_directories(fs::absolute(output).parent_path());
+    WritePosePrior(output, prior, Skeleton::Default());
+    command.WriteEffectiveConfigBeside(output);
+    std::cout << "learnt from " << poses.size() << " poses of " << used.size() << " clips:\n";
+    for (const PosePriorPart& p : prior.parts) {
+      std::cout << "  " << p.name << ": " << p.basis.cols() << " of " << p.dofs.size()
+                << " modes hold " << std::lround(100 * p.explained_variance)
+                << "% of the variance\n";
+    }
+    std::cout << "wrote " << output << "\n";
+  });
+}
+
+int RunPoseSolve(int argc, char** argv) {
+  Command command("pose solve",
+                  "Solve the body's pose per frame from 2D joints and masks of calibrated views");
+  std::string cameras_path, keypoints_dir, masks_dir, joints_path, prior_path, output, session_dir,
+      model_path, truth_path, truth_shape_path, keypoint_layout, loss = "cauchy";
+  KeypointFolderOptions folder;
+  ShapeOption shape_option;
+  PoseSequenceOptions options;
+  EnergyWeights& w = options.solver.energy.weights;
+  int overlay_every = 25, max_frames = -1;
+  bool all_views = false, no_reverse = false, no_prior = false;
+  CLI::App& app = command.app();
+  app.add_option("--session", session_dir,
+                 "Session folder: calib/, keypoints2d/, masks/, groundtruth/joints3d.jsonl and "
+                 "subject/shape.json in; groundtruth/poses.jsonl and reports/poses/ out");
+  app.add_option("--cameras", cameras_path,
+                 "Calibration: d3p JSON, mrcal, COLMAP, OpenCV or Pose2Sim TOML");
+  app.add_option("--keypoints", keypoints_dir,
+                 "Folder with one entry per camera: OpenPose JSON folders or COCO JSON files");
+  app.add_option("--layout", folder.layout, "Glob for the camera entries of the keypoint folder")
+      ->capture_default_str();
+  app.add_option("--keypoint-layout", keypoint_layout,
+                 "coco18 | body25 | body25b | halpe26 (default: from the keypoint count)");
+  app.add_option("--masks", masks_dir, "Masks: <dir>/<camera>/<frame>.png (none: no mask term)");
+  app.add_option("--joints3d", joints_path,
+                 "Triangulated joints (d3p triangulate): which views each joint may use, and "
+                 "the start (default: triangulated here)");
+  shape_option.Add(app, "--shape", "The subject's shape (d3p shape fit); default: from the take");
+  AddModelOption(app, &model_path, "Body model");
+  app.add_option("--prior", prior_path, "Pose prior (default: the installed pose_prior.json)");
+  app.add_flag("--no-prior", no_prior, "Solve without the pose prior");
+  app.add_option("-o,--output", output, "Output folder: poses.jsonl, pose_report.txt, overlays/");
+  app.add_option("--weight-2d", w.keypoints_2d, "w_2d")->capture_default_str();
+  app.add_option("--weight-mask", w.mask, "w_mask")->capture_default_str();
+  app.add_option("--weight-mask-reverse", w.mask_reverse, "Weight of the reverse mask term")
+      ->capture_default_str();
+  app.add_option("--weight-pose-prior", w.pose_prior, "w_pose_prior")->capture_default_str();
+  app.add_option("--weight-limits", w.limits, "w_limit")->capture_default_str();
+  app.add_option("--weight-temporal", w.temporal, "w_temporal")->capture_default_str();
+  app.add_option("--weight-data", w.data, "w_data (multiplies the data terms)")
+      ->capture_default_str();
+  app.add_option("--weight-prior", w.prior, "w_prior (multiplies the prior terms)")
+      ->capture_default_str();
+  app.add_option("--loss", loss, "Robust loss of the 2D term")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trivial", "huber", "cauchy"}));
+  app.add_option("--loss-scale", options.solver.energy.keypoint_loss.scale,
+                 "Its scale, in focal lengths (0.01: 10 px at f = 1000 px)")
+      ->capture_default_str();
+  app.add_option("--mask-voxel", options.solver.energy.mask.voxel_m,
+                 "Spacing of the mask term's vertex subsample (m)")
+      ->capture_default_str();
+  app.add_flag("--no-reverse-mask", no_reverse, "Only the paper's one-way mask term");
+  app.add_flag("--all-views", all_views,
+               "Every view's detection of a joint, not only those the cross-validation accepted");
+  app.add_option("--max-iterations", options.solver.max_iterations, "Per frame")
+      ->capture_default_str();
+  app.add_option("--max-frames", max_frames, "Solve at most this many frames (-1: all)")
+      ->capture_default_str();
+  app.add_option("--overlay-every", overlay_every, "An overlay PNG every n-th frame (0: none)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--truth", truth_path, "True poses (poses.jsonl): print the error against them");
+  app.add_option("--truth-shape", truth_shape_path, "The true shape for --truth");
+  return command.Run(argc, argv, [&] {
+    const bool from_session = !session_dir.empty();
+    if (from_session == !(cameras_path.empty() && keypoints_dir.empty()))
+      throw CLI::ValidationError("give --session, or --cameras, --keypoints and -o");
+    if (!from_session && (cameras_path.empty() || keypoints_dir.empty() || output.empty()))
+      throw CLI::ValidationError("--cameras, --keypoints and -o are needed together");
+    if (!keypoint_layout.empty()) {
+      folder.keypoint_layout = ParseKeypointLayout(keypoint_layout);
+      if (!folder.keypoint_layout)
+        throw CLI::ValidationError("--keypoint-layout: unknown layout '" + keypoint_layout + "'");
+    }
+    options.solver.energy.keypoint_loss.loss = *kRobustLossNames.Parse(loss);
+    options.solver.energy.mask.reverse = !no_reverse;
+    options.accepted_views_only = !all_views;
+    std::string why;
+    if (!options.Check(&why)) throw CLI::ValidationError(why);
+
+    std::optional<Session> session;
+    std::vector<Camera> cameras;
+    fs::path out_dir, poses_path, reports_dir;
+    if (from_session) {
+      session = Session::Open(session_dir);
+      const std::vector<Camera> calibrated = ReadCameras(session->CamerasPath());
+      for (const std::string& name : session->cameras()) {
+        const auto it = std::find_if(calibrated.begin(), calibrated.end(),
+                                     [&](const Camera& c) { return c.name == name; });
+        if (it == calibrated.end())
+          ThrowInputError(session->CamerasPath().string(), "cameras",
+                          "has no camera of the session's name", name);
+        cameras.push_back(*it);
+      }
+      keypoints_dir = (session->root() / "keypoints2d").string();
+      if (masks_dir.empty() && fs::is_directory(session->root() / "masks"))
+        masks_dir = (session->root() / "masks").string();
+      if (joints_path.empty() && fs::exists(session->Joints3dPath()))
+        joints_path = session->Joints3dPath().string();
+      if (shape_option.path.empty() && fs::exists(session->ShapePath()))
+        shape_option.path = session->ShapePath().string();
+      poses_path = session->PosesPath();
+      reports_dir = session->ReportsDir() / "poses";
+    } else {
+      cameras = ReadCameras(cameras_path);
+      out_dir = output;
+      poses_path = out_dir / "poses.jsonl";
+      reports_dir = out_dir;
+    }
+    const std::string cameras_source = from_session ? session_dir : cameras_path;
+    CheckCameraNames(cameras, cameras_source, CameraNameUse::kMatch);
+    const BodyModel model = LoadBodyModel(model_path);
+    std::optional<PosePrior> prior;
+    if (!no_prior) {
+      const fs::path p = prior_path.empty() ? DefaultPosePriorPath() : fs::path(prior_path);
+      if (fs::exists(p)) {
+        prior = ReadPosePrior(p, Skeleton::Default());
+      } else if (!prior_path.empty()) {
+        ThrowInputError(prior_path, "", "does not exist");
+      } else {
+        D3P_LOG(kWarning) << "no pose prior at " << p.string() << ": solving without one";
+      }
+    }
+    const std::vector<FrameDetections> detections =
+        ReadKeypointFolder(keypoints_dir, cameras, folder);
+    if (detections.empty()) ThrowInputError(keypoints_dir, "keypoints", "holds no frames");
+    std::vector<std::string> names;
+    for (const Camera& c : cameras) names.push_back(c.name);
+    std::vector<FrameJoints> joints;
+    if (!joints_path.empty()) {
+      joints = ReadJoints3dJsonl(joints_path, names);
+    } else {
+      D3P_LOG(kInfo) << "triangulating the 2D joints (no --joints3d given)";
+      joints = TriangulateSequence(cameras, detections, Joints3dOptions{}, command.Progress());
+    }
+    std::map<int64_t, const FrameJoints*> joints_by_frame;
+    for (const FrameJoints& f : joints) joints_by_frame[f.frame] = &f;
+    std::string shape_report;
+    BodyParameters shape;
+    if (!shape_option.path.empty()) {
+      shape = shape_option.Read(model);
+      shape_report = "shape from " + shape_option.path + " (fixed)";
+    } else {
+      shape = EstimateBoneScalesFromJoints(model, joints, &shape_report);
+    }
+    D3P_LOG(kInfo) << shape_report;
+
+    const FolderLock lock(from_session ? fs::path(session_dir) : out_dir, "d3p pose solve");
+    fs::create_directories(poses_path.parent_path());
+    fs::create_directories(reports_dir / "overlays");
+    if (shape_option.path.empty())
+      WriteShapeFile(poses_path.parent_path() / "shape_estimate.json", shape,
+                     {{"how", shape_report}});
+    PoseSequenceSolver solver(model, prior ? &*prior : nullptr, cameras, shape, options);
+    std::optional<std::vector<PoseFrame>> truth;
+    BodyParameters truth_shape = shape;
+    if (!truth_path.empty()) truth = ReadPosesJsonl(truth_path);
+    if (!truth_shape_path.empty()) truth_shape = shape_option.ReadFile(model, truth_shape_path);
+    std::map<std::string, PoseVector> truth_by_frame;
+    if (truth) {
+      for (const PoseFrame& f : *truth) truth_by_frame[f.frame] = f.pose;
+    }
+    BodyEvaluator solved_body(model), true_body(model);
+    std::vector<double> joint_errors, vertex_errors, ious, errors_px, times;
+    int unsolved = 0, solved_count = 0;
+    std::string text;
+    const size_t count =
+        max_frames < 0 ? detections.size() : std::min(detections.size(), size_t(max_frames));
+    ProgressReporter progress(command.Progress(), "solve poses", int64_t(count));
+    for (size_t i = 0; i < count; ++i) {
+      const FrameDetections& d = detections[i];
+      const auto jt = joints_by_frame.find(d.frame);
+      FrameJoints none;
+      none.frame = d.frame;
+      none.person.assign(cameras.size(), -1);
+      PoseFrameInput input =
+          SubjectInput(d, jt == joints_by_frame.end() ? none : *jt->second, options);
+      std::vector<cv::Mat> masks(cameras.size());
+      std::vector<MaskField> fields(cameras.size());
+      for (size_t v = 0; v < cameras.size(); ++v) {
+        if (masks_dir.empty()) continue;
+        masks[v] =
+            ReadMask(fs::path(masks_dir) / names[v] / (FrameStem(d.frame) + ".png"), cameras[v]);
+        if (masks[v].empty()) continue;
+        fields[v] = MaskField(masks[v]);
+        input.masks[v] = &fields[v];
+      }
+      const SolvedPose r = solver.SolveFrame(input);
+      progress.Advance();
+      if (!r.solved) {
+        ++unsolved;
+        D3P_LOG(kInfo) << "frame " << d.frame << ": " << r.message;
+        continue;
+      }
+      ++solved_count;
+      times.push_back(r.summary.seconds);
+      nlohmann::json line = {
+          {"frame", FrameStem(d.frame)},
+          {"pose",
+           std::vector<double>(r.parameters.pose.data(), r.parameters.pose.data() + kNumPoseDofs)},
+          {"shape", shape_option.path.empty() ? "shape_estimate.json" : shape_option.path},
+          {"termination", TerminationName(r.summary.termination)},
+          {"iterations", r.summary.iterations},
+          {"started_from_joints", r.started}};
+      nlohmann::json cost = {{"total", r.summary.final_cost}};
+      for (int t = 0; t < kNumEnergyTerms; ++t)
+        cost[std::string(EnergyTermName(EnergyTerm(t)))] = r.summary.final_costs[size_t(t)];
+      line["cost"] = cost;
+      nlohmann::json views = nlohmann::json::array();
+      for (size_t v = 0; v < cameras.size(); ++v) {
+        nlohmann::json view = {{"camera", names[v]}};
+        view["error_px"] =
+            std::isfinite(r.error_px[v]) ? nlohmann::json(r.error_px[v]) : nlohmann::json();
+        view["iou"] = std::isfinite(r.silhouette_iou[v]) ? nlohmann::json(r.silhouette_iou[v])
+                                                         : nlohmann::json();
+        if (std::isfinite(r.silhouette_iou[v])) ious.push_back(r.silhouette_iou[v]);
+        if (std::isfinite(r.error_px[v])) errors_px.push_back(r.error_px[v]);
+        views.push_back(view);
+      }
+      line["views"] = views;
+      text += line.dump() + "\n";
+      const auto t = truth_by_frame.find(FrameStem(d.frame));
+      if (t != truth_by_frame.end()) {
+        BodyParameters a = r.parameters, b = truth_shape;
+        b.pose = t->second;
+        solved_body.Evaluate(a);
+        true_body.Evaluate(b);
+        double je = 0, ve = 0;
+        for (int k = 0; k < kNumKeypoints; ++k)
+          je += (solved_body.keypoints()[size_t(k)] - true_body.keypoints()[size_t(k)]).norm();
+        for (int v = 0; v < model.num_vertices(); ++v)
+          ve += (solved_body.vertices()[size_t(v)] - true_body.vertices()[size_t(v)]).norm();
+        joint_errors.push_back(1000 * je / kNumKeypoints);
+        vertex_errors.push_back(1000 * ve / model.num_vertices());
+      }
+      if (overlay_every > 0 && (solved_count - 1) % overlay_every == 0) {
+        std::vector<cv::Mat> silhouettes;
+        for (size_t v = 0; v < cameras.size(); ++v)
+          silhouettes.push_back(solver.RenderMask(r.parameters, v));
+        solved_body.EvaluateKeypoints(r.parameters);
+        WritePng(reports_dir / "overlays" / (FrameStem(d.frame) + ".png"),
+                 Overlay(cameras, masks, silhouettes, input, solved_body.keypoints(), 480));
+      }
+    }
+    progress.Finish();
+    WriteFileAtomic(poses_path, text);
+    const auto mean = [](const std::vector<double>& x) {
+      double s = 0;
+      for (double v : x) s += v;
+      return x.empty() ? NAN : s / double(x.size());
+    };
+    std::ostringstream report;
+    report << solved_count << " of " << count << " frames solved (" << unsolved
+           << " without a start); " << shape_report << "\n"
+           << "mean 2D error of the keypoints used " << mean(errors_px) << " px";
+    if (!ious.empty()) {
+      report << ", silhouette IoU mean " << mean(ious) << " (lowest "
+             << *std::min_element(ious.begin(), ious.end()) << ")";
+    }
+    report << "; " << mean(times) * 1e3 << " ms per frame\n";
+    if (!joint_errors.empty()) {
+      report << "against the truth (" << joint_errors.size() << " frames): mean keypoint error "
+             << mean(joint_errors) << " mm, mean vertex error " << mean(vertex_errors) << " mm\n";
+    }
+    WriteFileAtomic(reports_dir / "pose_report.txt", report.str());
+    command.WriteEffectiveConfigBeside(poses_path);
+    if (session)
+      session->RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc),
+                              command.EffectiveConfig(), "", ""});
+    std::cout << report.str() << "wrote " << poses_path.string() << " and "
+              << (reports_dir / "pose_report.txt").string() << " (overlays in "
+              << (reports_dir / "overlays").string() << ")\n";
+  });
+}
+
+}  // namespace d3p::cli

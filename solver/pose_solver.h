@@ -1,0 +1,63 @@
+#pragma once
+
+// Solves the body's pose (and, on request, its shape) for one frame by
+// Gauss-Newton with Levenberg-Marquardt damping on PoseEnergy's analytic
+// Jacobians: the normal equations JᵀJ δ = −Jᵀr are built from the residual
+// blocks directly (dense, at most 81 unknowns), a step that raises the energy
+// is retried with more damping, and joint angles are kept inside the
+// skeleton's limits by projecting every step (the limit term then only
+// measures what a start outside them had). Associations (nearest mask pixel,
+// rim vertices, active limits) are found anew at every evaluation.
+// docs/pose_solver.md has the equations, weights and measured accuracy.
+
+#include <string>
+
+#include "core/termination.h"
+#include "solver/pose_energy.h"
+
+namespace d3p {
+
+struct PoseSolverOptions {
+  PoseEnergyOptions energy;
+  int max_iterations = 30;
+  double function_tolerance = 1e-6;   // stop when a step lowers E by less than this share
+  double parameter_tolerance = 1e-8;  // stop when |δ| < this × (|x| + this)
+  double initial_damping = 1e-4;      // λ, relative to the normal matrix' diagonal
+  double max_damping = 1e10;          // give up raising λ beyond this
+  bool project_onto_limits = true;
+
+  bool Check(std::string* why) const;
+};
+
+struct PoseSolverSummary {
+  Termination termination = Termination::kNoConvergence;
+  std::string message;
+  int iterations = 0;       // accepted and rejected steps
+  int evaluations = 0;      // energy evaluations (each with Jacobians)
+  double initial_cost = 0;  // E at the start
+  double final_cost = 0;    // E at the result
+  TermCosts final_costs{};  // E per term at the result
+  double seconds = 0;
+
+  bool IsSolutionUsable() const { return IsUsable(termination); }
+  std::string BriefReport() const;
+};
+
+class PoseSolver {
+ public:
+  // Keeps references to `model` and `prior` (null: no pose prior), which must outlive it.
+  PoseSolver(const BodyModel& model, const PosePrior* prior, const PoseSolverOptions& options);
+
+  // Solves from `parameters` (the start: e.g. the previous frame's result)
+  // and writes the result there; the shape is only changed when free.
+  PoseSolverSummary Solve(const FrameObservation& frame, BodyParameters* parameters);
+
+  PoseEnergy& energy() { return energy_; }
+  const PoseSolverOptions& options() const { return options_; }
+
+ private:
+  PoseSolverOptions options_;
+  PoseEnergy energy_;
+};
+
+}  // namespace d3p
