@@ -1,4 +1,5 @@
 # Google Benchmark programs; bench/run runs them all and writes a markdown report.
+find_package(Ceres REQUIRED)
 function(d3p_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -12,3 +13,4 @@ d3p_add_benchmark(bench_body SOURCES bench_body.cc DEPS d3p::body d3p::simulatio
 d3p_add_benchmark(bench_labels SOURCES bench_labels.cc DEPS d3p::iuv_render d3p::body d3p::simulation)
 d3p_add_benchmark(bench_measurements SOURCES bench_measurements.cc DEPS d3p::shape_from_measurements d3p::model_build d3p::body)
 d3p_add_benchmark(bench_triangulation SOURCES bench_triangulation.cc DEPS d3p::groundtruth d3p::simulation)
+d3p_add_benchmark(bench_pose_solver SOURCES bench_pose_solver.cc DEPS d3p::solver d3p::iuv_render d3p::shape_from_measurements d3p::simulation d3p::body Ceres::ceres)

@@ -26,21 +26,11 @@ MaskField::MaskField(const cv::Mat& mask, const MaskFieldOptions& options) {
   area_ = cv::countNonZero(inside_);
   inside_ /= 255;
   // distanceTransform measures to the nearest zero pixel: zero on the subject.
-  cv::Mat outside = 1 - inside_, distance;
-  cv::distanceTransform(outside, distance, labels_, cv::DIST_L2, cv::DIST_MASK_5,
-                        cv::DIST_LABEL_PIXEL);
-  int max_label = 0;
-  for (int y = 0; y < height_; ++y) {
-    const int* l = labels_.ptr<int>(y);
-    for (int x = 0; x < width_; ++x) max_label = std::max(max_label, l[x]);
-  }
-  label_pixel_.assign(size_t(max_label) + 1, cv::Point(-1, -1));
-  for (int y = 0; y < height_; ++y) {
-    const unsigned char* in = inside_.ptr<unsigned char>(y);
-    const int* l = labels_.ptr<int>(y);
-    for (int x = 0; x < width_; ++x) {
-      if (in[x]) label_pixel_[size_t(l[x])] = cv::Point(x, y);
-    }
+  const cv::Mat outside = 1 - inside_;
+  if (area_ > 0) {
+    cv::distanceTransform(outside, distance_, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  } else {
+    distance_ = cv::Mat(height_, width_, CV_32F, cv::Scalar(0));  // nothing to pull towards
   }
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(inside_, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
@@ -62,14 +52,30 @@ bool MaskField::Inside(const Eigen::Vector2d& p) const {
   return inside_.at<unsigned char>(int(y), int(x)) != 0;
 }
 
-Eigen::Vector2d MaskField::NearestInside(const Eigen::Vector2d& p) const {
-  const double cx = std::clamp(std::isfinite(p.x()) ? p.x() : 0.0, 0.0, width_ - 1.0);
-  const double cy = std::clamp(std::isfinite(p.y()) ? p.y() : 0.0, 0.0, height_ - 1.0);
-  const int x = int(std::lround(cx)), y = int(std::lround(cy));
-  if (inside_.at<unsigned char>(y, x)) return {double(x), double(y)};
-  const cv::Point q = label_pixel_[size_t(labels_.at<int>(y, x))];
-  if (q.x < 0) return {cx, cy};  // an empty mask: nothing to pull towards
-  return {double(q.x), double(q.y)};
+double MaskField::Outside(const Eigen::Vector2d& p, Eigen::Vector2d* gradient) const {
+  if (gradient) gradient->setZero();
+  if (!p.allFinite()) return 0;
+  // Beyond the image: the border's value plus the distance to the border.
+  const Eigen::Vector2d clamped(std::clamp(p.x(), 0.0, width_ - 1.0),
+                                std::clamp(p.y(), 0.0, height_ - 1.0));
+  const Eigen::Vector2d beyond = p - clamped;
+  const int x0 = std::min(int(clamped.x()), width_ - 2 < 0 ? 0 : width_ - 2);
+  const int y0 = std::min(int(clamped.y()), height_ - 2 < 0 ? 0 : height_ - 2);
+  const int x1 = std::min(x0 + 1, width_ - 1), y1 = std::min(y0 + 1, height_ - 1);
+  const double fx = clamped.x() - x0, fy = clamped.y() - y0;
+  const float* r0 = distance_.ptr<float>(y0);
+  const float* r1 = distance_.ptr<float>(y1);
+  const double d00 = r0[x0], d10 = r0[x1], d01 = r1[x0], d11 = r1[x1];
+  const double top = d00 + fx * (d10 - d00), bottom = d01 + fx * (d11 - d01);
+  double d = top + fy * (bottom - top) + beyond.norm() - 0.5;
+  if (d <= 0) return 0;
+  if (gradient) {
+    *gradient = Eigen::Vector2d((1 - fy) * (d10 - d00) + fy * (d11 - d01), bottom - top);
+    if (beyond.x() != 0) gradient->x() = 0;
+    if (beyond.y() != 0) gradient->y() = 0;
+    if (beyond.norm() > 0) *gradient += beyond / beyond.norm();
+  }
+  return d;
 }
 
 }  // namespace d3p

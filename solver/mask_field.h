@@ -1,8 +1,8 @@
 #pragma once
 
 // What the solver needs of an observed silhouette, precomputed once per mask:
-// for every pixel outside the mask, the nearest mask pixel (OpenCV's distance
-// transform with its nearest-pixel label map), and evenly spaced samples of
+// the Euclidean distance from every pixel to the nearest mask pixel (OpenCV's
+// exact distance transform), read bilinearly, and evenly spaced samples of
 // the mask's outline (outer contours and holes) for the reverse direction.
 
 #include <Eigen/Core>
@@ -28,18 +28,20 @@ class MaskField {
   bool empty() const { return width_ == 0; }
   // Whether the pixel nearest `p` is on the subject (false outside the image).
   bool Inside(const Eigen::Vector2d& p) const;
-  // The mask pixel nearest the pixel nearest `p` (itself when inside), with
-  // points beyond the image clamped onto its border first.
-  Eigen::Vector2d NearestInside(const Eigen::Vector2d& p) const;
+  // How far `p` lies outside the silhouette (pixels): the distance transform
+  // read bilinearly, less half a pixel so that the silhouette's edge (half way
+  // between a mask pixel's centre and its outside neighbour's) reads 0;
+  // 0 inside. Points beyond the image read from its border plus the distance
+  // to it. `gradient` (optional) gets d/dp.
+  double Outside(const Eigen::Vector2d& p, Eigen::Vector2d* gradient = nullptr) const;
   // Outline samples (pixels on the subject next to the background).
   const std::vector<Eigen::Vector2d>& contour() const { return contour_; }
   int area() const { return area_; }
 
  private:
   int width_ = 0, height_ = 0, area_ = 0;
-  cv::Mat inside_;                      // CV_8U 0/1
-  cv::Mat labels_;                      // CV_32S: label of the nearest mask pixel
-  std::vector<cv::Point> label_pixel_;  // label → its pixel
+  cv::Mat inside_;    // CV_8U 0/1
+  cv::Mat distance_;  // CV_32F: to the nearest mask pixel
   std::vector<Eigen::Vector2d> contour_;
 };
 

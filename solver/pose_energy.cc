@@ -140,6 +140,17 @@ struct PoseEnergy::Context {
   ResidualSink::Rows j;
   Eigen::Matrix<double, 3, kMaxUnknowns> point_jacobian;
 
+  // j = a · (the point's Jacobian), with fixed sizes where the shape is fixed.
+  template <int R>
+  void SetRows(const Eigen::Matrix<double, R, 3>& a) {
+    j.resize(R, n);
+    if (n == kNumPoseDofs) {
+      j.template leftCols<kNumPoseDofs>().noalias() =
+          a * point_jacobian.template leftCols<kNumPoseDofs>();
+    } else {
+      j.noalias() = a * point_jacobian;
+    }
+  }
   // Adds a block of squared norm s already weighted by `w` (ρ applied by the caller).
   void Add(EnergyTerm term, double cost) {
     (*costs)[size_t(term)] += cost;
@@ -237,6 +248,7 @@ void PoseEnergy::SetFrame(const FrameObservation& frame) {
     }
   }
   projected_.resize(frame.views.size());
+  reverse_dead_zone_.assign(frame.views.size(), 0.0);
 }
 
 void PoseEnergy::PointJacobian(int vertex, int keypoint,
@@ -280,8 +292,7 @@ void PoseEnergy::AddKeypoints(Context& c) {
       c.r = scale * e;
       if (c.sink) {
         PointJacobian(-1, k, &c.point_jacobian);
-        c.j.resize(2, c.n);
-        c.j = (scale / f) * pj.point * c.point_jacobian.leftCols(c.n);
+        c.SetRows<2>((scale / f) * pj.point);
       }
       c.Add(EnergyTerm::kKeypoints2d, weight * rho);
     }
@@ -294,6 +305,8 @@ void PoseEnergy::AddMask(Context& c) {
       options_.mask.reverse ? options_.weights.Of(EnergyTerm::kMaskReverse) : 0;
   if (w_forward == 0 && w_reverse == 0) return;
   const size_t m = mask_vertices_.size();
+  mask_points_.resize(m);
+  for (size_t i = 0; i < m; ++i) mask_points_[i] = evaluator_.Vertex(mask_vertices_[i]);
   for (size_t v = 0; v < frame_->views.size(); ++v) {
     const ViewObservation& view = frame_->views[v];
     if (!view.mask || view.mask->empty()) continue;
@@ -303,7 +316,7 @@ void PoseEnergy::AddMask(Context& c) {
     std::vector<Eigen::Vector3d>& pixels = projected_[v];  // (u, v, in front)
     pixels.resize(m);
     for (size_t i = 0; i < m; ++i) {
-      const Eigen::Vector3d x = evaluator_.Vertex(mask_vertices_[i]);
+      const Eigen::Vector3d x = mask_points_[i];
       const bool front = IsInFront(view.camera, x, 0.05);
       pixels[i] << (front ? projector.Project(x) : Eigen::Vector2d::Zero()), front ? 1.0 : 0.0;
     }
@@ -312,21 +325,22 @@ void PoseEnergy::AddMask(Context& c) {
     if (forward_weight > 0) {
       for (size_t i = 0; i < m; ++i) {
         if (pixels[i].z() == 0) continue;
-        const Eigen::Vector2d p = pixels[i].head<2>();
-        if (view.mask->Inside(p)) continue;
-        const Eigen::Vector2d e = (p - view.mask->NearestInside(p)) / f;
+        Eigen::Vector2d gradient;
+        const double outside = view.mask->Outside(pixels[i].head<2>(), c.sink ? &gradient : nullptr);
+        if (outside <= 0) continue;
+        // The distance to the silhouette, |π(v) − q_v| for the nearest mask point q_v.
+        const double e = outside / f;
         const double s = std::sqrt(forward_weight);
-        c.r.resize(2);
-        c.r = s * e;
+        c.r.resize(1);
+        c.r[0] = s * e;
         if (c.sink) {
-          const Eigen::Vector3d x = evaluator_.Vertex(mask_vertices_[i]);
+          const Eigen::Vector3d x = mask_points_[i];
           ProjectionJacobians pj;
           projector.Project(x, &pj);
           PointJacobian(mask_vertices_[i], -1, &c.point_jacobian);
-          c.j.resize(2, c.n);
-          c.j = (s / f) * pj.point * c.point_jacobian.leftCols(c.n);
+          c.SetRows<1>((s / f) * gradient.transpose() * pj.point);
         }
-        c.Add(EnergyTerm::kMask, forward_weight * e.squaredNorm());
+        c.Add(EnergyTerm::kMask, forward_weight * e * e);
       }
     }
     if (w_reverse == 0) continue;
@@ -336,7 +350,7 @@ void PoseEnergy::AddMask(Context& c) {
     std::vector<Eigen::Vector2d> rim_normal;
     for (size_t i = 0; i < m; ++i) {
       if (pixels[i].z() == 0) continue;
-      const Eigen::Vector3d x = evaluator_.Vertex(mask_vertices_[i]);
+      const Eigen::Vector3d x = mask_points_[i];
       const int joint = mask_vertex_joint_[i];
       const Eigen::Vector3d n = evaluator_.kinematics().world_from_joint(joint).linear() *
                                 rest_joint_rotations_[size_t(joint)].transpose() *
@@ -349,6 +363,15 @@ void PoseEnergy::AddMask(Context& c) {
       rim_normal.push_back(outward.normalized());
     }
     if (rim.empty()) continue;
+    // The rim's samples lie up to about half their spacing inside the true
+    // outline; only what lies beyond that dead zone pulls.
+    if (!(reverse_dead_zone_[v] > 0)) {
+      double depth = 0;
+      for (int i : rim) depth += (view.camera.cam_from_world * mask_points_[size_t(i)]).z();
+      depth /= double(rim.size());
+      reverse_dead_zone_[v] = options_.mask.voxel_m * f / std::max(depth, 0.1);
+    }
+    const double dead_zone = reverse_dead_zone_[v];
     const std::vector<Eigen::Vector2d>& outline = view.mask->contour();
     const double reverse_weight = w_reverse * kReferenceSamples / double(outline.size());
     const double s = std::sqrt(reverse_weight);
@@ -360,17 +383,23 @@ void PoseEnergy::AddMask(Context& c) {
         if (d < best_d) best_d = d, best = r;
       }
       const size_t i = size_t(rim[best]);
-      const Eigen::Vector2d e = (pixels[i].head<2>() - q) / f;
-      if (rim_normal[best].dot(e) >= 0) continue;  // the outline lies inside the model there
+      const Eigen::Vector2d gap = pixels[i].head<2>() - q;
+      const double distance = gap.norm();
+      // Only outline beyond the model (along the rim's outward normal) and beyond the dead zone.
+      if (rim_normal[best].dot(gap) >= 0 || distance <= dead_zone) continue;
+      const double shrink = 1 - dead_zone / distance;
+      const Eigen::Vector2d e = shrink * gap / f;
       c.r.resize(2);
       c.r = s * e;
       if (c.sink) {
-        const Eigen::Vector3d x = evaluator_.Vertex(mask_vertices_[i]);
+        const Eigen::Vector3d x = mask_points_[i];
         ProjectionJacobians pj;
         projector.Project(x, &pj);
         PointJacobian(mask_vertices_[i], -1, &c.point_jacobian);
-        c.j.resize(2, c.n);
-        c.j = (s / f) * pj.point * c.point_jacobian.leftCols(c.n);
+        // d e / d gap = (1 − τ/n) I + τ gap gapᵀ / n³
+        const Eigen::Matrix2d de = shrink * Eigen::Matrix2d::Identity() +
+                                   dead_zone * gap * gap.transpose() / (distance * distance * distance);
+        c.SetRows<2>((s / f) * de * pj.point);
       }
       c.Add(EnergyTerm::kMaskReverse, reverse_weight * e.squaredNorm());
     }
@@ -440,8 +469,7 @@ void PoseEnergy::AddIuv(Context& c) {
           PointJacobian(t[size_t(k)], -1, &corner);
           c.point_jacobian += p.weights[k] * corner;
         }
-        c.j.resize(2, c.n);
-        c.j = (s / f) * pj.point * c.point_jacobian.leftCols(c.n);
+        c.SetRows<2>((s / f) * pj.point);
       }
       c.Add(EnergyTerm::kIuv, weight * e.squaredNorm());
     }
@@ -537,9 +565,9 @@ double PoseEnergy::Evaluate(const BodyParameters& parameters, ResidualSink* sink
   c.point_jacobian.setZero();
   evaluator_.EvaluateKeypoints(parameters);
   AddKeypoints(c);
-  AddMask(c);
+  if (dense_terms_) AddMask(c);
   AddOrientations(c);
-  AddIuv(c);
+  if (dense_terms_) AddIuv(c);
   AddPriors(c, parameters);
   double total = 0;
   for (double t : out) total += t;

@@ -54,7 +54,7 @@ inline constexpr EnumNames<EnergyTerm, kNumEnergyTerms> kEnergyTermNames{
       {EnergyTerm::kTemporal, "temporal"}}}};
 constexpr std::string_view EnergyTermName(EnergyTerm t) { return kEnergyTermNames.Name(t); }
 
-inline constexpr double kReferenceSamples = 100;  // mask and IUV terms: samples per view
+inline constexpr double kReferenceSamples = 1000;  // mask and IUV terms: samples per view
 inline constexpr int kMaxUnknowns = kNumPoseDofs + kNumBoneScales + kNumShapeOffsets;
 
 // The paper's weights by default.
@@ -95,7 +95,7 @@ enum class MaskVertices {
 struct MaskTermOptions {
   MaskVertices vertices = MaskVertices::kSubsample;
   double voxel_m = 0.03;  // the subsample's spacing on the rest body
-  bool reverse = true;    // also pull the model out to observed outline it does not reach
+  bool reverse = false;  // also pull the model out to observed outline it does not reach
   // A vertex is on the rim in a view when |cos| of its normal to the viewing ray is below this.
   double rim_cosine = 0.3;
 
@@ -145,6 +145,8 @@ class PoseEnergy {
   // it every residual block and Jacobian. Returns E; `costs` gets E per term.
   double Evaluate(const BodyParameters& parameters, ResidualSink* sink, TermCosts* costs);
 
+  // Whether the dense terms (mask, IUV) take part (the solver's first stage leaves them out).
+  void set_dense_terms(bool on) { dense_terms_ = on; }
   // The evaluator at the last Evaluate() (posed keypoints, vertices on request).
   BodyEvaluator& evaluator() { return evaluator_; }
   // The unknowns as a vector, and back.
@@ -166,13 +168,18 @@ class PoseEnergy {
   PoseEnergyOptions options_;
   BodyEvaluator evaluator_;
   std::vector<int> mask_vertices_;
+  std::vector<Eigen::Vector3d> mask_points_;  // scratch: the mask vertices, posed
   std::vector<Eigen::Vector3d> mask_normals_rest_;  // rest normal of each mask vertex
   std::vector<int> mask_vertex_joint_;              // its most weighted joint
   std::vector<Eigen::Matrix3d> rest_joint_rotations_;
   std::unique_ptr<ChartLookup> charts_;
   const FrameObservation* frame_ = nullptr;
+  bool dense_terms_ = true;
   std::vector<std::vector<SurfacePoint>> iuv_points_;    // per view and sample (face −1: none)
   std::vector<std::vector<Eigen::Vector3d>> projected_;  // scratch: per view, pixel + in front
+  // Per view, the reverse mask term's dead zone (px): the subsample's spacing
+  // seen at the body's depth at the frame's first evaluation.
+  std::vector<double> reverse_dead_zone_;
 };
 
 }  // namespace d3p

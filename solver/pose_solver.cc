@@ -11,31 +11,55 @@ namespace d3p {
 namespace {
 
 // Accumulates JᵀJ and Jᵀr.
-class NormalEquations final : public ResidualSink {
+}  // namespace
+
+// Accumulates JᵀJ and Jᵀr, rows gathered into batches so that the update is
+// one symmetric rank-k product per batch rather than one per residual block.
+class PoseSolver::NormalEquations final : public ResidualSink {
  public:
-  explicit NormalEquations(int n) : h_(Eigen::MatrixXd::Zero(n, n)), g_(Eigen::VectorXd::Zero(n)) {}
-  void Reset() {
-    h_.setZero();
-    g_.setZero();
+  void Reset(int n) {
+    h_.setZero(n, n);
+    g_.setZero(n);
+    rows_.resize(kBatch, n);
+    residuals_.resize(kBatch);
+    used_ = 0;
   }
   void Add(EnergyTerm, double, const Residual& r, const Rows& j) override {
-    h_.selfadjointView<Eigen::Lower>().rankUpdate(j.transpose());
-    g_.noalias() += j.transpose() * r;
+    if (used_ + r.size() > kBatch) Flush();
+    rows_.middleRows(used_, r.size()) = j;
+    residuals_.segment(used_, r.size()) = r;
+    used_ += r.size();
   }
-  Eigen::MatrixXd Hessian() const { return h_.selfadjointView<Eigen::Lower>(); }
-  const Eigen::VectorXd& gradient() const { return g_; }
+  Eigen::MatrixXd Hessian() {
+    Flush();
+    return h_.selfadjointView<Eigen::Lower>();
+  }
+  const Eigen::VectorXd& gradient() {
+    Flush();
+    return g_;
+  }
 
  private:
+  static constexpr Eigen::Index kBatch = 256;
+  void Flush() {
+    if (used_ == 0) return;
+    const auto rows = rows_.topRows(used_);
+    h_.selfadjointView<Eigen::Lower>().rankUpdate(rows.transpose());
+    g_.noalias() += rows.transpose() * residuals_.head(used_);
+    used_ = 0;
+  }
   Eigen::MatrixXd h_;
   Eigen::VectorXd g_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows_;
+  Eigen::VectorXd residuals_;
+  Eigen::Index used_ = 0;
 };
-
-}  // namespace
 
 bool PoseSolverOptions::Check(std::string* why) const {
   if (!energy.Check(why)) return false;
-  if (max_iterations < 0 || max_iterations > 100000) {
-    *why = "max_iterations must lie in [0, 100000], got " + std::to_string(max_iterations);
+  if (max_iterations < 0 || max_iterations > 100000 || first_stage_iterations < 0 ||
+      first_stage_iterations > 100000) {
+    *why = "max_iterations and first_stage_iterations must lie in [0, 100000]";
     return false;
   }
   if (!(function_tolerance >= 0 && parameter_tolerance >= 0 && initial_damping > 0 &&
@@ -45,6 +69,8 @@ bool PoseSolverOptions::Check(std::string* why) const {
   }
   return true;
 }
+
+PoseSolver::~PoseSolver() = default;
 
 std::string PoseSolverSummary::BriefReport() const {
   std::ostringstream s;
@@ -64,7 +90,9 @@ std::string PoseSolverSummary::BriefReport() const {
 
 PoseSolver::PoseSolver(const BodyModel& model, const PosePrior* prior,
                        const PoseSolverOptions& options)
-    : options_(options), energy_(model, prior, options.energy) {
+    : options_(options),
+      energy_(model, prior, options.energy),
+      normal_(std::make_unique<NormalEquations>()) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << "pose solver options: " << why;
 }
@@ -76,38 +104,79 @@ PoseSolverSummary PoseSolver::Solve(const FrameObservation& frame, BodyParameter
               parameters->beta.allFinite())
       << "pose solve: the start has numbers that are not finite";
   energy_.SetFrame(frame);
-  const Skeleton& skeleton = energy_.evaluator().kinematics().skeleton();
-  const int n = energy_.num_unknowns();
-  NormalEquations normal(n);
+  bool dense = false;
+  for (const ViewObservation& v : frame.views) dense = dense || v.mask || !v.iuv.empty();
   BodyParameters current = *parameters;
-  if (options_.project_onto_limits) current.pose = skeleton.Clamp(current.pose);
+  if (options_.project_onto_limits) current.pose = energy_.evaluator().kinematics().skeleton().Clamp(current.pose);
+  summary.termination = Termination::kNoConvergence;
+  summary.message = "iteration budget spent";
+  if (dense && options_.joints_first) {
+    // The sparse terms first: from a start far from the silhouettes, the
+    // dense terms' nearest-point pulls would fight the joints.
+    energy_.set_dense_terms(false);
+    PoseSolverSummary first;
+    Minimise(options_.first_stage_iterations, &current, &first);
+    summary.initial_cost = first.initial_cost;
+    summary.iterations += first.iterations;
+    summary.first_stage_iterations = first.iterations;
+    summary.evaluations += first.evaluations;
+    energy_.set_dense_terms(true);
+    if (!first.IsSolutionUsable()) {
+      summary.termination = first.termination;
+      summary.message = "first stage: " + first.message;
+    }
+  }
+  if (summary.IsSolutionUsable()) {
+    PoseSolverSummary main;
+    Minimise(options_.max_iterations, &current, &main);
+    if (summary.evaluations == 0) summary.initial_cost = main.initial_cost;
+    summary.iterations += main.iterations;
+    summary.evaluations += main.evaluations;
+    summary.termination = main.termination;
+    summary.message = main.message;
+    summary.final_cost = main.final_cost;
+    summary.final_costs = main.final_costs;
+  }
+  *parameters = current;
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
+                          PoseSolverSummary* summary) {
+  const Skeleton& skeleton = energy_.evaluator().kinematics().skeleton();
+  NormalEquations& normal = *normal_;
+  normal.Reset(energy_.num_unknowns());
+  BodyParameters current = *parameters;
   TermCosts costs{};
   double cost = energy_.Evaluate(current, &normal, &costs);
-  summary.evaluations = 1;
-  summary.initial_cost = cost;
+  summary->evaluations = 1;
+  summary->initial_cost = cost;
   double lambda = options_.initial_damping;
   Eigen::MatrixXd h = normal.Hessian();
   Eigen::VectorXd g = normal.gradient();
   TermCosts trial_costs{};
-  summary.termination = Termination::kNoConvergence;
-  summary.message = "iteration budget spent";
-  while (summary.iterations < options_.max_iterations) {
-    ++summary.iterations;
+  bool evaluator_at_current = true;
+  summary->termination = Termination::kNoConvergence;
+  summary->message = "iteration budget spent";
+  while (summary->iterations < max_iterations) {
+    ++summary->iterations;
     Eigen::MatrixXd damped = h;
     damped.diagonal() += lambda * h.diagonal().cwiseMax(1e-12);
     const Eigen::VectorXd step = damped.ldlt().solve(-g);
     if (!step.allFinite()) {
-      summary.termination = Termination::kFailure;
-      summary.message = "the normal equations gave a step that is not finite";
+      summary->termination = Termination::kFailure;
+      summary->message = "the normal equations gave a step that is not finite";
       break;
     }
     const Eigen::VectorXd x = energy_.Pack(current);
     BodyParameters trial = current;
     energy_.Unpack(x + step, &trial);
     if (options_.project_onto_limits) trial.pose = skeleton.Clamp(trial.pose);
-    normal.Reset();
+    normal.Reset(energy_.num_unknowns());
     const double trial_cost = energy_.Evaluate(trial, &normal, &trial_costs);
-    ++summary.evaluations;
+    ++summary->evaluations;
     const double actual_step = (energy_.Pack(trial) - x).norm();
     if (std::isfinite(trial_cost) && trial_cost < cost) {
       const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
@@ -116,33 +185,33 @@ PoseSolverSummary PoseSolver::Solve(const FrameObservation& frame, BodyParameter
       costs = trial_costs;
       h = normal.Hessian();
       g = normal.gradient();
+      evaluator_at_current = true;
       lambda = std::max(lambda / 3, 1e-12);
       if (decrease < options_.function_tolerance) {
-        summary.termination = Termination::kConvergence;
-        summary.message = "energy decrease below function_tolerance";
+        summary->termination = Termination::kConvergence;
+        summary->message = "energy decrease below function_tolerance";
         break;
       }
     } else {
+      evaluator_at_current = false;
       lambda *= 5;
       if (lambda > options_.max_damping) {
-        summary.termination = Termination::kConvergence;
-        summary.message = "no step lowers the energy (a minimum within the damping range)";
+        summary->termination = Termination::kConvergence;
+        summary->message = "no step lowers the energy (a minimum within the damping range)";
         break;
       }
     }
     if (actual_step < options_.parameter_tolerance * (x.norm() + options_.parameter_tolerance)) {
-      summary.termination = Termination::kConvergence;
-      summary.message = "step below parameter_tolerance";
+      summary->termination = Termination::kConvergence;
+      summary->message = "step below parameter_tolerance";
       break;
     }
   }
-  // The energy's evaluator must describe the result (callers read keypoints from it).
-  if (summary.evaluations > 0) energy_.Evaluate(current, nullptr, &costs);
+  // The energy's evaluator describes the result (callers read keypoints from it).
+  if (!evaluator_at_current) energy_.Evaluate(current, nullptr, &costs);
   *parameters = current;
-  summary.final_cost = cost;
-  summary.final_costs = costs;
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return summary;
+  summary->final_cost = cost;
+  summary->final_costs = costs;
 }
 
 }  // namespace d3p

@@ -10,6 +10,7 @@
 // rim vertices, active limits) are found anew at every evaluation.
 // docs/pose_solver.md has the equations, weights and measured accuracy.
 
+#include <memory>
 #include <string>
 
 #include "core/termination.h"
@@ -19,8 +20,12 @@ namespace d3p {
 
 struct PoseSolverOptions {
   PoseEnergyOptions energy;
+  // Solve first without the dense terms (mask, IUV) until converged or for at
+  // most first_stage_iterations, then with every term for max_iterations.
+  bool joints_first = true;
+  int first_stage_iterations = 10;
   int max_iterations = 30;
-  double function_tolerance = 1e-6;   // stop when a step lowers E by less than this share
+  double function_tolerance = 1e-3;   // stop when a step lowers E by less than this share
   double parameter_tolerance = 1e-8;  // stop when |δ| < this × (|x| + this)
   double initial_damping = 1e-4;      // λ, relative to the normal matrix' diagonal
   double max_damping = 1e10;          // give up raising λ beyond this
@@ -32,7 +37,8 @@ struct PoseSolverOptions {
 struct PoseSolverSummary {
   Termination termination = Termination::kNoConvergence;
   std::string message;
-  int iterations = 0;       // accepted and rejected steps
+  int iterations = 0;  // accepted and rejected steps, both stages
+  int first_stage_iterations = 0;  // of them, without the dense terms
   int evaluations = 0;      // energy evaluations (each with Jacobians)
   double initial_cost = 0;  // E at the start
   double final_cost = 0;    // E at the result
@@ -47,6 +53,7 @@ class PoseSolver {
  public:
   // Keeps references to `model` and `prior` (null: no pose prior), which must outlive it.
   PoseSolver(const BodyModel& model, const PosePrior* prior, const PoseSolverOptions& options);
+  ~PoseSolver();
 
   // Solves from `parameters` (the start: e.g. the previous frame's result)
   // and writes the result there; the shape is only changed when free.
@@ -56,8 +63,13 @@ class PoseSolver {
   const PoseSolverOptions& options() const { return options_; }
 
  private:
+  class NormalEquations;
+  // Levenberg-Marquardt on the energy as configured, from *parameters.
+  void Minimise(int max_iterations, BodyParameters* parameters, PoseSolverSummary* summary);
+
   PoseSolverOptions options_;
   PoseEnergy energy_;
+  std::unique_ptr<NormalEquations> normal_;
 };
 
 }  // namespace d3p

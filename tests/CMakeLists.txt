@@ -61,9 +61,14 @@ add_dependencies(cli_tests d3p)
 if(D3P_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+# The solver's synthetic studio frame (tests/solver/solver_scene.h), shared by the solver and ground-truth tests.
+add_library(d3p_test_solver_scene STATIC solver/solver_scene.cc)
+target_link_libraries(d3p_test_solver_scene PUBLIC d3p::solver d3p::iuv_render d3p::shape_from_measurements d3p::simulation d3p::body d3p_test_body)
+target_compile_options(d3p_test_solver_scene PRIVATE ${D3P_WARNING_FLAGS})
+
 d3p_add_test(groundtruth_tests
-    SOURCES groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc groundtruth/person_association_test.cc groundtruth/real_stereo_test.cc
-    DEPS d3p::groundtruth d3p::simulation d3p_test_body opencv_imgcodecs opencv_calib3d)
+    SOURCES groundtruth/pose_sequence_test.cc groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc groundtruth/person_association_test.cc groundtruth/real_stereo_test.cc
+    DEPS d3p::groundtruth d3p::simulation d3p_test_body d3p_test_solver_scene opencv_imgcodecs opencv_calib3d)
 if(TARGET default_body_model)
   add_dependencies(groundtruth_tests default_body_model)
 endif()
@@ -73,8 +78,8 @@ endif()
 add_test(NAME Layout.DesignTableMatchesCMakeAndNoShippedCodeUsesTests
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR})
 d3p_add_test(solver_tests
-    SOURCES solver/solver_scene.cc solver/pose_energy_test.cc
-    DEPS d3p::solver d3p::iuv_render d3p::shape_from_measurements d3p::simulation d3p::body d3p_test_body)
+    SOURCES solver/pose_energy_test.cc solver/scratch_test.cc
+    DEPS d3p::solver d3p_test_solver_scene)
 if(TARGET default_body_model)
   add_dependencies(solver_tests default_body_model)
 endif()

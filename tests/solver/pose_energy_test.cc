@@ -123,6 +123,7 @@ class PoseEnergyTest : public ::testing::Test {
     // The blocks' Jacobians are exact without a robust loss; with one, the
     // solver's rows are the IRLS approximation (GradientMatchesTheEnergy checks it).
     options.keypoint_loss.loss = RobustLoss::kTrivial;
+    options.mask.reverse = true;
     EnergyWeights& w = options.weights;
     const EnergyWeights paper;
     w = EnergyWeights{};
@@ -195,6 +196,7 @@ TEST_F(PoseEnergyTest, GradientMatchesTheEnergy) {
   PoseEnergyOptions options;
   options.shape = ShapeUnknowns::kFree;
   options.keypoint_loss.scale = 0.002;  // about 2 px at this focal length: outliers exist
+  options.mask.reverse = true;
   PoseEnergy energy(*model_, &prior_, options);
   energy.SetFrame(frame_);
   Collect c;
