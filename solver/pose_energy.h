@@ -54,7 +54,7 @@ inline constexpr EnumNames<EnergyTerm, kNumEnergyTerms> kEnergyTermNames{
       {EnergyTerm::kTemporal, "temporal"}}}};
 constexpr std::string_view EnergyTermName(EnergyTerm t) { return kEnergyTermNames.Name(t); }
 
-inline constexpr double kReferenceSamples = 1000;  // mask and IUV terms: samples per view
+inline constexpr double kReferenceSamples = 1e5;  // mask and IUV terms: their mean × this, per view
 inline constexpr int kMaxUnknowns = kNumPoseDofs + kNumBoneScales + kNumShapeOffsets;
 
 // The paper's weights by default.

@@ -62,9 +62,9 @@ bool PoseSolverOptions::Check(std::string* why) const {
     *why = "max_iterations and first_stage_iterations must lie in [0, 100000]";
     return false;
   }
-  if (!(function_tolerance >= 0 && parameter_tolerance >= 0 && initial_damping > 0 &&
-        max_damping > initial_damping)) {
-    *why = "tolerances must be non-negative and 0 < initial_damping < max_damping";
+  if (!(function_tolerance >= 0 && parameter_tolerance >= 0 && min_damping > 0 &&
+        initial_damping >= min_damping && max_damping > initial_damping)) {
+    *why = "tolerances must be non-negative and 0 < min_damping <= initial_damping < max_damping";
     return false;
   }
   return true;
@@ -164,10 +164,34 @@ void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
     ++summary->iterations;
     Eigen::MatrixXd damped = h;
     damped.diagonal() += lambda * h.diagonal().cwiseMax(1e-12);
-    const Eigen::VectorXd step = damped.ldlt().solve(-g);
+    Eigen::VectorXd rhs = -g;
+    if (options_.project_onto_limits) {
+      // Angles on a limit that the descent direction pushes beyond it stay
+      // there for this step (the active set); projecting their steps instead
+      // would bend every other angle's step too.
+      for (int d = kNumRootDofs; d < kNumPoseDofs; ++d) {
+        const double theta = current.pose[d];
+        const bool at_lower = theta <= skeleton.lower()[d] + 1e-12 && rhs[d] < 0;
+        const bool at_upper = theta >= skeleton.upper()[d] - 1e-12 && rhs[d] > 0;
+        if (!at_lower && !at_upper) continue;
+        damped.row(d).setZero();
+        damped.col(d).setZero();
+        damped(d, d) = 1;
+        rhs[d] = 0;
+      }
+    }
+    const Eigen::VectorXd step = damped.ldlt().solve(rhs);
     if (!step.allFinite()) {
       summary->termination = Termination::kFailure;
       summary->message = "the normal equations gave a step that is not finite";
+      break;
+    }
+    // The model's predicted decrease, E(x) − E(x + δ) ≈ −(2 gᵀδ + δᵀHδ): when
+    // even that is below the tolerance, the point is a minimum.
+    const double predicted = -(2 * g.dot(step) + step.dot(h * step));
+    if (predicted < options_.function_tolerance * cost) {
+      summary->termination = Termination::kConvergence;
+      summary->message = "predicted energy decrease below function_tolerance";
       break;
     }
     const Eigen::VectorXd x = energy_.Pack(current);
@@ -186,7 +210,7 @@ void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
       h = normal.Hessian();
       g = normal.gradient();
       evaluator_at_current = true;
-      lambda = std::max(lambda / 3, 1e-12);
+      lambda = std::max(lambda / 3, options_.min_damping);
       if (decrease < options_.function_tolerance) {
         summary->termination = Termination::kConvergence;
         summary->message = "energy decrease below function_tolerance";
@@ -194,7 +218,7 @@ void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
       }
     } else {
       evaluator_at_current = false;
-      lambda *= 5;
+      lambda *= 10;
       if (lambda > options_.max_damping) {
         summary->termination = Termination::kConvergence;
         summary->message = "no step lowers the energy (a minimum within the damping range)";

@@ -28,7 +28,8 @@ struct PoseSolverOptions {
   double function_tolerance = 1e-3;   // stop when a step lowers E by less than this share
   double parameter_tolerance = 1e-8;  // stop when |δ| < this × (|x| + this)
   double initial_damping = 1e-4;      // λ, relative to the normal matrix' diagonal
-  double max_damping = 1e10;          // give up raising λ beyond this
+  double min_damping = 1e-6;          // λ shrinks ×1/3 per accepted step down to this
+  double max_damping = 1e10;          // λ grows ×10 per rejected step; give up beyond this
   bool project_onto_limits = true;
 
   bool Check(std::string* why) const;

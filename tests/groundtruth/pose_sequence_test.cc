@@ -62,7 +62,9 @@ class PoseSequenceTest : public ::testing::Test {
       run.joint_mm += scene_->KeypointError(r.parameters, scene_->Truth(f)) / double(detections_.size());
       run.vertex_mm += scene_->VertexError(r.parameters, scene_->Truth(f)) / double(detections_.size());
       run.ms += 1e3 * r.summary.seconds / double(detections_.size());
-      for (double iou : scene_->Iou(r.parameters, {0, 1, 2, 3})) {
+      const std::vector<double> ious = scene_->Iou(r.parameters, {0, 1, 2, 3});
+      if (getenv("D3P_DEBUG")) std::printf("frame %zu started %d iter %d/%d: %.3f %.3f %.3f %.3f  vertex %.1f\n", f, r.started, r.summary.first_stage_iterations, r.summary.iterations, ious[0], ious[1], ious[2], ious[3], scene_->VertexError(r.parameters, scene_->Truth(f)));
+      for (double iou : ious) {
         run.min_iou = std::min(run.min_iou, iou);
         run.mean_iou += iou;
         ++views;
@@ -83,6 +85,13 @@ TEST_F(PoseSequenceTest, MultiViewSolveMeetsTheAimsAndTheMaskHelps) {
   PoseSequenceOptions options;
   const Scores with_mask = Solve(true, options);
   const Scores joints_only = Solve(false, options);
+  for (double w : {1.0}) for (int voxel : {4, 6, 8, 30}) {
+    PoseSequenceOptions o = options;
+    o.solver.energy.weights.mask = w;
+    o.solver.max_iterations = voxel;
+    const Scores x = Solve(true, o);
+    std::printf("| w_mask %.0f iterations %d | %.1f | %.1f | %.3f / %.3f | %.0f |\n", w, voxel, x.joint_mm, x.vertex_mm, x.mean_iou, x.min_iou, x.ms);
+  }
   std::printf("| cues | keypoints (mm) | vertices (mm) | IoU mean / lowest | ms per frame |\n");
   std::printf("| 2D | %.1f | %.1f | %.3f / %.3f | %.0f |\n", joints_only.joint_mm, joints_only.vertex_mm,
               joints_only.mean_iou, joints_only.min_iou, joints_only.ms);
