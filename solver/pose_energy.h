@@ -94,7 +94,7 @@ enum class MaskVertices {
 
 struct MaskTermOptions {
   MaskVertices vertices = MaskVertices::kSubsample;
-  double voxel_m = 0.03;  // the subsample's spacing on the rest body
+  double voxel_m = 0.04;  // the subsample's spacing on the rest body
   bool reverse = false;  // also pull the model out to observed outline it does not reach
   // A vertex is on the rim in a view when |cos| of its normal to the viewing ray is below this.
   double rim_cosine = 0.3;

@@ -239,3 +239,45 @@ void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
 }
 
 }  // namespace d3p
+
+namespace d3p {
+
+bool ShapeAndPoseOptions::Check(std::string* why) const {
+  if (rounds < 1 || rounds > 100) {
+    *why = "rounds must lie in [1, 100], got " + std::to_string(rounds);
+    return false;
+  }
+  return solver.Check(why);
+}
+
+PoseSolverSummary SolveShapeAndPose(const BodyModel& model, const PosePrior* prior,
+                                    const FrameObservation& frame, BodyParameters* parameters,
+                                    const ShapeAndPoseOptions& options) {
+  std::string why;
+  D3P_REQUIRE(options.Check(&why)) << "shape and pose options: " << why;
+  PoseSolverOptions pose_only = options.solver, both = options.solver;
+  pose_only.energy.shape = ShapeUnknowns::kFixed;
+  both.energy.shape = ShapeUnknowns::kFree;
+  both.joints_first = false;  // the pose step before it has fitted the joints
+  PoseSolver pose_step(model, prior, pose_only), joint_step(model, prior, both);
+  PoseSolverSummary last;
+  int iterations = 0, evaluations = 0;
+  double seconds = 0, initial = 0;
+  for (int round = 0; round < options.rounds; ++round) {
+    for (PoseSolver* step : {&pose_step, &joint_step}) {
+      last = step->Solve(frame, parameters);
+      if (round == 0 && step == &pose_step) initial = last.initial_cost;
+      iterations += last.iterations;
+      evaluations += last.evaluations;
+      seconds += last.seconds;
+      if (!last.IsSolutionUsable()) break;
+    }
+  }
+  last.initial_cost = initial;
+  last.iterations = iterations;
+  last.evaluations = evaluations;
+  last.seconds = seconds;
+  return last;
+}
+
+}  // namespace d3p

@@ -74,3 +74,23 @@ class PoseSolver {
 };
 
 }  // namespace d3p
+
+namespace d3p {
+
+struct ShapeAndPoseOptions {
+  PoseSolverOptions solver;  // its energy.shape is set by each step
+  int rounds = 3;            // each a pose step (shape fixed) then a joint pose-and-shape step
+
+  bool Check(std::string* why) const;
+};
+
+// The first frame's shape from images, as the paper does it: pose and shape
+// steps alternate, the shape held to the model's σ by E_shape_prior.
+// `parameters` is the start (e.g. the mean shape in a pose from the joints)
+// and receives the result. The summary is the last step's, with the
+// iterations and time of all.
+PoseSolverSummary SolveShapeAndPose(const BodyModel& model, const PosePrior* prior,
+                                    const FrameObservation& frame, BodyParameters* parameters,
+                                    const ShapeAndPoseOptions& options = {});
+
+}  // namespace d3p

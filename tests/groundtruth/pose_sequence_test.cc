@@ -85,12 +85,12 @@ TEST_F(PoseSequenceTest, MultiViewSolveMeetsTheAimsAndTheMaskHelps) {
   PoseSequenceOptions options;
   const Scores with_mask = Solve(true, options);
   const Scores joints_only = Solve(false, options);
-  for (double w : {1.0}) for (int voxel : {4, 6, 8, 30}) {
+  for (double w : {1.0}) for (double voxel : {0.04, 0.05}) {
     PoseSequenceOptions o = options;
     o.solver.energy.weights.mask = w;
-    o.solver.max_iterations = voxel;
+    o.solver.energy.mask.voxel_m = voxel;
     const Scores x = Solve(true, o);
-    std::printf("| w_mask %.0f iterations %d | %.1f | %.1f | %.3f / %.3f | %.0f |\n", w, voxel, x.joint_mm, x.vertex_mm, x.mean_iou, x.min_iou, x.ms);
+    std::printf("| w_mask %.0f voxel %.2f | %.1f | %.1f | %.3f / %.3f | %.0f |\n", w, voxel, x.joint_mm, x.vertex_mm, x.mean_iou, x.min_iou, x.ms);
   }
   std::printf("| cues | keypoints (mm) | vertices (mm) | IoU mean / lowest | ms per frame |\n");
   std::printf("| 2D | %.1f | %.1f | %.3f / %.3f | %.0f |\n", joints_only.joint_mm, joints_only.vertex_mm,

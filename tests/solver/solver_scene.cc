@@ -53,7 +53,17 @@ BodyParameters SolverScene::Truth(size_t frame) const {
 }
 
 FrameObservation SolverScene::Observe(size_t frame, const CueOptions& options) {
-  const BodyParameters truth = Truth(frame);
+  return ObserveBody(Truth(frame), frame, options);
+}
+
+FrameObservation SolverScene::ObserveUnclamped(size_t frame, const CueOptions& options) {
+  BodyParameters body = shape_;
+  body.pose = poses_[frame];
+  return ObserveBody(body, frame, options);
+}
+
+FrameObservation SolverScene::ObserveBody(const BodyParameters& truth, size_t frame,
+                                          const CueOptions& options) {
   evaluator_.Evaluate(truth);
   std::mt19937 rng(options.seed + 1000 * unsigned(frame));
   std::normal_distribution<double> noise(0, 1);

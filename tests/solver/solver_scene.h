@@ -42,6 +42,8 @@ class SolverScene {
 
   // Cues of frame `frame`; masks are held by the scene (valid while it lives).
   FrameObservation Observe(size_t frame, const CueOptions& options);
+  // The same for the pose as given, joint angles beyond their limits kept.
+  FrameObservation ObserveUnclamped(size_t frame, const CueOptions& options);
   // The true mask of a view at the last Observe() of that frame.
   const cv::Mat& mask(size_t view) const { return masks_[view]; }
 
@@ -52,6 +54,7 @@ class SolverScene {
   std::vector<double> Iou(const BodyParameters& p, const std::vector<int>& views);
 
  private:
+  FrameObservation ObserveBody(const BodyParameters& truth, size_t frame, const CueOptions& options);
   const BodyModel& model_;
   std::vector<Camera> cameras_;
   std::vector<PoseVector> poses_;
