@@ -35,12 +35,12 @@ configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/core/version.h @O
 
 add_subdirectory(core)
 add_subdirectory(body)
+add_subdirectory(solver)
+add_subdirectory(iuv_render)
 add_subdirectory(groundtruth)
 add_subdirectory(simulation)
-add_subdirectory(solver)
 add_subdirectory(shape_from_measurements)
 add_subdirectory(model_build)
-add_subdirectory(iuv_render)
 add_subdirectory(apps)
 
 if(D3P_BUILD_TESTS)

@@ -58,25 +58,48 @@ cv::Mat ReadMask(const fs::path& path, const Camera& camera) {
   return mask;
 }
 
-// One tile per view: observed mask grey, the solved silhouette's outline
-// green, detections used red, the solved keypoints blue.
+// One tile per view, cropped to the subject and scaled to `tile_height`:
+// the observed mask grey, the solved silhouette's outline green, the
+// detections used as red crosses, the solved keypoints as blue dots.
 cv::Mat Overlay(const std::vector<Camera>& cameras, const std::vector<cv::Mat>& observed,
                 const std::vector<cv::Mat>& solved, const PoseFrameInput& input,
-                const std::array<Eigen::Vector3d, kNumKeypoints>& keypoints, int tile_width) {
+                const std::array<Eigen::Vector3d, kNumKeypoints>& keypoints, int tile_height) {
   std::vector<cv::Mat> tiles;
   for (size_t v = 0; v < cameras.size(); ++v) {
     const Camera& c = cameras[v];
-    const double s = double(tile_width) / c.width;
-    cv::Mat tile(int(std::lround(c.height * s)), tile_width, CV_8UC3, cv::Scalar(40, 40, 40));
+    // The subject's box: masks and keypoints, with a margin.
+    cv::Rect box;
+    for (const cv::Mat* m : {&observed[v], &solved[v]}) {
+      if (m->empty()) continue;
+      const cv::Rect r = cv::boundingRect(*m);
+      box = box.area() ? (box | r) : r;
+    }
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      if (!IsInFront(c, keypoints[size_t(k)])) continue;
+      const Eigen::Vector2d p = ProjectWorldPoint(c, keypoints[size_t(k)]);
+      const cv::Rect r(int(p.x()), int(p.y()), 1, 1);
+      box = box.area() ? (box | r) : r;
+    }
+    const int margin = std::max(box.width, box.height) / 8 + 4;
+    box =
+        cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+        cv::Rect(0, 0, c.width, c.height);
+    if (box.area() == 0) box = cv::Rect(0, 0, c.width, c.height);
+    const double s = double(tile_height) / box.height;
+    const cv::Size size(std::max(1, int(std::lround(box.width * s))), tile_height);
+    const auto to_tile = [&](double x, double y) {
+      return cv::Point2d((x - box.x) * s, (y - box.y) * s);
+    };
+    cv::Mat tile(size, CV_8UC3, cv::Scalar(40, 40, 40));
     if (!observed[v].empty()) {
       cv::Mat small, grey;
-      cv::resize(observed[v], small, tile.size(), 0, 0, cv::INTER_AREA);
+      cv::resize(observed[v](box), small, size, 0, 0, cv::INTER_AREA);
       cv::cvtColor(small / 2, grey, cv::COLOR_GRAY2BGR);
       tile = cv::max(tile, grey);
     }
     if (!solved[v].empty()) {
       std::vector<std::vector<cv::Point>> contours;
-      cv::findContours(solved[v], contours, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+      cv::findContours(solved[v](box).clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
       for (auto& contour : contours) {
         for (cv::Point& p : contour) p = cv::Point(int(p.x * s), int(p.y * s));
       }
@@ -85,12 +108,12 @@ cv::Mat Overlay(const std::vector<Camera>& cameras, const std::vector<cv::Mat>& 
     for (int k = 0; k < kNumKeypoints; ++k) {
       const Keypoint2D& d = input.keypoints[v][size_t(k)];
       if (d.confidence > 0) {
-        cv::drawMarker(tile, cv::Point2d(d.x * s, d.y * s), cv::Scalar(60, 60, 255),
-                       cv::MARKER_CROSS, 7, 1, cv::LINE_AA);
+        cv::drawMarker(tile, to_tile(d.x, d.y), cv::Scalar(60, 60, 255), cv::MARKER_CROSS, 9, 1,
+                       cv::LINE_AA);
       }
       if (IsInFront(c, keypoints[size_t(k)])) {
-        const Eigen::Vector2d p = ProjectWorldPoint(c, keypoints[size_t(k)]) * s;
-        cv::circle(tile, cv::Point2d(p.x(), p.y()), 2, cv::Scalar(255, 160, 40), cv::FILLED,
+        const Eigen::Vector2d p = ProjectWorldPoint(c, keypoints[size_t(k)]);
+        cv::circle(tile, to_tile(p.x(), p.y()), 3, cv::Scalar(255, 160, 40), cv::FILLED,
                    cv::LINE_AA);
       }
     }
@@ -98,21 +121,8 @@ cv::Mat Overlay(const std::vector<Camera>& cameras, const std::vector<cv::Mat>& 
                 cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
     tiles.push_back(tile);
   }
-  // Two tiles a row.
-  std::vector<cv::Mat> rows;
-  for (size_t i = 0; i < tiles.size(); i += 2) {
-    cv::Mat row = tiles[i];
-    if (i + 1 < tiles.size()) {
-      cv::Mat right = tiles[i + 1];
-      if (right.rows != row.rows) cv::resize(right, right, cv::Size(right.cols, row.rows));
-      cv::hconcat(row, right, row);
-    } else if (tiles.size() > 1) {
-      cv::hconcat(row, cv::Mat(row.rows, tile_width, CV_8UC3, cv::Scalar(40, 40, 40)), row);
-    }
-    rows.push_back(row);
-  }
   cv::Mat sheet;
-  cv::vconcat(rows, sheet);
+  cv::hconcat(tiles, sheet);
   return sheet;
 }
 
@@ -192,7 +202,7 @@ int RunPoseSolve(int argc, char** argv) {
   PoseSequenceOptions options;
   EnergyWeights& w = options.solver.energy.weights;
   int overlay_every = 25, max_frames = -1;
-  bool all_views = false, no_reverse = false, no_prior = false;
+  bool all_views = false, reverse = false, no_prior = false;
   CLI::App& app = command.app();
   app.add_option("--session", session_dir,
                  "Session folder: calib/, keypoints2d/, masks/, groundtruth/joints3d.jsonl and "
@@ -234,7 +244,9 @@ int RunPoseSolve(int argc, char** argv) {
   app.add_option("--mask-voxel", options.solver.energy.mask.voxel_m,
                  "Spacing of the mask term's vertex subsample (m)")
       ->capture_default_str();
-  app.add_flag("--no-reverse-mask", no_reverse, "Only the paper's one-way mask term");
+  app.add_flag("--reverse-mask", reverse,
+               "Also the reverse mask term: silhouette the model does not reach pulls it out "
+               "(for a start far off; it biases a body already right outward by a few pixels)");
   app.add_flag("--all-views", all_views,
                "Every view's detection of a joint, not only those the cross-validation accepted");
   app.add_option("--max-iterations", options.solver.max_iterations, "Per frame")
@@ -258,7 +270,7 @@ int RunPoseSolve(int argc, char** argv) {
         throw CLI::ValidationError("--keypoint-layout: unknown layout '" + keypoint_layout + "'");
     }
     options.solver.energy.keypoint_loss.loss = *kRobustLossNames.Parse(loss);
-    options.solver.energy.mask.reverse = !no_reverse;
+    options.solver.energy.mask.reverse = reverse;
     options.accepted_views_only = !all_views;
     std::string why;
     if (!options.Check(&why)) throw CLI::ValidationError(why);
@@ -304,6 +316,18 @@ int RunPoseSolve(int argc, char** argv) {
         ThrowInputError(prior_path, "", "does not exist");
       } else {
         D3P_LOG(kWarning) << "no pose prior at " << p.string() << ": solving without one";
+      }
+    }
+    if (!masks_dir.empty()) {
+      if (!fs::is_directory(masks_dir)) ThrowInputError(masks_dir, "--masks", "is not a folder");
+      for (const fs::directory_entry& e : fs::directory_iterator(masks_dir)) {
+        if (!e.is_directory()) continue;
+        const std::string name = e.path().filename().string();
+        if (std::none_of(cameras.begin(), cameras.end(),
+                         [&](const Camera& c) { return c.name == name; }))
+          ThrowInputError(
+              e.path().string(), "camera",
+              "masks of a camera the calibration (" + cameras_source + ") does not have", name);
       }
     }
     const std::vector<FrameDetections> detections =
@@ -424,7 +448,7 @@ int RunPoseSolve(int argc, char** argv) {
           silhouettes.push_back(solver.RenderMask(r.parameters, v));
         solved_body.EvaluateKeypoints(r.parameters);
         WritePng(reports_dir / "overlays" / (FrameStem(d.frame) + ".png"),
-                 Overlay(cameras, masks, silhouettes, input, solved_body.keypoints(), 480));
+                 Overlay(cameras, masks, silhouettes, input, solved_body.keypoints(), 420));
       }
     }
     progress.Finish();

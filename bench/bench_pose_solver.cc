@@ -52,20 +52,23 @@ struct Scene {
       throw std::runtime_error("bench_pose_solver needs the built default model");
     model = d3p::LoadDefaultBodyModel();
     prior = d3p::ReadPosePrior(d3p::DefaultPosePriorPath(), d3p::Skeleton::Default());
-    const std::filesystem::path bvh = d3p::ConfiguredDataDir() / "cmu_mocap/cmu_mb_skeleton/02_01.bvh";
+    const std::filesystem::path bvh =
+        d3p::ConfiguredDataDir() / "cmu_mocap/cmu_mb_skeleton/02_01.bvh";
     const d3p::BvhMotion motion = d3p::ReadBvh(bvh);
     d3p::BvhRetargetOptions retarget;
     retarget.first_frame = 100;
     retarget.frame_step = 2;
     retarget.max_frames = kFrames;
-    const d3p::RetargetedMotion m = d3p::RetargetBvh(motion, *d3p::JointMapForSkeleton(motion),
-                                                     d3p::Skeleton::Default(), model.rest, retarget);
+    const d3p::RetargetedMotion m = d3p::RetargetBvh(
+        motion, *d3p::JointMapForSkeleton(motion), d3p::Skeleton::Default(), model.rest, retarget);
     std::mt19937 rng(kSeed);
-    const d3p::BodyParameters shape = d3p::ShapeFromStandardised(model, d3p::LoadShapePrior().Sample(rng));
+    const d3p::BodyParameters shape =
+        d3p::ShapeFromStandardised(model, d3p::LoadShapePrior().Sample(rng));
     std::normal_distribution<double> noise(0, 2.0);
     d3p::BodyEvaluator evaluator(model);
     d3p::LabelRenderer renderer(nullptr);
-    const Eigen::Vector2d centre = m.poses[size_t(kFrames / 2)].head<2>() + model.rest.joint_positions[0].head<2>();
+    const Eigen::Vector2d centre =
+        m.poses[size_t(kFrames / 2)].head<2>() + model.rest.joint_positions[0].head<2>();
     frames.resize(m.poses.size());
     for (size_t f = 0; f < m.poses.size(); ++f) {
       Frame& frame = frames[f];
@@ -83,8 +86,9 @@ struct Scene {
         view.camera = cameras[v];
         view.mask = &frame.fields[v];
         for (int k = 0; k < d3p::kNumKeypoints; ++k) {
-          const Eigen::Vector2d p = d3p::ProjectWorldPoint(cameras[v], evaluator.keypoints()[size_t(k)]) +
-                                    Eigen::Vector2d(noise(rng), noise(rng));
+          const Eigen::Vector2d p =
+              d3p::ProjectWorldPoint(cameras[v], evaluator.keypoints()[size_t(k)]) +
+              Eigen::Vector2d(noise(rng), noise(rng));
           view.keypoints[size_t(k)] = {p.x(), p.y(), 1.0};
         }
         if (v == 0) {
@@ -99,7 +103,8 @@ struct Scene {
           const size_t step = std::max<size_t>(1, on.size() / 300);
           for (size_t i = step / 2; i < on.size(); i += step) {
             const cv::Vec2f uv = labels.uv.at<cv::Vec2f>(on[i]);
-            mono.iuv.push_back({Eigen::Vector2d(on[i].x, on[i].y), labels.chart.at<unsigned char>(on[i]),
+            mono.iuv.push_back({Eigen::Vector2d(on[i].x, on[i].y),
+                                labels.chart.at<unsigned char>(on[i]),
                                 Eigen::Vector2d(uv[0], uv[1])});
           }
           frame.monocular.views.push_back(mono);
@@ -197,7 +202,8 @@ void BM_CeresMultiView(benchmark::State& state) {
       // Room for every block: 2D, each mask vertex in each view, prior, temporal.
       const int residuals = int(2 * d3p::kNumKeypoints * s.cameras.size() +
                                 energy.mask_vertices().size() * s.cameras.size() + 64 + 45);
-      auto* functor = new CeresCost{&energy, residuals, s.frames[f].truth.alpha, s.frames[f].truth.beta};
+      auto* functor =
+          new CeresCost{&energy, residuals, s.frames[f].truth.alpha, s.frames[f].truth.beta};
       auto* cost_function =
           new ceres::DynamicNumericDiffCostFunction<CeresCost, ceres::CENTRAL>(functor);
       cost_function->AddParameterBlock(d3p::kNumPoseDofs);

@@ -169,6 +169,24 @@ PoseEnergy::PoseEnergy(const BodyModel& model, const PosePrior* prior,
     for (size_t i = 0; i < rest.size(); ++i) mask_vertices_[i] = int(i);
   } else {
     mask_vertices_ = VoxelSubsample(rest, options.mask.voxel_m);
+    // Hands are small against the voxel: sampled three times finer, their
+    // outline (a wrist's turn, the fingers) counts too.
+    std::vector<bool> on_hand(rest.size(), false);
+    for (int t = 0; t < model.num_triangles(); ++t) {
+      if (!IsHandChart(model.triangle_charts[size_t(t)])) continue;
+      for (int v : model.triangles[size_t(t)]) on_hand[size_t(v)] = true;
+    }
+    std::vector<Eigen::Vector3d> hand_points;
+    std::vector<int> hand_index;
+    for (size_t i = 0; i < rest.size(); ++i) {
+      if (on_hand[i]) hand_points.push_back(rest[i]), hand_index.push_back(int(i));
+    }
+    for (int k : VoxelSubsample(hand_points, options.mask.voxel_m / 3)) {
+      mask_vertices_.push_back(hand_index[size_t(k)]);
+    }
+    std::sort(mask_vertices_.begin(), mask_vertices_.end());
+    mask_vertices_.erase(std::unique(mask_vertices_.begin(), mask_vertices_.end()),
+                         mask_vertices_.end());
   }
   const std::vector<Eigen::Vector3d> normals = VertexNormals(rest, model.triangles);
   for (int v : mask_vertices_) {
@@ -326,7 +344,8 @@ void PoseEnergy::AddMask(Context& c) {
       for (size_t i = 0; i < m; ++i) {
         if (pixels[i].z() == 0) continue;
         Eigen::Vector2d gradient;
-        const double outside = view.mask->Outside(pixels[i].head<2>(), c.sink ? &gradient : nullptr);
+        const double outside =
+            view.mask->Outside(pixels[i].head<2>(), c.sink ? &gradient : nullptr);
         if (outside <= 0) continue;
         // The distance to the silhouette, |π(v) − q_v| for the nearest mask point q_v.
         const double e = outside / f;
@@ -397,8 +416,9 @@ void PoseEnergy::AddMask(Context& c) {
         projector.Project(x, &pj);
         PointJacobian(mask_vertices_[i], -1, &c.point_jacobian);
         // d e / d gap = (1 − τ/n) I + τ gap gapᵀ / n³
-        const Eigen::Matrix2d de = shrink * Eigen::Matrix2d::Identity() +
-                                   dead_zone * gap * gap.transpose() / (distance * distance * distance);
+        const Eigen::Matrix2d de =
+            shrink * Eigen::Matrix2d::Identity() +
+            dead_zone * gap * gap.transpose() / (distance * distance * distance);
         c.SetRows<2>((s / f) * de * pj.point);
       }
       c.Add(EnergyTerm::kMaskReverse, reverse_weight * e.squaredNorm());

@@ -94,8 +94,8 @@ enum class MaskVertices {
 
 struct MaskTermOptions {
   MaskVertices vertices = MaskVertices::kSubsample;
-  double voxel_m = 0.04;  // the subsample's spacing on the rest body
-  bool reverse = false;  // also pull the model out to observed outline it does not reach
+  double voxel_m = 0.05;  // the subsample's spacing on the rest body (hands: a third of it)
+  bool reverse = false;   // also pull the model out to observed outline it does not reach
   // A vertex is on the rim in a view when |cos| of its normal to the viewing ray is below this.
   double rim_cosine = 0.3;
 
@@ -168,7 +168,7 @@ class PoseEnergy {
   PoseEnergyOptions options_;
   BodyEvaluator evaluator_;
   std::vector<int> mask_vertices_;
-  std::vector<Eigen::Vector3d> mask_points_;  // scratch: the mask vertices, posed
+  std::vector<Eigen::Vector3d> mask_points_;        // scratch: the mask vertices, posed
   std::vector<Eigen::Vector3d> mask_normals_rest_;  // rest normal of each mask vertex
   std::vector<int> mask_vertex_joint_;              // its most weighted joint
   std::vector<Eigen::Matrix3d> rest_joint_rotations_;

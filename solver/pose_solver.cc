@@ -107,7 +107,8 @@ PoseSolverSummary PoseSolver::Solve(const FrameObservation& frame, BodyParameter
   bool dense = false;
   for (const ViewObservation& v : frame.views) dense = dense || v.mask || !v.iuv.empty();
   BodyParameters current = *parameters;
-  if (options_.project_onto_limits) current.pose = energy_.evaluator().kinematics().skeleton().Clamp(current.pose);
+  if (options_.project_onto_limits)
+    current.pose = energy_.evaluator().kinematics().skeleton().Clamp(current.pose);
   summary.termination = Termination::kNoConvergence;
   summary.message = "iteration budget spent";
   if (dense && options_.joints_first) {
@@ -138,8 +139,7 @@ PoseSolverSummary PoseSolver::Solve(const FrameObservation& frame, BodyParameter
     summary.final_costs = main.final_costs;
   }
   *parameters = current;
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
 

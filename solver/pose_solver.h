@@ -38,12 +38,12 @@ struct PoseSolverOptions {
 struct PoseSolverSummary {
   Termination termination = Termination::kNoConvergence;
   std::string message;
-  int iterations = 0;  // accepted and rejected steps, both stages
+  int iterations = 0;              // accepted and rejected steps, both stages
   int first_stage_iterations = 0;  // of them, without the dense terms
-  int evaluations = 0;      // energy evaluations (each with Jacobians)
-  double initial_cost = 0;  // E at the start
-  double final_cost = 0;    // E at the result
-  TermCosts final_costs{};  // E per term at the result
+  int evaluations = 0;             // energy evaluations (each with Jacobians)
+  double initial_cost = 0;         // E at the start
+  double final_cost = 0;           // E at the result
+  TermCosts final_costs{};         // E per term at the result
   double seconds = 0;
 
   bool IsSolutionUsable() const { return IsUsable(termination); }

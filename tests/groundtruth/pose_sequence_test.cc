@@ -33,7 +33,8 @@ class PoseSequenceTest : public ::testing::Test {
     const std::vector<PoseVector> poses = test::CmuWalkPoses(*model_, 8, 6);
     if (poses.empty()) GTEST_SKIP() << "shared CMU clip 02_01 absent";
     scene_ = std::make_unique<test::SolverScene>(*model_, poses, 5, 1600, 1200);
-    prior_ = ReadPosePrior(std::filesystem::path(D3P_SOURCE_DIR) / "data/pose_prior.json", Skeleton::Default());
+    prior_ = ReadPosePrior(std::filesystem::path(D3P_SOURCE_DIR) / "data/pose_prior.json",
+                           Skeleton::Default());
     std::vector<simulation::Skeleton18> subject;
     BodyEvaluator evaluator(*model_);
     for (size_t f = 0; f < poses.size(); ++f) {
@@ -55,16 +56,17 @@ class PoseSequenceTest : public ::testing::Test {
       const FrameObservation truth_cues = scene_->Observe(f, cues);
       PoseFrameInput input = SubjectInput(detections_[f], joints_[f], options);
       if (masks) {
-        for (size_t v = 0; v < truth_cues.views.size(); ++v) input.masks[v] = truth_cues.views[v].mask;
+        for (size_t v = 0; v < truth_cues.views.size(); ++v)
+          input.masks[v] = truth_cues.views[v].mask;
       }
       const SolvedPose r = solver.SolveFrame(input);
       EXPECT_TRUE(r.solved) << "frame " << f << ": " << r.message;
-      run.joint_mm += scene_->KeypointError(r.parameters, scene_->Truth(f)) / double(detections_.size());
-      run.vertex_mm += scene_->VertexError(r.parameters, scene_->Truth(f)) / double(detections_.size());
+      run.joint_mm +=
+          scene_->KeypointError(r.parameters, scene_->Truth(f)) / double(detections_.size());
+      run.vertex_mm +=
+          scene_->VertexError(r.parameters, scene_->Truth(f)) / double(detections_.size());
       run.ms += 1e3 * r.summary.seconds / double(detections_.size());
-      const std::vector<double> ious = scene_->Iou(r.parameters, {0, 1, 2, 3});
-      if (getenv("D3P_DEBUG")) std::printf("frame %zu started %d iter %d/%d: %.3f %.3f %.3f %.3f  vertex %.1f\n", f, r.started, r.summary.first_stage_iterations, r.summary.iterations, ious[0], ious[1], ious[2], ious[3], scene_->VertexError(r.parameters, scene_->Truth(f)));
-      for (double iou : ious) {
+      for (double iou : scene_->Iou(r.parameters, {0, 1, 2, 3})) {
         run.min_iou = std::min(run.min_iou, iou);
         run.mean_iou += iou;
         ++views;
@@ -85,22 +87,30 @@ TEST_F(PoseSequenceTest, MultiViewSolveMeetsTheAimsAndTheMaskHelps) {
   PoseSequenceOptions options;
   const Scores with_mask = Solve(true, options);
   const Scores joints_only = Solve(false, options);
-  for (double w : {1.0}) for (double voxel : {0.04, 0.05}) {
-    PoseSequenceOptions o = options;
-    o.solver.energy.weights.mask = w;
-    o.solver.energy.mask.voxel_m = voxel;
-    const Scores x = Solve(true, o);
-    std::printf("| w_mask %.0f voxel %.2f | %.1f | %.1f | %.3f / %.3f | %.0f |\n", w, voxel, x.joint_mm, x.vertex_mm, x.mean_iou, x.min_iou, x.ms);
-  }
   std::printf("| cues | keypoints (mm) | vertices (mm) | IoU mean / lowest | ms per frame |\n");
-  std::printf("| 2D | %.1f | %.1f | %.3f / %.3f | %.0f |\n", joints_only.joint_mm, joints_only.vertex_mm,
-              joints_only.mean_iou, joints_only.min_iou, joints_only.ms);
-  std::printf("| 2D + mask | %.1f | %.1f | %.3f / %.3f | %.0f |\n", with_mask.joint_mm, with_mask.vertex_mm,
-              with_mask.mean_iou, with_mask.min_iou, with_mask.ms);
+  std::printf("| 2D | %.1f | %.1f | %.3f / %.3f | %.0f |\n", joints_only.joint_mm,
+              joints_only.vertex_mm, joints_only.mean_iou, joints_only.min_iou, joints_only.ms);
+  std::printf("| 2D + mask | %.1f | %.1f | %.3f / %.3f | %.0f |\n", with_mask.joint_mm,
+              with_mask.vertex_mm, with_mask.mean_iou, with_mask.min_iou, with_mask.ms);
   EXPECT_LE(with_mask.joint_mm, 10);
   EXPECT_LE(with_mask.vertex_mm, 15);
   EXPECT_GE(with_mask.min_iou, 0.97);
-  EXPECT_LT(with_mask.vertex_mm, joints_only.vertex_mm);
+  EXPECT_LT(with_mask.vertex_mm, 0.5 * joints_only.vertex_mm);
+}
+
+// Accuracy against speed of the mask term's vertex subsample (docs/pose_solver.md).
+TEST_F(PoseSequenceTest, DenserMaskSamplesCostTimeNotAccuracy) {
+  std::printf(
+      "| mask samples (voxel) | keypoints (mm) | vertices (mm) | IoU mean / lowest | ms per frame "
+      "|\n");
+  for (double voxel : {0.03, 0.05, 0.08}) {
+    PoseSequenceOptions options;
+    options.solver.energy.mask.voxel_m = voxel;
+    const Scores s = Solve(true, options);
+    std::printf("| %.0f cm | %.1f | %.1f | %.3f / %.3f | %.0f |\n", 100 * voxel, s.joint_mm,
+                s.vertex_mm, s.mean_iou, s.min_iou, s.ms);
+    EXPECT_LE(s.vertex_mm, 15) << voxel;
+  }
 }
 
 }  // namespace

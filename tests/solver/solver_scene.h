@@ -54,7 +54,8 @@ class SolverScene {
   std::vector<double> Iou(const BodyParameters& p, const std::vector<int>& views);
 
  private:
-  FrameObservation ObserveBody(const BodyParameters& truth, size_t frame, const CueOptions& options);
+  FrameObservation ObserveBody(const BodyParameters& truth, size_t frame,
+                               const CueOptions& options);
   const BodyModel& model_;
   std::vector<Camera> cameras_;
   std::vector<PoseVector> poses_;
