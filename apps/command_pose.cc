@@ -461,6 +461,9 @@ int RunPoseSolve(int argc, char** argv) {
     std::ostringstream report;
     report << solved_count << " of " << count << " frames solved (" << unsolved
            << " without a start); " << shape_report << "\n"
+           << "mask term: " << solver.solver().energy().mask_vertices().size() << " of "
+           << model.num_vertices() << " vertices" << (masks_dir.empty() ? " (no masks given)" : "")
+           << "\n"
            << "mean 2D error of the keypoints used " << mean(errors_px) << " px";
     if (!ious.empty()) {
       report << ", silhouette IoU mean " << mean(ious) << " (lowest "

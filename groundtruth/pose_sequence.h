@@ -71,6 +71,7 @@ class PoseSequenceSolver {
   bool StartFromJoints(const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& joints,
                        BodyParameters* parameters) const;
 
+  const PoseSolver& solver() const { return solver_; }
   // The silhouette of `parameters` in view `v` (CV_8U, 255 on the body).
   cv::Mat RenderMask(const BodyParameters& parameters, size_t v);
 

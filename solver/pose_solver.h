@@ -61,6 +61,7 @@ class PoseSolver {
   PoseSolverSummary Solve(const FrameObservation& frame, BodyParameters* parameters);
 
   PoseEnergy& energy() { return energy_; }
+  const PoseEnergy& energy() const { return energy_; }
   const PoseSolverOptions& options() const { return options_; }
 
  private:
