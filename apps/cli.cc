@@ -3,6 +3,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "body/body_files.h"
+#include "core/camera_formats.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/logging.h"
@@ -321,6 +323,20 @@ int Command::Run(int argc, char** argv, const std::function<void()>& body) {
     std::cerr << "d3p " << name_ << ": error: " << e.what() << "\n";
   }
   return kExitFailure;
+}
+
+std::vector<Camera> SessionCameras(const Session& session) {
+  const std::vector<Camera> calibrated = ReadCameras(session.CamerasPath());
+  std::vector<Camera> out;
+  for (const std::string& name : session.cameras()) {
+    const auto it = std::find_if(calibrated.begin(), calibrated.end(),
+                                 [&](const Camera& c) { return c.name == name; });
+    if (it == calibrated.end())
+      ThrowInputError(session.CamerasPath().string(), "cameras",
+                      "has no camera of the session's name", name);
+    out.push_back(*it);
+  }
+  return out;
 }
 
 }  // namespace d3p::cli

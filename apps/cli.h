@@ -13,11 +13,14 @@
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "body/body_evaluator.h"
 #include "body/body_model.h"
+#include "core/camera.h"
 #include "core/output_folder.h"
 #include "core/progress.h"
+#include "core/session.h"
 
 namespace d3p::cli {
 
@@ -99,5 +102,9 @@ class JsonYamlConfig : public CLI::Config {
 
 // Options' values as JSON: numbers and booleans typed, repeated options as arrays.
 nlohmann::json OptionsToJson(const CLI::App& app, bool default_also);
+
+// The session calibration's cameras in the session's order, by name; throws
+// naming calib/cameras.json where a session camera is missing from it.
+std::vector<Camera> SessionCameras(const Session& session);
 
 }  // namespace d3p::cli

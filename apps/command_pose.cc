@@ -280,15 +280,7 @@ int RunPoseSolve(int argc, char** argv) {
     fs::path out_dir, poses_path, reports_dir;
     if (from_session) {
       session = Session::Open(session_dir);
-      const std::vector<Camera> calibrated = ReadCameras(session->CamerasPath());
-      for (const std::string& name : session->cameras()) {
-        const auto it = std::find_if(calibrated.begin(), calibrated.end(),
-                                     [&](const Camera& c) { return c.name == name; });
-        if (it == calibrated.end())
-          ThrowInputError(session->CamerasPath().string(), "cameras",
-                          "has no camera of the session's name", name);
-        cameras.push_back(*it);
-      }
+      cameras = SessionCameras(*session);
       keypoints_dir = (session->root() / "keypoints2d").string();
       if (masks_dir.empty() && fs::is_directory(session->root() / "masks"))
         masks_dir = (session->root() / "masks").string();

@@ -21,21 +21,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The calibration's cameras in the session's order, by name.
-std::vector<Camera> SessionCameras(const Session& session) {
-  const std::vector<Camera> calibrated = ReadCameras(session.CamerasPath());
-  std::vector<Camera> out;
-  for (const std::string& name : session.cameras()) {
-    const auto it = std::find_if(calibrated.begin(), calibrated.end(),
-                                 [&](const Camera& c) { return c.name == name; });
-    if (it == calibrated.end())
-      ThrowInputError(session.CamerasPath().string(), "cameras",
-                      "has no camera of the session's name", name);
-    out.push_back(*it);
-  }
-  return out;
-}
-
 // Mean and 95th-percentile 3D error of the valid joints, against the frames of `truth` with the
 // same ids.
 std::string DescribeErrorAgainstTruth(const std::vector<FrameJoints>& joints,
