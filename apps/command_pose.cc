@@ -219,7 +219,9 @@ int RunPoseSolve(int argc, char** argv) {
   app.add_option("--joints3d", joints_path,
                  "Triangulated joints (d3p triangulate): which views each joint may use, and "
                  "the start (default: triangulated here)");
-  shape_option.Add(app, "--shape", "The subject's shape (d3p shape fit); default: from the take");
+  shape_option.Add(app, "--shape",
+                   "The subject's shape (d3p shape fit); default: bone scales from the take's "
+                   "triangulated bones, then, with masks, the shape fitted to the middle frame's");
   AddModelOption(app, &model_path, "Body model");
   app.add_option("--prior", prior_path, "Pose prior (default: the installed pose_prior.json)");
   app.add_flag("--no-prior", no_prior, "Solve without the pose prior");
@@ -344,6 +346,61 @@ int RunPoseSolve(int argc, char** argv) {
     } else {
       shape = EstimateBoneScalesFromJoints(model, joints, &shape_report);
     }
+    // A frame's cues: the subject's accepted detections and its masks (held by the caller's
+    // vectors).
+    const auto load_frame = [&](size_t i, std::vector<cv::Mat>* masks,
+                                std::vector<MaskField>* fields) {
+      const FrameDetections& d = detections[i];
+      const auto jt = joints_by_frame.find(d.frame);
+      FrameJoints none;
+      none.frame = d.frame;
+      none.person.assign(cameras.size(), -1);
+      PoseFrameInput input =
+          SubjectInput(d, jt == joints_by_frame.end() ? none : *jt->second, options);
+      masks->assign(cameras.size(), cv::Mat());
+      fields->assign(cameras.size(), MaskField());
+      for (size_t v = 0; v < cameras.size() && !masks_dir.empty(); ++v) {
+        (*masks)[v] =
+            ReadMask(fs::path(masks_dir) / names[v] / (FrameStem(d.frame) + ".png"), cameras[v]);
+        if ((*masks)[v].empty()) continue;
+        (*fields)[v] = MaskField((*masks)[v]);
+        input.masks[v] = &(*fields)[v];
+      }
+      return input;
+    };
+    if (shape_option.path.empty() && !masks_dir.empty()) {
+      // α refined and β fitted to the silhouettes of the take's middle frame, from the bone scales.
+      const size_t middle = detections.size() / 2;
+      std::vector<cv::Mat> masks;
+      std::vector<MaskField> fields;
+      const PoseFrameInput input = load_frame(middle, &masks, &fields);
+      const long with_masks = std::count_if(input.masks.begin(), input.masks.end(),
+                                            [](const MaskField* m) { return m != nullptr; });
+      const PoseSequenceSolver starter(model, prior ? &*prior : nullptr, cameras, shape, options);
+      BodyParameters p = shape;
+      if (with_masks > 0 && starter.StartFromJoints(input.joints, &p)) {
+        FrameObservation observation;
+        for (size_t v = 0; v < cameras.size(); ++v) {
+          ViewObservation view;
+          view.camera = cameras[v];
+          view.keypoints = input.keypoints[v];
+          view.mask = input.masks[v];
+          observation.views.push_back(view);
+        }
+        ShapeAndPoseOptions shape_options;
+        shape_options.solver = options.solver;
+        shape_options.solver.energy.mask.reverse = true;
+        const PoseSolverSummary s =
+            SolveShapeAndPose(model, prior ? &*prior : nullptr, observation, &p, shape_options);
+        if (s.IsSolutionUsable()) {
+          shape.alpha = p.alpha;
+          shape.beta = p.beta;
+          shape_report += "; then alpha and beta fitted to the " + std::to_string(with_masks) +
+                          " masks of frame " + FrameStem(detections[middle].frame) +
+                          " (alternating pose and shape steps)";
+        }
+      }
+    }
     D3P_LOG(kInfo) << shape_report;
 
     const FolderLock lock(from_session ? fs::path(session_dir) : out_dir, "d3p pose solve");
@@ -370,22 +427,9 @@ int RunPoseSolve(int argc, char** argv) {
     ProgressReporter progress(command.Progress(), "solve poses", int64_t(count));
     for (size_t i = 0; i < count; ++i) {
       const FrameDetections& d = detections[i];
-      const auto jt = joints_by_frame.find(d.frame);
-      FrameJoints none;
-      none.frame = d.frame;
-      none.person.assign(cameras.size(), -1);
-      PoseFrameInput input =
-          SubjectInput(d, jt == joints_by_frame.end() ? none : *jt->second, options);
-      std::vector<cv::Mat> masks(cameras.size());
-      std::vector<MaskField> fields(cameras.size());
-      for (size_t v = 0; v < cameras.size(); ++v) {
-        if (masks_dir.empty()) continue;
-        masks[v] =
-            ReadMask(fs::path(masks_dir) / names[v] / (FrameStem(d.frame) + ".png"), cameras[v]);
-        if (masks[v].empty()) continue;
-        fields[v] = MaskField(masks[v]);
-        input.masks[v] = &fields[v];
-      }
+      std::vector<cv::Mat> masks;
+      std::vector<MaskField> fields;
+      const PoseFrameInput input = load_frame(i, &masks, &fields);
       const SolvedPose r = solver.SolveFrame(input);
       progress.Advance();
       if (!r.solved) {

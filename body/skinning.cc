@@ -1,6 +1,7 @@
 #include "body/skinning.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <tuple>
 
@@ -221,6 +222,49 @@ void SkinningEvaluator::VertexJacobians(
         d_shape_offsets->col(shape_basis_.component[e]) += m * shape_basis_.offset[e];
       }
     }
+  }
+}
+
+void SkinningEvaluator::BlendedPointPoseJacobian(
+    const int* vertices, const double* weights, int count,
+    Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const {
+  constexpr int kMaxCorners = 4;
+  D3P_CHECK(count >= 0 && count <= kMaxCorners)
+      << "BlendedPointPoseJacobian: " << count << " vertices";
+  // An attached point's Jacobian is affine in the point, so the influences of
+  // one joint add up to one call at their weighted mean.
+  std::array<int, kMaxCorners * kMaxInfluences> joint{};
+  std::array<double, kMaxCorners * kMaxInfluences> weight{};
+  std::array<Eigen::Vector3d, kMaxCorners * kMaxInfluences> sum;
+  int n = 0;
+  for (int c = 0; c < count; ++c) {
+    const int vertex = vertices[c];
+    for (int k = 0; k < kMaxInfluences; ++k) {
+      const int j = joints_[vertex][k];
+      if (j < 0) continue;
+      const double w = weights[c] * weights_[vertex][k];
+      const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
+      const Eigen::Vector3d x =
+          frame.linear() * (segment_linear_[j] * LocalOffset(vertex, k)) + frame.translation();
+      int i = 0;
+      while (i < n && joint[size_t(i)] != j) ++i;
+      if (i == n) {
+        joint[size_t(n)] = j;
+        weight[size_t(n)] = 0;
+        sum[size_t(n)].setZero();
+        ++n;
+      }
+      weight[size_t(i)] += w;
+      sum[size_t(i)] += w * x;
+    }
+  }
+  d_pose->setZero();
+  Eigen::Matrix<double, 3, kNumPoseDofs> d_joint;
+  for (int i = 0; i < n; ++i) {
+    if (weight[size_t(i)] == 0) continue;
+    kinematics_.AttachedPointPoseJacobian(joint[size_t(i)], sum[size_t(i)] / weight[size_t(i)],
+                                          &d_joint);
+    *d_pose += weight[size_t(i)] * d_joint;
   }
 }
 

@@ -484,10 +484,17 @@ void PoseEnergy::AddIuv(Context& c) {
       c.r.resize(2);
       c.r = s * e;
       if (c.sink) {
-        c.point_jacobian.setZero();
-        for (int k = 0; k < 3; ++k) {
-          PointJacobian(t[size_t(k)], -1, &corner);
-          c.point_jacobian += p.weights[k] * corner;
+        if (options_.shape == ShapeUnknowns::kFixed) {
+          PoseJacobian d_pose;
+          const double w[3] = {p.weights[0], p.weights[1], p.weights[2]};
+          evaluator_.BlendedPointPoseJacobian(t.data(), w, 3, &d_pose);
+          c.point_jacobian.leftCols<kNumPoseDofs>() = d_pose;
+        } else {
+          c.point_jacobian.setZero();
+          for (int k = 0; k < 3; ++k) {
+            PointJacobian(t[size_t(k)], -1, &corner);
+            c.point_jacobian += p.weights[k] * corner;
+          }
         }
         c.SetRows<2>((s / f) * pj.point);
       }

@@ -66,16 +66,41 @@ TEST_F(PoseCommandTest, SolvesTheSessionAndItsPosesRender) {
 }
 
 // Without a shape file the bone scales come from the take's triangulated
-// bones: the mean body's (zero) within a few percent.
-TEST_F(PoseCommandTest, WithoutAShapeTheBoneScalesComeFromTheTake) {
+// bones, then the shape from the middle frame's silhouettes: the simulated
+// subject is the mean body, so every α lies near 0.
+TEST_F(PoseCommandTest, WithoutAShapeTheShapeComesFromTheTake) {
   const test::CommandResult r =
-      test::RunD3p("pose solve --session " + session_.string() + " --quiet");
+      test::RunD3p("pose solve --session " + session_.string() + " --truth " +
+                   (session_ / "truth/poses.jsonl").string() + " --truth-shape " +
+                   (session_ / "truth/shape.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(test::Contains(r.output, "bone scales from the median lengths")) << r.output;
+  EXPECT_TRUE(test::Contains(r.output, "fitted to the 4 masks of frame 000003")) << r.output;
   BodyParameters estimate;
   ReadShapeFile(session_ / "groundtruth/shape_estimate.json", &estimate);
   EXPECT_LT(estimate.alpha.cwiseAbs().maxCoeff(), 0.04) << estimate.alpha.transpose();
-  EXPECT_EQ(estimate.beta.cwiseAbs().maxCoeff(), 0);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.output, m, std::regex("mean vertex error ([0-9.]+) mm")))
+      << r.output;
+  EXPECT_LT(std::stod(m[1]), 25) << r.output;
+}
+
+// A Pose2Sim-layout folder (Calib.toml, BODY_25 OpenPose folders, no masks),
+// read as d3p triangulate reads it: solved from the 2D joints, the prior,
+// the limits and the previous frame.
+TEST_F(PoseCommandTest, APose2SimFolderWithoutMasksIsSolvedFromTheJoints) {
+  const fs::path folder = dir_ / "pose2sim";
+  const test::CommandResult sim =
+      test::RunD3p("studio simulate " + folder.string() + " --layout pose2sim --bvh " + bvh_ +
+                   " --frames 4 --step 4 --quiet");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const test::CommandResult r = test::RunD3p(
+      "pose solve --cameras " + (folder / "Calib.toml").string() + " --keypoints " +
+      (folder / "pose").string() + " --layout 'cam*_json' -o " + (dir_ / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(test::Contains(r.output, "(no masks given)")) << r.output;
+  EXPECT_TRUE(test::Contains(r.output, "4 of 4 frames solved")) << r.output;
+  EXPECT_EQ(ReadPosesJsonl(dir_ / "out/poses.jsonl").size(), 4u);
 }
 
 TEST_F(PoseCommandTest, AMaskOfTheWrongSizeIsRefusedByName) {

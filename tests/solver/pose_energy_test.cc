@@ -116,10 +116,10 @@ class PoseEnergyTest : public ::testing::Test {
     prior_ = LearnPosePrior(s, learn, {}, "test");
   }
 
-  // Only `term` weighted (its outer weight kept), the shape free.
-  double Check(EnergyTerm term, double sign) {
+  // Only `term` weighted (its outer weight kept), the shape free unless `shape`.
+  double Check(EnergyTerm term, double sign, ShapeUnknowns shape = ShapeUnknowns::kFree) {
     PoseEnergyOptions options;
-    options.shape = ShapeUnknowns::kFree;
+    options.shape = shape;
     // The blocks' Jacobians are exact without a robust loss; with one, the
     // solver's rows are the IRLS approximation (GradientMatchesTheEnergy checks it).
     options.keypoint_loss.loss = RobustLoss::kTrivial;
@@ -180,6 +180,12 @@ TEST_F(PoseEnergyTest, EveryTermsJacobianMatchesFiniteDifferences) {
     const double error = Check(term, 1);
     EXPECT_LT(error, 1e-4) << EnergyTermName(term);
   }
+}
+
+// With the shape fixed the IUV term blends its corners' influences per joint (a separate path).
+TEST_F(PoseEnergyTest, TheIuvTermsPoseOnlyJacobianMatchesFiniteDifferences) {
+  EXPECT_LT(Check(EnergyTerm::kIuv, 1, ShapeUnknowns::kFixed), 1e-4);
+  EXPECT_GT(Check(EnergyTerm::kIuv, -1, ShapeUnknowns::kFixed), 1.0);
 }
 
 TEST_F(PoseEnergyTest, AFlippedJacobianFailsTheCheck) {
