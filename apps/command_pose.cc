@@ -374,31 +374,14 @@ int RunPoseSolve(int argc, char** argv) {
       std::vector<cv::Mat> masks;
       std::vector<MaskField> fields;
       const PoseFrameInput input = load_frame(middle, &masks, &fields);
-      const long with_masks = std::count_if(input.masks.begin(), input.masks.end(),
-                                            [](const MaskField* m) { return m != nullptr; });
       const PoseSequenceSolver starter(model, prior ? &*prior : nullptr, cameras, shape, options);
-      BodyParameters p = shape;
-      if (with_masks > 0 && starter.StartFromJoints(input.joints, &p)) {
-        FrameObservation observation;
-        for (size_t v = 0; v < cameras.size(); ++v) {
-          ViewObservation view;
-          view.camera = cameras[v];
-          view.keypoints = input.keypoints[v];
-          view.mask = input.masks[v];
-          observation.views.push_back(view);
-        }
-        ShapeAndPoseOptions shape_options;
-        shape_options.solver = options.solver;
-        shape_options.solver.energy.mask.reverse = true;
-        const PoseSolverSummary s =
-            SolveShapeAndPose(model, prior ? &*prior : nullptr, observation, &p, shape_options);
-        if (s.IsSolutionUsable()) {
-          shape.alpha = p.alpha;
-          shape.beta = p.beta;
-          shape_report += "; then alpha and beta fitted to the " + std::to_string(with_masks) +
-                          " masks of frame " + FrameStem(detections[middle].frame) +
-                          " (alternating pose and shape steps)";
-        }
+      int views = 0;
+      if (const std::optional<BodyParameters> fitted = starter.FitShape(input, &views)) {
+        shape.alpha = fitted->alpha;
+        shape.beta = fitted->beta;
+        shape_report += "; then alpha and beta fitted to the " + std::to_string(views) +
+                        " masks of frame " + FrameStem(detections[middle].frame) +
+                        " (alternating pose and shape steps)";
       }
     }
     D3P_LOG(kInfo) << shape_report;

@@ -59,6 +59,7 @@ PoseSequenceSolver::PoseSequenceSolver(const BodyModel& model, const PosePrior* 
                                        std::vector<Camera> cameras, const BodyParameters& shape,
                                        const PoseSequenceOptions& options)
     : model_(model),
+      prior_(prior),
       cameras_(std::move(cameras)),
       shape_(shape),
       options_(options),
@@ -119,13 +120,10 @@ cv::Mat PoseSequenceSolver::RenderMask(const BodyParameters& parameters, size_t 
   return renderer_.Render(cameras_[v], model_, evaluator_.vertices()).mask;
 }
 
-SolvedPose PoseSequenceSolver::SolveFrame(const PoseFrameInput& input) {
+FrameObservation PoseSequenceSolver::Observation(const PoseFrameInput& input) const {
   D3P_REQUIRE(input.keypoints.size() == cameras_.size() && input.masks.size() == cameras_.size())
       << "frame " << input.frame << ": cues for " << input.keypoints.size() << " views, but "
       << cameras_.size() << " cameras";
-  SolvedPose result;
-  result.frame = input.frame;
-  const bool follows = previous_ && previous_->solved && previous_->frame == input.frame - 1;
   FrameObservation observation;
   for (size_t v = 0; v < cameras_.size(); ++v) {
     ViewObservation view;
@@ -134,6 +132,29 @@ SolvedPose PoseSequenceSolver::SolveFrame(const PoseFrameInput& input) {
     view.mask = input.masks[v];
     observation.views.push_back(std::move(view));
   }
+  return observation;
+}
+
+std::optional<BodyParameters> PoseSequenceSolver::FitShape(const PoseFrameInput& input,
+                                                           int* views) const {
+  *views = int(std::count_if(input.masks.begin(), input.masks.end(),
+                             [](const MaskField* m) { return m != nullptr; }));
+  BodyParameters p = shape_;
+  if (*views == 0 || !StartFromJoints(input.joints, &p)) return std::nullopt;
+  ShapeAndPoseOptions shape_options;
+  shape_options.solver = options_.solver;
+  shape_options.solver.energy.mask.reverse = true;
+  const PoseSolverSummary s =
+      SolveShapeAndPose(model_, prior_, Observation(input), &p, shape_options);
+  if (!s.IsSolutionUsable()) return std::nullopt;
+  return p;
+}
+
+SolvedPose PoseSequenceSolver::SolveFrame(const PoseFrameInput& input) {
+  SolvedPose result;
+  result.frame = input.frame;
+  const bool follows = previous_ && previous_->solved && previous_->frame == input.frame - 1;
+  FrameObservation observation = Observation(input);
   BodyParameters start = shape_;
   if (follows) {
     start.pose = previous_->parameters.pose;

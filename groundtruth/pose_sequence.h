@@ -71,12 +71,22 @@ class PoseSequenceSolver {
   bool StartFromJoints(const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& joints,
                        BodyParameters* parameters) const;
 
+  // α and β fitted to one frame's cues by SolveShapeAndPose (the reverse mask
+  // term on: the body may be too small), from this solver's shape in the pose
+  // the frame's joints give; nullopt without masks, with too few joints to
+  // start, or when the solve fails. `views` gets how many views had a mask.
+  std::optional<BodyParameters> FitShape(const PoseFrameInput& input, int* views) const;
+
   const PoseSolver& solver() const { return solver_; }
   // The silhouette of `parameters` in view `v` (CV_8U, 255 on the body).
   cv::Mat RenderMask(const BodyParameters& parameters, size_t v);
 
  private:
+  // The frame's cues as the solver's observation (no previous pose).
+  FrameObservation Observation(const PoseFrameInput& input) const;
+
   const BodyModel& model_;
+  const PosePrior* prior_;
   std::vector<Camera> cameras_;
   BodyParameters shape_;
   PoseSequenceOptions options_;

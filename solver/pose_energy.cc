@@ -199,6 +199,9 @@ PoseEnergy::PoseEnergy(const BodyModel& model, const PosePrior* prior,
     }
     mask_vertex_joint_.push_back(jt[size_t(best)]);
   }
+  if (prior_) {
+    for (const PosePriorPart& part : prior_->parts) prior_maps_.push_back(part.ResidualMap());
+  }
   evaluator_.EvaluateKeypoints(BodyParameters{});
   for (int j = 0; j < evaluator_.kinematics().skeleton().num_joints(); ++j) {
     rest_joint_rotations_.push_back(evaluator_.kinematics().world_from_joint(j).linear());
@@ -508,8 +511,9 @@ void PoseEnergy::AddPriors(Context& c, const BodyParameters& parameters) {
   const double w_prior = options_.weights.Of(EnergyTerm::kPosePrior);
   if (prior_ && w_prior > 0) {
     const double s = std::sqrt(w_prior);
-    for (const PosePriorPart& part : prior_->parts) {
-      const Eigen::MatrixXd map = part.ResidualMap();
+    for (size_t k = 0; k < prior_->parts.size(); ++k) {
+      const PosePriorPart& part = prior_->parts[k];
+      const Eigen::MatrixXd& map = prior_maps_[k];
       const auto n = static_cast<Eigen::Index>(part.dofs.size());
       Eigen::VectorXd d(n);
       for (Eigen::Index i = 0; i < n; ++i) d[i] = pose[part.dofs[size_t(i)]] - part.mean[i];

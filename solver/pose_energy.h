@@ -165,6 +165,7 @@ class PoseEnergy {
 
   const BodyModel& model_;
   const PosePrior* prior_;
+  std::vector<Eigen::MatrixXd> prior_maps_;  // per prior part, its constant residual map
   PoseEnergyOptions options_;
   BodyEvaluator evaluator_;
   std::vector<int> mask_vertices_;

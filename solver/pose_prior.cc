@@ -21,36 +21,6 @@ Eigen::MatrixXd PosePriorPart::ResidualMap() const {
   return Eigen::MatrixXd::Identity(n, n) - basis * basis.transpose();
 }
 
-int PosePrior::NumResiduals() const {
-  int n = 0;
-  for (const PosePriorPart& p : parts) n += static_cast<int>(p.dofs.size());
-  return n;
-}
-
-void PosePrior::Residuals(const PoseVector& pose, Eigen::VectorXd* residuals,
-                          Eigen::MatrixXd* jacobian) const {
-  residuals->resize(NumResiduals());
-  if (jacobian) jacobian->setZero(NumResiduals(), kNumPoseDofs);
-  int row = 0;
-  for (const PosePriorPart& p : parts) {
-    const auto n = static_cast<Eigen::Index>(p.dofs.size());
-    Eigen::VectorXd d(n);
-    for (Eigen::Index i = 0; i < n; ++i) d[i] = pose[p.dofs[i]] - p.mean[i];
-    const Eigen::MatrixXd r = p.ResidualMap();
-    residuals->segment(row, n) = r * d;
-    if (jacobian) {
-      for (Eigen::Index i = 0; i < n; ++i) jacobian->block(row, p.dofs[i], n, 1) = r.col(i);
-    }
-    row += static_cast<int>(n);
-  }
-}
-
-double PosePrior::Cost(const PoseVector& pose) const {
-  Eigen::VectorXd r;
-  Residuals(pose, &r);
-  return r.squaredNorm();
-}
-
 bool PosePrior::Check(const Skeleton& skeleton, std::string* why) const {
   std::vector<bool> used(kNumPoseDofs, false);
   for (const PosePriorPart& p : parts) {

@@ -33,12 +33,6 @@ struct PosePrior {
   std::vector<PosePriorPart> parts;
   std::string provenance;  // clips, frames, options, seed-free (PCA is deterministic)
 
-  int NumResiduals() const;  // Σ_k dofs
-  // The residuals of every part in order, and their Jacobian d r / d θ
-  // (NumResiduals × 45; optional).
-  void Residuals(const PoseVector& pose, Eigen::VectorXd* residuals,
-                 Eigen::MatrixXd* jacobian = nullptr) const;
-  double Cost(const PoseVector& pose) const;  // ‖residuals‖²
   // Parts cover distinct joint angles of `skeleton`, sizes agree, bases are orthonormal.
   bool Check(const Skeleton& skeleton, std::string* why) const;
 };
