@@ -49,10 +49,11 @@ class BodyEvaluator {
                        BetaJacobian* d_beta) const;
   void KeypointJacobians(int keypoint, PoseJacobian* d_pose, AlphaJacobian* d_alpha,
                          BetaJacobian* d_beta) const;
-  // d/dθ of Σ_c weights[c] · vertex c (up to 4 vertices, e.g. a face's corners).
-  void BlendedPointPoseJacobian(const int* vertices, const double* weights, int count,
-                                PoseJacobian* d_pose) const {
-    skinning_.BlendedPointPoseJacobian(vertices, weights, count, d_pose);
+  // Σ_c weights[c] · vertex c (up to 4 vertices, e.g. a face's corners) at
+  // the last evaluation, and on request its d/dθ.
+  Eigen::Vector3d BlendedPoint(const int* vertices, const double* weights, int count,
+                               PoseJacobian* d_pose) const {
+    return skinning_.BlendedPoint(vertices, weights, count, d_pose);
   }
   // Of the unit limb direction.
   void LimbJacobians(int limb, PoseJacobian* d_pose, AlphaJacobian* d_alpha,

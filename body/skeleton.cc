@@ -230,7 +230,12 @@ Skeleton::Skeleton(std::vector<JointSpec> joints) : joints_(std::move(joints)) {
   upper_.setConstant(std::numeric_limits<double>::infinity());
   for (int i = 0; i < kNumRootDofs; ++i) dof_names_[i] = kRootNames[i];
   int next = kNumRootDofs;
-  for (JointSpec& j : joints_) {
+  D3P_CHECK(num_joints() <= kMaxJoints) << "skeleton has more than " << kMaxJoints << " joints";
+  for (int index = 0; index < num_joints(); ++index) {
+    JointSpec& j = joints_[size_t(index)];
+    // Kinematics pose parents first and sweeps subtrees from the last joint up.
+    D3P_CHECK(j.parent < index && (index == 0) == (j.parent < 0))
+        << "joint " << j.name << ": the root comes first and every parent before its children";
     j.first_dof = next;
     for (const DofSpec& d : j.dofs) {
       D3P_CHECK(next < kNumPoseDofs) << "skeleton has more than 45 DOF";
@@ -325,6 +330,7 @@ SkeletonRest SkeletonRest::Proportional(const Skeleton& skeleton, double stature
 SkeletonKinematics::SkeletonKinematics(const Skeleton& skeleton, const SkeletonRest& rest)
     : skeleton_(skeleton) {
   const int n = skeleton.num_joints();
+  D3P_REQUIRE(n <= kMaxJoints) << "skeleton has " << n << " joints, at most " << kMaxJoints;
   D3P_REQUIRE(static_cast<int>(rest.joint_positions.size()) == n)
       << "rest pose has " << rest.joint_positions.size() << " joints, skeleton " << n;
   rest_offsets_.resize(n);
@@ -366,6 +372,7 @@ void SkeletonKinematics::Evaluate(const PoseVector& pose, const BoneScaleVector&
   bone_scales_ = bone_scales;
   const double overall = 1 + bone_scales[0];
   const Eigen::Vector3d r = pose.segment<3>(3);
+  root_axes_ = AngleAxisToRotationMatrix(r) * AngleAxisRightJacobian(r);
   for (int j = 0; j < skeleton_.num_joints(); ++j) {
     const JointSpec& spec = skeleton_.joint(j);
     const int group = spec.bone_scale_group;
@@ -414,17 +421,52 @@ BoneScaleVector SkeletonKinematics::SegmentScaleGradient(int joint) const {
 
 void SkeletonKinematics::AttachedPointPoseJacobian(
     int joint, const Eigen::Vector3d& x, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const {
+  const double one = 1;
+  BlendedPointPoseJacobian(&joint, &one, &x, 1, d_pose);
+}
+
+void SkeletonKinematics::BlendedPointPoseJacobian(
+    const int* joints, const double* weights, const Eigen::Vector3d* points, int count,
+    Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const {
+  std::array<bool, kMaxJoints> touched{};
+  std::array<double, kMaxJoints> weight;
+  std::array<Eigen::Vector3d, kMaxJoints> sum;
+  int deepest = 0;
+  for (int i = 0; i < count; ++i) {
+    const int j = joints[i];
+    if (!touched[size_t(j)]) {
+      touched[size_t(j)] = true;
+      weight[size_t(j)] = 0;
+      sum[size_t(j)].setZero();
+    }
+    weight[size_t(j)] += weights[i];
+    sum[size_t(j)] += weights[i] * points[i];
+    deepest = std::max(deepest, j);
+  }
   d_pose->setZero();
-  d_pose->leftCols<3>().setIdentity();
-  const Eigen::Vector3d q = world_from_joint_[0].linear().transpose() * (x - JointPosition(0));
-  d_pose->block<3, 3>(0, 3) = AngleAxisRotatePointJacobian(pose_.segment<3>(3), q);
-  // The joint's own angles turn x about the joint; each ancestor's about itself.
-  for (int m = joint; m >= 0; m = skeleton_.joint(m).parent) {
+  // Children come after their parents, so a descending sweep sees every
+  // joint's subtree complete before handing it up.
+  for (int m = deepest; m >= 0; --m) {
+    if (!touched[size_t(m)]) continue;
     const JointSpec& spec = skeleton_.joint(m);
+    const Eigen::Vector3d lever = sum[size_t(m)] - weight[size_t(m)] * JointPosition(m);
     for (size_t k = 0; k < spec.dofs.size(); ++k) {
       const int dof = spec.first_dof + static_cast<int>(k);
-      d_pose->col(dof) = world_axes_[dof].cross(x - JointPosition(m));
+      d_pose->col(dof) = world_axes_[size_t(dof)].cross(lever);
     }
+    const int parent = spec.parent;
+    if (parent < 0) {
+      d_pose->leftCols<3>().diagonal().setConstant(weight[size_t(m)]);
+      for (int k = 0; k < 3; ++k) d_pose->col(3 + k) = root_axes_.col(k).cross(lever);
+      continue;
+    }
+    if (!touched[size_t(parent)]) {
+      touched[size_t(parent)] = true;
+      weight[size_t(parent)] = 0;
+      sum[size_t(parent)].setZero();
+    }
+    weight[size_t(parent)] += weight[size_t(m)];
+    sum[size_t(parent)] += sum[size_t(m)];
   }
 }
 

@@ -24,6 +24,7 @@ namespace d3p {
 inline constexpr int kNumPoseDofs = 45;
 inline constexpr int kNumRootDofs = 6;
 inline constexpr int kNumBoneScales = 8;
+inline constexpr int kMaxJoints = 64;  // joints of a skeleton (the default has fewer)
 
 using PoseVector = Eigen::Matrix<double, kNumPoseDofs, 1>;
 using BoneScaleVector = Eigen::Matrix<double, kNumBoneScales, 1>;
@@ -137,6 +138,14 @@ class SkeletonKinematics {
   // d(x)/dθ for a point x rigidly attached to `joint`'s frame (3 × 45).
   void AttachedPointPoseJacobian(int joint, const Eigen::Vector3d& x,
                                  Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const;
+  // d/dθ of a blend Σ_i weights[i] · points[i] of `count` points, point i
+  // rigidly attached to joints[i] (linear blend skinning, or a blend of such
+  // blends). A DOF of joint m turns the point by ω × (y_m − W_m p_m), with
+  // y_m and W_m the weighted points and weights attached below m: one pass up
+  // the tree, one cross product per DOF, however many points.
+  void BlendedPointPoseJacobian(const int* joints, const double* weights,
+                                const Eigen::Vector3d* points, int count,
+                                Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const;
 
   // The rotation axis of a DOF in its parent segment's rest frame (unit).
   const Eigen::Vector3d& DofAxis(int dof) const { return dof_axes_[dof]; }
@@ -151,7 +160,9 @@ class SkeletonKinematics {
   // Per evaluation:
   std::vector<Eigen::Isometry3d> world_from_joint_;
   std::array<Eigen::Vector3d, kNumPoseDofs> world_axes_;  // each joint-angle axis in world
-  std::vector<double> scale_;                             // per-joint offset scale
+  // d(root rotation)/d(its angle-axis) as world angular velocities: R J_r(r).
+  Eigen::Matrix3d root_axes_ = Eigen::Matrix3d::Identity();
+  std::vector<double> scale_;  // per-joint offset scale
   BoneScaleVector bone_scales_ = BoneScaleVector::Zero();
   PoseVector pose_ = PoseVector::Zero();
 };

@@ -184,10 +184,13 @@ void SkinningEvaluator::VertexJacobians(
     int vertex, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
     Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales,
     Eigen::Matrix<double, 3, kNumShapeOffsets>* d_shape_offsets) const {
-  if (d_pose) d_pose->setZero();
+  if (d_pose) {
+    const double one = 1;
+    BlendedPoint(&vertex, &one, 1, d_pose);
+  }
   if (d_bone_scales) d_bone_scales->setZero();
   if (d_shape_offsets) d_shape_offsets->setZero();
-  Eigen::Matrix<double, 3, kNumPoseDofs> d_pose_j;
+  if (!d_bone_scales && !d_shape_offsets) return;
   Eigen::Matrix<double, 3, kNumBoneScales> d_origin;
   for (int k = 0; k < kMaxInfluences; ++k) {
     const int j = joints_[vertex][k];
@@ -195,12 +198,6 @@ void SkinningEvaluator::VertexJacobians(
     const double w = weights_[vertex][k];
     const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
     const Eigen::Vector3d local = LocalOffset(vertex, k);
-    // The vertex as joint j alone would place it: rigidly attached to j's frame.
-    const Eigen::Vector3d x = frame.linear() * (segment_linear_[j] * local) + frame.translation();
-    if (d_pose) {
-      kinematics_.AttachedPointPoseJacobian(j, x, &d_pose_j);
-      *d_pose += w * d_pose_j;
-    }
     if (d_bone_scales) {
       kinematics_.JointJacobians(j, nullptr, &d_origin);
       const Eigen::Vector3d& u = bone_axis_[j];
@@ -225,47 +222,35 @@ void SkinningEvaluator::VertexJacobians(
   }
 }
 
-void SkinningEvaluator::BlendedPointPoseJacobian(
+Eigen::Vector3d SkinningEvaluator::BlendedPoint(
     const int* vertices, const double* weights, int count,
     Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const {
   constexpr int kMaxCorners = 4;
-  D3P_CHECK(count >= 0 && count <= kMaxCorners)
-      << "BlendedPointPoseJacobian: " << count << " vertices";
-  // An attached point's Jacobian is affine in the point, so the influences of
-  // one joint add up to one call at their weighted mean.
+  D3P_CHECK(count >= 0 && count <= kMaxCorners) << "BlendedPoint: " << count << " vertices";
+  // Each corner's influences: the corner as that joint alone would place it.
   std::array<int, kMaxCorners * kMaxInfluences> joint{};
   std::array<double, kMaxCorners * kMaxInfluences> weight{};
-  std::array<Eigen::Vector3d, kMaxCorners * kMaxInfluences> sum;
+  std::array<Eigen::Vector3d, kMaxCorners * kMaxInfluences> point;
+  Eigen::Vector3d blended = Eigen::Vector3d::Zero();
   int n = 0;
   for (int c = 0; c < count; ++c) {
     const int vertex = vertices[c];
+    const Eigen::Vector3d shaped =
+        rest_vertices_[vertex] + shape_basis_.Delta(vertex, shape_offsets_);
     for (int k = 0; k < kMaxInfluences; ++k) {
       const int j = joints_[vertex][k];
       if (j < 0) continue;
-      const double w = weights[c] * weights_[vertex][k];
-      const Eigen::Isometry3d& frame = kinematics_.world_from_joint(j);
-      const Eigen::Vector3d x =
-          frame.linear() * (segment_linear_[j] * LocalOffset(vertex, k)) + frame.translation();
-      int i = 0;
-      while (i < n && joint[size_t(i)] != j) ++i;
-      if (i == n) {
-        joint[size_t(n)] = j;
-        weight[size_t(n)] = 0;
-        sum[size_t(n)].setZero();
-        ++n;
-      }
-      weight[size_t(i)] += w;
-      sum[size_t(i)] += w * x;
+      joint[size_t(n)] = j;
+      weight[size_t(n)] = weights[c] * weights_[vertex][k];
+      point[size_t(n)] = blend_linear_[j] * shaped + blend_offset_[j];
+      blended += weight[size_t(n)] * point[size_t(n)];
+      ++n;
     }
   }
-  d_pose->setZero();
-  Eigen::Matrix<double, 3, kNumPoseDofs> d_joint;
-  for (int i = 0; i < n; ++i) {
-    if (weight[size_t(i)] == 0) continue;
-    kinematics_.AttachedPointPoseJacobian(joint[size_t(i)], sum[size_t(i)] / weight[size_t(i)],
-                                          &d_joint);
-    *d_pose += weight[size_t(i)] * d_joint;
+  if (d_pose) {
+    kinematics_.BlendedPointPoseJacobian(joint.data(), weight.data(), point.data(), n, d_pose);
   }
+  return blended;
 }
 
 }  // namespace d3p

@@ -89,12 +89,11 @@ class SkinningEvaluator {
   void VertexJacobians(int vertex, Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose,
                        Eigen::Matrix<double, 3, kNumBoneScales>* d_bone_scales,
                        Eigen::Matrix<double, 3, kNumShapeOffsets>* d_shape_offsets) const;
-  // d/dθ of a point blended from `count` (at most 4) vertices, Σ_c weights[c] · vertex c
-  // (e.g. a face's corners with barycentric weights): the same as blending
-  // their VertexJacobians, with the corners' influences merged per joint so
-  // that each joint's attached-point Jacobian is taken once.
-  void BlendedPointPoseJacobian(const int* vertices, const double* weights, int count,
-                                Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const;
+  // A point blended from `count` (at most 4) vertices, Σ_c weights[c] · vertex c
+  // (e.g. a face's corners with barycentric weights), and on request its
+  // d/dθ (the blend of their VertexJacobians), in one pass over the skeleton.
+  Eigen::Vector3d BlendedPoint(const int* vertices, const double* weights, int count,
+                               Eigen::Matrix<double, 3, kNumPoseDofs>* d_pose) const;
 
  private:
   // Vertex i's offset in joint j's rest frame, with β applied (before scaling).

@@ -258,6 +258,16 @@ Eigen::Vector2d CameraProjector::Project(const Eigen::Vector3d& point_world,
   return pixel;
 }
 
+Eigen::Vector2d CameraProjector::ProjectPoint(const Eigen::Vector3d& point_world,
+                                              Eigen::Matrix<double, 2, 3>* d_point) const {
+  const Eigen::Vector3d point_cam = rotation_ * point_world + camera_.cam_from_world.translation;
+  if (!d_point) return ProjectCameraPoint(camera_, point_cam);
+  Eigen::Matrix<double, 2, 3> d_point_cam;
+  const Eigen::Vector2d pixel = ProjectCameraPoint(camera_, point_cam, &d_point_cam, nullptr);
+  *d_point = d_point_cam * rotation_;
+  return pixel;
+}
+
 Eigen::Vector2d ProjectWorldPoint(const Camera& camera, const Eigen::Vector3d& point_world,
                                   ProjectionJacobians* jacobians) {
   return CameraProjector(camera).Project(point_world, jacobians);

@@ -98,6 +98,14 @@ class CameraProjector {
   // World point → pixel, with all Jacobians on request.
   Eigen::Vector2d Project(const Eigen::Vector3d& point_world,
                           ProjectionJacobians* jacobians = nullptr) const;
+  // World point → pixel with d pixel / d point only (fitting what the camera
+  // sees, the camera fixed).
+  Eigen::Vector2d ProjectPoint(const Eigen::Vector3d& point_world,
+                               Eigen::Matrix<double, 2, 3>* d_point) const;
+  // The point's depth: its camera-frame z.
+  double Depth(const Eigen::Vector3d& point_world) const {
+    return rotation_.row(2).dot(point_world) + camera_.cam_from_world.translation.z();
+  }
 
  private:
   const Camera& camera_;

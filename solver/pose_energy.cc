@@ -11,6 +11,8 @@
 namespace d3p {
 namespace {
 
+constexpr double kMinDepthM = 0.05;  // a point nearer the camera than this takes no part
+
 bool Positive(double w) { return std::isfinite(w) && w >= 0; }
 
 double FocalLength(const Camera& camera) { return std::sqrt(camera.fx * camera.fy); }
@@ -300,11 +302,11 @@ void PoseEnergy::AddKeypoints(Context& c) {
       const Keypoint2D& observed = view.keypoints[size_t(k)];
       if (observed.confidence <= 0) continue;
       const Eigen::Vector3d& x = evaluator_.keypoints()[size_t(k)];
-      if (!IsInFront(view.camera, x, 0.05)) continue;
-      ProjectionJacobians pj;
-      const Eigen::Vector2d e =
-          (projector.Project(x, c.sink ? &pj : nullptr) - Eigen::Vector2d(observed.x, observed.y)) /
-          f;
+      if (!(projector.Depth(x) > kMinDepthM)) continue;
+      Eigen::Matrix<double, 2, 3> d_pixel;
+      const Eigen::Vector2d e = (projector.ProjectPoint(x, c.sink ? &d_pixel : nullptr) -
+                                 Eigen::Vector2d(observed.x, observed.y)) /
+                                f;
       double rho_derivative = 1;
       const double rho = options_.keypoint_loss.Rho(e.squaredNorm(), &rho_derivative);
       const double weight = w * observed.confidence;
@@ -313,7 +315,7 @@ void PoseEnergy::AddKeypoints(Context& c) {
       c.r = scale * e;
       if (c.sink) {
         PointJacobian(-1, k, &c.point_jacobian);
-        c.SetRows<2>((scale / f) * pj.point);
+        c.SetRows<2>((scale / f) * d_pixel);
       }
       c.Add(EnergyTerm::kKeypoints2d, weight * rho);
     }
@@ -338,7 +340,7 @@ void PoseEnergy::AddMask(Context& c) {
     pixels.resize(m);
     for (size_t i = 0; i < m; ++i) {
       const Eigen::Vector3d x = mask_points_[i];
-      const bool front = IsInFront(view.camera, x, 0.05);
+      const bool front = projector.Depth(x) > kMinDepthM;
       pixels[i] << (front ? projector.Project(x) : Eigen::Vector2d::Zero()), front ? 1.0 : 0.0;
     }
     // Forward: every model vertex belongs inside the silhouette.
@@ -357,10 +359,10 @@ void PoseEnergy::AddMask(Context& c) {
         c.r[0] = s * e;
         if (c.sink) {
           const Eigen::Vector3d x = mask_points_[i];
-          ProjectionJacobians pj;
-          projector.Project(x, &pj);
+          Eigen::Matrix<double, 2, 3> d_pixel;
+          projector.ProjectPoint(x, &d_pixel);
           PointJacobian(mask_vertices_[i], -1, &c.point_jacobian);
-          c.SetRows<1>((s / f) * gradient.transpose() * pj.point);
+          c.SetRows<1>((s / f) * gradient.transpose() * d_pixel);
         }
         c.Add(EnergyTerm::kMask, forward_weight * e * e);
       }
@@ -415,14 +417,14 @@ void PoseEnergy::AddMask(Context& c) {
       c.r = s * e;
       if (c.sink) {
         const Eigen::Vector3d x = mask_points_[i];
-        ProjectionJacobians pj;
-        projector.Project(x, &pj);
+        Eigen::Matrix<double, 2, 3> d_pixel;
+        projector.ProjectPoint(x, &d_pixel);
         PointJacobian(mask_vertices_[i], -1, &c.point_jacobian);
         // d e / d gap = (1 − τ/n) I + τ gap gapᵀ / n³
         const Eigen::Matrix2d de =
             shrink * Eigen::Matrix2d::Identity() +
             dead_zone * gap * gap.transpose() / (distance * distance * distance);
-        c.SetRows<2>((s / f) * de * pj.point);
+        c.SetRows<2>((s / f) * de * d_pixel);
       }
       c.Add(EnergyTerm::kMaskReverse, reverse_weight * e.squaredNorm());
     }
@@ -478,19 +480,19 @@ void PoseEnergy::AddIuv(Context& c) {
       const SurfacePoint& p = iuv_points_[v][i];
       if (p.face < 0) continue;
       const std::array<int, 3>& t = model_.triangles[size_t(p.face)];
-      Eigen::Vector3d x = Eigen::Vector3d::Zero();
-      for (int k = 0; k < 3; ++k) x += p.weights[k] * evaluator_.Vertex(t[size_t(k)]);
-      if (!IsInFront(view.camera, x, 0.05)) continue;
-      ProjectionJacobians pj;
+      const double corner_weights[3] = {p.weights[0], p.weights[1], p.weights[2]};
+      const bool pose_jacobian = c.sink && options_.shape == ShapeUnknowns::kFixed;
+      PoseJacobian d_pose;
+      const Eigen::Vector3d x =
+          evaluator_.BlendedPoint(t.data(), corner_weights, 3, pose_jacobian ? &d_pose : nullptr);
+      if (!(projector.Depth(x) > kMinDepthM)) continue;
+      Eigen::Matrix<double, 2, 3> d_pixel;
       const Eigen::Vector2d e =
-          (projector.Project(x, c.sink ? &pj : nullptr) - view.iuv[i].pixel) / f;
+          (projector.ProjectPoint(x, c.sink ? &d_pixel : nullptr) - view.iuv[i].pixel) / f;
       c.r.resize(2);
       c.r = s * e;
       if (c.sink) {
-        if (options_.shape == ShapeUnknowns::kFixed) {
-          PoseJacobian d_pose;
-          const double w[3] = {p.weights[0], p.weights[1], p.weights[2]};
-          evaluator_.BlendedPointPoseJacobian(t.data(), w, 3, &d_pose);
+        if (pose_jacobian) {
           c.point_jacobian.leftCols<kNumPoseDofs>() = d_pose;
         } else {
           c.point_jacobian.setZero();
@@ -499,7 +501,7 @@ void PoseEnergy::AddIuv(Context& c) {
             c.point_jacobian += p.weights[k] * corner;
           }
         }
-        c.SetRows<2>((s / f) * pj.point);
+        c.SetRows<2>((s / f) * d_pixel);
       }
       c.Add(EnergyTerm::kIuv, weight * e.squaredNorm());
     }

@@ -6,55 +6,9 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "solver/normal_equations.h"
 
 namespace d3p {
-namespace {
-
-// Accumulates JᵀJ and Jᵀr.
-}  // namespace
-
-// Accumulates JᵀJ and Jᵀr, rows gathered into batches so that the update is
-// one symmetric rank-k product per batch rather than one per residual block.
-class PoseSolver::NormalEquations final : public ResidualSink {
- public:
-  void Reset(int n) {
-    h_.setZero(n, n);
-    g_.setZero(n);
-    rows_.resize(kBatch, n);
-    residuals_.resize(kBatch);
-    used_ = 0;
-  }
-  void Add(EnergyTerm, double, const Residual& r, const Rows& j) override {
-    if (used_ + r.size() > kBatch) Flush();
-    rows_.middleRows(used_, r.size()) = j;
-    residuals_.segment(used_, r.size()) = r;
-    used_ += r.size();
-  }
-  Eigen::MatrixXd Hessian() {
-    Flush();
-    return h_.selfadjointView<Eigen::Lower>();
-  }
-  const Eigen::VectorXd& gradient() {
-    Flush();
-    return g_;
-  }
-
- private:
-  static constexpr Eigen::Index kBatch = 256;
-  void Flush() {
-    if (used_ == 0) return;
-    const auto rows = rows_.topRows(used_);
-    h_.selfadjointView<Eigen::Lower>().rankUpdate(rows.transpose());
-    g_.noalias() += rows.transpose() * residuals_.head(used_);
-    used_ = 0;
-  }
-  Eigen::MatrixXd h_;
-  Eigen::VectorXd g_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows_;
-  Eigen::VectorXd residuals_;
-  Eigen::Index used_ = 0;
-};
-
 bool PoseSolverOptions::Check(std::string* why) const {
   if (!energy.Check(why)) return false;
   if (max_iterations < 0 || max_iterations > 100000 || first_stage_iterations < 0 ||

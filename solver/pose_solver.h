@@ -18,6 +18,8 @@
 
 namespace d3p {
 
+class NormalEquations;
+
 struct PoseSolverOptions {
   PoseEnergyOptions energy;
   // Solve first without the dense terms (mask, IUV) until converged or for at
@@ -65,7 +67,6 @@ class PoseSolver {
   const PoseSolverOptions& options() const { return options_; }
 
  private:
-  class NormalEquations;
   // Levenberg-Marquardt on the energy as configured, from *parameters.
   void Minimise(int max_iterations, BodyParameters* parameters, PoseSolverSummary* summary);
 

@@ -78,7 +78,7 @@ endif()
 add_test(NAME Layout.DesignTableMatchesCMakeAndNoShippedCodeUsesTests
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR})
 d3p_add_test(solver_tests
-    SOURCES solver/pose_energy_test.cc solver/pose_solver_test.cc
+    SOURCES solver/normal_equations_test.cc solver/pose_energy_test.cc solver/pose_solver_test.cc
     DEPS d3p::solver d3p_test_solver_scene)
 if(TARGET default_body_model)
   add_dependencies(solver_tests default_body_model)

@@ -120,6 +120,80 @@ TEST_F(SkinningTest, JacobiansMatchFiniteDifferences) {
       [&](size_t p, int k) { return Eigen::Vector3d(jb[p].col(k)); }, "beta", kNumShapeOffsets);
 }
 
+TEST_F(SkinningTest, BlendedPointIsTheBlendOfItsCornersWithTheirJacobians) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1);
+  PoseVector pose;
+  for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = 0.5 * u(rng);
+  ShapeOffsetVector beta;
+  for (int k = 0; k < kNumShapeOffsets; ++k) beta[k] = u(rng);
+  evaluator.Evaluate(skeleton.Clamp(pose), BoneScaleVector::Constant(0.05), beta);
+  // Corners anywhere on the body (one chain or several, blended influences
+  // or rigid ones), weights from a random barycentric draw.
+  std::uniform_int_distribution<int> vertex(0, mesh.num_vertices() - 1);
+  int multi_chain = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int count = 1 + trial % 4;
+    std::array<int, 4> corners{};
+    std::array<double, 4> weights{};
+    double total = 0;
+    for (int c = 0; c < count; ++c) {
+      corners[size_t(c)] = vertex(rng);
+      weights[size_t(c)] = 0.1 + std::abs(u(rng));
+      total += weights[size_t(c)];
+    }
+    Eigen::Vector3d expected = Eigen::Vector3d::Zero();
+    Eigen::Matrix<double, 3, kNumPoseDofs> expected_jacobian =
+        Eigen::Matrix<double, 3, kNumPoseDofs>::Zero();
+    for (int c = 0; c < count; ++c) {
+      weights[size_t(c)] /= total;
+      Eigen::Matrix<double, 3, kNumPoseDofs> j;
+      evaluator.VertexJacobians(corners[size_t(c)], &j, nullptr, nullptr);
+      expected += weights[size_t(c)] * evaluator.vertices()[size_t(corners[size_t(c)])];
+      expected_jacobian += weights[size_t(c)] * j;
+    }
+    Eigen::Matrix<double, 3, kNumPoseDofs> jacobian;
+    const Eigen::Vector3d point =
+        evaluator.BlendedPoint(corners.data(), weights.data(), count, &jacobian);
+    ASSERT_LT((point - expected).norm(), 1e-12) << "trial " << trial;
+    ASSERT_LT((jacobian - expected_jacobian).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial;
+    EXPECT_EQ(
+        (evaluator.BlendedPoint(corners.data(), weights.data(), count, nullptr) - point).norm(),
+        0.0);
+    if (count > 1 && mesh.influence_joints[size_t(corners[0])][0] !=
+                         mesh.influence_joints[size_t(corners[1])][0])
+      ++multi_chain;
+  }
+  EXPECT_GT(multi_chain, 50);
+}
+
+TEST_F(SkinningTest, BlendedPointJacobianMatchesFiniteDifferences) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  PoseVector pose;
+  for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = 0.5 * u(rng);
+  pose = skeleton.Clamp(pose);
+  evaluator.EvaluateSkeleton(pose, BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
+  // A hand, a foot and the head blended: three chains that share only the root and spine.
+  const std::array<int, 3> corners{mesh.num_vertices() / 7, mesh.num_vertices() / 2,
+                                   mesh.num_vertices() - 5};
+  const std::array<double, 3> weights{0.5, 0.3, 0.2};
+  Eigen::Matrix<double, 3, kNumPoseDofs> jacobian;
+  evaluator.BlendedPoint(corners.data(), weights.data(), 3, &jacobian);
+  const double h = 1e-6;
+  for (int k = 0; k < kNumPoseDofs; ++k) {
+    PoseVector q = pose;
+    q[k] += h;
+    evaluator.EvaluateSkeleton(q, BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
+    const Eigen::Vector3d plus = evaluator.BlendedPoint(corners.data(), weights.data(), 3, nullptr);
+    q[k] -= 2 * h;
+    evaluator.EvaluateSkeleton(q, BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
+    const Eigen::Vector3d minus =
+        evaluator.BlendedPoint(corners.data(), weights.data(), 3, nullptr);
+    ASSERT_LT((jacobian.col(k) - (plus - minus) / (2 * h)).norm(), 1e-7) << skeleton.DofName(k);
+  }
+}
+
 TEST_F(SkinningTest, EvaluationAllocatesNothing) {
   PoseVector pose = skeleton.TPose();
   Eigen::Matrix<double, 3, kNumPoseDofs> jp;

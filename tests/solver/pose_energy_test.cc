@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "solver/pose_prior.h"
 #include "tests/default_model_for_tests.h"
 #include "tests/solver/solver_scene.h"
@@ -242,6 +244,41 @@ TEST_F(PoseEnergyTest, TermCostsAddUpToTheEnergy) {
   // Without robust losses active (the start is within 10 px), ρ(s) = s: ½-free sums agree.
   EXPECT_GT(e, 0);
   EXPECT_LE(blocks, e * (1 + 1e-9));
+}
+
+// A camera turned to face away from the body (half a turn about its own
+// vertical axis) sees every point behind it: no image term may use them.
+TEST_F(PoseEnergyTest, PointsBehindTheCameraTakePartInNoImageTerm) {
+  FrameObservation away = frame_;
+  away.views.resize(1);
+  const Eigen::Quaterniond half_turn(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitY()));
+  Rigid3d& pose = away.views[0].camera.cam_from_world;
+  pose.rotation = half_turn * pose.rotation;
+  pose.translation = half_turn * pose.translation;
+  PoseEnergyOptions options;
+  options.mask.reverse = true;
+  PoseEnergy energy(*model_, &prior_, options);
+  for (const FrameObservation* frame : {&frame_, &away}) {
+    energy.SetFrame(*frame);
+    TermCosts costs{};
+    Collect c;
+    energy.Evaluate(at_, &c, &costs);
+    int image_blocks = 0;
+    for (const Block& b : c.blocks) {
+      image_blocks += b.term == EnergyTerm::kKeypoints2d || b.term == EnergyTerm::kIuv ||
+                      b.term == EnergyTerm::kMask || b.term == EnergyTerm::kMaskReverse;
+    }
+    if (frame == &frame_) {
+      EXPECT_GT(image_blocks, 100);
+      EXPECT_GT(costs[size_t(EnergyTerm::kKeypoints2d)], 0);
+    } else {
+      EXPECT_EQ(image_blocks, 0);
+      EXPECT_EQ(costs[size_t(EnergyTerm::kKeypoints2d)] + costs[size_t(EnergyTerm::kIuv)] +
+                    costs[size_t(EnergyTerm::kMask)] + costs[size_t(EnergyTerm::kMaskReverse)],
+                0);
+      EXPECT_GT(costs[size_t(EnergyTerm::kOrientation)], 0);  // directions need no projection
+    }
+  }
 }
 
 }  // namespace
