@@ -201,7 +201,7 @@ int RunPoseSolve(int argc, char** argv) {
   ShapeOption shape_option;
   PoseSequenceOptions options;
   EnergyWeights& w = options.solver.energy.weights;
-  int overlay_every = 25, max_frames = -1;
+  int overlay_every = 25, max_frames = -1, shape_frames = 5;
   bool all_views = false, reverse = false, no_prior = false;
   CLI::App& app = command.app();
   app.add_option("--session", session_dir,
@@ -219,9 +219,10 @@ int RunPoseSolve(int argc, char** argv) {
   app.add_option("--joints3d", joints_path,
                  "Triangulated joints (d3p triangulate): which views each joint may use, and "
                  "the start (default: triangulated here)");
-  shape_option.Add(app, "--shape",
-                   "The subject's shape (d3p shape fit); default: bone scales from the take's "
-                   "triangulated bones, then, with masks, the shape fitted to the middle frame's");
+  shape_option.Add(
+      app, "--shape",
+      "The subject's shape (d3p shape fit); default: bone scales from the take's "
+      "triangulated bones, then, with masks, the shape fitted to --shape-frames frames");
   AddModelOption(app, &model_path, "Body model");
   app.add_option("--prior", prior_path, "Pose prior (default: the installed pose_prior.json)");
   app.add_flag("--no-prior", no_prior, "Solve without the pose prior");
@@ -253,6 +254,11 @@ int RunPoseSolve(int argc, char** argv) {
                "Every view's detection of a joint, not only those the cross-validation accepted");
   app.add_option("--max-iterations", options.solver.max_iterations, "Per frame")
       ->capture_default_str();
+  app.add_option("--shape-frames", shape_frames,
+                 "Without --shape: fit the shape to the masks of this many frames spread over the "
+                 "take (0: bone scales only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 50));
   app.add_option("--max-frames", max_frames, "Solve at most this many frames (-1: all)")
       ->capture_default_str();
   app.add_option("--overlay-every", overlay_every, "An overlay PNG every n-th frame (0: none)")
@@ -368,20 +374,32 @@ int RunPoseSolve(int argc, char** argv) {
       }
       return input;
     };
-    if (shape_option.path.empty() && !masks_dir.empty()) {
-      // α refined and β fitted to the silhouettes of the take's middle frame, from the bone scales.
-      const size_t middle = detections.size() / 2;
-      std::vector<cv::Mat> masks;
-      std::vector<MaskField> fields;
-      const PoseFrameInput input = load_frame(middle, &masks, &fields);
+    if (shape_option.path.empty() && !masks_dir.empty() && shape_frames > 0) {
+      // α refined and β fitted to the silhouettes of a few frames spread evenly over the take.
+      const size_t count = std::min(size_t(shape_frames), detections.size());
+      std::vector<std::vector<cv::Mat>> masks(count);
+      std::vector<std::vector<MaskField>> fields(count);
+      std::vector<PoseFrameInput> inputs;
+      std::vector<size_t> picked;
+      for (size_t k = 0; k < count; ++k) {
+        picked.push_back(size_t((double(k) + 0.5) * double(detections.size()) / double(count)));
+        inputs.push_back(load_frame(picked.back(), &masks[k], &fields[k]));
+      }
       const PoseSequenceSolver starter(model, prior ? &*prior : nullptr, cameras, shape, options);
-      int views = 0;
-      if (const std::optional<BodyParameters> fitted = starter.FitShape(input, &views)) {
+      std::vector<size_t> used;
+      if (const std::optional<BodyParameters> fitted = starter.FitShape(inputs, &used)) {
         shape.alpha = fitted->alpha;
         shape.beta = fitted->beta;
-        shape_report += "; then alpha and beta fitted to the " + std::to_string(views) +
-                        " masks of frame " + FrameStem(detections[middle].frame) +
-                        " (alternating pose and shape steps)";
+        std::string stems;
+        for (size_t k : used)
+          stems += (stems.empty() ? "" : ", ") + FrameStem(detections[picked[k]].frame);
+        shape_report += "; then alpha and beta fitted to the masks of " +
+                        (used.size() == 1 ? "frame " + stems
+                                          : std::to_string(used.size()) +
+                                                " frames spread over the take (" + stems + ")") +
+                        " (poses and shape solved together)";
+      } else {
+        shape_report += "; no frame had masks and joints enough to fit beta to (mean beta kept)";
       }
     }
     D3P_LOG(kInfo) << shape_report;

@@ -135,19 +135,28 @@ FrameObservation PoseSequenceSolver::Observation(const PoseFrameInput& input) co
   return observation;
 }
 
-std::optional<BodyParameters> PoseSequenceSolver::FitShape(const PoseFrameInput& input,
-                                                           int* views) const {
-  *views = int(std::count_if(input.masks.begin(), input.masks.end(),
-                             [](const MaskField* m) { return m != nullptr; }));
-  BodyParameters p = shape_;
-  if (*views == 0 || !StartFromJoints(input.joints, &p)) return std::nullopt;
+std::optional<BodyParameters> PoseSequenceSolver::FitShape(
+    const std::vector<PoseFrameInput>& inputs, std::vector<size_t>* used) const {
+  used->clear();
+  std::vector<FrameObservation> frames;
+  std::vector<BodyParameters> starts;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const PoseFrameInput& input = inputs[i];
+    const bool masked = std::any_of(input.masks.begin(), input.masks.end(),
+                                    [](const MaskField* m) { return m != nullptr; });
+    BodyParameters p = shape_;
+    if (!masked || !StartFromJoints(input.joints, &p)) continue;
+    used->push_back(i);
+    frames.push_back(Observation(input));
+    starts.push_back(p);
+  }
+  if (frames.empty()) return std::nullopt;
   ShapeAndPoseOptions shape_options;
   shape_options.solver = options_.solver;
   shape_options.solver.energy.mask.reverse = true;
-  const PoseSolverSummary s =
-      SolveShapeAndPose(model_, prior_, Observation(input), &p, shape_options);
+  const PoseSolverSummary s = SolveShapeOverFrames(model_, prior_, frames, &starts, shape_options);
   if (!s.IsSolutionUsable()) return std::nullopt;
-  return p;
+  return starts.front();
 }
 
 SolvedPose PoseSequenceSolver::SolveFrame(const PoseFrameInput& input) {

@@ -97,21 +97,27 @@ PoseSolverSummary PoseSolver::Solve(const FrameObservation& frame, BodyParameter
   return summary;
 }
 
-void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
-                          PoseSolverSummary* summary) {
-  const Skeleton& skeleton = energy_.evaluator().kinematics().skeleton();
-  NormalEquations& normal = *normal_;
-  normal.Reset(energy_.num_unknowns());
-  BodyParameters current = *parameters;
-  TermCosts costs{};
-  double cost = energy_.Evaluate(current, &normal, &costs);
+namespace {
+
+// Levenberg-Marquardt on x as the pose solver runs it. `evaluate(x, h, g,
+// costs)` returns E(x) and, when h is given, JᵀJ into *h and Jᵀr into *g;
+// `hold(x, d, descent)` says whether unknown d stays where it is this step
+// (on a limit that the descent pushes beyond); `project(x)` maps a step's
+// result into the feasible set. Returns whether the last evaluation was at
+// the result.
+template <class Evaluate, class Hold, class Project>
+bool LevenbergMarquardt(const PoseSolverOptions& options, int max_iterations, Eigen::VectorXd* x,
+                        const Evaluate& evaluate, const Hold& hold, const Project& project,
+                        PoseSolverSummary* summary, TermCosts* costs) {
+  const Eigen::Index n = x->size();
+  Eigen::MatrixXd h(n, n), trial_h(n, n);
+  Eigen::VectorXd g(n), trial_g(n);
+  double cost = evaluate(*x, &h, &g, costs);
   summary->evaluations = 1;
   summary->initial_cost = cost;
-  double lambda = options_.initial_damping;
-  Eigen::MatrixXd h = normal.Hessian();
-  Eigen::VectorXd g = normal.gradient();
+  double lambda = options.initial_damping;
   TermCosts trial_costs{};
-  bool evaluator_at_current = true;
+  bool evaluated_at_result = true;
   summary->termination = Termination::kNoConvergence;
   summary->message = "iteration budget spent";
   while (summary->iterations < max_iterations) {
@@ -119,20 +125,14 @@ void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
     Eigen::MatrixXd damped = h;
     damped.diagonal() += lambda * h.diagonal().cwiseMax(1e-12);
     Eigen::VectorXd rhs = -g;
-    if (options_.project_onto_limits) {
-      // Angles on a limit that the descent direction pushes beyond it stay
-      // there for this step (the active set); projecting their steps instead
-      // would bend every other angle's step too.
-      for (int d = kNumRootDofs; d < kNumPoseDofs; ++d) {
-        const double theta = current.pose[d];
-        const bool at_lower = theta <= skeleton.lower()[d] + 1e-12 && rhs[d] < 0;
-        const bool at_upper = theta >= skeleton.upper()[d] - 1e-12 && rhs[d] > 0;
-        if (!at_lower && !at_upper) continue;
-        damped.row(d).setZero();
-        damped.col(d).setZero();
-        damped(d, d) = 1;
-        rhs[d] = 0;
-      }
+    // Unknowns held for this step (the active set) leave the others' steps
+    // alone, where projecting their steps would bend every other step too.
+    for (Eigen::Index d = 0; d < n; ++d) {
+      if (!hold(*x, int(d), rhs[d])) continue;
+      damped.row(d).setZero();
+      damped.col(d).setZero();
+      damped(d, d) = 1;
+      rhs[d] = 0;
     }
     const Eigen::VectorXd step = damped.ldlt().solve(rhs);
     if (!step.allFinite()) {
@@ -143,53 +143,83 @@ void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
     // The model's predicted decrease, E(x) − E(x + δ) ≈ −(2 gᵀδ + δᵀHδ): when
     // even that is below the tolerance, the point is a minimum.
     const double predicted = -(2 * g.dot(step) + step.dot(h * step));
-    if (predicted < options_.function_tolerance * cost) {
+    if (predicted < options.function_tolerance * cost) {
       summary->termination = Termination::kConvergence;
       summary->message = "predicted energy decrease below function_tolerance";
       break;
     }
-    const Eigen::VectorXd x = energy_.Pack(current);
-    BodyParameters trial = current;
-    energy_.Unpack(x + step, &trial);
-    if (options_.project_onto_limits) trial.pose = skeleton.Clamp(trial.pose);
-    normal.Reset(energy_.num_unknowns());
-    const double trial_cost = energy_.Evaluate(trial, &normal, &trial_costs);
+    Eigen::VectorXd trial = *x + step;
+    project(&trial);
+    const double trial_cost = evaluate(trial, &trial_h, &trial_g, &trial_costs);
     ++summary->evaluations;
-    const double actual_step = (energy_.Pack(trial) - x).norm();
+    const double actual_step = (trial - *x).norm();
+    const double x_norm = x->norm();
     if (std::isfinite(trial_cost) && trial_cost < cost) {
       const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
-      current = trial;
+      *x = trial;
       cost = trial_cost;
-      costs = trial_costs;
-      h = normal.Hessian();
-      g = normal.gradient();
-      evaluator_at_current = true;
-      lambda = std::max(lambda / 3, options_.min_damping);
-      if (decrease < options_.function_tolerance) {
+      *costs = trial_costs;
+      h.swap(trial_h);
+      g.swap(trial_g);
+      evaluated_at_result = true;
+      lambda = std::max(lambda / 3, options.min_damping);
+      if (decrease < options.function_tolerance) {
         summary->termination = Termination::kConvergence;
         summary->message = "energy decrease below function_tolerance";
         break;
       }
     } else {
-      evaluator_at_current = false;
+      evaluated_at_result = false;
       lambda *= 10;
-      if (lambda > options_.max_damping) {
+      if (lambda > options.max_damping) {
         summary->termination = Termination::kConvergence;
         summary->message = "no step lowers the energy (a minimum within the damping range)";
         break;
       }
     }
-    if (actual_step < options_.parameter_tolerance * (x.norm() + options_.parameter_tolerance)) {
+    if (actual_step < options.parameter_tolerance * (x_norm + options.parameter_tolerance)) {
       summary->termination = Termination::kConvergence;
       summary->message = "step below parameter_tolerance";
       break;
     }
   }
-  // The energy's evaluator describes the result (callers read keypoints from it).
-  if (!evaluator_at_current) energy_.Evaluate(current, nullptr, &costs);
-  *parameters = current;
   summary->final_cost = cost;
-  summary->final_costs = costs;
+  summary->final_costs = *costs;
+  return evaluated_at_result;
+}
+
+}  // namespace
+
+void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
+                          PoseSolverSummary* summary) {
+  const Skeleton& skeleton = energy_.evaluator().kinematics().skeleton();
+  NormalEquations& normal = *normal_;
+  BodyParameters at = *parameters;
+  auto evaluate = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* h, Eigen::VectorXd* g,
+                      TermCosts* costs) {
+    energy_.Unpack(x, &at);
+    normal.Reset(energy_.num_unknowns());
+    const double cost = energy_.Evaluate(at, &normal, costs);
+    *h = normal.Hessian();
+    *g = normal.gradient();
+    return cost;
+  };
+  auto hold = [&](const Eigen::VectorXd& x, int d, double descent) {
+    if (!options_.project_onto_limits || d < kNumRootDofs || d >= kNumPoseDofs) return false;
+    return (x[d] <= skeleton.lower()[d] + 1e-12 && descent < 0) ||
+           (x[d] >= skeleton.upper()[d] - 1e-12 && descent > 0);
+  };
+  auto project = [&](Eigen::VectorXd* x) {
+    if (options_.project_onto_limits)
+      x->head<kNumPoseDofs>() = skeleton.Clamp(x->head<kNumPoseDofs>());
+  };
+  Eigen::VectorXd x = energy_.Pack(*parameters);
+  TermCosts costs{};
+  const bool at_result =
+      LevenbergMarquardt(options_, max_iterations, &x, evaluate, hold, project, summary, &costs);
+  energy_.Unpack(x, parameters);
+  // The energy's evaluator describes the result (callers read keypoints from it).
+  if (!at_result) energy_.Evaluate(*parameters, nullptr, &costs);
 }
 
 }  // namespace d3p
@@ -232,6 +262,122 @@ PoseSolverSummary SolveShapeAndPose(const BodyModel& model, const PosePrior* pri
   last.evaluations = evaluations;
   last.seconds = seconds;
   return last;
+}
+
+PoseSolverSummary SolveShapeOverFrames(const BodyModel& model, const PosePrior* prior,
+                                       const std::vector<FrameObservation>& frames,
+                                       std::vector<BodyParameters>* parameters,
+                                       const ShapeAndPoseOptions& options) {
+  std::string why;
+  D3P_REQUIRE(options.Check(&why)) << "shape over frames options: " << why;
+  D3P_REQUIRE(!frames.empty() && parameters->size() == frames.size())
+      << "shape over frames: " << frames.size() << " frames and " << parameters->size()
+      << " starts";
+  const auto start = std::chrono::steady_clock::now();
+  PoseSolverOptions pose_only = options.solver;
+  pose_only.energy.shape = ShapeUnknowns::kFixed;
+  PoseSolver pose_step(model, prior, pose_only);
+  PoseEnergyOptions shape_energy = options.solver.energy;
+  shape_energy.shape = ShapeUnknowns::kFree;
+  shape_energy.weights.shape_prior /= double(frames.size());  // once over all frames
+  std::vector<std::unique_ptr<PoseEnergy>> energies;
+  for (const FrameObservation& frame : frames) {
+    energies.push_back(std::make_unique<PoseEnergy>(model, prior, shape_energy));
+    energies.back()->SetFrame(frame);
+  }
+  constexpr int kShape = kNumBoneScales + kNumShapeOffsets;
+  const auto num_frames = Eigen::Index(frames.size());
+  const Eigen::Index shape_at = kNumPoseDofs * num_frames;  // x = [θ_0 … θ_F−1 | α | β]
+  for (BodyParameters& p : *parameters) {
+    p.alpha = parameters->front().alpha;
+    p.beta = parameters->front().beta;
+  }
+  NormalEquations normal;
+  BodyParameters at;
+  // E over all frames; each frame's normal equations land in its pose block,
+  // the shared shape block and the two between them.
+  auto evaluate = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* h, Eigen::VectorXd* g,
+                      TermCosts* costs) {
+    h->setZero(x.size(), x.size());
+    g->setZero(x.size());
+    costs->fill(0);
+    double total = 0;
+    for (Eigen::Index f = 0; f < num_frames; ++f) {
+      at.pose = x.segment<kNumPoseDofs>(kNumPoseDofs * f);
+      at.alpha = x.segment<kNumBoneScales>(shape_at);
+      at.beta = x.tail<kNumShapeOffsets>();
+      normal.Reset(kMaxUnknowns);
+      TermCosts frame_costs{};
+      total += energies[size_t(f)]->Evaluate(at, &normal, &frame_costs);
+      for (size_t t = 0; t < costs->size(); ++t) (*costs)[t] += frame_costs[t];
+      const Eigen::MatrixXd& fh = normal.Hessian();
+      const Eigen::VectorXd& fg = normal.gradient();
+      const Eigen::Index pose_at = kNumPoseDofs * f;
+      h->block<kNumPoseDofs, kNumPoseDofs>(pose_at, pose_at) =
+          fh.topLeftCorner<kNumPoseDofs, kNumPoseDofs>();
+      h->block<kNumPoseDofs, kShape>(pose_at, shape_at) = fh.topRightCorner<kNumPoseDofs, kShape>();
+      h->block<kShape, kNumPoseDofs>(shape_at, pose_at) =
+          fh.bottomLeftCorner<kShape, kNumPoseDofs>();
+      h->block<kShape, kShape>(shape_at, shape_at) += fh.bottomRightCorner<kShape, kShape>();
+      g->segment<kNumPoseDofs>(pose_at) = fg.head<kNumPoseDofs>();
+      g->segment<kShape>(shape_at) += fg.tail<kShape>();
+    }
+    return total;
+  };
+  const Skeleton& skeleton = energies.front()->evaluator().kinematics().skeleton();
+  auto hold = [&](const Eigen::VectorXd& x, int d, double descent) {
+    const int dof = d % kNumPoseDofs;
+    if (!options.solver.project_onto_limits || d >= shape_at || dof < kNumRootDofs) return false;
+    return (x[d] <= skeleton.lower()[dof] + 1e-12 && descent < 0) ||
+           (x[d] >= skeleton.upper()[dof] - 1e-12 && descent > 0);
+  };
+  auto project = [&](Eigen::VectorXd* x) {
+    if (!options.solver.project_onto_limits) return;
+    for (Eigen::Index f = 0; f < num_frames; ++f)
+      x->segment<kNumPoseDofs>(kNumPoseDofs * f) =
+          skeleton.Clamp(x->segment<kNumPoseDofs>(kNumPoseDofs * f));
+  };
+  PoseSolverSummary summary;
+  int iterations = 0, evaluations = 0;
+  double initial = -1;
+  for (int round = 0; round < options.rounds; ++round) {
+    for (size_t f = 0; f < frames.size(); ++f) {
+      const PoseSolverSummary s = pose_step.Solve(frames[f], &(*parameters)[f]);
+      iterations += s.iterations;
+      evaluations += s.evaluations;
+      if (!s.IsSolutionUsable()) {
+        summary = s;
+        summary.message = "pose step of frame " + std::to_string(f) + ": " + s.message;
+        summary.iterations = iterations;
+        summary.evaluations = evaluations;
+        return summary;
+      }
+    }
+    Eigen::VectorXd x(shape_at + kShape);
+    for (Eigen::Index f = 0; f < num_frames; ++f)
+      x.segment<kNumPoseDofs>(kNumPoseDofs * f) = (*parameters)[size_t(f)].pose;
+    x.segment<kNumBoneScales>(shape_at) = parameters->front().alpha;
+    x.tail<kNumShapeOffsets>() = parameters->front().beta;
+    summary = PoseSolverSummary{};
+    TermCosts costs{};
+    LevenbergMarquardt(options.solver, options.solver.max_iterations, &x, evaluate, hold, project,
+                       &summary, &costs);
+    if (initial < 0) initial = summary.initial_cost;
+    iterations += summary.iterations;
+    evaluations += summary.evaluations;
+    for (Eigen::Index f = 0; f < num_frames; ++f) {
+      BodyParameters& p = (*parameters)[size_t(f)];
+      p.pose = x.segment<kNumPoseDofs>(kNumPoseDofs * f);
+      p.alpha = x.segment<kNumBoneScales>(shape_at);
+      p.beta = x.tail<kNumShapeOffsets>();
+    }
+    if (!summary.IsSolutionUsable()) break;
+  }
+  summary.initial_cost = initial;
+  summary.iterations = iterations;
+  summary.evaluations = evaluations;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
 }
 
 }  // namespace d3p

@@ -12,6 +12,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/termination.h"
 #include "solver/pose_energy.h"
@@ -94,5 +95,19 @@ struct ShapeAndPoseOptions {
 PoseSolverSummary SolveShapeAndPose(const BodyModel& model, const PosePrior* prior,
                                     const FrameObservation& frame, BodyParameters* parameters,
                                     const ShapeAndPoseOptions& options = {});
+
+// One shape from several frames of a take (a few well-spread ones: one
+// frame's silhouettes leave depth and the hidden side free). Each round
+// solves every frame's pose with the shape fixed, then every pose and the
+// shape together (x = [θ_0 … θ_F−1 | α | β], dense normal equations) on the
+// sum of the frames' energies, the shape prior counted once. `parameters`
+// holds one start per frame (the shape is taken from the first) and
+// receives the poses, each with the fitted shape. The summary is the last
+// joint step's, with the iterations and time of all; a pose step that fails
+// ends the solve with its termination.
+PoseSolverSummary SolveShapeOverFrames(const BodyModel& model, const PosePrior* prior,
+                                       const std::vector<FrameObservation>& frames,
+                                       std::vector<BodyParameters>* parameters,
+                                       const ShapeAndPoseOptions& options = {});
 
 }  // namespace d3p

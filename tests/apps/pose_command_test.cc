@@ -66,8 +66,8 @@ TEST_F(PoseCommandTest, SolvesTheSessionAndItsPosesRender) {
 }
 
 // Without a shape file the bone scales come from the take's triangulated
-// bones, then the shape from the middle frame's silhouettes: the simulated
-// subject is the mean body, so every α lies near 0.
+// bones, then the shape from the silhouettes of five frames spread over the
+// six: the simulated subject is the mean body, so every α lies near 0.
 TEST_F(PoseCommandTest, WithoutAShapeTheShapeComesFromTheTake) {
   const test::CommandResult r =
       test::RunD3p("pose solve --session " + session_.string() + " --truth " +
@@ -75,7 +75,10 @@ TEST_F(PoseCommandTest, WithoutAShapeTheShapeComesFromTheTake) {
                    (session_ / "truth/shape.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(test::Contains(r.output, "bone scales from the median lengths")) << r.output;
-  EXPECT_TRUE(test::Contains(r.output, "fitted to the 4 masks of frame 000003")) << r.output;
+  EXPECT_TRUE(test::Contains(r.output,
+                             "fitted to the masks of 5 frames spread over the take "
+                             "(000000, 000001, 000003, 000004, 000005)"))
+      << r.output;
   BodyParameters estimate;
   ReadShapeFile(session_ / "groundtruth/shape_estimate.json", &estimate);
   EXPECT_LT(estimate.alpha.cwiseAbs().maxCoeff(), 0.04) << estimate.alpha.transpose();

@@ -252,6 +252,53 @@ TEST_F(ShapeFromImagesTest, AlternatingPoseAndShapeStepsRecoverTheShape) {
   EXPECT_LT(after, 0.65 * before);
 }
 
+// Four frames spread over the walk, their poses and one shape solved in turn:
+// more of the body is seen, so the shape is better determined than from one.
+TEST_F(ShapeFromImagesTest, SeveralFramesDetermineTheShapeBetterThanOne) {
+  test::CueOptions cues;
+  cues.keypoint_sigma_px = 2;
+  const std::vector<size_t> picked = {0, 3, 6, 9};
+  ASSERT_EQ(poses_.size(), 10u);
+  std::vector<FrameObservation> frames;
+  std::vector<std::vector<MaskField>> fields;  // the scene keeps only the last frame's
+  std::vector<BodyParameters> starts;
+  for (size_t f : picked) {
+    frames.push_back(scene_->Observe(f, cues));
+    fields.emplace_back();
+    for (const ViewObservation& v : frames.back().views) fields.back().push_back(*v.mask);
+    BodyParameters p = scene_->Truth(f);
+    p.alpha.setZero();
+    p.beta.setZero();
+    starts.push_back(p);
+  }
+  for (size_t i = 0; i < frames.size(); ++i) {
+    for (size_t v = 0; v < frames[i].views.size(); ++v) frames[i].views[v].mask = &fields[i][v];
+  }
+  ShapeAndPoseOptions options;
+  options.solver.energy.mask.reverse = true;
+  BodyParameters one = starts[0];
+  const PoseSolverSummary single = SolveShapeAndPose(*model_, &prior_, frames[0], &one, options);
+  std::vector<BodyParameters> solved = starts;
+  const PoseSolverSummary several =
+      SolveShapeOverFrames(*model_, &prior_, frames, &solved, options);
+  const double from_one = ShapeError(one), from_several = ShapeError(solved[0]);
+  double posed = 0;
+  for (size_t i = 0; i < picked.size(); ++i)
+    posed += scene_->VertexError(solved[i], scene_->Truth(picked[i])) / double(picked.size());
+  std::printf(
+      "shape from 4 views: mean shape %.1f mm from the truth; one frame %.1f mm (%.0f ms), "
+      "four frames %.1f mm (%.0f ms; posed bodies %.1f mm)\n",
+      ShapeError(starts[0]), from_one, 1e3 * single.seconds, from_several, 1e3 * several.seconds,
+      posed);
+  ASSERT_TRUE(several.IsSolutionUsable()) << several.BriefReport();
+  for (const BodyParameters& p : solved) {
+    EXPECT_EQ(p.alpha, solved[0].alpha);
+    EXPECT_EQ(p.beta, solved[0].beta);
+  }
+  EXPECT_LE(from_several, 20);
+  EXPECT_LT(from_several, from_one);
+}
+
 // An arm held out from the body that no keypoint observes, started hanging
 // against the trunk: there, every vertex of the arm projects inside the
 // silhouettes, so the one-way mask term has nothing to say; the reverse term
