@@ -387,19 +387,23 @@ int RunPoseSolve(int argc, char** argv) {
       }
       const PoseSequenceSolver starter(model, prior ? &*prior : nullptr, cameras, shape, options);
       std::vector<size_t> used;
-      if (const std::optional<BodyParameters> fitted = starter.FitShape(inputs, &used)) {
+      PoseSolverSummary fit;
+      const std::optional<BodyParameters> fitted = starter.FitShape(inputs, &used, &fit);
+      D3P_LOG(kInfo) << "shape fit: " << fit.BriefReport();
+      if (fitted) {
         shape.alpha = fitted->alpha;
         shape.beta = fitted->beta;
         std::string stems;
         for (size_t k : used)
           stems += (stems.empty() ? "" : ", ") + FrameStem(detections[picked[k]].frame);
-        shape_report += "; then alpha and beta fitted to the masks of " +
-                        (used.size() == 1 ? "frame " + stems
-                                          : std::to_string(used.size()) +
-                                                " frames spread over the take (" + stems + ")") +
-                        " (poses and shape solved together)";
+        shape_report +=
+            "; then alpha and beta fitted to the masks of " +
+            (used.size() == 1 ? "frame " + stems
+                              : std::to_string(used.size()) + " of " + std::to_string(count) +
+                                    " frames spread over the take (" + stems + ")") +
+            " (poses and shape solved together)";
       } else {
-        shape_report += "; no frame had masks and joints enough to fit beta to (mean beta kept)";
+        shape_report += "; the shape fit to the masks failed (" + fit.message + "), mean beta kept";
       }
     }
     D3P_LOG(kInfo) << shape_report;

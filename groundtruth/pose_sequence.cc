@@ -136,8 +136,11 @@ FrameObservation PoseSequenceSolver::Observation(const PoseFrameInput& input) co
 }
 
 std::optional<BodyParameters> PoseSequenceSolver::FitShape(
-    const std::vector<PoseFrameInput>& inputs, std::vector<size_t>* used) const {
+    const std::vector<PoseFrameInput>& inputs, std::vector<size_t>* used,
+    PoseSolverSummary* summary) const {
   used->clear();
+  *summary = PoseSolverSummary{};
+  summary->message = "no frame with masks and joints enough to start";
   std::vector<FrameObservation> frames;
   std::vector<BodyParameters> starts;
   for (size_t i = 0; i < inputs.size(); ++i) {
@@ -151,11 +154,14 @@ std::optional<BodyParameters> PoseSequenceSolver::FitShape(
     starts.push_back(p);
   }
   if (frames.empty()) return std::nullopt;
-  ShapeAndPoseOptions shape_options;
+  ShapeOverFramesOptions shape_options;
   shape_options.solver = options_.solver;
-  shape_options.solver.energy.mask.reverse = true;
-  const PoseSolverSummary s = SolveShapeOverFrames(model_, prior_, frames, &starts, shape_options);
-  if (!s.IsSolutionUsable()) return std::nullopt;
+  std::vector<size_t> kept;
+  *summary = SolveShapeOverFrames(model_, prior_, frames, &starts, shape_options, &kept);
+  if (!summary->IsSolutionUsable()) return std::nullopt;
+  std::vector<size_t> taken;
+  for (size_t k : kept) taken.push_back((*used)[k]);
+  *used = taken;
   return starts.front();
 }
 

@@ -71,13 +71,15 @@ class PoseSequenceSolver {
   bool StartFromJoints(const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& joints,
                        BodyParameters* parameters) const;
 
-  // α and β fitted to several frames' cues at once by SolveShapeOverFrames
-  // (the reverse mask term on: the body may be too small), from this
-  // solver's shape in the poses the frames' joints give. Frames without a
-  // mask or with too few joints to start are left out (`used` gets the
-  // indices of those taken); nullopt when none is left or the solve fails.
+  // α and β fitted to several frames' cues at once by SolveShapeOverFrames,
+  // from this solver's shape in the poses the frames' joints give. Frames
+  // without a mask, with too few joints to start, or whose pose fits far
+  // worse than the others' are left out (`used` gets the indices of those
+  // taken, `summary` the solve's); nullopt when none is
+  // left or the solve fails.
   std::optional<BodyParameters> FitShape(const std::vector<PoseFrameInput>& inputs,
-                                         std::vector<size_t>* used) const;
+                                         std::vector<size_t>* used,
+                                         PoseSolverSummary* summary) const;
 
   const PoseSolver& solver() const { return solver_; }
   // The silhouette of `parameters` in view `v` (CV_8U, 255 on the body).

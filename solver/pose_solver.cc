@@ -226,6 +226,20 @@ void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
 
 namespace d3p {
 
+bool ShapeOverFramesOptions::Check(std::string* why) const {
+  if (!(std::isfinite(drop_above_median) && drop_above_median >= 0)) {
+    *why =
+        "drop_above_median must be finite and non-negative, got " + FormatDouble(drop_above_median);
+    return false;
+  }
+  if (drop_above_median > 0 && drop_above_median < 1) {
+    *why = "drop_above_median below 1 would leave out the median frame itself, got " +
+           FormatDouble(drop_above_median);
+    return false;
+  }
+  return ShapeAndPoseOptions::Check(why);
+}
+
 bool ShapeAndPoseOptions::Check(std::string* why) const {
   if (rounds < 1 || rounds > 100) {
     *why = "rounds must lie in [1, 100], got " + std::to_string(rounds);
@@ -243,14 +257,17 @@ PoseSolverSummary SolveShapeAndPose(const BodyModel& model, const PosePrior* pri
   pose_only.energy.shape = ShapeUnknowns::kFixed;
   both.energy.shape = ShapeUnknowns::kFree;
   both.joints_first = false;  // the pose step before it has fitted the joints
-  PoseSolver pose_step(model, prior, pose_only), joint_step(model, prior, both);
+  PoseSolver first_pose_step(model, prior, pose_only), joint_step(model, prior, both);
+  // Later pose steps start from a pose that already fits the silhouettes.
+  pose_only.joints_first = false;
+  PoseSolver pose_step(model, prior, pose_only);
   PoseSolverSummary last;
   int iterations = 0, evaluations = 0;
   double seconds = 0, initial = 0;
   for (int round = 0; round < options.rounds; ++round) {
-    for (PoseSolver* step : {&pose_step, &joint_step}) {
+    for (PoseSolver* step : {round == 0 ? &first_pose_step : &pose_step, &joint_step}) {
       last = step->Solve(frame, parameters);
-      if (round == 0 && step == &pose_step) initial = last.initial_cost;
+      if (round == 0 && step == &first_pose_step) initial = last.initial_cost;
       iterations += last.iterations;
       evaluations += last.evaluations;
       seconds += last.seconds;
@@ -267,7 +284,8 @@ PoseSolverSummary SolveShapeAndPose(const BodyModel& model, const PosePrior* pri
 PoseSolverSummary SolveShapeOverFrames(const BodyModel& model, const PosePrior* prior,
                                        const std::vector<FrameObservation>& frames,
                                        std::vector<BodyParameters>* parameters,
-                                       const ShapeAndPoseOptions& options) {
+                                       const ShapeOverFramesOptions& options,
+                                       std::vector<size_t>* kept) {
   std::string why;
   D3P_REQUIRE(options.Check(&why)) << "shape over frames options: " << why;
   D3P_REQUIRE(!frames.empty() && parameters->size() == frames.size())
@@ -276,43 +294,82 @@ PoseSolverSummary SolveShapeOverFrames(const BodyModel& model, const PosePrior* 
   const auto start = std::chrono::steady_clock::now();
   PoseSolverOptions pose_only = options.solver;
   pose_only.energy.shape = ShapeUnknowns::kFixed;
+  PoseSolver first_pose_step(model, prior, pose_only);
+  // Later pose steps start from poses that already fit the silhouettes.
+  pose_only.joints_first = false;
   PoseSolver pose_step(model, prior, pose_only);
-  PoseEnergyOptions shape_energy = options.solver.energy;
-  shape_energy.shape = ShapeUnknowns::kFree;
-  shape_energy.weights.shape_prior /= double(frames.size());  // once over all frames
-  std::vector<std::unique_ptr<PoseEnergy>> energies;
-  for (const FrameObservation& frame : frames) {
-    energies.push_back(std::make_unique<PoseEnergy>(model, prior, shape_energy));
-    energies.back()->SetFrame(frame);
-  }
-  constexpr int kShape = kNumBoneScales + kNumShapeOffsets;
-  const auto num_frames = Eigen::Index(frames.size());
-  const Eigen::Index shape_at = kNumPoseDofs * num_frames;  // x = [θ_0 … θ_F−1 | α | β]
   for (BodyParameters& p : *parameters) {
     p.alpha = parameters->front().alpha;
     p.beta = parameters->front().beta;
   }
+  PoseSolverSummary summary;
+  int iterations = 0, evaluations = 0;
+  auto solve_poses = [&](PoseSolver& step, const std::vector<size_t>& which,
+                         std::vector<double>* costs) {
+    for (size_t f : which) {
+      const PoseSolverSummary s = step.Solve(frames[f], &(*parameters)[f]);
+      iterations += s.iterations;
+      evaluations += s.evaluations;
+      if (costs) costs->push_back(s.final_cost);
+      if (!s.IsSolutionUsable()) {
+        summary = s;
+        summary.message = "pose step of frame " + std::to_string(f) + ": " + s.message;
+        return false;
+      }
+    }
+    return true;
+  };
+  std::vector<size_t> all(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) all[f] = f;
+  std::vector<double> pose_costs;
+  if (!solve_poses(first_pose_step, all, &pose_costs)) {
+    summary.iterations = iterations;
+    summary.evaluations = evaluations;
+    return summary;
+  }
+  // A frame whose pose ends far above the others' energy is likely in a
+  // local minimum (an arm over the wrong part of a silhouette): the shape
+  // would bend to it, so it takes no part.
+  std::vector<double> sorted = pose_costs;
+  std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  kept->clear();
+  for (size_t f = 0; f < frames.size(); ++f) {
+    if (options.drop_above_median <= 0 || pose_costs[f] <= options.drop_above_median * median)
+      kept->push_back(f);
+  }
+  const auto num_kept = Eigen::Index(kept->size());
+  PoseEnergyOptions shape_energy = options.solver.energy;
+  shape_energy.shape = ShapeUnknowns::kFree;
+  shape_energy.weights.shape_prior /= double(num_kept);  // once over all frames
+  std::vector<std::unique_ptr<PoseEnergy>> energies;
+  for (size_t f : *kept) {
+    energies.push_back(std::make_unique<PoseEnergy>(model, prior, shape_energy));
+    energies.back()->SetFrame(frames[f]);
+  }
+  constexpr int kShape = kNumBoneScales + kNumShapeOffsets;
+  const Eigen::Index shape_at = kNumPoseDofs * num_kept;  // x = [θ of each kept frame | α | β]
   NormalEquations normal;
   BodyParameters at;
-  // E over all frames; each frame's normal equations land in its pose block,
-  // the shared shape block and the two between them.
+  // E over the kept frames; each frame's normal equations land in its pose
+  // block, the shared shape block and the two between them.
   auto evaluate = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* h, Eigen::VectorXd* g,
                       TermCosts* costs) {
     h->setZero(x.size(), x.size());
     g->setZero(x.size());
     costs->fill(0);
     double total = 0;
-    for (Eigen::Index f = 0; f < num_frames; ++f) {
-      at.pose = x.segment<kNumPoseDofs>(kNumPoseDofs * f);
+    for (Eigen::Index k = 0; k < num_kept; ++k) {
+      at.pose = x.segment<kNumPoseDofs>(kNumPoseDofs * k);
       at.alpha = x.segment<kNumBoneScales>(shape_at);
       at.beta = x.tail<kNumShapeOffsets>();
       normal.Reset(kMaxUnknowns);
       TermCosts frame_costs{};
-      total += energies[size_t(f)]->Evaluate(at, &normal, &frame_costs);
+      total += energies[size_t(k)]->Evaluate(at, &normal, &frame_costs);
       for (size_t t = 0; t < costs->size(); ++t) (*costs)[t] += frame_costs[t];
       const Eigen::MatrixXd& fh = normal.Hessian();
       const Eigen::VectorXd& fg = normal.gradient();
-      const Eigen::Index pose_at = kNumPoseDofs * f;
+      const Eigen::Index pose_at = kNumPoseDofs * k;
       h->block<kNumPoseDofs, kNumPoseDofs>(pose_at, pose_at) =
           fh.topLeftCorner<kNumPoseDofs, kNumPoseDofs>();
       h->block<kNumPoseDofs, kShape>(pose_at, shape_at) = fh.topRightCorner<kNumPoseDofs, kShape>();
@@ -333,29 +390,16 @@ PoseSolverSummary SolveShapeOverFrames(const BodyModel& model, const PosePrior* 
   };
   auto project = [&](Eigen::VectorXd* x) {
     if (!options.solver.project_onto_limits) return;
-    for (Eigen::Index f = 0; f < num_frames; ++f)
-      x->segment<kNumPoseDofs>(kNumPoseDofs * f) =
-          skeleton.Clamp(x->segment<kNumPoseDofs>(kNumPoseDofs * f));
+    for (Eigen::Index k = 0; k < num_kept; ++k)
+      x->segment<kNumPoseDofs>(kNumPoseDofs * k) =
+          skeleton.Clamp(x->segment<kNumPoseDofs>(kNumPoseDofs * k));
   };
-  PoseSolverSummary summary;
-  int iterations = 0, evaluations = 0;
   double initial = -1;
   for (int round = 0; round < options.rounds; ++round) {
-    for (size_t f = 0; f < frames.size(); ++f) {
-      const PoseSolverSummary s = pose_step.Solve(frames[f], &(*parameters)[f]);
-      iterations += s.iterations;
-      evaluations += s.evaluations;
-      if (!s.IsSolutionUsable()) {
-        summary = s;
-        summary.message = "pose step of frame " + std::to_string(f) + ": " + s.message;
-        summary.iterations = iterations;
-        summary.evaluations = evaluations;
-        return summary;
-      }
-    }
+    if (round > 0 && !solve_poses(pose_step, *kept, nullptr)) break;
     Eigen::VectorXd x(shape_at + kShape);
-    for (Eigen::Index f = 0; f < num_frames; ++f)
-      x.segment<kNumPoseDofs>(kNumPoseDofs * f) = (*parameters)[size_t(f)].pose;
+    for (Eigen::Index k = 0; k < num_kept; ++k)
+      x.segment<kNumPoseDofs>(kNumPoseDofs * k) = (*parameters)[(*kept)[size_t(k)]].pose;
     x.segment<kNumBoneScales>(shape_at) = parameters->front().alpha;
     x.tail<kNumShapeOffsets>() = parameters->front().beta;
     summary = PoseSolverSummary{};
@@ -365,9 +409,9 @@ PoseSolverSummary SolveShapeOverFrames(const BodyModel& model, const PosePrior* 
     if (initial < 0) initial = summary.initial_cost;
     iterations += summary.iterations;
     evaluations += summary.evaluations;
-    for (Eigen::Index f = 0; f < num_frames; ++f) {
-      BodyParameters& p = (*parameters)[size_t(f)];
-      p.pose = x.segment<kNumPoseDofs>(kNumPoseDofs * f);
+    for (Eigen::Index k = 0; k < num_kept; ++k)
+      (*parameters)[(*kept)[size_t(k)]].pose = x.segment<kNumPoseDofs>(kNumPoseDofs * k);
+    for (BodyParameters& p : *parameters) {
       p.alpha = x.segment<kNumBoneScales>(shape_at);
       p.beta = x.tail<kNumShapeOffsets>();
     }

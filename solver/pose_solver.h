@@ -96,18 +96,29 @@ PoseSolverSummary SolveShapeAndPose(const BodyModel& model, const PosePrior* pri
                                     const FrameObservation& frame, BodyParameters* parameters,
                                     const ShapeAndPoseOptions& options = {});
 
+struct ShapeOverFramesOptions : ShapeAndPoseOptions {
+  // A frame whose first pose step ends above this × the frames' median
+  // energy is left out of the shape (0: keep all).
+  double drop_above_median = 2;
+
+  bool Check(std::string* why) const;
+};
+
 // One shape from several frames of a take (a few well-spread ones: one
-// frame's silhouettes leave depth and the hidden side free). Each round
-// solves every frame's pose with the shape fixed, then every pose and the
-// shape together (x = [θ_0 … θ_F−1 | α | β], dense normal equations) on the
-// sum of the frames' energies, the shape prior counted once. `parameters`
-// holds one start per frame (the shape is taken from the first) and
-// receives the poses, each with the fitted shape. The summary is the last
-// joint step's, with the iterations and time of all; a pose step that fails
-// ends the solve with its termination.
+// frame's silhouettes leave depth and the hidden side free). Every frame's
+// pose is solved with the shape fixed; frames that end far above the
+// others' energy are left out (`kept` gets the others); then each round
+// solves every kept frame's pose and the shape together (x = [θ_0 … θ_K−1 |
+// α | β], dense normal equations) on the sum of their energies, the shape
+// prior counted once, and re-solves their poses alone before the next.
+// `parameters` holds one start per frame (the shape is taken from the
+// first) and receives the poses, each with the fitted shape. The summary is
+// the last joint step's, with the iterations and time of all; a pose step
+// that fails ends the solve with its termination.
 PoseSolverSummary SolveShapeOverFrames(const BodyModel& model, const PosePrior* prior,
                                        const std::vector<FrameObservation>& frames,
                                        std::vector<BodyParameters>* parameters,
-                                       const ShapeAndPoseOptions& options = {});
+                                       const ShapeOverFramesOptions& options,
+                                       std::vector<size_t>* kept);
 
 }  // namespace d3p

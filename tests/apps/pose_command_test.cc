@@ -76,7 +76,7 @@ TEST_F(PoseCommandTest, WithoutAShapeTheShapeComesFromTheTake) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(test::Contains(r.output, "bone scales from the median lengths")) << r.output;
   EXPECT_TRUE(test::Contains(r.output,
-                             "fitted to the masks of 5 frames spread over the take "
+                             "fitted to the masks of 5 of 5 frames spread over the take "
                              "(000000, 000001, 000003, 000004, 000005)"))
       << r.output;
   BodyParameters estimate;

@@ -36,6 +36,15 @@ class SkinningTest : public ::testing::Test {
   SkeletonRest rest = SkeletonRest::Proportional(skeleton);
   SkinnedMesh mesh = simulation::CapsuleBody(skeleton, rest, 40, 3);
   SkinningEvaluator evaluator{skeleton, rest, mesh};
+
+  // Every DOF uniform in ±scale (seeded), clamped to the limits.
+  PoseVector RandomPose(unsigned seed, double scale) const {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-scale, scale);
+    PoseVector pose;
+    for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = u(rng);
+    return skeleton.Clamp(pose);
+  }
 };
 
 TEST_F(SkinningTest, RestPoseReproducesTheRestMesh) {
@@ -46,11 +55,7 @@ TEST_F(SkinningTest, RestPoseReproducesTheRestMesh) {
 }
 
 TEST_F(SkinningTest, RigidlyBoundVerticesFollowTheirJoint) {
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  PoseVector pose;
-  for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = u(rng);
-  evaluator.Evaluate(skeleton.Clamp(pose), BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
+  evaluator.Evaluate(RandomPose(4, 0.5), BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
   int checked = 0;
   for (int i = 0; i < mesh.num_vertices(); ++i) {
     if (mesh.influence_weights[i][0] != 1.0) continue;
@@ -66,11 +71,9 @@ TEST_F(SkinningTest, RigidlyBoundVerticesFollowTheirJoint) {
 }
 
 TEST_F(SkinningTest, JacobiansMatchFiniteDifferences) {
-  std::mt19937 rng(8);
+  const PoseVector pose = RandomPose(8, 0.5);
+  std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-1, 1);
-  PoseVector pose;
-  for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = 0.5 * u(rng);
-  pose = skeleton.Clamp(pose);
   BoneScaleVector alpha;
   for (int k = 0; k < kNumBoneScales; ++k) alpha[k] = 0.1 * u(rng);
   ShapeOffsetVector beta;
@@ -121,13 +124,12 @@ TEST_F(SkinningTest, JacobiansMatchFiniteDifferences) {
 }
 
 TEST_F(SkinningTest, BlendedPointIsTheBlendOfItsCornersWithTheirJacobians) {
-  std::mt19937 rng(12);
+  const PoseVector pose = RandomPose(12, 0.5);
+  std::mt19937 rng(14);
   std::uniform_real_distribution<double> u(-1, 1);
-  PoseVector pose;
-  for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = 0.5 * u(rng);
   ShapeOffsetVector beta;
   for (int k = 0; k < kNumShapeOffsets; ++k) beta[k] = u(rng);
-  evaluator.Evaluate(skeleton.Clamp(pose), BoneScaleVector::Constant(0.05), beta);
+  evaluator.Evaluate(pose, BoneScaleVector::Constant(0.05), beta);
   // Corners anywhere on the body (one chain or several, blended influences
   // or rigid ones), weights from a random barycentric draw.
   std::uniform_int_distribution<int> vertex(0, mesh.num_vertices() - 1);
@@ -168,11 +170,7 @@ TEST_F(SkinningTest, BlendedPointIsTheBlendOfItsCornersWithTheirJacobians) {
 }
 
 TEST_F(SkinningTest, BlendedPointJacobianMatchesFiniteDifferences) {
-  std::mt19937 rng(13);
-  std::uniform_real_distribution<double> u(-1, 1);
-  PoseVector pose;
-  for (int k = 0; k < kNumPoseDofs; ++k) pose[k] = 0.5 * u(rng);
-  pose = skeleton.Clamp(pose);
+  const PoseVector pose = RandomPose(13, 0.5);
   evaluator.EvaluateSkeleton(pose, BoneScaleVector::Zero(), ShapeOffsetVector::Zero());
   // A hand, a foot and the head blended: three chains that share only the root and spine.
   const std::array<int, 3> corners{mesh.num_vertices() / 7, mesh.num_vertices() / 2,

@@ -274,13 +274,13 @@ TEST_F(ShapeFromImagesTest, SeveralFramesDetermineTheShapeBetterThanOne) {
   for (size_t i = 0; i < frames.size(); ++i) {
     for (size_t v = 0; v < frames[i].views.size(); ++v) frames[i].views[v].mask = &fields[i][v];
   }
-  ShapeAndPoseOptions options;
-  options.solver.energy.mask.reverse = true;
+  ShapeOverFramesOptions options;
   BodyParameters one = starts[0];
   const PoseSolverSummary single = SolveShapeAndPose(*model_, &prior_, frames[0], &one, options);
   std::vector<BodyParameters> solved = starts;
+  std::vector<size_t> kept;
   const PoseSolverSummary several =
-      SolveShapeOverFrames(*model_, &prior_, frames, &solved, options);
+      SolveShapeOverFrames(*model_, &prior_, frames, &solved, options, &kept);
   const double from_one = ShapeError(one), from_several = ShapeError(solved[0]);
   double posed = 0;
   for (size_t i = 0; i < picked.size(); ++i)
@@ -291,6 +291,7 @@ TEST_F(ShapeFromImagesTest, SeveralFramesDetermineTheShapeBetterThanOne) {
       ShapeError(starts[0]), from_one, 1e3 * single.seconds, from_several, 1e3 * several.seconds,
       posed);
   ASSERT_TRUE(several.IsSolutionUsable()) << several.BriefReport();
+  EXPECT_EQ(kept.size(), picked.size());  // every start is near its truth: none fits far worse
   for (const BodyParameters& p : solved) {
     EXPECT_EQ(p.alpha, solved[0].alpha);
     EXPECT_EQ(p.beta, solved[0].beta);
