@@ -213,8 +213,10 @@ int RunPoseSolve(int argc, char** argv) {
                  "Folder with one entry per camera: OpenPose JSON folders or COCO JSON files");
   app.add_option("--layout", folder.layout, "Glob for the camera entries of the keypoint folder")
       ->capture_default_str();
-  app.add_option("--keypoint-layout", keypoint_layout,
-                 "coco18 | body25 | body25b | halpe26 (default: from the keypoint count)");
+  app.add_option(
+      "--keypoint-layout", keypoint_layout,
+      "coco18 | body25 | body25b | halpe26 (default: as the files name it, else from the "
+      "keypoint count; 25 keypoints from their geometry)");
   app.add_option("--masks", masks_dir, "Masks: <dir>/<camera>/<frame>.png (none: no mask term)");
   app.add_option("--joints3d", joints_path,
                  "Triangulated joints (d3p triangulate): which views each joint may use, and "
@@ -330,8 +332,10 @@ int RunPoseSolve(int argc, char** argv) {
               "masks of a camera the calibration (" + cameras_source + ") does not have", name);
       }
     }
+    KeypointFolderReport read;
     const std::vector<FrameDetections> detections =
-        ReadKeypointFolder(keypoints_dir, cameras, folder);
+        ReadKeypointFolder(keypoints_dir, cameras, folder, nullptr, &read);
+    D3P_LOG(kInfo) << read.Describe();
     if (detections.empty()) ThrowInputError(keypoints_dir, "keypoints", "holds no frames");
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);

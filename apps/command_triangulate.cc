@@ -74,8 +74,10 @@ int RunTriangulate(int argc, char** argv) {
   app.add_option("--layout", folder.layout,
                  "Glob for the camera entries of the keypoint folder, e.g. 'cam*_json'")
       ->capture_default_str();
-  app.add_option("--keypoint-layout", keypoint_layout,
-                 "coco18 | body25 | body25b | halpe26 (default: from the keypoint count)");
+  app.add_option(
+      "--keypoint-layout", keypoint_layout,
+      "coco18 | body25 | body25b | halpe26 (default: as the files name it, else from the "
+      "keypoint count; 25 keypoints from their geometry)");
   app.add_option("-o,--output", output,
                  "Output folder: joints3d.jsonl, joints3d.trc, joints3d.csv, triangulation.png");
   app.add_option(
@@ -155,9 +157,17 @@ int RunTriangulate(int argc, char** argv) {
       ThrowInputError(from_session ? session_dir : cameras_path, "cameras",
                       "triangulation needs at least 2 cameras", std::to_string(cameras.size()));
     }
+    D3P_LOG(kInfo) << "frame rate " << FormatDouble(frame_rate)
+                   << " fps for the TRC and CSV times ("
+                   << (app.count("--fps") ? "--fps"
+                       : from_session     ? "the session's"
+                                          : "the default: give --fps for the recording's")
+                   << ")";
     CameraEntries matched;
+    KeypointFolderReport read;
     const std::vector<FrameDetections> frames =
-        ReadKeypointFolder(keypoints_dir, cameras, folder, &matched);
+        ReadKeypointFolder(keypoints_dir, cameras, folder, &matched, &read);
+    D3P_LOG(kInfo) << read.Describe();
     if (frames.empty())
       ThrowInputError(keypoints_dir, "keypoints", "holds no frames", keypoints_dir);
     const bool by_order = matched.match == CameraMatch::kBySortedOrder;

@@ -162,21 +162,41 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
   const json& people = RequireArray(RequireMember(doc, "people", root), root["people"]);
   OpenPoseFrame frame;
   std::optional<KeypointLayout> found = layout;
+  if (!found) {
+    if (const json* named = FindMember(doc, "d3p_keypoint_layout", root)) {
+      const JsonField at = root["d3p_keypoint_layout"];
+      if (!named->is_string()) at.Fail("must be a layout name", named);
+      found = ParseKeypointLayout(named->get<std::string>());
+      if (!found)
+        at.Fail("unknown layout '" + named->get<std::string>() +
+                    "' (coco18, body25, body25b, halpe26, coco17)",
+                named);
+    }
+  }
   for (size_t i = 0; i < people.size(); ++i) {
     const JsonField at = root["people"][i];
     const json& p = RequireObject(people[i], at);
     const auto values =
         ReadDoubleArray(RequireMember(p, "pose_keypoints_2d", at), at["pose_keypoints_2d"]);
+    if (values.empty()) {
+      ++frame.empty_people;
+      continue;
+    }
     if (values.size() % 3 != 0) {
       at["pose_keypoints_2d"].Fail("length must be a multiple of 3 (x, y, confidence)",
                                    &p["pose_keypoints_2d"]);
     }
     const int count = static_cast<int>(values.size() / 3);
     if (!found) {
-      found = LayoutForCount(count);
+      if (count == 25) {
+        frame.layout_decided = false;
+        found = KeypointLayout::kBody25;
+      } else {
+        found = LayoutForCount(count);
+      }
       if (!found) {
         at["pose_keypoints_2d"].Fail("cannot tell the layout from " + std::to_string(count) +
-                                     " keypoints; expected 18, 25 or 26");
+                                     " keypoints; expected 17, 18, 25 or 26");
       }
     }
     if (count != NumLayoutKeypoints(*found)) {
@@ -192,6 +212,7 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
         person.id = ReadPersonId(*id, at["person_id"]);
       }
     }
+    bool detected = false;
     for (int k = 0; k < count; ++k) {
       const Keypoint2D kp{values[3 * k], values[3 * k + 1], values[3 * k + 2]};
       if (!(kp.confidence >= 0 && kp.confidence <= kMaxConfidence)) {
@@ -205,7 +226,12 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
                                                      &p["pose_keypoints_2d"][3 * k + axis]);
         }
       }
+      detected = detected || kp.confidence > 0;
       person.keypoints.push_back({kp.x, kp.y, std::min(kp.confidence, 1.0)});
+    }
+    if (!detected) {
+      ++frame.undetected_people;
+      continue;
     }
     frame.people.push_back(std::move(person));
   }
@@ -213,9 +239,59 @@ OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
   return frame;
 }
 
+void LayoutVotes::Add(const PersonKeypoints& person) {
+  if (person.keypoints.size() != 25) return;
+  constexpr double kConfident = 0.3;
+  const auto& k = person.keypoints;
+  auto seen = [&](std::initializer_list<int> ids) {
+    for (int i : ids) {
+      if (k[size_t(i)].confidence < kConfident) return false;
+    }
+    return true;
+  };
+  auto point = [&](int i) { return std::array<double, 2>{k[size_t(i)].x, k[size_t(i)].y}; };
+  auto distance = [](std::array<double, 2> a, std::array<double, 2> b) {
+    return std::hypot(a[0] - b[0], a[1] - b[1]);
+  };
+  // BODY_25: keypoint 1 (neck) near the middle of 2 and 5 (the shoulders).
+  bool neck_between = false;
+  if (seen({1, 2, 5})) {
+    const double width = distance(point(2), point(5));
+    const std::array<double, 2> middle{(k[2].x + k[5].x) / 2, (k[2].y + k[5].y) / 2};
+    neck_between = width > 0 && distance(point(1), middle) < 0.25 * width;
+  }
+  // BODY_25B: keypoints 1 and 2 (the eyes) near 0 (the nose), against 5 to 6 (the shoulders).
+  bool eyes_by_nose = false;
+  if (seen({0, 1, 2, 5, 6})) {
+    const double width = distance(point(5), point(6));
+    eyes_by_nose = width > 0 && distance(point(1), point(0)) < 0.3 * width &&
+                   distance(point(2), point(0)) < 0.3 * width;
+  }
+  if (neck_between && !eyes_by_nose) {
+    ++body25;
+  } else if (eyes_by_nose && !neck_between) {
+    ++body25b;
+  } else {
+    ++undecided;
+  }
+}
+
+std::optional<KeypointLayout> LayoutVotes::Decide(std::string* why) const {
+  const int decided = body25 + body25b;
+  const std::string votes = std::to_string(body25) + " people look like BODY_25 (neck between " +
+                            "the shoulders), " + std::to_string(body25b) +
+                            " like BODY_25B (eyes beside the nose), " + std::to_string(undecided) +
+                            " neither";
+  *why = votes;
+  if (body25 >= kMinVotes && body25 >= 0.9 * decided) return KeypointLayout::kBody25;
+  if (body25b >= kMinVotes && body25b >= 0.9 * decided) return KeypointLayout::kBody25B;
+  return std::nullopt;
+}
+
 std::string SerializeOpenPoseJson(const OpenPoseFrame& frame) {
   json doc;
   doc["version"] = 1.3;
+  doc["d3p_keypoint_layout"] = std::string(KeypointLayoutName(frame.layout));
   doc["people"] = json::array();
   for (const PersonKeypoints& person : frame.people) {
     D3P_REQUIRE(static_cast<int>(person.keypoints.size()) == NumLayoutKeypoints(frame.layout))

@@ -49,14 +49,38 @@ PersonKeypoints FromD3pKeypoints(const std::array<Keypoint2D, kNumKeypoints>& ke
                                  KeypointLayout layout, int id = -1);
 
 // OpenPose JSON: {"version":..., "people":[{"person_id":[..], "pose_keypoints_2d":[x,y,c,...]}]}.
-// With layout unset, it is taken from the keypoint count (18, 25 → BODY_25, 26).
+// The layout: as given; else as the file names it (d3p writes
+// "d3p_keypoint_layout"); else from the keypoint count where it decides (17,
+// 18, 26). 25 keypoints may be BODY_25 or BODY_25B: the frame then reads as
+// BODY_25 with layout_decided false, for LayoutVotes over many frames to
+// decide. Entries with no keypoints (OpenPose's placeholders) and people
+// with every confidence 0 are no detections: skipped and counted.
 struct OpenPoseFrame {
   KeypointLayout layout = KeypointLayout::kCoco18;
+  bool layout_decided = true;
   std::vector<PersonKeypoints> people;
+  int empty_people = 0;       // "pose_keypoints_2d": []
+  int undetected_people = 0;  // every keypoint at confidence 0
 };
 OpenPoseFrame ParseOpenPoseJson(std::string_view text, std::string_view source,
                                 std::optional<KeypointLayout> layout = std::nullopt);
 std::string SerializeOpenPoseJson(const OpenPoseFrame& frame);
+
+// Tells BODY_25 from BODY_25B by where keypoint 1 lies: BODY_25's is the
+// neck, between the shoulders (2 and 5); BODY_25B's the left eye, beside the
+// nose (0) and the right eye (2), a fraction of the shoulder width (5 to 6)
+// away. Each 25-keypoint person with those keypoints confident votes for
+// the one layout it fits.
+struct LayoutVotes {
+  int body25 = 0, body25b = 0;
+  int undecided = 0;  // fits both or neither, or lacks the keypoints
+
+  void Add(const PersonKeypoints& person);
+  // The layout with at least kMinVotes votes and 90% of the decided ones;
+  // else nullopt and *why says what the votes were.
+  std::optional<KeypointLayout> Decide(std::string* why) const;
+  static constexpr int kMinVotes = 3;
+};
 
 // COCO keypoint JSON: a dataset ({"images", "annotations", "categories"}) or a
 // results list ([{"image_id", "keypoints", "score"}]). 17 keypoints per person,

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
@@ -31,10 +32,22 @@ std::optional<int64_t> FrameNumberOf(const fs::path& file) {
   return std::stoll(stem.substr(begin, end - begin));
 }
 
-// One camera's detections by frame.
-std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entry,
-                                                            const KeypointFolderOptions& options) {
-  std::map<int64_t, std::vector<Keypoints18>> frames;
+// One file's people, in the layout it was read in.
+struct RawDetections {
+  std::vector<PersonKeypoints> people;
+  KeypointLayout layout = KeypointLayout::kCoco17;
+  bool layout_decided = true;
+};
+
+// One camera's detections by frame, before the layout is settled.
+std::map<int64_t, RawDetections> ReadCameraEntry(const fs::path& entry,
+                                                 const KeypointFolderOptions& options,
+                                                 KeypointFolderReport* report) {
+  std::map<int64_t, RawDetections> frames;
+  auto add_coco = [&](const CocoImageKeypoints& image) {
+    RawDetections& raw = frames[image.image_id];
+    raw.people.insert(raw.people.end(), image.people.begin(), image.people.end());
+  };
   if (fs::is_directory(entry)) {
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(entry)) {
@@ -46,8 +59,7 @@ std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entr
       if (!frame)
         ThrowInputError(file.string(), "file name", "holds no frame number",
                         file.filename().string());
-      auto [it, added] = frames.emplace(*frame, std::vector<Keypoints18>{});
-      if (!added)
+      if (frames.count(*frame))
         ThrowInputError(file.string(), "file name",
                         "frame " + std::to_string(*frame) + " appears twice in " + entry.string(),
                         file.filename().string());
@@ -55,26 +67,25 @@ std::map<int64_t, std::vector<Keypoints18>> ReadCameraEntry(const fs::path& entr
       const std::string text = ReadTextFile(file);
       const json doc = ParseJsonText(text, file.string());
       if (!doc.is_object() || doc.contains("people")) {
-        const OpenPoseFrame parsed =
-            ParseOpenPoseJson(text, file.string(), options.keypoint_layout);
-        for (const PersonKeypoints& p : parsed.people)
-          it->second.push_back(ToD3pKeypoints(p, parsed.layout));
+        OpenPoseFrame parsed = ParseOpenPoseJson(text, file.string(), options.keypoint_layout);
+        report->empty_people += parsed.empty_people;
+        report->undetected_people += parsed.undetected_people;
+        RawDetections& raw = frames[*frame];
+        raw.people = std::move(parsed.people);
+        raw.layout = parsed.layout;
+        raw.layout_decided = parsed.layout_decided;
       } else {
-        for (const CocoImageKeypoints& image : ParseCocoKeypointsJson(text, file.string())) {
-          for (const PersonKeypoints& p : image.people)
-            it->second.push_back(ToD3pKeypoints(p, KeypointLayout::kCoco17));
-        }
+        frames[*frame];
+        for (const CocoImageKeypoints& image : ParseCocoKeypointsJson(text, file.string()))
+          add_coco(image);
       }
     }
     if (files.empty())
       ThrowInputError(entry.string(), "folder", "holds no .json keypoint files", entry.string());
   } else if (entry.extension() == ".json") {
     for (const CocoImageKeypoints& image :
-         ParseCocoKeypointsJson(ReadTextFile(entry), entry.string())) {
-      std::vector<Keypoints18>& people = frames[image.image_id];
-      for (const PersonKeypoints& p : image.people)
-        people.push_back(ToD3pKeypoints(p, KeypointLayout::kCoco17));
-    }
+         ParseCocoKeypointsJson(ReadTextFile(entry), entry.string()))
+      add_coco(image);
   } else {
     ThrowInputError(entry.string(), "entry",
                     "is neither a folder of OpenPose JSON nor a COCO .json file",
@@ -185,22 +196,70 @@ CameraEntries MatchCameraEntries(const fs::path& folder, const std::vector<Camer
   return matched;
 }
 
+std::string KeypointFolderReport::Describe() const {
+  std::string text = "keypoint layout " + layout;
+  if (empty_people > 0)
+    text += "; " + std::to_string(empty_people) + " empty person entries skipped";
+  if (undetected_people > 0)
+    text += "; " + std::to_string(undetected_people) + " people with no keypoint detected skipped";
+  return text;
+}
+
 std::vector<FrameDetections> ReadKeypointFolder(const fs::path& folder,
                                                 const std::vector<Camera>& cameras,
                                                 const KeypointFolderOptions& options,
-                                                CameraEntries* matched_out) {
+                                                CameraEntries* matched_out,
+                                                KeypointFolderReport* report_out) {
   CameraEntries matched = MatchCameraEntries(folder, cameras, options.layout);
   if (matched_out) *matched_out = matched;
   const std::vector<fs::path>& entries = matched.entries;
+  KeypointFolderReport report;
+  std::vector<std::map<int64_t, RawDetections>> raw(entries.size());
+  for (size_t v = 0; v < entries.size(); ++v)
+    raw[v] = ReadCameraEntry(entries[v], options, &report);
+  // 25 keypoints that no option or file names: BODY_25 or BODY_25B, told
+  // apart by the geometry of every such person in the take.
+  LayoutVotes votes;
+  bool undecided = false;
+  std::set<std::string> layouts;
+  for (const auto& camera : raw) {
+    for (const auto& [frame, detections] : camera) {
+      if (detections.people.empty()) continue;
+      if (detections.layout_decided) {
+        layouts.insert(std::string(KeypointLayoutName(detections.layout)));
+        continue;
+      }
+      undecided = true;
+      for (const PersonKeypoints& p : detections.people) votes.Add(p);
+    }
+  }
+  std::optional<KeypointLayout> recognised;
+  if (undecided) {
+    std::string why;
+    recognised = votes.Decide(&why);
+    if (!recognised)
+      ThrowInputError(folder.string(), "keypoint layout",
+                      "25 keypoints per person could be BODY_25 or BODY_25B and their geometry "
+                      "does not tell (" +
+                          why + "); name it with --keypoint-layout body25 or body25b",
+                      "25 keypoints");
+    layouts.insert(std::string(KeypointLayoutName(*recognised)) + " (recognised: " + why + ")");
+  }
+  for (const std::string& l : layouts) report.layout += (report.layout.empty() ? "" : ", ") + l;
+  if (report.layout.empty()) report.layout = "none (no person detected)";
+  if (options.keypoint_layout) report.layout += " (as given)";
   std::map<int64_t, FrameDetections> frames;
   for (size_t v = 0; v < entries.size(); ++v) {
-    for (auto& [frame, people] : ReadCameraEntry(entries[v], options)) {
+    for (const auto& [frame, detections] : raw[v]) {
       FrameDetections& f = frames[frame];
       f.frame = frame;
       f.views.resize(cameras.size());
-      f.views[v] = std::move(people);
+      const KeypointLayout layout = detections.layout_decided ? detections.layout : *recognised;
+      for (const PersonKeypoints& p : detections.people)
+        f.views[v].push_back(ToD3pKeypoints(p, layout));
     }
   }
+  if (report_out) *report_out = report;
   std::vector<FrameDetections> out;
   for (auto& [frame, f] : frames) out.push_back(std::move(f));
   return out;
@@ -385,14 +444,15 @@ std::string SerializeTrc(const std::vector<FrameJoints>& frames, double frame_ra
   o << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigN"
        "umFrames\n";
   o << frame_rate << "\t" << frame_rate << "\t" << n << "\t" << kNumKeypoints << "\tm\t"
-    << frame_rate << "\t" << first << "\t" << n << "\n";
+    << frame_rate << "\t" << first + 1 << "\t" << n << "\n";
   o << "Frame#\tTime";
   for (int k = 0; k < kNumKeypoints; ++k) o << "\t" << KeypointNames()[k] << "\t\t";
   o << "\n\t";
   for (int k = 1; k <= kNumKeypoints; ++k) o << "\tX" << k << "\tY" << k << "\tZ" << k;
   o << "\n\n";
   for (const FrameJoints& f : frames) {
-    o << f.frame << "\t" << static_cast<double>(f.frame) / frame_rate;
+    // OpenSim counts frames from 1: frame id 0 is Frame# 1, at time 0.
+    o << f.frame + 1 << "\t" << static_cast<double>(f.frame) / frame_rate;
     for (const JointEstimate& j : f.joints) {
       if (j.valid()) {
         o << "\t" << j.point.y() << "\t" << j.point.z() << "\t" << j.point.x();

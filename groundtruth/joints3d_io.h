@@ -24,7 +24,17 @@ struct KeypointFolderOptions {
   // folders of per-frame OpenPose JSON, or COCO JSON files), paired with the
   // cameras by MatchCameraEntries.
   std::string layout = "*";
-  std::optional<KeypointLayout> keypoint_layout;  // unset: from each file's keypoint count
+  // Unset: as each file names it, else from its keypoint count; 25 keypoints
+  // (BODY_25 or BODY_25B) from the geometry of the take's people (LayoutVotes).
+  std::optional<KeypointLayout> keypoint_layout;
+};
+
+// What reading a keypoint folder found besides the detections.
+struct KeypointFolderReport {
+  std::string layout;         // the layout(s) used and how they were settled
+  int empty_people = 0;       // OpenPose entries with no keypoints, skipped
+  int undetected_people = 0;  // people with every confidence 0, skipped
+  std::string Describe() const;
 };
 
 // How keypoint entries (folders or files) were paired with the cameras.
@@ -50,11 +60,14 @@ CameraEntries MatchCameraEntries(const std::filesystem::path& folder,
 // Reads every camera's detections from the entries MatchCameraEntries pairs
 // with them (into `matched`, when given); frames are the union of the frame
 // ids (OpenPose: the last number in the file name; COCO: image_id), in order;
-// a camera without a file for a frame has no detections in it.
+// a camera without a file for a frame has no detections in it. Throws naming
+// the folder and --keypoint-layout when 25-keypoint detections fit neither
+// BODY_25 nor BODY_25B clearly.
 std::vector<FrameDetections> ReadKeypointFolder(const std::filesystem::path& folder,
                                                 const std::vector<Camera>& cameras,
                                                 const KeypointFolderOptions& options = {},
-                                                CameraEntries* matched = nullptr);
+                                                CameraEntries* matched = nullptr,
+                                                KeypointFolderReport* report = nullptr);
 
 // joints3d.jsonl: {"frame", "joints": [{"name", "status", "position", "covariance",
 // "views", "reprojection_error_px", "geometry"}], "people", "swaps_repaired"} per line.

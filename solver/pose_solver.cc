@@ -257,17 +257,14 @@ PoseSolverSummary SolveShapeAndPose(const BodyModel& model, const PosePrior* pri
   pose_only.energy.shape = ShapeUnknowns::kFixed;
   both.energy.shape = ShapeUnknowns::kFree;
   both.joints_first = false;  // the pose step before it has fitted the joints
-  PoseSolver first_pose_step(model, prior, pose_only), joint_step(model, prior, both);
-  // Later pose steps start from a pose that already fits the silhouettes.
-  pose_only.joints_first = false;
-  PoseSolver pose_step(model, prior, pose_only);
+  PoseSolver pose_step(model, prior, pose_only), joint_step(model, prior, both);
   PoseSolverSummary last;
   int iterations = 0, evaluations = 0;
   double seconds = 0, initial = 0;
   for (int round = 0; round < options.rounds; ++round) {
-    for (PoseSolver* step : {round == 0 ? &first_pose_step : &pose_step, &joint_step}) {
+    for (PoseSolver* step : {&pose_step, &joint_step}) {
       last = step->Solve(frame, parameters);
-      if (round == 0 && step == &first_pose_step) initial = last.initial_cost;
+      if (round == 0 && step == &pose_step) initial = last.initial_cost;
       iterations += last.iterations;
       evaluations += last.evaluations;
       seconds += last.seconds;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
 
@@ -101,14 +102,14 @@ TEST(Joints3dIo, TrcAndCsvHoldEveryFrameInMetres) {
   }
   ASSERT_EQ(lines.size(), 6 + frames.size());
   EXPECT_EQ(lines[0], "PathFileType\t4\t(X/Y/Z)\twalk.trc");
-  EXPECT_EQ(lines[2], "50\t50\t40\t18\tm\t50\t0\t40");
+  EXPECT_EQ(lines[2], "50\t50\t40\t18\tm\t50\t1\t40");  // OpenSim's first frame is 1
   EXPECT_EQ(lines[5], "");
   // Frame 10's nose in Y-up order: (y, z, x) of the world point.
   std::istringstream row(lines[6 + 10]);
   double frame, time, x, y, z;
   row >> frame >> time >> x >> y >> z;
   const Eigen::Vector3d nose = frames[10].joints[0].point;
-  EXPECT_EQ(frame, 10);
+  EXPECT_EQ(frame, 11);
   EXPECT_DOUBLE_EQ(time, 0.2);
   EXPECT_NEAR(x, nose.y(), 1e-8);
   EXPECT_NEAR(y, nose.z(), 1e-8);
@@ -222,6 +223,118 @@ TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
           << KeypointLayoutName(layout) << " " << k;
     }
   }
+}
+
+// Writes `detections` as OpenPose folders in `layout`, one per camera, as
+// OpenPose itself writes them: without d3p's layout field.
+void WriteOpenPoseFolders(const fs::path& dir, const std::vector<Camera>& cameras,
+                          const std::vector<FrameDetections>& detections, KeypointLayout layout) {
+  for (size_t v = 0; v < cameras.size(); ++v) {
+    fs::create_directories(dir / cameras[v].name);
+    for (const FrameDetections& f : detections) {
+      OpenPoseFrame frame;
+      frame.layout = layout;
+      for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, layout));
+      nlohmann::json doc = nlohmann::json::parse(SerializeOpenPoseJson(frame));
+      doc.erase("d3p_keypoint_layout");
+      WriteFileAtomic(dir / cameras[v].name / (std::to_string(f.frame) + ".json"), doc.dump());
+    }
+  }
+}
+
+// Detections as a detector gives them (σ 2 px, 10% outliers, 5% missed, a
+// second person in some views), in each 25-keypoint layout: read without
+// options, each is recognised and reads back to the same keypoints.
+TEST(Joints3dIo, Body25AndBody25bAreToldApartByTheirGeometry) {
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  simulation::DetectionNoiseOptions noise;
+  noise.spurious_rate = 0.2;
+  const std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {simulation::WalkingFigure(20, 50)}, noise);
+  for (KeypointLayout layout : {KeypointLayout::kBody25, KeypointLayout::kBody25B}) {
+    test::ScratchDir dir;
+    WriteOpenPoseFolders(dir.path(), cameras, detections, layout);
+    KeypointFolderReport report;
+    const std::vector<FrameDetections> back =
+        ReadKeypointFolder(dir.path(), cameras, {}, nullptr, &report);
+    EXPECT_EQ(report.layout.rfind(std::string(KeypointLayoutName(layout)) + " (recognised", 0), 0u)
+        << report.layout;
+    ASSERT_EQ(back.size(), detections.size());
+    const Keypoint2D& nose = back[7].views[2][0][0];
+    EXPECT_NEAR(nose.x, detections[7].views[2][0][0].x, 1e-6) << KeypointLayoutName(layout);
+    EXPECT_NEAR(nose.y, detections[7].views[2][0][0].y, 1e-6) << KeypointLayoutName(layout);
+  }
+}
+
+// Detections whose keypoints 0, 1, 2, 5 and 6 are never confident give no
+// evidence; a folder of half one layout and half the other contradicts
+// itself: both are refused with the option to name.
+TEST(Joints3dIo, AnAmbiguous25KeypointFolderIsRefusedNamingTheOption) {
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {simulation::WalkingFigure(6, 50)}, {});
+  {
+    std::vector<FrameDetections> faceless = detections;
+    for (FrameDetections& f : faceless) {
+      for (auto& view : f.views) {
+        for (Keypoints18& k : view) {
+          for (int i : {0, 1, 2, 5, 14, 15}) k[size_t(i)].confidence = 0;
+        }
+      }
+    }
+    test::ScratchDir dir;
+    WriteOpenPoseFolders(dir.path(), cameras, faceless, KeypointLayout::kBody25);
+    const std::string e = ErrorOf([&] { ReadKeypointFolder(dir.path(), cameras, {}); });
+    EXPECT_NE(e.find(dir.path().string()), std::string::npos) << e;
+    EXPECT_NE(e.find("--keypoint-layout body25 or body25b"), std::string::npos) << e;
+    EXPECT_NE(e.find("0 people look like BODY_25"), std::string::npos) << e;
+    KeypointFolderOptions named;
+    named.keypoint_layout = KeypointLayout::kBody25;
+    EXPECT_EQ(ReadKeypointFolder(dir.path(), cameras, named).size(), 6u);
+  }
+  test::ScratchDir dir;
+  const std::vector<FrameDetections> first(detections.begin(), detections.begin() + 3),
+      second(detections.begin() + 3, detections.end());
+  WriteOpenPoseFolders(dir.path(), cameras, first, KeypointLayout::kBody25);
+  WriteOpenPoseFolders(dir.path(), cameras, second, KeypointLayout::kBody25B);
+  const std::string e = ErrorOf([&] { ReadKeypointFolder(dir.path(), cameras, {}); });
+  EXPECT_NE(e.find("--keypoint-layout"), std::string::npos) << e;
+}
+
+// What OpenPose and Pose2Sim write besides detections: placeholder people
+// with "pose_keypoints_2d": [], people with every keypoint at 0, person ids
+// as arrays, a frame one camera has no file for.
+TEST(Joints3dIo, EmptyAndUndetectedPeopleAreSkippedAndCounted) {
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  const std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {simulation::WalkingFigure(4, 50)}, {});
+  test::ScratchDir dir;
+  WriteOpenPoseFolders(dir.path(), cameras, detections, KeypointLayout::kBody25B);
+  const fs::path file = dir / cameras[0].name / "1.json";
+  nlohmann::json doc = nlohmann::json::parse(ReadTextFile(file));
+  nlohmann::json empty = doc["people"][0];
+  empty["pose_keypoints_2d"] = nlohmann::json::array();
+  empty["person_id"] = {-1};
+  nlohmann::json zeros = doc["people"][0];
+  for (auto& value : zeros["pose_keypoints_2d"]) value = 0.0;
+  doc["people"].insert(doc["people"].begin(), empty);
+  doc["people"].push_back(empty);
+  doc["people"].push_back(zeros);
+  WriteFileAtomic(file, doc.dump());
+  fs::remove(dir / cameras[2].name / "3.json");
+  KeypointFolderOptions options;
+  options.keypoint_layout = KeypointLayout::kBody25B;
+  KeypointFolderReport report;
+  const std::vector<FrameDetections> back =
+      ReadKeypointFolder(dir.path(), cameras, options, nullptr, &report);
+  EXPECT_EQ(report.empty_people, 2);
+  EXPECT_EQ(report.undetected_people, 1);
+  EXPECT_NE(report.Describe().find("2 empty person entries skipped"), std::string::npos);
+  ASSERT_EQ(back.size(), 4u);
+  ASSERT_EQ(back[1].views[0].size(), 1u);  // the real detection only
+  EXPECT_NEAR(back[1].views[0][0][0].x, detections[1].views[0][0][0].x, 1e-6);
+  EXPECT_TRUE(back[3].views[2].empty());
+  EXPECT_EQ(back[3].views[1].size(), 1u);
 }
 
 // Frames of known reprojection errors and statuses for the plot: every

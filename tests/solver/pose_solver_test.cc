@@ -275,21 +275,26 @@ TEST_F(ShapeFromImagesTest, SeveralFramesDetermineTheShapeBetterThanOne) {
     for (size_t v = 0; v < frames[i].views.size(); ++v) frames[i].views[v].mask = &fields[i][v];
   }
   ShapeOverFramesOptions options;
-  BodyParameters one = starts[0];
-  const PoseSolverSummary single = SolveShapeAndPose(*model_, &prior_, frames[0], &one, options);
+  // Each frame alone, for comparison.
+  double from_one = 0, one_ms = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    BodyParameters one = starts[i];
+    const PoseSolverSummary single = SolveShapeAndPose(*model_, &prior_, frames[i], &one, options);
+    from_one += ShapeError(one) / double(frames.size());
+    one_ms += 1e3 * single.seconds / double(frames.size());
+  }
   std::vector<BodyParameters> solved = starts;
   std::vector<size_t> kept;
   const PoseSolverSummary several =
       SolveShapeOverFrames(*model_, &prior_, frames, &solved, options, &kept);
-  const double from_one = ShapeError(one), from_several = ShapeError(solved[0]);
+  const double from_several = ShapeError(solved[0]);
   double posed = 0;
   for (size_t i = 0; i < picked.size(); ++i)
     posed += scene_->VertexError(solved[i], scene_->Truth(picked[i])) / double(picked.size());
   std::printf(
-      "shape from 4 views: mean shape %.1f mm from the truth; one frame %.1f mm (%.0f ms), "
-      "four frames %.1f mm (%.0f ms; posed bodies %.1f mm)\n",
-      ShapeError(starts[0]), from_one, 1e3 * single.seconds, from_several, 1e3 * several.seconds,
-      posed);
+      "shape from 4 views: mean shape %.1f mm from the truth; one frame %.1f mm on average over "
+      "the four (%.0f ms each), the four together %.1f mm (%.0f ms; posed bodies %.1f mm)\n",
+      ShapeError(starts[0]), from_one, one_ms, from_several, 1e3 * several.seconds, posed);
   ASSERT_TRUE(several.IsSolutionUsable()) << several.BriefReport();
   EXPECT_EQ(kept.size(), picked.size());  // every start is near its truth: none fits far worse
   for (const BodyParameters& p : solved) {
