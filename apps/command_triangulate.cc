@@ -65,7 +65,7 @@ int RunTriangulate(int argc, char** argv) {
   double frame_rate = 50;
   Joints3dOptions options;
   KeypointFolderOptions folder;
-  bool no_swaps = false;
+  bool no_swaps = false, no_two_views = false;
   CLI::App& app = command.app();
   app.add_option("--cameras", cameras_path,
                  "Calibration: d3p JSON, mrcal, COLMAP, OpenCV or Pose2Sim TOML");
@@ -108,6 +108,8 @@ int RunTriangulate(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--no-swap-repair", no_swaps, "Do not repair left/right swaps");
+  app.add_flag("--no-two-views", no_two_views,
+               "Do not accept a lone pair of agreeing views (status two_views)");
   app.add_option("--person", person_rule,
                  "Which person is the subject: most-views | nearest (to --near)")
       ->capture_default_str()
@@ -132,6 +134,7 @@ int RunTriangulate(int argc, char** argv) {
         throw CLI::ValidationError("--keypoint-layout: unknown layout '" + keypoint_layout + "'");
     }
     options.repair.fix_swaps = !no_swaps;
+    options.cross_validation.two_views = !no_two_views;
     options.person.rule = person_rule == "nearest" ? PersonRule::kNearest : PersonRule::kMostViews;
     if (!near.empty()) options.person.near_xy = {near[0], near[1]};
     std::string why;
@@ -184,14 +187,31 @@ int RunTriangulate(int argc, char** argv) {
                           "d3p triangulate");
     const std::vector<FrameJoints> joints =
         TriangulateSequence(cameras, frames, options, command.Progress());
-    const bool any_joint = std::any_of(joints.begin(), joints.end(), [](const FrameJoints& f) {
-      return std::any_of(f.joints.begin(), f.joints.end(),
-                         [](const JointEstimate& j) { return j.status != JointStatus::kMissing; });
-    });
-    if (by_order && !any_joint) {
+    // With the entries taken in order, a camera whose detections hardly any
+    // joint confirmed by three views uses (its rays agree with no two others
+    // but by chance) is likely paired with another camera's detections; a
+    // pair alone can agree with wrong detections (mirror-placed cameras).
+    std::vector<int> used(cameras.size(), 0), detected(cameras.size(), 0);
+    for (const FrameJoints& f : joints) {
+      for (const JointEstimate& j : f.joints) {
+        const bool confirmed =
+            j.status == JointStatus::kAllViews || j.status == JointStatus::kSubset;
+        for (size_t v = 0; v < cameras.size(); ++v) {
+          used[v] += confirmed && (j.views_used >> v & 1);
+          detected[v] += j.views_detected >> v & 1;
+        }
+      }
+    }
+    std::string unused;
+    for (size_t v = 0; v < cameras.size(); ++v) {
+      if (detected[v] > 0 && used[v] < 0.1 * detected[v])
+        unused += (unused.empty() ? "" : ", ") + cameras[v].name + " (" + std::to_string(used[v]) +
+                  " of its " + std::to_string(detected[v]) + " detections)";
+    }
+    if (by_order && !unused.empty()) {
       ThrowInputError(keypoints_dir, "keypoints",
-                      "no joint triangulates in any frame with the entries taken in order (" +
-                          matched.Describe(cameras) +
+                      "hardly any joint triangulates from three views with " + unused +
+                          " with the entries taken in order (" + matched.Describe(cameras) +
                           "): they are likely not these cameras' detections; name each entry "
                           "after its camera");
     }

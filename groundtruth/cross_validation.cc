@@ -28,6 +28,7 @@ constexpr EnumNames<JointStatus, kNumJointStatuses> kJointStatusNames{
     {{{JointStatus::kAllViews, "all_views"},
       {JointStatus::kSubset, "subset"},
       {JointStatus::kPreviousFrame, "previous_frame"},
+      {JointStatus::kTwoViews, "two_views"},
       {JointStatus::kInterpolated, "interpolated"},
       {JointStatus::kMissing, "missing"}}}};
 }  // namespace
@@ -170,6 +171,12 @@ void CrossValidator::Estimate(std::span<const ViewRay> detections,
       Finish(triangulator_, detections, two, JointStatus::kPreviousFrame, out);
       return;
     }
+  }
+  // No earlier joint (one that no pair lies near speaks against them all),
+  // one pair agrees and no other pair contradicts it: two views.
+  if (options_.two_views && !previous && pairs.size() == 1) {
+    Finish(triangulator_, detections, pairs.front().mask, JointStatus::kTwoViews, out);
+    return;
   }
   out->geometry = pairs.empty() ? failure : TriangulationStatus::kOk;
 }

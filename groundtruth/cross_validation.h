@@ -8,7 +8,12 @@
 // - all cameras agree: status all_views (the paper's "all four consistent");
 // - at least three agree: subset (the paper's "any three consistent views");
 // - otherwise the pair whose triangulation lies closest to the previous
-//   frame's joint: previous_frame; without a previous joint near enough: missing.
+//   frame's joint: previous_frame (TriangulateSequence's backward pass also
+//   offers the next frame's joint);
+// - otherwise, without a previous joint, where exactly one pair's rays meet
+//   within the threshold (the other views' detections were below the
+//   confidence gate, or contradict it and each other): two_views;
+// - otherwise missing.
 // With two cameras nothing can be cross-checked: two detections give all_views.
 // The chosen views are triangulated together (DLT, then refined through the
 // distortion model) and every detected view's reprojection error is recorded.
@@ -33,15 +38,23 @@ struct CrossValidationOptions {
   // this of the previous frame's joint (m); the paper takes the closest pair
   // however far: set it to infinity for that.
   double max_previous_distance_m = 0.25;
+  bool two_views = true;  // accept a lone consistent pair (status two_views)
 
   bool Check(std::string* why) const;
 };
 
-enum class JointStatus { kAllViews, kSubset, kPreviousFrame, kInterpolated, kMissing };
-// "all_views", "subset", "previous_frame", "interpolated", "missing".
+enum class JointStatus {
+  kAllViews,
+  kSubset,
+  kPreviousFrame,  // the pair nearest a neighbouring frame's joint
+  kTwoViews,       // the only pair of views that agree
+  kInterpolated,
+  kMissing
+};
+// "all_views", "subset", "previous_frame", "two_views", "interpolated", "missing".
 std::string_view JointStatusName(JointStatus status);
 std::optional<JointStatus> ParseJointStatus(std::string_view name);
-inline constexpr int kNumJointStatuses = 5;
+inline constexpr int kNumJointStatuses = 6;
 
 inline constexpr int kMaxViews = 32;  // views are kept as bits of a 32-bit mask
 using ViewMask = std::uint32_t;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <iomanip>
 #include <optional>
@@ -146,6 +147,13 @@ class SequenceTriangulator {
       if (!any) break;
       EstimateJoints(frame.frame, keypoints, &out);
     }
+    // Joints that several pairs of views see, none agreeing with a third and
+    // none near an earlier joint: the backward pass may find them from a later one.
+    std::vector<PendingJoint>& pending = pending_.emplace_back();
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      if (out.joints[k].valid() || std::popcount(out.joints[k].views_detected) < 2) continue;
+      pending.push_back({k, RaysOf(keypoints, k)});
+    }
     // The subject as followed into the next frame.
     int valid = 0;
     for (int k = 0; k < kNumKeypoints; ++k) {
@@ -180,22 +188,57 @@ class SequenceTriangulator {
     return people[s].person;
   }
 
+  // Joint k's rays from the detections the gate lets through.
+  void RaysOf(const std::vector<std::optional<Keypoints18>>& keypoints, int k,
+              std::vector<ViewRay>* rays) const {
+    rays->clear();
+    for (int v = 0; v < triangulator_.num_views(); ++v) {
+      if (!keypoints[v]) continue;
+      const Keypoint2D& d = (*keypoints[v])[k];
+      if (!options_.Uses(d)) continue;
+      rays->push_back(
+          triangulator_.Ray(v, {d.x, d.y}, options_.detection_sigma_px / std::sqrt(d.confidence)));
+    }
+  }
+  std::vector<ViewRay> RaysOf(const std::vector<std::optional<Keypoints18>>& keypoints,
+                              int k) const {
+    std::vector<ViewRay> rays;
+    RaysOf(keypoints, k, &rays);
+    return rays;
+  }
+
   void EstimateJoints(int64_t frame, const std::vector<std::optional<Keypoints18>>& keypoints,
                       FrameJoints* out) {
-    std::vector<ViewRay>& rays = rays_;
     for (int k = 0; k < kNumKeypoints; ++k) {
-      rays.clear();
-      for (int v = 0; v < triangulator_.num_views(); ++v) {
-        if (!keypoints[v]) continue;
-        const Keypoint2D& d = (*keypoints[v])[k];
-        if (!options_.Uses(d)) continue;
-        rays.push_back(triangulator_.Ray(v, {d.x, d.y},
-                                         options_.detection_sigma_px / std::sqrt(d.confidence)));
-      }
-      validator_.Estimate(rays, Recent(k, frame), &out->joints[k]);
+      RaysOf(keypoints, k, &rays_);
+      validator_.Estimate(rays_, Recent(k, frame), &out->joints[k]);
     }
   }
 
+ public:
+  // After every frame has run: from the last frame back, a joint still
+  // missing takes the pair of views nearest the same joint in a frame after
+  // it (at most max_previous_age_frames later), which then seeds the frames
+  // before it in turn.
+  void BackwardPass(std::vector<FrameJoints>* frames) {
+    D3P_CHECK(frames->size() == pending_.size()) << "backward pass over other frames";
+    std::array<std::optional<std::pair<int64_t, Eigen::Vector3d>>, kNumKeypoints> next;
+    for (size_t i = frames->size(); i-- > 0;) {
+      FrameJoints& f = (*frames)[i];
+      for (const PendingJoint& p : pending_[i]) {
+        const auto& later = next[size_t(p.joint)];
+        if (!later || later->first - f.frame > options_.max_previous_age_frames) continue;
+        JointEstimate estimate;
+        validator_.Estimate(p.rays, later->second, &estimate);
+        if (estimate.valid()) f.joints[size_t(p.joint)] = estimate;
+      }
+      for (int k = 0; k < kNumKeypoints; ++k) {
+        if (f.joints[size_t(k)].valid()) next[size_t(k)] = {f.frame, f.joints[size_t(k)].point};
+      }
+    }
+  }
+
+ private:
   // The swap groups of view v whose swapped keypoints fit the other views'
   // joints much better. Each joint is compared with this frame's estimate,
   // else the last one (a swapped view can leave a joint without three views).
@@ -240,6 +283,12 @@ class SequenceTriangulator {
   std::array<std::optional<std::pair<int64_t, Eigen::Vector3d>>, kNumKeypoints> last_;
   std::optional<int64_t> last_found_;  // frame where the subject was last found (2+ views)
   std::vector<ViewRay> rays_;
+  // Per frame run, its joints left for the backward pass with their rays.
+  struct PendingJoint {
+    int joint;
+    std::vector<ViewRay> rays;
+  };
+  std::vector<std::vector<PendingJoint>> pending_;
 };
 
 // Fills runs of missing frames up to max_gap_frames long between two valid frames.
@@ -294,6 +343,7 @@ std::vector<FrameJoints> TriangulateSequence(const std::vector<Camera>& cameras,
     out.push_back(sequence.Run(f));
     reporter.Advance();
   }
+  sequence.BackwardPass(&out);
   InterpolateGaps(options.repair.max_gap_frames, &out);
   reporter.Finish();
   return out;
@@ -345,13 +395,16 @@ std::string Joints3dSummary::BriefReport() const {
   o << std::left << std::setw(16) << "joint" << std::right;
   for (int st = 0; st < kNumJointStatuses; ++st)
     o << std::setw(15) << JointStatusName(static_cast<JointStatus>(st));
-  o << std::setw(11) << "mean px" << std::setw(9) << "p95 px" << std::setw(11) << "sigma mm"
+  o << std::setw(11) << "available" << std::setw(11) << "mean px" << std::setw(9) << "p95 px"
+    << std::setw(11) << "sigma mm"
     << "\n";
   o << std::fixed;
   for (int k = 0; k < kNumKeypoints; ++k) {
     const Joint& j = joints[k];
     o << std::left << std::setw(16) << KeypointNames()[k] << std::right;
     for (double share : j.share) o << std::setw(14) << std::setprecision(1) << 100 * share << "%";
+    const double available = 1 - j.share[static_cast<int>(JointStatus::kMissing)];
+    o << std::setw(10) << std::setprecision(1) << 100 * available << "%";
     o << std::setw(11) << std::setprecision(2) << j.mean_error_px << std::setw(9) << j.p95_error_px
       << std::setw(11) << j.mean_sigma_mm << "\n";
   }

@@ -69,9 +69,9 @@ void WriteTriangulationPlot(const fs::path& path, const std::vector<FrameJoints>
   text(label, {left + plot_width - 150, y_of(threshold_px) - 4}, 0.42, cv::Scalar(120, 120, 255));
   text("reprojection error of the views used: mean (blue), max (red)", {left, top - 12}, 0.5);
   // Status strip.
-  const cv::Scalar colours[kNumJointStatuses] = {cv::Scalar(80, 170, 60), cv::Scalar(80, 210, 200),
-                                                 cv::Scalar(40, 140, 250), cv::Scalar(220, 150, 60),
-                                                 cv::Scalar(60, 60, 200)};
+  const cv::Scalar colours[kNumJointStatuses] = {cv::Scalar(80, 170, 60),  cv::Scalar(80, 210, 200),
+                                                 cv::Scalar(40, 140, 250), cv::Scalar(190, 90, 190),
+                                                 cv::Scalar(220, 150, 60), cv::Scalar(60, 60, 200)};
   const int strip = top + panel + gap;
   for (int k = 0; k < kNumKeypoints; ++k) {
     text(std::string(KeypointNames()[k]), {8, strip + k * row + row - 3}, 0.38);

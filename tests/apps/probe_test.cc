@@ -198,12 +198,15 @@ TEST_F(Probe, KeypointFoldersArePairedByNameOrSayHowTheyWere) {
   const auto ordered = RunD3p("triangulate --session s", dir_.path());
   ASSERT_EQ(ordered.exit_code, 0) << ordered.output;
   EXPECT_TRUE(Contains(ordered.output, "taken in order: cam0 <- a, cam1 <- b")) << ordered.output;
-  // The first two swapped (the case): no joint triangulates; refused, naming the pairing.
+  // The first two swapped (the case): hardly any joint triangulates with them; refused,
+  // naming the pairing.
   fs::rename(keypoints / "a", keypoints / "c");
   fs::rename(keypoints / "b", keypoints / "a");
   fs::rename(keypoints / "c", keypoints / "b");
   const auto swapped = RunD3p("triangulate --session s", dir_.path());
-  ExpectRefused(swapped, 1, {"no joint triangulates", "cam0 <- a, cam1 <- b", "name each entry"});
+  ExpectRefused(swapped, 1,
+                {"hardly any joint triangulates from three views with", "cam0 <- a, cam1 <- b",
+                 "name each entry"});
 }
 
 }  // namespace

@@ -90,14 +90,47 @@ TEST_F(CrossValidation, AMissedDetectionLeavesASubset) {
 TEST_F(CrossValidation, OnlyAPairAgreesSoThePreviousFrameDecides) {
   // Views 2 and 3 each far off, in different directions: no three agree.
   const std::vector<ViewRay> rays = Detections(x_, {{2, {60, 0}}, {3, {0, -70}}});
-  EXPECT_EQ(validator_.Estimate(rays, std::nullopt).status, JointStatus::kMissing);
-  const JointEstimate j = validator_.Estimate(rays, x_ + Eigen::Vector3d(0.02, 0, 0));
+  CrossValidationOptions no_lone_pairs;
+  no_lone_pairs.two_views = false;
+  const CrossValidator validator(triangulator_, no_lone_pairs);
+  EXPECT_EQ(validator.Estimate(rays, std::nullopt).status, JointStatus::kMissing);
+  const JointEstimate j = validator.Estimate(rays, x_ + Eigen::Vector3d(0.02, 0, 0));
   EXPECT_EQ(j.status, JointStatus::kPreviousFrame);
   EXPECT_EQ(j.views_used, 0b0011u);
   EXPECT_LT((j.point - x_).norm(), 1e-9);
   // A previous joint further than max_previous_distance_m does not vouch for any pair.
+  EXPECT_EQ(validator.Estimate(rays, x_ + Eigen::Vector3d(0.5, 0, 0)).status,
+            JointStatus::kMissing);
+}
+
+// A joint that two views see well while the other two are below the
+// confidence gate (the nose of a subject facing two cameras): the lone pair
+// is taken, with its own status; an earlier joint near it still decides first.
+TEST_F(CrossValidation, ALonePairOfViewsGivesTwoViews) {
+  std::vector<ViewRay> rays = Detections(x_, {{1, {2, -1}}});
+  rays.resize(2);
+  const JointEstimate j = validator_.Estimate(rays, std::nullopt);
+  EXPECT_EQ(j.status, JointStatus::kTwoViews);
+  EXPECT_EQ(j.views_used, 0b0011u);
+  EXPECT_LT((j.point - x_).norm(), 0.01);
+  EXPECT_EQ(validator_.Estimate(rays, x_).status, JointStatus::kPreviousFrame);
+  // An earlier joint that no pair lies near speaks against the pair.
   EXPECT_EQ(validator_.Estimate(rays, x_ + Eigen::Vector3d(0.5, 0, 0)).status,
             JointStatus::kMissing);
+  CrossValidationOptions off;
+  off.two_views = false;
+  EXPECT_EQ(CrossValidator(triangulator_, off).Estimate(rays, std::nullopt).status,
+            JointStatus::kMissing);
+}
+
+// Two pairs that agree within themselves but not with each other: nothing
+// says which is the joint, so without a neighbouring frame it stays missing.
+TEST_F(CrossValidation, TwoPairsThatDisagreeLeaveTheJointMissing) {
+  const Eigen::Vector3d y = x_ + Eigen::Vector3d(0.5, 0.6, -0.3);
+  std::vector<ViewRay> rays;
+  for (int v = 0; v < 4; ++v)
+    rays.push_back(triangulator_.Ray(v, triangulator_.Project(v, v < 2 ? x_ : y), 2.0));
+  EXPECT_EQ(validator_.Estimate(rays, std::nullopt).status, JointStatus::kMissing);
 }
 
 TEST_F(CrossValidation, ThePairClosestToThePreviousFrameWins) {

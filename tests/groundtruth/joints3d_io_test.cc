@@ -193,38 +193,6 @@ TEST(Joints3dIo, KeypointFoldersReadBackWhatWasWritten) {
   EXPECT_NE(e.find("notes.json"), std::string::npos) << e;
 }
 
-// HALPE_26 (told by its count) and BODY_25B (named: its count is BODY_25's) folders.
-TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
-  const std::vector<Camera> cameras = simulation::StudioCameras();
-  const std::vector<FrameDetections> detections =
-      simulation::SimulateDetections(cameras, {simulation::WalkingFigure(3, 50)}, {});
-  for (KeypointLayout layout : {KeypointLayout::kHalpe26, KeypointLayout::kBody25B}) {
-    test::ScratchDir dir;
-    for (size_t v = 0; v < cameras.size(); ++v) {
-      fs::create_directories(dir / cameras[v].name);
-      for (const FrameDetections& f : detections) {
-        OpenPoseFrame frame;
-        frame.layout = layout;
-        for (const Keypoints18& k : f.views[v]) frame.people.push_back(FromD3pKeypoints(k, layout));
-        WriteFileAtomic(dir / cameras[v].name / (std::to_string(f.frame) + ".json"),
-                        SerializeOpenPoseJson(frame));
-      }
-    }
-    KeypointFolderOptions options;
-    if (layout == KeypointLayout::kBody25B) options.keypoint_layout = layout;
-    const std::vector<FrameDetections> back = ReadKeypointFolder(dir.path(), cameras, options);
-    ASSERT_EQ(back.size(), 3u);
-    for (int k : {0, 1, 5, 10, 17}) {
-      if (k == 1 && layout == KeypointLayout::kBody25B)
-        continue;  // BODY_25B has no neck: the shoulders' midpoint stands in
-      EXPECT_NEAR(back[2].views[1][0][k].x, detections[2].views[1][0][k].x, 1e-6)
-          << KeypointLayoutName(layout) << " " << k;
-      EXPECT_NEAR(back[2].views[1][0][k].y, detections[2].views[1][0][k].y, 1e-6)
-          << KeypointLayoutName(layout) << " " << k;
-    }
-  }
-}
-
 // Writes `detections` as OpenPose folders in `layout`, one per camera, as
 // OpenPose itself writes them: without d3p's layout field.
 void WriteOpenPoseFolders(const fs::path& dir, const std::vector<Camera>& cameras,
@@ -238,6 +206,29 @@ void WriteOpenPoseFolders(const fs::path& dir, const std::vector<Camera>& camera
       nlohmann::json doc = nlohmann::json::parse(SerializeOpenPoseJson(frame));
       doc.erase("d3p_keypoint_layout");
       WriteFileAtomic(dir / cameras[v].name / (std::to_string(f.frame) + ".json"), doc.dump());
+    }
+  }
+}
+
+// HALPE_26 (told by its count) and BODY_25B (named: its count is BODY_25's) folders.
+TEST(Joints3dIo, HalpeAndBody25bFoldersRead) {
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  const std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {simulation::WalkingFigure(3, 50)}, {});
+  for (KeypointLayout layout : {KeypointLayout::kHalpe26, KeypointLayout::kBody25B}) {
+    test::ScratchDir dir;
+    WriteOpenPoseFolders(dir.path(), cameras, detections, layout);
+    KeypointFolderOptions options;
+    if (layout == KeypointLayout::kBody25B) options.keypoint_layout = layout;
+    const std::vector<FrameDetections> back = ReadKeypointFolder(dir.path(), cameras, options);
+    ASSERT_EQ(back.size(), 3u);
+    for (int k : {0, 1, 5, 10, 17}) {
+      if (k == 1 && layout == KeypointLayout::kBody25B)
+        continue;  // BODY_25B has no neck: the shoulders' midpoint stands in
+      EXPECT_NEAR(back[2].views[1][0][k].x, detections[2].views[1][0][k].x, 1e-6)
+          << KeypointLayoutName(layout) << " " << k;
+      EXPECT_NEAR(back[2].views[1][0][k].y, detections[2].views[1][0][k].y, 1e-6)
+          << KeypointLayoutName(layout) << " " << k;
     }
   }
 }

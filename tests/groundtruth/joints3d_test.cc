@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <filesystem>
+#include <random>
 
 #include "core/error.h"
 #include "simulation/studio.h"
@@ -173,6 +176,98 @@ TEST(Joints3d, TheChosenPersonIsFollowedAmongOthers) {
     EXPECT_GT(s.associated, 700);
     EXPECT_LE(s.error_mm, 10.0);
   }
+}
+
+// A subject's face as a real recording gives it: the two cameras it faces
+// most see the nose and eyes well; the two behind see them at confidence
+// 0.05-0.15, below the gate, except in the first 10 frames, where they
+// detect the back of the head instead (confidence 0.5), a second pair of
+// views that agree. The paper's rule alone never finds such a face (no
+// three views, no earlier joint); a lone agreeing pair (two_views) finds it
+// from frame 10 on, and the backward pass carries it back to frame 0.
+TEST(Joints3d, FaceJointsThatOnlyTwoViewsSeeAreFound) {
+  const std::vector<Camera> cameras = simulation::StudioCameras();
+  const std::vector<Skeleton18> subject = simulation::WalkingFigure(120, 50);
+  simulation::DetectionNoiseOptions noise;
+  noise.outlier_rate = 0.02;
+  std::vector<FrameDetections> detections =
+      simulation::SimulateDetections(cameras, {subject}, noise);
+  const std::array<int, 3> face = {0, 14, 15};  // nose, eyes (the ears show from behind too)
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> low(0.05, 0.15), jitter(-3, 3);
+  for (size_t f = 0; f < detections.size(); ++f) {
+    const Skeleton18& body = subject[f];
+    const Eigen::Vector3d ears = 0.5 * (body[16] + body[17]);
+    Eigen::Vector3d facing = body[0] - ears;
+    facing.z() = 0;
+    facing.normalize();
+    // The cameras ranked by how much the face turns to them.
+    std::vector<std::pair<double, size_t>> rank;
+    for (size_t v = 0; v < cameras.size(); ++v) {
+      const Eigen::Vector3d centre = cameras[v].cam_from_world.Inverse().translation;
+      rank.push_back({facing.dot((centre - body[0]).normalized()), v});
+    }
+    std::sort(rank.begin(), rank.end());
+    for (size_t r = 0; r < 2; ++r) {
+      const size_t v = rank[r].second;
+      if (detections[f].views[v].empty()) continue;
+      Keypoints18& k = detections[f].views[v][0];
+      for (int j : face) {
+        if (f < 10) {
+          const Eigen::Vector2d p = ProjectWorldPoint(cameras[v], ears - 0.09 * facing);
+          k[size_t(j)] = {p.x() + jitter(rng), p.y() + jitter(rng), 0.5};
+        } else {
+          k[size_t(j)].confidence = low(rng);
+        }
+      }
+    }
+  }
+  auto run = [&](bool two_views, const char* what) {
+    Joints3dOptions options;
+    options.cross_validation.two_views = two_views;
+    const std::vector<FrameJoints> out = TriangulateSequence(cameras, detections, options);
+    double face_error = 0, other_error = 0;
+    int face_found = 0, other_found = 0, face_total = 0, beside_the_rule = 0;
+    for (size_t f = 0; f < out.size(); ++f) {
+      for (int k = 0; k < kNumKeypoints; ++k) {
+        const JointEstimate& j = out[f].joints[size_t(k)];
+        const bool is_face = std::find(face.begin(), face.end(), k) != face.end();
+        face_total += is_face;
+        // Where three views agree the paper's rule decides.
+        if (j.status == JointStatus::kTwoViews || j.status == JointStatus::kPreviousFrame) {
+          int agreeing = 0;
+          for (size_t v = 0; v < cameras.size(); ++v)
+            agreeing += j.reprojection_error_px[v] <= options.cross_validation.threshold_px;
+          beside_the_rule += agreeing >= 3;
+        }
+        if (!j.valid() || j.status == JointStatus::kInterpolated) continue;
+        const double e = 1000 * (j.point - subject[f][size_t(k)]).norm();
+        (is_face ? face_error : other_error) += e;
+        ++(is_face ? face_found : other_found);
+      }
+    }
+    face_error /= std::max(1, face_found);
+    other_error /= std::max(1, other_found);
+    std::printf("%s: face joints found in %.1f%% of frames (%.1f mm), the others %.1f mm\n%s", what,
+                100.0 * face_found / face_total, face_error, other_error,
+                Summarize(out).BriefReport().c_str());
+    int face_available = 0;
+    for (const FrameJoints& f : out) {
+      for (int k : face) face_available += f.joints[size_t(k)].valid();
+    }
+    EXPECT_GE(face_available, two_views ? 0.99 * face_total : 0) << what;
+    return std::array<double, 4>{double(face_found) / face_total, face_error, other_error,
+                                 double(beside_the_rule)};
+  };
+  const auto paper = run(false, "the paper's rule");
+  const auto full = run(true, "with lone pairs and the backward pass");
+  // Measured: the paper's rule 51% (from the frames where a wrong third view
+  // happens to agree), with both 88% and every other frame interpolated; the
+  // issue's aim is 95% (not met yet).
+  EXPECT_GE(full[0], 0.85);
+  EXPECT_GT(full[0], paper[0] + 0.3);
+  EXPECT_LE(full[1], 3 * full[2]);
+  EXPECT_EQ(full[3], 0);
 }
 
 TEST(Joints3d, ShortGapsAreInterpolatedAndLongOnesStayMissing) {
