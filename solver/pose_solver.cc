@@ -100,11 +100,19 @@ PoseSolverSummary PoseSolver::Solve(const FrameObservation& frame, BodyParameter
 namespace {
 
 // Levenberg-Marquardt on x as the pose solver runs it. `evaluate(x, h, g,
-// costs)` returns E(x) and, when h is given, JᵀJ into *h and Jᵀr into *g;
+// costs)` returns E(x), with JᵀJ into *h and Jᵀr into *g;
 // `hold(x, d, descent)` says whether unknown d stays where it is this step
 // (on a limit that the descent pushes beyond); `project(x)` maps a step's
 // result into the feasible set. Returns whether the last evaluation was at
 // the result.
+// Whether joint-angle DOF `dof` at `value` sits on a limit that the descent
+// direction pushes beyond: it is then held for the step (the active set).
+bool HeldOnLimit(const Skeleton& skeleton, int dof, double value, double descent) {
+  if (dof < kNumRootDofs) return false;
+  return (value <= skeleton.lower()[dof] + 1e-12 && descent < 0) ||
+         (value >= skeleton.upper()[dof] - 1e-12 && descent > 0);
+}
+
 template <class Evaluate, class Hold, class Project>
 bool LevenbergMarquardt(const PoseSolverOptions& options, int max_iterations, Eigen::VectorXd* x,
                         const Evaluate& evaluate, const Hold& hold, const Project& project,
@@ -205,9 +213,8 @@ void PoseSolver::Minimise(int max_iterations, BodyParameters* parameters,
     return cost;
   };
   auto hold = [&](const Eigen::VectorXd& x, int d, double descent) {
-    if (!options_.project_onto_limits || d < kNumRootDofs || d >= kNumPoseDofs) return false;
-    return (x[d] <= skeleton.lower()[d] + 1e-12 && descent < 0) ||
-           (x[d] >= skeleton.upper()[d] - 1e-12 && descent > 0);
+    return options_.project_onto_limits && d < kNumPoseDofs &&
+           HeldOnLimit(skeleton, d, x[d], descent);
   };
   auto project = [&](Eigen::VectorXd* x) {
     if (options_.project_onto_limits)
@@ -380,10 +387,8 @@ PoseSolverSummary SolveShapeOverFrames(const BodyModel& model, const PosePrior* 
   };
   const Skeleton& skeleton = energies.front()->evaluator().kinematics().skeleton();
   auto hold = [&](const Eigen::VectorXd& x, int d, double descent) {
-    const int dof = d % kNumPoseDofs;
-    if (!options.solver.project_onto_limits || d >= shape_at || dof < kNumRootDofs) return false;
-    return (x[d] <= skeleton.lower()[dof] + 1e-12 && descent < 0) ||
-           (x[d] >= skeleton.upper()[dof] - 1e-12 && descent > 0);
+    return options.solver.project_onto_limits && d < shape_at &&
+           HeldOnLimit(skeleton, d % kNumPoseDofs, x[d], descent);
   };
   auto project = [&](Eigen::VectorXd* x) {
     if (!options.solver.project_onto_limits) return;
