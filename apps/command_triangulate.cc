@@ -65,7 +65,7 @@ int RunTriangulate(int argc, char** argv) {
   double frame_rate = 50;
   Joints3dOptions options;
   KeypointFolderOptions folder;
-  bool no_swaps = false, no_two_views = false;
+  bool no_swaps = false, no_two_views = false, no_tracks = false;
   CLI::App& app = command.app();
   app.add_option("--cameras", cameras_path,
                  "Calibration: d3p JSON, mrcal, COLMAP, OpenCV or Pose2Sim TOML");
@@ -110,6 +110,9 @@ int RunTriangulate(int argc, char** argv) {
   app.add_flag("--no-swap-repair", no_swaps, "Do not repair left/right swaps");
   app.add_flag("--no-two-views", no_two_views,
                "Do not accept a lone pair of agreeing views (status two_views)");
+  app.add_flag("--no-tracks", no_tracks,
+               "Where only pairs of views agree, take the pair nearest the previous frame's joint "
+               "(the paper's rule) instead of the pair on the longest track through the take");
   app.add_option("--person", person_rule,
                  "Which person is the subject: most-views | nearest (to --near)")
       ->capture_default_str()
@@ -135,6 +138,7 @@ int RunTriangulate(int argc, char** argv) {
     }
     options.repair.fix_swaps = !no_swaps;
     options.cross_validation.two_views = !no_two_views;
+    options.track_pairs = !no_tracks;
     options.person.rule = person_rule == "nearest" ? PersonRule::kNearest : PersonRule::kMostViews;
     if (!near.empty()) options.person.near_xy = {near[0], near[1]};
     std::string why;

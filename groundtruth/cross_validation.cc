@@ -84,12 +84,8 @@ void Finish(const Triangulator& triangulator, std::span<const ViewRay> detection
     out->reprojection_error_px[r.view] = triangulator.ReprojectionError(r, p.point);
 }
 
-}  // namespace
-
-void CrossValidator::Estimate(std::span<const ViewRay> detections,
-                              const std::optional<Eigen::Vector3d>& previous,
-                              JointEstimate* out) const {
-  const int num_cameras = triangulator_.num_views();
+// Clears `out` for `detections`: missing, with their views and no errors.
+void Reset(std::span<const ViewRay> detections, int num_cameras, JointEstimate* out) {
   out->status = JointStatus::kMissing;
   out->point.setZero();
   out->covariance.setZero();
@@ -103,62 +99,78 @@ void CrossValidator::Estimate(std::span<const ViewRay> detections,
         << " cameras, one detection per view)";
     out->views_detected |= ViewMask{1} << r.view;
   }
-  const size_t n = detections.size();
-  if (n < 2) {
-    if (n == 1) out->geometry = TriangulationStatus::kTooFewViews;
-    return;
-  }
+}
+
+}  // namespace
+
+void CrossValidator::AgreeingPairs(std::span<const ViewRay> detections,
+                                   std::vector<AgreeingPair>* pairs,
+                                   TriangulationStatus* failure) const {
+  pairs->clear();
   const double threshold = options_.threshold_px;
-  // Each pair's point, and the views that agree with it.
-  struct Pair {
-    ViewMask mask;
-    int count;
-    double error;  // summed over the agreeing views (px)
-    Eigen::Vector3d point;
-  };
-  thread_local std::vector<Pair> pairs;
-  pairs.clear();
-  TriangulationStatus failure = TriangulationStatus::kOk;
+  const size_t n = detections.size();
   for (size_t a = 0; a < n; ++a) {
     for (size_t b = a + 1; b < n; ++b) {
       const ViewRay two[2] = {detections[a], detections[b]};
       const TriangulatedPoint p = triangulator_.Linear(two);
       if (!p.ok()) {
-        failure = p.status;
+        if (failure) *failure = p.status;
         continue;
       }
       const double ea = triangulator_.ReprojectionError(two[0], p.point),
                    eb = triangulator_.ReprojectionError(two[1], p.point);
       if (ea > threshold || eb > threshold) continue;  // the two rays themselves miss each other
-      Pair pair{(ViewMask{1} << two[0].view) | (ViewMask{1} << two[1].view), 2, ea + eb, p.point};
+      AgreeingPair pair{(ViewMask{1} << two[0].view) | (ViewMask{1} << two[1].view), 2, ea + eb,
+                        p.point};
       for (size_t c = 0; c < n; ++c) {
         if (c == a || c == b) continue;
         const double e = triangulator_.ReprojectionError(detections[c], p.point);
         if (e <= threshold) {
-          pair.mask |= ViewMask{1} << detections[c].view;
+          pair.views |= ViewMask{1} << detections[c].view;
           ++pair.count;
-          pair.error += e;
+          pair.error_px += e;
         }
       }
-      pairs.push_back(pair);
+      pairs->push_back(pair);
     }
   }
+}
+
+void CrossValidator::EstimateFromViews(std::span<const ViewRay> detections, ViewMask views,
+                                       JointStatus status, JointEstimate* out) const {
+  Reset(detections, triangulator_.num_views(), out);
+  if (status != JointStatus::kMissing) Finish(triangulator_, detections, views, status, out);
+}
+
+void CrossValidator::Estimate(std::span<const ViewRay> detections,
+                              const std::optional<Eigen::Vector3d>& previous,
+                              JointEstimate* out) const {
+  const int num_cameras = triangulator_.num_views();
+  Reset(detections, num_cameras, out);
+  const size_t n = detections.size();
+  if (n < 2) {
+    if (n == 1) out->geometry = TriangulationStatus::kTooFewViews;
+    return;
+  }
+  thread_local std::vector<AgreeingPair> pairs;
+  TriangulationStatus failure = TriangulationStatus::kOk;
+  AgreeingPairs(detections, &pairs, &failure);
   // The largest agreeing set; among equals, the smallest summed error.
-  const Pair* best = nullptr;
-  for (const Pair& p : pairs) {
-    if (!best || p.count > best->count || (p.count == best->count && p.error < best->error))
+  const AgreeingPair* best = nullptr;
+  for (const AgreeingPair& p : pairs) {
+    if (!best || p.count > best->count || (p.count == best->count && p.error_px < best->error_px))
       best = &p;
   }
   if (best && (best->count >= 3 || num_cameras == 2)) {
-    Finish(triangulator_, detections, best->mask,
+    Finish(triangulator_, detections, best->views,
            best->count == num_cameras ? JointStatus::kAllViews : JointStatus::kSubset, out);
     return;
   }
   // No three views agree: the pair closest to the previous frame's joint.
   if (previous) {
-    const Pair* closest = nullptr;
+    const AgreeingPair* closest = nullptr;
     double distance = std::numeric_limits<double>::infinity();
-    for (const Pair& p : pairs) {
+    for (const AgreeingPair& p : pairs) {
       const double d = (p.point - *previous).norm();
       if (d < distance) {
         distance = d;
@@ -167,15 +179,14 @@ void CrossValidator::Estimate(std::span<const ViewRay> detections,
     }
     if (closest && distance <= options_.max_previous_distance_m) {
       // Only the pair itself: a third view that agreed would have made a set of three.
-      const ViewMask two = closest->mask;
-      Finish(triangulator_, detections, two, JointStatus::kPreviousFrame, out);
+      Finish(triangulator_, detections, closest->views, JointStatus::kPreviousFrame, out);
       return;
     }
   }
   // No earlier joint (one that no pair lies near speaks against them all),
   // one pair agrees and no other pair contradicts it: two views.
   if (options_.two_views && !previous && pairs.size() == 1) {
-    Finish(triangulator_, detections, pairs.front().mask, JointStatus::kTwoViews, out);
+    Finish(triangulator_, detections, pairs.front().views, JointStatus::kTwoViews, out);
     return;
   }
   out->geometry = pairs.empty() ? failure : TriangulationStatus::kOk;

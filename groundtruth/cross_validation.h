@@ -75,6 +75,15 @@ struct JointEstimate {
   int num_views_used() const;
 };
 
+// A pair of views whose rays meet within the threshold, with the views that
+// agree with its point (the pair's own included).
+struct AgreeingPair {
+  ViewMask views = 0;
+  int count = 0;
+  double error_px = 0;  // summed over the agreeing views
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+};
+
 // Cross-validates and triangulates one joint; `detections` holds at most one
 // ray per view (those above the confidence threshold). Allocation-free after
 // the first calls on a thread, apart from the returned vector.
@@ -88,6 +97,15 @@ class CrossValidator {
   // The same into `out` (its vector reused).
   void Estimate(std::span<const ViewRay> detections, const std::optional<Eigen::Vector3d>& previous,
                 JointEstimate* out) const;
+
+  // Every pair of views whose rays meet within the threshold, into `pairs`
+  // (reused); `failure` is the last degenerate pair's geometry, if any.
+  void AgreeingPairs(std::span<const ViewRay> detections, std::vector<AgreeingPair>* pairs,
+                     TriangulationStatus* failure = nullptr) const;
+  // The views of `views` triangulated together, as `status` (missing with
+  // the geometry where that fails; status missing: nothing triangulated).
+  void EstimateFromViews(std::span<const ViewRay> detections, ViewMask views, JointStatus status,
+                         JointEstimate* out) const;
 
   const Triangulator& triangulator() const { return triangulator_; }
   const CrossValidationOptions& options() const { return options_; }

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "groundtruth/person_association.h"
+#include "groundtruth/point_tracks.h"
 
 namespace d3p {
 namespace {
@@ -147,11 +148,13 @@ class SequenceTriangulator {
       if (!any) break;
       EstimateJoints(frame.frame, keypoints, &out);
     }
-    // Joints that several pairs of views see, none agreeing with a third and
-    // none near an earlier joint: the backward pass may find them from a later one.
+    // Joints that no three views agree on: the track pass decides them.
     std::vector<PendingJoint>& pending = pending_.emplace_back();
     for (int k = 0; k < kNumKeypoints; ++k) {
-      if (out.joints[k].valid() || std::popcount(out.joints[k].views_detected) < 2) continue;
+      const JointStatus status = out.joints[k].status;
+      if (status == JointStatus::kAllViews || status == JointStatus::kSubset ||
+          std::popcount(out.joints[k].views_detected) < 2)
+        continue;
       pending.push_back({k, RaysOf(keypoints, k)});
     }
     // The subject as followed into the next frame.
@@ -216,24 +219,57 @@ class SequenceTriangulator {
   }
 
  public:
-  // After every frame has run: from the last frame back, a joint still
-  // missing takes the pair of views nearest the same joint in a frame after
-  // it (at most max_previous_age_frames later), which then seeds the frames
-  // before it in turn.
-  void BackwardPass(std::vector<FrameJoints>* frames) {
-    D3P_CHECK(frames->size() == pending_.size()) << "backward pass over other frames";
-    std::array<std::optional<std::pair<int64_t, Eigen::Vector3d>>, kNumKeypoints> next;
-    for (size_t i = frames->size(); i-- > 0;) {
-      FrameJoints& f = (*frames)[i];
-      for (const PendingJoint& p : pending_[i]) {
-        const auto& later = next[size_t(p.joint)];
-        if (!later || later->first - f.frame > options_.max_previous_age_frames) continue;
-        JointEstimate estimate;
-        validator_.Estimate(p.rays, later->second, &estimate);
-        if (estimate.valid()) f.joints[size_t(p.joint)] = estimate;
+  // After every frame has run, per joint: the frames where only pairs of
+  // views agree take the pair on the longest track of candidates through the
+  // take (ChooseAlongTracks), the frames where three views agree taking part
+  // with their point. On a track with another frame that no longer track
+  // beats elsewhere: previous_frame; alone and with no other frame near:
+  // two_views where it is the only pair; otherwise missing (the take speaks
+  // against it).
+  void TrackPass(std::vector<FrameJoints>* frames) {
+    D3P_CHECK(frames->size() == pending_.size()) << "track pass over other frames";
+    const PointTrackOptions tracking{options_.cross_validation.max_previous_distance_m,
+                                     options_.max_previous_age_frames};
+    std::vector<FrameCandidates> candidates(frames->size());
+    std::vector<const PendingJoint*> pending(frames->size());
+    std::vector<AgreeingPair> pairs;
+    for (int k = 0; k < kNumKeypoints; ++k) {
+      bool any = false;
+      for (size_t i = 0; i < frames->size(); ++i) {
+        const JointEstimate& j = (*frames)[i].joints[size_t(k)];
+        FrameCandidates& c = candidates[i];
+        c.frame = (*frames)[i].frame;
+        c.candidates.clear();
+        pending[i] = nullptr;
+        for (const PendingJoint& p : pending_[i]) {
+          if (p.joint == k) pending[i] = &p;
+        }
+        if (pending[i]) {
+          any = true;
+          validator_.AgreeingPairs(pending[i]->rays, &pairs);
+          std::sort(pairs.begin(), pairs.end(), [](const AgreeingPair& a, const AgreeingPair& b) {
+            return a.error_px < b.error_px;
+          });
+          for (const AgreeingPair& pair : pairs) c.candidates.push_back({pair.point, pair.views});
+        } else if (j.valid()) {
+          c.candidates.push_back({j.point, j.views_used, true});
+        }
       }
-      for (int k = 0; k < kNumKeypoints; ++k) {
-        if (f.joints[size_t(k)].valid()) next[size_t(k)] = {f.frame, f.joints[size_t(k)].point};
+      if (!any) continue;
+      const std::vector<TrackChoice> choices = ChooseAlongTracks(candidates, tracking);
+      for (size_t i = 0; i < frames->size(); ++i) {
+        if (!pending[i]) continue;
+        JointEstimate& j = (*frames)[i].joints[size_t(k)];
+        const TrackChoice& choice = choices[i];
+        if (choice.track_length >= 2 && !choice.beaten) {
+          validator_.EstimateFromViews(pending[i]->rays,
+                                       candidates[i].candidates[size_t(choice.index)].views,
+                                       JointStatus::kPreviousFrame, &j);
+        } else if (choice.isolated) {
+          validator_.Estimate(pending[i]->rays, std::nullopt, &j);  // a lone pair, or nothing
+        } else {
+          validator_.EstimateFromViews(pending[i]->rays, 0, JointStatus::kMissing, &j);
+        }
       }
     }
   }
@@ -283,7 +319,7 @@ class SequenceTriangulator {
   std::array<std::optional<std::pair<int64_t, Eigen::Vector3d>>, kNumKeypoints> last_;
   std::optional<int64_t> last_found_;  // frame where the subject was last found (2+ views)
   std::vector<ViewRay> rays_;
-  // Per frame run, its joints left for the backward pass with their rays.
+  // Per frame run, its joints left for the track pass with their rays.
   struct PendingJoint {
     int joint;
     std::vector<ViewRay> rays;
@@ -343,7 +379,7 @@ std::vector<FrameJoints> TriangulateSequence(const std::vector<Camera>& cameras,
     out.push_back(sequence.Run(f));
     reporter.Advance();
   }
-  sequence.BackwardPass(&out);
+  if (options.track_pairs) sequence.TrackPass(&out);
   InterpolateGaps(options.repair.max_gap_frames, &out);
   reporter.Finish();
   return out;

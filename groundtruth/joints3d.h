@@ -68,6 +68,10 @@ struct Joints3dOptions {
   double detection_sigma_px = 2.0;
   // The previous-frame fallback looks back at most this many frames for the joint.
   int max_previous_age_frames = 2;
+  // Frames where only pairs of views agree take the pair on the longest track
+  // through the take (docs/triangulation.md); off, the forward pass's pair
+  // nearest the previous frame's joint stays, as in the paper.
+  bool track_pairs = true;
   PersonOptions person;
   RepairOptions repair;
 

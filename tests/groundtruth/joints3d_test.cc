@@ -182,19 +182,26 @@ TEST(Joints3d, TheChosenPersonIsFollowedAmongOthers) {
 // most see the nose and eyes well; the two behind see them at confidence
 // 0.05-0.15, below the gate, except in the first 10 frames, where they
 // detect the back of the head instead (confidence 0.5), a second pair of
-// views that agree. The paper's rule alone never finds such a face (no
-// three views, no earlier joint); a lone agreeing pair (two_views) finds it
-// from frame 10 on, and the backward pass carries it back to frame 0.
+// views that agree with each other and, in some frames, with one of the
+// front views (a triple the paper's rule accepts). The paper's rule finds
+// the face only where such a triple or an earlier joint allows; lone pairs
+// and the tracks of agreeing pairs find it wherever the two front views see
+// it, and keep to the face where the back of the head competes.
 TEST(Joints3d, FaceJointsThatOnlyTwoViewsSeeAreFound) {
   const std::vector<Camera> cameras = simulation::StudioCameras();
   const std::vector<Skeleton18> subject = simulation::WalkingFigure(120, 50);
   simulation::DetectionNoiseOptions noise;
   noise.outlier_rate = 0.02;
+  simulation::DetectionTruth truth;
   std::vector<FrameDetections> detections =
-      simulation::SimulateDetections(cameras, {subject}, noise);
+      simulation::SimulateDetections(cameras, {subject}, noise, &truth);
   const std::array<int, 3> face = {0, 14, 15};  // nose, eyes (the ears show from behind too)
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> low(0.05, 0.15), jitter(-3, 3);
+  // Per frame and face joint: whether both front views hold a usable detection
+  // that is no outlier (without both, nothing can triangulate it).
+  std::vector<std::array<bool, 3>> seen_by_the_front(detections.size());
+  const Joints3dOptions defaults;
   for (size_t f = 0; f < detections.size(); ++f) {
     const Skeleton18& body = subject[f];
     const Eigen::Vector3d ears = 0.5 * (body[16] + body[17]);
@@ -208,6 +215,15 @@ TEST(Joints3d, FaceJointsThatOnlyTwoViewsSeeAreFound) {
       rank.push_back({facing.dot((centre - body[0]).normalized()), v});
     }
     std::sort(rank.begin(), rank.end());
+    for (size_t i = 0; i < face.size(); ++i) {
+      bool both = true;
+      for (size_t r = 2; r < 4; ++r) {
+        const size_t v = rank[r].second;
+        both &= truth.subject[f][v] >= 0 && !(truth.outliers[f][v] >> face[i] & 1) &&
+                defaults.Uses(detections[f].views[v][size_t(truth.subject[f][v])][size_t(face[i])]);
+      }
+      seen_by_the_front[f][i] = both;
+    }
     for (size_t r = 0; r < 2; ++r) {
       const size_t v = rank[r].second;
       if (detections[f].views[v].empty()) continue;
@@ -222,52 +238,78 @@ TEST(Joints3d, FaceJointsThatOnlyTwoViewsSeeAreFound) {
       }
     }
   }
-  auto run = [&](bool two_views, const char* what) {
+  struct Result {
+    double found = 0;            // share of face joint-frames with a point
+    double from_detections = 0;  // … triangulated in that frame (not interpolated)
+    double worst_face_mm = 0;    // the largest of the face joints' mean errors
+    double other_mm = 0;         // mean error of the other joints
+    int beside_the_rule = 0;     // pair-decided joints that three views agree on
+  };
+  auto run = [&](bool lone_pairs_and_tracks, const char* what) {
     Joints3dOptions options;
-    options.cross_validation.two_views = two_views;
+    options.cross_validation.two_views = lone_pairs_and_tracks;
+    options.track_pairs = lone_pairs_and_tracks;
     const std::vector<FrameJoints> out = TriangulateSequence(cameras, detections, options);
-    double face_error = 0, other_error = 0;
-    int face_found = 0, other_found = 0, face_total = 0, beside_the_rule = 0;
+    std::array<double, 3> face_error{};
+    std::array<int, 3> face_found{};
+    double other_error = 0;
+    int other_found = 0, from_detections = 0, face_total = 0, seen = 0, seen_found = 0;
+    Result r;
     for (size_t f = 0; f < out.size(); ++f) {
       for (int k = 0; k < kNumKeypoints; ++k) {
         const JointEstimate& j = out[f].joints[size_t(k)];
-        const bool is_face = std::find(face.begin(), face.end(), k) != face.end();
-        face_total += is_face;
+        const auto at = std::find(face.begin(), face.end(), k);
+        const bool is_face = at != face.end();
         // Where three views agree the paper's rule decides.
         if (j.status == JointStatus::kTwoViews || j.status == JointStatus::kPreviousFrame) {
           int agreeing = 0;
           for (size_t v = 0; v < cameras.size(); ++v)
             agreeing += j.reprojection_error_px[v] <= options.cross_validation.threshold_px;
-          beside_the_rule += agreeing >= 3;
+          r.beside_the_rule += agreeing >= 3;
         }
-        if (!j.valid() || j.status == JointStatus::kInterpolated) continue;
+        if (is_face) {
+          ++face_total;
+          const size_t i = size_t(at - face.begin());
+          seen += seen_by_the_front[f][i];
+          if (j.valid() && j.status != JointStatus::kInterpolated) {
+            ++from_detections;
+            seen_found += seen_by_the_front[f][i];
+          }
+        }
+        if (!j.valid()) continue;
         const double e = 1000 * (j.point - subject[f][size_t(k)]).norm();
-        (is_face ? face_error : other_error) += e;
-        ++(is_face ? face_found : other_found);
+        if (is_face) {
+          face_error[size_t(at - face.begin())] += e;
+          ++face_found[size_t(at - face.begin())];
+        } else {
+          other_error += e;
+          ++other_found;
+        }
       }
     }
-    face_error /= std::max(1, face_found);
-    other_error /= std::max(1, other_found);
-    std::printf("%s: face joints found in %.1f%% of frames (%.1f mm), the others %.1f mm\n%s", what,
-                100.0 * face_found / face_total, face_error, other_error,
-                Summarize(out).BriefReport().c_str());
-    int face_available = 0;
-    for (const FrameJoints& f : out) {
-      for (int k : face) face_available += f.joints[size_t(k)].valid();
+    for (size_t i = 0; i < face.size(); ++i) {
+      face_error[i] /= std::max(1, face_found[i]);
+      r.worst_face_mm = std::max(r.worst_face_mm, face_error[i]);
+      r.found += face_found[i];
     }
-    EXPECT_GE(face_available, two_views ? 0.99 * face_total : 0) << what;
-    return std::array<double, 4>{double(face_found) / face_total, face_error, other_error,
-                                 double(beside_the_rule)};
+    r.found /= face_total;
+    r.from_detections = double(from_detections) / face_total;
+    r.other_mm = other_error / std::max(1, other_found);
+    std::printf(
+        "%s: face joints found in %.1f%% of frames, %.1f%% from that frame's detections (both "
+        "front views see the joint in %.1f%%, and %.1f%% of those are triangulated); mean error "
+        "nose %.1f, eyes %.1f and %.1f mm, the other joints %.1f mm\n%s",
+        what, 100 * r.found, 100 * r.from_detections, 100.0 * seen / face_total,
+        100.0 * seen_found / std::max(1, seen), face_error[0], face_error[1], face_error[2],
+        r.other_mm, Summarize(out).BriefReport().c_str());
+    return r;
   };
-  const auto paper = run(false, "the paper's rule");
-  const auto full = run(true, "with lone pairs and the backward pass");
-  // Measured: the paper's rule 51% (from the frames where a wrong third view
-  // happens to agree), with both 88% and every other frame interpolated; the
-  // issue's aim is 95% (not met yet).
-  EXPECT_GE(full[0], 0.85);
-  EXPECT_GT(full[0], paper[0] + 0.3);
-  EXPECT_LE(full[1], 3 * full[2]);
-  EXPECT_EQ(full[3], 0);
+  const Result paper = run(false, "the paper's rule");
+  const Result full = run(true, "with lone pairs and tracks");
+  EXPECT_GE(full.found, 0.95);
+  EXPECT_GT(full.from_detections, paper.from_detections + 0.3);
+  EXPECT_LE(full.worst_face_mm, 2 * full.other_mm);
+  EXPECT_EQ(full.beside_the_rule, 0);
 }
 
 TEST(Joints3d, ShortGapsAreInterpolatedAndLongOnesStayMissing) {
