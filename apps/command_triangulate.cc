@@ -14,6 +14,7 @@
 #include "core/session.h"
 #include "groundtruth/joints3d.h"
 #include "groundtruth/joints3d_io.h"
+#include "groundtruth/people.h"
 #include "groundtruth/triangulation_plot.h"
 
 namespace d3p::cli {
@@ -114,9 +115,10 @@ int RunTriangulate(int argc, char** argv) {
                "Where only pairs of views agree, take the pair nearest the previous frame's joint "
                "(the paper's rule) instead of the pair on the longest track through the take");
   app.add_option("--person", person_rule,
-                 "Which person is the subject: most-views | nearest (to --near)")
+                 "Which person is the subject: most-views | nearest (to --near) | all (every "
+                 "person, each with an id kept across frames: joints3d_P<id>.*)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"most-views", "nearest"}));
+      ->check(CLI::IsMember({"most-views", "nearest", "all"}));
   app.add_option(
       "--truth", truth_path,
       "True joints (joints3d.jsonl, as `d3p studio simulate` writes): print the 3D error");
@@ -140,6 +142,8 @@ int RunTriangulate(int argc, char** argv) {
     options.cross_validation.two_views = !no_two_views;
     options.track_pairs = !no_tracks;
     options.person.rule = person_rule == "nearest" ? PersonRule::kNearest : PersonRule::kMostViews;
+    if (person_rule == "all" && !near.empty())
+      throw CLI::ValidationError("--near goes with --person nearest, not --person all");
     if (!near.empty()) options.person.near_xy = {near[0], near[1]};
     std::string why;
     if (!options.Check(&why)) throw CLI::ValidationError(why);
@@ -189,20 +193,28 @@ int RunTriangulate(int argc, char** argv) {
     // the output folder.
     const FolderLock lock(from_session ? fs::path(session_dir) : fs::path(output),
                           "d3p triangulate");
-    const std::vector<FrameJoints> joints =
-        TriangulateSequence(cameras, frames, options, command.Progress());
+    // One subject, or every person (ids from 1, in order of first appearance).
+    std::vector<PersonJoints> people;
+    int left_out = 0;
+    if (person_rule == "all") {
+      people = TriangulatePeople(cameras, frames, options, {}, command.Progress(), &left_out);
+    } else {
+      people.push_back({0, TriangulateSequence(cameras, frames, options, command.Progress())});
+    }
     // With the entries taken in order, a camera whose detections hardly any
     // joint confirmed by three views uses (its rays agree with no two others
     // but by chance) is likely paired with another camera's detections; a
     // pair alone can agree with wrong detections (mirror-placed cameras).
     std::vector<int> used(cameras.size(), 0), detected(cameras.size(), 0);
-    for (const FrameJoints& f : joints) {
-      for (const JointEstimate& j : f.joints) {
-        const bool confirmed =
-            j.status == JointStatus::kAllViews || j.status == JointStatus::kSubset;
-        for (size_t v = 0; v < cameras.size(); ++v) {
-          used[v] += confirmed && (j.views_used >> v & 1);
-          detected[v] += j.views_detected >> v & 1;
+    for (const PersonJoints& person : people) {
+      for (const FrameJoints& f : person.frames) {
+        for (const JointEstimate& j : f.joints) {
+          const bool confirmed =
+              j.status == JointStatus::kAllViews || j.status == JointStatus::kSubset;
+          for (size_t v = 0; v < cameras.size(); ++v) {
+            used[v] += confirmed && (j.views_used >> v & 1);
+            detected[v] += j.views_detected >> v & 1;
+          }
         }
       }
     }
@@ -224,23 +236,40 @@ int RunTriangulate(int argc, char** argv) {
     for (const Camera& c : cameras) names.push_back(c.name);
     fs::create_directories(joints_path.parent_path());
     fs::create_directories(report_path.parent_path());
-    WriteJoints3dJsonl(joints_path, joints, names);
-    const fs::path trc = fs::path(joints_path).replace_extension(".trc"),
-                   csv = fs::path(joints_path).replace_extension(".csv");
-    WriteFileAtomic(trc, SerializeTrc(joints, frame_rate, trc.filename().string()));
-    WriteFileAtomic(csv, SerializeJointsCsv(joints, frame_rate));
-    WriteTriangulationPlot(report_path, joints, options.cross_validation.threshold_px);
+    std::cout << cameras.size() << " cameras, " << frames.size() << " frames ("
+              << frames.front().frame << "–" << frames.back().frame << ")\n";
+    if (person_rule == "all") {
+      std::cout << people.size() << " people";
+      if (left_out)
+        std::cout << " (" << left_out << " more seen in fewer than " << PeopleOptions{}.min_frames
+                  << " frames left out)";
+      std::cout << "\n";
+    }
+    // Person k's files carry _P<k> in their names.
+    for (const PersonJoints& person : people) {
+      const std::string suffix = person.id ? "_P" + std::to_string(person.id) : "";
+      auto named = [&](const fs::path& path, const std::string& extension) {
+        return path.parent_path() / (path.stem().string() + suffix + extension);
+      };
+      const fs::path jsonl = named(joints_path, ".jsonl"), trc = named(joints_path, ".trc"),
+                     csv = named(joints_path, ".csv"), plot = named(report_path, ".png");
+      const std::vector<FrameJoints>& joints = person.frames;
+      WriteJoints3dJsonl(jsonl, joints, names);
+      WriteFileAtomic(trc, SerializeTrc(joints, frame_rate, trc.filename().string()));
+      WriteFileAtomic(csv, SerializeJointsCsv(joints, frame_rate));
+      WriteTriangulationPlot(plot, joints, options.cross_validation.threshold_px);
+      if (person.id)
+        std::cout << "person " << person.id << ": frames " << joints.front().frame << "–"
+                  << joints.back().frame << "\n";
+      std::cout << Summarize(joints).BriefReport() << "wrote " << jsonl.string() << ", "
+                << trc.string() << ", " << csv.string() << " and " << plot.string() << "\n";
+      if (!truth_path.empty())
+        std::cout << DescribeErrorAgainstTruth(joints, ReadJoints3dJsonl(truth_path, names));
+    }
     command.WriteEffectiveConfigBeside(joints_path);
     if (session)
       session->RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc),
                               command.EffectiveConfig(), "", ""});
-
-    std::cout << cameras.size() << " cameras, " << joints.size() << " frames ("
-              << frames.front().frame << "–" << frames.back().frame << ")\n"
-              << Summarize(joints).BriefReport() << "wrote " << joints_path.string() << ", "
-              << trc.string() << ", " << csv.string() << " and " << report_path.string() << "\n";
-    if (!truth_path.empty())
-      std::cout << DescribeErrorAgainstTruth(joints, ReadJoints3dJsonl(truth_path, names));
   });
 }
 

@@ -1,4 +1,4 @@
-set(D3P_GROUNDTRUTH_SOURCES triangulation.cc cross_validation.cc joints3d.cc joints3d_io.cc person_association.cc point_tracks.cc)
+set(D3P_GROUNDTRUTH_SOURCES triangulation.cc cross_validation.cc joints3d.cc joints3d_io.cc person_association.cc point_tracks.cc sequence_triangulator.cc)
 set(D3P_GROUNDTRUTH_POSE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/pose_sequence.cc)
 set(D3P_GROUNDTRUTH_PLOT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/triangulation_plot.cc)
 list(TRANSFORM D3P_GROUNDTRUTH_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

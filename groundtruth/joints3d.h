@@ -88,6 +88,8 @@ inline constexpr int kNumSwapGroups = 3;
 // The keypoint a swap of `group` exchanges with `keypoint` (itself when the group does not hold
 // it).
 int SwappedKeypoint(int keypoint, unsigned char groups);
+// The keypoints of the groups (left and right of each pair, COCO-18 order).
+std::vector<int> SwapGroupKeypoints(unsigned char groups);
 // The keypoints with the groups' left and right exchanged.
 Keypoints18 SwapLeftRight(const Keypoints18& keypoints, unsigned char groups);
 

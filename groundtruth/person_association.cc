@@ -123,34 +123,41 @@ int ChooseSubject(const std::vector<PersonHypothesis>& people, const PersonOptio
   return best;
 }
 
-std::vector<int> FollowSubject(
-    const Triangulator& triangulator, const FrameDetections& frame,
-    const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& subject,
-    const Joints3dOptions& options) {
+ProjectedJoints ProjectJoints(const Triangulator& triangulator, int view,
+                              const SubjectJoints& subject) {
+  ProjectedJoints projected;
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    if (subject[k] && triangulator.Depth(view, *subject[k]) > 0)
+      projected[k] = triangulator.Project(view, *subject[k]);
+  }
+  return projected;
+}
+
+double FollowDistance(const Keypoints18& d, const ProjectedJoints& projected,
+                      const Joints3dOptions& options) {
+  thread_local std::vector<double> distances, swapped;
+  distances.clear();
+  swapped.clear();
+  for (int k = 0; k < kNumKeypoints; ++k) {
+    if (!projected[k]) continue;
+    if (options.Uses(d[k]))
+      distances.push_back((*projected[k] - Eigen::Vector2d(d[k].x, d[k].y)).norm());
+    const Keypoint2D& s = d[SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
+    if (options.Uses(s)) swapped.push_back((*projected[k] - Eigen::Vector2d(s.x, s.y)).norm());
+  }
+  if (distances.size() < 3) return std::numeric_limits<double>::infinity();
+  return std::min(UpperMedian(distances), UpperMedian(swapped));
+}
+
+std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDetections& frame,
+                               const SubjectJoints& subject, const Joints3dOptions& options) {
   const int num_views = triangulator.num_views();
   std::vector<int> chosen(num_views, -1);
-  std::vector<double> distances, swapped;
   for (int v = 0; v < num_views; ++v) {
-    // The subject's joints in front of this camera, projected.
-    std::array<std::optional<Eigen::Vector2d>, kNumKeypoints> projected;
-    for (int k = 0; k < kNumKeypoints; ++k) {
-      if (subject[k] && triangulator.Depth(v, *subject[k]) > 0)
-        projected[k] = triangulator.Project(v, *subject[k]);
-    }
+    const ProjectedJoints projected = ProjectJoints(triangulator, v, subject);
     double best = options.person.gate_px;
     for (size_t q = 0; q < frame.views[v].size(); ++q) {
-      const Keypoints18& d = frame.views[v][q];
-      distances.clear();
-      swapped.clear();
-      for (int k = 0; k < kNumKeypoints; ++k) {
-        if (!projected[k]) continue;
-        if (options.Uses(d[k]))
-          distances.push_back((*projected[k] - Eigen::Vector2d(d[k].x, d[k].y)).norm());
-        const Keypoint2D& s = d[SwappedKeypoint(k, kSwapArms | kSwapLegs | kSwapFace)];
-        if (options.Uses(s)) swapped.push_back((*projected[k] - Eigen::Vector2d(s.x, s.y)).norm());
-      }
-      if (distances.size() < 3) continue;
-      const double score = std::min(UpperMedian(distances), UpperMedian(swapped));
+      const double score = FollowDistance(frame.views[v][q], projected, options);
       if (score < best) {
         best = score;
         chosen[v] = static_cast<int>(q);

@@ -30,11 +30,21 @@ std::vector<PersonHypothesis> FindPeople(const Triangulator& triangulator,
 // The subject among `people` by options.person.rule; −1 when empty.
 int ChooseSubject(const std::vector<PersonHypothesis>& people, const PersonOptions& options);
 
+using SubjectJoints = std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>;
+using ProjectedJoints = std::array<std::optional<Eigen::Vector2d>, kNumKeypoints>;
+
+// The subject's joints in front of view v's camera, projected.
+ProjectedJoints ProjectJoints(const Triangulator& triangulator, int view,
+                              const SubjectJoints& subject);
+// How far a detection lies from the projected joints (px): the upper median
+// over the keypoints both have, as detected or with left and right swapped,
+// the smaller; +∞ with fewer than 3 keypoints to compare.
+double FollowDistance(const Keypoints18& detection, const ProjectedJoints& projected,
+                      const Joints3dOptions& options);
+
 // Per view, the detection that follows the subject's last joints (−1 where
 // none lies within the gate); left/right swapped detections count as near.
-std::vector<int> FollowSubject(
-    const Triangulator& triangulator, const FrameDetections& frame,
-    const std::array<std::optional<Eigen::Vector3d>, kNumKeypoints>& subject,
-    const Joints3dOptions& options);
+std::vector<int> FollowSubject(const Triangulator& triangulator, const FrameDetections& frame,
+                               const SubjectJoints& subject, const Joints3dOptions& options);
 
 }  // namespace d3p

@@ -82,11 +82,14 @@ void WriteTriangulationPlot(const fs::path& path, const std::vector<FrameJoints>
                     colours[static_cast<int>(frames[i].joints[k].status)], cv::FILLED);
     }
   }
+  // Each legend entry as wide as its name.
   int legend = left;
   for (int s = 0; s < kNumJointStatuses; ++s) {
+    const std::string name(JointStatusName(static_cast<JointStatus>(s)));
     cv::rectangle(image, {legend, strip - 22}, {legend + 12, strip - 10}, colours[s], cv::FILLED);
-    text(std::string(JointStatusName(static_cast<JointStatus>(s))), {legend + 16, strip - 11}, 0.4);
-    legend += plot_width / kNumJointStatuses;
+    text(name, {legend + 16, strip - 11}, 0.4);
+    int baseline = 0;
+    legend += 16 + cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline).width + 14;
   }
   if (!frames.empty()) {
     text("frame " + std::to_string(frames.front().frame), {left, height - 12}, 0.4);

@@ -67,7 +67,7 @@ target_link_libraries(d3p_test_solver_scene PUBLIC d3p::solver d3p::iuv_render d
 target_compile_options(d3p_test_solver_scene PRIVATE ${D3P_WARNING_FLAGS})
 
 d3p_add_test(groundtruth_tests
-    SOURCES groundtruth/pose_sequence_test.cc groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc groundtruth/person_association_test.cc groundtruth/point_tracks_test.cc groundtruth/real_stereo_test.cc
+    SOURCES groundtruth/pose_sequence_test.cc groundtruth/triangulation_test.cc groundtruth/cross_validation_test.cc groundtruth/joints3d_test.cc groundtruth/joints3d_io_test.cc groundtruth/person_association_test.cc groundtruth/point_tracks_test.cc groundtruth/people_test.cc groundtruth/real_stereo_test.cc
     DEPS d3p::groundtruth d3p::simulation d3p_test_body d3p_test_solver_scene opencv_imgcodecs opencv_calib3d)
 if(TARGET default_body_model)
   add_dependencies(groundtruth_tests default_body_model)

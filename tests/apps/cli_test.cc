@@ -11,6 +11,7 @@
 #include "core/camera_formats.h"
 #include "core/file_io.h"
 #include "core/session.h"
+#include "groundtruth/joints3d_io.h"
 #include "tests/test_support.h"
 
 namespace d3p {
@@ -380,6 +381,37 @@ TEST(Cli, TriangulatePose2SimStyleFolders) {
   EXPECT_TRUE(Contains(r.output, "4 cameras, 40 frames")) << r.output;
   EXPECT_TRUE(fs::exists(dir / "out" / "joints3d.trc"));
   EXPECT_TRUE(fs::exists(dir / "out" / "joints3d.jsonl.config.json"));
+  // Both people (the second half a lap behind), each in its own files.
+  r = RunD3p(
+      "triangulate --cameras p2s/Calib.toml --keypoints p2s/pose --layout 'cam*_json' -o all "
+      "--person all",
+      dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "2 people")) << r.output;
+  for (const char* file : {"joints3d_P1.jsonl", "joints3d_P1.trc", "joints3d_P2.csv",
+                           "triangulation_P2.png", "joints3d.jsonl.config.json"}) {
+    EXPECT_TRUE(fs::exists(dir / "all" / file)) << file;
+  }
+  EXPECT_FALSE(fs::exists(dir / "all" / "joints3d_P3.jsonl"));
+  std::vector<std::string> names;
+  for (const Camera& c : ReadCameras(dir / "p2s" / "Calib.toml")) names.push_back(c.name);
+  const std::vector<FrameJoints> first =
+                                     ReadJoints3dJsonl(dir / "all" / "joints3d_P1.jsonl", names),
+                                 second =
+                                     ReadJoints3dJsonl(dir / "all" / "joints3d_P2.jsonl", names);
+  ASSERT_EQ(first.size(), 40u);
+  ASSERT_EQ(second.size(), 40u);
+  // Half a lap apart: the two people's necks are metres apart in every frame.
+  for (size_t f = 0; f < first.size(); ++f) {
+    if (first[f].joints[1].valid() && second[f].joints[1].valid()) {
+      EXPECT_GT((first[f].joints[1].point - second[f].joints[1].point).norm(), 1.0) << f;
+    }
+  }
+  EXPECT_EQ(RunD3p("triangulate --cameras p2s/Calib.toml --keypoints p2s/pose --layout 'cam*_json' "
+                   "-o all2 --person all --near 1,1",
+                   dir.path())
+                .exit_code,
+            2);
   // Usage and input errors.
   EXPECT_EQ(RunD3p("triangulate", dir.path()).exit_code, 2);
   EXPECT_EQ(
