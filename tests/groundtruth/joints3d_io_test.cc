@@ -443,12 +443,17 @@ TEST(Joints3dIo, ThePlotDrawsTheDataWhereItBelongs) {
   EXPECT_TRUE(Near(image, layout.Column(42), layout.Row(20), IsRed));
 
   // The status strip: each cell has its status's colour, as the legend
-  // above the strip shows it (a square per status, 1/5 of the width apart).
+  // above the strip shows it (a square per status, in status order, found
+  // as the runs of one colour at least 12 px wide along the legend's row).
   std::vector<cv::Vec3b> legend;
+  const int legend_row = PlotLayout::kStrip - 16;
+  for (int x = PlotLayout::kLeft, run = 0; x < PlotLayout::kLeft + layout.width(); ++x) {
+    const cv::Vec3b c = image.at<cv::Vec3b>(legend_row, x);
+    run = !IsWhite(c) && c == image.at<cv::Vec3b>(legend_row, x - 1) ? run + 1 : 0;
+    if (run == 11) legend.push_back(c);
+  }
+  ASSERT_EQ(legend.size(), size_t{kNumJointStatuses});
   for (int s = 0; s < kNumJointStatuses; ++s) {
-    legend.push_back(image.at<cv::Vec3b>(
-        PlotLayout::kStrip - 16, PlotLayout::kLeft + s * layout.width() / kNumJointStatuses + 6));
-    EXPECT_FALSE(IsWhite(legend.back())) << JointStatusName(static_cast<JointStatus>(s));
     for (int t = 0; t < s; ++t)
       EXPECT_NE(legend[t], legend[s]) << "statuses " << t << " and " << s << " look alike";
   }
