@@ -80,7 +80,8 @@ int RunTriangulate(int argc, char** argv) {
       "coco18 | body25 | body25b | halpe26 (default: as the files name it, else from the "
       "keypoint count; 25 keypoints from their geometry)");
   app.add_option("-o,--output", output,
-                 "Output folder: joints3d.jsonl, joints3d.trc, joints3d.csv, triangulation.png");
+                 "Output folder: joints3d.jsonl, joints3d.trc, joints3d.csv, triangulation.png "
+                 "(--person all: joints3d_P<id>.* and triangulation_P<id>.png)");
   app.add_option(
       "--session", session_dir,
       "Session folder: calib/cameras.json and keypoints2d/ in, groundtruth/ and reports/ out");
