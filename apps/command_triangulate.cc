@@ -102,6 +102,11 @@ int RunTriangulate(int argc, char** argv) {
   app.add_option("--max-previous-distance", options.cross_validation.max_previous_distance_m,
                  "The previous-frame fallback takes a pair only this near the previous joint (m)")
       ->capture_default_str();
+  app.add_option("--track-step", options.track_step_m,
+                 "Where only pairs agree, a track of pairs takes a point this near its last, per "
+                 "frame since (m; 0.1 is 5 m/s at 50 fps)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--min-ray-angle", options.triangulation.min_ray_angle_deg,
                  "Rays meeting at less than this are degenerate (deg)")
       ->capture_default_str();

@@ -64,6 +64,8 @@ bool Joints3dOptions::Check(std::string* why) const {
   if (!(detection_sigma_px > 0))
     return Fail(why,
                 "detection_sigma_px must be positive, got " + FormatDouble(detection_sigma_px));
+  if (!(track_step_m > 0))
+    return Fail(why, "track_step_m must be positive, got " + FormatDouble(track_step_m));
   if (max_previous_age_frames < 1)
     return Fail(why, "max_previous_age_frames must be at least 1, got " +
                          std::to_string(max_previous_age_frames));

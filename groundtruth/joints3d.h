@@ -72,6 +72,9 @@ struct Joints3dOptions {
   // through the take (docs/triangulation.md); off, the forward pass's pair
   // nearest the previous frame's joint stays, as in the paper.
   bool track_pairs = true;
+  // A track takes a pair whose point lies within this of its last, per frame
+  // since (m; 0.1 m is 5 m/s at 50 fps: raise it for lower frame rates).
+  double track_step_m = 0.1;
   PersonOptions person;
   RepairOptions repair;
 

@@ -9,8 +9,8 @@
 namespace d3p {
 
 bool PointTrackOptions::Check(std::string* why) const {
-  if (!(max_step_m >= 0)) {
-    if (why) *why = "max_step_m must be non-negative, got " + FormatDouble(max_step_m);
+  if (!(max_step_m > 0)) {
+    if (why) *why = "max_step_m must be positive, got " + FormatDouble(max_step_m);
     return false;
   }
   if (max_age_frames < 1) {
@@ -53,10 +53,11 @@ std::vector<TrackChoice> ChooseAlongTracks(std::span<const FrameCandidates> fram
     const int n = static_cast<int>(frame.candidates.size());
     links.clear();
     for (int t = 0; t < static_cast<int>(tracks.size()); ++t) {
-      if (frame.frame - tracks[t].last_frame > options.max_age_frames) continue;
+      const int64_t since = frame.frame - tracks[t].last_frame;
+      if (since > options.max_age_frames) continue;
       for (int c = 0; c < n; ++c) {
         const double d = (frame.candidates[c].point - tracks[t].last).norm();
-        if (d <= options.max_step_m)
+        if (d <= options.max_step_m * static_cast<double>(since))
           links.emplace_back(d, Kinship(frame.candidates[c].views, tracks[t].views), c, t);
       }
     }
@@ -76,7 +77,7 @@ std::vector<TrackChoice> ChooseAlongTracks(std::span<const FrameCandidates> fram
     for (int c = 0; c < n; ++c) {
       if (joined[f][c].empty()) {
         joined[f][c].push_back(static_cast<int>(tracks.size()));
-        tracks.push_back({frame.candidates[c].views, {}, 0, 0});
+        tracks.push_back({frame.candidates[c].views, frame.candidates[c].point, frame.frame, 0});
       }
       for (int t : joined[f][c]) {
         if (!frame.candidates[c].anchor) tracks[t].views = frame.candidates[c].views;

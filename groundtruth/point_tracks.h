@@ -3,7 +3,7 @@
 // Choosing one of several candidate 3D points per frame by following them
 // through time. Each candidate comes from a set of views (a pair whose rays
 // meet, or three or more that agree: an anchor). Candidates are joined into
-// tracks frame by frame: nearest first, within a step, one candidate per
+// tracks frame by frame: nearest first, within a step per frame, one candidate per
 // track and frame; between tracks equally near (as after an anchor that
 // continued both), the one of the same views (one set within the other),
 // then one sharing a view. An anchor continues every track of its views'
@@ -23,8 +23,10 @@
 namespace d3p {
 
 struct PointTrackOptions {
-  double max_step_m = 0.25;  // a point joins a track whose last point lies within this
-  int max_age_frames = 2;    // a track takes points up to this many frames (by id) after its last
+  // A point joins a track whose last point lies within this per frame (by
+  // id) since: 0.1 m is 5 m/s at 50 fps.
+  double max_step_m = 0.1;
+  int max_age_frames = 2;  // a track takes points up to this many frames (by id) after its last
 
   bool Check(std::string* why) const;
 };

@@ -175,8 +175,7 @@ class SequenceTriangulator {
   // against it).
   void TrackPass(std::vector<FrameJoints>* frames) {
     D3P_CHECK(frames->size() == pending_.size()) << "track pass over other frames";
-    const PointTrackOptions tracking{options_.cross_validation.max_previous_distance_m,
-                                     options_.max_previous_age_frames};
+    const PointTrackOptions tracking{options_.track_step_m, options_.max_previous_age_frames};
     std::vector<FrameCandidates> candidates(frames->size());
     std::vector<const PendingJoint*> pending(frames->size());
     std::vector<AgreeingPair> pairs;

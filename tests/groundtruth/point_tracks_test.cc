@@ -75,9 +75,19 @@ TEST(PointTracks, AnAnchorContinuesTheTracksOfItsViewsWhichKeepTheirViews) {
 TEST(PointTracks, ATrackBridgesShortBreaksOnly) {
   std::vector<FrameCandidates> frames;
   for (int f : {0, 1, 2, 4, 5, 9, 10, 11}) frames.push_back({f, {{Walk(f), kFront}}});
-  const std::vector<TrackChoice> choices = ChooseAlongTracks(frames, {0.25, 2});
+  const std::vector<TrackChoice> choices = ChooseAlongTracks(frames, {0.1, 2});
   for (size_t i = 0; i < 5; ++i) EXPECT_EQ(choices[i].track_length, 5) << i;
   for (size_t i = 5; i < 8; ++i) EXPECT_EQ(choices[i].track_length, 3) << i;
+}
+
+// The step grows with the frames since the track's last point: 15 cm is too
+// far one frame later (0.1 m per frame), not two frames later.
+TEST(PointTracks, TheStepIsPerFrameSinceTheLastPoint) {
+  const Eigen::Vector3d jump(0.15, 0, 0);
+  std::vector<FrameCandidates> frames = {{0, {{Walk(0), kFront}}}, {1, {{Walk(0) + jump, kFront}}}};
+  EXPECT_EQ(ChooseAlongTracks(frames, {}).back().track_length, 1);
+  frames[1].frame = 2;
+  EXPECT_EQ(ChooseAlongTracks(frames, {}).back().track_length, 2);
 }
 
 // One point per track and frame, the nearest first: two tracks 10 cm apart
@@ -115,8 +125,8 @@ TEST(PointTracks, IsolatedFramesFramesWithoutCandidatesAndBadInput) {
   EXPECT_FALSE(choices[3].isolated);
   frames.push_back({6, {}});
   EXPECT_THROW(ChooseAlongTracks(frames, {}), Error);
-  EXPECT_THROW(ChooseAlongTracks({}, {-1, 2}), Error);
-  EXPECT_THROW(ChooseAlongTracks({}, {0.25, 0}), Error);
+  EXPECT_THROW(ChooseAlongTracks({}, {0, 2}), Error);
+  EXPECT_THROW(ChooseAlongTracks({}, {0.1, 0}), Error);
 }
 
 }  // namespace
