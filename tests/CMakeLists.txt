@@ -77,6 +77,8 @@ endif()
 # code including or linking anything under tests/.
 add_test(NAME Layout.DesignTableMatchesCMakeAndNoShippedCodeUsesTests
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR})
+d3p_add_test(segmentation_tests SOURCES segmentation/green_screen_test.cc
+             DEPS d3p::segmentation opencv_imgcodecs)
 d3p_add_test(solver_tests
     SOURCES solver/normal_equations_test.cc solver/pose_energy_test.cc solver/pose_solver_test.cc
     DEPS d3p::solver d3p_test_solver_scene)

@@ -1,0 +1,3 @@
+d3p_add_module(segmentation
+    SOURCES green_screen.cc
+    DEPS d3p::core opencv_imgproc)
