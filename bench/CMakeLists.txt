@@ -14,3 +14,4 @@ d3p_add_benchmark(bench_labels SOURCES bench_labels.cc DEPS d3p::iuv_render d3p:
 d3p_add_benchmark(bench_measurements SOURCES bench_measurements.cc DEPS d3p::shape_from_measurements d3p::model_build d3p::body)
 d3p_add_benchmark(bench_triangulation SOURCES bench_triangulation.cc DEPS d3p::groundtruth d3p::simulation)
 d3p_add_benchmark(bench_pose_solver SOURCES bench_pose_solver.cc DEPS d3p::solver d3p::iuv_render d3p::shape_from_measurements d3p::simulation d3p::body Ceres::ceres)
+d3p_add_benchmark(bench_segmentation SOURCES bench_segmentation.cc DEPS d3p::segmentation opencv_imgproc)
