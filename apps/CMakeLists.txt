@@ -1,5 +1,5 @@
-add_library(d3p_cli STATIC cli.cc command_body.cc command_body_model.cc command_cameras.cc command_pose.cc command_render.cc command_session.cc command_shape.cc command_studio.cc command_triangulate.cc command_version.cc)
-target_link_libraries(d3p_cli PUBLIC d3p::core d3p::body d3p::groundtruth d3p::shape_from_measurements d3p::model_build d3p::iuv_render d3p::simulation d3p::solver CLI11::CLI11 yaml-cpp opencv_imgcodecs)
+add_library(d3p_cli STATIC cli.cc command_body.cc command_body_model.cc command_cameras.cc command_pose.cc command_render.cc command_segment.cc command_session.cc command_shape.cc command_studio.cc command_triangulate.cc command_version.cc)
+target_link_libraries(d3p_cli PUBLIC d3p::core d3p::body d3p::groundtruth d3p::shape_from_measurements d3p::model_build d3p::iuv_render d3p::simulation d3p::solver d3p::segmentation CLI11::CLI11 yaml-cpp opencv_imgcodecs)
 target_compile_options(d3p_cli PRIVATE ${D3P_WARNING_FLAGS})
 # The committed pose prior (data/pose_prior.json, made by d3p pose learn-prior) beside the binary.
 if(EXISTS ${PROJECT_SOURCE_DIR}/data/pose_prior.json)

@@ -24,6 +24,7 @@ int RunBodyExport(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunBodyRetarget(int argc, char** argv);
 int RunTriangulate(int argc, char** argv);
+int RunSegment(int argc, char** argv);
 int RunStudioSimulate(int argc, char** argv);
 int RunPoseLearnPrior(int argc, char** argv);
 int RunPoseSolve(int argc, char** argv);

@@ -63,6 +63,12 @@ class Session {
   std::filesystem::path ShapePath() const { return root_ / "subject" / "shape.json"; }
   std::filesystem::path KeypointsPath(const std::string& camera, int64_t frame) const;
   std::filesystem::path MaskPath(const std::string& camera, int64_t frame) const;
+  std::filesystem::path ImagesDir(const std::string& camera) const {
+    return root_ / "images" / camera;
+  }
+  std::filesystem::path AlphasDir(const std::string& camera) const {
+    return root_ / "alphas" / camera;
+  }
   std::filesystem::path Joints3dPath() const { return root_ / "groundtruth" / "joints3d.jsonl"; }
   std::filesystem::path PosesPath() const { return root_ / "groundtruth" / "poses.jsonl"; }
   std::filesystem::path LabelsDir(const std::string& camera) const {

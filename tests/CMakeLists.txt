@@ -55,7 +55,7 @@ d3p_add_test(model_build_tests
 if(TARGET default_body_model)
   add_dependencies(model_build_tests default_body_model)
 endif()
-d3p_add_test(cli_tests SOURCES apps/cli_test.cc apps/command_test.cc apps/resume_test.cc apps/probe_test.cc apps/pose_command_test.cc DEPS d3p_cli opencv_imgcodecs)
+d3p_add_test(cli_tests SOURCES apps/cli_test.cc apps/command_test.cc apps/resume_test.cc apps/probe_test.cc apps/pose_command_test.cc segmentation/green_composite.cc DEPS d3p_cli opencv_imgcodecs)
 add_dependencies(cli_tests d3p)
 
 if(D3P_BUILD_FUZZERS)
@@ -77,7 +77,7 @@ endif()
 # code including or linking anything under tests/.
 add_test(NAME Layout.DesignTableMatchesCMakeAndNoShippedCodeUsesTests
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR})
-d3p_add_test(segmentation_tests SOURCES segmentation/green_screen_test.cc
+d3p_add_test(segmentation_tests SOURCES segmentation/green_screen_test.cc segmentation/green_composite.cc
              DEPS d3p::segmentation opencv_imgcodecs)
 d3p_add_test(solver_tests
     SOURCES solver/normal_equations_test.cc solver/pose_energy_test.cc solver/pose_solver_test.cc

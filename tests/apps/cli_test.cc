@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -12,6 +13,7 @@
 #include "core/file_io.h"
 #include "core/session.h"
 #include "groundtruth/joints3d_io.h"
+#include "tests/segmentation/green_composite.h"
 #include "tests/test_support.h"
 
 namespace d3p {
@@ -421,6 +423,59 @@ TEST(Cli, TriangulatePose2SimStyleFolders) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(Contains(r.output, "--layout") && Contains(r.output, "nope*")) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out2" / "joints3d.jsonl"));
+}
+
+// Green-screen images in a session (two cameras, five frames of a figure
+// moving across, textured with a real photograph): masks against the truth,
+// the report and the sheet; then a corrupted image.
+TEST(Cli, SegmentASessionOfGreenScreenImages) {
+  const cv::Mat photo = cv::imread((test::kOpencvData / "basketball1.png").string());
+  if (photo.empty()) GTEST_SKIP() << "needs Debian's opencv-doc (basketball1.png)";
+  test::ScratchDir dir;
+  ASSERT_EQ(RunD3p("session init s --cameras 2", dir.path()).exit_code, 0);
+  std::map<std::pair<int, int>, cv::Mat> truth;
+  for (int c = 0; c < 2; ++c) {
+    fs::create_directories(dir / "s" / "images" / ("cam" + std::to_string(c)));
+    for (int f = 0; f < 5; ++f) {
+      const test::Composite composite =
+          test::Compose(photo, test::DrawFigure(4 * f - 40 * c), 0, 10 * c + f);
+      cv::imwrite(
+          (dir / "s" / "images" / ("cam" + std::to_string(c)) / (FrameStem(f) + ".png")).string(),
+          composite.image);
+      truth[{c, f}] = composite.alpha >= 0.5f;
+    }
+  }
+  auto r = RunD3p("segment --session s --alpha", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "cam1: 5 frames, 0 flagged")) << r.output;
+  for (const auto& [key, mask] : truth) {
+    const fs::path path = dir / "s" / "masks" / ("cam" + std::to_string(key.first)) /
+                          (FrameStem(key.second) + ".png");
+    const cv::Mat got = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(got.empty()) << path;
+    const double iou = double(cv::countNonZero(got & mask)) / cv::countNonZero(got | mask);
+    EXPECT_GE(iou, 0.97) << path;
+    EXPECT_TRUE(fs::exists(dir / "s" / "alphas" / ("cam" + std::to_string(key.first)) /
+                           (FrameStem(key.second) + ".png")));
+  }
+  const nlohmann::json report =
+      nlohmann::json::parse(ReadTextFile(dir / "s" / "reports" / "segmentation.json"));
+  ASSERT_EQ(report["cameras"].size(), 2u);
+  EXPECT_EQ(report["cameras"][1]["frames"].size(), 5u);
+  EXPECT_GT(report["cameras"][0]["frames"][2]["area"].get<int>(), 30000);
+  EXPECT_FALSE(cv::imread((dir / "s" / "reports" / "segmentation_sheet.png").string()).empty());
+  EXPECT_EQ(Session::Open(dir / "s").history().back().command, "segment");
+  // A corrupted image: an error naming it; the masks written before stay.
+  WriteFileAtomic(dir / "s" / "images" / "cam1" / "000005.png", "not a png");
+  r = RunD3p("segment --session s", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.output, "000005.png") && Contains(r.output, "cannot be read")) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "s" / "masks" / "cam0" / "000004.png"));
+  // A camera without images.
+  fs::remove_all(dir / "s" / "images" / "cam1");
+  r = RunD3p("segment --session s", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(Contains(r.output, "images") && Contains(r.output, "cam1")) << r.output;
 }
 
 }  // namespace
