@@ -151,7 +151,7 @@ KeyColour LearnKeyFromBorder(const cv::Mat& bgr, const GreenScreenOptions& optio
   // Every step-th pixel, so that at most kMaxSamples are taken.
   int64_t total = 0;
   for (const cv::Rect& strip : strips) total += strip.area();
-  const int64_t step = std::max<int64_t>(1, total / kMaxSamples);
+  const int64_t step = std::max<int64_t>(1, (total + kMaxSamples - 1) / kMaxSamples);
   Samples s;
   cv::Mat ycrcb;
   int64_t i = 0;
