@@ -23,10 +23,11 @@ constexpr const char* kManifestTag = "d3p.session";
 constexpr int kManifestVersion = 1;
 // Folders a session may hold, each with per-camera subfolders where noted.
 // "truth": what a simulated session (d3p studio simulate) knows to be true.
-const std::set<std::string> kKnownEntries = {"session.json", "raw",   "calib",        "subject",
-                                             "keypoints2d",  "masks", "groundtruth",  "labels",
-                                             "reports",      "truth", kFolderLockName};
-const char* const kPerCameraFolders[] = {"raw", "keypoints2d", "masks", "labels"};
+const std::set<std::string> kKnownEntries = {
+    "session.json", "raw",         "images", "calib",   "subject", "keypoints2d",  "masks",
+    "alphas",       "groundtruth", "labels", "reports", "truth",   kFolderLockName};
+const char* const kPerCameraFolders[] = {"raw",   "images", "keypoints2d",
+                                         "masks", "alphas", "labels"};
 
 bool ValidCameraName(const std::string& name) {
   if (name.empty() || name.size() > 64) return false;
