@@ -83,7 +83,7 @@ int RunSegment(int argc, char** argv) {
     options.despill = !no_despill;
     std::string why;
     if (!options.Check(&why) || !flags.Check(&why)) throw CLI::ValidationError(why);
-    const Session session = Session::Open(session_dir);
+    Session session = Session::Open(session_dir);
     // Every camera's images, checked before anything is written.
     std::vector<std::vector<std::pair<int64_t, fs::path>>> images;
     for (const std::string& camera : session.cameras()) {
@@ -106,6 +106,7 @@ int RunSegment(int argc, char** argv) {
     for (size_t c = 0; c < images.size(); ++c) {
       const std::string& camera = session.cameras()[c];
       KeyColour key;
+      cv::Mat first;  // the first image, when its border gave the key
       if (!plate_dir.empty()) {
         const fs::path dir = fs::path(plate_dir) / camera;
         std::vector<cv::Mat> plates;
@@ -119,7 +120,8 @@ int RunSegment(int argc, char** argv) {
           ThrowInputError(dir.string(), "plate", "no empty-studio .png for camera " + camera, "");
         key = LearnKeyFromPlates(plates);
       } else {
-        key = LearnKeyFromBorder(ReadImageOrThrow(images[c].front().second), options);
+        first = ReadImageOrThrow(images[c].front().second);
+        key = LearnKeyFromBorder(first, options);
       }
       D3P_LOG(kInfo) << camera << ": " << key.Describe();
       nlohmann::json frames = nlohmann::json::array();
@@ -129,7 +131,7 @@ int RunSegment(int argc, char** argv) {
       std::vector<SheetCell>& row = sheet.emplace_back();
       for (size_t i = 0; i < n; ++i) {
         const auto& [frame, path] = images[c][i];
-        const cv::Mat image = ReadImageOrThrow(path);
+        const cv::Mat image = i == 0 && !first.empty() ? first : ReadImageOrThrow(path);
         const Matte matte = PullMatte(image, key, options);
         WritePng(session.MaskPath(camera, frame), matte.mask);
         if (write_alpha)
@@ -178,9 +180,8 @@ int RunSegment(int argc, char** argv) {
     fs::create_directories(session.ReportsDir());
     WriteFileAtomic(json, report.dump(1) + "\n");
     WritePng(png, ContactSheet(sheet));
-    Session writable = Session::Open(session_dir);
-    writable.RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc),
-                            command.EffectiveConfig(), "", ""});
+    session.RecordCommand({command.name(), std::vector<std::string>(argv + 1, argv + argc),
+                           command.EffectiveConfig(), "", ""});
     char rate[96];
     std::snprintf(rate, sizeof(rate),
                   " camera-frames in %.1f s (%.1f per second, reading and writing included), ",

@@ -20,6 +20,13 @@
 namespace d3p {
 namespace {
 
+// The frame must hold one list of detections per camera.
+void CheckFrameViews(const FrameDetections& frame, int num_views) {
+  D3P_REQUIRE(static_cast<int>(frame.views.size()) == num_views)
+      << "frame " << frame.frame << ": detections for " << frame.views.size() << " views, "
+      << num_views << " cameras";
+}
+
 // The median (the mean of the middle two of an even count); the values are reordered.
 double Median(std::vector<double>& values) {
   const size_t n = values.size(), mid = n / 2;
@@ -39,13 +46,13 @@ class SequenceTriangulator {
 
   // The subject by the person options: followed, else chosen anew.
   FrameJoints Run(const FrameDetections& frame) {
-    CheckViews(frame);
+    CheckFrameViews(frame, triangulator_.num_views());
     return RunWith(frame, ChoosePeople(frame));
   }
 
   // With the detections `person` names (per view, −1 for none).
   FrameJoints RunWith(const FrameDetections& frame, std::vector<int> person) {
-    CheckViews(frame);
+    CheckFrameViews(frame, triangulator_.num_views());
     const int num_views = triangulator_.num_views();
     FrameJoints out;
     out.frame = frame.frame;
@@ -102,7 +109,7 @@ class SequenceTriangulator {
   // The subject's joints to follow into `frame`: those of at most
   // person.max_lost_frames + 1 frames before it, while it was found as
   // recently; none otherwise.
-  std::array<std::optional<Eigen::Vector3d>, kNumKeypoints> Followed(int64_t frame) const {
+  SubjectJoints Followed(int64_t frame) const {
     const int64_t follow_frames = static_cast<int64_t>(options_.person.max_lost_frames) + 1;
     std::array<std::optional<Eigen::Vector3d>, kNumKeypoints> subject;
     if (!last_found_ || frame - *last_found_ > follow_frames) return subject;
@@ -117,17 +124,11 @@ class SequenceTriangulator {
   const Eigen::Vector3d& centre() const { return centre_; }
 
  private:
-  void CheckViews(const FrameDetections& frame) const {
-    D3P_REQUIRE(static_cast<int>(frame.views.size()) == triangulator_.num_views())
-        << "frame " << frame.frame << ": detections for " << frame.views.size() << " views, "
-        << triangulator_.num_views() << " cameras";
-  }
-
   std::vector<int> ChoosePeople(const FrameDetections& frame) {
     // Within max_lost_frames frames (by frame id, not by frames read) of where the subject was
     // last found, follow it from its joints of no longer ago than that.
-    if (last_found_ && frame.frame - *last_found_ <= options_.person.max_lost_frames + 1) {
-      const auto subject = Followed(frame.frame);
+    const SubjectJoints subject = Followed(frame.frame);
+    if (std::any_of(subject.begin(), subject.end(), [](const auto& j) { return j.has_value(); })) {
       std::vector<int> followed = FollowSubject(triangulator_, frame, subject, options_);
       if (std::count_if(followed.begin(), followed.end(), [](int p) { return p >= 0; }) >= 2)
         return followed;
@@ -357,10 +358,10 @@ bool PeopleOptions::Check(std::string* why) const {
 
 namespace {
 
+// A person being followed; ids are given to the people kept, at the end.
 struct TrackedPerson {
-  TrackedPerson(int id, const std::vector<Camera>& cameras, const Joints3dOptions& options)
-      : id(id), sequence(cameras, options) {}
-  int id;
+  TrackedPerson(const std::vector<Camera>& cameras, const Joints3dOptions& options)
+      : sequence(cameras, options) {}
   SequenceTriangulator sequence;
   std::vector<FrameJoints> frames;
 };
@@ -416,9 +417,7 @@ std::vector<PersonJoints> TriangulatePeople(const std::vector<Camera>& cameras,
   std::vector<std::unique_ptr<TrackedPerson>> people;  // every person begun, in order
   ProgressReporter reporter(progress, "triangulate", static_cast<int64_t>(frames.size()));
   for (const FrameDetections& frame : frames) {
-    D3P_REQUIRE(static_cast<int>(frame.views.size()) == num_views)
-        << "frame " << frame.frame << ": detections for " << frame.views.size() << " views, "
-        << num_views << " cameras";
+    CheckFrameViews(frame, num_views);
     // People still expected: found no longer ago than reidentify_frames.
     auto live = [&](const TrackedPerson& p) {
       const auto& last = p.sequence.last_found();
@@ -458,8 +457,7 @@ std::vector<PersonJoints> TriangulatePeople(const std::vector<Camera>& cameras,
         }
       }
       if (found < 0) {
-        people.push_back(
-            std::make_unique<TrackedPerson>(static_cast<int>(people.size()) + 1, cameras, options));
+        people.push_back(std::make_unique<TrackedPerson>(cameras, options));
         assigned.emplace_back(num_views, -1);
         found = static_cast<int>(people.size()) - 1;
       }
